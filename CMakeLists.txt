@@ -1,0 +1,58 @@
+cmake_minimum_required(VERSION 3.20)
+# C is enabled because PCL's config pulls in VTK, whose MPI::MPI_C target needs it.
+project(gnssray VERSION 0.1.0 LANGUAGES C CXX)
+
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+
+option(GNSSRAY_WITH_LAZ "Read LAZ files through the Rust crate laz (needs cargo >= 1.68)" ON)
+option(GNSSRAY_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(GNSSRAY_BUILD_TESTS "Build the tests" ${PROJECT_IS_TOP_LEVEL})
+option(GNSSRAY_BUILD_APPS "Build the gnssray command" ${PROJECT_IS_TOP_LEVEL})
+option(GNSSRAY_BUILD_BENCH "Build the benchmarks" ${PROJECT_IS_TOP_LEVEL})
+option(GNSSRAY_BUILD_FUZZ "Build libFuzzer targets (needs clang)" OFF)
+
+list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
+include(GNUInstallDirs)
+include(gnssray_dependencies)
+
+if(GNSSRAY_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+# Warnings as errors on our own code only (third-party headers are SYSTEM includes).
+set(GNSSRAY_WARNINGS -Wall -Wextra -Werror)
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+  # GCC 12 reports -Wrestrict false positives inside libstdc++'s string operator+ at -O3
+  # (GCC bug 105329); the warning says nothing about our code.
+  list(APPEND GNSSRAY_WARNINGS -Wno-restrict)
+endif()
+
+add_subdirectory(src)
+
+if(GNSSRAY_BUILD_APPS)
+  add_subdirectory(apps)
+endif()
+
+if(GNSSRAY_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+
+if(GNSSRAY_BUILD_BENCH)
+  add_subdirectory(bench)
+endif()
+
+if(GNSSRAY_BUILD_FUZZ)
+  add_subdirectory(tests/fuzz)
+endif()
+
+include(gnssray_install)

@@ -1,0 +1,6 @@
+include_guard(GLOBAL)
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+if(NOT TARGET Dep::eigen)
+  add_library(Dep::eigen INTERFACE IMPORTED)
+  target_link_libraries(Dep::eigen INTERFACE Eigen3::Eigen)
+endif()

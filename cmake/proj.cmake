@@ -1,0 +1,6 @@
+include_guard(GLOBAL)
+find_package(PROJ REQUIRED CONFIG)
+if(NOT TARGET Dep::proj)
+  add_library(Dep::proj INTERFACE IMPORTED)
+  target_link_libraries(Dep::proj INTERFACE PROJ::proj)
+endif()

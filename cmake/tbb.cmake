@@ -1,0 +1,7 @@
+include_guard(GLOBAL)
+find_package(TBB REQUIRED)
+find_package(Threads REQUIRED)
+if(NOT TARGET Dep::tbb)
+  add_library(Dep::tbb INTERFACE IMPORTED)
+  target_link_libraries(Dep::tbb INTERFACE TBB::tbb Threads::Threads)
+endif()

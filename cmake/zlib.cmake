@@ -1,0 +1,6 @@
+include_guard(GLOBAL)
+find_package(ZLIB REQUIRED)
+if(NOT TARGET Dep::zlib)
+  add_library(Dep::zlib INTERFACE IMPORTED)
+  target_link_libraries(Dep::zlib INTERFACE ZLIB::ZLIB)
+endif()

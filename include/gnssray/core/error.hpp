@@ -1,0 +1,49 @@
+#pragma once
+// The library's one exception root and the cases callers need to tell apart. The library
+// never prints; the gnssray command catches these and maps them to exit codes.
+
+#include <cstdint>
+#include <stdexcept>
+#include <string>
+
+namespace gnssray {
+
+/// Root of every exception gnssray throws.
+class Error : public std::runtime_error {
+public:
+  explicit Error(const std::string& message) : std::runtime_error(message) {}
+};
+
+/// Bad input data: a file that cannot be read or does not follow its format. The message
+/// names the file, the line or record when there is one, and what was expected.
+class InputError : public Error {
+public:
+  /// @param file  path of the offending file ("" when the input is not a file)
+  /// @param line  1-based line or record number, 0 when not applicable
+  /// @param what  what was wrong and what was expected
+  InputError(std::string file, std::uint64_t line, const std::string& what);
+  explicit InputError(const std::string& what) : InputError("", 0, what) {}
+
+  const std::string& file() const noexcept { return m_file; }
+  std::uint64_t line() const noexcept { return m_line; }
+
+private:
+  std::string m_file;
+  std::uint64_t m_line = 0;
+};
+
+/// A request the library cannot honour with the data it has: a time outside the orbit
+/// coverage, a grid that would not fit in memory, too few satellites for a solution.
+class ProcessingError : public Error {
+public:
+  explicit ProcessingError(const std::string& message) : Error(message) {}
+};
+
+/// A malformed parameter value given by the user (bad time string, unknown model name).
+/// The command line maps this to exit code 2.
+class UsageError : public Error {
+public:
+  explicit UsageError(const std::string& message) : Error(message) {}
+};
+
+} // namespace gnssray

@@ -1,0 +1,48 @@
+#pragma once
+// File helpers shared by every reader and writer: whole-file reads that understand gzip, and
+// atomic writes (a temporary file renamed into place, so no output is ever half-written).
+
+#include <cstdint>
+#include <filesystem>
+#include <fstream>
+#include <functional>
+#include <string>
+
+namespace gnssray {
+
+/// Reads a whole file into memory, inflating it when it is gzip-compressed (detected by its
+/// magic bytes, not its name). Throws InputError naming the file when it cannot be opened, is
+/// a directory, or is a corrupt gzip stream.
+std::string readTextFile(const std::filesystem::path& path);
+
+/// Writes a file atomically: the content goes to a temporary file in the same folder, which is
+/// renamed over `path` only when commit() is called after everything was written and flushed.
+/// Destroyed without commit(), it removes the temporary file and leaves `path` untouched.
+class AtomicFile {
+public:
+  explicit AtomicFile(std::filesystem::path path, bool binary = false);
+  AtomicFile(const AtomicFile&) = delete;
+  AtomicFile& operator=(const AtomicFile&) = delete;
+  ~AtomicFile();
+
+  std::ofstream& stream() { return m_stream; }
+  /// Flushes, checks for write errors (disk full) and renames into place. Throws Error.
+  void commit();
+
+  const std::filesystem::path& path() const { return m_path; }
+
+private:
+  std::filesystem::path m_path;
+  std::filesystem::path m_tmp;
+  std::ofstream m_stream;
+  bool m_committed = false;
+};
+
+/// Writes `content` to `path` atomically.
+void writeFileAtomic(const std::filesystem::path& path, const std::string& content);
+
+/// Progress of long work: called with the amount done and the total (same unit, e.g. points
+/// or estimates). The library calls it from one thread at a time; it may be empty.
+using ProgressFn = std::function<void(std::uint64_t done, std::uint64_t total)>;
+
+} // namespace gnssray

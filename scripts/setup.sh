@@ -1,0 +1,64 @@
+#!/usr/bin/env bash
+# Installs everything gnssray needs on Debian 12, as root. Idempotent: packages already
+# present are left alone, and a second run changes nothing.
+set -euo pipefail
+
+packages=(
+  build-essential cmake ninja-build pkg-config git ca-certificates curl
+  libeigen3-dev libgeographiclib-dev geographiclib-tools
+  libproj-dev proj-data proj-bin
+  libpcl-dev libvtk9-dev
+  liboctomap-dev
+  libembree-dev libtbb-dev
+  zlib1g-dev
+  libgtest-dev libgmock-dev googletest libbenchmark-dev
+  clang clang-format libclang-rt-14-dev
+  python3 python3-numpy
+)
+
+missing=()
+for p in "${packages[@]}"; do
+  if ! dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed"; then
+    missing+=("$p")
+  fi
+done
+
+if ((${#missing[@]})); then
+  echo "setup: installing ${missing[*]}" >&2
+  export DEBIAN_FRONTEND=noninteractive
+  apt-get update -qq
+  apt-get install -y -qq --no-install-recommends "${missing[@]}"
+else
+  echo "setup: all Debian packages present" >&2
+fi
+
+# LAZ support is built from the Rust crate `laz` by cargo. Debian's cargo (0.66) cannot use
+# the crates.io sparse index, so prefer a rustup toolchain (1.68+) when one is on the machine,
+# and install one through rustup from Debian otherwise.
+cargo_ok() {
+  local c="$1"
+  command -v "$c" >/dev/null 2>&1 || return 1
+  local v
+  v=$("$c" --version 2>/dev/null | awk '{print $2}')
+  local major minor
+  major=${v%%.*}
+  minor=${v#*.}
+  minor=${minor%%.*}
+  [[ "$major" -gt 1 || ( "$major" -eq 1 && "$minor" -ge 68 ) ]]
+}
+export PATH="$HOME/.cargo/bin:$PATH"
+if cargo_ok cargo; then
+  echo "setup: using $(cargo --version)" >&2
+else
+  echo "setup: no cargo >= 1.68 found; installing rustup from Debian" >&2
+  if ! command -v rustup >/dev/null 2>&1; then
+    export DEBIAN_FRONTEND=noninteractive
+    apt-get update -qq
+    apt-get install -y -qq --no-install-recommends rustup || true
+  fi
+  if command -v rustup >/dev/null 2>&1; then
+    rustup default stable
+  else
+    echo "setup: warning: no usable cargo; configure with -DGNSSRAY_WITH_LAZ=OFF" >&2
+  fi
+fi

@@ -1,0 +1,119 @@
+#include "gnssray/core/io.hpp"
+
+#include "gnssray/core/error.hpp"
+
+#include <zlib.h>
+
+#include <array>
+#include <cerrno>
+#include <cstring>
+#include <random>
+#include <system_error>
+
+namespace gnssray {
+
+namespace fs = std::filesystem;
+
+std::string readTextFile(const fs::path& path) {
+  std::error_code ec;
+  if (fs::is_directory(path, ec)) {
+    throw InputError(path.string(), 0, "is a directory, expected a file");
+  }
+  std::ifstream in(path, std::ios::binary);
+  if (!in) {
+    throw InputError(path.string(), 0, std::string("cannot open: ") + std::strerror(errno));
+  }
+  std::string raw((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  if (in.bad()) {
+    throw InputError(path.string(), 0, "read error");
+  }
+  const bool gz =
+      raw.size() >= 2 && static_cast<unsigned char>(raw[0]) == 0x1f && static_cast<unsigned char>(raw[1]) == 0x8b;
+  if (!gz) {
+    return raw;
+  }
+  z_stream zs{};
+  // 16 + MAX_WBITS: gzip wrapper; concatenated members are handled by the reset loop below.
+  if (inflateInit2(&zs, 16 + MAX_WBITS) != Z_OK) {
+    throw InputError(path.string(), 0, "cannot initialise gzip decoder");
+  }
+  std::string out;
+  std::array<char, 1 << 16> buf{};
+  zs.next_in = reinterpret_cast<Bytef*>(raw.data());
+  zs.avail_in = static_cast<uInt>(raw.size());
+  int rc = Z_OK;
+  while (true) {
+    zs.next_out = reinterpret_cast<Bytef*>(buf.data());
+    zs.avail_out = static_cast<uInt>(buf.size());
+    rc = inflate(&zs, Z_NO_FLUSH);
+    out.append(buf.data(), buf.size() - zs.avail_out);
+    if (rc == Z_STREAM_END) {
+      if (zs.avail_in == 0) {
+        break;
+      }
+      inflateReset(&zs);
+      continue;
+    }
+    if (rc != Z_OK) {
+      break;
+    }
+    if (zs.avail_in == 0 && zs.avail_out != 0) {
+      rc = Z_DATA_ERROR; // input ended inside a member
+      break;
+    }
+  }
+  inflateEnd(&zs);
+  if (rc != Z_STREAM_END) {
+    throw InputError(path.string(), 0, "corrupt or truncated gzip data");
+  }
+  return out;
+}
+
+AtomicFile::AtomicFile(fs::path path, bool binary) : m_path(std::move(path)) {
+  std::random_device rd;
+  const auto tag = std::to_string(rd()) + std::to_string(rd());
+  m_tmp = m_path;
+  m_tmp += ".tmp-" + tag;
+  auto mode = std::ios::out | std::ios::trunc;
+  if (binary) {
+    mode |= std::ios::binary;
+  }
+  m_stream.open(m_tmp, mode);
+  if (!m_stream) {
+    throw Error(m_path.string() + ": cannot create output file: " + std::strerror(errno));
+  }
+}
+
+AtomicFile::~AtomicFile() {
+  if (!m_committed) {
+    m_stream.close();
+    std::error_code ec;
+    fs::remove(m_tmp, ec);
+  }
+}
+
+void AtomicFile::commit() {
+  m_stream.flush();
+  if (!m_stream) {
+    throw Error(m_path.string() + ": write failed (disk full?)");
+  }
+  m_stream.close();
+  if (m_stream.fail()) {
+    throw Error(m_path.string() + ": write failed while closing");
+  }
+  std::error_code ec;
+  fs::rename(m_tmp, m_path, ec);
+  if (ec) {
+    fs::remove(m_tmp, ec);
+    throw Error(m_path.string() + ": cannot rename temporary file into place: " + ec.message());
+  }
+  m_committed = true;
+}
+
+void writeFileAtomic(const fs::path& path, const std::string& content) {
+  AtomicFile f(path, true);
+  f.stream().write(content.data(), static_cast<std::streamsize>(content.size()));
+  f.commit();
+}
+
+} // namespace gnssray

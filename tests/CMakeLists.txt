@@ -1,0 +1,45 @@
+# One GoogleTest executable per module (tests/<module>/*.cpp), labelled "unit"; tests that read
+# ../shared/data are labelled "data" by the test itself skipping when the folder is absent.
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+# Real public data lives beside the repository, never inside it.
+get_filename_component(GNSSRAY_SHARED_DATA_DIR ${PROJECT_SOURCE_DIR}/../shared/data ABSOLUTE)
+set(GNSSRAY_TEST_DATA_DIR ${CMAKE_CURRENT_SOURCE_DIR}/data)
+set(GNSSRAY_CLI_PATH $<TARGET_FILE:gnssray_cli>)
+configure_file(test_config.hpp.in ${CMAKE_CURRENT_BINARY_DIR}/gen/test_config.hpp @ONLY)
+
+add_library(gnssray_testsupport INTERFACE)
+target_include_directories(gnssray_testsupport INTERFACE ${CMAKE_CURRENT_BINARY_DIR}/gen ${CMAKE_CURRENT_SOURCE_DIR})
+
+set(GNSSRAY_TEST_MODULES core time geodesy orbits nav lidar voxel raycast forecast)
+foreach(module IN LISTS GNSSRAY_TEST_MODULES)
+  file(GLOB test_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${module}/*.cpp)
+  if(NOT test_sources)
+    continue()
+  endif()
+  add_executable(test_${module} ${test_sources})
+  target_compile_options(test_${module} PRIVATE ${GNSSRAY_WARNINGS})
+  target_link_libraries(test_${module} PRIVATE gnssray::gnssray gnssray_testsupport GTest::gtest GTest::gtest_main)
+  target_include_directories(test_${module} PRIVATE ${PROJECT_SOURCE_DIR}/src)
+  if(TARGET gnssray_cli)
+    add_dependencies(test_${module} gnssray_cli)
+    target_compile_definitions(test_${module} PRIVATE GNSSRAY_CLI="$<TARGET_FILE:gnssray_cli>")
+  endif()
+  gtest_discover_tests(test_${module} PROPERTIES LABELS "unit;${module}" DISCOVERY_TIMEOUT 60)
+endforeach()
+
+if(TARGET gnssray_cli)
+  include(${CMAKE_CURRENT_SOURCE_DIR}/cli/cli_tests.cmake)
+endif()
+
+# Consumer: a tiny project built against the installed package with find_package(gnssray).
+add_test(NAME consumer_install
+  COMMAND ${CMAKE_COMMAND} --install ${PROJECT_BINARY_DIR} --prefix ${CMAKE_CURRENT_BINARY_DIR}/consumer-prefix)
+set_tests_properties(consumer_install PROPERTIES FIXTURES_SETUP consumer LABELS "package")
+add_test(NAME consumer_build
+  COMMAND ${CMAKE_CTEST_COMMAND} --build-and-test ${CMAKE_CURRENT_SOURCE_DIR}/consumer
+    ${CMAKE_CURRENT_BINARY_DIR}/consumer-build --build-generator ${CMAKE_GENERATOR}
+    --build-options -DCMAKE_PREFIX_PATH=${CMAKE_CURRENT_BINARY_DIR}/consumer-prefix -DCMAKE_BUILD_TYPE=${CMAKE_BUILD_TYPE}
+    --test-command gnssray_consumer)
+set_tests_properties(consumer_build PROPERTIES FIXTURES_REQUIRED consumer LABELS "package")

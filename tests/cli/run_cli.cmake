@@ -1,0 +1,10 @@
+# Runs one CLI case for ctest: EXE, ARGS (a ;-list), EXPECT (exit code), REGEX (may be empty).
+execute_process(COMMAND ${EXE} ${ARGS} RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
+if(NOT rc STREQUAL "${EXPECT}")
+  message(FATAL_ERROR "exit code ${rc}, expected ${EXPECT}\nstdout:\n${out}\nstderr:\n${err}")
+endif()
+if(NOT "${REGEX}" STREQUAL "")
+  if(NOT "${out}${err}" MATCHES "${REGEX}")
+    message(FATAL_ERROR "output does not match '${REGEX}'\nstdout:\n${out}\nstderr:\n${err}")
+  endif()
+endif()

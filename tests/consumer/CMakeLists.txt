@@ -1,0 +1,5 @@
+cmake_minimum_required(VERSION 3.20)
+project(gnssray_consumer LANGUAGES C CXX)
+find_package(gnssray REQUIRED)
+add_executable(gnssray_consumer main.cpp)
+target_link_libraries(gnssray_consumer PRIVATE gnssray::gnssray)

@@ -1,0 +1,61 @@
+#include "gnssray/core/error.hpp"
+#include "gnssray/core/io.hpp"
+#include "gnssray/core/text.hpp"
+
+#include <gtest/gtest.h>
+
+#include <clocale>
+#include <filesystem>
+#include <fstream>
+
+using namespace gnssray;
+
+TEST(Text, ParseDoubleStrict) {
+  EXPECT_EQ(parseDouble(" 12.5 "), 12.5);
+  EXPECT_EQ(parseDouble("-1.5e3"), -1500.0);
+  EXPECT_EQ(parseDouble("+3"), 3.0);
+  EXPECT_EQ(parseDouble("0.1D+01"), 1.0);
+  EXPECT_FALSE(parseDouble(""));
+  EXPECT_FALSE(parseDouble("1.2.3"));
+  EXPECT_FALSE(parseDouble("12a"));
+  EXPECT_FALSE(parseDouble("1,5"));
+  EXPECT_FALSE(parseDouble("+-1"));
+  EXPECT_EQ(parseInt(" 42"), 42);
+  EXPECT_FALSE(parseInt("4.2"));
+}
+
+TEST(Text, LocaleIndependent) {
+  // Under a decimal-comma locale (where installed) parsing and printing are unchanged.
+  const char* old = std::setlocale(LC_ALL, nullptr);
+  const std::string saved = old ? old : "C";
+  if (!std::setlocale(LC_ALL, "de_DE.UTF-8")) {
+    GTEST_SKIP() << "de_DE.UTF-8 locale not installed";
+  }
+  EXPECT_EQ(parseDouble("12.5"), 12.5);
+  EXPECT_EQ(formatFixed(12.5, 2), "12.50");
+  std::setlocale(LC_ALL, saved.c_str());
+}
+
+TEST(Text, FormatFixedNoNegativeZero) {
+  EXPECT_EQ(formatFixed(-0.0001, 2), "0.00");
+  EXPECT_EQ(formatFixed(-1.005, 1), "-1.0");
+}
+
+TEST(Io, AtomicFileLeavesNothingOnFailure) {
+  const auto dir = std::filesystem::temp_directory_path() / "gnssray_atomic_test";
+  std::filesystem::create_directories(dir);
+  const auto target = dir / "out.txt";
+  std::filesystem::remove(target);
+  {
+    AtomicFile f(target);
+    f.stream() << "partial";
+    // destroyed without commit: as if an exception unwound the writer
+  }
+  EXPECT_FALSE(std::filesystem::exists(target));
+  EXPECT_TRUE(std::filesystem::is_empty(dir));
+  writeFileAtomic(target, "done\n");
+  EXPECT_EQ(readTextFile(target), "done\n");
+  EXPECT_THROW(readTextFile(dir), InputError);
+  EXPECT_THROW(readTextFile(dir / "missing"), InputError);
+  std::filesystem::remove_all(dir);
+}
