@@ -1,6 +1,6 @@
 # One static library; each module is a folder of sources under src/<module>/ with its public
 # header in include/gnssray/<module>/. New files in a module folder are picked up by the glob.
-set(GNSSRAY_MODULES core time geodesy orbits nav lidar voxel raycast forecast)
+set(GNSSRAY_MODULES core time geodesy orbits nav lidar voxel raycast scene forecast)
 
 set(GNSSRAY_SOURCES)
 foreach(module IN LISTS GNSSRAY_MODULES)

@@ -12,7 +12,7 @@ configure_file(test_config.hpp.in ${CMAKE_CURRENT_BINARY_DIR}/gen/test_config.hp
 add_library(gnssray_testsupport INTERFACE)
 target_include_directories(gnssray_testsupport INTERFACE ${CMAKE_CURRENT_BINARY_DIR}/gen ${CMAKE_CURRENT_SOURCE_DIR})
 
-set(GNSSRAY_TEST_MODULES core time geodesy orbits nav lidar voxel raycast forecast)
+set(GNSSRAY_TEST_MODULES core time geodesy orbits nav lidar voxel raycast scene forecast)
 foreach(module IN LISTS GNSSRAY_TEST_MODULES)
   file(GLOB test_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${module}/*.cpp)
   if(NOT test_sources)
