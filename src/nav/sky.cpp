@@ -1,0 +1,77 @@
+#include "gnssray/nav/sky.hpp"
+
+#include "gnssray/core/error.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace gnssray {
+
+void validateSystems(const std::string& systems) {
+  if (systems.empty()) {
+    throw UsageError("empty system list, expected letters of " + std::string(kKnownSystems));
+  }
+  for (char c : systems) {
+    if (kKnownSystems.find(c) == std::string_view::npos) {
+      throw UsageError(std::string("unknown GNSS system letter '") + c + "', expected letters of " +
+                       std::string(kKnownSystems) +
+                       " (G GPS, R GLONASS, E Galileo, C BeiDou, J QZSS, I NavIC, S SBAS)");
+    }
+  }
+}
+
+std::vector<SatelliteView> visibleSatellites(const Ephemeris& eph, const Eigen::Vector3d& receiverEcef, GpsTime t,
+                                             const SkyOptions& opts) {
+  requireCoverage(eph, t, t);
+  const EnuFrame frame(ecefToGeodetic(receiverEcef));
+  const TimeSpan cov = eph.coverage();
+  std::vector<SatelliteView> out;
+  for (const SatId& sat : eph.satellites()) {
+    if (opts.systems.find(sat.system) == std::string::npos) {
+      continue;
+    }
+    const auto now = eph.state(sat, t);
+    if (!now) {
+      continue;
+    }
+    SatelliteView v;
+    v.sat = sat;
+    v.ecefAtT = now->positionM;
+    v.apparentEcef = now->positionM;
+    if (opts.lightTime) {
+      // Fixed-point iteration on the travel time: converges to well below a nanosecond in three
+      // steps because the satellite moves at ~1e-5 c.
+      double tau = (now->positionM - receiverEcef).norm() / kSpeedOfLight;
+      bool ok = true;
+      for (int iter = 0; iter < 3; ++iter) {
+        const GpsTime tx = t - tau;
+        if (!cov.contains(tx)) {
+          // Placing the satellite would need the orbit before its first epoch: say so rather
+          // than extrapolate or silently drop the satellite.
+          throw ProcessingError("time " + formatIso8601Utc(t, 3) + " minus the signal travel time (" +
+                                std::to_string(tau) + " s) is before the orbit coverage starting " +
+                                formatIso8601Utc(cov.first, 3) + "; ask for a later time or use --no-light-time");
+        }
+        const auto s = eph.state(sat, tx);
+        if (!s) {
+          ok = false;
+          break;
+        }
+        v.apparentEcef = rotateEarthFrame(s->positionM, kEarthRotationRate * tau);
+        tau = (v.apparentEcef - receiverEcef).norm() / kSpeedOfLight;
+      }
+      if (!ok) {
+        continue;
+      }
+      v.lightTimeS = tau;
+    }
+    v.look = lookAngles(frame, v.apparentEcef);
+    if (v.look.elevationDeg < opts.elevationMaskDeg) {
+      continue;
+    }
+    out.push_back(v);
+  }
+  return out;
+}
+
+} // namespace gnssray
