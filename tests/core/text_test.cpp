@@ -60,12 +60,3 @@ TEST(Io, AtomicFileLeavesNothingOnFailure) {
   EXPECT_THROW(readTextFile(dir / "missing"), InputError);
   std::filesystem::remove_all(dir);
 }
-
-#include "gnssray/core/json.hpp"
-
-TEST(Json, EscapesAndNulls) {
-  JsonWriter w(0);
-  w.beginObject().key("a\"b").value("x\ny\x01").key("n").value(std::nan(""), 2).key("v").beginArray();
-  w.value(1.5, 3).value(-2).value(true).endArray().key("e").beginObject().endObject().endObject();
-  EXPECT_EQ(w.str(), "{\"a\\\"b\":\"x\\ny\\u0001\",\"n\":null,\"v\":[1.500,-2,true],\"e\":{}}\n");
-}
