@@ -21,7 +21,7 @@ write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/gnssrayConfigVersio
 # The dependency wrappers are installed beside the config, which includes them: the static
 # library's link interface names Dep:: targets that the consumer must be able to resolve.
 file(GLOB GNSSRAY_DEP_FILES ${CMAKE_CURRENT_SOURCE_DIR}/cmake/*.cmake)
-list(FILTER GNSSRAY_DEP_FILES EXCLUDE REGEX "gnssray_install\\.cmake$")
+list(FILTER GNSSRAY_DEP_FILES EXCLUDE REGEX "(gnssray_install|embed_text)\\.cmake$")
 install(FILES ${CMAKE_CURRENT_BINARY_DIR}/gnssrayConfig.cmake
   ${CMAKE_CURRENT_BINARY_DIR}/gnssrayConfigVersion.cmake
   ${GNSSRAY_DEP_FILES}

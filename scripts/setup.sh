@@ -15,6 +15,7 @@ packages=(
   clang clang-format libclang-rt-14-dev
   python3 python3-numpy
   locales
+  chromium
 )
 
 missing=()

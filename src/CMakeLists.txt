@@ -23,3 +23,12 @@ set_target_properties(gnssray PROPERTIES EXPORT_NAME gnssray)
 
 configure_file(${CMAKE_CURRENT_SOURCE_DIR}/gnssray_version.h.in ${CMAKE_CURRENT_BINARY_DIR}/gnssray_version.h @ONLY)
 target_include_directories(gnssray PRIVATE ${CMAKE_CURRENT_BINARY_DIR})
+
+# The forecast viewer page is kept as a plain HTML file and embedded as a string at build time.
+set(GNSSRAY_VIEWER_HTML ${CMAKE_CURRENT_SOURCE_DIR}/forecast/viewer.html)
+set(GNSSRAY_VIEWER_CPP ${CMAKE_CURRENT_BINARY_DIR}/viewer_html.cpp)
+add_custom_command(OUTPUT ${GNSSRAY_VIEWER_CPP}
+  COMMAND ${CMAKE_COMMAND} -DIN=${GNSSRAY_VIEWER_HTML} -DOUT=${GNSSRAY_VIEWER_CPP} -P ${PROJECT_SOURCE_DIR}/cmake/embed_text.cmake
+  DEPENDS ${GNSSRAY_VIEWER_HTML} ${PROJECT_SOURCE_DIR}/cmake/embed_text.cmake
+  COMMENT "Embedding the forecast viewer page")
+target_sources(gnssray PRIVATE ${GNSSRAY_VIEWER_CPP})

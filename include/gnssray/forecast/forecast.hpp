@@ -9,6 +9,8 @@
 
 #include <array>
 #include <cstdint>
+#include <limits>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -20,14 +22,14 @@ enum class ForecastClass : std::uint8_t { Red, Yellow, Green, Grey };
 std::string_view forecastClassName(ForecastClass c); ///< "red", "yellow", "green", "grey"
 
 struct ClassThresholds {
-  int redMax = 5;     ///< 0-5 usable: red
-  int yellowMax = 8;  ///< 6-8: yellow
-  int greenMax = 11;  ///< 9-11: green; 12 and more: grey
+  int redMax = 5;    ///< 0-5 usable: red
+  int yellowMax = 8; ///< 6-8: yellow
+  int greenMax = 11; ///< 9-11: green; 12 and more: grey
   ForecastClass classify(int usable) const {
-    return usable <= redMax ? ForecastClass::Red
+    return usable <= redMax      ? ForecastClass::Red
            : usable <= yellowMax ? ForecastClass::Yellow
-           : usable <= greenMax ? ForecastClass::Green
-                                : ForecastClass::Grey;
+           : usable <= greenMax  ? ForecastClass::Green
+                                 : ForecastClass::Grey;
   }
 };
 
@@ -60,14 +62,62 @@ struct Estimate {
 struct PointSummary {
   int minUsable = 0;
   double meanUsable = 0;
-  double fractionAtLeastN = 0;     ///< epochs with usable >= availability.minUsable
-  double fractionHdopBelow = 0;    ///< epochs with HDOP < availability.hdopMax (availability)
-  std::size_t worstTimeIndex = 0;  ///< first epoch with the fewest usable satellites
+  double fractionAtLeastN = 0;    ///< epochs with usable >= availability.minUsable
+  double fractionHdopBelow = 0;   ///< epochs with HDOP < availability.hdopMax (availability)
+  std::size_t worstTimeIndex = 0; ///< first epoch with the fewest usable satellites
 };
 
 struct AvailabilityCriteria {
-  int minUsable = 4;      ///< satellites needed for a fix (N)
-  double hdopMax = 10.0;  ///< HDOP threshold of availability (paper 003: HDOP < 10)
+  int minUsable = 4;     ///< satellites needed for a fix (N)
+  double hdopMax = 10.0; ///< HDOP threshold of availability (paper 003: HDOP < 10)
 };
+
+/// Everything a forecast computed, in the order of its inputs. Estimates are indexed
+/// [(waypoint * altitudes + altitude) * times + time].
+struct ForecastResult {
+  Plan plan;
+  std::vector<double> altitudesM; ///< as requested, in `altitudeMode`
+  AltitudeMode altitudeMode = AltitudeMode::Agl;
+  std::vector<GpsTime> times;
+  SkyOptions sky;
+  std::string modelDescription;
+  std::string orbitDescription;
+  std::string mapDescription;
+  bool approximate = false; ///< nominal orbits were used
+  ClassThresholds thresholds;
+  AvailabilityCriteria availability;
+  /// Ellipsoidal height (m) of each (waypoint, altitude): [waypoint * altitudes + altitude].
+  std::vector<double> heightsM;
+  std::vector<Estimate> estimates;
+  /// Per-estimate satellites, same indexing as estimates; empty when sky plots were not kept.
+  std::vector<std::vector<SatOutcome>> skies;
+  /// Outline of the map's footprint (latitude, longitude in degrees), for plan views.
+  std::vector<std::pair<double, double>> footprintLatLon;
+
+  std::size_t pointIndex(std::size_t waypoint, std::size_t altitude) const {
+    return waypoint * altitudesM.size() + altitude;
+  }
+  std::size_t index(std::size_t waypoint, std::size_t altitude, std::size_t time) const {
+    return pointIndex(waypoint, altitude) * times.size() + time;
+  }
+  const Estimate& at(std::size_t waypoint, std::size_t altitude, std::size_t time) const {
+    return estimates[index(waypoint, altitude, time)];
+  }
+};
+
+/// Summaries per (waypoint, altitude), indexed like heightsM.
+std::vector<PointSummary> summarize(const ForecastResult& result);
+
+/// Along an ordered plan: for each altitude, the first waypoint (in path order) where the fix is
+/// lost at any epoch (usable < minUsable or HDOP not below hdopMax), with that epoch; nullopt
+/// when the fix holds everywhere.
+struct FixLoss {
+  std::size_t waypoint = 0;
+  std::size_t time = 0;
+};
+std::vector<std::optional<FixLoss>> firstFixLoss(const ForecastResult& result);
+
+/// True when an estimate meets the availability criteria (a fix with HDOP below the threshold).
+bool hasFix(const Estimate& e, const AvailabilityCriteria& criteria);
 
 } // namespace gnssray

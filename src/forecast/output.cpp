@@ -1,0 +1,225 @@
+#include "gnssray/forecast/output.hpp"
+
+#include "gnssray/core/error.hpp"
+#include "gnssray/core/io.hpp"
+#include "gnssray/core/json.hpp"
+#include "gnssray/core/text.hpp"
+#include "gnssray/geodesy/geoid.hpp"
+
+#include <cmath>
+
+namespace gnssray {
+
+namespace {
+
+std::string num(double v, int decimals) { return std::isfinite(v) ? formatFixed(v, decimals) : "NaN"; }
+
+std::string csvField(const std::string& s) {
+  if (s.find_first_of(",\"\n") == std::string::npos) {
+    return s;
+  }
+  std::string out = "\"";
+  for (char c : s) {
+    out += c == '"' ? std::string("\"\"") : std::string(1, c);
+  }
+  return out + "\"";
+}
+
+std::string xmlEscape(const std::string& s) {
+  std::string out;
+  for (char c : s) {
+    switch (c) {
+    case '&': out += "&amp;"; break;
+    case '<': out += "&lt;"; break;
+    case '>': out += "&gt;"; break;
+    case '"': out += "&quot;"; break;
+    default: out += c;
+    }
+  }
+  return out;
+}
+
+std::vector<char> requestedSystems(const ForecastResult& r) {
+  std::vector<char> out;
+  for (char c : kKnownSystems) {
+    if (r.sky.systems.find(c) != std::string::npos) {
+      out.push_back(c);
+    }
+  }
+  return out;
+}
+
+std::size_t systemSlot(char c) { return kKnownSystems.find(c); }
+
+} // namespace
+
+std::string forecastCsv(const ForecastResult& r) {
+  const auto systems = requestedSystems(r);
+  std::string out = "waypoint,lat_deg,lon_deg,alt_m,height_m,time,n_above_mask,n_clear,n_attenuated,n_blocked,n_usable,"
+                    "gdop,pdop,hdop,vdop,class";
+  for (char c : systems) {
+    out += std::string(",n_above_") + c;
+  }
+  out += "\n";
+  std::vector<std::string> timeText;
+  for (const auto& t : r.times) {
+    timeText.push_back(formatIso8601Utc(t));
+  }
+  for (std::size_t w = 0; w < r.plan.waypoints.size(); ++w) {
+    const auto& wp = r.plan.waypoints[w];
+    const std::string head =
+        csvField(wp.name) + "," + formatFixed(wp.latDeg, 8) + "," + formatFixed(wp.lonDeg, 8) + ",";
+    for (std::size_t a = 0; a < r.altitudesM.size(); ++a) {
+      const std::string alt =
+          formatFixed(r.altitudesM[a], 2) + "," + formatFixed(r.heightsM[r.pointIndex(w, a)], 3) + ",";
+      for (std::size_t t = 0; t < r.times.size(); ++t) {
+        const Estimate& e = r.at(w, a, t);
+        out += head + alt + timeText[t] + "," + std::to_string(e.aboveMask) + "," + std::to_string(e.clear) + "," +
+               std::to_string(e.attenuated) + "," + std::to_string(e.blocked) + "," + std::to_string(e.usable) + "," +
+               num(e.gdop, 3) + "," + num(e.pdop, 3) + "," + num(e.hdop, 3) + "," + num(e.vdop, 3) + "," +
+               std::string(forecastClassName(e.cls));
+        for (char c : systems) {
+          out += "," + std::to_string(e.aboveMaskBySystem[systemSlot(c)]);
+        }
+        out += "\n";
+      }
+    }
+  }
+  return out;
+}
+
+std::string summaryCsv(const ForecastResult& r) {
+  const auto sums = summarize(r);
+  const auto n = std::to_string(r.availability.minUsable);
+  const auto h = formatFixed(r.availability.hdopMax, 1);
+  std::string out = "waypoint,lat_deg,lon_deg,alt_m,height_m,min_usable,mean_usable,frac_usable_ge_" + n +
+                    ",frac_hdop_lt_" + h + ",worst_time\n";
+  for (std::size_t w = 0; w < r.plan.waypoints.size(); ++w) {
+    const auto& wp = r.plan.waypoints[w];
+    for (std::size_t a = 0; a < r.altitudesM.size(); ++a) {
+      const auto& s = sums[r.pointIndex(w, a)];
+      out += csvField(wp.name) + "," + formatFixed(wp.latDeg, 8) + "," + formatFixed(wp.lonDeg, 8) + "," +
+             formatFixed(r.altitudesM[a], 2) + "," + formatFixed(r.heightsM[r.pointIndex(w, a)], 3) + "," +
+             std::to_string(s.minUsable) + "," + formatFixed(s.meanUsable, 3) + "," +
+             formatFixed(s.fractionAtLeastN, 4) + "," + formatFixed(s.fractionHdopBelow, 4) + "," +
+             (r.times.empty() ? std::string() : formatIso8601Utc(r.times[s.worstTimeIndex])) + "\n";
+    }
+  }
+  return out;
+}
+
+std::string forecastGeoJson(const ForecastResult& r) {
+  JsonWriter w(0);
+  const auto sums = summarize(r);
+  w.beginObject().key("type").value("FeatureCollection");
+  w.key("properties").beginObject();
+  w.key("orbits").value(r.orbitDescription).key("approximate").value(r.approximate);
+  w.key("model").value(r.modelDescription).key("map").value(r.mapDescription);
+  w.key("altitude_mode").value(altitudeModeName(r.altitudeMode));
+  w.key("times").beginArray();
+  for (const auto& t : r.times) {
+    w.value(formatIso8601Utc(t));
+  }
+  w.endArray().endObject();
+  w.key("features").beginArray();
+  for (std::size_t i = 0; i < r.plan.waypoints.size(); ++i) {
+    const auto& wp = r.plan.waypoints[i];
+    for (std::size_t a = 0; a < r.altitudesM.size(); ++a) {
+      const std::size_t p = r.pointIndex(i, a);
+      w.beginObject().key("type").value("Feature");
+      w.key("geometry").beginObject().key("type").value("Point").key("coordinates").beginArray();
+      w.value(wp.lonDeg, 8).value(wp.latDeg, 8).value(r.heightsM[p], 3).endArray().endObject();
+      w.key("properties").beginObject();
+      w.key("waypoint").value(wp.name).key("alt_m").value(r.altitudesM[a], 2).key("height_m").value(r.heightsM[p], 3);
+      w.key("min_usable").value(sums[p].minUsable).key("mean_usable").value(sums[p].meanUsable, 3);
+      w.key("availability").value(sums[p].fractionHdopBelow, 4);
+      const auto series = [&](const char* key, auto get) {
+        w.key(key).beginArray();
+        for (std::size_t t = 0; t < r.times.size(); ++t) {
+          get(r.at(i, a, t));
+        }
+        w.endArray();
+      };
+      series("n_usable", [&](const Estimate& e) { w.value(static_cast<int>(e.usable)); });
+      series("n_above_mask", [&](const Estimate& e) { w.value(static_cast<int>(e.aboveMask)); });
+      series("n_blocked", [&](const Estimate& e) { w.value(static_cast<int>(e.blocked)); });
+      series("hdop", [&](const Estimate& e) { w.value(static_cast<double>(e.hdop), 3); });
+      series("class", [&](const Estimate& e) { w.value(forecastClassName(e.cls)); });
+      w.endObject().endObject();
+    }
+  }
+  w.endArray().endObject();
+  return w.str();
+}
+
+std::string forecastKml(const ForecastResult& r) {
+  std::string out = "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n<kml xmlns=\"http://www.opengis.net/kml/2.2\">\n"
+                    "<Document>\n<name>gnssray forecast</name>\n";
+  out += "<description>" + xmlEscape(r.orbitDescription + "; " + r.modelDescription) +
+         (r.approximate ? " (APPROXIMATE: nominal constellation)" : "") + "</description>\n";
+  // KML colours are aabbggrr.
+  const std::pair<const char*, const char*> styles[] = {
+      {"red", "ff2827d6"}, {"yellow", "ff00ddff"}, {"green", "ff2ca02c"}, {"grey", "ff8c8c8c"}};
+  for (const auto& [name, colour] : styles) {
+    out += std::string("<Style id=\"") + name + "\"><IconStyle><color>" + colour +
+           "</color><scale>0.8</scale><Icon><href>http://maps.google.com/mapfiles/kml/shapes/shaded_dot.png</href>"
+           "</Icon></IconStyle><LineStyle><color>" +
+           colour + "</color><width>2</width></LineStyle></Style>\n";
+  }
+  const double step = r.times.size() > 1 ? r.times[1] - r.times[0] : 0.0;
+  for (std::size_t w = 0; w < r.plan.waypoints.size(); ++w) {
+    const auto& wp = r.plan.waypoints[w];
+    double undulation = 0.0;
+    try {
+      undulation = GeoidGrid::egm96().undulationM(wp.latDeg, wp.lonDeg);
+    } catch (const Error&) {
+      undulation = 0.0; // without the grid, heights are written as ellipsoidal (documented)
+    }
+    for (std::size_t a = 0; a < r.altitudesM.size(); ++a) {
+      const double msl = r.heightsM[r.pointIndex(w, a)] - undulation;
+      out += "<Folder><name>" + xmlEscape(wp.name) + " " + formatFixed(r.altitudesM[a], 1) + " m " +
+             std::string(altitudeModeName(r.altitudeMode)) + "</name>\n";
+      for (std::size_t t = 0; t < r.times.size(); ++t) {
+        const Estimate& e = r.at(w, a, t);
+        out += "<Placemark><name>" + std::to_string(e.usable) + "</name>";
+        if (step > 0) {
+          out += "<TimeSpan><begin>" + formatIso8601Utc(r.times[t]) + "</begin><end>" +
+                 formatIso8601Utc(r.times[t] + step) + "</end></TimeSpan>";
+        } else {
+          out += "<TimeStamp><when>" + formatIso8601Utc(r.times[t]) + "</when></TimeStamp>";
+        }
+        out += "<styleUrl>#" + std::string(forecastClassName(e.cls)) + "</styleUrl><description>" +
+               std::to_string(e.usable) + " usable of " + std::to_string(e.aboveMask) + " above the mask, HDOP " +
+               num(e.hdop, 2) +
+               "</description><Point><extrude>1</extrude><altitudeMode>absolute</altitudeMode>"
+               "<coordinates>" +
+               formatFixed(wp.lonDeg, 8) + "," + formatFixed(wp.latDeg, 8) + "," + formatFixed(msl, 2) +
+               "</coordinates></Point></Placemark>\n";
+      }
+      out += "</Folder>\n";
+    }
+  }
+  out += "</Document>\n</kml>\n";
+  return out;
+}
+
+void writeForecastOutputs(const ForecastResult& r, const std::filesystem::path& outDir) {
+  std::error_code ec;
+  std::filesystem::create_directories(outDir, ec);
+  if (ec || !std::filesystem::is_directory(outDir)) {
+    throw Error(outDir.string() + ": cannot create the output folder: " + ec.message());
+  }
+  // Build every document first so that a failure leaves no new file behind.
+  const std::string csv = forecastCsv(r);
+  const std::string summary = summaryCsv(r);
+  const std::string geojson = forecastGeoJson(r);
+  const std::string kml = forecastKml(r);
+  const std::string html = forecastHtml(r);
+  writeFileAtomic(outDir / "forecast.csv", csv);
+  writeFileAtomic(outDir / "summary.csv", summary);
+  writeFileAtomic(outDir / "forecast.geojson", geojson);
+  writeFileAtomic(outDir / "forecast.kml", kml);
+  writeFileAtomic(outDir / "forecast.html", html);
+}
+
+} // namespace gnssray
