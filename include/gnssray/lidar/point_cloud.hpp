@@ -30,12 +30,29 @@ struct LidarPoint {
 struct CloudInfo {
   std::filesystem::path path;
   std::string format;           ///< e.g. "LAS 1.4 point format 6", "LAZ 1.2 point format 1", "PCD", "XYZ"
-  std::uint64_t pointCount = 0; ///< from the header; 0 when the format does not say
+  std::uint64_t pointCount = 0; ///< from the header; 0 when the format does not say (XYZ)
   Eigen::Vector3d minXyz = Eigen::Vector3d::Zero(); ///< header bounds, file CRS units (LAS only)
   Eigen::Vector3d maxXyz = Eigen::Vector3d::Zero();
   bool hasBounds = false;
-  std::string crsWkt;    ///< from the OGC WKT VLR, or built from GeoTIFF keys; empty if none
-  std::string crsSource; ///< "WKT VLR", "GeoTIFF keys", or "" when the file has none
+  /// The file's CRS as a definition PROJ accepts: the OGC WKT of the WKT VLR, or "EPSG:n" /
+  /// "EPSG:h+v" built from GeoTIFF keys; empty when the file has none (an empty WKT counts as none).
+  std::string crsWkt;
+  std::string crsSource; ///< "WKT VLR", "WKT EVLR", "GeoTIFF keys", or "" when the file has none
+  /// EPSG unit codes declared by GeoTIFF keys ProjLinearUnitsGeoKey (3076) and VerticalUnitsGeoKey
+  /// (4099): 9001 metre, 9002 foot, 9003 US survey foot; 0 when not declared. They override the
+  /// units of the EPSG CRS (writers pair e.g. a metric state plane code with US survey feet).
+  int horizontalUnitCode = 0;
+  int verticalUnitCode = 0;
+  /// LAS/LAZ only: version, point data format (0-10) and point record length (bytes, extra bytes
+  /// included).
+  int versionMajor = 0;
+  int versionMinor = 0;
+  int pointFormat = -1;
+  int pointRecordLength = 0;
+  bool compressed = false; ///< LAZ
+  /// Things about the file the user should know (an empty WKT VLR, an unusable GeoTIFF key, two
+  /// disagreeing point counts); never fatal.
+  std::vector<std::string> notes;
 };
 
 /// Reads points chunk by chunk; never holds the whole file in memory twice.
@@ -49,8 +66,17 @@ public:
 };
 
 /// Opens a point cloud by content and extension: .las, .laz, .pcd, .ply, .xyz/.txt/.csv.
-/// Throws InputError naming the file and what was expected.
+/// LAS/LAZ are recognised by their "LASF" signature whatever the extension; PCD and PLY by their
+/// magic line or extension; anything else with a text extension is read as XYZ/CSV text:
+/// "x y z" or "x,y,z[,class]", an optional header line naming the columns, '#' comments.
+/// Throws InputError naming the file and what was expected (also for a cloud without points).
 std::unique_ptr<PointReader> openPointCloud(const std::filesystem::path& path);
+
+/// Reads every remaining point of a reader (convenience for small clouds and tests).
+std::vector<LidarPoint> readAllPoints(PointReader& reader);
+
+/// Whether this build reads LAZ (CMake option GNSSRAY_WITH_LAZ).
+bool lazSupported();
 
 /// How to read the heights (z) of a cloud.
 enum class HeightMode {
@@ -68,6 +94,16 @@ struct CrsOptions {
 };
 
 /// Transforms one cloud's file coordinates to ECEF (WGS84, metres).
+///
+/// Source CRS: CrsOptions::crsOverride, else the file's. Projected and geographic CRSs, compound
+/// CRSs with a vertical part, geocentric CRSs and "enu:LAT,LON,H" are accepted; x, y and z may
+/// be in metres, feet or US survey feet (z in the horizontal unit unless a vertical CRS or a
+/// GeoTIFF vertical unit key says otherwise). Orthometric heights go through the CRS's geoid when
+/// PROJ has its grid, else through EGM96 with a warning; never silently as ellipsoidal.
+///
+/// toEcef() may be called from several threads at once: each concurrent call works on its own
+/// PROJ context and operation (cloned from the first, kept in a pool), since PROJ objects are not
+/// thread-safe.
 class CrsTransformer {
 public:
   /// Builds the transformation for a cloud. Throws InputError when the file has no CRS and none
@@ -77,9 +113,14 @@ public:
   CrsTransformer(CrsTransformer&&) noexcept;
   CrsTransformer& operator=(CrsTransformer&&) noexcept;
 
-  /// Converts points in place order: ecef[n] is the ECEF position (m) of points[n].
-  /// Throws InputError for points PROJ cannot transform.
-  void toEcef(std::span<const LidarPoint> points, std::span<Eigen::Vector3d> ecef) const;
+  /// Converts points in order: ecef[n] is the ECEF position (m) of points[n]; the spans must have
+  /// the same size. `firstRecord` is the 0-based index of points[0] in the file, used to name the
+  /// point record in errors. Throws InputError for non-finite coordinates and for points PROJ
+  /// cannot transform.
+  void toEcef(std::span<const LidarPoint> points, std::span<Eigen::Vector3d> ecef, std::uint64_t firstRecord = 0) const;
+
+  /// The heights actually used after resolving HeightMode::Auto and fallbacks.
+  HeightMode heights() const;
 
   /// Human-readable description of the source CRS and of the height handling.
   std::string description() const;

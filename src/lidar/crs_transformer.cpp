@@ -1,0 +1,612 @@
+// CrsTransformer: the cloud's CRS (or a local ENU frame) to WGS84 ECEF through PROJ.
+//
+// Every PROJ path ends in WGS84 geographic 3D (EPSG:4979, normalised to lon, lat, h) and the last
+// step to ECEF is gnssray's geodeticToEcef, the same one the rest of the engine uses. Heights:
+// ellipsoidal heights go through the horizontal CRS promoted to 3D; orthometric heights through
+// the CRS's own vertical datum when PROJ has a real (non-ballpark) transformation for it, else
+// through a compound CRS with EGM96 height (EPSG:5773, grid egm96_15.gtx), with a warning.
+#include "gnssray/lidar/point_cloud.hpp"
+
+#include "gnssray/core/error.hpp"
+#include "gnssray/core/text.hpp"
+#include "gnssray/geodesy/geodesy.hpp"
+
+#include <proj.h>
+#include <proj_experimental.h>
+
+#include <algorithm>
+#include <cctype>
+#include <cmath>
+#include <mutex>
+#include <optional>
+
+namespace gnssray {
+
+namespace {
+
+struct PjDeleter {
+  void operator()(PJ* p) const { proj_destroy(p); }
+};
+using PjPtr = std::unique_ptr<PJ, PjDeleter>;
+
+struct CtxDeleter {
+  void operator()(PJ_CONTEXT* c) const { proj_context_destroy(c); }
+};
+using CtxPtr = std::unique_ptr<PJ_CONTEXT, CtxDeleter>;
+
+constexpr double kFootM = 0.3048;
+constexpr double kUsSurveyFootM = 1200.0 / 3937.0;
+constexpr int kEgm96HeightCode = 5773;
+
+std::string lower(std::string s) {
+  std::transform(s.begin(), s.end(), s.begin(), [](unsigned char c) { return std::tolower(c); });
+  return s;
+}
+
+bool contains(const std::string& haystack, const char* needle) {
+  return lower(haystack).find(needle) != std::string::npos;
+}
+
+std::string shortened(const std::string& s) { return s.size() > 80 ? s.substr(0, 77) + "..." : s; }
+
+const char* typeName(PJ_TYPE t) {
+  switch (t) {
+  case PJ_TYPE_VERTICAL_CRS: return "vertical";
+  case PJ_TYPE_ENGINEERING_CRS: return "engineering (local)";
+  case PJ_TYPE_TEMPORAL_CRS: return "temporal";
+  default: return "non-geodetic";
+  }
+}
+
+/// Metres per unit of a GeoTIFF/EPSG linear unit code; throws for codes gnssray does not take.
+std::optional<double> unitCodeToMetre(int code, const std::string& file, const char* key) {
+  switch (code) {
+  case 0: return std::nullopt;
+  case 9001: return 1.0;
+  case 9002: return kFootM;
+  case 9003: return kUsSurveyFootM;
+  default:
+    throw InputError(file, 0,
+                     "unsupported linear unit EPSG:" + std::to_string(code) + " in GeoTIFF key " + key +
+                         "; supported: metre (9001), foot (9002), US survey foot (9003)");
+  }
+}
+
+struct Worker {
+  CtxPtr ctx;
+  PjPtr op;
+};
+
+} // namespace
+
+struct CrsTransformer::Impl {
+  // The main context owns every PJ below; declared first so it is destroyed last.
+  CtxPtr ctx;
+  std::string lastLog;
+  std::string file;
+  bool enu = false;
+  EnuFrame enuFrame;
+  double xyFactor = 1.0;
+  double zFactor = 1.0;
+  HeightMode heights = HeightMode::Ellipsoidal;
+  PjPtr op; // source -> EPSG:4979, normalised (x east/lon first; output lon, lat, h)
+  std::string description;
+  std::vector<std::string> warnings;
+  std::mutex poolMutex;
+  std::vector<Worker> pool;
+
+  std::string projMessage() const {
+    std::string m = lastLog;
+    const int err = proj_context_errno(ctx.get());
+    if (m.empty() && err != 0) {
+      m = proj_context_errno_string(ctx.get(), err);
+    }
+    return m.empty() ? "unknown PROJ error" : m;
+  }
+
+  PjPtr create(const std::string& def) {
+    lastLog.clear();
+    return PjPtr(proj_create(ctx.get(), def.c_str()));
+  }
+
+  PjPtr epsg(int code) { return create("EPSG:" + std::to_string(code)); }
+
+  /// Linear unit (metres per unit) of axis `index` of a CRS's coordinate system; 0 if unknown.
+  double axisUnit(const PJ* crs, int index) {
+    PjPtr cs(proj_crs_get_coordinate_system(ctx.get(), crs));
+    if (!cs || index >= proj_cs_get_axis_count(ctx.get(), cs.get())) {
+      return 0.0;
+    }
+    double factor = 0.0;
+    proj_cs_get_axis_info(ctx.get(), cs.get(), index, nullptr, nullptr, nullptr, &factor, nullptr, nullptr, nullptr);
+    return factor;
+  }
+
+  /// Unwraps a BoundCRS (WKT1 with TOWGS84) to the CRS it is bound from, for analysis only.
+  PjPtr unbound(const PJ* crs) {
+    if (proj_get_type(crs) == PJ_TYPE_BOUND_CRS) {
+      return PjPtr(proj_get_source_crs(ctx.get(), crs));
+    }
+    return PjPtr(proj_clone(ctx.get(), crs));
+  }
+
+  struct Chosen {
+    PjPtr op;
+    bool verticalBallpark = false;
+    bool horizontalBallpark = false;
+    std::string name;
+    double accuracyM = -1.0;
+  };
+
+  /// The best operation from `src` to EPSG:4979: operations whose grids are missing are
+  /// discarded, so what remains is usable; among them, the first without any ballpark step,
+  /// else the first without a ballpark vertical step, else the first.
+  std::optional<Chosen> chooseOperation(const PJ* src, const PJ* dst, const std::optional<std::array<double, 4>>& aoi) {
+    PJ_OPERATION_FACTORY_CONTEXT* fctx = proj_create_operation_factory_context(ctx.get(), nullptr);
+    if (fctx == nullptr) {
+      return std::nullopt;
+    }
+    proj_operation_factory_context_set_grid_availability_use(ctx.get(), fctx,
+                                                             PROJ_GRID_AVAILABILITY_DISCARD_OPERATION_IF_MISSING_GRID);
+    proj_operation_factory_context_set_spatial_criterion(ctx.get(), fctx, PROJ_SPATIAL_CRITERION_PARTIAL_INTERSECTION);
+    if (aoi) {
+      proj_operation_factory_context_set_area_of_interest(ctx.get(), fctx, (*aoi)[0], (*aoi)[1], (*aoi)[2], (*aoi)[3]);
+    }
+    PJ_OBJ_LIST* list = proj_create_operations(ctx.get(), src, dst, fctx);
+    proj_operation_factory_context_destroy(fctx);
+    if (list == nullptr) {
+      return std::nullopt;
+    }
+    const int count = proj_list_get_count(list);
+    std::optional<Chosen> best;
+    int bestRank = 3;
+    for (int i = 0; i < count && bestRank > 0; ++i) {
+      PjPtr candidate(proj_list_get(ctx.get(), list, i));
+      if (!candidate) {
+        continue;
+      }
+      const char* rawName = proj_get_name(candidate.get());
+      Chosen c;
+      c.name = rawName != nullptr ? rawName : "";
+      const bool ballpark = proj_coordoperation_has_ballpark_transformation(ctx.get(), candidate.get()) != 0;
+      c.verticalBallpark = contains(c.name, "ballpark vertical");
+      c.horizontalBallpark = ballpark && !c.verticalBallpark;
+      if (contains(c.name, "ballpark geographic") || contains(c.name, "ballpark geocentric")) {
+        c.horizontalBallpark = true;
+      }
+      const int rank = (c.verticalBallpark ? 2 : 0) + (c.horizontalBallpark ? 1 : 0);
+      if (rank < bestRank) {
+        c.accuracyM = proj_coordoperation_get_accuracy(ctx.get(), candidate.get());
+        c.op = std::move(candidate);
+        best = std::move(c);
+        bestRank = rank;
+      }
+    }
+    proj_list_destroy(list);
+    if (!best) {
+      return std::nullopt;
+    }
+    PjPtr normalised(proj_normalize_for_visualization(ctx.get(), best->op.get()));
+    if (!normalised) {
+      return std::nullopt;
+    }
+    best->op = std::move(normalised);
+    return best;
+  }
+
+  /// Longitude/latitude box (degrees, west south east north) of the header bounds, through the
+  /// horizontal CRS's own geographic CRS (no datum shift needed for an area of interest).
+  std::optional<std::array<double, 4>> areaOfInterest(const PJ* horizontal, const CloudInfo& info) {
+    if (!info.hasBounds) {
+      return std::nullopt;
+    }
+    PjPtr geodetic(proj_crs_get_geodetic_crs(ctx.get(), horizontal));
+    if (!geodetic) {
+      return std::nullopt;
+    }
+    PjPtr raw(proj_create_crs_to_crs_from_pj(ctx.get(), horizontal, geodetic.get(), nullptr, nullptr));
+    if (!raw) {
+      return std::nullopt;
+    }
+    PjPtr conv(proj_normalize_for_visualization(ctx.get(), raw.get()));
+    if (!conv) {
+      return std::nullopt;
+    }
+    std::array<double, 4> box = {180.0, 90.0, -180.0, -90.0};
+    for (int corner = 0; corner < 4; ++corner) {
+      PJ_COORD c;
+      c.xyzt.x = ((corner & 1) ? info.maxXyz.x() : info.minXyz.x()) * xyFactor;
+      c.xyzt.y = ((corner & 2) ? info.maxXyz.y() : info.minXyz.y()) * xyFactor;
+      c.xyzt.z = 0.0;
+      c.xyzt.t = HUGE_VAL;
+      const PJ_COORD r = proj_trans(conv.get(), PJ_FWD, c);
+      if (!std::isfinite(r.lp.lam) || !std::isfinite(r.lp.phi) || std::abs(r.lp.lam) > 360.0) {
+        return std::nullopt;
+      }
+      box[0] = std::min(box[0], r.xy.x);
+      box[1] = std::min(box[1], r.xy.y);
+      box[2] = std::max(box[2], r.xy.x);
+      box[3] = std::max(box[3], r.xy.y);
+    }
+    return box;
+  }
+
+  void buildEnu(const std::string& def, const CrsOptions& options);
+  void buildProj(const CloudInfo& info, const std::string& def, const std::string& sourceName,
+                 const CrsOptions& options);
+
+  Worker acquire() {
+    {
+      std::lock_guard lock(poolMutex);
+      if (!pool.empty()) {
+        Worker w = std::move(pool.back());
+        pool.pop_back();
+        return w;
+      }
+    }
+    Worker w;
+    w.ctx.reset(proj_context_create());
+    if (!w.ctx) {
+      throw ProcessingError("cannot create a PROJ context");
+    }
+    proj_log_level(w.ctx.get(), PJ_LOG_NONE);
+    proj_context_set_enable_network(w.ctx.get(), 0);
+    {
+      std::lock_guard lock(poolMutex); // cloning reads the template operation and its context
+      w.op.reset(proj_clone(w.ctx.get(), op.get()));
+    }
+    if (!w.op) {
+      throw ProcessingError("cannot clone the PROJ operation for a worker thread");
+    }
+    return w;
+  }
+
+  void release(Worker w) {
+    std::lock_guard lock(poolMutex);
+    pool.push_back(std::move(w));
+  }
+};
+
+namespace {
+
+void logToString(void* data, int /*level*/, const char* message) {
+  if (message != nullptr) {
+    *static_cast<std::string*>(data) = message;
+  }
+}
+
+} // namespace
+
+void CrsTransformer::Impl::buildEnu(const std::string& def, const CrsOptions& options) {
+  enu = true;
+  const std::string body = def.substr(4);
+  const auto parts = split(body, ',');
+  std::optional<double> lat, lon, h;
+  if (parts.size() == 3) {
+    lat = parseDouble(parts[0]);
+    lon = parseDouble(parts[1]);
+    h = parseDouble(parts[2]);
+  }
+  if (!lat || !lon || !h || !std::isfinite(*lat) || !std::isfinite(*lon) || !std::isfinite(*h) ||
+      std::abs(*lat) > 90.0 || std::abs(*lon) > 360.0) {
+    throw InputError("", 0,
+                     "CRS '" + def +
+                         "': expected enu:LAT,LON,H with latitude -90..90 and longitude -180..180 in degrees and a "
+                         "height in metres, e.g. enu:47.3769,8.5417,408");
+  }
+  double heightM = *h;
+  std::string heightText = "ellipsoidal height (WGS84)";
+  heights = HeightMode::Ellipsoidal;
+  if (options.heights == HeightMode::Orthometric) {
+    // The origin's height is above EGM96: add the geoid undulation at the origin.
+    PjPtr geog = epsg(4326);
+    PjPtr vert = epsg(kEgm96HeightCode);
+    PjPtr dst = epsg(4979);
+    PjPtr compound(geog && vert ? proj_create_compound_crs(ctx.get(), "WGS 84 + EGM96 height", geog.get(), vert.get())
+                                : nullptr);
+    std::optional<Chosen> chosen;
+    if (compound && dst) {
+      chosen = chooseOperation(compound.get(), dst.get(), std::nullopt);
+    }
+    if (!chosen || chosen->verticalBallpark) {
+      throw ProcessingError("the EGM96 geoid grid (egm96_15.gtx, Debian package proj-data) is not available to PROJ; "
+                            "it is needed to read the enu origin height as orthometric");
+    }
+    PJ_COORD c = proj_coord(*lon, *lat, *h, HUGE_VAL);
+    c = proj_trans(chosen->op.get(), PJ_FWD, c);
+    if (!std::isfinite(c.xyz.z)) {
+      throw ProcessingError("PROJ could not apply EGM96 at the enu origin: " + projMessage());
+    }
+    heightM = c.xyz.z;
+    heights = HeightMode::Orthometric;
+    heightText = "orthometric height above EGM96 (" + formatFixed(*h, 3) + " m -> ellipsoidal " +
+                 formatFixed(heightM, 3) + " m)";
+    warnings.push_back("enu origin height converted from EGM96 orthometric to ellipsoidal with the EGM96 geoid "
+                       "(typical error about 1 m)");
+  }
+  enuFrame = EnuFrame(Geodetic{*lat, *lon, heightM});
+  description = "source: local ENU frame (x east, y north, z up, metres) about lat " + formatFixed(*lat, 7) + " lon " +
+                formatFixed(*lon, 7) + ", origin " + heightText;
+}
+
+void CrsTransformer::Impl::buildProj(const CloudInfo& info, const std::string& def, const std::string& sourceName,
+                                     const CrsOptions& options) {
+  const bool fromFile = options.crsOverride.empty();
+  const std::string errFile = fromFile ? file : "";
+  const std::string label =
+      fromFile ? "the file's CRS (" + sourceName + ", '" + shortened(def) + "')" : "CRS '" + shortened(def) + "'";
+
+  std::string text = def;
+  if (text.find("+proj=") != std::string::npos && text.find("+type=crs") == std::string::npos) {
+    text += " +type=crs";
+  }
+  PjPtr crs = create(text);
+  if (!crs) {
+    throw InputError(errFile, 0,
+                     label + " is not a CRS PROJ knows (" + projMessage() +
+                         "); expected an EPSG code such as EPSG:2154, WKT, PROJJSON or a PROJ string");
+  }
+  if (!proj_is_crs(crs.get())) {
+    throw InputError(errFile, 0, label + " is not a coordinate reference system");
+  }
+
+  // Horizontal and vertical parts, unwrapped from BoundCRS for analysis.
+  PjPtr base = unbound(crs.get());
+  PjPtr horizontal;
+  PjPtr vertical;
+  if (proj_get_type(base.get()) == PJ_TYPE_COMPOUND_CRS) {
+    PjPtr h(proj_crs_get_sub_crs(ctx.get(), base.get(), 0));
+    PjPtr v(proj_crs_get_sub_crs(ctx.get(), base.get(), 1));
+    if (!h || !v) {
+      throw InputError(errFile, 0, label + " is a compound CRS PROJ cannot split into horizontal and vertical parts");
+    }
+    horizontal = std::move(h);
+    vertical = std::move(v);
+  } else {
+    horizontal = PjPtr(proj_clone(ctx.get(), base.get()));
+  }
+  PjPtr horizontalBare = unbound(horizontal.get());
+  PjPtr verticalBare = vertical ? unbound(vertical.get()) : nullptr;
+  const PJ_TYPE hType = proj_get_type(horizontalBare.get());
+  const bool projected = hType == PJ_TYPE_PROJECTED_CRS;
+  const bool geographic2d = hType == PJ_TYPE_GEOGRAPHIC_2D_CRS;
+  const bool geographic3d = hType == PJ_TYPE_GEOGRAPHIC_3D_CRS;
+  const bool geocentric = hType == PJ_TYPE_GEOCENTRIC_CRS;
+  if (!projected && !geographic2d && !geographic3d && !geocentric) {
+    throw InputError(errFile, 0,
+                     label + " is a " + typeName(hType) +
+                         " CRS; gnssray needs a projected, geographic or geocentric CRS (or --crs enu:LAT,LON,H for a "
+                         "local frame)");
+  }
+  if (vertical && proj_get_type(verticalBare.get()) != PJ_TYPE_VERTICAL_CRS) {
+    throw InputError(errFile, 0, label + ": the second part of the compound CRS is not a vertical CRS");
+  }
+  const char* crsNameRaw = proj_get_name(base.get());
+  const std::string crsName = crsNameRaw != nullptr ? crsNameRaw : def;
+
+  // Units. Horizontal: the CRS's own; GeoTIFF unit keys override it (x, y pre-scaled).
+  const bool geotiff = fromFile && info.crsSource == "GeoTIFF keys";
+  const double hUnitM = projected ? axisUnit(horizontalBare.get(), 0) : 1.0;
+  if (projected && !(hUnitM > 0.0)) {
+    throw InputError(errFile, 0, label + ": cannot determine the linear unit of its axes");
+  }
+  // Declared units in metres per unit, 0 when not declared.
+  const double declaredH =
+      geotiff ? unitCodeToMetre(info.horizontalUnitCode, file, "ProjLinearUnitsGeoKey (3076)").value_or(0.0) : 0.0;
+  const double declaredV =
+      geotiff ? unitCodeToMetre(info.verticalUnitCode, file, "VerticalUnitsGeoKey (4099)").value_or(0.0) : 0.0;
+  if (projected && declaredH > 0.0 && std::abs(declaredH - hUnitM) > 1e-12) {
+    xyFactor = declaredH / hUnitM;
+    warnings.push_back("GeoTIFF key ProjLinearUnitsGeoKey declares x, y in " + formatFixed(declaredH, 9) +
+                       " m units while " + crsName + " uses " + formatFixed(hUnitM, 9) +
+                       " m; the declared unit is applied");
+  }
+  const double vUnitM = verticalBare ? axisUnit(verticalBare.get(), 0) : 0.0;
+  if (verticalBare && !(vUnitM > 0.0)) {
+    throw InputError(errFile, 0, label + ": cannot determine the unit of its vertical axis");
+  }
+  // Metres per z unit in the file.
+  double fileZUnitM = 1.0;
+  if (declaredV > 0.0) {
+    fileZUnitM = declaredV;
+  } else if (verticalBare) {
+    fileZUnitM = vUnitM;
+  } else if (projected) {
+    fileZUnitM = declaredH > 0.0 ? declaredH : hUnitM; // LAS convention: z in the horizontal unit
+  } else if (geographic3d) {
+    fileZUnitM = axisUnit(horizontalBare.get(), 2);
+  }
+
+  PjPtr target = epsg(4979);
+  if (!target) {
+    throw ProcessingError("PROJ does not know EPSG:4979 (WGS 84 geographic 3D): " + projMessage() +
+                          "; is proj.db installed?");
+  }
+  const auto aoi = (projected || geographic2d || geographic3d) ? areaOfInterest(horizontal.get(), info) : std::nullopt;
+
+  // Which heights.
+  HeightMode mode = options.heights;
+  if (mode == HeightMode::Auto) {
+    mode = (vertical || projected) ? HeightMode::Orthometric : HeightMode::Ellipsoidal;
+  }
+  std::string heightText;
+  std::optional<Chosen> chosen;
+  double sourceZUnitM = 1.0;
+
+  if (geocentric) {
+    chosen = chooseOperation(crs.get(), target.get(), std::nullopt);
+    mode = HeightMode::Ellipsoidal;
+    heightText = "geocentric coordinates (no heights to interpret)";
+    fileZUnitM = sourceZUnitM = 1.0;
+  } else if (mode == HeightMode::Ellipsoidal) {
+    PjPtr src = geographic3d ? PjPtr(proj_clone(ctx.get(), horizontal.get()))
+                             : PjPtr(proj_crs_promote_to_3D(ctx.get(), nullptr, horizontal.get()));
+    if (!src) {
+      throw InputError(errFile, 0,
+                       label + ": PROJ cannot make a 3D CRS of it for ellipsoidal heights (" + projMessage() + ")");
+    }
+    sourceZUnitM = axisUnit(src.get(), 2);
+    if (!(sourceZUnitM > 0.0)) {
+      sourceZUnitM = 1.0;
+    }
+    chosen = chooseOperation(src.get(), target.get(), aoi);
+    heightText = "ellipsoidal (z above the ellipsoid of the CRS's datum)";
+  } else {
+    bool useEgm96 = true;
+    if (vertical) {
+      chosen = chooseOperation(crs.get(), target.get(), aoi);
+      const char* vNameRaw = proj_get_name(verticalBare.get());
+      const std::string vName = vNameRaw != nullptr ? vNameRaw : "the vertical CRS";
+      if (chosen && !chosen->verticalBallpark) {
+        useEgm96 = false;
+        sourceZUnitM = vUnitM;
+        heightText = "orthometric (" + vName + ", through PROJ's geoid model for it)";
+      } else {
+        warnings.push_back("PROJ has no installed geoid model for " + vName +
+                           ": its only transformation is a ballpark one that would take the heights as ellipsoidal; "
+                           "heights are converted with the EGM96 geoid instead (egm96_15.gtx; typical error about "
+                           "1 m, several metres in mountains)");
+      }
+    } else if (options.heights == HeightMode::Orthometric || projected) {
+      warnings.push_back(crsName +
+                         " has no vertical datum: z is taken as an orthometric height and converted with the EGM96 "
+                         "geoid (egm96_15.gtx; typical error about 1 m against the national geoid, several metres in "
+                         "mountains). Use ellipsoidal heights if z is above the ellipsoid, or a compound CRS with the "
+                         "survey's vertical datum (e.g. EPSG:2154+5720)");
+    }
+    if (useEgm96) {
+      PjPtr h2d = geographic3d ? PjPtr(proj_crs_demote_to_2D(ctx.get(), nullptr, horizontal.get()))
+                               : PjPtr(proj_clone(ctx.get(), horizontal.get()));
+      PjPtr egm = epsg(kEgm96HeightCode);
+      PjPtr compound(
+          h2d && egm ? proj_create_compound_crs(ctx.get(), (crsName + " + EGM96 height").c_str(), h2d.get(), egm.get())
+                     : nullptr);
+      if (!compound) {
+        throw ProcessingError("PROJ cannot combine " + crsName + " with EGM96 height: " + projMessage());
+      }
+      chosen = chooseOperation(compound.get(), target.get(), aoi);
+      if (!chosen || chosen->verticalBallpark) {
+        throw ProcessingError(
+            "the EGM96 geoid grid (egm96_15.gtx or us_nga_egm96_15.tif, Debian package proj-data) is not available to "
+            "PROJ, so orthometric heights cannot be converted; install it, or read the heights as ellipsoidal");
+      }
+      sourceZUnitM = 1.0;
+      heightText = "orthometric, converted with the EGM96 geoid (fallback)";
+    }
+  }
+  if (!chosen) {
+    throw InputError(errFile, 0, label + ": PROJ finds no transformation from it to WGS 84 (" + projMessage() + ")");
+  }
+  if (chosen->horizontalBallpark) {
+    warnings.push_back("PROJ knows no datum transformation from " + crsName +
+                       " to WGS 84 with its installed grids; a ballpark (null) datum shift is used, which can be off "
+                       "by a few metres");
+  }
+  zFactor = fileZUnitM / sourceZUnitM;
+  heights = mode;
+  op = std::move(chosen->op);
+
+  description = "source CRS: " + crsName + " (" + sourceName + ")";
+  if (xyFactor != 1.0) {
+    description += "; x, y scaled by " + formatFixed(xyFactor, 9) + " to the CRS unit";
+  }
+  if (zFactor != 1.0) {
+    description += "; z scaled by " + formatFixed(zFactor, 9) + " (" + formatFixed(fileZUnitM, 9) + " m per file unit)";
+  }
+  description += "; heights: " + heightText + "; operation: " + chosen->name;
+  if (chosen->accuracyM >= 0.0) {
+    description += " (accuracy " + formatFixed(chosen->accuracyM, 2) + " m)";
+  }
+}
+
+CrsTransformer::CrsTransformer(const CloudInfo& info, const CrsOptions& options) : m_impl(std::make_unique<Impl>()) {
+  Impl& d = *m_impl;
+  d.file = info.path.string();
+  std::string def = options.crsOverride;
+  std::string sourceName = "--crs";
+  if (def.empty()) {
+    def = info.crsWkt;
+    sourceName = info.crsSource.empty() ? "file" : info.crsSource;
+  }
+  if (trim(def).empty()) {
+    throw InputError(d.file, 0,
+                     "has no CRS: the file declares none (no usable OGC WKT or GeoTIFF VLR) and none was given. Fix "
+                     "it with a CRS in the file (e.g. write one with PDAL or LAStools), or pass --crs EPSG:<code> "
+                     "(e.g. --crs EPSG:2056) or --crs enu:LAT,LON,H for a local metric frame about a WGS84 origin");
+  }
+  for (const auto& note : info.notes) {
+    d.warnings.push_back(note);
+  }
+  if (lower(std::string(trim(def).substr(0, 4))) == "enu:") {
+    d.ctx.reset(proj_context_create());
+    proj_log_func(d.ctx.get(), &d.lastLog, &logToString);
+    proj_context_set_enable_network(d.ctx.get(), 0);
+    d.buildEnu(std::string(trim(def)), options);
+    return;
+  }
+  d.ctx.reset(proj_context_create());
+  if (!d.ctx) {
+    throw ProcessingError("cannot create a PROJ context");
+  }
+  proj_log_func(d.ctx.get(), &d.lastLog, &logToString);
+  proj_context_set_enable_network(d.ctx.get(), 0);
+  d.buildProj(info, def, sourceName, options);
+}
+
+CrsTransformer::~CrsTransformer() = default;
+CrsTransformer::CrsTransformer(CrsTransformer&&) noexcept = default;
+CrsTransformer& CrsTransformer::operator=(CrsTransformer&&) noexcept = default;
+
+void CrsTransformer::toEcef(std::span<const LidarPoint> points, std::span<Eigen::Vector3d> ecef,
+                            std::uint64_t firstRecord) const {
+  const Impl& d = *m_impl;
+  if (points.size() != ecef.size()) {
+    throw ProcessingError("CrsTransformer::toEcef: " + std::to_string(points.size()) + " points but room for " +
+                          std::to_string(ecef.size()));
+  }
+  auto badPoint = [&](std::size_t i, const std::string& what) {
+    const LidarPoint& p = points[i];
+    return InputError(d.file, 0,
+                      "point record " + std::to_string(firstRecord + i + 1) + " (" + formatFixed(p.x, 3) + ", " +
+                          formatFixed(p.y, 3) + ", " + formatFixed(p.z, 3) + ") " + what);
+  };
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    const LidarPoint& p = points[i];
+    if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.z)) {
+      throw badPoint(i, "has a NaN or infinite coordinate");
+    }
+    ecef[i] = Eigen::Vector3d(p.x * d.xyFactor, p.y * d.xyFactor, p.z * d.zFactor);
+  }
+  if (points.empty()) {
+    return;
+  }
+  if (d.enu) {
+    for (auto& v : ecef) {
+      v = d.enuFrame.toEcef(v);
+    }
+    return;
+  }
+  Worker w = m_impl->acquire();
+  constexpr auto stride = sizeof(Eigen::Vector3d);
+  static_assert(sizeof(Eigen::Vector3d) == 3 * sizeof(double));
+  double* base = ecef.data()->data();
+  proj_trans_generic(w.op.get(), PJ_FWD, base, stride, ecef.size(), base + 1, stride, ecef.size(), base + 2, stride,
+                     ecef.size(), nullptr, 0, 0);
+  m_impl->release(std::move(w));
+  for (std::size_t i = 0; i < ecef.size(); ++i) {
+    const Eigen::Vector3d& llh = ecef[i];
+    if (!std::isfinite(llh.x()) || !std::isfinite(llh.y()) || !std::isfinite(llh.z()) ||
+        std::abs(llh.y()) > 90.0 + 1e-9) {
+      throw badPoint(i, "cannot be transformed to WGS 84 (outside the CRS's domain, or outside a grid it needs)");
+    }
+    ecef[i] = geodeticToEcef(Geodetic{llh.y(), llh.x(), llh.z()});
+  }
+}
+
+std::string CrsTransformer::description() const { return m_impl->description; }
+
+const std::vector<std::string>& CrsTransformer::warnings() const { return m_impl->warnings; }
+
+HeightMode CrsTransformer::heights() const { return m_impl->heights; }
+
+} // namespace gnssray
