@@ -1,0 +1,127 @@
+#pragma once
+// The terrain model: a 2.5-D grid of ellipsoidal ground height, built from the ground points.
+//
+// Frame: the local ENU frame at the map anchor (EnuFrame of the anchor's geodetic position).
+// A position's horizontal grid coordinates are the east and north (m) of its foot point: the
+// point at the same latitude and longitude on the ellipsoidal height of the frame origin. So
+// the cell of a point depends on its latitude and longitude only, and a query by latitude and
+// longitude is exact. Cell (ce, cn) spans east [ce, ce+1) * cellSize and north
+// [cn, cn+1) * cellSize.
+//
+// Cell values: the mean ellipsoidal height of the ground points in the cell ("measured").
+// Cells without points inside the extent (the bounding box of the measured cells) are filled by
+// interpolation along their row and column between the nearest measured cells, which
+// reproduces a plane exactly inside holes; cells with measured cells on one side only take
+// those neighbours' values, weighted by inverse distance. Queries interpolate bilinearly
+// between cell centres.
+
+#include "gnssray/geodesy/geodesy.hpp"
+
+#include <Eigen/Core>
+
+#include <array>
+#include <cstdint>
+#include <optional>
+#include <span>
+#include <vector>
+
+namespace gnssray {
+
+/// A terrain query result.
+struct TerrainSample {
+  double heightM = 0.0;  ///< ground height above the WGS84 ellipsoid (m)
+  bool measured = false; ///< the cell holding the position had ground points (else it was filled)
+};
+
+/// An immutable ground-height grid.
+class TerrainModel {
+public:
+  TerrainModel() = default; ///< empty: every query returns nullopt
+
+  /// @param origin         geodetic origin of the ENU frame (the map anchor)
+  /// @param cellSizeM      cell edge (m), > 0
+  /// @param firstCellEast  east cell index of the first column (cells of cellSizeM from the origin)
+  /// @param firstCellNorth north cell index of the first row
+  /// @param columns, rows  grid size (cells); row-major storage, row 0 southmost
+  /// @param heightsM       per cell, ellipsoidal height minus origin.heightM (m)
+  /// @param measured       per cell, 1 when the cell had ground points, 0 when filled
+  /// Throws Error when the sizes disagree, a height is not finite or a flag is not 0 or 1.
+  TerrainModel(const Geodetic& origin, double cellSizeM, std::int32_t firstCellEast, std::int32_t firstCellNorth,
+               std::uint32_t columns, std::uint32_t rows, std::vector<float> heightsM,
+               std::vector<std::uint8_t> measured);
+
+  bool empty() const { return m_heights.empty(); }
+
+  /// Ground height at a latitude and longitude (degrees, WGS84); nullopt outside the extent.
+  std::optional<TerrainSample> heightAt(double latDeg, double lonDeg) const;
+  /// Ground height at foot-point ENU coordinates (m, see the frame above); nullopt outside.
+  std::optional<TerrainSample> heightAtEnu(double eastM, double northM) const;
+
+  /// Foot-point ENU east and north (m) of a latitude and longitude (degrees).
+  Eigen::Vector2d footEnu(double latDeg, double lonDeg) const;
+
+  const EnuFrame& frame() const { return m_frame; }
+  double cellSizeM() const { return m_cellSizeM; }
+  std::int32_t firstCellEast() const { return m_firstCellEast; }
+  std::int32_t firstCellNorth() const { return m_firstCellNorth; }
+  std::uint32_t columns() const { return m_columns; }
+  std::uint32_t rows() const { return m_rows; }
+  /// Per cell, ellipsoidal height minus frame().originGeodetic().heightM (m), row-major.
+  std::span<const float> heights() const { return m_heights; }
+  /// Per cell, 1 measured, 0 filled.
+  std::span<const std::uint8_t> measuredFlags() const { return m_measured; }
+  std::size_t measuredCount() const { return m_measuredCount; }
+  /// Latitude/longitude of the extent's corners: {minLat, minLon, maxLat, maxLon} (degrees).
+  std::array<double, 4> boundsLatLon() const;
+  std::size_t memoryBytes() const { return m_heights.size() * (sizeof(float) + 1); }
+
+private:
+  EnuFrame m_frame;
+  double m_cellSizeM = 1.0;
+  std::int32_t m_firstCellEast = 0;
+  std::int32_t m_firstCellNorth = 0;
+  std::uint32_t m_columns = 0;
+  std::uint32_t m_rows = 0;
+  std::vector<float> m_heights;
+  std::vector<std::uint8_t> m_measured;
+  std::size_t m_measuredCount = 0;
+};
+
+/// Accumulates ground points into cell means, streaming: about 20 bytes per distinct cell plus
+/// a fixed staging buffer, whatever the number of points. One per thread, merged at the end;
+/// heights are summed in fixed point (0.1 mm), so the result does not depend on the order of
+/// points or on the number of threads.
+class TerrainBuilder {
+public:
+  /// @param frame      ENU frame at the map anchor
+  /// @param cellSizeM  cell edge (m), > 0
+  TerrainBuilder(const EnuFrame& frame, double cellSizeM, std::size_t stagingPoints = 1 << 18);
+
+  /// Adds a ground point given by its geodetic position (its ECEF converted by the caller).
+  void add(const Geodetic& point);
+  void merge(TerrainBuilder&& other);
+  std::size_t distinctCells();
+  /// Fills the gaps and returns the model; the builder is left empty. Throws ProcessingError
+  /// when the extent would exceed maxCells cells.
+  TerrainModel build(std::uint64_t maxCells = std::uint64_t{1} << 31);
+
+  /// Bytes per distinct cell while building (sorted key, sum and count, doubled during a merge).
+  static constexpr std::size_t kBytesPerCell = 40;
+
+private:
+  struct Staged {
+    std::uint64_t key;
+    std::int64_t fixedHeight;
+  };
+  void flush();
+
+  EnuFrame m_frame;
+  double m_cellSizeM;
+  std::size_t m_stagingLimit;
+  std::vector<Staged> m_staging;
+  std::vector<std::uint64_t> m_keys; // sorted, unique cell keys
+  std::vector<std::int64_t> m_sums;  // height sums, 0.1 mm units relative to the origin height
+  std::vector<std::uint32_t> m_counts;
+};
+
+} // namespace gnssray
