@@ -1,0 +1,445 @@
+// The .gvx map file: a fixed 128-byte header, a table of sections, and 64-byte aligned
+// sections each with its own CRC32. Layout byte by byte in docs/map-format.md. Layers are
+// stored as the in-memory brick and count arrays, so loading is one read per section.
+#include "gnssray/core/error.hpp"
+#include "gnssray/core/io.hpp"
+#include "gnssray/voxel/voxel_map.hpp"
+
+#include <zlib.h>
+
+#include <bit>
+#include <cerrno>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <map>
+#include <memory>
+#include <type_traits>
+
+namespace gnssray {
+
+namespace {
+
+static_assert(std::endian::native == std::endian::little,
+              "the .gvx format stores little-endian arrays written straight from memory");
+static_assert(sizeof(VoxelBrick) == 80 && std::is_trivially_copyable_v<VoxelBrick> &&
+                  std::is_standard_layout_v<VoxelBrick>,
+              "the .gvx brick record is the in-memory VoxelBrick");
+
+constexpr std::array<unsigned char, 8> kMagic{0x89, 'G', 'V', 'X', 0x0D, 0x0A, 0x1A, 0x0A};
+constexpr std::size_t kHeaderSize = 128;
+constexpr std::size_t kEntrySize = 32;
+constexpr std::size_t kAlign = 64;
+constexpr std::size_t kTerrainHeaderSize = 64;
+
+constexpr std::uint32_t tag(const char (&s)[5]) {
+  return static_cast<std::uint32_t>(static_cast<unsigned char>(s[0])) |
+         static_cast<std::uint32_t>(static_cast<unsigned char>(s[1])) << 8 |
+         static_cast<std::uint32_t>(static_cast<unsigned char>(s[2])) << 16 |
+         static_cast<std::uint32_t>(static_cast<unsigned char>(s[3])) << 24;
+}
+constexpr std::uint32_t kMeta = tag("META");
+constexpr std::array<std::uint32_t, kLayerCount> kBricks{tag("BLDB"), tag("FOLB")};
+constexpr std::array<std::uint32_t, kLayerCount> kCounts{tag("BLDC"), tag("FOLC")};
+constexpr std::uint32_t kTerrain = tag("TERR");
+
+std::string tagName(std::uint32_t t) {
+  std::string s(4, ' ');
+  for (int n = 0; n < 4; ++n) {
+    const char c = static_cast<char>((t >> (8 * n)) & 0xff);
+    s[static_cast<std::size_t>(n)] = (c >= 0x20 && c < 0x7f) ? c : '?';
+  }
+  return s;
+}
+
+std::uint32_t crc(const void* data, std::size_t size) {
+  return static_cast<std::uint32_t>(crc32_z(crc32_z(0L, Z_NULL, 0), static_cast<const Bytef*>(data), size));
+}
+
+template <typename T>
+void put(std::string& out, T value) {
+  static_assert(std::is_trivially_copyable_v<T>);
+  const auto* p = reinterpret_cast<const char*>(&value);
+  out.append(p, sizeof(T));
+}
+
+template <typename T>
+T get(const unsigned char* p) {
+  T value;
+  std::memcpy(&value, p, sizeof(T));
+  return value;
+}
+
+void putString(std::string& out, const std::string& s) {
+  put<std::uint32_t>(out, static_cast<std::uint32_t>(s.size()));
+  out += s;
+}
+
+std::size_t padded(std::size_t n) { return (n + kAlign - 1) / kAlign * kAlign; }
+
+// A section to write: either owned bytes or a view of a map array.
+struct OutSection {
+  std::uint32_t tag;
+  std::string owned;
+  const void* data = nullptr;
+  std::size_t size = 0;
+};
+
+std::string encodeMeta(const MapProvenance& p) {
+  std::vector<std::pair<std::string, std::string>> kv{{"gnssray_version", p.gnssrayVersion},
+                                                      {"created_utc", p.createdUtc},
+                                                      {"class_map", p.classMap},
+                                                      {"source_crs", p.sourceCrs}};
+  for (const auto& s : p.sources) {
+    kv.emplace_back("source.path", s.path);
+    kv.emplace_back("source.format", s.format);
+    kv.emplace_back("source.role", s.role);
+    kv.emplace_back("source.points", std::to_string(s.pointsRead));
+    kv.emplace_back("source.crs", s.crsDescription);
+  }
+  std::string out;
+  put<std::uint32_t>(out, static_cast<std::uint32_t>(kv.size()));
+  for (const auto& [k, v] : kv) {
+    putString(out, k);
+    putString(out, v);
+  }
+  return out;
+}
+
+std::string encodeTerrainHeader(const TerrainModel& t) {
+  std::string out;
+  const Geodetic& o = t.frame().originGeodetic();
+  put<double>(out, o.latDeg);
+  put<double>(out, o.lonDeg);
+  put<double>(out, o.heightM);
+  put<double>(out, t.cellSizeM());
+  put<std::int32_t>(out, t.firstCellEast());
+  put<std::int32_t>(out, t.firstCellNorth());
+  put<std::uint32_t>(out, t.columns());
+  put<std::uint32_t>(out, t.rows());
+  out.resize(kTerrainHeaderSize, '\0');
+  const auto h = t.heights();
+  out.append(reinterpret_cast<const char*>(h.data()), h.size_bytes());
+  const auto f = t.measuredFlags();
+  out.append(reinterpret_cast<const char*>(f.data()), f.size_bytes());
+  return out;
+}
+
+// Reads sections of one file with bounds checks; every failure names the file.
+class Reader {
+public:
+  explicit Reader(const std::filesystem::path& path) : m_path(path) {
+    std::error_code ec;
+    if (std::filesystem::is_directory(path, ec)) {
+      fail("is a directory, expected a .gvx map file");
+    }
+    m_file.reset(std::fopen(path.string().c_str(), "rb"));
+    if (!m_file) {
+      fail(std::string("cannot open: ") + std::strerror(errno));
+    }
+    m_size = std::filesystem::file_size(path, ec);
+    if (ec) {
+      fail("cannot read its size: " + ec.message());
+    }
+  }
+
+  [[noreturn]] void fail(const std::string& what) const { throw InputError(m_path.string(), 0, what); }
+  std::uint64_t size() const { return m_size; }
+
+  void read(std::uint64_t offset, void* out, std::size_t bytes, const std::string& what) {
+    if (offset > m_size || bytes > m_size - offset) {
+      fail("truncated: " + what + " needs bytes " + std::to_string(offset) + "-" + std::to_string(offset + bytes) +
+           " but the file has " + std::to_string(m_size));
+    }
+    if (bytes == 0) {
+      return;
+    }
+    if (std::fseek(m_file.get(), static_cast<long>(offset), SEEK_SET) != 0 ||
+        std::fread(out, 1, bytes, m_file.get()) != bytes) {
+      fail("read error in " + what + (std::ferror(m_file.get()) ? std::string(": ") + std::strerror(errno) : ""));
+    }
+  }
+
+private:
+  struct Closer {
+    void operator()(std::FILE* f) const { std::fclose(f); }
+  };
+  std::filesystem::path m_path;
+  std::unique_ptr<std::FILE, Closer> m_file;
+  std::uint64_t m_size = 0;
+};
+
+struct Entry {
+  std::uint32_t tag = 0;
+  std::uint64_t offset = 0;
+  std::uint64_t size = 0;
+  std::uint32_t crc = 0;
+};
+
+// Cursor over the META section.
+class MetaParser {
+public:
+  MetaParser(const std::vector<unsigned char>& data, Reader& r) : m_data(data), m_reader(r) {}
+  std::uint32_t u32() {
+    need(4);
+    const auto v = get<std::uint32_t>(m_data.data() + m_pos);
+    m_pos += 4;
+    return v;
+  }
+  std::string str() {
+    const std::uint32_t n = u32();
+    need(n);
+    std::string s(reinterpret_cast<const char*>(m_data.data() + m_pos), n);
+    m_pos += n;
+    return s;
+  }
+  bool atEnd() const { return m_pos == m_data.size(); }
+
+private:
+  void need(std::size_t n) {
+    if (n > m_data.size() - m_pos) {
+      m_reader.fail("section META: record at byte " + std::to_string(m_pos) + " runs past the section end");
+    }
+  }
+  const std::vector<unsigned char>& m_data;
+  Reader& m_reader;
+  std::size_t m_pos = 0;
+};
+
+MapProvenance decodeMeta(const std::vector<unsigned char>& data, Reader& r) {
+  MetaParser p(data, r);
+  MapProvenance out;
+  const std::uint32_t n = p.u32();
+  for (std::uint32_t e = 0; e < n; ++e) {
+    const std::string key = p.str();
+    std::string value = p.str();
+    if (key == "gnssray_version") {
+      out.gnssrayVersion = std::move(value);
+    } else if (key == "created_utc") {
+      out.createdUtc = std::move(value);
+    } else if (key == "class_map") {
+      out.classMap = std::move(value);
+    } else if (key == "source_crs") {
+      out.sourceCrs = std::move(value);
+    } else if (key == "source.path") {
+      out.sources.push_back({});
+      out.sources.back().path = std::move(value);
+    } else if (key.rfind("source.", 0) == 0) {
+      if (out.sources.empty()) {
+        r.fail("section META: '" + key + "' before any 'source.path'");
+      }
+      auto& s = out.sources.back();
+      if (key == "source.format") {
+        s.format = std::move(value);
+      } else if (key == "source.role") {
+        s.role = std::move(value);
+      } else if (key == "source.crs") {
+        s.crsDescription = std::move(value);
+      } else if (key == "source.points") {
+        char* end = nullptr;
+        s.pointsRead = std::strtoull(value.c_str(), &end, 10);
+      }
+    }
+    // Other keys are from a later minor revision: skipped, so older readers still load the map.
+  }
+  if (!p.atEnd()) {
+    r.fail("section META: " + std::to_string(n) + " records do not fill the section");
+  }
+  return out;
+}
+
+} // namespace
+
+void saveMap(const VoxelMap& map, const std::filesystem::path& path) {
+  if (!(map.frame.voxelSizeM > 0.0) || !map.frame.anchorEcef.allFinite()) {
+    throw Error(path.string() + ": cannot save a map without a positive voxel size and a finite anchor");
+  }
+  std::vector<OutSection> sections;
+  sections.push_back({kMeta, encodeMeta(map.provenance)});
+  for (std::size_t l = 0; l < kLayerCount; ++l) {
+    const auto& layer = map.layers[l];
+    sections.push_back({kBricks[l], {}, layer.bricks().data(), layer.bricks().size_bytes()});
+    sections.push_back({kCounts[l], {}, layer.counts().data(), layer.counts().size_bytes()});
+  }
+  sections.push_back({kTerrain, encodeTerrainHeader(map.terrain)});
+  for (auto& s : sections) {
+    if (!s.data) {
+      s.data = s.owned.data();
+      s.size = s.owned.size();
+    }
+  }
+
+  std::string table;
+  std::uint64_t offset = padded(kHeaderSize + sections.size() * kEntrySize);
+  for (const auto& s : sections) {
+    put<std::uint32_t>(table, s.tag);
+    put<std::uint32_t>(table, 0);
+    put<std::uint64_t>(table, offset);
+    put<std::uint64_t>(table, s.size);
+    put<std::uint32_t>(table, crc(s.data, s.size));
+    put<std::uint32_t>(table, 0);
+    offset += padded(s.size);
+  }
+  const std::uint64_t fileSize = offset;
+
+  std::string header(reinterpret_cast<const char*>(kMagic.data()), kMagic.size());
+  put<std::uint32_t>(header, kMapFormatVersion);
+  put<std::uint32_t>(header, kHeaderSize);
+  put<std::uint64_t>(header, fileSize);
+  put<std::uint32_t>(header, static_cast<std::uint32_t>(sections.size()));
+  put<std::uint32_t>(header, crc(table.data(), table.size()));
+  put<double>(header, map.frame.anchorEcef.x());
+  put<double>(header, map.frame.anchorEcef.y());
+  put<double>(header, map.frame.anchorEcef.z());
+  put<double>(header, map.frame.voxelSizeM);
+  header.resize(kHeaderSize - 4, '\0');
+  put<std::uint32_t>(header, crc(header.data(), header.size()));
+
+  AtomicFile out(path, true);
+  auto& os = out.stream();
+  const auto write = [&](const void* p, std::size_t n) {
+    os.write(static_cast<const char*>(p), static_cast<std::streamsize>(n));
+  };
+  const std::string zeros(kAlign, '\0');
+  write(header.data(), header.size());
+  write(table.data(), table.size());
+  std::uint64_t at = kHeaderSize + table.size();
+  write(zeros.data(), padded(at) - at);
+  for (const auto& s : sections) {
+    write(s.data, s.size);
+    write(zeros.data(), padded(s.size) - s.size);
+  }
+  out.commit();
+}
+
+VoxelMap loadMap(const std::filesystem::path& path) {
+  Reader r(path);
+  std::array<unsigned char, kHeaderSize> h{};
+  if (r.size() < kMagic.size()) {
+    r.fail("not a gnssray map (.gvx): only " + std::to_string(r.size()) + " bytes");
+  }
+  r.read(0, h.data(), kMagic.size(), "magic");
+  if (std::memcmp(h.data(), kMagic.data(), kMagic.size()) != 0) {
+    r.fail("not a gnssray map (.gvx): wrong magic bytes at the start of the file");
+  }
+  r.read(0, h.data(), kHeaderSize, "header");
+  const auto version = get<std::uint32_t>(h.data() + 8);
+  if (version == 0 || version > kMapFormatVersion) {
+    r.fail("map format version " + std::to_string(version) + ", this gnssray reads versions 1 to " +
+           std::to_string(kMapFormatVersion) + (version > kMapFormatVersion ? " (written by a newer gnssray?)" : ""));
+  }
+  if (crc(h.data(), kHeaderSize - 4) != get<std::uint32_t>(h.data() + kHeaderSize - 4)) {
+    r.fail("header checksum mismatch (corrupted file)");
+  }
+  if (get<std::uint32_t>(h.data() + 12) != kHeaderSize) {
+    r.fail("header size " + std::to_string(get<std::uint32_t>(h.data() + 12)) + ", expected 128");
+  }
+  const auto fileSize = get<std::uint64_t>(h.data() + 16);
+  if (fileSize != r.size()) {
+    r.fail((r.size() < fileSize ? "truncated: " : "trailing bytes: ") + std::string("the header says ") +
+           std::to_string(fileSize) + " bytes, the file has " + std::to_string(r.size()));
+  }
+  const auto count = get<std::uint32_t>(h.data() + 24);
+  if (count > 1024) {
+    r.fail("section count " + std::to_string(count) + " is implausible (corrupted header)");
+  }
+  std::vector<unsigned char> table(count * kEntrySize);
+  r.read(kHeaderSize, table.data(), table.size(), "section table");
+  if (crc(table.data(), table.size()) != get<std::uint32_t>(h.data() + 28)) {
+    r.fail("section table checksum mismatch (corrupted file)");
+  }
+  VoxelMap map;
+  map.frame.anchorEcef = {get<double>(h.data() + 32), get<double>(h.data() + 40), get<double>(h.data() + 48)};
+  map.frame.voxelSizeM = get<double>(h.data() + 56);
+  if (!map.frame.anchorEcef.allFinite() || !(map.frame.voxelSizeM > 0.0) || !std::isfinite(map.frame.voxelSizeM)) {
+    r.fail("header: anchor or voxel size is not a finite positive value");
+  }
+
+  std::map<std::uint32_t, Entry> entries;
+  for (std::uint32_t n = 0; n < count; ++n) {
+    const unsigned char* p = table.data() + n * kEntrySize;
+    Entry e{get<std::uint32_t>(p), get<std::uint64_t>(p + 8), get<std::uint64_t>(p + 16), get<std::uint32_t>(p + 24)};
+    if (e.offset % kAlign != 0 || e.offset > r.size() || e.size > r.size() - e.offset) {
+      r.fail("section " + tagName(e.tag) + ": bytes " + std::to_string(e.offset) + "+" + std::to_string(e.size) +
+             " lie outside the file or are misaligned");
+    }
+    if (!entries.emplace(e.tag, e).second) {
+      r.fail("section " + tagName(e.tag) + " appears twice");
+    }
+  }
+  const auto section = [&](std::uint32_t t) -> const Entry& {
+    const auto it = entries.find(t);
+    if (it == entries.end()) {
+      r.fail("required section " + tagName(t) + " is missing");
+    }
+    return it->second;
+  };
+  // Reads a section straight into an array of T, checking its size and checksum.
+  const auto readArray = [&]<typename T>(const Entry& e, std::vector<T>& out) {
+    if (e.size % sizeof(T) != 0) {
+      r.fail("section " + tagName(e.tag) + ": " + std::to_string(e.size) + " bytes is not a whole number of " +
+             std::to_string(sizeof(T)) + "-byte records");
+    }
+    out.resize(e.size / sizeof(T));
+    r.read(e.offset, out.data(), e.size, "section " + tagName(e.tag));
+    if (crc(out.data(), e.size) != e.crc) {
+      r.fail("section " + tagName(e.tag) + " checksum mismatch (corrupted file)");
+    }
+  };
+
+  std::vector<unsigned char> meta;
+  readArray(section(kMeta), meta);
+  map.provenance = decodeMeta(meta, r);
+
+  for (std::size_t l = 0; l < kLayerCount; ++l) {
+    std::vector<VoxelBrick> bricks;
+    std::vector<std::uint16_t> counts;
+    readArray(section(kBricks[l]), bricks);
+    readArray(section(kCounts[l]), counts);
+    try {
+      map.layers[l] = VoxelLayer(std::move(bricks), std::move(counts));
+    } catch (const InputError&) {
+      throw;
+    } catch (const Error& e) {
+      r.fail("sections " + tagName(kBricks[l]) + "/" + tagName(kCounts[l]) + ": " + e.what());
+    }
+    const IndexBox& b = map.layers[l].bounds();
+    if (!b.empty() && (std::max({-b.min.i, -b.min.j, -b.min.k, b.max.i, b.max.j, b.max.k}) > kMaxVoxelIndex)) {
+      r.fail("layer " + std::string(layerName(static_cast<Layer>(l))) + ": voxel index beyond +/-" +
+             std::to_string(kMaxVoxelIndex));
+    }
+  }
+
+  std::vector<unsigned char> terr;
+  readArray(section(kTerrain), terr);
+  if (terr.size() < kTerrainHeaderSize) {
+    r.fail("section TERR: " + std::to_string(terr.size()) + " bytes, shorter than its 64-byte header");
+  }
+  const unsigned char* t = terr.data();
+  const Geodetic origin{get<double>(t), get<double>(t + 8), get<double>(t + 16)};
+  const double cell = get<double>(t + 24);
+  const auto firstE = get<std::int32_t>(t + 32);
+  const auto firstN = get<std::int32_t>(t + 36);
+  const auto cols = get<std::uint32_t>(t + 40);
+  const auto rows = get<std::uint32_t>(t + 44);
+  const std::uint64_t cells = std::uint64_t{cols} * rows;
+  if (terr.size() != kTerrainHeaderSize + cells * 5) {
+    r.fail("section TERR: " + std::to_string(terr.size()) + " bytes, expected " +
+           std::to_string(kTerrainHeaderSize + cells * 5) + " for " + std::to_string(cols) + " x " +
+           std::to_string(rows) + " cells");
+  }
+  if (cells > 0) {
+    std::vector<float> heights(cells);
+    std::vector<std::uint8_t> flags(cells);
+    std::memcpy(heights.data(), t + kTerrainHeaderSize, cells * sizeof(float));
+    std::memcpy(flags.data(), t + kTerrainHeaderSize + cells * sizeof(float), cells);
+    try {
+      map.terrain = TerrainModel(origin, cell, firstE, firstN, cols, rows, std::move(heights), std::move(flags));
+    } catch (const Error& e) {
+      r.fail(std::string("section TERR: ") + e.what());
+    }
+  }
+  return map;
+}
+
+} // namespace gnssray
