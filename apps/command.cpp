@@ -3,6 +3,7 @@
 #include "gnssray/core/error.hpp"
 #include "gnssray/core/text.hpp"
 
+#include <cctype>
 #include <sstream>
 
 namespace gnssray::app {
@@ -58,17 +59,33 @@ Args Command::parse(const std::vector<std::string>& argv) const {
   const OptionSpec* current = nullptr; // a multi option collecting values
   for (std::size_t i = 0; i < argv.size(); ++i) {
     const std::string& a = argv[i];
-    if (a.size() > 2 && a.rfind("--", 0) == 0) {
-      std::string name = a.substr(2);
+    // A short alias "-o" stands for its long option; "-5" or "-" stay values and positionals.
+    const bool isShort = a.size() == 2 && a[0] == '-' && std::isalpha(static_cast<unsigned char>(a[1]));
+    if (isShort || (a.size() > 2 && a.rfind("--", 0) == 0)) {
+      std::string name;
       std::optional<std::string> inlineValue;
-      if (const auto eq = name.find('='); eq != std::string::npos) {
-        inlineValue = name.substr(eq + 1);
-        name = name.substr(0, eq);
-      }
       const OptionSpec* spec = nullptr;
-      for (const auto& s : specs) {
-        if (s.name == name) {
-          spec = &s;
+      if (isShort) {
+        for (const auto& s : specs) {
+          if (s.shortName == a[1]) {
+            spec = &s;
+          }
+        }
+        if (!spec) {
+          throw UsageError("gnssray " + this->name() + ": unknown option " + a + " (see gnssray " + this->name() +
+                           " --help)");
+        }
+        name = spec->name;
+      } else {
+        name = a.substr(2);
+        if (const auto eq = name.find('='); eq != std::string::npos) {
+          inlineValue = name.substr(eq + 1);
+          name = name.substr(0, eq);
+        }
+        for (const auto& s : specs) {
+          if (s.name == name) {
+            spec = &s;
+          }
         }
       }
       if (!spec) {
@@ -114,7 +131,8 @@ std::string Command::help() const {
   out << "gnssray " << name() << ": " << summary() << "\n\nusage: gnssray " << name() << " " << usage()
       << "\n\noptions:\n";
   for (const auto& s : options()) {
-    std::string left = "  --" + s.name + (s.valueName.empty() ? "" : " " + s.valueName) + (s.multi ? "..." : "");
+    std::string left = std::string(s.shortName ? "  -" + std::string(1, s.shortName) + ", " : "  ") + "--" + s.name +
+                       (s.valueName.empty() ? "" : " " + s.valueName) + (s.multi ? "..." : "");
     if (left.size() < 28) {
       left.resize(28, ' ');
     } else {

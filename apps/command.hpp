@@ -15,6 +15,7 @@ struct OptionSpec {
   std::string valueName; ///< e.g. "FILE"; empty for a flag
   std::string help;
   bool multi = false; ///< takes several values: "--orbits a.sp3 b.sp3" or "--orbits a.sp3,b.sp3"
+  char shortName = 0; ///< optional one-letter alias, e.g. 'o' for "-o FILE"; 0 for none
 };
 
 /// Parsed command line of one subcommand.
