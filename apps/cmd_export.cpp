@@ -1,0 +1,73 @@
+// gnssray export: one layer of a map to OctoMap or CSV.
+#include "command.hpp"
+
+#include "gnssray/core/error.hpp"
+#include "gnssray/core/text.hpp"
+#include "gnssray/voxel/export.hpp"
+#include "gnssray/voxel/voxel_map.hpp"
+
+#include <iostream>
+
+namespace gnssray::app {
+
+namespace {
+
+class ExportCommand : public Command {
+public:
+  std::string name() const override { return "export"; }
+  std::string summary() const override { return "export a map layer to OctoMap (.bt/.ot) or CSV"; }
+  std::string usage() const override {
+    return "MAP.gvx --layer building|foliage (--octomap OUT.bt|OUT.ot | --csv OUT.csv)";
+  }
+  std::string details() const override {
+    return "OctoMap: an OcTree of the map's voxel size in a local frame with ECEF-aligned axes whose origin\n"
+           "(printed) is the corner of the layer's central voxel; OctoMap keys hold 65536 voxels per axis.\n"
+           "CSV: header i,j,k,count; voxel (i, j, k) spans ECEF anchor + [i, i+1) * voxel on x, likewise\n"
+           "j on y and k on z (see gnssray info for the anchor).\n";
+  }
+  std::vector<OptionSpec> options() const override {
+    return {{"layer", "LAYER", "building or foliage"},
+            {"octomap", "FILE", "write an OctoMap tree: .bt (binary) or .ot (full)"},
+            {"csv", "FILE", "write the occupied voxels as CSV"}};
+  }
+  bool takesPositional() const override { return true; }
+
+  int run(const Args& args) override {
+    if (args.positional().size() != 1) {
+      throw UsageError("expected one map file, got " + std::to_string(args.positional().size()));
+    }
+    const std::string layerText = args.required("layer");
+    Layer layer = Layer::Building;
+    if (layerText == "foliage") {
+      layer = Layer::Foliage;
+    } else if (layerText != "building") {
+      throw UsageError("--layer: expected building or foliage, got '" + layerText + "'");
+    }
+    if (args.has("octomap") == args.has("csv")) {
+      throw UsageError("give exactly one of --octomap FILE and --csv FILE");
+    }
+    const VoxelMap map = loadMap(args.positional().front());
+    const auto& l = map.layer(layer);
+    if (args.has("csv")) {
+      const std::string out = args.get("csv");
+      exportCsv(l, out);
+      std::cout << "wrote " << l.voxelCount() << " " << layerText << " voxels to " << out << "\n";
+      return 0;
+    }
+    const std::string out = args.get("octomap");
+    const auto info = exportOctomap(l, map.frame, out);
+    std::cout << "wrote " << info.voxels << " " << layerText << " voxels to " << out << " (resolution "
+              << formatFixed(info.resolutionM, 3) << " m)\n"
+              << "octree frame: axes parallel to ECEF, origin at ECEF (" << formatFixed(info.originEcef.x(), 4) << ", "
+              << formatFixed(info.originEcef.y(), 4) << ", " << formatFixed(info.originEcef.z(), 4)
+              << ") m = the corner of voxel (" << info.centre.i << ", " << info.centre.j << ", " << info.centre.k
+              << ")\n";
+    return 0;
+  }
+};
+
+const Registrar<ExportCommand> registrar;
+
+} // namespace
+
+} // namespace gnssray::app

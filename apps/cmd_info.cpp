@@ -1,0 +1,50 @@
+// gnssray info: what a .gvx map holds.
+#include "command.hpp"
+
+#include "gnssray/core/error.hpp"
+#include "gnssray/voxel/map_info.hpp"
+
+#include <filesystem>
+#include <iostream>
+
+namespace gnssray::app {
+
+namespace {
+
+class InfoCommand : public Command {
+public:
+  std::string name() const override { return "info"; }
+  std::string summary() const override { return "describe a voxel map (.gvx)"; }
+  std::string usage() const override { return "MAP.gvx [--format text|json]"; }
+  std::string details() const override {
+    return "Prints the voxel size, the anchor (ECEF and latitude/longitude/height), per layer the occupied\n"
+           "voxels and index box, the ECEF and geodetic boxes, the terrain grid and the provenance.\n"
+           "JSON keys are listed in docs/map-format.md.\n";
+  }
+  std::vector<OptionSpec> options() const override { return {{"format", "FORMAT", "text (default) or json"}}; }
+  bool takesPositional() const override { return true; }
+
+  int run(const Args& args) override {
+    if (args.positional().size() != 1) {
+      throw UsageError("expected one map file, got " + std::to_string(args.positional().size()) +
+                       " (usage: gnssray info MAP.gvx [--format text|json])");
+    }
+    const std::string format = args.get("format", "text");
+    if (format != "text" && format != "json") {
+      throw UsageError("--format: expected text or json, got '" + format + "'");
+    }
+    const std::filesystem::path path = args.positional().front();
+    const VoxelMap map = loadMap(path);
+    std::error_code ec;
+    const auto bytes = std::filesystem::file_size(path, ec);
+    const std::uint64_t size = ec ? 0 : bytes;
+    std::cout << (format == "json" ? mapInfoJson(map, path.string(), size) : mapInfoText(map, path.string(), size));
+    return 0;
+  }
+};
+
+const Registrar<InfoCommand> registrar;
+
+} // namespace
+
+} // namespace gnssray::app
