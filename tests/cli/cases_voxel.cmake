@@ -8,3 +8,5 @@ gnssray_cli_test(export_bad_layer 2 "--layer: expected building or foliage" expo
 gnssray_cli_test(export_no_layer 2 "missing required option --layer" export x.gvx --csv o.csv)
 gnssray_cli_test(export_two_outputs 2 "exactly one of --octomap" export x.gvx --layer building --csv a.csv --octomap a.bt)
 gnssray_cli_test(export_not_a_map 1 "not a gnssray map" export ${PROJECT_SOURCE_DIR}/CMakeLists.txt --layer building --csv ${CMAKE_CURRENT_BINARY_DIR}/never.csv)
+gnssray_cli_test(info_unknown_short_option 2 "unknown option -x" info m.gvx -x)
+gnssray_cli_test(info_help_shows_usage 0 "usage: gnssray info MAP.gvx" info --help)
