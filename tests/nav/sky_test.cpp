@@ -30,6 +30,8 @@ public:
     SatState s;
     if (auto it = inertial.find(sat); it != inertial.end()) {
       s.positionM = rotateEarthFrame(it->second, kEarthRotationRate * t.seconds());
+      // d/dt of R(w t) r: the ECEF velocity of a point fixed in inertial space, -w z x r.
+      s.velocityMps = {kEarthRotationRate * s.positionM.y(), -kEarthRotationRate * s.positionM.x(), 0.0};
       return s;
     }
     if (auto it = fixed.find(sat); it != fixed.end()) {
@@ -106,4 +108,33 @@ TEST(Sky, MaskSystemsAndCoverage) {
   EXPECT_THROW(visibleSatellites(eph, f.originEcef(), GpsTime::fromSeconds(0.0)), ProcessingError);
   EXPECT_THROW(validateSystems("GX"), UsageError);
   EXPECT_NO_THROW(validateSystems("GRECJ"));
+}
+
+TEST(Sky, SnapshotMatchesPerReceiverComputation) {
+  // Satellites fixed in inertial space move at ~2 km/s in ECEF at these radii: the snapshot's
+  // linear motion about the reference transmission instant must reproduce the full per-receiver
+  // iteration to well under a micrometre for receivers up to 50 km away.
+  AnalyticEphemeris eph;
+  const Geodetic ref{37.1, -76.4, 10.0};
+  const EnuFrame f(ref);
+  eph.inertial[{'G', 1}] = f.toEcef({5000e3, 8000e3, 18000e3});
+  eph.inertial[{'G', 2}] = f.toEcef({-12000e3, 3000e3, 15000e3});
+  eph.inertial[{'R', 3}] = f.toEcef({2000e3, -16000e3, 9000e3});
+  const GpsTime t = GpsTime::fromSeconds(7200.0);
+  const SkySnapshot snap(eph, t, f.originEcef());
+  std::vector<SatelliteView> views;
+  for (const Eigen::Vector3d& enu :
+       {Eigen::Vector3d(0, 0, 0), Eigen::Vector3d(5000, -3000, 40), Eigen::Vector3d(-50e3, 20e3, 300)}) {
+    const Eigen::Vector3d rx = f.toEcef(enu);
+    const EnuFrame rxFrame(ecefToGeodetic(rx));
+    snap.viewsFrom(rx, rxFrame, views);
+    const auto exact = visibleSatellites(eph, rx, t);
+    ASSERT_EQ(views.size(), exact.size());
+    for (std::size_t n = 0; n < views.size(); ++n) {
+      EXPECT_EQ(views[n].sat, exact[n].sat);
+      EXPECT_LT((views[n].apparentEcef - exact[n].apparentEcef).norm(), 1e-6);
+      EXPECT_NEAR(views[n].look.elevationDeg, exact[n].look.elevationDeg, 1e-9);
+      EXPECT_NEAR(views[n].lightTimeS, exact[n].lightTimeS, 1e-13);
+    }
+  }
 }

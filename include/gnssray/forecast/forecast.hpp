@@ -2,6 +2,7 @@
 // The forecast sweep: every (waypoint, altitude, time) of a plan evaluated against the map and
 // the orbits, with per-estimate counts, DOP and class, and summaries over the window.
 
+#include "gnssray/core/io.hpp"
 #include "gnssray/forecast/plan.hpp"
 #include "gnssray/nav/dop.hpp"
 #include "gnssray/nav/sky.hpp"
@@ -104,6 +105,41 @@ struct ForecastResult {
     return estimates[index(waypoint, altitude, time)];
   }
 };
+
+class Ephemeris;
+class SignalModel;
+struct VoxelMap;
+
+/// What to forecast.
+struct ForecastRequest {
+  Plan plan;
+  std::vector<double> altitudesM = {0, 10, 20, 30, 40};
+  AltitudeMode altitudeMode = AltitudeMode::Agl;
+  std::vector<GpsTime> times;
+  SkyOptions sky;
+  DopOptions dop;
+  ClassThresholds thresholds;
+  AvailabilityCriteria availability;
+  /// Keep each estimate's satellites (sky plots in the HTML) when the forecast has at most this
+  /// many estimates.
+  std::size_t keepSkiesUpTo = 50'000;
+  unsigned threads = 0; ///< 0: every core
+};
+
+/// Times start, start + step, ... up to end inclusive. Throws UsageError for a non-positive step,
+/// an end before the start or more than maxTimes epochs.
+std::vector<GpsTime> timeSeries(GpsTime start, GpsTime end, double stepS, std::size_t maxTimes = 1'000'000);
+
+/// Ellipsoidal height (m) of an altitude at a waypoint: AGL adds the map's terrain height
+/// (InputError naming the waypoint when it lies outside the terrain, or when the map has no
+/// terrain), MSL adds the EGM96 undulation, ellipsoidal is the altitude itself.
+double resolveHeight(const Waypoint& wp, double altitudeM, AltitudeMode mode, const VoxelMap* map);
+
+/// Runs the sweep. `map` may be null (open sky: nothing blocks). Deterministic whatever the
+/// thread count. Orbit coverage is checked for the whole window before any work. Progress is
+/// reported in estimates.
+ForecastResult runForecast(const ForecastRequest& request, const VoxelMap* map, const Ephemeris& eph,
+                           const SignalModel& model, const ProgressFn& progress = {});
 
 /// Summaries per (waypoint, altitude), indexed like heightsM.
 std::vector<PointSummary> summarize(const ForecastResult& result);

@@ -37,6 +37,38 @@ struct SatelliteView {
 std::vector<SatelliteView> visibleSatellites(const Ephemeris& eph, const Eigen::Vector3d& receiverEcef, GpsTime t,
                                              const SkyOptions& opts = {});
 
+/// The satellites at one reception instant, prepared once for many receivers near a reference
+/// point (a forecast's waypoints and altitudes). The ephemeris is interpolated only for the
+/// reference receiver; each receiver's own light time is then solved on the satellite's local
+/// linear motion about the reference transmission instant, which differs from a full
+/// interpolation by well under a micrometre for receivers within 100 km (the omitted
+/// acceleration term is a |dt|^2 / 2 with a < 1 m/s^2 and dt < 0.4 ms).
+class SkySnapshot {
+public:
+  /// @param referenceEcef  a receiver near every receiver this snapshot will serve (m)
+  /// Throws ProcessingError when t (or t minus the light time) is outside the coverage.
+  SkySnapshot(const Ephemeris& eph, GpsTime t, const Eigen::Vector3d& referenceEcef, const SkyOptions& opts = {});
+
+  /// The satellites above the mask seen from `receiverEcef`, whose ENU frame is `frame`; the
+  /// same as visibleSatellites(eph, receiverEcef, t, opts) up to the approximation above.
+  void viewsFrom(const Eigen::Vector3d& receiverEcef, const EnuFrame& frame, std::vector<SatelliteView>& out) const;
+
+  GpsTime time() const { return m_time; }
+  std::size_t satelliteCount() const { return m_sats.size(); }
+
+private:
+  struct Entry {
+    SatId sat;
+    Eigen::Vector3d atT;        // ECEF at t
+    Eigen::Vector3d atTransmit; // ECEF at the reference transmission instant, its own frame
+    Eigen::Vector3d velocity;   // ECEF velocity there
+    double tauRef = 0.0;        // reference light time (s)
+  };
+  GpsTime m_time;
+  SkyOptions m_opts;
+  std::vector<Entry> m_sats;
+};
+
 /// Throws UsageError unless every letter of `systems` is a known system letter.
 void validateSystems(const std::string& systems);
 

@@ -1,0 +1,184 @@
+#include "gnssray/forecast/forecast.hpp"
+
+#include "gnssray/core/error.hpp"
+#include "gnssray/core/text.hpp"
+#include "gnssray/geodesy/geoid.hpp"
+#include "gnssray/orbits/ephemeris.hpp"
+#include "gnssray/raycast/raycaster.hpp"
+#include "gnssray/raycast/signal_model.hpp"
+#include "gnssray/voxel/voxel_map.hpp"
+
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+#include <tbb/task_arena.h>
+
+#include <cmath>
+
+namespace gnssray {
+
+std::vector<GpsTime> timeSeries(GpsTime start, GpsTime end, double stepS, std::size_t maxTimes) {
+  if (!(stepS > 0.0)) {
+    throw UsageError("the time step must be positive");
+  }
+  if (end < start) {
+    throw UsageError("the end time " + formatIso8601Utc(end) + " is before the start " + formatIso8601Utc(start));
+  }
+  const auto count = static_cast<std::size_t>(std::floor((end - start) / stepS + 1e-9)) + 1;
+  if (count > maxTimes) {
+    throw UsageError("the window holds " + std::to_string(count) + " epochs (at most " + std::to_string(maxTimes) +
+                     "); use a larger step");
+  }
+  std::vector<GpsTime> out;
+  out.reserve(count);
+  for (std::size_t n = 0; n < count; ++n) {
+    out.push_back(start + static_cast<double>(n) * stepS);
+  }
+  return out;
+}
+
+double resolveHeight(const Waypoint& wp, double altitudeM, AltitudeMode mode, const VoxelMap* map) {
+  switch (mode) {
+  case AltitudeMode::Ellipsoidal: return altitudeM;
+  case AltitudeMode::Msl: return altitudeM + GeoidGrid::egm96().undulationM(wp.latDeg, wp.lonDeg);
+  case AltitudeMode::Agl: break;
+  }
+  if (!map || map->terrain.empty()) {
+    throw InputError("altitudes above ground need a map with a terrain model (ground points, class 2); use "
+                     "--ellipsoidal or --msl, or voxelize a survey with ground points");
+  }
+  const auto ground = map->terrain.heightAt(wp.latDeg, wp.lonDeg);
+  if (!ground) {
+    const auto b = map->terrain.boundsLatLon();
+    throw InputError("waypoint " + wp.name + " (" + formatFixed(wp.latDeg, 7) + ", " + formatFixed(wp.lonDeg, 7) +
+                     ") is outside the map's terrain model (latitude " + formatFixed(b[0], 6) + " to " +
+                     formatFixed(b[2], 6) + ", longitude " + formatFixed(b[1], 6) + " to " + formatFixed(b[3], 6) +
+                     "); altitudes above ground cannot be resolved there");
+  }
+  return ground->heightM + altitudeM;
+}
+
+ForecastResult runForecast(const ForecastRequest& req, const VoxelMap* map, const Ephemeris& eph,
+                           const SignalModel& model, const ProgressFn& progress) {
+  if (req.plan.waypoints.empty() || req.altitudesM.empty() || req.times.empty()) {
+    throw UsageError("a forecast needs at least one waypoint, one altitude and one time");
+  }
+  validateSystems(req.sky.systems);
+  // Orbit coverage first: the whole window, with the signal travel time before the first epoch.
+  requireCoverage(eph, req.times.front() - (req.sky.lightTime ? 0.2 : 0.0), req.times.back());
+
+  ForecastResult r;
+  r.plan = req.plan;
+  r.altitudesM = req.altitudesM;
+  r.altitudeMode = req.altitudeMode;
+  r.times = req.times;
+  r.sky = req.sky;
+  r.modelDescription = model.spec();
+  r.orbitDescription = eph.description();
+  r.approximate = eph.approximate();
+  r.thresholds = req.thresholds;
+  r.availability = req.availability;
+
+  const std::size_t nW = req.plan.waypoints.size(), nA = req.altitudesM.size(), nT = req.times.size();
+  const std::size_t nP = nW * nA;
+  r.heightsM.resize(nP);
+  std::vector<Eigen::Vector3d> receivers(nP);
+  std::vector<EnuFrame> frames(nP);
+  Eigen::Vector3d centre = Eigen::Vector3d::Zero();
+  for (std::size_t w = 0; w < nW; ++w) {
+    const auto& wp = req.plan.waypoints[w];
+    for (std::size_t a = 0; a < nA; ++a) {
+      const std::size_t p = r.pointIndex(w, a);
+      r.heightsM[p] = resolveHeight(wp, req.altitudesM[a], req.altitudeMode, map);
+      frames[p] = EnuFrame({wp.latDeg, wp.lonDeg, r.heightsM[p]});
+      receivers[p] = frames[p].originEcef();
+      centre += receivers[p];
+    }
+  }
+  centre /= static_cast<double>(nP);
+
+  VoxelLayer emptyLayer;
+  GridFrame openSky;
+  const GridFrame& grid = map ? map->frame : openSky;
+  const VoxelRaycaster caster(grid, map ? map->layer(Layer::Building) : emptyLayer,
+                              map ? map->layer(Layer::Foliage) : emptyLayer);
+  if (map) {
+    r.mapDescription = std::to_string(map->layer(Layer::Building).voxelCount()) + " building and " +
+                       std::to_string(map->layer(Layer::Foliage).voxelCount()) + " foliage voxels of " +
+                       formatFixed(map->frame.voxelSizeM, 2) + " m";
+    if (const auto box = map->geodeticBounds()) {
+      r.footprintLatLon = {{box->minLatDeg, box->minLonDeg},
+                           {box->maxLatDeg, box->minLonDeg},
+                           {box->maxLatDeg, box->maxLonDeg},
+                           {box->minLatDeg, box->maxLonDeg}};
+    }
+  } else {
+    r.mapDescription = "no map (open sky)";
+  }
+
+  r.estimates.resize(nP * nT);
+  const bool keepSkies = nP * nT <= req.keepSkiesUpTo;
+  if (keepSkies) {
+    r.skies.resize(nP * nT);
+  }
+  const std::size_t slotG = kKnownSystems.size();
+  const int threads = req.threads == 0 ? tbb::task_arena::automatic : static_cast<int>(req.threads);
+  tbb::task_arena arena(threads);
+  std::uint64_t done = 0;
+  for (std::size_t t = 0; t < nT; ++t) {
+    const SkySnapshot snapshot(eph, req.times[t], centre, req.sky);
+    arena.execute([&] {
+      tbb::parallel_for(tbb::blocked_range<std::size_t>(0, nP, 16), [&](const tbb::blocked_range<std::size_t>& range) {
+        std::vector<SatelliteView> views;
+        std::vector<Eigen::Vector3d> targets;
+        std::vector<LineOfSight> usable;
+        for (std::size_t p = range.begin(); p != range.end(); ++p) {
+          snapshot.viewsFrom(receivers[p], frames[p], views);
+          targets.clear();
+          for (const auto& v : views) {
+            targets.push_back(v.apparentEcef);
+          }
+          const auto signals = predictSignals(caster, model, receivers[p], targets);
+          Estimate e;
+          e.aboveMask = static_cast<std::uint16_t>(views.size());
+          usable.clear();
+          std::vector<SatOutcome>* sky = keepSkies ? &r.skies[p * nT + t] : nullptr;
+          for (std::size_t n = 0; n < views.size(); ++n) {
+            const auto& s = signals[n].signal;
+            const std::size_t slot = kKnownSystems.find(views[n].sat.system);
+            if (slot < slotG) {
+              ++e.aboveMaskBySystem[slot];
+            }
+            switch (s.status) {
+            case SignalStatus::Clear: ++e.clear; break;
+            case SignalStatus::Attenuated: ++e.attenuated; break;
+            case SignalStatus::Blocked: ++e.blocked; break;
+            }
+            if (s.usable) {
+              ++e.usable;
+              usable.push_back({views[n].sat.system, views[n].look.azimuthDeg, views[n].look.elevationDeg});
+            }
+            if (sky) {
+              sky->push_back({views[n].sat, static_cast<float>(views[n].look.azimuthDeg),
+                              static_cast<float>(views[n].look.elevationDeg), static_cast<std::uint8_t>(s.status),
+                              s.usable, static_cast<float>(s.attenuation)});
+            }
+          }
+          const Dop d = computeDop(usable, req.dop);
+          e.gdop = static_cast<float>(d.gdop);
+          e.pdop = static_cast<float>(d.pdop);
+          e.hdop = static_cast<float>(d.hdop);
+          e.vdop = static_cast<float>(d.vdop);
+          e.cls = req.thresholds.classify(e.usable);
+          r.estimates[p * nT + t] = e;
+        }
+      });
+    });
+    done += nP;
+    if (progress) {
+      progress(done, nP * nT);
+    }
+  }
+  return r;
+}
+
+} // namespace gnssray
