@@ -8,6 +8,7 @@
 
 #include <gtest/gtest.h>
 
+#include <cstring>
 #include <set>
 
 using namespace gnssray;
@@ -48,6 +49,9 @@ const Expected kFiles[] = {
     {"MixedConifer.laz", "LAZ 1.2 point format 1", 37657, {}, "GeoTIFF keys", "EPSG:26912"},
     {"Topography.laz", "LAZ 1.2 point format 1", 73403, {}, "GeoTIFF keys", "EPSG:2949"},
 };
+
+// Shown by gtest instead of the struct's bytes.
+void PrintTo(const Expected& e, std::ostream* os) { *os << e.file; }
 
 } // namespace
 
@@ -161,6 +165,30 @@ TEST(RealLidarFile, TruncatedLazIsAnInputError) {
   for (std::size_t i = 0; i < 20; ++i)
     damaged[375 + i] = static_cast<char>(0xFF);
   test::writeBytes(dir / "vlr.laz", damaged);
+  // A header record length that disagrees with the LASzip items (28 bytes for format 1).
+  auto reclen = bytes;
+  reclen[105] = 30;
+  test::writeBytes(dir / "reclen.laz", reclen);
+  std::string msg = "NO EXCEPTION";
+  try {
+    openPointCloud(dir / "reclen.laz");
+  } catch (const InputError& e) {
+    msg = e.what();
+  }
+  EXPECT_NE(msg.find("describes 28-byte point records but the header says 30"), std::string::npos) << msg;
+  // More points declared than the compressed data holds: the decoder runs out and says where.
+  auto count = bytes;
+  const std::uint32_t tooMany = 10 * 57084;
+  std::memcpy(count.data() + 107, &tooMany, 4);
+  test::writeBytes(dir / "count.laz", count);
+  msg = "NO EXCEPTION";
+  try {
+    auto r = openPointCloud(dir / "count.laz");
+    readAllPoints(*r);
+  } catch (const InputError& e) {
+    msg = e.what();
+  }
+  EXPECT_NE(msg.find("LAZ point records"), std::string::npos) << msg;
   EXPECT_THROW(
       {
         auto r = openPointCloud(dir / "vlr.laz");

@@ -136,7 +136,7 @@ fn check_chunk_table(src: &mut CallbackSource, data_start: u64, point_count: u64
     let table = table as u64;
     let mut head = [0u8; 8];
     read_exact_at(src, table, &mut head)
-        .map_err(|_| format!("chunk table offset {table} lies beyond the end of the file ({} bytes)", src.size))?;
+        .map_err(|_| format!("chunk table offset {table} lies beyond the end of the file ({} bytes; truncated file?)", src.size))?;
     let chunks = u64::from(u32::from_le_bytes([head[4], head[5], head[6], head[7]]));
     let limit = point_count.max(1).min(src.size);
     if chunks > limit {
