@@ -2,6 +2,8 @@
 #include "gnssray/core/error.hpp"
 #include "gnssray/nav/sky.hpp"
 
+#include "support/analytic_ephemeris.hpp"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -9,43 +11,7 @@
 
 using namespace gnssray;
 
-namespace {
-
-// Satellites fixed either in inertial space (ECEF position turns with -omega) or in ECEF.
-class AnalyticEphemeris : public Ephemeris {
-public:
-  std::map<SatId, Eigen::Vector3d> inertial; // position in the ECEF frame of t = 0
-  std::map<SatId, Eigen::Vector3d> fixed;
-  std::vector<SatId> satellites() const override {
-    std::vector<SatId> out;
-    for (const auto& [id, p] : inertial)
-      out.push_back(id);
-    for (const auto& [id, p] : fixed)
-      out.push_back(id);
-    std::sort(out.begin(), out.end());
-    return out;
-  }
-  std::optional<SatState> state(const SatId& sat, GpsTime t) const override {
-    if (!coverage().contains(t)) throw ProcessingError("outside");
-    SatState s;
-    if (auto it = inertial.find(sat); it != inertial.end()) {
-      s.positionM = rotateEarthFrame(it->second, kEarthRotationRate * t.seconds());
-      // d/dt of R(w t) r: the ECEF velocity of a point fixed in inertial space, -w z x r.
-      s.velocityMps = {kEarthRotationRate * s.positionM.y(), -kEarthRotationRate * s.positionM.x(), 0.0};
-      return s;
-    }
-    if (auto it = fixed.find(sat); it != fixed.end()) {
-      s.positionM = it->second;
-      return s;
-    }
-    return std::nullopt;
-  }
-  TimeSpan coverage() const override { return {GpsTime::fromSeconds(0.0), GpsTime::fromSeconds(86400.0)}; }
-  bool approximate() const override { return true; }
-  std::string description() const override { return "analytic test orbits"; }
-};
-
-} // namespace
+using test::AnalyticEphemeris;
 
 TEST(Sky, InertiallyFixedSatelliteAppearsWhereItIsAtReception) {
   // For a satellite fixed in inertial space, the transmit position rotated by omega*tau into the
