@@ -1,0 +1,385 @@
+#include "gnssray/orbits/sp3_ephemeris.hpp"
+
+#include "gnssray/core/error.hpp"
+#include "gnssray/geodesy/geodesy.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <map>
+#include <optional>
+#include <set>
+
+namespace gnssray {
+
+namespace {
+
+constexpr std::int64_t kNsPerS = 1'000'000'000;
+// Epoch jitter tolerated when deciding whether two samples are one nominal interval apart.
+constexpr std::int64_t kStepToleranceNs = 1000;
+constexpr int kPrnSlots = 1000;
+
+int systemIndex(char system) {
+  const auto p = kKnownSystems.find(system);
+  return p == std::string_view::npos ? -1 : static_cast<int>(p);
+}
+
+struct Sample {
+  std::int64_t tNs;
+  Eigen::Vector3d positionM;
+  std::int64_t stepNs; ///< nominal interval of the file the sample came from
+  std::size_t file;
+};
+
+std::string baseName(const std::string& path) { return std::filesystem::path(path).filename().string(); }
+
+} // namespace
+
+Sp3Ephemeris::Sp3Ephemeris(const std::vector<Sp3File>& files, const Sp3InterpolationOptions& options)
+    : m_order(options.order), m_kepler(options.keplerReference) {
+  if (m_order < 1 || m_order > kMaxOrder) {
+    throw UsageError("interpolation order " + std::to_string(m_order) + " out of range; expected 1 to " +
+                     std::to_string(kMaxOrder));
+  }
+  // Lagrange denominators prod_{m != j} (j - m) for equally spaced nodes 0..order.
+  for (int j = 0; j <= m_order; ++j) {
+    double den = 1.0;
+    for (int m = 0; m <= m_order; ++m) {
+      if (m != j) {
+        den *= static_cast<double>(j - m);
+      }
+    }
+    m_uniformInvDenominator[static_cast<std::size_t>(j)] = 1.0 / den;
+  }
+  std::vector<const Sp3File*> used;
+  for (const auto& f : files) {
+    if (!f.epochs.empty()) {
+      used.push_back(&f);
+    }
+  }
+  if (used.empty()) {
+    throw InputError(files.empty() ? "" : files.front().path, 0, "no SP3 epochs to build an orbit store from");
+  }
+
+  // Merge per satellite: a later file owns its own span for each satellite it knows.
+  std::map<SatId, std::vector<Sample>> series;
+  std::vector<std::int64_t> fileFirst, fileLast;
+  for (std::size_t fi = 0; fi < used.size(); ++fi) {
+    const Sp3File& f = *used[fi];
+    const std::int64_t first = f.epochs.front().time.nanoseconds();
+    const std::int64_t last = f.epochs.back().time.nanoseconds();
+    fileFirst.push_back(first);
+    fileLast.push_back(last);
+    const auto stepNs = static_cast<std::int64_t>(std::llround(f.intervalS * 1e9));
+    std::map<SatId, std::vector<Sample>> fresh;
+    std::set<SatId> known;
+    for (const auto& s : f.header.satellites) {
+      if (systemIndex(s.system) >= 0 && s.prn < kPrnSlots) {
+        known.insert(s);
+      }
+    }
+    for (const auto& e : f.epochs) {
+      for (const auto& r : e.records) {
+        if (systemIndex(r.sat.system) < 0 || r.sat.prn >= kPrnSlots) {
+          continue;
+        }
+        known.insert(r.sat);
+        if (r.hasPosition) {
+          fresh[r.sat].push_back({e.time.nanoseconds(), r.positionM, stepNs, fi});
+        }
+      }
+    }
+    for (const auto& sat : known) {
+      auto& v = series[sat];
+      std::erase_if(v, [&](const Sample& s) { return s.tNs >= first && s.tNs <= last; });
+      const auto it = fresh.find(sat);
+      if (it != fresh.end()) {
+        const auto mid = v.size();
+        v.insert(v.end(), it->second.begin(), it->second.end());
+        std::inplace_merge(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(mid), v.end(),
+                           [](const Sample& a, const Sample& b) { return a.tNs < b.tNs; });
+      }
+    }
+  }
+
+  m_coverage.first = GpsTime::fromNanoseconds(*std::min_element(fileFirst.begin(), fileFirst.end()));
+  m_coverage.last = GpsTime::fromNanoseconds(*std::max_element(fileLast.begin(), fileLast.end()));
+  m_frameEpoch = m_coverage.first;
+
+  m_lookup.assign(kKnownSystems.size() * kPrnSlots, -1);
+  for (auto& [sat, v] : series) {
+    if (v.empty()) {
+      continue;
+    }
+    Series s;
+    s.sat = sat;
+    s.begin = static_cast<std::uint32_t>(m_timesNs.size());
+    s.slideAtStart = v.front().tNs == fileFirst[v.front().file];
+    s.slideAtEnd = v.back().tNs == fileLast[v.back().file];
+    std::uint32_t segmentBegin = s.begin;
+    for (std::size_t i = 0; i < v.size(); ++i) {
+      const auto idx = static_cast<std::uint32_t>(m_timesNs.size());
+      if (i > 0) {
+        // A run continues while samples are one nominal interval apart (either file's, where
+        // two files meet). Wider steps are gaps; narrower ones (irregular epochs) would make
+        // the interpolation ill-conditioned, so they end the run too.
+        const std::int64_t step = v[i].tNs - v[i - 1].tNs;
+        const std::int64_t widest = std::max(v[i].stepNs, v[i - 1].stepNs) + kStepToleranceNs;
+        const std::int64_t narrowest = std::min(v[i].stepNs, v[i - 1].stepNs) - kStepToleranceNs;
+        if (step > widest || step < narrowest) {
+          buildReference(segmentBegin, idx);
+          segmentBegin = idx;
+        }
+      }
+      m_timesNs.push_back(v[i].tNs);
+      // Into the frame of m_frameEpoch; see the header for why this equals rotating every sample
+      // into the frame of the requested instant.
+      const double dt = static_cast<double>(m_frameEpoch.nanoseconds() - v[i].tNs) * 1e-9;
+      m_values.push_back(rotateEarthFrame(v[i].positionM, kEarthRotationRate * dt));
+      m_segmentOf.push_back(static_cast<std::uint32_t>(m_segments.size()));
+    }
+    s.end = static_cast<std::uint32_t>(m_timesNs.size());
+    buildReference(segmentBegin, s.end);
+    m_lookup[static_cast<std::size_t>(systemIndex(sat.system) * kPrnSlots + sat.prn)] =
+        static_cast<std::int32_t>(m_series.size());
+    m_series.push_back(s);
+  }
+
+  // Description and merge notes.
+  if (used.size() == 1) {
+    m_description = "SP3 file " + baseName(used.front()->path);
+  } else {
+    m_description = std::to_string(used.size()) + " SP3 files, ";
+    for (std::size_t i = 0; i < used.size() && i < 3; ++i) {
+      m_description += (i ? ", " : "") + baseName(used[i]->path);
+    }
+    if (used.size() > 3) {
+      m_description += " (+" + std::to_string(used.size() - 3) + " more)";
+    }
+  }
+  std::set<std::string> frames;
+  for (const auto* f : used) {
+    frames.insert(f->header.coordinateFrame);
+  }
+  if (frames.size() > 1) {
+    std::string list;
+    for (const auto& fr : frames) {
+      list += (list.empty() ? "" : ", ") + fr;
+    }
+    m_notes.push_back("the files use different reference frames (" + list +
+                      "); their positions are merged as given (differences are centimetres)");
+  }
+  std::vector<std::size_t> byStart(used.size());
+  for (std::size_t i = 0; i < used.size(); ++i) {
+    byStart[i] = i;
+  }
+  std::sort(byStart.begin(), byStart.end(), [&](std::size_t a, std::size_t b) { return fileFirst[a] < fileFirst[b]; });
+  std::int64_t reach = fileLast[byStart.front()];
+  for (std::size_t k = 1; k < byStart.size(); ++k) {
+    const std::size_t f = byStart[k];
+    const auto stepNs = static_cast<std::int64_t>(std::llround(used[f]->intervalS * 1e9));
+    if (fileFirst[f] - reach > stepNs + kStepToleranceNs) {
+      m_notes.push_back("no orbit data from " + formatIso8601Utc(GpsTime::fromNanoseconds(reach)) + " to " +
+                        formatIso8601Utc(GpsTime::fromNanoseconds(fileFirst[f])) + " (before " +
+                        baseName(used[f]->path) + "): every satellite is unavailable there");
+    }
+    reach = std::max(reach, fileLast[f]);
+  }
+}
+
+int Sp3Ephemeris::seriesIndex(const SatId& sat) const {
+  const int sys = systemIndex(sat.system);
+  if (sys < 0 || sat.prn < 0 || sat.prn >= kPrnSlots) {
+    return -1;
+  }
+  return m_lookup[static_cast<std::size_t>(sys * kPrnSlots + sat.prn)];
+}
+
+std::vector<SatId> Sp3Ephemeris::satellites() const {
+  std::vector<SatId> out;
+  out.reserve(m_series.size());
+  for (const auto& s : m_series) {
+    out.push_back(s.sat);
+  }
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
+std::size_t Sp3Ephemeris::sampleCount(const SatId& sat) const {
+  const int i = seriesIndex(sat);
+  return i < 0 ? 0 : m_series[static_cast<std::size_t>(i)].end - m_series[static_cast<std::size_t>(i)].begin;
+}
+
+void Sp3Ephemeris::buildReference(std::uint32_t begin, std::uint32_t end) {
+  // Called when the run [begin, end) of one satellite is complete; its samples hold positions.
+  Segment seg;
+  const auto n = static_cast<std::uint32_t>(m_order + 1);
+  if (m_kepler && end - begin >= n) {
+    const std::uint32_t mid = begin + (end - begin) / 2;
+    const std::uint32_t lo = std::min(std::max(mid, begin + n / 2) - n / 2, end - n);
+    // The reference osculates the samples at `mid`: its velocity is the derivative of the
+    // interpolant there. That derivative is itself better once a reference is subtracted, so
+    // a few passes refine it (they converge to the exact orbit when the motion is two-body).
+    Eigen::Vector3d position, velocity;
+    interpolate(&m_timesNs[lo], &m_values[lo], m_timesNs[mid], position, velocity);
+    std::optional<KeplerOrbit> k;
+    std::array<Eigen::Vector3d, kMaxOrder + 1> window;
+    for (int pass = 0; pass < 4; ++pass) {
+      k = KeplerOrbit::fromState(m_values[mid], velocity);
+      if (!k) {
+        break;
+      }
+      for (std::uint32_t m = 0; m < n; ++m) {
+        Eigen::Vector3d p, v;
+        k->propagate(static_cast<double>(m_timesNs[lo + m] - m_timesNs[mid]) * 1e-9, p, v);
+        window[m] = m_values[lo + m] - p;
+      }
+      Eigen::Vector3d dp, dv;
+      interpolate(&m_timesNs[lo], window.data(), m_timesNs[mid], dp, dv);
+      Eigen::Vector3d p0, v0;
+      k->propagate(0.0, p0, v0);
+      velocity = v0 + dv;
+    }
+    if (k) {
+      seg.reference = *k;
+      seg.referenceNs = m_timesNs[mid];
+      seg.hasReference = true;
+      // Departures; a reference that does not follow the samples (corrupt data, a manoeuvre
+      // mid-run) is dropped rather than trusted: plain interpolation is then used for the run.
+      std::vector<Eigen::Vector3d> departure(end - begin);
+      for (std::uint32_t i = begin; i < end; ++i) {
+        Eigen::Vector3d p, v;
+        seg.reference.propagate(static_cast<double>(m_timesNs[i] - seg.referenceNs) * 1e-9, p, v);
+        departure[i - begin] = m_values[i] - p;
+        if (departure[i - begin].norm() > 0.1 * m_values[i].norm()) {
+          seg.hasReference = false;
+          break;
+        }
+      }
+      if (seg.hasReference) {
+        std::copy(departure.begin(), departure.end(), m_values.begin() + begin);
+      }
+    }
+  }
+  m_segments.push_back(seg);
+}
+
+void Sp3Ephemeris::interpolate(const std::int64_t* times, const Eigen::Vector3d* values, std::int64_t tn,
+                               Eigen::Vector3d& value, Eigen::Vector3d& rate) const {
+  // Lagrange basis l_j(x) and its derivative, x = (t - t_0) / h. With prefix and suffix products
+  // of (x - x_m) (values and derivatives) this costs O(n) instead of O(n^2).
+  const auto n = static_cast<std::uint32_t>(m_order + 1);
+  const std::int64_t hNs = times[1] - times[0];
+  const double h = static_cast<double>(hNs);
+  bool uniform = true;
+  for (std::uint32_t m = 2; m < n; ++m) {
+    uniform = uniform && times[m] - times[m - 1] == hNs;
+  }
+  std::array<double, kMaxOrder + 1> node{};
+  std::array<double, kMaxOrder + 1> d{};
+  const double x = static_cast<double>(tn - times[0]) / h;
+  for (std::uint32_t m = 0; m < n; ++m) {
+    node[m] = uniform ? static_cast<double>(m) : static_cast<double>(times[m] - times[0]) / h;
+    d[m] = x - node[m];
+  }
+  std::array<double, kMaxOrder + 2> preP{}, preD{}, sufP{}, sufD{};
+  preP[0] = 1.0;
+  preD[0] = 0.0;
+  for (std::uint32_t m = 0; m < n; ++m) {
+    preP[m + 1] = preP[m] * d[m];
+    preD[m + 1] = preD[m] * d[m] + preP[m];
+  }
+  sufP[n] = 1.0;
+  sufD[n] = 0.0;
+  for (std::uint32_t m = n; m-- > 0;) {
+    sufP[m] = sufP[m + 1] * d[m];
+    sufD[m] = sufD[m + 1] * d[m] + sufP[m + 1];
+  }
+  value.setZero();
+  rate.setZero();
+  for (std::uint32_t j = 0; j < n; ++j) {
+    double inv = 0.0;
+    if (uniform) {
+      inv = m_uniformInvDenominator[j];
+    } else {
+      double den = 1.0;
+      for (std::uint32_t m = 0; m < n; ++m) {
+        if (m != j) {
+          den *= node[j] - node[m];
+        }
+      }
+      inv = 1.0 / den;
+    }
+    const double lj = preP[j] * sufP[j + 1] * inv;
+    const double dlj = (preD[j] * sufP[j + 1] + preP[j] * sufD[j + 1]) * inv;
+    value += lj * values[j];
+    rate += dlj * values[j];
+  }
+  rate *= static_cast<double>(kNsPerS) / h; // d/dx -> d/dt (per second)
+}
+
+std::optional<SatState> Sp3Ephemeris::state(const SatId& sat, GpsTime t) const {
+  const std::int64_t tn = t.nanoseconds();
+  if (tn < m_coverage.first.nanoseconds() || tn > m_coverage.last.nanoseconds()) {
+    requireCoverage(*this, t, t); // throws, stating the coverage
+  }
+  const int si = seriesIndex(sat);
+  if (si < 0) {
+    return std::nullopt;
+  }
+  const Series& s = m_series[static_cast<std::size_t>(si)];
+  const std::int64_t* times = m_timesNs.data();
+  const auto n = static_cast<std::uint32_t>(m_order + 1);
+  if (s.end - s.begin < n || tn < times[s.begin] || tn > times[s.end - 1]) {
+    return std::nullopt;
+  }
+  // k: the last sample at or before t.
+  const auto k = static_cast<std::uint32_t>(std::upper_bound(times + s.begin, times + s.end, tn) - times) - 1;
+  std::int64_t lo = 0;
+  if (n % 2 == 1) {
+    std::uint32_t nearest = k;
+    if (k + 1 < s.end && times[k + 1] - tn < tn - times[k]) {
+      nearest = k + 1;
+    }
+    lo = static_cast<std::int64_t>(nearest) - static_cast<std::int64_t>(n / 2);
+  } else {
+    lo = static_cast<std::int64_t>(k) - static_cast<std::int64_t>(n / 2 - 1);
+  }
+  if (lo < static_cast<std::int64_t>(s.begin)) {
+    if (!s.slideAtStart) {
+      return std::nullopt;
+    }
+    lo = s.begin;
+  }
+  if (lo + n > s.end) {
+    if (!s.slideAtEnd) {
+      return std::nullopt;
+    }
+    lo = s.end - n;
+  }
+  const auto w = static_cast<std::uint32_t>(lo);
+  const std::uint32_t segment = m_segmentOf[w];
+  if (m_segmentOf[w + n - 1] != segment) {
+    return std::nullopt; // a gap inside the window
+  }
+  Eigen::Vector3d pos, dpos;
+  interpolate(times + w, m_values.data() + w, tn, pos, dpos);
+  const Segment& seg = m_segments[segment];
+  if (seg.hasReference) {
+    Eigen::Vector3d p, v;
+    seg.reference.propagate(static_cast<double>(tn - seg.referenceNs) * 1e-9, p, v);
+    pos += p;
+    dpos += v;
+  }
+
+  // Back from the storage frame to the frame of t; the frame's own rotation adds -omega x r.
+  const double angle = kEarthRotationRate * static_cast<double>(tn - m_frameEpoch.nanoseconds()) * 1e-9;
+  SatState out;
+  out.positionM = rotateEarthFrame(pos, angle);
+  const Eigen::Vector3d v = rotateEarthFrame(dpos, angle);
+  out.velocityMps = {v.x() + kEarthRotationRate * out.positionM.y(), v.y() - kEarthRotationRate * out.positionM.x(),
+                     v.z()};
+  return out;
+}
+
+} // namespace gnssray
