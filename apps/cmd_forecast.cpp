@@ -1,0 +1,162 @@
+// gnssray forecast: waypoints x altitudes x times against a map and the orbits, written as
+// CSV, GeoJSON, KML and a self-contained HTML page.
+#include "command.hpp"
+#include "progress.hpp"
+
+#include "gnssray/core/error.hpp"
+#include "gnssray/core/text.hpp"
+#include "gnssray/forecast/output.hpp"
+#include "gnssray/orbits/orbits.hpp"
+#include "gnssray/raycast/signal_model.hpp"
+#include "gnssray/voxel/voxel_map.hpp"
+
+#include <chrono>
+#include <iostream>
+
+namespace gnssray::app {
+
+namespace {
+
+class ForecastCommand : public Command {
+public:
+  std::string name() const override { return "forecast"; }
+  std::string summary() const override { return "usable satellites and DOP over waypoints x altitudes x times"; }
+  std::string usage() const override {
+    return "--map MAP.gvx --orbits F...|nominal[:GREC] (--plan PLAN | --grid MINLAT,MINLON,MAXLAT,MAXLON,SPACING_M)\n"
+           "       --altitudes 0:40:10 [--agl|--ellipsoidal|--msl] (--start T --end T --step 10min | --times T,T...)\n"
+           "       [--systems GR] [--mask 5] [--model voxel-sum] [--densify M] -o OUTDIR";
+  }
+  std::string details() const override {
+    return "PLAN: CSV (lat,lon[,alt][,name]), GeoJSON (Point/LineString) or KML (Placemark Point/LineString).\n"
+           "Altitudes are above the map's terrain (--agl, default), the WGS84 ellipsoid (--ellipsoidal) or the\n"
+           "EGM96 geoid (--msl). Classes by usable count: red 0-5, yellow 6-8, green 9-11, grey 12+\n"
+           "(--classes 5,8,11). Writes OUTDIR/forecast.csv, summary.csv, forecast.geojson, forecast.kml and\n"
+           "forecast.html; see docs/forecast.md. Models: voxel-sum, itu-p833[:preset=gnss-l1,...], binary\n"
+           "(docs/signal-models.md).\n";
+  }
+  std::vector<OptionSpec> options() const override {
+    auto o = orbitOptions();
+    o.push_back({"map", "MAP.gvx", "voxel map from gnssray voxelize (omit for open sky; then not --agl)"});
+    o.push_back({"plan", "FILE", "waypoints: .csv, .geojson/.json or .kml"});
+    o.push_back({"grid", "BOX", "a grid instead of waypoints: MINLAT,MINLON,MAXLAT,MAXLON,SPACING_M"});
+    o.push_back({"densify", "M", "insert points every M metres along the path"});
+    o.push_back({"altitudes", "LIST", "0,10,20 or START:STOP:STEP in metres (default 0:40:10)"});
+    o.push_back({"agl", "", "altitudes above the map's terrain model (default)"});
+    o.push_back({"ellipsoidal", "", "altitudes above the WGS84 ellipsoid"});
+    o.push_back({"msl", "", "altitudes above the EGM96 geoid"});
+    o.push_back({"start", "TIME", "first epoch (ISO 8601)"});
+    o.push_back({"end", "TIME", "last epoch, inclusive"});
+    o.push_back({"step", "DURATION", "epoch spacing (default 10min)"});
+    o.push_back({"times", "LIST", "explicit epochs instead of --start/--end/--step", true});
+    o.push_back({"systems", "LETTERS", "systems to use (default GR, as in the NASA study)"});
+    o.push_back({"mask", "DEG", "elevation mask in degrees (default 5)"});
+    o.push_back({"model", "SPEC", "signal model (default voxel-sum)"});
+    o.push_back({"classes", "R,Y,G", "class thresholds on the usable count (default 5,8,11)"});
+    o.push_back({"min-usable", "N", "satellites needed for a fix (default 4)"});
+    o.push_back({"hdop-max", "H", "availability threshold: HDOP below H (default 10)"});
+    o.push_back({"weighted", "", "elevation-weighted DOP"});
+    o.push_back({"no-light-time", "", "satellite positions at each epoch, without light time"});
+    o.push_back({"threads", "N", "worker threads (default: every core)"});
+    o.push_back({"output", "OUTDIR", "output folder", false, 'o'});
+    o.push_back({"quiet", "", "no progress bar"});
+    return o;
+  }
+
+  int run(const Args& args) override {
+    const auto started = std::chrono::steady_clock::now();
+    ForecastRequest req;
+    const std::string outDir = args.required("output");
+    if (args.has("plan") == args.has("grid")) {
+      throw UsageError("give exactly one of --plan FILE and --grid MINLAT,MINLON,MAXLAT,MAXLON,SPACING_M");
+    }
+    req.plan = args.has("plan") ? loadPlan(args.get("plan")) : parseGridPlan(args.get("grid"));
+    if (args.has("densify")) {
+      req.plan = densify(req.plan, args.number("densify", 0.0));
+    }
+    req.altitudesM = parseAltitudes(args.get("altitudes", "0:40:10"));
+    const int modes = (args.has("agl") ? 1 : 0) + (args.has("ellipsoidal") ? 1 : 0) + (args.has("msl") ? 1 : 0);
+    if (modes > 1) {
+      throw UsageError("give at most one of --agl, --ellipsoidal and --msl");
+    }
+    req.altitudeMode = args.has("ellipsoidal") ? AltitudeMode::Ellipsoidal
+                       : args.has("msl")       ? AltitudeMode::Msl
+                                               : AltitudeMode::Agl;
+    const auto scale = args.has("time-scale") ? parseTimeScale(args.get("time-scale")) : TimeScale::UTC;
+    if (args.has("times")) {
+      if (args.has("start") || args.has("end")) {
+        throw UsageError("give either --times or --start/--end/--step, not both");
+      }
+      for (const auto& t : args.all("times")) {
+        req.times.push_back(parseIso8601(t, scale));
+      }
+    } else {
+      req.times = timeSeries(parseIso8601(args.required("start"), scale), parseIso8601(args.required("end"), scale),
+                             parseDuration(args.get("step", "10min")));
+    }
+    req.sky.systems = args.get("systems", "GR");
+    validateSystems(req.sky.systems);
+    req.sky.elevationMaskDeg = args.number("mask", 5.0);
+    req.sky.lightTime = !args.has("no-light-time");
+    req.dop.elevationWeighting = args.has("weighted");
+    if (args.has("classes")) {
+      const auto parts = split(args.get("classes"), ',');
+      std::vector<long long> v;
+      for (auto p : parts) {
+        const auto n = parseInt(p);
+        if (!n) break;
+        v.push_back(*n);
+      }
+      if (v.size() != 3 || parts.size() != 3 || !(v[0] >= 0 && v[0] < v[1] && v[1] < v[2])) {
+        throw UsageError("--classes: expected three increasing counts RED_MAX,YELLOW_MAX,GREEN_MAX such as 5,8,11");
+      }
+      req.thresholds = {static_cast<int>(v[0]), static_cast<int>(v[1]), static_cast<int>(v[2])};
+    }
+    req.availability.minUsable = static_cast<int>(args.number("min-usable", 4));
+    req.availability.hdopMax = args.number("hdop-max", 10.0);
+    req.threads = static_cast<unsigned>(args.number("threads", 0));
+    const auto model = makeSignalModel(args.get("model", "voxel-sum"));
+    const auto sources = args.all("orbits");
+    if (sources.empty()) {
+      throw UsageError("missing required option --orbits");
+    }
+    const auto eph = loadOrbits(sources);
+    std::optional<VoxelMap> map;
+    if (args.has("map")) {
+      map = loadMap(args.get("map"));
+    }
+    const bool quiet = args.has("quiet");
+    ForecastResult result;
+    {
+      ProgressBar bar("forecast", "estimates", !quiet);
+      result = runForecast(req, map ? &*map : nullptr, *eph, *model, bar.callback());
+      bar.finish();
+    }
+    writeForecastOutputs(result, outDir);
+    const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+    std::cout << "forecast: " << result.plan.waypoints.size() << " waypoints x " << result.altitudesM.size()
+              << " altitudes (" << altitudeModeName(result.altitudeMode) << ") x " << result.times.size()
+              << " times = " << result.estimates.size() << " estimates in " << formatFixed(seconds, 2) << " s\n";
+    std::cout << "orbits: " << result.orbitDescription << (result.approximate ? "  [APPROXIMATE]" : "") << "\n";
+    std::cout << "map: " << result.mapDescription << "\nmodel: " << result.modelDescription << "\n";
+    if (result.plan.ordered) {
+      const auto loss = firstFixLoss(result);
+      for (std::size_t a = 0; a < loss.size(); ++a) {
+        std::cout << "  " << formatFixed(result.altitudesM[a], 1) << " m: ";
+        if (loss[a]) {
+          std::cout << "fix first lost at " << result.plan.waypoints[loss[a]->waypoint].name << " ("
+                    << formatIso8601Utc(result.times[loss[a]->time]) << ")\n";
+        } else {
+          std::cout << "fix held at every waypoint and time\n";
+        }
+      }
+    }
+    std::cout << "wrote " << outDir << "/forecast.csv, summary.csv, forecast.geojson, forecast.kml, forecast.html\n";
+    std::cout << "open " << outDir << "/forecast.html in a browser\n";
+    return 0;
+  }
+};
+
+const Registrar<ForecastCommand> kRegister;
+
+} // namespace
+} // namespace gnssray::app

@@ -1,0 +1,74 @@
+// gnssray sats: every satellite above the mask at an instant, seen from a receiver.
+#include "command.hpp"
+
+#include "gnssray/core/error.hpp"
+#include "gnssray/nav/report.hpp"
+#include "gnssray/orbits/orbits.hpp"
+
+#include <iostream>
+
+namespace gnssray::app {
+
+namespace {
+
+class SatsCommand : public Command {
+public:
+  std::string name() const override { return "sats"; }
+  std::string summary() const override { return "satellites above the mask at a time and place"; }
+  std::string usage() const override {
+    return "--orbits F1[,F2...]|nominal[:GREC] --at TIME --lla LAT,LON,H [--mask DEG] [--systems GRECJ] "
+           "[--format table|csv|json] [--no-light-time]";
+  }
+  std::string details() const override {
+    return "TIME is ISO 8601 (2019-04-12T00:40:00Z; a time without Z or offset is UTC unless --time-scale gpst).\n"
+           "H is the height above the WGS84 ellipsoid in metres.\n"
+           "CSV columns: sat,x_m,y_m,z_m,az_deg,el_deg,range_m; x, y, z are the ECEF position at TIME; azimuth,\n"
+           "elevation and range are of the position at signal transmission seen in the Earth frame at TIME\n"
+           "(light time and Earth rotation applied; --no-light-time switches that off). See docs/sats-dop.md.\n";
+  }
+  std::vector<OptionSpec> options() const override {
+    auto o = orbitOptions();
+    o.push_back({"at", "TIME", "instant (ISO 8601)"});
+    o.push_back({"lla", "LAT,LON,H", "receiver: latitude, longitude (degrees), ellipsoidal height (m)"});
+    o.push_back({"mask", "DEG", "elevation mask in degrees (default 5)"});
+    o.push_back({"systems", "LETTERS", "systems to keep, e.g. GRE (default all: GRECJIS)"});
+    o.push_back({"format", "FMT", "table (default), csv or json"});
+    o.push_back({"no-light-time", "", "use satellite positions at TIME, without light time"});
+    return o;
+  }
+  int run(const Args& args) override {
+    const auto format = args.get("format", "table");
+    if (format != "table" && format != "csv" && format != "json") {
+      throw UsageError("--format: expected table, csv or json, got '" + format + "'");
+    }
+    const auto scale = args.has("time-scale") ? parseTimeScale(args.get("time-scale")) : TimeScale::UTC;
+    const GpsTime t = parseIso8601(args.required("at"), scale);
+    const auto lla = parseLla(args.required("lla"));
+    SkyOptions sky;
+    sky.elevationMaskDeg = args.number("mask", 5.0);
+    sky.systems = args.get("systems", std::string(kKnownSystems));
+    validateSystems(sky.systems);
+    sky.lightTime = !args.has("no-light-time");
+    const auto sources = args.all("orbits");
+    if (sources.empty()) {
+      throw UsageError("missing required option --orbits");
+    }
+    const auto eph = loadOrbits(sources);
+    const Geodetic rx{lla.latDeg, lla.lonDeg, lla.heightM};
+    const auto sats = visibleSatellites(*eph, geodeticToEcef(rx), t, sky);
+    const ReportContext ctx{rx, eph->description(), eph->approximate(), sky};
+    if (format == "csv") {
+      std::cout << formatSatsCsv(sats);
+    } else if (format == "json") {
+      std::cout << formatSatsJson(sats, t, ctx);
+    } else {
+      std::cout << formatSatsTable(sats, t, ctx);
+    }
+    return 0;
+  }
+};
+
+const Registrar<SatsCommand> kRegister;
+
+} // namespace
+} // namespace gnssray::app
