@@ -52,17 +52,24 @@ std::optional<KeplerOrbit> KeplerOrbit::fromState(const Eigen::Vector3d& r, cons
 void KeplerOrbit::propagate(double dtS, Eigen::Vector3d& positionM, Eigen::Vector3d& velocityMps) const {
   const double m = std::remainder(meanAnomalyRad + meanMotionRadPerS * dtS, kTwoPi);
   const double e = eccentricity;
-  // Newton on E - e sin E = M from E0 = M + e sin M: quadratic convergence for e < 0.9.
-  double ea = m + e * std::sin(m);
+  // Newton on E - e sin E = M from a third-order start (error ~ e^3): two or three steps. The
+  // last step is small enough (< 1e-8) to update sin E and cos E to first order instead of
+  // evaluating them again (the neglected term is below 1e-16).
+  const double sm = std::sin(m), cm = std::cos(m);
+  double ea = m + e * sm * (1.0 + e * cm);
+  double s = 0.0, c = 1.0;
   for (int i = 0; i < 20; ++i) {
-    const double f = ea - e * std::sin(ea) - m;
-    const double step = f / (1.0 - e * std::cos(ea));
+    s = std::sin(ea);
+    c = std::cos(ea);
+    const double step = (ea - e * s - m) / (1.0 - e * c);
     ea -= step;
-    if (std::abs(step) < 1e-15) {
+    if (std::abs(step) < 1e-8) {
+      const double s1 = s - step * c;
+      c += step * s;
+      s = s1;
       break;
     }
   }
-  const double c = std::cos(ea), s = std::sin(ea);
   const double root = std::sqrt(1.0 - e * e);
   const double a = semiMajorAxisM;
   positionM = a * (c - e) * p + a * root * s * q;

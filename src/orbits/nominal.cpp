@@ -7,6 +7,9 @@
 #include <array>
 #include <cmath>
 #include <cstdint>
+#include <iterator>
+#include <limits>
+#include <vector>
 
 namespace gnssray {
 
@@ -75,13 +78,43 @@ double advanceAngle(double angle0, double rateRadPerS, std::int64_t dtNs) {
   return wrap2Pi(angle0 + r + prodErr + rateRadPerS * fracS);
 }
 
+// GPST - UTC (s) at `t` from a table of its steps, built once: the time module's general
+// conversion walks a calendar, too slow for a per-call sidereal time. Leap seconds are only
+// inserted at the end of June or December, so probing the first of every January and July finds
+// every step up to 2100 (the table has none after 2017).
+int fastGpstMinusUtc(GpsTime t) {
+  struct Step {
+    std::int64_t fromNs;
+    int offset;
+  };
+  static const std::vector<Step> steps = [] {
+    std::vector<Step> out;
+    int last = gpstMinusUtc(GpsTime::fromNanoseconds(0));
+    out.push_back({std::numeric_limits<std::int64_t>::min(), last});
+    for (int y = 1980; y <= 2100; ++y) {
+      for (int m : {1, 7}) {
+        const GpsTime at = fromCalendar({y, m, 1, 0, 0, 0.0}, TimeScale::UTC);
+        const int off = gpstMinusUtc(at);
+        if (off != last) {
+          out.push_back({at.nanoseconds(), off});
+          last = off;
+        }
+      }
+    }
+    return out;
+  }();
+  const auto it = std::upper_bound(steps.begin(), steps.end(), t.nanoseconds(),
+                                   [](std::int64_t ns, const Step& s) { return ns < s.fromNs; });
+  return std::prev(it)->offset;
+}
+
 } // namespace
 
 double greenwichMeanSiderealTimeRad(GpsTime t) {
   // Days of UT1 (~UTC) since J2000.0 = 2000-01-01T12:00:00 UT, which is 7300.5 days after the
   // GPS epoch 1980-01-06T00:00:00 UTC. Split into whole and fractional days so that the
   // 360-degree turns per day drop out exactly.
-  const std::int64_t utcNs = t.nanoseconds() - static_cast<std::int64_t>(gpstMinusUtc(t)) * 1'000'000'000;
+  const std::int64_t utcNs = t.nanoseconds() - static_cast<std::int64_t>(fastGpstMinusUtc(t)) * 1'000'000'000;
   const std::int64_t j2000Ns = static_cast<std::int64_t>(7300.5 * 86400.0) * 1'000'000'000;
   const std::int64_t dayNs = 86'400LL * 1'000'000'000;
   std::int64_t rel = utcNs - j2000Ns;
@@ -139,6 +172,7 @@ NominalConstellation::NominalConstellation(std::string_view systems) {
   }
   m_systems = ordered;
 
+  m_coverage = {GpsTime::fromNanoseconds(0), fromCalendar({2100, 1, 1, 0, 0, 0.0}, TimeScale::UTC)};
   const GpsTime gpsEpoch = fromCalendar({1993, 7, 1, 0, 0, 0.0}, TimeScale::UTC);
   const GpsTime walkerEpoch = fromCalendar({2020, 1, 1, 0, 0, 0.0}, TimeScale::UTC);
   for (char sys : m_systems) {
@@ -182,9 +216,7 @@ std::vector<SatId> NominalConstellation::satellites() const {
   return out;
 }
 
-TimeSpan NominalConstellation::coverage() const {
-  return {GpsTime::fromNanoseconds(0), fromCalendar({2100, 1, 1, 0, 0, 0.0}, TimeScale::UTC)};
-}
+TimeSpan NominalConstellation::coverage() const { return m_coverage; }
 
 std::string NominalConstellation::description() const {
   std::string names;
@@ -195,8 +227,7 @@ std::string NominalConstellation::description() const {
 }
 
 std::optional<SatState> NominalConstellation::state(const SatId& sat, GpsTime t) const {
-  const TimeSpan cov = coverage();
-  if (!cov.contains(t)) {
+  if (!m_coverage.contains(t)) {
     requireCoverage(*this, t, t);
   }
   const int sys = systemIndex(sat.system);

@@ -9,6 +9,7 @@
 #include <map>
 #include <optional>
 #include <set>
+#include <utility>
 
 namespace gnssray {
 
@@ -140,6 +141,14 @@ Sp3Ephemeris::Sp3Ephemeris(const std::vector<Sp3File>& files, const Sp3Interpola
     }
     s.end = static_cast<std::uint32_t>(m_timesNs.size());
     buildReference(segmentBegin, s.end);
+    if (v.size() >= 2) {
+      s.uniformStepNs = v[1].tNs - v[0].tNs;
+      for (std::size_t i = 2; i < v.size() && s.uniformStepNs != 0; ++i) {
+        if (v[i].tNs - v[i - 1].tNs != s.uniformStepNs) {
+          s.uniformStepNs = 0;
+        }
+      }
+    }
     m_lookup[static_cast<std::size_t>(systemIndex(sat.system) * kPrnSlots + sat.prn)] =
         static_cast<std::int32_t>(m_series.size());
     m_series.push_back(s);
@@ -264,58 +273,87 @@ void Sp3Ephemeris::buildReference(std::uint32_t begin, std::uint32_t end) {
   m_segments.push_back(seg);
 }
 
-void Sp3Ephemeris::interpolate(const std::int64_t* times, const Eigen::Vector3d* values, std::int64_t tn,
-                               Eigen::Vector3d& value, Eigen::Vector3d& rate) const {
-  // Lagrange basis l_j(x) and its derivative, x = (t - t_0) / h. With prefix and suffix products
-  // of (x - x_m) (values and derivatives) this costs O(n) instead of O(n^2).
-  const auto n = static_cast<std::uint32_t>(m_order + 1);
-  const std::int64_t hNs = times[1] - times[0];
-  const double h = static_cast<double>(hNs);
-  bool uniform = true;
-  for (std::uint32_t m = 2; m < n; ++m) {
-    uniform = uniform && times[m] - times[m - 1] == hNs;
-  }
-  std::array<double, kMaxOrder + 1> node{};
-  std::array<double, kMaxOrder + 1> d{};
-  const double x = static_cast<double>(tn - times[0]) / h;
-  for (std::uint32_t m = 0; m < n; ++m) {
-    node[m] = uniform ? static_cast<double>(m) : static_cast<double>(times[m] - times[0]) / h;
-    d[m] = x - node[m];
-  }
-  std::array<double, kMaxOrder + 2> preP{}, preD{}, sufP{}, sufD{};
+namespace {
+
+// Lagrange basis at x for N nodes, given d[m] = x - x_m and inv[j] = 1 / prod_{m != j} (x_j - x_m):
+// value weights l[j] and derivative weights dl[j] (per unit of x). Prefix and suffix products of
+// the d (with their derivatives) give every prod_{m != j} d_m in O(N); N fixed at compile time
+// lets the compiler unroll and vectorise the loops.
+template <int N>
+void lagrangeBasis(const double* d, const double* inv, double* l, double* dl) {
+  double preP[N + 1], preD[N + 1], sufP[N + 1], sufD[N + 1];
   preP[0] = 1.0;
   preD[0] = 0.0;
-  for (std::uint32_t m = 0; m < n; ++m) {
+  sufP[N] = 1.0;
+  sufD[N] = 0.0;
+  for (int m = 0; m < N; ++m) {
     preP[m + 1] = preP[m] * d[m];
     preD[m + 1] = preD[m] * d[m] + preP[m];
   }
-  sufP[n] = 1.0;
-  sufD[n] = 0.0;
-  for (std::uint32_t m = n; m-- > 0;) {
+  for (int m = N - 1; m >= 0; --m) {
     sufP[m] = sufP[m + 1] * d[m];
     sufD[m] = sufD[m + 1] * d[m] + sufP[m + 1];
   }
-  value.setZero();
-  rate.setZero();
-  for (std::uint32_t j = 0; j < n; ++j) {
-    double inv = 0.0;
-    if (uniform) {
-      inv = m_uniformInvDenominator[j];
-    } else {
-      double den = 1.0;
-      for (std::uint32_t m = 0; m < n; ++m) {
-        if (m != j) {
-          den *= node[j] - node[m];
-        }
-      }
-      inv = 1.0 / den;
-    }
-    const double lj = preP[j] * sufP[j + 1] * inv;
-    const double dlj = (preD[j] * sufP[j + 1] + preP[j] * sufD[j + 1]) * inv;
-    value += lj * values[j];
-    rate += dlj * values[j];
+  for (int j = 0; j < N; ++j) {
+    l[j] = preP[j] * sufP[j + 1] * inv[j];
+    dl[j] = (preD[j] * sufP[j + 1] + preP[j] * sufD[j + 1]) * inv[j];
   }
-  rate *= static_cast<double>(kNsPerS) / h; // d/dx -> d/dt (per second)
+}
+
+template <int... Ns>
+void lagrangeBasisN(int n, const double* d, const double* inv, double* l, double* dl,
+                    std::integer_sequence<int, Ns...>) {
+  // Dispatches the runtime window size to its compile-time instantiation.
+  ((n == Ns + 2 ? (lagrangeBasis<Ns + 2>(d, inv, l, dl), true) : false) || ...);
+}
+
+} // namespace
+
+void Sp3Ephemeris::interpolate(const std::int64_t* times, const Eigen::Vector3d* values, std::int64_t tn,
+                               Eigen::Vector3d& value, Eigen::Vector3d& rate) const {
+  // x = (t - t_0) / h with h the first step: nodes are 0, 1, ..., n - 1 when equally spaced.
+  const int n = m_order + 1;
+  const std::int64_t hNs = times[1] - times[0];
+  const double h = static_cast<double>(hNs);
+  bool uniform = true;
+  for (int m = 2; m < n; ++m) {
+    uniform = uniform && times[m] - times[m - 1] == hNs;
+  }
+  double d[kMaxOrder + 1], inv[kMaxOrder + 1], l[kMaxOrder + 1], dl[kMaxOrder + 1];
+  const double x = static_cast<double>(tn - times[0]) / h;
+  if (uniform) {
+    for (int m = 0; m < n; ++m) {
+      d[m] = x - static_cast<double>(m);
+      inv[m] = m_uniformInvDenominator[static_cast<std::size_t>(m)];
+    }
+  } else {
+    double node[kMaxOrder + 1];
+    for (int m = 0; m < n; ++m) {
+      node[m] = static_cast<double>(times[m] - times[0]) / h;
+      d[m] = x - node[m];
+    }
+    for (int j = 0; j < n; ++j) {
+      double den = 1.0;
+      for (int m = 0; m < n; ++m) {
+        den *= m == j ? 1.0 : node[j] - node[m];
+      }
+      inv[j] = 1.0 / den;
+    }
+  }
+  lagrangeBasisN(n, d, inv, l, dl, std::make_integer_sequence<int, kMaxOrder>{});
+  double v0 = 0.0, v1 = 0.0, v2 = 0.0, r0 = 0.0, r1 = 0.0, r2 = 0.0;
+  for (int j = 0; j < n; ++j) {
+    const double* p = values[j].data();
+    v0 += l[j] * p[0];
+    v1 += l[j] * p[1];
+    v2 += l[j] * p[2];
+    r0 += dl[j] * p[0];
+    r1 += dl[j] * p[1];
+    r2 += dl[j] * p[2];
+  }
+  const double perSecond = static_cast<double>(kNsPerS) / h; // d/dx -> d/dt
+  value = {v0, v1, v2};
+  rate = {r0 * perSecond, r1 * perSecond, r2 * perSecond};
 }
 
 std::optional<SatState> Sp3Ephemeris::state(const SatId& sat, GpsTime t) const {
@@ -334,7 +372,12 @@ std::optional<SatState> Sp3Ephemeris::state(const SatId& sat, GpsTime t) const {
     return std::nullopt;
   }
   // k: the last sample at or before t.
-  const auto k = static_cast<std::uint32_t>(std::upper_bound(times + s.begin, times + s.end, tn) - times) - 1;
+  std::uint32_t k = 0;
+  if (s.uniformStepNs > 0) {
+    k = s.begin + static_cast<std::uint32_t>((tn - times[s.begin]) / s.uniformStepNs);
+  } else {
+    k = static_cast<std::uint32_t>(std::upper_bound(times + s.begin, times + s.end, tn) - times) - 1;
+  }
   std::int64_t lo = 0;
   if (n % 2 == 1) {
     std::uint32_t nearest = k;

@@ -518,13 +518,14 @@ void reportSeam(const std::string& label, const SeamResult& r) {
 } // namespace
 
 TEST(Sp3Ephemeris, MergeAcrossMidnightIgsFinal) {
-  // IGS final orbits are a combination aligned day to day: the seam shows no more than the
-  // 30-minute interpolation error itself (1-2 cm for GPS inside a day, eccentric satellites included).
+  // IGS final orbits are combined day by day; consecutive days still differ by a few cm at
+  // midnight (4 cm measured at the held-out 00:00, against ~1 cm inside a day), within 5 cm.
   GNSSRAY_REQUIRE_SHARED(kOrbits + "igs15904.sp3");
   GNSSRAY_REQUIRE_SHARED(kOrbits + "igs15905.sp3");
-  const auto r =
-      seam(readSp3(sharedData() / kOrbits / "igs15904.sp3"), readSp3(sharedData() / kOrbits / "igs15905.sp3"));
+  const auto d2 = readSp3(sharedData() / kOrbits / "igs15905.sp3");
+  const auto r = seam(readSp3(sharedData() / kOrbits / "igs15904.sp3"), d2);
   reportSeam("IGS_2010", r);
+  report("IGS_2010_within_day_30min", heldOutErrors(d2, 2)); // for comparison with the seam
   EXPECT_GT(r.points, 80);
   EXPECT_LT(r.heldOutMax.at('G'), 0.05);
   EXPECT_LT(r.switchMax.at('G'), 0.05);

@@ -64,6 +64,7 @@ private:
     std::int64_t epochNs;
   };
   std::string m_systems;
+  TimeSpan m_coverage;
   std::vector<NominalSlot> m_slots;
   std::vector<Orbit> m_orbits;
   std::vector<int> m_lookup; ///< system index * 100 + prn -> slot, or -1

@@ -75,6 +75,9 @@ private:
     /// otherwise samples are missing at that end and the window may not slide.
     bool slideAtStart = false;
     bool slideAtEnd = false;
+    /// Spacing of every sample of the series when they are all equally spaced (the usual case:
+    /// the window is then found by a division instead of a binary search), else 0.
+    std::int64_t uniformStepNs = 0;
   };
   /// A gap-free run of samples of one satellite, with its reference orbit.
   struct Segment {
