@@ -304,7 +304,7 @@ template <int... Ns>
 void lagrangeBasisN(int n, const double* d, const double* inv, double* l, double* dl,
                     std::integer_sequence<int, Ns...>) {
   // Dispatches the runtime window size to its compile-time instantiation.
-  ((n == Ns + 2 ? (lagrangeBasis<Ns + 2>(d, inv, l, dl), true) : false) || ...);
+  static_cast<void>(((n == Ns + 2 ? (lagrangeBasis<Ns + 2>(d, inv, l, dl), true) : false) || ...));
 }
 
 } // namespace
