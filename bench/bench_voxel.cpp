@@ -34,7 +34,7 @@ MapSource generated(std::string name, std::uint64_t total, std::function<LidarPo
     return n;
   };
   s.makeTransform = [] {
-    return PointTransform([](std::span<const LidarPoint> in, std::span<Eigen::Vector3d> out) {
+    return PointTransform([](std::span<const LidarPoint> in, std::span<Eigen::Vector3d> out, std::uint64_t) {
       for (std::size_t k = 0; k < in.size(); ++k) {
         out[k] = kEnu.toEcef({in[k].x, in[k].y, in[k].z});
       }

@@ -26,6 +26,8 @@ namespace gnssray {
 
 namespace {
 
+constexpr std::size_t kTerrainStaging = 1 << 18; // ground points staged per thread (16 bytes each)
+
 struct Chunk {
   std::size_t source = 0;
   std::uint64_t firstRecord = 0; // 0-based record number of points[0] in its source
@@ -59,7 +61,7 @@ struct Extent {
 struct Worker {
   Worker(const EnuFrame& enu, const BuildOptions& opt, std::size_t sourceCount)
       : transforms(sourceCount), layers{VoxelLayerBuilder(opt.stagingKeys), VoxelLayerBuilder(opt.stagingKeys)},
-        terrain(enu, opt.terrainCellM) {}
+        terrain(enu, opt.terrainCellM, kTerrainStaging) {}
 
   std::vector<PointTransform> transforms;
   std::vector<Eigen::Vector3d> ecef;
@@ -88,7 +90,8 @@ void process(Worker& w, const Chunk& c, const MapSource& src, const GridFrame& g
     transform = src.makeTransform();
   }
   w.ecef.resize(c.size);
-  transform(std::span<const LidarPoint>(c.points.data(), c.size), std::span<Eigen::Vector3d>(w.ecef.data(), c.size));
+  transform(std::span<const LidarPoint>(c.points.data(), c.size), std::span<Eigen::Vector3d>(w.ecef.data(), c.size),
+            c.firstRecord);
   const double inv = 1.0 / grid.voxelSizeM;
   constexpr double kLimit = kMaxVoxelIndex;
   for (std::size_t n = 0; n < c.size; ++n) {
@@ -238,12 +241,20 @@ MemoryEstimate estimateBuildMemory(const std::vector<MapSource>& sources, const 
   const std::uint64_t finalVoxels = capped(m.points, 2 * m.boxCells);
   const std::uint64_t finalBricks = capped(finalVoxels, 2 * boxBricks);
   m.terrainCells = capped(m.points, terrainGrid);
-  const std::uint64_t chunkBytes = mul((2 * t + 2) * opt.chunkPoints, sizeof(LidarPoint) + sizeof(Eigen::Vector3d));
+  // Buffers grow only as points arrive: a small input never fills them.
+  const std::uint64_t chunkPoints =
+      m.points == 0 ? opt.chunkPoints : std::min<std::uint64_t>(m.points, opt.chunkPoints);
+  const std::uint64_t stagingKeys =
+      m.points == 0 ? opt.stagingKeys : std::min<std::uint64_t>(m.points, opt.stagingKeys);
+  const std::uint64_t terrainStaging =
+      m.points == 0 ? kTerrainStaging : std::min<std::uint64_t>(m.points, kTerrainStaging);
+  const std::uint64_t chunkBytes = mul((2 * t + 2) * chunkPoints, sizeof(LidarPoint) + sizeof(Eigen::Vector3d));
   const std::uint64_t terms[] = {
       mul(m.voxelBound, 2 * VoxelLayerBuilder::kBytesPerVoxel), // sorted keys and counts, doubled while merging
       mul(finalVoxels, sizeof(std::uint16_t)),                  // the finished layers' counts ...
       mul(finalBricks, sizeof(VoxelBrick)),                     // ... and bricks
-      mul(2 * t * opt.stagingKeys, sizeof(std::uint64_t)),      // staging buffers
+      mul(2 * t * stagingKeys, sizeof(std::uint64_t)),          // voxel staging buffers
+      mul(t * terrainStaging, 16),                              // terrain staging buffers
       mul(m.terrainCells, TerrainBuilder::kBytesPerCell),       // terrain cell sums
       mul(terrainGrid, 26),                                     // terrain grid and gap filling (26 B per cell)
       chunkBytes,                                               // chunks in flight
@@ -280,7 +291,11 @@ BuildResult buildMap(std::vector<MapSource> sources, const BuildOptions& opt) {
   BuildSummary& sum = result.summary;
   sum.threads = threads;
   for (const auto& s : sources) {
-    sum.warnings.insert(sum.warnings.end(), s.warnings.begin(), s.warnings.end());
+    for (const auto& w : s.warnings) {
+      if (std::find(sum.warnings.begin(), sum.warnings.end(), w) == sum.warnings.end()) {
+        sum.warnings.push_back(w);
+      }
+    }
   }
   sum.estimate = estimateBuildMemory(sources, opt, threads);
   sum.availableBytes = opt.maxMemoryBytes ? opt.maxMemoryBytes : availableMemoryBytes();
@@ -355,7 +370,8 @@ BuildResult buildMap(std::vector<MapSource> sources, const BuildOptions& opt) {
       throw ProcessingError("the inputs hold no points");
     }
     std::vector<Eigen::Vector3d> ecef(first->size);
-    sources[first->source].makeTransform()(std::span<const LidarPoint>(first->points.data(), first->size), ecef);
+    sources[first->source].makeTransform()(std::span<const LidarPoint>(first->points.data(), first->size), ecef,
+                                           first->firstRecord);
     const auto bad = std::find_if(ecef.begin(), ecef.end(), [](const Eigen::Vector3d& p) { return !p.allFinite(); });
     if (bad != ecef.end()) {
       throw InputError(sources[first->source].name, first->firstRecord + (bad - ecef.begin()) + 1,

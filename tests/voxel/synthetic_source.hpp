@@ -48,7 +48,7 @@ inline MapSource vectorSource(std::string name, std::vector<LidarPoint> points,
     return n;
   };
   s.makeTransform = [toEcef]() -> PointTransform {
-    return [toEcef](std::span<const LidarPoint> in, std::span<Eigen::Vector3d> out) {
+    return [toEcef](std::span<const LidarPoint> in, std::span<Eigen::Vector3d> out, std::uint64_t) {
       for (std::size_t n = 0; n < in.size(); ++n) {
         out[n] = toEcef(in[n]);
       }

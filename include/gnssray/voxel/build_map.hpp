@@ -28,9 +28,11 @@ enum class SourceRole : std::uint8_t {
 };
 std::string_view sourceRoleName(SourceRole role); ///< "classified", "building", "foliage"
 
-/// File coordinates -> ECEF (m): out[n] is the ECEF position of in[n]. Throws InputError for
-/// points that cannot be transformed.
-using PointTransform = std::function<void(std::span<const LidarPoint> in, std::span<Eigen::Vector3d> out)>;
+/// File coordinates -> ECEF (m): out[n] is the ECEF position of in[n]; firstRecord is the 0-based
+/// index of in[0] in its source, for error messages. Throws InputError for points that cannot be
+/// transformed.
+using PointTransform =
+    std::function<void(std::span<const LidarPoint> in, std::span<Eigen::Vector3d> out, std::uint64_t firstRecord)>;
 
 /// One input of buildMap(): a serial reader of points in the file's own coordinates and a
 /// factory of transformations to ECEF. openLidarSource() makes one from a file; tests make them
