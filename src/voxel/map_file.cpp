@@ -7,10 +7,12 @@
 
 #include <zlib.h>
 
+#include <algorithm>
 #include <bit>
 #include <cerrno>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <map>
 #include <memory>
@@ -396,6 +398,16 @@ VoxelMap loadMap(const std::filesystem::path& path) {
     std::vector<std::uint16_t> counts;
     readArray(section(kBricks[l]), bricks);
     readArray(section(kCounts[l]), counts);
+    // Brick coordinates beyond the index range would overflow when turned into voxel indices.
+    constexpr std::int32_t kMaxBrick = (kMaxVoxelIndex >> kBrickShift) + 1;
+    for (std::size_t n = 0; n < bricks.size(); ++n) {
+      const auto& b = bricks[n];
+      if (std::max({std::abs(std::int64_t{b.bx}), std::abs(std::int64_t{b.by}), std::abs(std::int64_t{b.bz})}) >
+          kMaxBrick) {
+        r.fail("section " + tagName(kBricks[l]) + ": brick " + std::to_string(n) + " at (" + std::to_string(b.bx) +
+               ", " + std::to_string(b.by) + ", " + std::to_string(b.bz) + ") is beyond the index range");
+      }
+    }
     try {
       map.layers[l] = VoxelLayer(std::move(bricks), std::move(counts));
     } catch (const InputError&) {

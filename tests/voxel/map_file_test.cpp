@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -256,4 +257,44 @@ TEST(MapFile, SaveIsAtomic) {
     ++files;
   }
   EXPECT_EQ(files, 1U);
+}
+
+TEST(MapFile, RandomDamageIsAlwaysAnInputError) {
+  // Any single changed byte or any truncation: an InputError, never a crash or a silent load
+  // (every byte is under a checksum; the padding between sections is covered by the file size
+  // only, so changes there load the same map).
+  const auto dir = tempDir();
+  saveMap(sampleMap(), dir / "good.gvx");
+  const std::string good = slurp(dir / "good.gvx");
+  // Bytes covered by a checksum: header, table, and each section's [offset, offset + size).
+  std::vector<std::pair<std::size_t, std::size_t>> covered{{0, 128 + 32 * readAt<std::uint32_t>(good, 24)}};
+  for (std::uint32_t n = 0; n < readAt<std::uint32_t>(good, 24); ++n) {
+    const auto off = readAt<std::uint64_t>(good, 128 + 32 * n + 8);
+    covered.emplace_back(off, off + readAt<std::uint64_t>(good, 128 + 32 * n + 16));
+  }
+  const auto isCovered = [&](std::size_t pos) {
+    return std::any_of(covered.begin(), covered.end(), [&](const auto& c) { return pos >= c.first && pos < c.second; });
+  };
+  std::mt19937 rng(99);
+  std::uniform_int_distribution<std::size_t> pos(0, good.size() - 1);
+  std::uniform_int_distribution<int> bit(0, 7);
+  const fs::path bad = dir / "bad.gvx";
+  int checked = 0;
+  for (int k = 0; k < 300; ++k) {
+    std::string s = good;
+    const std::size_t p = pos(rng);
+    s[p] = static_cast<char>(s[p] ^ (1 << bit(rng)));
+    spit(bad, s);
+    if (isCovered(p)) {
+      EXPECT_THROW(loadMap(bad), InputError) << "byte " << p;
+      ++checked;
+    } else {
+      EXPECT_NO_THROW(loadMap(bad)) << "padding byte " << p;
+    }
+  }
+  EXPECT_GT(checked, 250);
+  for (int k = 0; k < 50; ++k) {
+    spit(bad, good.substr(0, pos(rng)));
+    EXPECT_THROW(loadMap(bad), InputError);
+  }
 }
