@@ -165,6 +165,10 @@ private:
     }
     out << "points read: " << s.pointsRead << " from " << r.map.provenance.sources.size() << " file"
         << (r.map.provenance.sources.size() == 1 ? "" : "s") << "\n";
+    for (const auto& src : r.map.provenance.sources) {
+      out << "input:       " << src.path << " (" << src.format << ", " << src.role << ", " << src.pointsRead
+          << " points)\n             " << src.crsDescription << "\n";
+    }
     out << "per class:\n";
     for (unsigned c = 0; c < 256; ++c) {
       if (s.pointsPerClass[c] == 0) {

@@ -20,9 +20,9 @@
 #include <array>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <fstream>
 #include <functional>
-#include <regex>
 
 using namespace gnssray;
 namespace fs = std::filesystem;
@@ -144,11 +144,22 @@ TEST(LidarIntegration, PrintedExtentMatchesIndependentProjectionOfHeaderBounds) 
                    (std::string(c.crs).empty() ? "" : std::string(" --crs ") + c.crs),
                code);
     ASSERT_EQ(code, 0) << out;
-    std::smatch m;
-    const std::regex re(R"(extent: +lat (\S+) \.\. (\S+), lon (\S+) \.\. (\S+),)");
-    ASSERT_TRUE(std::regex_search(out, m, re)) << out;
-    const std::array<double, 4> got{*parseDouble(m[1].str()), *parseDouble(m[2].str()), *parseDouble(m[3].str()),
-                                    *parseDouble(m[4].str())};
+    // "extent:      lat A .. B, lon C .. D, h ..."
+    const auto at = out.find("extent:");
+    ASSERT_NE(at, std::string::npos) << out;
+    const std::string line = out.substr(at, out.find('\n', at) - at);
+    std::array<double, 4> got{};
+    std::size_t cursor = 0;
+    for (std::size_t n = 0; n < 4; ++n) {
+      const char* before = n % 2 == 0 ? (n == 0 ? "lat " : "lon ") : " .. ";
+      cursor = line.find(before, cursor);
+      ASSERT_NE(cursor, std::string::npos) << line;
+      cursor += std::strlen(before);
+      const auto end = line.find_first_of(" ,", cursor);
+      const auto v = parseDouble(line.substr(cursor, end - cursor));
+      ASSERT_TRUE(v) << line;
+      got[n] = *v;
+    }
     const SideRanges want = headerSides(test::sharedData() / c.file, c.inverse);
     // 1 m horizontally: the header box bounds all points, the printed extent the kept points
     // (ignored classes excluded); degrees to metres at the tile's latitude.
