@@ -106,6 +106,9 @@ bool keepPayload(const std::string& userId, std::uint16_t recordId) {
   if (userId == "LASF_Projection") {
     return recordId == 2112 || recordId == 34735 || recordId == 34736 || recordId == 34737;
   }
+  if (userId == kGnssrayVlrUserId) {
+    return recordId == kEnuFrameVlrRecordId;
+  }
   return userId == "laszip encoded" && recordId == 22204;
 }
 
@@ -419,6 +422,16 @@ void crsFromHeader(const LasHeader& header, CloudInfo& info) {
     if (!def.empty()) {
       info.crsWkt = std::move(def);
       info.crsSource = "GeoTIFF keys";
+      return;
+    }
+  }
+  if (const LasVlr* enu = header.find(kGnssrayVlrUserId, kEnuFrameVlrRecordId)) {
+    std::string text = wktPayload(*enu);
+    if (text.rfind("enu:", 0) == 0) {
+      info.crsWkt = std::move(text);
+      info.crsSource = "gnssray ENU VLR";
+    } else {
+      info.notes.push_back("the gnssray ENU-frame VLR does not hold enu:LAT,LON,H; ignored");
     }
   }
 }

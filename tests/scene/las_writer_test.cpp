@@ -77,6 +77,15 @@ TEST(LasWriter, HeaderVlrAndPointsFollowTheSpecification) {
   EXPECT_EQ(at<std::uint8_t>(b, pointOffset + 14), 0x09);
   EXPECT_EQ(at<std::uint8_t>(b, pointOffset + 15), kClassBuilding);
   EXPECT_EQ(at<std::uint8_t>(b, pointOffset + 28 + 15), kClassGround);
+  // gnssray's own reader takes the ENU frame from that VLR as the file's CRS, so a synthetic scene
+  // voxelizes without --crs, and its points come back as written.
+  const auto reader = openPointCloud(path);
+  EXPECT_EQ(reader->info().crsWkt, "enu:37.0861,-76.3799,0");
+  EXPECT_EQ(reader->info().crsSource, "gnssray ENU VLR");
+  std::vector<LidarPoint> back(3);
+  ASSERT_EQ(reader->read(back), 3U);
+  EXPECT_DOUBLE_EQ(back[0].x, 1.234);
+  EXPECT_EQ(back[2].classification, kClassHighVegetation);
   std::filesystem::remove(path);
 }
 

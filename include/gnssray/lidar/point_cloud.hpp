@@ -55,6 +55,12 @@ struct CloudInfo {
   std::vector<std::string> notes;
 };
 
+/// A LAS VLR of gnssray's own (user id "gnssray", record 1) whose payload is "enu:LAT,LON,H":
+/// the cloud is in that local ENU frame. Written by the synthetic-scene writer; read as the CRS
+/// of a file that has no WKT or GeoTIFF CRS.
+inline constexpr const char* kGnssrayVlrUserId = "gnssray";
+inline constexpr std::uint16_t kEnuFrameVlrRecordId = 1;
+
 /// Reads points chunk by chunk; never holds the whole file in memory twice.
 class PointReader {
 public:

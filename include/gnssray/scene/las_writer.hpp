@@ -10,6 +10,7 @@
 // clear, so readers that do not mask bits 5-7 still see the plain ASPRS class.
 
 #include "gnssray/geodesy/geodesy.hpp"
+#include "gnssray/lidar/point_cloud.hpp"
 #include "gnssray/scene/scene.hpp"
 
 #include <Eigen/Core>
@@ -22,9 +23,6 @@
 #include <string>
 
 namespace gnssray {
-
-inline constexpr const char* kGnssrayVlrUserId = "gnssray";
-inline constexpr std::uint16_t kEnuFrameVlrRecordId = 1;
 
 struct LasWriterOptions {
   std::uint8_t pointFormat = 1; ///< 1 (GPS time) or 3 (GPS time and RGB)
