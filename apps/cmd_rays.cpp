@@ -1,0 +1,148 @@
+// gnssray rays and gnssray skyplot: rays from one receiver to every satellite through the map.
+#include "command.hpp"
+
+#include "gnssray/core/error.hpp"
+#include "gnssray/core/io.hpp"
+#include "gnssray/core/text.hpp"
+#include "gnssray/orbits/orbits.hpp"
+#include "gnssray/raycast/sky_rays.hpp"
+#include "gnssray/voxel/voxel_map.hpp"
+
+#include <iostream>
+
+namespace gnssray::app {
+
+namespace {
+
+std::vector<OptionSpec> rayOptions() {
+  auto o = orbitOptions();
+  o.push_back({"map", "MAP.gvx", "voxel map from gnssray voxelize"});
+  o.push_back({"at", "TIME", "instant (ISO 8601)"});
+  o.push_back({"lla", "LAT,LON,H", "receiver: latitude, longitude (degrees), ellipsoidal height (m)"});
+  o.push_back({"mask", "DEG", "elevation mask in degrees (default 5)"});
+  o.push_back({"systems", "LETTERS", "systems to keep (default all: GRECJIS)"});
+  o.push_back({"model", "SPEC", "signal model: voxel-sum (default), itu-p833[:...], binary"});
+  o.push_back({"no-light-time", "", "satellite positions at TIME, without light time"});
+  return o;
+}
+
+// Everything rays and skyplot share: the map, the satellites above the mask, the model, the rays.
+struct RayJob {
+  VoxelMap map;
+  std::unique_ptr<Ephemeris> eph;
+  std::unique_ptr<SignalModel> model;
+  GpsTime t;
+  Geodetic rx;
+  SkyOptions sky;
+  std::vector<SatelliteRay> rays;
+};
+
+RayJob runRays(const Args& args) {
+  RayJob job;
+  const auto scale = args.has("time-scale") ? parseTimeScale(args.get("time-scale")) : TimeScale::UTC;
+  job.t = parseIso8601(args.required("at"), scale);
+  const auto lla = parseLla(args.required("lla"));
+  job.rx = {lla.latDeg, lla.lonDeg, lla.heightM};
+  job.sky.elevationMaskDeg = args.number("mask", 5.0);
+  job.sky.systems = args.get("systems", std::string(kKnownSystems));
+  validateSystems(job.sky.systems);
+  job.sky.lightTime = !args.has("no-light-time");
+  job.model = makeSignalModel(args.get("model", "voxel-sum"));
+  const auto sources = args.all("orbits");
+  if (sources.empty()) {
+    throw UsageError("missing required option --orbits");
+  }
+  job.map = loadMap(args.required("map"));
+  job.eph = loadOrbits(sources);
+  const Eigen::Vector3d rxEcef = geodeticToEcef(job.rx);
+  const auto views = visibleSatellites(*job.eph, rxEcef, job.t, job.sky);
+  const VoxelRaycaster caster(job.map.frame, job.map.layer(Layer::Building), job.map.layer(Layer::Foliage));
+  job.rays = castSatelliteRays(caster, *job.model, rxEcef, views);
+  return job;
+}
+
+class RaysCommand : public Command {
+public:
+  std::string name() const override { return "rays"; }
+  std::string summary() const override { return "what each satellite's ray crosses in the map, and its signal"; }
+  std::string usage() const override {
+    return "--map MAP.gvx --orbits F...|nominal --at TIME --lla LAT,LON,H [--mask 5] [--model SPEC] "
+           "[--format table|csv|json]";
+  }
+  std::string details() const override {
+    return "CSV columns: sat,az_deg,el_deg,building_voxels,foliage_voxels,building_depth_m,foliage_depth_m,alpha,\n"
+           "atten_db,status,usable. Depths are path lengths (m) through occupied voxels; alpha is the voxel-sum\n"
+           "sum; atten_db the model's loss in dB (empty for models without one). See docs/raycast.md.\n";
+  }
+  std::vector<OptionSpec> options() const override {
+    auto o = rayOptions();
+    o.push_back({"format", "FMT", "table (default), csv or json"});
+    return o;
+  }
+  int run(const Args& args) override {
+    const auto format = args.get("format", "table");
+    if (format != "table" && format != "csv" && format != "json") {
+      throw UsageError("--format: expected table, csv or json, got '" + format + "'");
+    }
+    const RayJob job = runRays(args);
+    if (format == "csv") {
+      std::cout << formatRaysCsv(job.rays, *job.model);
+    } else if (format == "json") {
+      std::cout << formatRaysJson(job.rays, *job.model, job.t, job.rx, job.eph->description(), job.eph->approximate());
+    } else {
+      std::cout << formatRaysTable(job.rays, *job.model, job.t, job.rx, job.eph->description(), job.eph->approximate());
+    }
+    return 0;
+  }
+};
+
+class SkyplotCommand : public Command {
+public:
+  std::string name() const override { return "skyplot"; }
+  std::string summary() const override { return "polar sky plot of satellites and map obstruction (SVG or PNG)"; }
+  std::string usage() const override {
+    return "--map MAP.gvx --orbits F...|nominal --at TIME --lla LAT,LON,H [--model SPEC] -o sky.svg|sky.png";
+  }
+  std::string details() const override {
+    return "North up, east right, elevation rings every 15 deg, the mask dashed. The obstruction of each layer\n"
+           "is a ray per 1 deg x 1 deg sky cell: buildings grey to black, foliage light to dark green by depth.\n"
+           "Satellites are coloured clear (blue), attenuated (orange), blocked (red); usable ones ringed black.\n";
+  }
+  std::vector<OptionSpec> options() const override {
+    auto o = rayOptions();
+    o.push_back({"output", "FILE", "sky.svg or sky.png", false, 'o'});
+    o.push_back({"size", "PX", "PNG size in pixels (default 720)"});
+    return o;
+  }
+  int run(const Args& args) override {
+    const std::filesystem::path out = args.required("output");
+    const auto ext = out.extension().string();
+    if (ext != ".svg" && ext != ".png") {
+      throw UsageError("-o: expected a file ending in .svg or .png, got '" + out.string() + "'");
+    }
+    const RayJob job = runRays(args);
+    const VoxelRaycaster caster(job.map.frame, job.map.layer(Layer::Building), job.map.layer(Layer::Foliage));
+    SkyPlotInput in;
+    in.raster = skyRaster(caster, EnuFrame(job.rx));
+    in.satellites = job.rays;
+    in.maskDeg = job.sky.elevationMaskDeg;
+    in.title = formatIso8601Utc(job.t) + "  " + formatFixed(job.rx.latDeg, 6) + ", " + formatFixed(job.rx.lonDeg, 6) +
+               ", h " + formatFixed(job.rx.heightM, 1) + " m";
+    in.subtitle = job.eph->description() + (job.eph->approximate() ? " [APPROXIMATE]" : "") + "; " + job.model->spec();
+    writeFileAtomic(out, ext == ".svg" ? renderSkyPlotSvg(in)
+                                       : renderSkyPlotPng(in, static_cast<int>(args.number("size", 720))));
+    int usable = 0;
+    for (const auto& r : job.rays) {
+      usable += r.signal.usable ? 1 : 0;
+    }
+    std::cout << "wrote " << out.string() << ": " << job.rays.size() << " satellites above the mask, " << usable
+              << " usable\n";
+    return 0;
+  }
+};
+
+const Registrar<RaysCommand> kRays;
+const Registrar<SkyplotCommand> kSkyplot;
+
+} // namespace
+} // namespace gnssray::app

@@ -1,0 +1,157 @@
+#include "gnssray/raycast/sky_rays.hpp"
+
+#include "gnssray/core/json.hpp"
+#include "gnssray/core/text.hpp"
+
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+#include <tbb/task_arena.h>
+
+#include <cmath>
+#include <cstdio>
+#include <sstream>
+
+namespace gnssray {
+
+namespace {
+
+double voxelSumAlpha(const SignalModel& model, const RayStats& ray) {
+  if (const auto* vs = dynamic_cast<const VoxelSumModel*>(&model)) {
+    return vs->alpha(ray);
+  }
+  return VoxelSumModel().alpha(ray);
+}
+
+std::string attenDb(const SignalModel& model, const SatelliteRay& r) {
+  if (model.attenuationUnit() != "dB") {
+    return "";
+  }
+  return std::isfinite(r.signal.attenuation) ? formatFixed(r.signal.attenuation, 2) : "inf";
+}
+
+void header(std::ostringstream& out, GpsTime t, const Geodetic& rx, const std::string& orbits, bool approximate,
+            const SignalModel& model) {
+  out << formatIso8601Utc(t, 3) << " (" << formatGpst(t, 3) << ")\nreceiver " << formatFixed(rx.latDeg, 7) << ", "
+      << formatFixed(rx.lonDeg, 7) << ", " << formatFixed(rx.heightM, 2) << " m (WGS84 ellipsoidal)\norbits: " << orbits
+      << (approximate ? "  [APPROXIMATE: nominal constellation]" : "") << "\nmodel: " << model.spec() << "\n";
+}
+
+} // namespace
+
+std::vector<SatelliteRay> castSatelliteRays(const VoxelRaycaster& caster, const SignalModel& model,
+                                            const Eigen::Vector3d& receiverEcef,
+                                            const std::vector<SatelliteView>& views) {
+  std::vector<Ray> rays;
+  rays.reserve(views.size());
+  for (const auto& v : views) {
+    const Eigen::Vector3d d = v.apparentEcef - receiverEcef;
+    rays.push_back({receiverEcef, d, d.norm()});
+  }
+  std::vector<RayStats> stats(rays.size());
+  caster.cast(rays, stats, 1);
+  std::vector<SatelliteRay> out;
+  out.reserve(views.size());
+  for (std::size_t n = 0; n < views.size(); ++n) {
+    SatelliteRay r;
+    r.view = views[n];
+    r.ray = stats[n];
+    r.signal = model.evaluate(stats[n], views[n].look.elevationDeg);
+    r.alpha = voxelSumAlpha(model, stats[n]);
+    out.push_back(r);
+  }
+  return out;
+}
+
+std::string formatRaysCsv(const std::vector<SatelliteRay>& rays, const SignalModel& model) {
+  std::string out = "sat,az_deg,el_deg,building_voxels,foliage_voxels,building_depth_m,foliage_depth_m,alpha,atten_db,"
+                    "status,usable\n";
+  for (const auto& r : rays) {
+    out += r.view.sat.str() + "," + formatFixed(r.view.look.azimuthDeg, 4) + "," +
+           formatFixed(r.view.look.elevationDeg, 4) + "," + std::to_string(r.ray[Layer::Building].voxels) + "," +
+           std::to_string(r.ray[Layer::Foliage].voxels) + "," + formatFixed(r.ray[Layer::Building].lengthM, 3) + "," +
+           formatFixed(r.ray[Layer::Foliage].lengthM, 3) + "," + formatFixed(r.alpha, 3) + "," + attenDb(model, r) +
+           "," + std::string(signalStatusName(r.signal.status)) + "," + (r.signal.usable ? "1" : "0") + "\n";
+  }
+  return out;
+}
+
+std::string formatRaysJson(const std::vector<SatelliteRay>& rays, const SignalModel& model, GpsTime t,
+                           const Geodetic& rx, const std::string& orbitDescription, bool approximate) {
+  JsonWriter w;
+  w.beginObject();
+  w.key("time_utc").value(formatIso8601Utc(t, 3));
+  w.key("receiver_lla").beginArray().value(rx.latDeg, 8).value(rx.lonDeg, 8).value(rx.heightM, 3).endArray();
+  w.key("orbits").value(orbitDescription).key("approximate").value(approximate);
+  w.key("model").value(model.spec()).key("attenuation_unit").value(model.attenuationUnit());
+  w.key("satellites").beginArray();
+  for (const auto& r : rays) {
+    w.beginObject();
+    w.key("sat").value(r.view.sat.str());
+    w.key("az_deg").value(r.view.look.azimuthDeg, 4).key("el_deg").value(r.view.look.elevationDeg, 4);
+    for (Layer l : {Layer::Building, Layer::Foliage}) {
+      const auto& s = r.ray[l];
+      w.key(std::string(layerName(l))).beginObject();
+      w.key("voxels").value(static_cast<unsigned long long>(s.voxels));
+      w.key("depth_m").value(s.lengthM, 3);
+      w.key("points").value(static_cast<unsigned long long>(s.points));
+      w.key("first_m").value(s.firstM, 3); // null when the ray crosses none
+      w.endObject();
+    }
+    w.key("alpha").value(r.alpha, 4);
+    w.key("attenuation").value(r.signal.attenuation, 3);
+    w.key("cn0_dbhz").value(r.signal.cn0DbHz, 2);
+    w.key("status").value(signalStatusName(r.signal.status));
+    w.key("usable").value(r.signal.usable);
+    w.endObject();
+  }
+  w.endArray().endObject();
+  return w.str();
+}
+
+std::string formatRaysTable(const std::vector<SatelliteRay>& rays, const SignalModel& model, GpsTime t,
+                            const Geodetic& rx, const std::string& orbitDescription, bool approximate) {
+  std::ostringstream out;
+  header(out, t, rx, orbitDescription, approximate, model);
+  int usable = 0;
+  for (const auto& r : rays) {
+    usable += r.signal.usable ? 1 : 0;
+  }
+  out << rays.size() << " satellites above the mask, " << usable << " usable\n\n";
+  out << "sat     az_deg  el_deg  bld_vox  fol_vox  bld_m   fol_m   alpha  atten   status      usable\n";
+  for (const auto& r : rays) {
+    char buf[160];
+    std::snprintf(buf, sizeof buf, "%-5s %8s %7s %8u %8u %6s %7s %7s %6s  %-11s %s\n", r.view.sat.str().c_str(),
+                  formatFixed(r.view.look.azimuthDeg, 2).c_str(), formatFixed(r.view.look.elevationDeg, 2).c_str(),
+                  r.ray[Layer::Building].voxels, r.ray[Layer::Foliage].voxels,
+                  formatFixed(r.ray[Layer::Building].lengthM, 2).c_str(),
+                  formatFixed(r.ray[Layer::Foliage].lengthM, 2).c_str(), formatFixed(r.alpha, 2).c_str(),
+                  attenDb(model, r).c_str(), std::string(signalStatusName(r.signal.status)).c_str(),
+                  r.signal.usable ? "yes" : "no");
+    out << buf;
+  }
+  return out.str();
+}
+
+SkyRaster skyRaster(const VoxelRaycaster& caster, const EnuFrame& receiver, unsigned threads) {
+  constexpr int nA = SkyRaster::kAzCells, nE = SkyRaster::kElCells;
+  std::vector<Ray> rays;
+  rays.reserve(static_cast<std::size_t>(nA * nE));
+  for (int e = 0; e < nE; ++e) {
+    for (int a = 0; a < nA; ++a) {
+      rays.push_back(
+          {receiver.originEcef(), receiver.directionToEcef(enuUnitVector(a + 0.5, e + 0.5)), kInfiniteRange});
+    }
+  }
+  std::vector<RayStats> stats(rays.size());
+  caster.cast(rays, stats, threads);
+  SkyRaster out;
+  out.buildingDepthM.resize(rays.size());
+  out.foliageDepthM.resize(rays.size());
+  for (std::size_t n = 0; n < rays.size(); ++n) {
+    out.buildingDepthM[n] = static_cast<float>(stats[n][Layer::Building].lengthM);
+    out.foliageDepthM[n] = static_cast<float>(stats[n][Layer::Foliage].lengthM);
+  }
+  return out;
+}
+
+} // namespace gnssray
