@@ -9,6 +9,7 @@
 // usage: bench_forecast [--large] [--threads N]
 #include "gnssray/forecast/forecast.hpp"
 #include "gnssray/orbits/orbits.hpp"
+#include "gnssray/raycast/raycaster.hpp"
 #include "gnssray/raycast/signal_model.hpp"
 #include "gnssray/scene/scene.hpp"
 #include "gnssray/voxel/voxel_map.hpp"
@@ -66,6 +67,12 @@ int main(int argc, char** argv) {
   const auto fileBytes = std::filesystem::file_size(path);
   std::filesystem::remove(path);
 
+  t0 = std::chrono::steady_clock::now();
+  {
+    const VoxelRaycaster caster(map.frame, map.layer(Layer::Building), map.layer(Layer::Foliage));
+    std::printf("raycaster acceleration structure over the map: built in %.3f s, %.2f bytes per occupied voxel\n",
+                seconds(t0), static_cast<double>(caster.memoryBytes() + caster.layerBytes()) / voxels);
+  }
   const EnuFrame enu(defaultSceneOrigin());
   const auto model = makeSignalModel("voxel-sum");
   std::printf("machine: %u hardware threads; orbits: %s\n\n", std::thread::hardware_concurrency(),
