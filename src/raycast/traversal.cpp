@@ -75,20 +75,6 @@ RayInterval GridRay::clip(const IndexBox& box) const {
   return r;
 }
 
-std::int32_t GridRay::locate(int axis, double t) const {
-  const double guess = std::floor(m_origin[axis] + t * m_dirGridVec[axis]);
-  constexpr double kLimit = 2.0 * kMaxVoxelIndex;
-  auto i = static_cast<std::int32_t>(std::clamp(guess, -kLimit, kLimit));
-  // The guess can be one off from rounding; the plane parameters decide.
-  while (planeM(axis, exitPlane(axis, i)) <= t) {
-    i += m_step[axis];
-  }
-  while (planeM(axis, entryPlane(axis, i)) > t) {
-    i -= m_step[axis];
-  }
-  return i;
-}
-
 VoxelWalker::VoxelWalker(const GridRay& ray, const IndexBox& clip) : m_ray(&ray) {
   const RayInterval iv = ray.clip(clip);
   if (!iv.crossed()) {

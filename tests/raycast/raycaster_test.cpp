@@ -128,6 +128,16 @@ TEST(Raycaster, MatchesBruteForceAndPlainTraversal) {
       const RayStats plain = rc.castPlain(ray);
       EXPECT_TRUE(fast == plain) << "ray " << n;
       EXPECT_TRUE(fast == statsOf(listed)) << "ray " << n;
+      // Without point counts (the branch-free path): the same numbers, points left at zero.
+      RayStats noPoints = plain;
+      for (auto& l : noPoints.layers) {
+        l.points = 0;
+      }
+      EXPECT_TRUE(rc.cast(ray, {kAllLayers, false}) == noPoints) << "ray " << n;
+      // One layer only.
+      RayStats foliageOnly = plain;
+      foliageOnly[Layer::Building] = {};
+      EXPECT_TRUE(rc.cast(ray, {layerBit(Layer::Foliage), true}) == foliageOnly) << "ray " << n;
       const FirstHit hit = rc.firstHit(ray);
       ASSERT_EQ(hit.hit, !truth.empty()) << "ray " << n;
       if (hit.hit) {
@@ -157,16 +167,38 @@ TEST(Raycaster, SameResultsOnOneAndTwoThreads) {
   std::vector<RayStats> one(rays.size()), two(rays.size());
   rc.cast(rays, one, 1);
   rc.cast(rays, two, 2);
+  std::vector<RayStats> dense1(rays.size()), dense2(rays.size());
+  rc.cast(rays, dense1, 1, {kAllLayers, false});
+  rc.cast(rays, dense2, 2, {kAllLayers, false});
   std::vector<FirstHit> h1(rays.size()), h2(rays.size());
   rc.firstHit(rays, h1, kAllLayers, 1);
   rc.firstHit(rays, h2, kAllLayers, 2);
   for (std::size_t n = 0; n < rays.size(); ++n) {
     EXPECT_TRUE(one[n] == two[n]) << n;
     EXPECT_TRUE(one[n] == rc.cast(rays[n])) << n;
+    EXPECT_TRUE(dense1[n] == dense2[n]) << n;
+    EXPECT_EQ(dense1[n][Layer::Foliage].lengthM, one[n][Layer::Foliage].lengthM) << n;
+    EXPECT_EQ(h1[n].distanceM, rc.firstHit(rays[n]).distanceM) << n;
     EXPECT_EQ(h1[n].distanceM, h2[n].distanceM) << n;
   }
   std::vector<RayStats> small(3);
   EXPECT_THROW(rc.cast(rays, small, 1), ProcessingError);
+}
+
+TEST(Raycaster, BigBatchesMatchSingleRays) {
+  // Over 65536 rays the batch orders them by origin brick; results still land at their index.
+  const GridFrame frame = exactFrame();
+  const RandomMap m = randomMap(21, frame);
+  const VoxelRaycaster rc(frame, m.building, m.foliage);
+  const auto rays = randomRays(23, frame, 70000);
+  std::vector<RayStats> out(rays.size());
+  rc.cast(rays, out, 2, {kAllLayers, false});
+  std::vector<FirstHit> hits(rays.size());
+  rc.firstHit(rays, hits, layerBit(Layer::Building), 1);
+  for (std::size_t n = 0; n < rays.size(); n += 7) {
+    ASSERT_TRUE(out[n] == rc.cast(rays[n], {kAllLayers, false})) << n;
+    ASSERT_EQ(hits[n].distanceM, rc.firstHit(rays[n], layerBit(Layer::Building)).distanceM) << n;
+  }
 }
 
 TEST(Raycaster, ReceiverInsideAnOccupiedVoxel) {

@@ -68,6 +68,22 @@ struct FirstHit {
   double distanceM = kInfiniteRange; ///< ray parameter (m) where the voxel is entered
 };
 
+/// Work done by the hierarchical traversal for one ray (diagnostics and benchmarks).
+struct MarchWork {
+  std::uint64_t voxelSteps = 0;    ///< voxel steps inside occupied bricks
+  std::uint64_t bricksVisited = 0; ///< occupied bricks entered
+  std::uint64_t brickSkips = 0;    ///< empty bricks skipped in one step
+  std::uint64_t superSkips = 0;    ///< empty 64^3 super cells skipped in one step
+  std::uint64_t occupied = 0;      ///< occupied voxels reported (summed over layers)
+  bool plainFallback = false;      ///< a face-lying ray, walked by the plain traversal
+};
+
+/// What cast() computes.
+struct CastOptions {
+  LayerMask layers = kAllLayers; ///< layers to report (others stay zero)
+  bool points = true;            ///< sum point counts (one more memory access per occupied voxel)
+};
+
 /// Raycasting through the layers of one grid. Holds pointers to the layers, which must outlive it.
 class VoxelRaycaster {
 public:
@@ -77,12 +93,14 @@ public:
   VoxelRaycaster(const GridFrame& frame, const VoxelLayer& building, const VoxelLayer& foliage)
       : VoxelRaycaster(frame, {&building, &foliage}) {}
 
-  /// Statistics of one ray over every layer.
-  RayStats cast(const Ray& ray) const;
+  /// Statistics of one ray.
+  RayStats cast(const Ray& ray, const CastOptions& options = {}) const;
   /// Statistics of many rays; out.size() must equal rays.size(). Consecutive rays stay on one
-  /// thread (put a receiver's rays together so they share the cache). threads = 0 uses every
-  /// core. Results do not depend on the thread count.
-  void cast(std::span<const Ray> rays, std::span<RayStats> out, unsigned threads = 1) const;
+  /// thread (put a receiver's rays together so they share the cache); batches are traced in
+  /// order of their origins' position in the map, for the same reason. threads = 0 uses every
+  /// core. Results do not depend on the thread count or the order.
+  void cast(std::span<const Ray> rays, std::span<RayStats> out, unsigned threads = 1,
+            const CastOptions& options = {}) const;
 
   /// The first occupied voxel of the layers in `mask` along the ray; stops there.
   FirstHit firstHit(const Ray& ray, LayerMask mask = kAllLayers) const;
@@ -92,6 +110,9 @@ public:
   /// Appends every occupied voxel of the layers in `mask` crossed by the ray, in order of entry
   /// (a voxel occupied in two layers: building first).
   void list(const Ray& ray, std::vector<OccupiedCrossing>& out, LayerMask mask = kAllLayers) const;
+
+  /// What the traversal of one ray costs, counted.
+  MarchWork work(const Ray& ray) const;
 
   /// The same statistics by the plain traversal (VoxelWalker over every voxel of the bounds, a
   /// lookup per voxel): slow, for checks.
@@ -114,24 +135,56 @@ private:
   struct Slot {
     std::array<std::uint32_t, kLayerCount> brick;
   };
+  /// A layer brick's mask as the traversal reads it: one cache line.
+  struct alignas(64) Brick {
+    std::array<std::uint64_t, 8> mask;
+  };
+  /// What counting needs besides the mask: the occupied voxels before each mask word (rank in
+  /// O(1)) and the brick's first count.
+  struct BrickMeta {
+    std::array<std::uint16_t, 8> prefix;
+    std::uint32_t firstCount;
+  };
+  /// Which of a block's 512 brick slots hold a brick of any layer: empty bricks are skipped
+  /// without touching their slot.
+  struct alignas(64) BlockMask {
+    std::array<std::uint64_t, 8> bits;
+  };
   struct Cursor;
+  struct PointStats;
+  struct ListVisit;
   template <typename Visit>
-  void march(const GridRay& ray, LayerMask mask, Visit& visit) const;
+  bool begin(Cursor& c, const Ray& ray, LayerMask mask, Visit& visit, MarchWork* work) const;
+  template <bool kCount, typename Visit>
+  bool advance(Cursor& c, Visit& visit, MarchWork* work) const;
+  bool skip(Cursor& c, int shift) const;
+  void prefetchAhead(const Cursor& c) const;
+  template <unsigned kPresent, bool kCount, typename Visit>
+  bool runBrick(Cursor& c, Visit& visit, MarchWork* work) const;
+  template <bool kCount, typename Visit>
+  void march(const Ray& ray, LayerMask mask, Visit& visit, MarchWork* work) const;
+  template <typename Visit, typename Make, typename Done>
+  void interleave(std::span<const Ray> rays, std::span<const std::uint32_t> order, LayerMask mask, const Make& make,
+                  const Done& done) const;
   template <typename Visit>
   void marchPlain(const GridRay& ray, LayerMask mask, Visit& visit) const;
   RayInterval clipToData(const GridRay& ray) const;
   const Slot* slotOf(std::int32_t i, std::int32_t j, std::int32_t k) const;
-  std::uint16_t countOf(std::size_t layer, std::uint32_t brick, unsigned local) const;
+  std::uint16_t countOf(std::size_t layer, const Brick& brick, unsigned local) const;
+  /// Order in which to trace a batch: by the super cell of the origin (stable), so rays that
+  /// start close together run one after the other and find the map in the cache.
+  std::vector<std::uint32_t> traceOrder(std::span<const Ray> rays) const;
 
   GridFrame m_frame;
   std::array<const VoxelLayer*, kLayerCount> m_layers{};
   IndexBox m_bounds;
   std::array<std::int32_t, 3> m_superMin{}; ///< super-cell coordinates of m_super[0]
   std::array<std::int32_t, 3> m_superDim{};
-  std::vector<std::uint32_t> m_super; ///< per super cell: block number or kNone
-  std::vector<Slot> m_slots;          ///< 512 per block
-  /// Per layer and brick: occupied voxels in the mask words before each word (rank in O(1)).
-  std::array<std::vector<std::array<std::uint16_t, 8>>, kLayerCount> m_prefix;
+  std::vector<std::uint32_t> m_super;                   ///< per super cell: block number or kNone
+  std::vector<Slot> m_slots;                            ///< 512 per block
+  std::vector<BlockMask> m_blockMasks;                  ///< one per block
+  std::array<std::vector<Brick>, kLayerCount> m_bricks; ///< parallel to each layer's bricks()
+  std::array<std::vector<BrickMeta>, kLayerCount> m_meta;
   Eigen::Vector3d m_up = Eigen::Vector3d::UnitZ();
   double m_slabLo = 0.0; ///< grid units along m_up
   double m_slabHi = 0.0;

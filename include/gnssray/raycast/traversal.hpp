@@ -71,6 +71,8 @@ public:
   /// Ray parameter (m) at which the ray meets the grid plane {axis = n}. Only for axes with
   /// step(axis) != 0.
   double planeM(int axis, std::int64_t n) const { return (static_cast<double>(n) - m_origin[axis]) * m_inverse[axis]; }
+  /// 1 / (direction in grid units per metre) on an axis; 0 for an axis with step 0.
+  double inverse(int axis) const { return m_inverse[axis]; }
   /// +1, -1, or 0 when the ray is parallel to the axis' planes.
   int step(int axis) const { return m_step[axis]; }
   /// Origin in continuous grid coordinates ((ecef - anchor) / voxel size).
@@ -89,7 +91,19 @@ public:
 
   /// Index on `axis` (step != 0) of the voxel the ray is in just after parameter t: the i with
   /// planeM(entry plane of i) <= t < planeM(exit plane of i).
-  std::int32_t locate(int axis, double t) const;
+  std::int32_t locate(int axis, double t) const {
+    const double guess = std::floor(m_origin[axis] + t * m_dirGridVec[axis]);
+    constexpr double kLimit = 2.0 * kMaxVoxelIndex;
+    auto i = static_cast<std::int32_t>(guess < -kLimit ? -kLimit : guess > kLimit ? kLimit : guess);
+    // The guess can be one off from rounding; the plane parameters decide.
+    while (planeM(axis, exitPlane(axis, i)) <= t) {
+      i += m_step[axis];
+    }
+    while (planeM(axis, entryPlane(axis, i)) > t) {
+      i -= m_step[axis];
+    }
+    return i;
+  }
 
   /// First and last planes crossed by a voxel on `axis`: the entry plane of voxel i is i for a
   /// positive step and i + 1 for a negative one; the exit plane the other.
