@@ -349,7 +349,7 @@ std::vector<SatelliteSignal> predictSignals(const VoxelRaycaster& raycaster, con
     if (hitMask != 0) {
       s.signal = model.evaluateHit(raycaster.firstHit(ray, hitMask).hit, look.elevationDeg);
     } else {
-      s.ray = raycaster.cast(ray);
+      s.ray = raycaster.cast(ray, {kAllLayers, false}); // no model reads point counts
       s.signal = model.evaluate(s.ray, look.elevationDeg);
     }
     out.push_back(s);

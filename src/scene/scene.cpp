@@ -429,7 +429,7 @@ const std::vector<SceneKind>& sceneKinds() {
                                        {"clearing-length", 75.0, "east-west length of the clearing (m)"},
                                        {"extent", 150.0, "side of the square forest, centred on the origin (m)"}});
     k.push_back({"corridor", "a forest with a clearing, like the NASA Langley pipeline corridor", corridor});
-    auto large = treeParams(20.0, 5.0, 3.5, 4.0, 0.2, 0.25);
+    auto large = treeParams(20.0, 5.0, 3.5, 4.0, 0.23, 0.25);
     large.insert(large.begin(), {{"extent", 400.0, "side of the square scene (m)"},
                                  {"clearing-width", 13.0, "north-south width of the central clearing (m)"},
                                  {"clearing-length", 75.0, "east-west length of the central clearing (m)"},
