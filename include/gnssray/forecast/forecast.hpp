@@ -1,0 +1,159 @@
+#pragma once
+// The forecast sweep: every (waypoint, altitude, time) of a plan evaluated against the map and
+// the orbits, with per-estimate counts, DOP and class, and summaries over the window.
+
+#include "gnssray/core/io.hpp"
+#include "gnssray/forecast/plan.hpp"
+#include "gnssray/nav/dop.hpp"
+#include "gnssray/nav/sky.hpp"
+#include "gnssray/time/time.hpp"
+
+#include <array>
+#include <cstdint>
+#include <limits>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace gnssray {
+
+/// Colour class of an estimate by its usable-satellite count, as in the NASA forecast tool:
+/// red 0..redMax, yellow ..yellowMax, green ..greenMax, grey above.
+enum class ForecastClass : std::uint8_t { Red, Yellow, Green, Grey };
+std::string_view forecastClassName(ForecastClass c); ///< "red", "yellow", "green", "grey"
+
+struct ClassThresholds {
+  int redMax = 5;    ///< 0-5 usable: red
+  int yellowMax = 8; ///< 6-8: yellow
+  int greenMax = 11; ///< 9-11: green; 12 and more: grey
+  ForecastClass classify(int usable) const {
+    return usable <= redMax      ? ForecastClass::Red
+           : usable <= yellowMax ? ForecastClass::Yellow
+           : usable <= greenMax  ? ForecastClass::Green
+                                 : ForecastClass::Grey;
+  }
+};
+
+/// Per-satellite outcome of one estimate (kept for sky plots when requested).
+struct SatOutcome {
+  SatId sat;
+  float azimuthDeg = 0;
+  float elevationDeg = 0;
+  std::uint8_t status = 0; ///< 0 clear, 1 attenuated, 2 blocked
+  bool usable = false;
+  float attenuation = 0; ///< model value: alpha (voxel-sum) or dB (itu-p833)
+};
+
+/// One (waypoint, altitude, time).
+struct Estimate {
+  std::uint16_t aboveMask = 0;
+  std::array<std::uint16_t, 7> aboveMaskBySystem{}; ///< in kKnownSystems order
+  std::uint16_t clear = 0;
+  std::uint16_t attenuated = 0;
+  std::uint16_t blocked = 0;
+  std::uint16_t usable = 0;
+  float gdop = std::numeric_limits<float>::quiet_NaN(); ///< of the usable set; NaN when unavailable
+  float pdop = std::numeric_limits<float>::quiet_NaN();
+  float hdop = std::numeric_limits<float>::quiet_NaN();
+  float vdop = std::numeric_limits<float>::quiet_NaN();
+  ForecastClass cls = ForecastClass::Red;
+};
+
+/// Summary over the time window of one (waypoint, altitude).
+struct PointSummary {
+  int minUsable = 0;
+  double meanUsable = 0;
+  double fractionAtLeastN = 0;    ///< epochs with usable >= availability.minUsable
+  double fractionHdopBelow = 0;   ///< epochs with HDOP < availability.hdopMax (availability)
+  std::size_t worstTimeIndex = 0; ///< first epoch with the fewest usable satellites
+};
+
+struct AvailabilityCriteria {
+  int minUsable = 4;     ///< satellites needed for a fix (N)
+  double hdopMax = 10.0; ///< HDOP threshold of availability (paper 003: HDOP < 10)
+};
+
+/// Everything a forecast computed, in the order of its inputs. Estimates are indexed
+/// [(waypoint * altitudes + altitude) * times + time].
+struct ForecastResult {
+  Plan plan;
+  std::vector<double> altitudesM; ///< as requested, in `altitudeMode`
+  AltitudeMode altitudeMode = AltitudeMode::Agl;
+  std::vector<GpsTime> times;
+  SkyOptions sky;
+  std::string modelDescription;
+  std::string orbitDescription;
+  std::string mapDescription;
+  bool approximate = false; ///< nominal orbits were used
+  ClassThresholds thresholds;
+  AvailabilityCriteria availability;
+  /// Ellipsoidal height (m) of each (waypoint, altitude): [waypoint * altitudes + altitude].
+  std::vector<double> heightsM;
+  std::vector<Estimate> estimates;
+  /// Per-estimate satellites, same indexing as estimates; empty when sky plots were not kept.
+  std::vector<std::vector<SatOutcome>> skies;
+  /// Outline of the map's footprint (latitude, longitude in degrees), for plan views.
+  std::vector<std::pair<double, double>> footprintLatLon;
+
+  std::size_t pointIndex(std::size_t waypoint, std::size_t altitude) const {
+    return waypoint * altitudesM.size() + altitude;
+  }
+  std::size_t index(std::size_t waypoint, std::size_t altitude, std::size_t time) const {
+    return pointIndex(waypoint, altitude) * times.size() + time;
+  }
+  const Estimate& at(std::size_t waypoint, std::size_t altitude, std::size_t time) const {
+    return estimates[index(waypoint, altitude, time)];
+  }
+};
+
+class Ephemeris;
+class SignalModel;
+struct VoxelMap;
+
+/// What to forecast.
+struct ForecastRequest {
+  Plan plan;
+  std::vector<double> altitudesM = {0, 10, 20, 30, 40};
+  AltitudeMode altitudeMode = AltitudeMode::Agl;
+  std::vector<GpsTime> times;
+  SkyOptions sky;
+  DopOptions dop;
+  ClassThresholds thresholds;
+  AvailabilityCriteria availability;
+  /// Keep each estimate's satellites (sky plots in the HTML) when the forecast has at most this
+  /// many estimates.
+  std::size_t keepSkiesUpTo = 50'000;
+  unsigned threads = 0; ///< 0: every core
+};
+
+/// Times start, start + step, ... up to end inclusive. Throws UsageError for a non-positive step,
+/// an end before the start or more than maxTimes epochs.
+std::vector<GpsTime> timeSeries(GpsTime start, GpsTime end, double stepS, std::size_t maxTimes = 1'000'000);
+
+/// Ellipsoidal height (m) of an altitude at a waypoint: AGL adds the map's terrain height
+/// (InputError naming the waypoint when it lies outside the terrain, or when the map has no
+/// terrain), MSL adds the EGM96 undulation, ellipsoidal is the altitude itself.
+double resolveHeight(const Waypoint& wp, double altitudeM, AltitudeMode mode, const VoxelMap* map);
+
+/// Runs the sweep. `map` may be null (open sky: nothing blocks). Deterministic whatever the
+/// thread count. Orbit coverage is checked for the whole window before any work. Progress is
+/// reported in estimates.
+ForecastResult runForecast(const ForecastRequest& request, const VoxelMap* map, const Ephemeris& eph,
+                           const SignalModel& model, const ProgressFn& progress = {});
+
+/// Summaries per (waypoint, altitude), indexed like heightsM.
+std::vector<PointSummary> summarize(const ForecastResult& result);
+
+/// Along an ordered plan: for each altitude, the first waypoint (in path order) where the fix is
+/// lost at any epoch (usable < minUsable or HDOP not below hdopMax), with that epoch; nullopt
+/// when the fix holds everywhere.
+struct FixLoss {
+  std::size_t waypoint = 0;
+  std::size_t time = 0;
+};
+std::vector<std::optional<FixLoss>> firstFixLoss(const ForecastResult& result);
+
+/// True when an estimate meets the availability criteria (a fix with HDOP below the threshold).
+bool hasFix(const Estimate& e, const AvailabilityCriteria& criteria);
+
+} // namespace gnssray
