@@ -441,19 +441,23 @@ const std::vector<SceneKind>& sceneKinds() {
   return kinds;
 }
 
-Geodetic defaultSceneOrigin() { return {37.0861, -76.3799, 0.0}; }
-
-SceneSummary generateScene(const SceneRequest& request, PointSink& sink) {
+const SceneKind& sceneKind(std::string_view name) {
   const auto& kinds = sceneKinds();
-  const auto kind =
-      std::find_if(kinds.begin(), kinds.end(), [&](const SceneKind& k) { return k.name == request.kind; });
+  const auto kind = std::find_if(kinds.begin(), kinds.end(), [&](const SceneKind& k) { return k.name == name; });
   if (kind == kinds.end()) {
     std::string names;
     for (const auto& k : kinds) {
       names += (names.empty() ? "" : ", ") + k.name;
     }
-    throw UsageError("unknown scene kind '" + request.kind + "' (expected one of: " + names + ")");
+    throw UsageError("unknown scene kind '" + std::string(name) + "' (expected one of: " + names + ")");
   }
+  return *kind;
+}
+
+Geodetic defaultSceneOrigin() { return {37.0861, -76.3799, 0.0}; }
+
+SceneSummary generateScene(const SceneRequest& request, PointSink& sink) {
+  const SceneKind* kind = &sceneKind(request.kind);
   if (!(request.spacingM > 0.0) || !(request.groundSpacingM > 0.0)) {
     throw UsageError("scene: sample spacing must be > 0 m");
   }

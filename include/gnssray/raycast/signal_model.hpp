@@ -164,7 +164,7 @@ public:
 struct SatelliteSignal {
   double azimuthDeg = 0.0;
   double elevationDeg = 0.0;
-  RayStats ray; ///< empty when the model needed only a first hit
+  RayStats ray; ///< without point counts; empty when the model needed only a first hit
   SignalResult signal;
 };
 

@@ -24,6 +24,7 @@
 #include <optional>
 #include <span>
 #include <string>
+#include <string_view>
 #include <vector>
 
 namespace gnssray {
@@ -75,6 +76,8 @@ struct SceneKind {
 
 /// Every kind: wall, canyon, slab, gantry, corridor, large.
 const std::vector<SceneKind>& sceneKinds();
+/// The kind of that name. Throws UsageError listing the kinds.
+const SceneKind& sceneKind(std::string_view name);
 
 /// The default ENU origin: NASA Langley Research Center, Hampton VA (37.0861 N, 76.3799 W,
 /// 0 m above the ellipsoid); any origin may be given.

@@ -1,0 +1,186 @@
+// gnssray synth: a synthetic classified lidar scene with known geometry, written as LAS 1.2 in a
+// local ENU frame (for tests, demonstrations and benchmarks).
+#include "command.hpp"
+
+#include "gnssray/core/error.hpp"
+#include "gnssray/core/text.hpp"
+#include "gnssray/scene/las_writer.hpp"
+#include "gnssray/scene/scene.hpp"
+#include "gnssray/voxel/voxel_layer.hpp"
+
+#include <algorithm>
+#include <iostream>
+#include <optional>
+#include <set>
+
+namespace gnssray::app {
+
+namespace {
+
+// Sends every batch to two sinks (the LAS file and, on request, a voxelizer).
+class Tee : public PointSink {
+public:
+  Tee(PointSink& a, PointSink* b) : m_a(a), m_b(b) {}
+  void add(std::span<const ScenePoint> points) override {
+    m_a.add(points);
+    if (m_b) {
+      m_b->add(points);
+    }
+  }
+
+private:
+  PointSink& m_a;
+  PointSink* m_b;
+};
+
+// Options common to every kind (the rest are the kinds' own parameters).
+const std::set<std::string>& generalOptions() {
+  static const std::set<std::string> names = {"output",    "origin", "spacing",      "ground-spacing",
+                                              "no-ground", "seed",   "point-format", "voxels"};
+  return names;
+}
+
+} // namespace
+
+class SynthCommand : public Command {
+public:
+  std::string name() const override { return "synth"; }
+  std::string summary() const override { return "write a synthetic classified lidar scene (LAS, local ENU frame)"; }
+  std::string usage() const override { return "KIND [--PARAMETER VALUE...] --output FILE.las"; }
+  bool takesPositional() const override { return true; }
+
+  std::vector<OptionSpec> options() const override {
+    std::vector<OptionSpec> out = {
+        {"output", "FILE", "LAS file to write", false, 'o'},
+        {"origin", "LAT,LON,H",
+         "ENU origin, degrees and metres above the WGS84 ellipsoid, optionally as enu:LAT,LON,H (default " +
+             enuFrameString(defaultSceneOrigin()) + ", NASA Langley)"},
+        {"spacing", "M", "sample lattice spacing of solids (m), at most half the voxel size you will use (0.25)"},
+        {"ground-spacing", "M", "spacing of the ground points, class 2 (m; 0.5)"},
+        {"no-ground", "", "leave out the ground points"},
+        {"seed", "N", "seed for tree placement and foliage thinning (1)"},
+        {"point-format", "1|3", "LAS point format: 1, or 3 with RGB by class (1)"},
+        {"voxels", "SIZE", "also voxelize at this voxel size (m) and print the occupied voxels per layer"},
+    };
+    // Every kind's parameters, once each, with the kinds they belong to.
+    std::vector<std::pair<std::string, std::string>> params;
+    for (const auto& kind : sceneKinds()) {
+      for (const auto& p : kind.params) {
+        auto it = std::find_if(params.begin(), params.end(), [&](const auto& e) { return e.first == p.name; });
+        if (it == params.end()) {
+          params.emplace_back(p.name, kind.name);
+        } else {
+          it->second += ", " + kind.name;
+        }
+      }
+    }
+    for (const auto& [name, kinds] : params) {
+      out.push_back({name, "VALUE", "scene parameter (" + kinds + "); see below"});
+    }
+    return out;
+  }
+
+  std::string details() const override {
+    std::string out = "kinds and their parameters (defaults):\n";
+    for (const auto& kind : sceneKinds()) {
+      out += "  " + kind.name + ": " + kind.summary + "\n";
+      for (const auto& p : kind.params) {
+        std::string left =
+            "    --" + p.name + " " + formatFixed(p.value, p.value == static_cast<long>(p.value) ? 0 : 3);
+        left.resize(std::max<std::size_t>(left.size() + 1, 30), ' ');
+        out += left + p.help + "\n";
+      }
+    }
+    out += "\nThe file's frame is written as a LAS VLR (user id \"gnssray\", record 1, text enu:LAT,LON,H) and as "
+           "its system identifier; gnssray voxelize reads it without --crs. Classes: 2 ground, 5 high vegetation, "
+           "6 building.\n\nexample: gnssray synth canyon --east-height 36 --west-height 14 --output canyon.las\n";
+    return out;
+  }
+
+  int run(const Args& args) override {
+    if (args.positional().size() != 1) {
+      std::string names;
+      for (const auto& k : sceneKinds()) {
+        names += (names.empty() ? "" : ", ") + k.name;
+      }
+      throw UsageError("expected one scene kind (" + names + ")");
+    }
+    SceneRequest req;
+    req.kind = args.positional().front();
+    const SceneKind* kind = &sceneKind(req.kind);
+    for (const auto& [option, values] : args.m_values) {
+      if (generalOptions().count(option)) {
+        continue;
+      }
+      const bool ours =
+          std::any_of(kind->params.begin(), kind->params.end(), [&](const SceneParam& p) { return p.name == option; });
+      if (!ours) {
+        std::string names;
+        for (const auto& p : kind->params) {
+          names += (names.empty() ? "" : ", ") + p.name;
+        }
+        throw UsageError("--" + option + " is not a parameter of " + kind->name + " (its parameters: " + names + ")");
+      }
+      req.params[option] = args.number(option, 0.0);
+    }
+    const std::string output = args.required("output");
+    const Geodetic origin = args.has("origin") ? parseEnuFrameString(args.get("origin")) : defaultSceneOrigin();
+    req.spacingM = args.number("spacing", req.spacingM);
+    req.groundSpacingM = args.number("ground-spacing", req.groundSpacingM);
+    req.ground = !args.has("no-ground");
+    const double seed = args.number("seed", 1.0);
+    if (seed < 0 || seed != static_cast<double>(static_cast<std::uint64_t>(seed))) {
+      throw UsageError("--seed: expected a whole number >= 0, got '" + args.get("seed") + "'");
+    }
+    req.seed = static_cast<std::uint64_t>(seed);
+    LasWriterOptions las;
+    const double format = args.number("point-format", 1.0);
+    if (format != 1.0 && format != 3.0) {
+      throw UsageError("--point-format: expected 1 or 3, got '" + args.get("point-format") + "'");
+    }
+    las.pointFormat = static_cast<std::uint8_t>(format);
+    las.enuOrigin = origin;
+    std::optional<SceneVoxelizer> voxelizer;
+    double voxelSize = 0.0;
+    if (args.has("voxels")) {
+      voxelSize = args.number("voxels", 0.0);
+      if (!(voxelSize > 0.0)) {
+        throw UsageError("--voxels: expected a voxel size > 0 m, got '" + args.get("voxels") + "'");
+      }
+      if (voxelSize < 2.0 * req.spacingM) {
+        std::cerr << "gnssray synth: warning: sample spacing " << formatFixed(req.spacingM, 3)
+                  << " m is more than half the voxel size; voxels on surfaces may be missed\n";
+      }
+      voxelizer.emplace(origin, sceneGrid(origin, voxelSize));
+    }
+
+    LasWriter writer(output, las);
+    Tee tee(writer, voxelizer ? &*voxelizer : nullptr);
+    const SceneSummary s = generateScene(req, tee);
+    writer.finish();
+
+    std::cout << "wrote " << output << ": " << s.points << " points (";
+    bool first = true;
+    for (const auto& [cls, n] : s.perClass) {
+      std::cout << (first ? "" : ", ") << "class " << static_cast<int>(cls) << ": " << n;
+      first = false;
+    }
+    std::cout << ") in frame " << enuFrameString(origin) << "\n";
+    std::cout << "extent (m, east north up): " << formatFixed(s.minEnu.x(), 2) << " .. " << formatFixed(s.maxEnu.x(), 2)
+              << ", " << formatFixed(s.minEnu.y(), 2) << " .. " << formatFixed(s.maxEnu.y(), 2) << ", "
+              << formatFixed(s.minEnu.z(), 2) << " .. " << formatFixed(s.maxEnu.z(), 2) << "\n";
+    if (voxelizer) {
+      const auto layers = voxelizer->build();
+      std::cout << "occupied voxels at " << formatFixed(voxelSize, 3) << " m: building "
+                << layers[static_cast<std::size_t>(Layer::Building)].voxelCount() << ", foliage "
+                << layers[static_cast<std::size_t>(Layer::Foliage)].voxelCount() << "\n";
+    }
+    return 0;
+  }
+};
+
+namespace {
+const Registrar<SynthCommand> registrar;
+} // namespace
+
+} // namespace gnssray::app
