@@ -10,6 +10,7 @@ foreach(src IN LISTS GNSSRAY_BENCH_SOURCES)
   target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/src)
   target_compile_definitions(${name} PRIVATE GNSSRAY_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   set_target_properties(${name} PROPERTIES EXCLUDE_FROM_ALL ON RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
+  include(${CMAKE_CURRENT_SOURCE_DIR}/${name}.cmake OPTIONAL) # a benchmark's own extra sources and peers
   list(APPEND bench_targets ${name})
 endforeach()
 if(bench_targets)

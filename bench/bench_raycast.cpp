@@ -8,6 +8,8 @@
 // the ground) toward directions uniform over the sky above 5 deg elevation; (2) a NASA-like
 // forecast workload: 10 waypoints x 5 altitudes x 13 times x 16 satellites, with the satellite
 // directions drawn uniformly over the sky above 5 deg (no orbits are used here).
+#include "peers/raycast_peers.hpp"
+
 #include "gnssray/raycast/raycaster.hpp"
 #include "gnssray/scene/scene.hpp"
 
@@ -21,6 +23,7 @@
 #include <fstream>
 #include <numbers>
 #include <random>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -56,13 +59,6 @@ Timing best(int repeat, F&& fn) {
     b.wallS = std::min(b.wallS, seconds(t0, Clock::now()));
   }
   return b;
-}
-
-std::size_t rssBytes() {
-  std::ifstream in("/proc/self/statm");
-  std::size_t pages = 0, resident = 0;
-  in >> pages >> resident;
-  return resident * 4096;
 }
 
 Eigen::Vector3d skyDirection(std::mt19937_64& rng) {
@@ -128,16 +124,161 @@ void printRows(const std::vector<Row>& rows) {
   }
 }
 
+// The peers on the union of the layers, against gnssray on the same union (a voxel in both
+// layers is one voxel here), over the first `limit` rays of each set. Each peer is built once.
+void comparePeers(const SceneLayers& scene, const std::vector<RaySet>& sets, std::size_t limit) {
+  VoxelLayerBuilder ub;
+  for (const Layer l : {Layer::Building, Layer::Foliage}) {
+    scene.layer(l).forEach([&](const VoxelIndex& v, std::uint16_t c) { ub.add(v, c); });
+  }
+  const VoxelLayer un = ub.build();
+  const VoxelLayer none;
+  const auto t0 = Clock::now();
+  const VoxelRaycaster rc(scene.frame, un, none);
+  const double ourBuildS = seconds(t0, Clock::now());
+  const IndexBox& b = rc.bounds();
+  const std::array<std::int32_t, 3> c0 = {(b.min.i + b.max.i) / 2, (b.min.j + b.max.j) / 2, (b.min.k + b.max.k) / 2};
+  bench::PeerVoxels pv;
+  pv.voxelSizeM = scene.frame.voxelSizeM;
+  pv.voxels.reserve(un.voxelCount());
+  un.forEach([&](const VoxelIndex& v, std::uint16_t) { pv.voxels.push_back({v.i - c0[0], v.j - c0[1], v.k - c0[2]}); });
+  pv.min = {b.min.i - c0[0], b.min.j - c0[1], b.min.k - c0[2]};
+  pv.max = {b.max.i - c0[0], b.max.j - c0[1], b.max.k - c0[2]};
+
+  // Per set: the rays in the peers' frame, and gnssray's answers and speed.
+  struct Prepared {
+    std::string name;
+    std::span<const Ray> rays;
+    std::vector<bench::PeerRay> local;
+    std::vector<FirstHit> hits;
+    std::vector<std::uint32_t> counts;
+    Timing hit, cast;
+  };
+  std::vector<Prepared> prepared;
+  for (const auto& set : sets) {
+    Prepared p;
+    const std::size_t n = std::min(limit, set.rays.size());
+    p.name = set.name + " (" + std::to_string(n) + ")";
+    p.rays = std::span<const Ray>(set.rays.data(), n);
+    p.local.resize(n);
+    p.hits.resize(n);
+    p.counts.resize(n);
+    for (std::size_t k = 0; k < n; ++k) {
+      const GridRay g(scene.frame, p.rays[k]);
+      const Eigen::Vector3d o = g.originGrid() - Eigen::Vector3d(c0[0], c0[1], c0[2]);
+      const RayInterval iv = g.clip(b);
+      // A ray that misses the box gets a tiny range (OctoMap reads 0 as "unlimited").
+      p.local[k] = {o * scene.frame.voxelSizeM, g.directionUnit(), iv.crossed() ? iv.hi : 1e-6};
+      p.counts[k] = rc.cast(p.rays[k], {kAllLayers, false})[Layer::Building].voxels;
+    }
+    std::vector<RayStats> stats(n);
+    p.hit = best(3, [&] { rc.firstHit(p.rays, p.hits, kAllLayers, 1); });
+    p.cast = best(3, [&] { rc.cast(p.rays, stats, 1, {kAllLayers, false}); });
+    prepared.push_back(std::move(p));
+  }
+
+  std::printf("\nPeers, one thread, on the union of the layers (%zu occupied voxels):\n\n", pv.voxels.size());
+  std::printf("| engine | build (s) | memory (MB) | bytes/voxel | ray set | first hit: query | rays/s | same voxel | "
+              "any-hit rays/s | same blocked | traversal: query | rays/s | same count |\n"
+              "|---|---:|---:|---:|---|---|---:|---:|---:|---:|---|---:|---:|\n");
+  const double mem = static_cast<double>(rc.memoryBytes() + rc.layerBytes());
+  for (const auto& p : prepared) {
+    const double n = static_cast<double>(p.rays.size());
+    std::printf("| gnssray | %.3f | %.1f | %.2f | %s | firstHit | %.3g M | - | %.3g M | - | cast, no point counts | "
+                "%.3g M | - |\n",
+                ourBuildS, mem / 1e6, mem / static_cast<double>(pv.voxels.size()), p.name.c_str(), n / p.hit.cpuS / 1e6,
+                n / p.hit.cpuS / 1e6, n / p.cast.cpuS / 1e6);
+  }
+  std::fflush(stdout);
+
+  std::vector<std::string> notes;
+  using Make = std::unique_ptr<bench::Peer> (*)();
+  for (const Make make :
+       {&bench::makeOctomapPeer, &bench::makePclPeer, &bench::makeEmbreeBoxPeer, &bench::makeEmbreeMeshPeer}) {
+    auto peer = make();
+    const auto tb = Clock::now();
+    const std::size_t bytes = peer->build(pv);
+    const double buildS = seconds(tb, Clock::now());
+    for (const auto& p : prepared) {
+      const std::size_t n = p.rays.size();
+      std::size_t sameVoxel = 0, sameBlocked = 0, sameOccl = 0, sameCount = 0;
+      std::vector<bench::PeerHit> hits(n);
+      const Timing th = best(1, [&] {
+        for (std::size_t k = 0; k < n; ++k) {
+          hits[k] = peer->firstHit(p.local[k]);
+        }
+      });
+      for (std::size_t k = 0; k < n; ++k) {
+        sameBlocked += hits[k].hit == p.hits[k].hit;
+        const VoxelIndex v{hits[k].voxel[0] + c0[0], hits[k].voxel[1] + c0[1], hits[k].voxel[2] + c0[2]};
+        sameVoxel += hits[k].hit == p.hits[k].hit && (!hits[k].hit || v == p.hits[k].voxel);
+      }
+      char buf[8][64];
+      std::snprintf(buf[0], 64, "%.3g M", n / th.cpuS / 1e6);
+      std::snprintf(buf[1], 64, "%.2f %%%s", 100.0 * (peer->comparesVoxel() ? sameVoxel : sameBlocked) / n,
+                    peer->comparesVoxel() ? "" : " (blocked)");
+      std::snprintf(buf[2], 64, "-");
+      std::snprintf(buf[3], 64, "-");
+      if (peer->occluded(p.local[0]) >= 0) {
+        std::vector<int> o(n);
+        const Timing to = best(1, [&] {
+          for (std::size_t k = 0; k < n; ++k) {
+            o[k] = peer->occluded(p.local[k]);
+          }
+        });
+        for (std::size_t k = 0; k < n; ++k) {
+          sameOccl += (o[k] == 1) == p.hits[k].hit;
+        }
+        std::snprintf(buf[2], 64, "%.3g M", n / to.cpuS / 1e6);
+        std::snprintf(buf[3], 64, "%.2f %%", 100.0 * sameOccl / n);
+      }
+      std::snprintf(buf[4], 64, "-");
+      std::snprintf(buf[5], 64, "-");
+      if (peer->countOccupied(p.local[0]) >= 0) {
+        std::vector<long long> cnt(n);
+        const Timing tt = best(1, [&] {
+          for (std::size_t k = 0; k < n; ++k) {
+            cnt[k] = peer->countOccupied(p.local[k]);
+          }
+        });
+        for (std::size_t k = 0; k < n; ++k) {
+          sameCount += cnt[k] == static_cast<long long>(p.counts[k]);
+        }
+        std::snprintf(buf[4], 64, "%.3g M", n / tt.cpuS / 1e6);
+        std::snprintf(buf[5], 64, "%.2f %%", 100.0 * sameCount / n);
+      }
+      std::printf("| %s | %.2f | %.1f | %.1f | %s | %s | %s | %s | %s | %s | %s | %s | %s |\n", peer->name().c_str(),
+                  buildS, bytes / 1e6, static_cast<double>(bytes) / static_cast<double>(pv.voxels.size()),
+                  p.name.c_str(), peer->firstHitQuery().c_str(), buf[0], buf[1], buf[2], buf[3],
+                  peer->traversalQuery().c_str(), buf[4], buf[5]);
+      std::fflush(stdout);
+    }
+    if (!peer->notes().empty()) {
+      notes.push_back(peer->name() + ": " + peer->notes());
+    }
+  }
+  std::printf("\n");
+  for (const auto& n : notes) {
+    std::printf("- %s\n", n.c_str());
+  }
+}
+
 } // namespace
 
 int main(int argc, char** argv) {
   std::size_t nRays = 1'000'000;
+  std::size_t peerRays = 100'000;
   bool peers = true;
   for (int a = 1; a < argc; ++a) {
     if (!std::strcmp(argv[a], "--rays") && a + 1 < argc) {
       nRays = static_cast<std::size_t>(std::atol(argv[++a]));
+    } else if (!std::strcmp(argv[a], "--peer-rays") && a + 1 < argc) {
+      peerRays = static_cast<std::size_t>(std::atol(argv[++a]));
     } else if (!std::strcmp(argv[a], "--no-peers")) {
       peers = false;
+    } else {
+      std::fprintf(stderr, "usage: bench_raycast [--rays N] [--peer-rays N] [--no-peers]\n");
+      return 2;
     }
   }
 
@@ -200,7 +341,9 @@ int main(int argc, char** argv) {
     std::fflush(stdout);
   }
   printRows(rows);
-  (void)peers;
-  (void)rssBytes;
+  std::fflush(stdout);
+  if (peers) {
+    comparePeers(scene, sets, peerRays);
+  }
   return 0;
 }
