@@ -146,7 +146,7 @@ TEST(NmeaGsv, SatsMatchesUbloxF9pWithin1p5Deg) {
     }
   }
   std::cout << "compared " << compared << " GSV directions over " << epochs.size() << " epochs (" << notInProduct
-            << " reports of satellites absent from the orbit product skipped); worst |d el| "
-            << worstEl << " deg, worst |d az| " << worstAz << " deg\n";
+            << " reports of satellites absent from the orbit product skipped); worst |d el| " << worstEl
+            << " deg, worst |d az| " << worstAz << " deg\n";
   EXPECT_GT(compared, 500U);
 }

@@ -17,8 +17,10 @@ public:
 
   std::vector<SatId> satellites() const override {
     std::vector<SatId> out;
-    for (const auto& [id, p] : inertial) out.push_back(id);
-    for (const auto& [id, p] : fixed) out.push_back(id);
+    for (const auto& [id, p] : inertial)
+      out.push_back(id);
+    for (const auto& [id, p] : fixed)
+      out.push_back(id);
     std::sort(out.begin(), out.end());
     return out;
   }
