@@ -38,27 +38,16 @@ public:
     return o;
   }
   int run(const Args& args) override {
-    const auto format = args.get("format", "table");
-    if (format != "table" && format != "csv" && format != "json") {
-      throw UsageError("--format: expected table, csv or json, got '" + format + "'");
-    }
-    const auto scale = args.has("time-scale") ? parseTimeScale(args.get("time-scale")) : TimeScale::UTC;
+    const auto format = formatOption(args, {"table", "csv", "json"});
+    const auto scale = timeScaleOption(args);
     const GpsTime start = parseIso8601(args.required("start"), scale);
     const GpsTime end = parseIso8601(args.required("end"), scale);
     const double step = parseDuration(args.get("step", "2min"));
     const auto lla = parseLla(args.required("lla"));
-    SkyOptions sky;
-    sky.elevationMaskDeg = args.number("mask", 5.0);
-    sky.systems = args.get("systems", std::string(kKnownSystems));
-    validateSystems(sky.systems);
-    sky.lightTime = !args.has("no-light-time");
+    const SkyOptions sky = skyOptions(args, std::string(kKnownSystems));
     DopOptions dop;
     dop.elevationWeighting = args.has("weighted");
-    const auto sources = args.all("orbits");
-    if (sources.empty()) {
-      throw UsageError("missing required option --orbits");
-    }
-    const auto eph = loadOrbits(sources);
+    const auto eph = orbitsOption(args);
     const Geodetic rx{lla.latDeg, lla.lonDeg, lla.heightM};
     const auto series = dopSeries(*eph, geodeticToEcef(rx), start, end, step, sky, dop);
     const ReportContext ctx{rx, eph->description(), eph->approximate(), sky};

@@ -81,7 +81,7 @@ public:
     req.altitudeMode = args.has("ellipsoidal") ? AltitudeMode::Ellipsoidal
                        : args.has("msl")       ? AltitudeMode::Msl
                                                : AltitudeMode::Agl;
-    const auto scale = args.has("time-scale") ? parseTimeScale(args.get("time-scale")) : TimeScale::UTC;
+    const auto scale = timeScaleOption(args);
     if (args.has("times")) {
       if (args.has("start") || args.has("end")) {
         throw UsageError("give either --times or --start/--end/--step, not both");
@@ -93,10 +93,7 @@ public:
       req.times = timeSeries(parseIso8601(args.required("start"), scale), parseIso8601(args.required("end"), scale),
                              parseDuration(args.get("step", "10min")));
     }
-    req.sky.systems = args.get("systems", "GR");
-    validateSystems(req.sky.systems);
-    req.sky.elevationMaskDeg = args.number("mask", 5.0);
-    req.sky.lightTime = !args.has("no-light-time");
+    req.sky = skyOptions(args, "GR");
     req.dop.elevationWeighting = args.has("weighted");
     if (args.has("classes")) {
       const auto parts = split(args.get("classes"), ',');
@@ -115,11 +112,7 @@ public:
     req.availability.hdopMax = args.number("hdop-max", 10.0);
     req.threads = static_cast<unsigned>(args.number("threads", 0));
     const auto model = makeSignalModel(args.get("model", "voxel-sum"));
-    const auto sources = args.all("orbits");
-    if (sources.empty()) {
-      throw UsageError("missing required option --orbits");
-    }
-    const auto eph = loadOrbits(sources);
+    const auto eph = orbitsOption(args);
     std::optional<VoxelMap> map;
     if (args.has("map")) {
       map = loadMap(args.get("map"));

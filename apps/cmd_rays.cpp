@@ -39,21 +39,13 @@ struct RayJob {
 
 RayJob runRays(const Args& args) {
   RayJob job;
-  const auto scale = args.has("time-scale") ? parseTimeScale(args.get("time-scale")) : TimeScale::UTC;
-  job.t = parseIso8601(args.required("at"), scale);
+  job.t = parseIso8601(args.required("at"), timeScaleOption(args));
   const auto lla = parseLla(args.required("lla"));
   job.rx = {lla.latDeg, lla.lonDeg, lla.heightM};
-  job.sky.elevationMaskDeg = args.number("mask", 5.0);
-  job.sky.systems = args.get("systems", std::string(kKnownSystems));
-  validateSystems(job.sky.systems);
-  job.sky.lightTime = !args.has("no-light-time");
+  job.sky = skyOptions(args, std::string(kKnownSystems));
   job.model = makeSignalModel(args.get("model", "voxel-sum"));
-  const auto sources = args.all("orbits");
-  if (sources.empty()) {
-    throw UsageError("missing required option --orbits");
-  }
   job.map = loadMap(args.required("map"));
-  job.eph = loadOrbits(sources);
+  job.eph = orbitsOption(args);
   const Eigen::Vector3d rxEcef = geodeticToEcef(job.rx);
   const auto views = visibleSatellites(*job.eph, rxEcef, job.t, job.sky);
   const VoxelRaycaster caster(job.map.frame, job.map.layer(Layer::Building), job.map.layer(Layer::Foliage));
@@ -80,10 +72,7 @@ public:
     return o;
   }
   int run(const Args& args) override {
-    const auto format = args.get("format", "table");
-    if (format != "table" && format != "csv" && format != "json") {
-      throw UsageError("--format: expected table, csv or json, got '" + format + "'");
-    }
+    const auto format = formatOption(args, {"table", "csv", "json"});
     const RayJob job = runRays(args);
     if (format == "csv") {
       std::cout << formatRaysCsv(job.rays, *job.model);

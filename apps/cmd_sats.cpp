@@ -37,23 +37,11 @@ public:
     return o;
   }
   int run(const Args& args) override {
-    const auto format = args.get("format", "table");
-    if (format != "table" && format != "csv" && format != "json") {
-      throw UsageError("--format: expected table, csv or json, got '" + format + "'");
-    }
-    const auto scale = args.has("time-scale") ? parseTimeScale(args.get("time-scale")) : TimeScale::UTC;
-    const GpsTime t = parseIso8601(args.required("at"), scale);
+    const auto format = formatOption(args, {"table", "csv", "json"});
+    const GpsTime t = parseIso8601(args.required("at"), timeScaleOption(args));
     const auto lla = parseLla(args.required("lla"));
-    SkyOptions sky;
-    sky.elevationMaskDeg = args.number("mask", 5.0);
-    sky.systems = args.get("systems", std::string(kKnownSystems));
-    validateSystems(sky.systems);
-    sky.lightTime = !args.has("no-light-time");
-    const auto sources = args.all("orbits");
-    if (sources.empty()) {
-      throw UsageError("missing required option --orbits");
-    }
-    const auto eph = loadOrbits(sources);
+    const SkyOptions sky = skyOptions(args, std::string(kKnownSystems));
+    const auto eph = orbitsOption(args);
     const Geodetic rx{lla.latDeg, lla.lonDeg, lla.heightM};
     const auto sats = visibleSatellites(*eph, geodeticToEcef(rx), t, sky);
     const ReportContext ctx{rx, eph->description(), eph->approximate(), sky};

@@ -2,6 +2,7 @@
 
 #include "gnssray/core/error.hpp"
 #include "gnssray/core/text.hpp"
+#include "gnssray/orbits/orbits.hpp"
 
 #include <cctype>
 #include <sstream>
@@ -176,6 +177,44 @@ std::vector<OptionSpec> orbitOptions() {
        true},
       {"time-scale", "SCALE", "time scale of times given without Z or offset: utc (default) or gpst"},
   };
+}
+
+TimeScale timeScaleOption(const Args& args) {
+  return args.has("time-scale") ? parseTimeScale(args.get("time-scale")) : TimeScale::UTC;
+}
+
+SkyOptions skyOptions(const Args& args, const std::string& defaultSystems) {
+  SkyOptions sky;
+  sky.elevationMaskDeg = args.number("mask", 5.0);
+  if (!(sky.elevationMaskDeg >= -90.0 && sky.elevationMaskDeg < 90.0)) {
+    throw UsageError("--mask: expected an elevation in degrees below 90");
+  }
+  sky.systems = args.get("systems", defaultSystems);
+  validateSystems(sky.systems);
+  sky.lightTime = !args.has("no-light-time");
+  return sky;
+}
+
+std::unique_ptr<Ephemeris> orbitsOption(const Args& args) {
+  const auto sources = args.all("orbits");
+  if (sources.empty()) {
+    throw UsageError("missing required option --orbits (SP3 files, or nominal[:GREC])");
+  }
+  return loadOrbits(sources);
+}
+
+std::string formatOption(const Args& args, const std::vector<std::string>& allowed) {
+  const auto format = args.get("format", allowed.front());
+  for (const auto& a : allowed) {
+    if (a == format) {
+      return format;
+    }
+  }
+  std::string list;
+  for (const auto& a : allowed) {
+    list += (list.empty() ? "" : ", ") + a;
+  }
+  throw UsageError("--format: expected one of " + list + ", got '" + format + "'");
 }
 
 } // namespace gnssray::app

@@ -2,6 +2,9 @@
 // The front end's kernel pattern: each subcommand declares its options, the base parses and
 // validates them, and main() catches every error in one place and maps it to an exit code.
 
+#include "gnssray/nav/sky.hpp"
+#include "gnssray/orbits/ephemeris.hpp"
+
 #include <map>
 #include <memory>
 #include <optional>
@@ -77,5 +80,14 @@ LatLonH parseLla(const std::string& text);
 
 /// Options shared by the commands that read orbits and a receiver position.
 std::vector<OptionSpec> orbitOptions();
+
+/// --time-scale (utc unless gpst or another scale is named) for times without Z or offset.
+TimeScale timeScaleOption(const Args& args);
+/// --mask, --systems (default `defaultSystems`) and --no-light-time.
+SkyOptions skyOptions(const Args& args, const std::string& defaultSystems);
+/// The orbits named by --orbits (files or nominal[:GREC]); UsageError when absent.
+std::unique_ptr<Ephemeris> orbitsOption(const Args& args);
+/// --format, one of `allowed` (the first is the default). UsageError otherwise.
+std::string formatOption(const Args& args, const std::vector<std::string>& allowed);
 
 } // namespace gnssray::app

@@ -22,55 +22,10 @@ void validateSystems(const std::string& systems) {
 
 std::vector<SatelliteView> visibleSatellites(const Ephemeris& eph, const Eigen::Vector3d& receiverEcef, GpsTime t,
                                              const SkyOptions& opts) {
-  requireCoverage(eph, t, t);
-  const EnuFrame frame(ecefToGeodetic(receiverEcef));
-  const TimeSpan cov = eph.coverage();
+  // A snapshot referenced at the receiver itself interpolates at the receiver's own
+  // transmission instants, so nothing is approximated.
   std::vector<SatelliteView> out;
-  for (const SatId& sat : eph.satellites()) {
-    if (opts.systems.find(sat.system) == std::string::npos) {
-      continue;
-    }
-    const auto now = eph.state(sat, t);
-    if (!now) {
-      continue;
-    }
-    SatelliteView v;
-    v.sat = sat;
-    v.ecefAtT = now->positionM;
-    v.apparentEcef = now->positionM;
-    if (opts.lightTime) {
-      // Fixed-point iteration on the travel time: converges to well below a nanosecond in three
-      // steps because the satellite moves at ~1e-5 c.
-      double tau = (now->positionM - receiverEcef).norm() / kSpeedOfLight;
-      bool ok = true;
-      for (int iter = 0; iter < 3; ++iter) {
-        const GpsTime tx = t - tau;
-        if (!cov.contains(tx)) {
-          // Placing the satellite would need the orbit before its first epoch: say so rather
-          // than extrapolate or silently drop the satellite.
-          throw ProcessingError("time " + formatIso8601Utc(t, 3) + " minus the signal travel time (" +
-                                std::to_string(tau) + " s) is before the orbit coverage starting " +
-                                formatIso8601Utc(cov.first, 3) + "; ask for a later time or use --no-light-time");
-        }
-        const auto s = eph.state(sat, tx);
-        if (!s) {
-          ok = false;
-          break;
-        }
-        v.apparentEcef = rotateEarthFrame(s->positionM, kEarthRotationRate * tau);
-        tau = (v.apparentEcef - receiverEcef).norm() / kSpeedOfLight;
-      }
-      if (!ok) {
-        continue;
-      }
-      v.lightTimeS = tau;
-    }
-    v.look = lookAngles(frame, v.apparentEcef);
-    if (v.look.elevationDeg < opts.elevationMaskDeg) {
-      continue;
-    }
-    out.push_back(v);
-  }
+  SkySnapshot(eph, t, receiverEcef, opts).viewsFrom(receiverEcef, EnuFrame(ecefToGeodetic(receiverEcef)), out);
   return out;
 }
 
