@@ -523,50 +523,6 @@ bool VoxelRaycaster::skip(Cursor& c, int shift) const {
   return true;
 }
 
-// Prefetches along the ray: the masks of the next brick (its slot was fetched one brick ago)
-// and the slot of the one after. A hint only; it never changes a result.
-void VoxelRaycaster::prefetchAhead(const Cursor& c) const {
-  const std::size_t dimX = static_cast<std::size_t>(m_superDim[0]);
-  const std::size_t dimXY = dimX * static_cast<std::size_t>(m_superDim[1]);
-  std::int32_t b[3] = {c.v[0] >> 3, c.v[1] >> 3, c.v[2] >> 3};
-  double tb[3];
-  for (int a = 0; a < 3; ++a) {
-    tb[a] = c.s[a] != 0 ? c.plane(a, (std::int64_t{b[a]} + c.exitOff[a]) * 8) : kInfiniteRange;
-  }
-  for (int k = 0; k < 2; ++k) {
-    const int a = tb[0] <= tb[1] ? (tb[0] <= tb[2] ? 0 : 2) : (tb[1] <= tb[2] ? 1 : 2);
-    if (tb[a] >= c.tEnd) {
-      return;
-    }
-    b[a] += c.s[a];
-    tb[a] = c.plane(a, (std::int64_t{b[a]} + c.exitOff[a]) * 8);
-    const std::int32_t sx = (b[0] >> 3) - m_superMin[0], sy = (b[1] >> 3) - m_superMin[1],
-                       sz = (b[2] >> 3) - m_superMin[2];
-    if (sx < 0 || sy < 0 || sz < 0 || sx >= m_superDim[0] || sy >= m_superDim[1] || sz >= m_superDim[2]) {
-      return;
-    }
-    const std::uint32_t blk = m_super[static_cast<std::size_t>(sz) * dimXY + static_cast<std::size_t>(sy) * dimX +
-                                      static_cast<std::size_t>(sx)];
-    if (blk == kNone) {
-      continue;
-    }
-    const unsigned si = slotOfBrick(b[0], b[1], b[2]);
-    if (!((m_blockMasks[blk].bits[si >> 6] >> (si & 63)) & 1U)) {
-      continue;
-    }
-    const Slot& slot = m_slots[blk * kSlotsPerBlock + si];
-    if (k == 0) {
-      for (std::size_t l = 0; l < kLayerCount; ++l) {
-        if (c.use[l] && slot.brick[l] != kNone) {
-          __builtin_prefetch(&m_bricks[l][slot.brick[l]]);
-        }
-      }
-    } else {
-      __builtin_prefetch(&slot);
-    }
-  }
-}
-
 // Voxel steps from the brick the cursor is in through the following occupied bricks with the
 // same layers present, without data-dependent branches (the axis a ray steps on next is
 // unpredictable, and a mispredicted branch costs more than a whole step). Per axis, a ring of

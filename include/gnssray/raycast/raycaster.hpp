@@ -9,7 +9,8 @@
 // each layer). A ray marches super cells, descends into occupied ones, marches bricks, and
 // steps voxels (testing the layers' 512-bit masks) only inside occupied bricks. Every ray
 // parameter comes from the same plane formula as the plain traversal (traversal.hpp), so the
-// results are identical to it, bit for bit; the tests check this.
+// results are identical to it, bit for bit; the tests check this. docs/raycast.md describes the
+// loop (branch-free voxel steps) and the batching.
 //
 // Rays start inside or near the map and leave it upward: besides the layers' bounding box,
 // every ray is clipped to the slab between the lowest and highest occupied voxel along the
@@ -158,7 +159,6 @@ private:
   template <bool kCount, typename Visit>
   bool advance(Cursor& c, Visit& visit, MarchWork* work) const;
   bool skip(Cursor& c, int shift) const;
-  void prefetchAhead(const Cursor& c) const;
   template <unsigned kPresent, bool kCount, typename Visit>
   bool runBrick(Cursor& c, Visit& visit, MarchWork* work) const;
   template <bool kCount, typename Visit>
@@ -171,8 +171,8 @@ private:
   RayInterval clipToData(const GridRay& ray) const;
   const Slot* slotOf(std::int32_t i, std::int32_t j, std::int32_t k) const;
   std::uint16_t countOf(std::size_t layer, const Brick& brick, unsigned local) const;
-  /// Order in which to trace a batch: by the super cell of the origin (stable), so rays that
-  /// start close together run one after the other and find the map in the cache.
+  /// Order in which to trace a batch: by the super cell of the origin, and in big batches by its
+  /// brick (stable), so rays that start close together run one after the other.
   std::vector<std::uint32_t> traceOrder(std::span<const Ray> rays) const;
 
   GridFrame m_frame;
