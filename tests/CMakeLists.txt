@@ -33,7 +33,12 @@ if(TARGET gnssray_cli)
   include(${CMAKE_CURRENT_SOURCE_DIR}/cli/cli_tests.cmake)
 endif()
 
-# Consumer: a tiny project built against the installed package with find_package(gnssray).
+# Consumer: a tiny project built against the installed package with find_package(gnssray). With
+# the shared data present it also reads a LAZ file, so the installed LAZ decoder is exercised.
+set(GNSSRAY_CONSUMER_INPUT "")
+if(GNSSRAY_WITH_LAZ AND EXISTS ${GNSSRAY_SHARED_DATA_DIR}/lidar/house.laz)
+  set(GNSSRAY_CONSUMER_INPUT ${GNSSRAY_SHARED_DATA_DIR}/lidar/house.laz)
+endif()
 add_test(NAME consumer_install
   COMMAND ${CMAKE_COMMAND} --install ${PROJECT_BINARY_DIR} --prefix ${CMAKE_CURRENT_BINARY_DIR}/consumer-prefix)
 set_tests_properties(consumer_install PROPERTIES FIXTURES_SETUP consumer LABELS "package")
@@ -41,5 +46,5 @@ add_test(NAME consumer_build
   COMMAND ${CMAKE_CTEST_COMMAND} --build-and-test ${CMAKE_CURRENT_SOURCE_DIR}/consumer
     ${CMAKE_CURRENT_BINARY_DIR}/consumer-build --build-generator ${CMAKE_GENERATOR}
     --build-options -DCMAKE_PREFIX_PATH=${CMAKE_CURRENT_BINARY_DIR}/consumer-prefix -DCMAKE_BUILD_TYPE=${CMAKE_BUILD_TYPE}
-    --test-command gnssray_consumer)
+    --test-command gnssray_consumer ${GNSSRAY_CONSUMER_INPUT})
 set_tests_properties(consumer_build PROPERTIES FIXTURES_REQUIRED consumer LABELS "package")
