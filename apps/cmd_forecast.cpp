@@ -96,7 +96,8 @@ public:
     req.sky = skyOptions(args, "GR");
     req.dop.elevationWeighting = args.has("weighted");
     if (args.has("classes")) {
-      const auto parts = split(args.get("classes"), ',');
+      const std::string classes = args.get("classes"); // split() returns views into it
+      const auto parts = split(classes, ',');
       std::vector<long long> v;
       for (auto p : parts) {
         const auto n = parseInt(p);
