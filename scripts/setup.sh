@@ -41,33 +41,27 @@ if ! locale -a 2>/dev/null | grep -qi '^de_DE\.utf-\?8$'; then
   locale-gen >/dev/null
 fi
 
-# LAZ support is built from the Rust crate `laz` by cargo. Debian's cargo (0.66) cannot use
-# the crates.io sparse index, so prefer a rustup toolchain (1.68+) when one is on the machine,
-# and install one through rustup from Debian otherwise.
+# LAZ support is built from the Rust crate `laz` by cargo. Debian's cargo (0.66) cannot use the
+# crates.io sparse index, so use a cargo >= 1.68: the one on the machine (rustup's in ~/.cargo/bin)
+# when there is one, else Debian 12's newer toolchain packages cargo-web and rustc-web.
 cargo_ok() {
-  local c="$1"
-  command -v "$c" >/dev/null 2>&1 || return 1
-  local v
-  v=$("$c" --version 2>/dev/null | awk '{print $2}')
-  local major minor
+  command -v cargo >/dev/null 2>&1 || return 1
+  local v major minor
+  v=$(cargo --version 2>/dev/null | awk '{print $2}')
   major=${v%%.*}
   minor=${v#*.}
   minor=${minor%%.*}
+  [[ "$major" =~ ^[0-9]+$ && "$minor" =~ ^[0-9]+$ ]] || return 1
   [[ "$major" -gt 1 || ( "$major" -eq 1 && "$minor" -ge 68 ) ]]
 }
 export PATH="$HOME/.cargo/bin:$PATH"
-if cargo_ok cargo; then
+if cargo_ok; then
   echo "setup: using $(cargo --version)" >&2
 else
-  echo "setup: no cargo >= 1.68 found; installing rustup from Debian" >&2
-  if ! command -v rustup >/dev/null 2>&1; then
-    export DEBIAN_FRONTEND=noninteractive
-    apt-get update -qq
-    apt-get install -y -qq --no-install-recommends rustup || true
-  fi
-  if command -v rustup >/dev/null 2>&1; then
-    rustup default stable
-  else
-    echo "setup: warning: no usable cargo; configure with -DGNSSRAY_WITH_LAZ=OFF" >&2
-  fi
+  echo "setup: no cargo >= 1.68 found; installing Debian's cargo-web and rustc-web" >&2
+  export DEBIAN_FRONTEND=noninteractive
+  apt-get update -qq
+  apt-get install -y -qq --no-install-recommends cargo-web rustc-web
+  cargo_ok || { echo "setup: cargo is still older than 1.68; build with -DGNSSRAY_WITH_LAZ=OFF" >&2; exit 1; }
+  echo "setup: using $(cargo --version)" >&2
 fi
