@@ -13,6 +13,7 @@
 #include <tbb/task_arena.h>
 
 #include <cmath>
+#include <limits>
 
 namespace gnssray {
 
@@ -56,6 +57,48 @@ double resolveHeight(const Waypoint& wp, double altitudeM, AltitudeMode mode, co
   }
   return ground->heightM + altitudeM;
 }
+
+namespace {
+
+// The map's outline for plan views: the terrain's extent when there is one, else the box of the
+// occupied 8x8x8 bricks in the anchor's ENU frame (at most 7 voxels larger than the voxels'
+// own box, and a thousand times cheaper to find than visiting every voxel).
+std::vector<std::pair<double, double>> mapFootprint(const VoxelMap& map) {
+  double minLat = 0, minLon = 0, maxLat = 0, maxLon = 0;
+  if (!map.terrain.empty()) {
+    const auto b = map.terrain.boundsLatLon();
+    minLat = b[0];
+    minLon = b[1];
+    maxLat = b[2];
+    maxLon = b[3];
+  } else {
+    const EnuFrame enu(map.anchorGeodetic());
+    const Eigen::Matrix3d& rot = enu.ecefToEnuRotation();
+    const double brickM = map.frame.voxelSizeM * kBrickSize;
+    const Eigen::Vector3d half = rot.cwiseAbs().rowwise().sum() * (brickM / 2);
+    Eigen::Vector3d lo = Eigen::Vector3d::Constant(std::numeric_limits<double>::infinity());
+    Eigen::Vector3d hi = -lo;
+    for (const auto& layer : map.layers) {
+      for (const auto& b : layer.bricks()) {
+        const Eigen::Vector3d c = rot * (Eigen::Vector3d(b.bx + 0.5, b.by + 0.5, b.bz + 0.5) * brickM);
+        lo = lo.cwiseMin(c - half);
+        hi = hi.cwiseMax(c + half);
+      }
+    }
+    if (!(lo.x() <= hi.x())) {
+      return {};
+    }
+    const Geodetic sw = ecefToGeodetic(enu.toEcef({lo.x(), lo.y(), 0.0}));
+    const Geodetic ne = ecefToGeodetic(enu.toEcef({hi.x(), hi.y(), 0.0}));
+    minLat = sw.latDeg;
+    minLon = sw.lonDeg;
+    maxLat = ne.latDeg;
+    maxLon = ne.lonDeg;
+  }
+  return {{minLat, minLon}, {maxLat, minLon}, {maxLat, maxLon}, {minLat, maxLon}};
+}
+
+} // namespace
 
 ForecastResult runForecast(const ForecastRequest& req, const VoxelMap* map, const Ephemeris& eph,
                            const SignalModel& model, const ProgressFn& progress) {
@@ -105,12 +148,7 @@ ForecastResult runForecast(const ForecastRequest& req, const VoxelMap* map, cons
     r.mapDescription = std::to_string(map->layer(Layer::Building).voxelCount()) + " building and " +
                        std::to_string(map->layer(Layer::Foliage).voxelCount()) + " foliage voxels of " +
                        formatFixed(map->frame.voxelSizeM, 2) + " m";
-    if (const auto box = map->geodeticBounds()) {
-      r.footprintLatLon = {{box->minLatDeg, box->minLonDeg},
-                           {box->maxLatDeg, box->minLonDeg},
-                           {box->maxLatDeg, box->maxLonDeg},
-                           {box->minLatDeg, box->maxLonDeg}};
-    }
+    r.footprintLatLon = mapFootprint(*map);
   } else {
     r.mapDescription = "no map (open sky)";
   }
