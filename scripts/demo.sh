@@ -6,7 +6,7 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/setup.sh
-bash scripts/build.sh
+GNSSRAY_BUILD_TARGET=gnssray_cli bash scripts/build.sh
 bin=$PWD/build/bin/gnssray
 out=${GNSSRAY_DEMO_DIR:-$PWD/demo-output}
 mkdir -p "$out"
