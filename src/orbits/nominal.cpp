@@ -252,8 +252,7 @@ std::optional<SatState> NominalConstellation::state(const SatId& sat, GpsTime t)
   SatState out;
   out.positionM = rotateEarthFrame(r, theta);
   const Eigen::Vector3d ve = rotateEarthFrame(v, theta);
-  out.velocityMps = {ve.x() + kGmstRateRadPerS * out.positionM.y(), ve.y() - kGmstRateRadPerS * out.positionM.x(),
-                     ve.z()};
+  out.velocityMps = velocityInRotatingFrame(out.positionM, ve, kGmstRateRadPerS);
   return out;
 }
 

@@ -420,8 +420,7 @@ std::optional<SatState> Sp3Ephemeris::state(const SatId& sat, GpsTime t) const {
   SatState out;
   out.positionM = rotateEarthFrame(pos, angle);
   const Eigen::Vector3d v = rotateEarthFrame(dpos, angle);
-  out.velocityMps = {v.x() + kEarthRotationRate * out.positionM.y(), v.y() - kEarthRotationRate * out.positionM.x(),
-                     v.z()};
+  out.velocityMps = velocityInRotatingFrame(out.positionM, v, kEarthRotationRate);
   return out;
 }
 

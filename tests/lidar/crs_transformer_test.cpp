@@ -9,6 +9,8 @@
 #include <gnssray/geodesy/geodesy.hpp>
 #include <gnssray/lidar/point_cloud.hpp>
 
+#include "support/errors.hpp"
+
 #include <gtest/gtest.h>
 
 #include <thread>
@@ -39,17 +41,7 @@ bool anyWarningHas(const CrsTransformer& t, const char* text) {
   return false;
 }
 
-template <typename F>
-std::string inputErrorOf(F&& f) {
-  try {
-    f();
-  } catch (const InputError& e) {
-    return e.what();
-  } catch (const std::exception& e) {
-    return std::string("WRONG EXCEPTION TYPE: ") + e.what();
-  }
-  return "NO EXCEPTION";
-}
+using test::inputErrorOf;
 
 constexpr double kUsFoot = 1200.0 / 3937.0;
 constexpr double kFoot = 0.3048;

@@ -6,6 +6,8 @@
 #include <gnssray/core/error.hpp>
 #include <gnssray/lidar/point_cloud.hpp>
 
+#include "support/errors.hpp"
+
 #include <gtest/gtest.h>
 
 #include <random>
@@ -47,17 +49,7 @@ void expectPoint(const LidarPoint& got, const TestPoint& want, const LasSpec& sp
   EXPECT_EQ(got.classification, want.classification) << "point " << i;
 }
 
-template <typename F>
-std::string inputErrorOf(F&& f) {
-  try {
-    f();
-  } catch (const InputError& e) {
-    return e.what();
-  } catch (const std::exception& e) {
-    return std::string("WRONG EXCEPTION TYPE: ") + e.what();
-  }
-  return "NO EXCEPTION";
-}
+using test::inputErrorOf;
 
 std::string openError(const std::filesystem::path& path) {
   return inputErrorOf([&] {

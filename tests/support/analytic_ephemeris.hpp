@@ -29,7 +29,7 @@ public:
     SatState s;
     if (auto it = inertial.find(sat); it != inertial.end()) {
       s.positionM = rotateEarthFrame(it->second, kEarthRotationRate * t.seconds());
-      s.velocityMps = {kEarthRotationRate * s.positionM.y(), -kEarthRotationRate * s.positionM.x(), 0.0};
+      s.velocityMps = velocityInRotatingFrame(s.positionM, Eigen::Vector3d::Zero(), kEarthRotationRate);
       return s;
     }
     if (auto it = fixed.find(sat); it != fixed.end()) {

@@ -69,4 +69,13 @@ Eigen::Vector3d enuUnitVector(double azimuthDeg, double elevationDeg);
 /// the frame `angleRad / omega` seconds later with angle = omega * dt).
 Eigen::Vector3d rotateEarthFrame(const Eigen::Vector3d& ecef, double angleRad);
 
+/// ECEF velocity (m/s) of a point at `positionEcef` (m) whose velocity `velocityInertial` (m/s) is
+/// expressed in a non-rotating frame aligned with ECEF at this instant: v - omega z x r, with the
+/// frame's rotation rate `rateRadPerS` about z.
+inline Eigen::Vector3d velocityInRotatingFrame(const Eigen::Vector3d& positionEcef,
+                                               const Eigen::Vector3d& velocityInertial, double rateRadPerS) {
+  return {velocityInertial.x() + rateRadPerS * positionEcef.y(), velocityInertial.y() - rateRadPerS * positionEcef.x(),
+          velocityInertial.z()};
+}
+
 } // namespace gnssray
