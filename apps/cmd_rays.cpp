@@ -26,9 +26,11 @@ std::vector<OptionSpec> rayOptions() {
   return o;
 }
 
-// Everything rays and skyplot share: the map, the satellites above the mask, the model, the rays.
+// Everything rays and skyplot share: the map, its raycaster, the satellites above the mask, the
+// model, the rays. Filled in place: the raycaster points into the map's layers.
 struct RayJob {
   VoxelMap map;
+  std::unique_ptr<VoxelRaycaster> caster;
   std::unique_ptr<Ephemeris> eph;
   std::unique_ptr<SignalModel> model;
   GpsTime t;
@@ -37,8 +39,7 @@ struct RayJob {
   std::vector<SatelliteRay> rays;
 };
 
-RayJob runRays(const Args& args) {
-  RayJob job;
+void runRays(const Args& args, RayJob& job) {
   job.t = parseIso8601(args.required("at"), timeScaleOption(args));
   const auto lla = parseLla(args.required("lla"));
   job.rx = {lla.latDeg, lla.lonDeg, lla.heightM};
@@ -48,9 +49,9 @@ RayJob runRays(const Args& args) {
   job.eph = orbitsOption(args);
   const Eigen::Vector3d rxEcef = geodeticToEcef(job.rx);
   const auto views = visibleSatellites(*job.eph, rxEcef, job.t, job.sky);
-  const VoxelRaycaster caster(job.map.frame, job.map.layer(Layer::Building), job.map.layer(Layer::Foliage));
-  job.rays = castSatelliteRays(caster, *job.model, rxEcef, views);
-  return job;
+  job.caster =
+      std::make_unique<VoxelRaycaster>(job.map.frame, job.map.layer(Layer::Building), job.map.layer(Layer::Foliage));
+  job.rays = castSatelliteRays(*job.caster, *job.model, rxEcef, views);
 }
 
 class RaysCommand : public Command {
@@ -73,7 +74,8 @@ public:
   }
   int run(const Args& args) override {
     const auto format = formatOption(args, {"table", "csv", "json"});
-    const RayJob job = runRays(args);
+    RayJob job;
+    runRays(args, job);
     if (format == "csv") {
       std::cout << formatRaysCsv(job.rays, *job.model);
     } else if (format == "json") {
@@ -109,10 +111,10 @@ public:
     if (ext != ".svg" && ext != ".png") {
       throw UsageError("-o: expected a file ending in .svg or .png, got '" + out.string() + "'");
     }
-    const RayJob job = runRays(args);
-    const VoxelRaycaster caster(job.map.frame, job.map.layer(Layer::Building), job.map.layer(Layer::Foliage));
+    RayJob job;
+    runRays(args, job);
     SkyPlotInput in;
-    in.raster = skyRaster(caster, EnuFrame(job.rx));
+    in.raster = skyRaster(*job.caster, EnuFrame(job.rx));
     in.satellites = job.rays;
     in.maskDeg = job.sky.elevationMaskDeg;
     in.title = formatIso8601Utc(job.t) + "  " + formatFixed(job.rx.latDeg, 6) + ", " + formatFixed(job.rx.lonDeg, 6) +
