@@ -48,3 +48,13 @@ add_test(NAME consumer_build
     --build-options -DCMAKE_PREFIX_PATH=${CMAKE_CURRENT_BINARY_DIR}/consumer-prefix -DCMAKE_BUILD_TYPE=${CMAKE_BUILD_TYPE}
     --test-command gnssray_consumer ${GNSSRAY_CONSUMER_INPUT})
 set_tests_properties(consumer_build PROPERTIES FIXTURES_REQUIRED consumer LABELS "package")
+
+# Regression: fixed jobs (the demo at a fixed time, and the autzen end-to-end forecast when the
+# shared data is present) compared byte for byte with checked-in outputs.
+find_package(Python3 COMPONENTS Interpreter)
+if(TARGET gnssray_cli AND Python3_FOUND)
+  add_test(NAME regression_outputs_unchanged COMMAND ${Python3_EXECUTABLE}
+    ${CMAKE_CURRENT_SOURCE_DIR}/regression/regression.py $<TARGET_FILE:gnssray_cli>
+    ${CMAKE_CURRENT_BINARY_DIR}/regression ${GNSSRAY_SHARED_DATA_DIR})
+  set_tests_properties(regression_outputs_unchanged PROPERTIES LABELS "regression")
+endif()
