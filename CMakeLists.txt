@@ -21,7 +21,10 @@ option(GNSSRAY_BUILD_FUZZ "Build libFuzzer targets (needs clang)" OFF)
 
 list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
 include(GNUInstallDirs)
+# The module graph (src/modules.cmake) is read here, at the top level, so that the dependencies
+# it finds (Dep::<name>) are seen by every directory.
 include(gnssray_dependencies)
+include(${CMAKE_CURRENT_SOURCE_DIR}/src/modules.cmake)
 
 if(GNSSRAY_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)

@@ -7,7 +7,7 @@
 #include "gnssray/core/text.hpp"
 #include "gnssray/forecast/output.hpp"
 #include "gnssray/orbits/orbits.hpp"
-#include "gnssray/raycast/signal_model.hpp"
+#include "gnssray/reception/signal_model.hpp"
 #include "gnssray/voxel/voxel_map.hpp"
 
 #include <chrono>

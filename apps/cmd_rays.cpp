@@ -5,7 +5,7 @@
 #include "gnssray/core/io.hpp"
 #include "gnssray/core/text.hpp"
 #include "gnssray/orbits/orbits.hpp"
-#include "gnssray/raycast/sky_rays.hpp"
+#include "gnssray/reception/sky_rays.hpp"
 #include "gnssray/voxel/voxel_map.hpp"
 
 #include <iostream>

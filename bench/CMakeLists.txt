@@ -1,6 +1,8 @@
 # Benchmarks (Google Benchmark): measured with `cmake --build build --target bench` and recorded in
 # docs/benchmarks.md. Never run as tests.
 find_package(benchmark REQUIRED)
+# Embree 3 is a benchmark peer only (bench_raycast): the library neither links nor installs it.
+gnssray_use_dependency(embree)
 file(GLOB GNSSRAY_BENCH_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/bench_*.cpp)
 foreach(src IN LISTS GNSSRAY_BENCH_SOURCES)
   get_filename_component(name ${src} NAME_WE)

@@ -10,7 +10,7 @@
 #include "gnssray/forecast/forecast.hpp"
 #include "gnssray/orbits/orbits.hpp"
 #include "gnssray/raycast/raycaster.hpp"
-#include "gnssray/raycast/signal_model.hpp"
+#include "gnssray/reception/signal_model.hpp"
 #include "gnssray/scene/scene.hpp"
 #include "gnssray/voxel/voxel_map.hpp"
 

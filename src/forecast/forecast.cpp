@@ -5,7 +5,7 @@
 #include "gnssray/geodesy/geoid.hpp"
 #include "gnssray/orbits/ephemeris.hpp"
 #include "gnssray/raycast/raycaster.hpp"
-#include "gnssray/raycast/signal_model.hpp"
+#include "gnssray/reception/signal_model.hpp"
 #include "gnssray/voxel/voxel_map.hpp"
 
 #include <tbb/blocked_range.h>

@@ -4,7 +4,7 @@
 #include "gnssray/core/error.hpp"
 #include "gnssray/forecast/forecast.hpp"
 #include "gnssray/geodesy/geoid.hpp"
-#include "gnssray/raycast/signal_model.hpp"
+#include "gnssray/reception/signal_model.hpp"
 #include "gnssray/scene/scene.hpp"
 #include "gnssray/voxel/voxel_map.hpp"
 

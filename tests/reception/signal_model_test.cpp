@@ -1,7 +1,7 @@
 // Signal models: the published formulas and thresholds, spec parsing and its errors, and the
 // per-satellite prediction through a synthetic street canyon.
 #include "gnssray/core/error.hpp"
-#include "gnssray/raycast/signal_model.hpp"
+#include "gnssray/reception/signal_model.hpp"
 #include "gnssray/scene/scene.hpp"
 
 #include <gtest/gtest.h>

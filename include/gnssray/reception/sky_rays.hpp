@@ -5,7 +5,7 @@
 
 #include "gnssray/nav/sky.hpp"
 #include "gnssray/raycast/raycaster.hpp"
-#include "gnssray/raycast/signal_model.hpp"
+#include "gnssray/reception/signal_model.hpp"
 
 #include <string>
 #include <vector>

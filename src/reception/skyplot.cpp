@@ -2,7 +2,7 @@
 // the file stays small and self-contained; the PNG is drawn pixel by pixel with a 5x7 font.
 #include "gnssray/core/error.hpp"
 #include "gnssray/core/text.hpp"
-#include "gnssray/raycast/sky_rays.hpp"
+#include "gnssray/reception/sky_rays.hpp"
 
 #include <zlib.h>
 

@@ -1,4 +1,4 @@
-#include "gnssray/raycast/signal_model.hpp"
+#include "gnssray/reception/signal_model.hpp"
 
 #include "gnssray/core/error.hpp"
 #include "gnssray/core/text.hpp"

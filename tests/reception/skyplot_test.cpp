@@ -1,7 +1,7 @@
 // Sky rays, the obstruction raster and the sky-plot files on the wall scene: a 10 m wall whose
 // near face is 20 m north of the receiver (top edge at atan(10/20) = 26.57 deg, the far face at
 // atan(10/22) = 24.4 deg), 40 m wide (+/-45 deg of azimuth at the near face).
-#include "gnssray/raycast/sky_rays.hpp"
+#include "gnssray/reception/sky_rays.hpp"
 #include "gnssray/scene/scene.hpp"
 
 #include <gtest/gtest.h>

@@ -1,4 +1,4 @@
-#include "gnssray/raycast/sky_rays.hpp"
+#include "gnssray/reception/sky_rays.hpp"
 
 #include "gnssray/core/json.hpp"
 #include "gnssray/core/text.hpp"

@@ -1,0 +1,16 @@
+# The module graph: the one place that says which module may include which. Each module is
+# src/<module>/*.cpp with its public headers in include/gnssray/<module>/ and its tests in
+# tests/<module>/. A module sees only its own headers and those of the modules it names here
+# (and theirs, transitively); including anything else fails the build (docs/architecture.md).
+# Declaration order is bottom-up: a module may name only modules declared above it.
+gnssray_module(core      PUBLIC eigen LINK zlib)
+gnssray_module(time      MODULES core)
+gnssray_module(geodesy   MODULES core LINK geographiclib)
+gnssray_module(orbits    MODULES time geodesy)
+gnssray_module(nav       MODULES orbits)
+gnssray_module(lidar     MODULES geodesy LINK pcl proj laz)
+gnssray_module(voxel     MODULES lidar LINK octomap tbb zlib)
+gnssray_module(raycast   MODULES voxel LINK tbb)
+gnssray_module(scene     MODULES voxel)
+gnssray_module(reception MODULES raycast nav LINK tbb zlib)
+gnssray_module(forecast  MODULES reception LINK geographiclib tbb)
