@@ -21,7 +21,7 @@ endfunction()
 
 # gnssray_compile_as_module(target module): compiles target's sources as if they were in
 # module (the same include trees, lower modules and private dependencies); used by each module
-# and by the boundary test (tests/build).
+# and by the boundary test (tests/boundary).
 function(gnssray_compile_as_module target module)
   get_property(lower GLOBAL PROPERTY GNSSRAY_MODULE_${module}_MODULES)
   get_property(public GLOBAL PROPERTY GNSSRAY_MODULE_${module}_PUBLIC)

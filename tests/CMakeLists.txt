@@ -12,7 +12,9 @@ configure_file(test_config.hpp.in ${CMAKE_CURRENT_BINARY_DIR}/gen/test_config.hp
 add_library(gnssray_testsupport INTERFACE)
 target_include_directories(gnssray_testsupport INTERFACE ${CMAKE_CURRENT_BINARY_DIR}/gen ${CMAKE_CURRENT_SOURCE_DIR})
 
-set(GNSSRAY_TEST_MODULES core time geodesy orbits nav lidar voxel raycast scene forecast)
+# Tests may use any module (they build scenes, maps and orbits to check a lower module against),
+# so they link the whole library; the module graph binds the library's own sources.
+get_property(GNSSRAY_TEST_MODULES GLOBAL PROPERTY GNSSRAY_MODULES)
 foreach(module IN LISTS GNSSRAY_TEST_MODULES)
   file(GLOB test_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${module}/*.cpp)
   if(NOT test_sources)
@@ -33,6 +35,22 @@ if(TARGET gnssray_cli)
   include(${CMAKE_CURRENT_SOURCE_DIR}/cli/cli_tests.cmake)
 endif()
 
+# Module boundaries (src/modules.cmake): a file compiled as part of voxel that includes a forecast
+# header must fail to build, and the control (own, lower and private headers) must build. Both
+# build targets of this build tree, so they take a lock against each other.
+foreach(check IN ITEMS voxel_includes_forecast voxel_includes_lidar)
+  add_library(boundary_${check} OBJECT EXCLUDE_FROM_ALL ${CMAKE_CURRENT_SOURCE_DIR}/boundary/${check}.cpp)
+  gnssray_compile_as_module(boundary_${check} voxel)
+endforeach()
+add_test(NAME build_module_boundary_rejects_upward_include
+  COMMAND ${CMAKE_COMMAND} -DBUILD_DIR=${PROJECT_BINARY_DIR} -DTARGET=boundary_voxel_includes_forecast
+    -DEXPECT=failure -DMISSING=gnssray/forecast/forecast.hpp -P ${CMAKE_CURRENT_SOURCE_DIR}/boundary/try_build.cmake)
+add_test(NAME build_module_boundary_allows_lower_include
+  COMMAND ${CMAKE_COMMAND} -DBUILD_DIR=${PROJECT_BINARY_DIR} -DTARGET=boundary_voxel_includes_lidar
+    -DEXPECT=success -P ${CMAKE_CURRENT_SOURCE_DIR}/boundary/try_build.cmake)
+set_tests_properties(build_module_boundary_rejects_upward_include build_module_boundary_allows_lower_include
+  PROPERTIES LABELS "build" RESOURCE_LOCK gnssray_build_tree)
+
 # Consumer: a tiny project built against the installed package with find_package(gnssray). With
 # the shared data present it also reads a LAZ file, so the installed LAZ decoder is exercised.
 set(GNSSRAY_CONSUMER_INPUT "")
@@ -48,6 +66,10 @@ add_test(NAME consumer_build
     --build-options -DCMAKE_PREFIX_PATH=${CMAKE_CURRENT_BINARY_DIR}/consumer-prefix -DCMAKE_BUILD_TYPE=${CMAKE_BUILD_TYPE}
     --test-command gnssray_consumer ${GNSSRAY_CONSUMER_INPUT})
 set_tests_properties(consumer_build PROPERTIES FIXTURES_REQUIRED consumer LABELS "package")
+add_test(NAME consumer_package_dependencies
+  COMMAND ${CMAKE_COMMAND} -DPACKAGE_DIR=${CMAKE_CURRENT_BINARY_DIR}/consumer-prefix/${CMAKE_INSTALL_LIBDIR}/cmake/gnssray
+    -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer/check_package.cmake)
+set_tests_properties(consumer_package_dependencies PROPERTIES FIXTURES_REQUIRED consumer LABELS "package")
 
 # Regression: fixed jobs (the demo at a fixed time, and the autzen end-to-end forecast when the
 # shared data is present) compared byte for byte with checked-in outputs.
