@@ -11,6 +11,7 @@
 # "No such file or directory" at compile time: the build fails.
 get_property(GNSSRAY_MODULES GLOBAL PROPERTY GNSSRAY_MODULES)
 set(GNSSRAY_MODULE_TREES ${CMAKE_CURRENT_BINARY_DIR}/module_include)
+set_property(GLOBAL PROPERTY GNSSRAY_MODULE_TREES ${GNSSRAY_MODULE_TREES})
 
 function(gnssray_link_tree link target)
   get_filename_component(parent ${link} DIRECTORY)
@@ -23,6 +24,7 @@ endfunction()
 # module (the same include trees, lower modules and private dependencies); used by each module
 # and by the boundary test (tests/boundary).
 function(gnssray_compile_as_module target module)
+  get_property(trees GLOBAL PROPERTY GNSSRAY_MODULE_TREES)
   get_property(lower GLOBAL PROPERTY GNSSRAY_MODULE_${module}_MODULES)
   get_property(public GLOBAL PROPERTY GNSSRAY_MODULE_${module}_PUBLIC)
   get_property(link GLOBAL PROPERTY GNSSRAY_MODULE_${module}_LINK)
@@ -34,7 +36,7 @@ function(gnssray_compile_as_module target module)
   if(NOT target STREQUAL gnssray_${module})
     list(PREPEND lower gnssray_${module})
   endif()
-  target_include_directories(${target} PRIVATE ${GNSSRAY_MODULE_TREES}/${module}/private)
+  target_include_directories(${target} PRIVATE ${trees}/${module}/private)
   target_link_libraries(${target} PUBLIC ${lower} ${public} PRIVATE ${link} ${compile})
   target_compile_features(${target} PUBLIC cxx_std_20)
   target_compile_options(${target} PRIVATE ${GNSSRAY_WARNINGS})
