@@ -99,11 +99,7 @@ public:
 
   int run(const Args& args) override {
     if (args.positional().size() != 1) {
-      std::string names;
-      for (const auto& k : sceneKinds()) {
-        names += (names.empty() ? "" : ", ") + k.name;
-      }
-      throw UsageError("expected one scene kind (" + names + ")");
+      throw UsageError("expected one scene kind (" + join(sceneKinds(), ", ", &SceneKind::name) + ")");
     }
     SceneRequest req;
     req.kind = args.positional().front();
@@ -115,11 +111,8 @@ public:
       const bool ours =
           std::any_of(kind->params.begin(), kind->params.end(), [&](const SceneParam& p) { return p.name == option; });
       if (!ours) {
-        std::string names;
-        for (const auto& p : kind->params) {
-          names += (names.empty() ? "" : ", ") + p.name;
-        }
-        throw UsageError("--" + option + " is not a parameter of " + kind->name + " (its parameters: " + names + ")");
+        throw UsageError("--" + option + " is not a parameter of " + kind->name +
+                         " (its parameters: " + join(kind->params, ", ", &SceneParam::name) + ")");
       }
       req.params[option] = args.number(option, 0.0);
     }

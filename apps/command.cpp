@@ -210,11 +210,7 @@ std::string formatOption(const Args& args, const std::vector<std::string>& allow
       return format;
     }
   }
-  std::string list;
-  for (const auto& a : allowed) {
-    list += (list.empty() ? "" : ", ") + a;
-  }
-  throw UsageError("--format: expected one of " + list + ", got '" + format + "'");
+  throw UsageError("--format: expected one of " + join(allowed) + ", got '" + format + "'");
 }
 
 } // namespace gnssray::app

@@ -25,20 +25,6 @@ std::string csvField(const std::string& s) {
   return out + "\"";
 }
 
-std::string xmlEscape(const std::string& s) {
-  std::string out;
-  for (char c : s) {
-    switch (c) {
-    case '&': out += "&amp;"; break;
-    case '<': out += "&lt;"; break;
-    case '>': out += "&gt;"; break;
-    case '"': out += "&quot;"; break;
-    default: out += c;
-    }
-  }
-  return out;
-}
-
 std::vector<char> requestedSystems(const ForecastResult& r) {
   std::vector<char> out;
   for (char c : kKnownSystems) {

@@ -16,14 +16,6 @@ namespace gnssray {
 
 namespace {
 
-std::string lower(std::string_view s) {
-  std::string out(s);
-  for (char& c : out) {
-    c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-  }
-  return out;
-}
-
 void checkLatLon(double lat, double lon, const std::string& file, std::uint64_t line) {
   if (!(lat >= -90.0 && lat <= 90.0) || !(lon >= -180.0 && lon <= 360.0)) {
     throw InputError(file, line,
@@ -52,7 +44,7 @@ Plan loadCsv(const std::filesystem::path& path) {
       headerSeen = true;
       latCol = lonCol = altCol = nameCol = -1;
       for (std::size_t i = 0; i < fields.size(); ++i) {
-        const auto f = lower(trim(fields[i]));
+        const auto f = toLower(trim(fields[i]));
         if (f == "lat" || f == "latitude" || f == "lat_deg")
           latCol = static_cast<int>(i);
         else if (f == "lon" || f == "lng" || f == "longitude" || f == "lon_deg")
@@ -317,7 +309,7 @@ Plan loadKml(const std::filesystem::path& path) {
 } // namespace
 
 Plan loadPlan(const std::filesystem::path& path) {
-  const std::string ext = lower(path.extension().string());
+  const std::string ext = toLower(path.extension().string());
   Plan plan;
   if (ext == ".csv" || ext == ".txt") {
     plan = loadCsv(path);

@@ -1,14 +1,14 @@
 #include "gnssray/geodesy/geodesy.hpp"
 
+#include "gnssray/core/angles.hpp"
+
 #include <GeographicLib/Geocentric.hpp>
 
 #include <cmath>
-#include <numbers>
 
 namespace gnssray {
 
 namespace {
-constexpr double kDeg = std::numbers::pi / 180.0;
 const GeographicLib::Geocentric& wgs84() { return GeographicLib::Geocentric::WGS84(); }
 } // namespace
 
@@ -25,8 +25,8 @@ Geodetic ecefToGeodetic(const Eigen::Vector3d& ecef) {
 }
 
 EnuFrame::EnuFrame(const Geodetic& origin) : m_origin(origin), m_originEcef(geodeticToEcef(origin)) {
-  const double lat = origin.latDeg * kDeg;
-  const double lon = origin.lonDeg * kDeg;
+  const double lat = origin.latDeg * kRadPerDeg;
+  const double lon = origin.lonDeg * kRadPerDeg;
   const double sl = std::sin(lat), cl = std::cos(lat), so = std::sin(lon), co = std::cos(lon);
   m_rot << -so, co, 0.0,      //
       -sl * co, -sl * so, cl, //
@@ -38,8 +38,8 @@ LookAngles lookAngles(const EnuFrame& receiver, const Eigen::Vector3d& targetEce
   LookAngles out;
   out.rangeM = enu.norm();
   const double horiz = std::hypot(enu.x(), enu.y());
-  out.elevationDeg = std::atan2(enu.z(), horiz) / kDeg;
-  double az = std::atan2(enu.x(), enu.y()) / kDeg;
+  out.elevationDeg = std::atan2(enu.z(), horiz) / kRadPerDeg;
+  double az = std::atan2(enu.x(), enu.y()) / kRadPerDeg;
   if (az < 0.0) {
     az += 360.0;
   }
@@ -51,8 +51,8 @@ LookAngles lookAngles(const EnuFrame& receiver, const Eigen::Vector3d& targetEce
 }
 
 Eigen::Vector3d enuUnitVector(double azimuthDeg, double elevationDeg) {
-  const double az = azimuthDeg * kDeg;
-  const double el = elevationDeg * kDeg;
+  const double az = azimuthDeg * kRadPerDeg;
+  const double el = elevationDeg * kRadPerDeg;
   return {std::cos(el) * std::sin(az), std::cos(el) * std::cos(az), std::sin(el)};
 }
 

@@ -1,6 +1,7 @@
 #include "gnssray/geodesy/geoid.hpp"
 
 #include "gnssray/core/error.hpp"
+#include "gnssray/core/text.hpp"
 
 #include <algorithm>
 #include <bit>
@@ -71,8 +72,8 @@ const GeoidGrid& GeoidGrid::egm96() {
     }
     dirs.emplace_back("/usr/share/proj");
     dirs.emplace_back("/usr/local/share/proj");
+    searched = join(dirs, ", ", [](const std::filesystem::path& d) { return d.string(); });
     for (const auto& d : dirs) {
-      searched += (searched.empty() ? "" : ", ") + d.string();
       std::error_code ec;
       if (std::filesystem::exists(d / "egm96_15.gtx", ec)) {
         grid = std::make_unique<GeoidGrid>(d / "egm96_15.gtx");

@@ -15,7 +15,6 @@
 #include <proj_experimental.h>
 
 #include <algorithm>
-#include <cctype>
 #include <cmath>
 #include <mutex>
 #include <optional>
@@ -38,13 +37,8 @@ constexpr double kFootM = 0.3048;
 constexpr double kUsSurveyFootM = 1200.0 / 3937.0;
 constexpr int kEgm96HeightCode = 5773;
 
-std::string lower(std::string s) {
-  std::transform(s.begin(), s.end(), s.begin(), [](unsigned char c) { return std::tolower(c); });
-  return s;
-}
-
 bool contains(const std::string& haystack, const char* needle) {
-  return lower(haystack).find(needle) != std::string::npos;
+  return toLower(haystack).find(needle) != std::string::npos;
 }
 
 std::string shortened(const std::string& s) { return s.size() > 80 ? s.substr(0, 77) + "..." : s; }
@@ -537,7 +531,7 @@ CrsTransformer::CrsTransformer(const CloudInfo& info, const CrsOptions& options)
   for (const auto& note : info.notes) {
     d.warnings.push_back(note);
   }
-  if (lower(std::string(trim(def).substr(0, 4))) == "enu:") {
+  if (toLower(trim(def).substr(0, 4)) == "enu:") {
     d.ctx.reset(proj_context_create());
     proj_log_func(d.ctx.get(), &d.lastLog, &logToString);
     proj_context_set_enable_network(d.ctx.get(), 0);

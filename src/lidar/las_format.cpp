@@ -1,12 +1,12 @@
 #include "lidar/las_format.hpp"
 
 #include "gnssray/core/error.hpp"
+#include "gnssray/core/text.hpp"
 
 #include <algorithm>
 #include <bit>
 #include <cerrno>
 #include <cmath>
-#include <cstdio>
 #include <cstring>
 #include <map>
 #include <system_error>
@@ -86,21 +86,6 @@ std::string fixedString(const std::byte* p, std::size_t n) {
   return s;
 }
 
-std::string printable(const std::byte* p, std::size_t n) {
-  std::string out;
-  for (std::size_t i = 0; i < n; ++i) {
-    const auto c = static_cast<unsigned char>(p[i]);
-    if (c >= 32 && c < 127) {
-      out += static_cast<char>(c);
-    } else {
-      char buf[8];
-      std::snprintf(buf, sizeof buf, "\\x%02x", c);
-      out += buf;
-    }
-  }
-  return out;
-}
-
 // Payloads kept: projection records and the LASzip record. Everything else is skipped.
 bool keepPayload(const std::string& userId, std::uint16_t recordId) {
   if (userId == "LASF_Projection") {
@@ -135,9 +120,11 @@ LasHeader parseLasHeader(ByteSource& source) {
   std::array<std::byte, 375> raw{};
   const std::size_t got = source.readAt(0, raw);
   if (got < 4 || std::memcmp(raw.data(), "LASF", 4) != 0) {
-    throw InputError(file, 0,
-                     "not a LAS file: the signature is '" + printable(raw.data(), std::min<std::size_t>(got, 4)) +
-                         "', expected 'LASF'");
+    throw InputError(
+        file, 0,
+        "not a LAS file: the signature is '" +
+            escapeBytes(std::string_view(reinterpret_cast<const char*>(raw.data()), std::min<std::size_t>(got, 4))) +
+            "', expected 'LASF'");
   }
   if (got < 227) {
     throw InputError(file, 0,

@@ -11,7 +11,6 @@
 #include <pcl/io/ply_io.h>
 
 #include <algorithm>
-#include <cctype>
 #include <cmath>
 #include <cstring>
 #include <fstream>
@@ -27,15 +26,10 @@ struct Field {
   std::uint8_t type = 0;
 };
 
-std::string lower(std::string s) {
-  std::transform(s.begin(), s.end(), s.begin(), [](unsigned char c) { return std::tolower(c); });
-  return s;
-}
-
 std::optional<Field> findField(const pcl::PCLPointCloud2& cloud, std::initializer_list<const char*> names) {
   for (const char* want : names) {
     for (const auto& f : cloud.fields) {
-      if (lower(f.name) == want) {
+      if (toLower(f.name) == want) {
         return Field{f.offset, f.datatype};
       }
     }

@@ -2,24 +2,18 @@
 #include "gnssray/lidar/point_cloud.hpp"
 
 #include "gnssray/core/error.hpp"
+#include "gnssray/core/text.hpp"
 #include "lidar/byte_source.hpp"
 #include "lidar/las_format.hpp"
 #include "lidar/readers.hpp"
 
 #include <algorithm>
 #include <array>
-#include <cctype>
 #include <cstring>
 
 namespace gnssray {
 
 namespace {
-
-std::string lowerExtension(const std::filesystem::path& path) {
-  std::string ext = path.extension().string();
-  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return std::tolower(c); });
-  return ext;
-}
 
 bool startsWith(const std::array<char, 16>& head, std::size_t got, const char* magic) {
   const std::size_t n = std::strlen(magic);
@@ -32,7 +26,7 @@ std::unique_ptr<PointReader> openPointCloud(const std::filesystem::path& path) {
   auto source = std::make_unique<lidar::FileByteSource>(path);
   std::array<char, 16> head{};
   const std::size_t got = source->readAt(0, std::as_writable_bytes(std::span(head)));
-  const std::string ext = lowerExtension(path);
+  const std::string ext = toLower(path.extension().string());
   if (startsWith(head, got, "LASF")) {
     return lidar::makeLasReader(std::move(source), path);
   }

@@ -5,7 +5,6 @@
 #include "lidar/readers.hpp"
 
 #include <algorithm>
-#include <cctype>
 #include <cerrno>
 #include <cmath>
 #include <cstring>
@@ -48,9 +47,10 @@ std::optional<Column> columnOf(std::string_view rawName) {
   std::string name;
   for (char c : rawName) {
     if (c != '"' && c != '\'' && c != ' ' && !(c == '/' && name.empty())) {
-      name += static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+      name += c;
     }
   }
+  name = toLower(name);
   if (name == "x") return kX;
   if (name == "y") return kY;
   if (name == "z") return kZ;

@@ -1,9 +1,10 @@
 #include "gnssray/nav/dop.hpp"
 
+#include "gnssray/core/angles.hpp"
+
 #include <Eigen/Dense>
 
 #include <algorithm>
-#include <numbers>
 #include <string>
 
 namespace gnssray {
@@ -23,12 +24,11 @@ Dop computeDop(std::span<const LineOfSight> sats, const DopOptions& opts) {
   if (out.satellites < unknowns || out.clocks == 0) {
     return out;
   }
-  constexpr double kDeg = std::numbers::pi / 180.0;
   Eigen::MatrixXd g = Eigen::MatrixXd::Zero(out.satellites, unknowns);
   Eigen::VectorXd w = Eigen::VectorXd::Ones(out.satellites);
   for (int r = 0; r < out.satellites; ++r) {
     const auto& s = sats[static_cast<std::size_t>(r)];
-    const double az = s.azimuthDeg * kDeg, el = s.elevationDeg * kDeg;
+    const double az = s.azimuthDeg * kRadPerDeg, el = s.elevationDeg * kRadPerDeg;
     g(r, 0) = -std::cos(el) * std::sin(az);
     g(r, 1) = -std::cos(el) * std::cos(az);
     g(r, 2) = -std::sin(el);

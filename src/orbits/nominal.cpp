@@ -1,5 +1,6 @@
 #include "gnssray/orbits/nominal.hpp"
 
+#include "gnssray/core/angles.hpp"
 #include "gnssray/core/error.hpp"
 #include "gnssray/geodesy/geodesy.hpp"
 
@@ -16,7 +17,6 @@ namespace gnssray {
 namespace {
 
 constexpr double kPi = 3.14159265358979323846;
-constexpr double kDeg = kPi / 180.0;
 constexpr int kPrnSlots = 100;
 
 // GPS 24-slot baseline: SPS Performance Standard (2001 Table 3-1; carried on as Table 3.2-1 in
@@ -133,7 +133,7 @@ double greenwichMeanSiderealTimeRad(GpsTime t) {
   if (deg < 0.0) {
     deg += 360.0;
   }
-  return deg * kDeg;
+  return deg * kRadPerDeg;
 }
 
 double NominalConstellation::nodeRateRadPerS(double a, double i) {
@@ -199,10 +199,10 @@ NominalConstellation::NominalConstellation(std::string_view systems) {
   m_lookup.assign(kKnownSystems.size() * kPrnSlots, -1);
   for (std::size_t k = 0; k < m_slots.size(); ++k) {
     const auto& s = m_slots[k];
-    const double i = s.inclinationDeg * kDeg;
-    m_orbits.push_back({s.semiMajorAxisM, std::cos(i), std::sin(i), s.raanDeg * kDeg, s.argLatitudeDeg * kDeg,
-                        nodeRateRadPerS(s.semiMajorAxisM, i), argLatitudeRateRadPerS(s.semiMajorAxisM, i),
-                        s.epoch.nanoseconds()});
+    const double i = s.inclinationDeg * kRadPerDeg;
+    m_orbits.push_back({s.semiMajorAxisM, std::cos(i), std::sin(i), s.raanDeg * kRadPerDeg,
+                        s.argLatitudeDeg * kRadPerDeg, nodeRateRadPerS(s.semiMajorAxisM, i),
+                        argLatitudeRateRadPerS(s.semiMajorAxisM, i), s.epoch.nanoseconds()});
     m_lookup[static_cast<std::size_t>(systemIndex(s.sat.system) * kPrnSlots + s.sat.prn)] = static_cast<int>(k);
   }
 }

@@ -15,14 +15,6 @@ namespace gnssray {
 
 namespace {
 
-std::string lower(std::string_view s) {
-  std::string out;
-  for (char c : s) {
-    out += static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-  }
-  return out;
-}
-
 std::uint64_t sum(const std::map<char, std::uint64_t>& m) {
   std::uint64_t n = 0;
   for (const auto& [k, v] : m) {
@@ -181,7 +173,7 @@ std::uint64_t OrbitLoadReport::skippedTotal() const {
 }
 
 bool isNominalSource(const std::string& source) {
-  const auto l = lower(source);
+  const auto l = toLower(source);
   return l == "nominal" || l.rfind("nominal:", 0) == 0;
 }
 

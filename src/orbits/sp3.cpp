@@ -28,19 +28,6 @@ constexpr double kMaxRadiusKm = 100000.0;
 constexpr long long kMinYear = 1980 - 200;
 constexpr long long kMaxYear = 1980 + 250;
 
-// Text for messages: control bytes (NUL included) shown as '?', long text cut.
-std::string printable(std::string_view s, std::size_t maxLen = 80) {
-  std::string out;
-  for (char c : s.substr(0, std::min(s.size(), maxLen))) {
-    const auto u = static_cast<unsigned char>(c);
-    out += (u < 0x20 || u == 0x7f) ? '?' : c;
-  }
-  if (s.size() > maxLen) {
-    out += "...";
-  }
-  return out;
-}
-
 // Columns [col1, col1 + len) of a line, 1-based as in the SP3 documents; clipped at the end.
 std::string_view field(std::string_view line, std::size_t col1, std::size_t len) {
   if (col1 - 1 >= line.size()) {

@@ -1,6 +1,7 @@
 #include "gnssray/orbits/sp3_ephemeris.hpp"
 
 #include "gnssray/core/error.hpp"
+#include "gnssray/core/text.hpp"
 #include "gnssray/geodesy/geodesy.hpp"
 
 #include <algorithm>
@@ -171,11 +172,7 @@ Sp3Ephemeris::Sp3Ephemeris(const std::vector<Sp3File>& files, const Sp3Interpola
     frames.insert(f->header.coordinateFrame);
   }
   if (frames.size() > 1) {
-    std::string list;
-    for (const auto& fr : frames) {
-      list += (list.empty() ? "" : ", ") + fr;
-    }
-    m_notes.push_back("the files use different reference frames (" + list +
+    m_notes.push_back("the files use different reference frames (" + join(frames) +
                       "); their positions are merged as given (differences are centimetres)");
   }
   std::vector<std::size_t> byStart(used.size());

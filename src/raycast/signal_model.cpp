@@ -40,12 +40,8 @@ public:
       }
       const std::string key(trim(part.substr(0, eq)));
       if (std::find(keys.begin(), keys.end(), key) == keys.end()) {
-        std::string list;
-        for (const auto& k : keys) {
-          list += (list.empty() ? "" : ", ") + k;
-        }
         throw UsageError("signal model " + m_model + ": unknown parameter '" + key + "'" +
-                         (keys.empty() ? std::string(" (it takes none)") : " (expected one of: " + list + ")"));
+                         (keys.empty() ? std::string(" (it takes none)") : " (expected one of: " + join(keys) + ")"));
       }
       if (!m_values.emplace(key, std::string(trim(part.substr(eq + 1)))).second) {
         throw UsageError("signal model " + m_model + ": parameter '" + key + "' given twice");
@@ -302,11 +298,8 @@ std::unique_ptr<SignalModel> makeSignalModel(std::string_view spec) {
     const auto it =
         std::find_if(presets.begin(), presets.end(), [&](const ItuPreset& pr) { return pr.name == v.preset; });
     if (it == presets.end()) {
-      std::string list;
-      for (const auto& pr : presets) {
-        list += (list.empty() ? "" : ", ") + pr.name;
-      }
-      throw UsageError("signal model itu-p833: unknown preset '" + v.preset + "' (expected one of: " + list + ")");
+      throw UsageError("signal model itu-p833: unknown preset '" + v.preset +
+                       "' (expected one of: " + join(presets, ", ", &ItuPreset::name) + ")");
     }
     v.maxAttenuationDb = p.number("am", it->maxAttenuationDb, 0.0, true);
     v.gammaDbPerM = p.number("gamma", it->gammaDbPerM, 0.0, true);

@@ -1,5 +1,6 @@
 #include "gnssray/scene/scene.hpp"
 
+#include "gnssray/core/angles.hpp"
 #include "gnssray/core/error.hpp"
 #include "gnssray/core/text.hpp"
 
@@ -7,14 +8,11 @@
 #include <cmath>
 #include <limits>
 #include <memory>
-#include <numbers>
 #include <tuple>
 
 namespace gnssray {
 
 namespace {
-
-constexpr double kDeg = std::numbers::pi / 180.0;
 
 struct Interval {
   double lo;
@@ -226,11 +224,8 @@ public:
     }
     for (const auto& [name, value] : given) {
       if (!m_values.count(name)) {
-        std::string names;
-        for (const auto& p : kind.params) {
-          names += (names.empty() ? "" : ", ") + p.name;
-        }
-        throw UsageError("scene " + kind.name + ": unknown parameter '" + name + "' (expected one of: " + names + ")");
+        throw UsageError("scene " + kind.name + ": unknown parameter '" + name +
+                         "' (expected one of: " + join(kind.params, ", ", &SceneParam::name) + ")");
       }
       if (!std::isfinite(value)) {
         throw UsageError("scene " + kind.name + ": parameter " + name + " must be a finite number");
@@ -268,7 +263,7 @@ private:
 
 void buildWall(const Params& p, Build& b) {
   const double h = p.positive("height"), d = p.nonNegative("distance"), w = p.positive("width");
-  const double t = p.positive("thickness"), az = p.get("azimuth") * kDeg;
+  const double t = p.positive("thickness"), az = p.get("azimuth") * kRadPerDeg;
   const Eigen::Vector2d dir(std::sin(az), std::cos(az));
   // u along the wall's width, v toward the receiver's side: angle of u from east is -azimuth.
   b.add<Prism>(kClassBuilding, 1.0, (d + t / 2) * dir, w / 2, t / 2, -az, 0.0, h, 0.0);
@@ -445,11 +440,8 @@ const SceneKind& sceneKind(std::string_view name) {
   const auto& kinds = sceneKinds();
   const auto kind = std::find_if(kinds.begin(), kinds.end(), [&](const SceneKind& k) { return k.name == name; });
   if (kind == kinds.end()) {
-    std::string names;
-    for (const auto& k : kinds) {
-      names += (names.empty() ? "" : ", ") + k.name;
-    }
-    throw UsageError("unknown scene kind '" + std::string(name) + "' (expected one of: " + names + ")");
+    throw UsageError("unknown scene kind '" + std::string(name) +
+                     "' (expected one of: " + join(kinds, ", ", &SceneKind::name) + ")");
   }
   return *kind;
 }

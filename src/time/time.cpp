@@ -177,10 +177,7 @@ std::int64_t daysFromCivil(int year, int month, int day) {
 }
 
 TimeScale parseTimeScale(std::string_view name) {
-  std::string n;
-  for (char c : trim(name)) {
-    n += static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-  }
+  const std::string n = toLower(trim(name));
   if (n == "gps" || n == "gpst") return TimeScale::GPST;
   if (n == "utc") return TimeScale::UTC;
   if (n == "tai") return TimeScale::TAI;

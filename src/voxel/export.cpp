@@ -2,6 +2,7 @@
 
 #include "gnssray/core/error.hpp"
 #include "gnssray/core/io.hpp"
+#include "gnssray/core/text.hpp"
 #include "voxel/octomap_readback.hpp"
 
 #include <octomap/AbstractOcTree.h>
@@ -55,12 +56,6 @@ std::string shortest(double v) {
   return {buf, r.ptr};
 }
 
-std::string lowerExtension(const std::filesystem::path& p) {
-  std::string e = p.extension().string();
-  std::transform(e.begin(), e.end(), e.begin(), [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
-  return e;
-}
-
 } // namespace
 
 void exportCsv(const VoxelLayer& layer, const std::filesystem::path& path) {
@@ -90,7 +85,7 @@ void exportCsv(const VoxelLayer& layer, const std::filesystem::path& path) {
 }
 
 OctomapExport exportOctomap(const VoxelLayer& layer, const GridFrame& frame, const std::filesystem::path& path) {
-  const std::string ext = lowerExtension(path);
+  const std::string ext = toLower(path.extension().string());
   if (ext != ".bt" && ext != ".ot") {
     throw UsageError(path.string() + ": OctoMap output must end in .bt (binary) or .ot (full), got '" + ext + "'");
   }
@@ -148,7 +143,7 @@ namespace detail {
 
 OctomapContent readOctomapOccupied(const std::filesystem::path& path) {
   std::unique_ptr<octomap::OcTree> tree;
-  if (lowerExtension(path) == ".bt") {
+  if (toLower(path.extension().string()) == ".bt") {
     tree = std::make_unique<octomap::OcTree>(0.1);
     if (!tree->readBinary(path.string())) {
       throw InputError(path.string(), 0, "OctoMap cannot read this binary tree");

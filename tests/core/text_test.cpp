@@ -60,3 +60,48 @@ TEST(Io, AtomicFileLeavesNothingOnFailure) {
   EXPECT_THROW(readTextFile(dir / "missing"), InputError);
   std::filesystem::remove_all(dir);
 }
+
+// The shared text helpers against literal expectations written out by hand.
+TEST(Text, ToLowerIsAsciiOnly) {
+  EXPECT_EQ(toLower("LAS .LAZ Enu:47"), "las .laz enu:47");
+  EXPECT_EQ(toLower(""), "");
+  // Bytes outside A-Z (UTF-8 'Ä' = C3 84, '@' and '[' next to the letters) are untouched.
+  EXPECT_EQ(toLower("\xC3\x84@[Z"), "\xC3\x84@[z");
+  // Under another locale nothing changes.
+  const char* old = std::setlocale(LC_ALL, nullptr);
+  const std::string saved = old ? old : "C";
+  if (std::setlocale(LC_ALL, "tr_TR.UTF-8")) {
+    EXPECT_EQ(toLower("GPS IRN"), "gps irn"); // no dotless i
+    std::setlocale(LC_ALL, saved.c_str());
+  }
+}
+
+TEST(Text, PrintableMasksControlBytesAndCuts) {
+  EXPECT_EQ(printable(std::string{'a', '\0', 'b', '\t', 'c', '\x7f', 'd'}), "a?b?c?d");
+  EXPECT_EQ(printable("\xC3\x84"), "\xC3\x84"); // bytes >= 0x80 kept
+  EXPECT_EQ(printable("abcdef", 4), "abcd...");
+  EXPECT_EQ(printable("abcd", 4), "abcd");
+  EXPECT_EQ(printable(std::string(81, 'x')), std::string(80, 'x') + "...");
+}
+
+TEST(Text, EscapeBytesShowsHex) {
+  EXPECT_EQ(escapeBytes("LASF"), "LASF");
+  EXPECT_EQ(escapeBytes(std::string("\0\x1f ~\x7f\xff", 6)), "\\x00\\x1f ~\\x7f\\xff");
+}
+
+TEST(Text, XmlEscapeReplacesTheFourSpecials) {
+  EXPECT_EQ(xmlEscape("a < b && \"c\" > d'"), "a &lt; b &amp;&amp; &quot;c&quot; &gt; d'");
+  EXPECT_EQ(xmlEscape("plain"), "plain");
+}
+
+TEST(Text, JoinPutsTheSeparatorBetweenItems) {
+  EXPECT_EQ(join(std::vector<std::string>{}), "");
+  EXPECT_EQ(join(std::vector<std::string>{"one"}), "one");
+  EXPECT_EQ(join(std::vector<std::string>{"a", "", "c"}), "a, , c");
+  EXPECT_EQ(join(std::vector<std::string>{"x", "y"}, " | "), "x | y");
+  struct Named {
+    std::string name;
+  };
+  EXPECT_EQ(join(std::vector<Named>{{"wall"}, {"slab"}}, ", ", &Named::name), "wall, slab");
+  EXPECT_EQ(join(std::vector<int>{1, 2, 3}, "+", [](int v) { return std::to_string(v); }), "1+2+3");
+}

@@ -1,7 +1,10 @@
 #pragma once
 // Locale-independent number parsing for every text format gnssray reads (SP3, CSV, NMEA,
-// command-line values). Uses std::from_chars, so a decimal-comma locale changes nothing.
+// command-line values). Uses std::from_chars, so a decimal-comma locale changes nothing. Also the
+// small text helpers every module shares: ASCII case folding, text fit for an error message, XML
+// escaping and joining names into a list.
 
+#include <functional>
 #include <optional>
 #include <string>
 #include <string_view>
@@ -24,5 +27,34 @@ std::vector<std::string_view> split(std::string_view s, char sep);
 
 /// Formats a double with `decimals` digits after the point, independent of the locale.
 std::string formatFixed(double value, int decimals);
+
+/// `s` with ASCII 'A'-'Z' lowered; every other byte (UTF-8 included) unchanged, whatever the locale.
+std::string toLower(std::string_view s);
+
+/// Text quoted in a message: control bytes (0x00-0x1f, 0x7f) become '?', and text longer than
+/// `maxChars` bytes is cut there with "..." appended.
+std::string printable(std::string_view s, std::size_t maxChars = 80);
+
+/// Raw bytes quoted in a message: printable ASCII (0x20-0x7e) kept, every other byte as \xhh.
+std::string escapeBytes(std::string_view bytes);
+
+/// `s` for XML text or a double-quoted attribute value: & < > " as entities.
+std::string xmlEscape(std::string_view s);
+
+/// The items' texts with `separator` between them ("a, b, c"); `text` maps an item to its text
+/// (default: the item itself). An empty range gives "".
+template <typename Range, typename Text = std::identity>
+std::string join(const Range& items, std::string_view separator = ", ", Text text = {}) {
+  std::string out;
+  bool first = true;
+  for (const auto& item : items) {
+    if (!first) {
+      out += separator;
+    }
+    first = false;
+    out += std::invoke(text, item);
+  }
+  return out;
+}
 
 } // namespace gnssray
