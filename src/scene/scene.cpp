@@ -448,72 +448,135 @@ const SceneKind& sceneKind(std::string_view name) {
 
 Geodetic defaultSceneOrigin() { return {37.0861, -76.3799, 0.0}; }
 
-SceneSummary generateScene(const SceneRequest& request, PointSink& sink) {
-  const SceneKind* kind = &sceneKind(request.kind);
-  if (!(request.spacingM > 0.0) || !(request.groundSpacingM > 0.0)) {
-    throw UsageError("scene: sample spacing must be > 0 m");
-  }
-  const Params p(*kind, request.params);
-  Build b;
-  if (kind->name == "wall") {
-    buildWall(p, b);
-  } else if (kind->name == "canyon") {
-    buildCanyon(p, b);
-  } else if (kind->name == "slab") {
-    buildSlab(p, b);
-  } else if (kind->name == "gantry") {
-    buildGantry(p, b);
-  } else if (kind->name == "corridor") {
-    buildCorridor(p, b, request.seed);
-  } else {
-    buildLarge(p, b, request.seed);
-  }
+namespace {
 
-  // Footprint of everything, and buckets of solids so a column only tests its neighbours.
+// The builder of each kind in sceneKinds(), by name. A kind without one is refused, never
+// replaced by another scene.
+using SceneBuilder = void (*)(const Params& p, Build& b, std::uint64_t seed);
+
+const std::map<std::string, SceneBuilder, std::less<>>& sceneBuilders() {
+  static const std::map<std::string, SceneBuilder, std::less<>> builders = {
+      {"wall", [](const Params& p, Build& b, std::uint64_t) { buildWall(p, b); }},
+      {"canyon", [](const Params& p, Build& b, std::uint64_t) { buildCanyon(p, b); }},
+      {"slab", [](const Params& p, Build& b, std::uint64_t) { buildSlab(p, b); }},
+      {"gantry", [](const Params& p, Build& b, std::uint64_t) { buildGantry(p, b); }},
+      {"corridor", &buildCorridor},
+      {"large", &buildLarge},
+  };
+  return builders;
+}
+
+// Footprint of every solid (m: min x, min y, max x, max y), at least the 10 m square about the origin.
+std::array<double, 4> sceneFootprint(const Build& b) {
   std::array<double, 4> box{-5.0, -5.0, 5.0, 5.0};
   for (const auto& s : b.solids) {
     const auto f = s->footprint();
     box = {std::min(box[0], f[0]), std::min(box[1], f[1]), std::max(box[2], f[2]), std::max(box[3], f[3])};
   }
-  const double a = request.spacingM;
-  constexpr double kBucketM = 8.0;
-  const auto bx0 = std::floor(box[0] / kBucketM), by0 = std::floor(box[1] / kBucketM);
-  const auto nbx = static_cast<std::size_t>(std::floor(box[2] / kBucketM) - bx0 + 1);
-  const auto nby = static_cast<std::size_t>(std::floor(box[3] / kBucketM) - by0 + 1);
-  std::vector<std::vector<std::uint32_t>> buckets(nbx * nby);
-  for (std::size_t n = 0; n < b.solids.size(); ++n) {
-    const auto f = b.solids[n]->footprint();
-    for (auto y = static_cast<std::size_t>(std::floor(f[1] / kBucketM) - by0);
-         y <= static_cast<std::size_t>(std::floor(f[3] / kBucketM) - by0); ++y) {
-      for (auto x = static_cast<std::size_t>(std::floor(f[0] / kBucketM) - bx0);
-           x <= static_cast<std::size_t>(std::floor(f[2] / kBucketM) - bx0); ++x) {
-        buckets[y * nbx + x].push_back(static_cast<std::uint32_t>(n));
+  return box;
+}
+
+// Solids bucketed on a horizontal grid of kBucketM cells, so a column only tests its neighbours.
+class SolidBuckets {
+public:
+  static constexpr double kBucketM = 8.0;
+
+  SolidBuckets(const Build& b, const std::array<double, 4>& box)
+      : m_bx0(std::floor(box[0] / kBucketM)), m_by0(std::floor(box[1] / kBucketM)),
+        m_nbx(static_cast<std::size_t>(std::floor(box[2] / kBucketM) - m_bx0 + 1)),
+        m_cells(m_nbx * static_cast<std::size_t>(std::floor(box[3] / kBucketM) - m_by0 + 1)) {
+    for (std::size_t n = 0; n < b.solids.size(); ++n) {
+      const auto f = b.solids[n]->footprint();
+      for (auto y = row(f[1]); y <= row(f[3]); ++y) {
+        for (auto x = col(f[0]); x <= col(f[2]); ++x) {
+          m_cells[y * m_nbx + x].push_back(static_cast<std::uint32_t>(n));
+        }
       }
     }
   }
+  std::size_t col(double x) const { return static_cast<std::size_t>(std::floor(x / kBucketM) - m_bx0); }
+  std::size_t row(double y) const { return static_cast<std::size_t>(std::floor(y / kBucketM) - m_by0); }
+  /// The solids whose footprint may contain the column (x, y) (m).
+  const std::vector<std::uint32_t>& at(std::size_t row, std::size_t col) const { return m_cells[row * m_nbx + col]; }
 
-  SceneSummary summary;
-  summary.minEnu = Eigen::Vector3d::Constant(std::numeric_limits<double>::infinity());
-  summary.maxEnu = -summary.minEnu;
-  std::vector<ScenePoint> batch;
-  batch.reserve(1 << 16);
-  const auto emit = [&](double x, double y, double z, std::uint8_t cls) {
-    batch.push_back({x, y, z, cls});
-    ++summary.points;
-    ++summary.perClass[cls];
-    summary.minEnu = summary.minEnu.cwiseMin(Eigen::Vector3d(x, y, z));
-    summary.maxEnu = summary.maxEnu.cwiseMax(Eigen::Vector3d(x, y, z));
-    if (batch.size() == batch.capacity()) {
-      sink.add(batch);
-      batch.clear();
+private:
+  double m_bx0;
+  double m_by0;
+  std::size_t m_nbx;
+  std::vector<std::vector<std::uint32_t>> m_cells;
+};
+
+// Hands points to the sink in batches and keeps the summary.
+class PointEmitter {
+public:
+  explicit PointEmitter(PointSink& sink) : m_sink(sink) {
+    m_summary.minEnu = Eigen::Vector3d::Constant(std::numeric_limits<double>::infinity());
+    m_summary.maxEnu = -m_summary.minEnu;
+    m_batch.reserve(1 << 16);
+  }
+  void emit(double x, double y, double z, std::uint8_t cls) {
+    m_batch.push_back({x, y, z, cls});
+    ++m_summary.points;
+    ++m_summary.perClass[cls];
+    m_summary.minEnu = m_summary.minEnu.cwiseMin(Eigen::Vector3d(x, y, z));
+    m_summary.maxEnu = m_summary.maxEnu.cwiseMax(Eigen::Vector3d(x, y, z));
+    if (m_batch.size() == m_batch.capacity()) {
+      m_sink.add(m_batch);
+      m_batch.clear();
     }
-  };
+  }
+  /// Flushes the last batch; bounds are zero when nothing was emitted.
+  SceneSummary finish() {
+    if (!m_batch.empty()) {
+      m_sink.add(m_batch);
+    }
+    if (m_summary.points == 0) {
+      m_summary.minEnu = m_summary.maxEnu = Eigen::Vector3d::Zero();
+    }
+    return m_summary;
+  }
 
-  struct Run {
-    std::uint8_t cls;
-    double fill;
-    Interval iv;
-  };
+private:
+  PointSink& m_sink;
+  SceneSummary m_summary;
+  std::vector<ScenePoint> m_batch;
+};
+
+// Part of one column inside solids of one class and density.
+struct Run {
+  std::uint8_t cls;
+  double fill;
+  Interval iv;
+};
+
+// The lattice points of column (ix, iy) (spacing a, m) inside the runs: the union of the runs of
+// one class and density, so overlapping solids emit a point once. Sorts `runs`.
+void emitColumn(std::vector<Run>& runs, std::int64_t ix, std::int64_t iy, double a, std::uint64_t seed,
+                PointEmitter& out) {
+  const double x = (static_cast<double>(ix) + 0.5) * a;
+  const double y = (static_cast<double>(iy) + 0.5) * a;
+  std::sort(runs.begin(), runs.end(), [](const Run& l, const Run& r) {
+    return std::tie(l.cls, l.fill, l.iv.lo) < std::tie(r.cls, r.fill, r.iv.lo);
+  });
+  std::size_t n = 0;
+  while (n < runs.size()) {
+    Run cur = runs[n++];
+    while (n < runs.size() && runs[n].cls == cur.cls && runs[n].fill == cur.fill && runs[n].iv.lo <= cur.iv.hi) {
+      cur.iv.hi = std::max(cur.iv.hi, runs[n++].iv.hi);
+    }
+    const auto iz0 = static_cast<std::int64_t>(std::ceil(cur.iv.lo / a - 0.5));
+    const auto iz1 = static_cast<std::int64_t>(std::floor(cur.iv.hi / a - 0.5));
+    for (std::int64_t iz = iz0; iz <= iz1; ++iz) {
+      if (cur.fill >= 1.0 || latticeHash(ix, iy, iz, seed) < cur.fill) {
+        out.emit(x, y, (static_cast<double>(iz) + 0.5) * a, cur.cls);
+      }
+    }
+  }
+}
+
+// Every solid sampled on the lattice of spacing a (m), column by column over the footprint.
+void emitSolids(const Build& b, const std::array<double, 4>& box, double a, std::uint64_t seed, PointEmitter& out) {
+  const SolidBuckets buckets(b, box);
   std::vector<Run> runs;
   const auto ix0 = static_cast<std::int64_t>(std::ceil(box[0] / a - 0.5));
   const auto ix1 = static_cast<std::int64_t>(std::floor(box[2] / a - 0.5));
@@ -521,58 +584,57 @@ SceneSummary generateScene(const SceneRequest& request, PointSink& sink) {
   const auto iy1 = static_cast<std::int64_t>(std::floor(box[3] / a - 0.5));
   for (std::int64_t iy = iy0; iy <= iy1; ++iy) {
     const double y = (static_cast<double>(iy) + 0.5) * a;
-    const auto by = static_cast<std::size_t>(std::floor(y / kBucketM) - by0);
+    const std::size_t by = buckets.row(y);
     for (std::int64_t ix = ix0; ix <= ix1; ++ix) {
       const double x = (static_cast<double>(ix) + 0.5) * a;
-      const auto bxi = static_cast<std::size_t>(std::floor(x / kBucketM) - bx0);
       runs.clear();
-      for (const std::uint32_t n : buckets[by * nbx + bxi]) {
+      for (const std::uint32_t n : buckets.at(by, buckets.col(x))) {
         Interval iv;
         if (b.solids[n]->column(x, y, iv)) {
           runs.push_back({b.solids[n]->cls(), b.solids[n]->fill(), iv});
         }
       }
-      if (runs.empty()) {
-        continue;
-      }
-      // Union of the runs of one class and density, so overlapping solids emit a point once.
-      std::sort(runs.begin(), runs.end(), [](const Run& l, const Run& r) {
-        return std::tie(l.cls, l.fill, l.iv.lo) < std::tie(r.cls, r.fill, r.iv.lo);
-      });
-      std::size_t n = 0;
-      while (n < runs.size()) {
-        Run cur = runs[n++];
-        while (n < runs.size() && runs[n].cls == cur.cls && runs[n].fill == cur.fill && runs[n].iv.lo <= cur.iv.hi) {
-          cur.iv.hi = std::max(cur.iv.hi, runs[n++].iv.hi);
-        }
-        const auto iz0 = static_cast<std::int64_t>(std::ceil(cur.iv.lo / a - 0.5));
-        const auto iz1 = static_cast<std::int64_t>(std::floor(cur.iv.hi / a - 0.5));
-        for (std::int64_t iz = iz0; iz <= iz1; ++iz) {
-          if (cur.fill >= 1.0 || latticeHash(ix, iy, iz, request.seed) < cur.fill) {
-            emit(x, y, (static_cast<double>(iz) + 0.5) * a, cur.cls);
-          }
-        }
+      if (!runs.empty()) {
+        emitColumn(runs, ix, iy, a, seed, out);
       }
     }
   }
+}
+
+// Ground points (class 2, z = 0) every g metres over the footprint grown by 5 m.
+void emitGround(const std::array<double, 4>& box, double g, PointEmitter& out) {
+  const double gx0 = box[0] - 5.0, gy0 = box[1] - 5.0;
+  const auto nx = static_cast<std::int64_t>(std::floor((box[2] - box[0] + 10.0) / g));
+  const auto ny = static_cast<std::int64_t>(std::floor((box[3] - box[1] + 10.0) / g));
+  for (std::int64_t iy = 0; iy <= ny; ++iy) {
+    for (std::int64_t ix = 0; ix <= nx; ++ix) {
+      out.emit(gx0 + static_cast<double>(ix) * g, gy0 + static_cast<double>(iy) * g, 0.0, kClassGround);
+    }
+  }
+}
+
+} // namespace
+
+SceneSummary generateScene(const SceneRequest& request, PointSink& sink) {
+  const SceneKind& kind = sceneKind(request.kind);
+  const auto builder = sceneBuilders().find(kind.name);
+  if (builder == sceneBuilders().end()) {
+    throw UsageError("scene kind '" + kind.name + "' is listed but has no builder (known builders: " +
+                     join(sceneBuilders(), ", ", [](const auto& e) { return e.first; }) + ")");
+  }
+  if (!(request.spacingM > 0.0) || !(request.groundSpacingM > 0.0)) {
+    throw UsageError("scene: sample spacing must be > 0 m");
+  }
+  const Params p(kind, request.params);
+  Build b;
+  builder->second(p, b, request.seed);
+  const std::array<double, 4> box = sceneFootprint(b);
+  PointEmitter out(sink);
+  emitSolids(b, box, request.spacingM, request.seed, out);
   if (request.ground) {
-    const double g = request.groundSpacingM;
-    const double gx0 = box[0] - 5.0, gy0 = box[1] - 5.0;
-    const auto nx = static_cast<std::int64_t>(std::floor((box[2] - box[0] + 10.0) / g));
-    const auto ny = static_cast<std::int64_t>(std::floor((box[3] - box[1] + 10.0) / g));
-    for (std::int64_t iy = 0; iy <= ny; ++iy) {
-      for (std::int64_t ix = 0; ix <= nx; ++ix) {
-        emit(gx0 + static_cast<double>(ix) * g, gy0 + static_cast<double>(iy) * g, 0.0, kClassGround);
-      }
-    }
+    emitGround(box, request.groundSpacingM, out);
   }
-  if (!batch.empty()) {
-    sink.add(batch);
-  }
-  if (summary.points == 0) {
-    summary.minEnu = summary.maxEnu = Eigen::Vector3d::Zero();
-  }
-  return summary;
+  return out.finish();
 }
 
 namespace {

@@ -216,3 +216,44 @@ TEST(Scene, VoxelizerMapsClassesToLayers) {
   EXPECT_EQ(layers[1].count(frame.indexOf(enu.toEcef({-4.0, 5.0, 6.0}))), 2);
   EXPECT_EQ(frame.anchorEcef, geodeticToEcef(origin));
 }
+
+// Every listed kind has a builder and builds its own solids: the classes it emits (ground off)
+// are those its summary promises, so no kind silently builds another scene.
+TEST(Scene, EveryListedKindBuildsItsOwnScene) {
+  const std::map<std::string, std::set<std::uint8_t>> expected = {
+      {"wall", {kClassBuilding}},           {"canyon", {kClassBuilding}},
+      {"slab", {kClassHighVegetation}},     {"gantry", {kClassBuilding}},
+      {"corridor", {kClassHighVegetation}}, {"large", {kClassBuilding, kClassHighVegetation}}};
+  std::set<std::string> listed;
+  for (const SceneKind& kind : sceneKinds()) {
+    listed.insert(kind.name);
+    SceneRequest r{kind.name, {}};
+    r.spacingM = 2.0; // coarse: this checks which solids are built, not their sampling
+    r.ground = false;
+    PointCollector c;
+    const SceneSummary s = generateScene(r, c);
+    ASSERT_GT(s.points, 0U) << kind.name;
+    EXPECT_EQ(s.points, c.points().size()) << kind.name;
+    std::set<std::uint8_t> classes;
+    for (const auto& [cls, n] : s.perClass) {
+      classes.insert(cls);
+    }
+    ASSERT_TRUE(expected.count(kind.name)) << "a new scene kind needs an expectation here: " << kind.name;
+    EXPECT_EQ(classes, expected.at(kind.name)) << kind.name;
+  }
+  EXPECT_EQ(listed.size(), expected.size());
+}
+
+TEST(Scene, UnknownKindIsRefusedWithTheList) {
+  SceneRequest r{"forest", {}};
+  PointCollector c;
+  try {
+    generateScene(r, c);
+    FAIL() << "an unknown scene kind was built";
+  } catch (const UsageError& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find("unknown scene kind 'forest'"), std::string::npos) << m;
+    EXPECT_NE(m.find("wall, canyon, slab, gantry, corridor, large"), std::string::npos) << m;
+  }
+  EXPECT_TRUE(c.points().empty());
+}
