@@ -113,12 +113,13 @@ const LasVlr* LasHeader::find(const std::string& userId, std::uint16_t recordId)
   return nullptr;
 }
 
-LasHeader parseLasHeader(ByteSource& source) {
-  const std::string& file = source.name();
+namespace {
+
+// The fixed fields of the public header (the first 227, 235 or 375 bytes, by version), checked
+// against the version and the file size. `got` bytes of `raw` were read.
+LasHeader readPublicHeader(const std::array<std::byte, 375>& raw, std::size_t got, std::uint64_t fileSize,
+                           const std::string& file) {
   LasHeader h;
-  const std::uint64_t fileSize = source.size();
-  std::array<std::byte, 375> raw{};
-  const std::size_t got = source.readAt(0, raw);
   if (got < 4 || std::memcmp(raw.data(), "LASF", 4) != 0) {
     throw InputError(
         file, 0,
@@ -179,6 +180,11 @@ LasHeader parseLasHeader(ByteSource& source) {
       h.pointCount = count64;
     }
   }
+  return h;
+}
+
+// The point format, record length, scales, offsets and the offset to the point data.
+void checkHeaderFields(const LasHeader& h, std::uint64_t fileSize, const std::string& file) {
   if (h.pointFormat > 10) {
     throw InputError(file, 0,
                      "unsupported LAS point data format " + std::to_string(h.pointFormat) + " (expected 0 to 10)");
@@ -210,8 +216,11 @@ LasHeader parseLasHeader(ByteSource& source) {
                      "offset to point data " + std::to_string(h.offsetToPointData) + " is beyond the end of the " +
                          std::to_string(fileSize) + "-byte file (truncated file?)");
   }
+}
 
-  // VLRs: 54-byte headers between the public header and the point data.
+// VLRs: 54-byte headers between the public header and the point data.
+void readVlrs(ByteSource& source, LasHeader& h) {
+  const std::string& file = source.name();
   const std::uint64_t vlrSpace = h.offsetToPointData - h.headerSize;
   if (static_cast<std::uint64_t>(h.vlrCount) * 54 > vlrSpace) {
     throw InputError(file, 0,
@@ -244,62 +253,87 @@ LasHeader parseLasHeader(ByteSource& source) {
     pos += length;
     h.vlrs.push_back(std::move(v));
   }
+}
 
-  // EVLRs (LAS 1.4): 60-byte headers with 64-bit lengths, after the point data.
-  if (h.versionMinor >= 4 && h.evlrCount > 0) {
-    if (h.evlrStart < h.offsetToPointData || h.evlrStart > fileSize) {
-      h.notes.push_back("the header's start of the first EVLR (" + std::to_string(h.evlrStart) +
-                        ") is outside the file; EVLRs ignored");
-    } else if (static_cast<std::uint64_t>(h.evlrCount) * 60 > fileSize - h.evlrStart) {
-      h.notes.push_back("the header declares " + std::to_string(h.evlrCount) +
-                        " EVLRs, more than fit in the file; EVLRs ignored");
-    } else {
-      pos = h.evlrStart;
-      for (std::uint32_t i = 0; i < h.evlrCount; ++i) {
-        const std::string where = "EVLR " + std::to_string(i + 1) + " of " + std::to_string(h.evlrCount);
-        std::array<std::byte, 60> vh{};
-        source.readExact(pos, vh, where + " header");
-        LasVlr v;
-        v.extended = true;
-        v.userId = fixedString(&vh[2], 16);
-        v.recordId = load<std::uint16_t>(&vh[18]);
-        const std::uint64_t length = load<std::uint64_t>(&vh[20]);
-        pos += 60;
-        if (length > fileSize - pos) {
-          throw InputError(file, 0,
-                           where + " ('" + v.userId + "' record " + std::to_string(v.recordId) + ", " +
-                               std::to_string(length) + " bytes) runs past the end of the file");
-        }
-        if (keepPayload(v.userId, v.recordId)) {
-          if (length > kMaxKeptPayload) {
-            throw InputError(file, 0,
-                             where + " is a projection record of " + std::to_string(length) +
-                                 " bytes; expected at most " + std::to_string(kMaxKeptPayload));
-          }
-          v.data.resize(static_cast<std::size_t>(length));
-          source.readExact(pos, v.data, where + " payload");
-        }
-        pos += length;
-        h.vlrs.push_back(std::move(v));
-      }
-    }
+// EVLRs (LAS 1.4): 60-byte headers with 64-bit lengths, after the point data. A header whose
+// EVLRs cannot be in the file gets a note, and its EVLRs are ignored.
+void readEvlrs(ByteSource& source, LasHeader& h, std::uint64_t fileSize) {
+  const std::string& file = source.name();
+  if (h.versionMinor < 4 || h.evlrCount == 0) {
+    return;
   }
-
-  if (!h.compressed) {
-    // Every declared record must be in the file; the records end where the EVLRs start, if any.
-    std::uint64_t end = fileSize;
-    if (h.versionMinor >= 4 && h.evlrCount > 0 && h.evlrStart >= h.offsetToPointData && h.evlrStart <= fileSize) {
-      end = h.evlrStart;
-    }
-    const std::uint64_t room = (end - h.offsetToPointData) / h.recordLength;
-    if (h.pointCount > room) {
+  if (h.evlrStart < h.offsetToPointData || h.evlrStart > fileSize) {
+    h.notes.push_back("the header's start of the first EVLR (" + std::to_string(h.evlrStart) +
+                      ") is outside the file; EVLRs ignored");
+    return;
+  }
+  if (static_cast<std::uint64_t>(h.evlrCount) * 60 > fileSize - h.evlrStart) {
+    h.notes.push_back("the header declares " + std::to_string(h.evlrCount) +
+                      " EVLRs, more than fit in the file; EVLRs ignored");
+    return;
+  }
+  std::uint64_t pos = h.evlrStart;
+  for (std::uint32_t i = 0; i < h.evlrCount; ++i) {
+    const std::string where = "EVLR " + std::to_string(i + 1) + " of " + std::to_string(h.evlrCount);
+    std::array<std::byte, 60> vh{};
+    source.readExact(pos, vh, where + " header");
+    LasVlr v;
+    v.extended = true;
+    v.userId = fixedString(&vh[2], 16);
+    v.recordId = load<std::uint16_t>(&vh[18]);
+    const std::uint64_t length = load<std::uint64_t>(&vh[20]);
+    pos += 60;
+    if (length > fileSize - pos) {
       throw InputError(file, 0,
-                       "the header declares " + std::to_string(h.pointCount) + " points of " +
-                           std::to_string(h.recordLength) + " bytes, but the file holds only " + std::to_string(room) +
-                           " complete point records after byte " + std::to_string(h.offsetToPointData) +
-                           " (truncated file, or a wrong point count or record length)");
+                       where + " ('" + v.userId + "' record " + std::to_string(v.recordId) + ", " +
+                           std::to_string(length) + " bytes) runs past the end of the file");
     }
+    if (keepPayload(v.userId, v.recordId)) {
+      if (length > kMaxKeptPayload) {
+        throw InputError(file, 0,
+                         where + " is a projection record of " + std::to_string(length) + " bytes; expected at most " +
+                             std::to_string(kMaxKeptPayload));
+      }
+      v.data.resize(static_cast<std::size_t>(length));
+      source.readExact(pos, v.data, where + " payload");
+    }
+    pos += length;
+    h.vlrs.push_back(std::move(v));
   }
+}
+
+// Uncompressed: every declared record must be in the file; the records end where the EVLRs
+// start, if any.
+void checkPointRoom(const LasHeader& h, std::uint64_t fileSize, const std::string& file) {
+  if (h.compressed) {
+    return;
+  }
+  std::uint64_t end = fileSize;
+  if (h.versionMinor >= 4 && h.evlrCount > 0 && h.evlrStart >= h.offsetToPointData && h.evlrStart <= fileSize) {
+    end = h.evlrStart;
+  }
+  const std::uint64_t room = (end - h.offsetToPointData) / h.recordLength;
+  if (h.pointCount > room) {
+    throw InputError(file, 0,
+                     "the header declares " + std::to_string(h.pointCount) + " points of " +
+                         std::to_string(h.recordLength) + " bytes, but the file holds only " + std::to_string(room) +
+                         " complete point records after byte " + std::to_string(h.offsetToPointData) +
+                         " (truncated file, or a wrong point count or record length)");
+  }
+}
+
+} // namespace
+
+LasHeader parseLasHeader(ByteSource& source) {
+  const std::string& file = source.name();
+  const std::uint64_t fileSize = source.size();
+  std::array<std::byte, 375> raw{};
+  const std::size_t got = source.readAt(0, raw);
+  LasHeader h = readPublicHeader(raw, got, fileSize, file);
+  checkHeaderFields(h, fileSize, file);
+  readVlrs(source, h);
+  readEvlrs(source, h, fileSize);
+  checkPointRoom(h, fileSize, file);
   return h;
 }
 
