@@ -10,6 +10,7 @@
 #include <map>
 #include <optional>
 #include <set>
+#include <span>
 #include <utility>
 
 namespace gnssray {
@@ -34,6 +35,126 @@ struct Sample {
 };
 
 std::string baseName(const std::string& path) { return std::filesystem::path(path).filename().string(); }
+
+std::int64_t intervalNs(const Sp3File& f) { return static_cast<std::int64_t>(std::llround(f.intervalS * 1e9)); }
+
+// The files' samples merged per satellite: a later file owns its own span [first epoch, last
+// epoch] for each satellite it knows (listed in its header or with records), replacing what
+// earlier files gave there. Also each file's first and last epoch (GPST ns).
+struct Merged {
+  std::map<SatId, std::vector<Sample>> series;
+  std::vector<std::int64_t> fileFirst, fileLast;
+};
+
+Merged mergeFiles(const std::vector<const Sp3File*>& used) {
+  Merged m;
+  for (std::size_t fi = 0; fi < used.size(); ++fi) {
+    const Sp3File& f = *used[fi];
+    const std::int64_t first = f.epochs.front().time.nanoseconds();
+    const std::int64_t last = f.epochs.back().time.nanoseconds();
+    m.fileFirst.push_back(first);
+    m.fileLast.push_back(last);
+    const std::int64_t stepNs = intervalNs(f);
+    std::map<SatId, std::vector<Sample>> fresh;
+    std::set<SatId> known;
+    for (const auto& s : f.header.satellites) {
+      if (systemIndex(s.system) >= 0 && s.prn < kPrnSlots) {
+        known.insert(s);
+      }
+    }
+    for (const auto& e : f.epochs) {
+      for (const auto& r : e.records) {
+        if (systemIndex(r.sat.system) < 0 || r.sat.prn >= kPrnSlots) {
+          continue;
+        }
+        known.insert(r.sat);
+        if (r.hasPosition) {
+          fresh[r.sat].push_back({e.time.nanoseconds(), r.positionM, stepNs, fi});
+        }
+      }
+    }
+    for (const auto& sat : known) {
+      auto& v = m.series[sat];
+      std::erase_if(v, [&](const Sample& s) { return s.tNs >= first && s.tNs <= last; });
+      const auto it = fresh.find(sat);
+      if (it != fresh.end()) {
+        const auto mid = v.size();
+        v.insert(v.end(), it->second.begin(), it->second.end());
+        std::inplace_merge(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(mid), v.end(),
+                           [](const Sample& a, const Sample& b) { return a.tNs < b.tNs; });
+      }
+    }
+  }
+  return m;
+}
+
+// A run continues while samples are one nominal interval apart (either file's, where two files
+// meet). Wider steps are gaps; narrower ones (irregular epochs) would make the interpolation
+// ill-conditioned, so they end the run too.
+bool breaksRun(const Sample& before, const Sample& after) {
+  const std::int64_t step = after.tNs - before.tNs;
+  const std::int64_t widest = std::max(after.stepNs, before.stepNs) + kStepToleranceNs;
+  const std::int64_t narrowest = std::min(after.stepNs, before.stepNs) - kStepToleranceNs;
+  return step > widest || step < narrowest;
+}
+
+// The common step (ns) when every sample is the same step after the previous, else 0.
+std::int64_t uniformStep(const std::vector<Sample>& v) {
+  if (v.size() < 2) {
+    return 0;
+  }
+  std::int64_t step = v[1].tNs - v[0].tNs;
+  for (std::size_t i = 2; i < v.size() && step != 0; ++i) {
+    if (v[i].tNs - v[i - 1].tNs != step) {
+      step = 0;
+    }
+  }
+  return step;
+}
+
+// "SP3 file a.sp3", or "4 SP3 files, a.sp3, b.sp3, c.sp3 (+1 more)".
+std::string describeFiles(const std::vector<const Sp3File*>& used) {
+  if (used.size() == 1) {
+    return "SP3 file " + baseName(used.front()->path);
+  }
+  const auto shown = std::span(used).first(std::min<std::size_t>(used.size(), 3));
+  std::string out = std::to_string(used.size()) + " SP3 files, " +
+                    join(shown, ", ", [](const Sp3File* f) { return baseName(f->path); });
+  if (used.size() > 3) {
+    out += " (+" + std::to_string(used.size() - 3) + " more)";
+  }
+  return out;
+}
+
+// Notes on the merge: frames that differ, and gaps between the files' spans wider than a step.
+std::vector<std::string> notesOnMerge(const std::vector<const Sp3File*>& used, const Merged& m) {
+  std::vector<std::string> notes;
+  std::set<std::string> frames;
+  for (const auto* f : used) {
+    frames.insert(f->header.coordinateFrame);
+  }
+  if (frames.size() > 1) {
+    notes.push_back("the files use different reference frames (" + join(frames) +
+                    "); their positions are merged as given (differences are centimetres)");
+  }
+  std::vector<std::size_t> byStart(used.size());
+  for (std::size_t i = 0; i < used.size(); ++i) {
+    byStart[i] = i;
+  }
+  std::sort(byStart.begin(), byStart.end(),
+            [&](std::size_t a, std::size_t b) { return m.fileFirst[a] < m.fileFirst[b]; });
+  std::int64_t reach = m.fileLast[byStart.front()];
+  for (std::size_t k = 1; k < byStart.size(); ++k) {
+    const std::size_t f = byStart[k];
+    if (m.fileFirst[f] - reach > intervalNs(*used[f]) + kStepToleranceNs) {
+      notes.push_back("no orbit data from " + formatIso8601Utc(GpsTime::fromNanoseconds(reach)) + " to " +
+                      formatIso8601Utc(GpsTime::fromNanoseconds(m.fileFirst[f])) + " (before " +
+                      baseName(used[f]->path) + "): every satellite is unavailable there");
+    }
+    reach = std::max(reach, m.fileLast[f]);
+  }
+  return notes;
+}
 
 } // namespace
 
@@ -62,76 +183,27 @@ Sp3Ephemeris::Sp3Ephemeris(const std::vector<Sp3File>& files, const Sp3Interpola
   if (used.empty()) {
     throw InputError(files.empty() ? "" : files.front().path, 0, "no SP3 epochs to build an orbit store from");
   }
-
-  // Merge per satellite: a later file owns its own span for each satellite it knows.
-  std::map<SatId, std::vector<Sample>> series;
-  std::vector<std::int64_t> fileFirst, fileLast;
-  for (std::size_t fi = 0; fi < used.size(); ++fi) {
-    const Sp3File& f = *used[fi];
-    const std::int64_t first = f.epochs.front().time.nanoseconds();
-    const std::int64_t last = f.epochs.back().time.nanoseconds();
-    fileFirst.push_back(first);
-    fileLast.push_back(last);
-    const auto stepNs = static_cast<std::int64_t>(std::llround(f.intervalS * 1e9));
-    std::map<SatId, std::vector<Sample>> fresh;
-    std::set<SatId> known;
-    for (const auto& s : f.header.satellites) {
-      if (systemIndex(s.system) >= 0 && s.prn < kPrnSlots) {
-        known.insert(s);
-      }
-    }
-    for (const auto& e : f.epochs) {
-      for (const auto& r : e.records) {
-        if (systemIndex(r.sat.system) < 0 || r.sat.prn >= kPrnSlots) {
-          continue;
-        }
-        known.insert(r.sat);
-        if (r.hasPosition) {
-          fresh[r.sat].push_back({e.time.nanoseconds(), r.positionM, stepNs, fi});
-        }
-      }
-    }
-    for (const auto& sat : known) {
-      auto& v = series[sat];
-      std::erase_if(v, [&](const Sample& s) { return s.tNs >= first && s.tNs <= last; });
-      const auto it = fresh.find(sat);
-      if (it != fresh.end()) {
-        const auto mid = v.size();
-        v.insert(v.end(), it->second.begin(), it->second.end());
-        std::inplace_merge(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(mid), v.end(),
-                           [](const Sample& a, const Sample& b) { return a.tNs < b.tNs; });
-      }
-    }
-  }
-
-  m_coverage.first = GpsTime::fromNanoseconds(*std::min_element(fileFirst.begin(), fileFirst.end()));
-  m_coverage.last = GpsTime::fromNanoseconds(*std::max_element(fileLast.begin(), fileLast.end()));
+  const Merged merged = mergeFiles(used);
+  m_coverage.first = GpsTime::fromNanoseconds(*std::min_element(merged.fileFirst.begin(), merged.fileFirst.end()));
+  m_coverage.last = GpsTime::fromNanoseconds(*std::max_element(merged.fileLast.begin(), merged.fileLast.end()));
   m_frameEpoch = m_coverage.first;
 
   m_lookup.assign(kKnownSystems.size() * kPrnSlots, -1);
-  for (auto& [sat, v] : series) {
+  for (const auto& [sat, v] : merged.series) {
     if (v.empty()) {
       continue;
     }
     Series s;
     s.sat = sat;
     s.begin = static_cast<std::uint32_t>(m_timesNs.size());
-    s.slideAtStart = v.front().tNs == fileFirst[v.front().file];
-    s.slideAtEnd = v.back().tNs == fileLast[v.back().file];
+    s.slideAtStart = v.front().tNs == merged.fileFirst[v.front().file];
+    s.slideAtEnd = v.back().tNs == merged.fileLast[v.back().file];
     std::uint32_t segmentBegin = s.begin;
     for (std::size_t i = 0; i < v.size(); ++i) {
       const auto idx = static_cast<std::uint32_t>(m_timesNs.size());
-      if (i > 0) {
-        // A run continues while samples are one nominal interval apart (either file's, where
-        // two files meet). Wider steps are gaps; narrower ones (irregular epochs) would make
-        // the interpolation ill-conditioned, so they end the run too.
-        const std::int64_t step = v[i].tNs - v[i - 1].tNs;
-        const std::int64_t widest = std::max(v[i].stepNs, v[i - 1].stepNs) + kStepToleranceNs;
-        const std::int64_t narrowest = std::min(v[i].stepNs, v[i - 1].stepNs) - kStepToleranceNs;
-        if (step > widest || step < narrowest) {
-          buildReference(segmentBegin, idx);
-          segmentBegin = idx;
-        }
+      if (i > 0 && breaksRun(v[i - 1], v[i])) {
+        buildReference(segmentBegin, idx);
+        segmentBegin = idx;
       }
       m_timesNs.push_back(v[i].tNs);
       // Into the frame of m_frameEpoch; see the header for why this equals rotating every sample
@@ -142,55 +214,13 @@ Sp3Ephemeris::Sp3Ephemeris(const std::vector<Sp3File>& files, const Sp3Interpola
     }
     s.end = static_cast<std::uint32_t>(m_timesNs.size());
     buildReference(segmentBegin, s.end);
-    if (v.size() >= 2) {
-      s.uniformStepNs = v[1].tNs - v[0].tNs;
-      for (std::size_t i = 2; i < v.size() && s.uniformStepNs != 0; ++i) {
-        if (v[i].tNs - v[i - 1].tNs != s.uniformStepNs) {
-          s.uniformStepNs = 0;
-        }
-      }
-    }
+    s.uniformStepNs = uniformStep(v);
     m_lookup[static_cast<std::size_t>(systemIndex(sat.system) * kPrnSlots + sat.prn)] =
         static_cast<std::int32_t>(m_series.size());
     m_series.push_back(s);
   }
-
-  // Description and merge notes.
-  if (used.size() == 1) {
-    m_description = "SP3 file " + baseName(used.front()->path);
-  } else {
-    m_description = std::to_string(used.size()) + " SP3 files, ";
-    for (std::size_t i = 0; i < used.size() && i < 3; ++i) {
-      m_description += (i ? ", " : "") + baseName(used[i]->path);
-    }
-    if (used.size() > 3) {
-      m_description += " (+" + std::to_string(used.size() - 3) + " more)";
-    }
-  }
-  std::set<std::string> frames;
-  for (const auto* f : used) {
-    frames.insert(f->header.coordinateFrame);
-  }
-  if (frames.size() > 1) {
-    m_notes.push_back("the files use different reference frames (" + join(frames) +
-                      "); their positions are merged as given (differences are centimetres)");
-  }
-  std::vector<std::size_t> byStart(used.size());
-  for (std::size_t i = 0; i < used.size(); ++i) {
-    byStart[i] = i;
-  }
-  std::sort(byStart.begin(), byStart.end(), [&](std::size_t a, std::size_t b) { return fileFirst[a] < fileFirst[b]; });
-  std::int64_t reach = fileLast[byStart.front()];
-  for (std::size_t k = 1; k < byStart.size(); ++k) {
-    const std::size_t f = byStart[k];
-    const auto stepNs = static_cast<std::int64_t>(std::llround(used[f]->intervalS * 1e9));
-    if (fileFirst[f] - reach > stepNs + kStepToleranceNs) {
-      m_notes.push_back("no orbit data from " + formatIso8601Utc(GpsTime::fromNanoseconds(reach)) + " to " +
-                        formatIso8601Utc(GpsTime::fromNanoseconds(fileFirst[f])) + " (before " +
-                        baseName(used[f]->path) + "): every satellite is unavailable there");
-    }
-    reach = std::max(reach, fileLast[f]);
-  }
+  m_description = describeFiles(used);
+  m_notes = notesOnMerge(used, merged);
 }
 
 int Sp3Ephemeris::seriesIndex(const SatId& sat) const {
