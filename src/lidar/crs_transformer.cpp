@@ -229,6 +229,47 @@ struct CrsTransformer::Impl {
   void buildProj(const CloudInfo& info, const std::string& def, const std::string& sourceName,
                  const CrsOptions& options);
 
+  /// Where errors about the source CRS point: the file (empty for --crs) and how to name the CRS.
+  struct Blame {
+    std::string file;
+    std::string label;
+  };
+
+  /// The source CRS as given, and its horizontal and vertical parts unwrapped from BoundCRS for
+  /// analysis (vertical: null when the CRS has none).
+  struct SourceCrs {
+    PjPtr crs;
+    PjPtr base;
+    PjPtr horizontal;
+    PjPtr vertical;
+    PjPtr horizontalBare;
+    PjPtr verticalBare;
+    bool projected = false;
+    bool geographic2d = false;
+    bool geographic3d = false;
+    bool geocentric = false;
+    std::string name;
+  };
+
+  /// How heights are read: the operation to EPSG:4979 and metres per z unit of its source.
+  struct HeightPlan {
+    HeightMode mode = HeightMode::Ellipsoidal;
+    std::optional<Chosen> chosen;
+    std::string text;
+    double sourceZUnitM = 1.0;
+  };
+
+  SourceCrs parseSourceCrs(const std::string& def, const Blame& blame);
+  /// Sets xyFactor from GeoTIFF unit keys; returns metres per z unit in the file. `vUnitM` gets
+  /// the vertical CRS's unit (m), 0 without one.
+  double fileZUnit(const SourceCrs& src, const CloudInfo& info, bool geotiff, const Blame& blame, double& vUnitM);
+  HeightPlan ellipsoidalHeights(const SourceCrs& src, const PJ* target, const std::optional<std::array<double, 4>>& aoi,
+                                const Blame& blame);
+  HeightPlan orthometricHeights(const SourceCrs& src, const PJ* target, const std::optional<std::array<double, 4>>& aoi,
+                                double vUnitM, bool forced);
+  void describeProj(const std::string& crsName, const std::string& sourceName, double fileZUnitM,
+                    const std::string& heightText, const Chosen& chosen);
+
   Worker acquire() {
     {
       std::lock_guard lock(poolMutex);
@@ -323,183 +364,159 @@ void CrsTransformer::Impl::buildEnu(const std::string& def, const CrsOptions& op
                 formatFixed(*lon, 7) + ", origin " + heightText;
 }
 
-void CrsTransformer::Impl::buildProj(const CloudInfo& info, const std::string& def, const std::string& sourceName,
-                                     const CrsOptions& options) {
-  const bool fromFile = options.crsOverride.empty();
-  const std::string errFile = fromFile ? file : "";
-  const std::string label =
-      fromFile ? "the file's CRS (" + sourceName + ", '" + shortened(def) + "')" : "CRS '" + shortened(def) + "'";
-
+CrsTransformer::Impl::SourceCrs CrsTransformer::Impl::parseSourceCrs(const std::string& def, const Blame& blame) {
+  SourceCrs src;
   std::string text = def;
   if (text.find("+proj=") != std::string::npos && text.find("+type=crs") == std::string::npos) {
     text += " +type=crs";
   }
-  PjPtr crs = create(text);
-  if (!crs) {
-    throw InputError(errFile, 0,
-                     label + " is not a CRS PROJ knows (" + projMessage() +
+  src.crs = create(text);
+  if (!src.crs) {
+    throw InputError(blame.file, 0,
+                     blame.label + " is not a CRS PROJ knows (" + projMessage() +
                          "); expected an EPSG code such as EPSG:2154, WKT, PROJJSON or a PROJ string");
   }
-  if (!proj_is_crs(crs.get())) {
-    throw InputError(errFile, 0, label + " is not a coordinate reference system");
+  if (!proj_is_crs(src.crs.get())) {
+    throw InputError(blame.file, 0, blame.label + " is not a coordinate reference system");
   }
-
-  // Horizontal and vertical parts, unwrapped from BoundCRS for analysis.
-  PjPtr base = unbound(crs.get());
-  PjPtr horizontal;
-  PjPtr vertical;
-  if (proj_get_type(base.get()) == PJ_TYPE_COMPOUND_CRS) {
-    PjPtr h(proj_crs_get_sub_crs(ctx.get(), base.get(), 0));
-    PjPtr v(proj_crs_get_sub_crs(ctx.get(), base.get(), 1));
+  src.base = unbound(src.crs.get());
+  if (proj_get_type(src.base.get()) == PJ_TYPE_COMPOUND_CRS) {
+    PjPtr h(proj_crs_get_sub_crs(ctx.get(), src.base.get(), 0));
+    PjPtr v(proj_crs_get_sub_crs(ctx.get(), src.base.get(), 1));
     if (!h || !v) {
-      throw InputError(errFile, 0, label + " is a compound CRS PROJ cannot split into horizontal and vertical parts");
+      throw InputError(blame.file, 0,
+                       blame.label + " is a compound CRS PROJ cannot split into horizontal and vertical parts");
     }
-    horizontal = std::move(h);
-    vertical = std::move(v);
+    src.horizontal = std::move(h);
+    src.vertical = std::move(v);
   } else {
-    horizontal = PjPtr(proj_clone(ctx.get(), base.get()));
+    src.horizontal = PjPtr(proj_clone(ctx.get(), src.base.get()));
   }
-  PjPtr horizontalBare = unbound(horizontal.get());
-  PjPtr verticalBare = vertical ? unbound(vertical.get()) : nullptr;
-  const PJ_TYPE hType = proj_get_type(horizontalBare.get());
-  const bool projected = hType == PJ_TYPE_PROJECTED_CRS;
-  const bool geographic2d = hType == PJ_TYPE_GEOGRAPHIC_2D_CRS;
-  const bool geographic3d = hType == PJ_TYPE_GEOGRAPHIC_3D_CRS;
-  const bool geocentric = hType == PJ_TYPE_GEOCENTRIC_CRS;
-  if (!projected && !geographic2d && !geographic3d && !geocentric) {
-    throw InputError(errFile, 0,
-                     label + " is a " + typeName(hType) +
+  src.horizontalBare = unbound(src.horizontal.get());
+  src.verticalBare = src.vertical ? unbound(src.vertical.get()) : nullptr;
+  const PJ_TYPE hType = proj_get_type(src.horizontalBare.get());
+  src.projected = hType == PJ_TYPE_PROJECTED_CRS;
+  src.geographic2d = hType == PJ_TYPE_GEOGRAPHIC_2D_CRS;
+  src.geographic3d = hType == PJ_TYPE_GEOGRAPHIC_3D_CRS;
+  src.geocentric = hType == PJ_TYPE_GEOCENTRIC_CRS;
+  if (!src.projected && !src.geographic2d && !src.geographic3d && !src.geocentric) {
+    throw InputError(blame.file, 0,
+                     blame.label + " is a " + typeName(hType) +
                          " CRS; gnssray needs a projected, geographic or geocentric CRS (or --crs enu:LAT,LON,H for a "
                          "local frame)");
   }
-  if (vertical && proj_get_type(verticalBare.get()) != PJ_TYPE_VERTICAL_CRS) {
-    throw InputError(errFile, 0, label + ": the second part of the compound CRS is not a vertical CRS");
+  if (src.vertical && proj_get_type(src.verticalBare.get()) != PJ_TYPE_VERTICAL_CRS) {
+    throw InputError(blame.file, 0, blame.label + ": the second part of the compound CRS is not a vertical CRS");
   }
-  const char* crsNameRaw = proj_get_name(base.get());
-  const std::string crsName = crsNameRaw != nullptr ? crsNameRaw : def;
+  const char* crsNameRaw = proj_get_name(src.base.get());
+  src.name = crsNameRaw != nullptr ? crsNameRaw : def;
+  return src;
+}
 
-  // Units. Horizontal: the CRS's own; GeoTIFF unit keys override it (x, y pre-scaled).
-  const bool geotiff = fromFile && info.crsSource == "GeoTIFF keys";
-  const double hUnitM = projected ? axisUnit(horizontalBare.get(), 0) : 1.0;
-  if (projected && !(hUnitM > 0.0)) {
-    throw InputError(errFile, 0, label + ": cannot determine the linear unit of its axes");
+double CrsTransformer::Impl::fileZUnit(const SourceCrs& src, const CloudInfo& info, bool geotiff, const Blame& blame,
+                                       double& vUnitM) {
+  // Horizontal: the CRS's own unit; GeoTIFF unit keys override it (x, y pre-scaled).
+  const double hUnitM = src.projected ? axisUnit(src.horizontalBare.get(), 0) : 1.0;
+  if (src.projected && !(hUnitM > 0.0)) {
+    throw InputError(blame.file, 0, blame.label + ": cannot determine the linear unit of its axes");
   }
   // Declared units in metres per unit, 0 when not declared.
   const double declaredH =
       geotiff ? unitCodeToMetre(info.horizontalUnitCode, file, "ProjLinearUnitsGeoKey (3076)").value_or(0.0) : 0.0;
   const double declaredV =
       geotiff ? unitCodeToMetre(info.verticalUnitCode, file, "VerticalUnitsGeoKey (4099)").value_or(0.0) : 0.0;
-  if (projected && declaredH > 0.0 && std::abs(declaredH - hUnitM) > 1e-12) {
+  if (src.projected && declaredH > 0.0 && std::abs(declaredH - hUnitM) > 1e-12) {
     xyFactor = declaredH / hUnitM;
     warnings.push_back("GeoTIFF key ProjLinearUnitsGeoKey declares x, y in " + formatFixed(declaredH, 9) +
-                       " m units while " + crsName + " uses " + formatFixed(hUnitM, 9) +
+                       " m units while " + src.name + " uses " + formatFixed(hUnitM, 9) +
                        " m; the declared unit is applied");
   }
-  const double vUnitM = verticalBare ? axisUnit(verticalBare.get(), 0) : 0.0;
-  if (verticalBare && !(vUnitM > 0.0)) {
-    throw InputError(errFile, 0, label + ": cannot determine the unit of its vertical axis");
+  vUnitM = src.verticalBare ? axisUnit(src.verticalBare.get(), 0) : 0.0;
+  if (src.verticalBare && !(vUnitM > 0.0)) {
+    throw InputError(blame.file, 0, blame.label + ": cannot determine the unit of its vertical axis");
   }
-  // Metres per z unit in the file.
-  double fileZUnitM = 1.0;
   if (declaredV > 0.0) {
-    fileZUnitM = declaredV;
-  } else if (verticalBare) {
-    fileZUnitM = vUnitM;
-  } else if (projected) {
-    fileZUnitM = declaredH > 0.0 ? declaredH : hUnitM; // LAS convention: z in the horizontal unit
-  } else if (geographic3d) {
-    fileZUnitM = axisUnit(horizontalBare.get(), 2);
+    return declaredV;
   }
-
-  PjPtr target = epsg(4979);
-  if (!target) {
-    throw ProcessingError("PROJ does not know EPSG:4979 (WGS 84 geographic 3D): " + projMessage() +
-                          "; is proj.db installed?");
+  if (src.verticalBare) {
+    return vUnitM;
   }
-  const auto aoi = (projected || geographic2d || geographic3d) ? areaOfInterest(horizontal.get(), info) : std::nullopt;
-
-  // Which heights.
-  HeightMode mode = options.heights;
-  if (mode == HeightMode::Auto) {
-    mode = (vertical || projected) ? HeightMode::Orthometric : HeightMode::Ellipsoidal;
+  if (src.projected) {
+    return declaredH > 0.0 ? declaredH : hUnitM; // LAS convention: z in the horizontal unit
   }
-  std::string heightText;
-  std::optional<Chosen> chosen;
-  double sourceZUnitM = 1.0;
+  if (src.geographic3d) {
+    return axisUnit(src.horizontalBare.get(), 2);
+  }
+  return 1.0;
+}
 
-  if (geocentric) {
-    chosen = chooseOperation(crs.get(), target.get(), std::nullopt);
-    mode = HeightMode::Ellipsoidal;
-    heightText = "geocentric coordinates (no heights to interpret)";
-    fileZUnitM = sourceZUnitM = 1.0;
-  } else if (mode == HeightMode::Ellipsoidal) {
-    PjPtr src = geographic3d ? PjPtr(proj_clone(ctx.get(), horizontal.get()))
-                             : PjPtr(proj_crs_promote_to_3D(ctx.get(), nullptr, horizontal.get()));
-    if (!src) {
-      throw InputError(errFile, 0,
-                       label + ": PROJ cannot make a 3D CRS of it for ellipsoidal heights (" + projMessage() + ")");
+CrsTransformer::Impl::HeightPlan
+CrsTransformer::Impl::ellipsoidalHeights(const SourceCrs& src, const PJ* target,
+                                         const std::optional<std::array<double, 4>>& aoi, const Blame& blame) {
+  HeightPlan plan;
+  plan.mode = HeightMode::Ellipsoidal;
+  PjPtr src3d = src.geographic3d ? PjPtr(proj_clone(ctx.get(), src.horizontal.get()))
+                                 : PjPtr(proj_crs_promote_to_3D(ctx.get(), nullptr, src.horizontal.get()));
+  if (!src3d) {
+    throw InputError(blame.file, 0,
+                     blame.label + ": PROJ cannot make a 3D CRS of it for ellipsoidal heights (" + projMessage() + ")");
+  }
+  plan.sourceZUnitM = axisUnit(src3d.get(), 2);
+  if (!(plan.sourceZUnitM > 0.0)) {
+    plan.sourceZUnitM = 1.0;
+  }
+  plan.chosen = chooseOperation(src3d.get(), target, aoi);
+  plan.text = "ellipsoidal (z above the ellipsoid of the CRS's datum)";
+  return plan;
+}
+
+CrsTransformer::Impl::HeightPlan
+CrsTransformer::Impl::orthometricHeights(const SourceCrs& src, const PJ* target,
+                                         const std::optional<std::array<double, 4>>& aoi, double vUnitM, bool forced) {
+  HeightPlan plan;
+  plan.mode = HeightMode::Orthometric;
+  if (src.vertical) {
+    plan.chosen = chooseOperation(src.crs.get(), target, aoi);
+    const char* vNameRaw = proj_get_name(src.verticalBare.get());
+    const std::string vName = vNameRaw != nullptr ? vNameRaw : "the vertical CRS";
+    if (plan.chosen && !plan.chosen->verticalBallpark) {
+      plan.sourceZUnitM = vUnitM;
+      plan.text = "orthometric (" + vName + ", through PROJ's geoid model for it)";
+      return plan;
     }
-    sourceZUnitM = axisUnit(src.get(), 2);
-    if (!(sourceZUnitM > 0.0)) {
-      sourceZUnitM = 1.0;
-    }
-    chosen = chooseOperation(src.get(), target.get(), aoi);
-    heightText = "ellipsoidal (z above the ellipsoid of the CRS's datum)";
-  } else {
-    bool useEgm96 = true;
-    if (vertical) {
-      chosen = chooseOperation(crs.get(), target.get(), aoi);
-      const char* vNameRaw = proj_get_name(verticalBare.get());
-      const std::string vName = vNameRaw != nullptr ? vNameRaw : "the vertical CRS";
-      if (chosen && !chosen->verticalBallpark) {
-        useEgm96 = false;
-        sourceZUnitM = vUnitM;
-        heightText = "orthometric (" + vName + ", through PROJ's geoid model for it)";
-      } else {
-        warnings.push_back("PROJ has no installed geoid model for " + vName +
-                           ": its only transformation is a ballpark one that would take the heights as ellipsoidal; "
-                           "heights are converted with the EGM96 geoid instead (egm96_15.gtx; typical error about "
-                           "1 m, several metres in mountains)");
-      }
-    } else if (options.heights == HeightMode::Orthometric || projected) {
-      warnings.push_back(crsName +
-                         " has no vertical datum: z is taken as an orthometric height and converted with the EGM96 "
-                         "geoid (egm96_15.gtx; typical error about 1 m against the national geoid, several metres in "
-                         "mountains). Use ellipsoidal heights if z is above the ellipsoid, or a compound CRS with the "
-                         "survey's vertical datum (e.g. EPSG:2154+5720)");
-    }
-    if (useEgm96) {
-      PjPtr h2d = geographic3d ? PjPtr(proj_crs_demote_to_2D(ctx.get(), nullptr, horizontal.get()))
-                               : PjPtr(proj_clone(ctx.get(), horizontal.get()));
-      PjPtr egm = epsg(kEgm96HeightCode);
-      PjPtr compound(
-          h2d && egm ? proj_create_compound_crs(ctx.get(), (crsName + " + EGM96 height").c_str(), h2d.get(), egm.get())
+    warnings.push_back("PROJ has no installed geoid model for " + vName +
+                       ": its only transformation is a ballpark one that would take the heights as ellipsoidal; "
+                       "heights are converted with the EGM96 geoid instead (egm96_15.gtx; typical error about "
+                       "1 m, several metres in mountains)");
+  } else if (forced || src.projected) {
+    warnings.push_back(src.name +
+                       " has no vertical datum: z is taken as an orthometric height and converted with the EGM96 "
+                       "geoid (egm96_15.gtx; typical error about 1 m against the national geoid, several metres in "
+                       "mountains). Use ellipsoidal heights if z is above the ellipsoid, or a compound CRS with the "
+                       "survey's vertical datum (e.g. EPSG:2154+5720)");
+  }
+  PjPtr h2d = src.geographic3d ? PjPtr(proj_crs_demote_to_2D(ctx.get(), nullptr, src.horizontal.get()))
+                               : PjPtr(proj_clone(ctx.get(), src.horizontal.get()));
+  PjPtr egm = epsg(kEgm96HeightCode);
+  PjPtr compound(h2d && egm
+                     ? proj_create_compound_crs(ctx.get(), (src.name + " + EGM96 height").c_str(), h2d.get(), egm.get())
                      : nullptr);
-      if (!compound) {
-        throw ProcessingError("PROJ cannot combine " + crsName + " with EGM96 height: " + projMessage());
-      }
-      chosen = chooseOperation(compound.get(), target.get(), aoi);
-      if (!chosen || chosen->verticalBallpark) {
-        throw ProcessingError(
-            "the EGM96 geoid grid (egm96_15.gtx or us_nga_egm96_15.tif, Debian package proj-data) is not available to "
-            "PROJ, so orthometric heights cannot be converted; install it, or read the heights as ellipsoidal");
-      }
-      sourceZUnitM = 1.0;
-      heightText = "orthometric, converted with the EGM96 geoid (fallback)";
-    }
+  if (!compound) {
+    throw ProcessingError("PROJ cannot combine " + src.name + " with EGM96 height: " + projMessage());
   }
-  if (!chosen) {
-    throw InputError(errFile, 0, label + ": PROJ finds no transformation from it to WGS 84 (" + projMessage() + ")");
+  plan.chosen = chooseOperation(compound.get(), target, aoi);
+  if (!plan.chosen || plan.chosen->verticalBallpark) {
+    throw ProcessingError(
+        "the EGM96 geoid grid (egm96_15.gtx or us_nga_egm96_15.tif, Debian package proj-data) is not available to "
+        "PROJ, so orthometric heights cannot be converted; install it, or read the heights as ellipsoidal");
   }
-  if (chosen->horizontalBallpark) {
-    warnings.push_back("PROJ knows no datum transformation from " + crsName +
-                       " to WGS 84 with its installed grids; a ballpark (null) datum shift is used, which can be off "
-                       "by a few metres");
-  }
-  zFactor = fileZUnitM / sourceZUnitM;
-  heights = mode;
-  op = std::move(chosen->op);
+  plan.sourceZUnitM = 1.0;
+  plan.text = "orthometric, converted with the EGM96 geoid (fallback)";
+  return plan;
+}
 
+void CrsTransformer::Impl::describeProj(const std::string& crsName, const std::string& sourceName, double fileZUnitM,
+                                        const std::string& heightText, const Chosen& chosen) {
   description = "source CRS: " + crsName + " (" + sourceName + ")";
   if (xyFactor != 1.0) {
     description += "; x, y scaled by " + formatFixed(xyFactor, 9) + " to the CRS unit";
@@ -507,10 +524,56 @@ void CrsTransformer::Impl::buildProj(const CloudInfo& info, const std::string& d
   if (zFactor != 1.0) {
     description += "; z scaled by " + formatFixed(zFactor, 9) + " (" + formatFixed(fileZUnitM, 9) + " m per file unit)";
   }
-  description += "; heights: " + heightText + "; operation: " + chosen->name;
-  if (chosen->accuracyM >= 0.0) {
-    description += " (accuracy " + formatFixed(chosen->accuracyM, 2) + " m)";
+  description += "; heights: " + heightText + "; operation: " + chosen.name;
+  if (chosen.accuracyM >= 0.0) {
+    description += " (accuracy " + formatFixed(chosen.accuracyM, 2) + " m)";
   }
+}
+
+void CrsTransformer::Impl::buildProj(const CloudInfo& info, const std::string& def, const std::string& sourceName,
+                                     const CrsOptions& options) {
+  const bool fromFile = options.crsOverride.empty();
+  const Blame blame{fromFile ? file : "", fromFile ? "the file's CRS (" + sourceName + ", '" + shortened(def) + "')"
+                                                   : "CRS '" + shortened(def) + "'"};
+  const SourceCrs src = parseSourceCrs(def, blame);
+  double vUnitM = 0.0;
+  double fileZUnitM = fileZUnit(src, info, fromFile && info.crsSource == "GeoTIFF keys", blame, vUnitM);
+
+  PjPtr target = epsg(4979);
+  if (!target) {
+    throw ProcessingError("PROJ does not know EPSG:4979 (WGS 84 geographic 3D): " + projMessage() +
+                          "; is proj.db installed?");
+  }
+  const auto aoi = (src.projected || src.geographic2d || src.geographic3d) ? areaOfInterest(src.horizontal.get(), info)
+                                                                           : std::nullopt;
+  HeightMode mode = options.heights;
+  if (mode == HeightMode::Auto) {
+    mode = (src.vertical || src.projected) ? HeightMode::Orthometric : HeightMode::Ellipsoidal;
+  }
+  HeightPlan plan;
+  if (src.geocentric) {
+    plan.chosen = chooseOperation(src.crs.get(), target.get(), std::nullopt);
+    plan.mode = HeightMode::Ellipsoidal;
+    plan.text = "geocentric coordinates (no heights to interpret)";
+    fileZUnitM = plan.sourceZUnitM = 1.0;
+  } else if (mode == HeightMode::Ellipsoidal) {
+    plan = ellipsoidalHeights(src, target.get(), aoi, blame);
+  } else {
+    plan = orthometricHeights(src, target.get(), aoi, vUnitM, options.heights == HeightMode::Orthometric);
+  }
+  if (!plan.chosen) {
+    throw InputError(blame.file, 0,
+                     blame.label + ": PROJ finds no transformation from it to WGS 84 (" + projMessage() + ")");
+  }
+  if (plan.chosen->horizontalBallpark) {
+    warnings.push_back("PROJ knows no datum transformation from " + src.name +
+                       " to WGS 84 with its installed grids; a ballpark (null) datum shift is used, which can be off "
+                       "by a few metres");
+  }
+  zFactor = fileZUnitM / plan.sourceZUnitM;
+  heights = plan.mode;
+  op = std::move(plan.chosen->op);
+  describeProj(src.name, sourceName, fileZUnitM, plan.text, *plan.chosen);
 }
 
 CrsTransformer::CrsTransformer(const CloudInfo& info, const CrsOptions& options) : m_impl(std::make_unique<Impl>()) {
