@@ -2,6 +2,8 @@
 #include "gnssray/core/io.hpp"
 #include "gnssray/core/text.hpp"
 
+#include "support/temp_dir.hpp"
+
 #include <gtest/gtest.h>
 
 #include <clocale>
@@ -43,10 +45,9 @@ TEST(Text, FormatFixedNoNegativeZero) {
 }
 
 TEST(Io, AtomicFileLeavesNothingOnFailure) {
-  const auto dir = std::filesystem::temp_directory_path() / "gnssray_atomic_test";
-  std::filesystem::create_directories(dir);
+  const test::TempDir tmp;
+  const auto& dir = tmp.path();
   const auto target = dir / "out.txt";
-  std::filesystem::remove(target);
   {
     AtomicFile f(target);
     f.stream() << "partial";

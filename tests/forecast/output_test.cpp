@@ -5,6 +5,8 @@
 #include "gnssray/core/text.hpp"
 #include "gnssray/forecast/output.hpp"
 
+#include "support/temp_dir.hpp"
+
 #include <gtest/gtest.h>
 
 #include <filesystem>
@@ -119,8 +121,8 @@ TEST(ForecastOutput, GeoJsonParsesBack) {
 }
 
 TEST(ForecastOutput, FilesWrittenTogether) {
-  const auto dir = std::filesystem::temp_directory_path() / "gnssray_forecast_out";
-  std::filesystem::remove_all(dir);
+  const test::TempDir tmp;
+  const auto dir = tmp.path() / "out"; // not there yet: the writer makes it
   writeForecastOutputs(sampleResult(), dir);
   for (const char* f : {"forecast.csv", "summary.csv", "forecast.geojson", "forecast.kml", "forecast.html"}) {
     EXPECT_TRUE(std::filesystem::exists(dir / f)) << f;

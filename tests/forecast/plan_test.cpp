@@ -3,7 +3,9 @@
 #include "gnssray/core/error.hpp"
 #include "gnssray/forecast/plan.hpp"
 
+#include "support/temp_dir.hpp"
 #include <GeographicLib/Geodesic.hpp>
+
 #include <gtest/gtest.h>
 
 #include <filesystem>
@@ -12,13 +14,6 @@
 using namespace gnssray;
 
 namespace {
-std::filesystem::path writeTemp(const std::string& name, const std::string& content) {
-  const auto dir = std::filesystem::temp_directory_path() / "gnssray_plan_test";
-  std::filesystem::create_directories(dir);
-  const auto p = dir / name;
-  std::ofstream(p) << content;
-  return p;
-}
 double distanceM(const Waypoint& a, const Waypoint& b) {
   double d = 0;
   GeographicLib::Geodesic::WGS84().Inverse(a.latDeg, a.lonDeg, b.latDeg, b.lonDeg, d);
@@ -27,7 +22,8 @@ double distanceM(const Waypoint& a, const Waypoint& b) {
 } // namespace
 
 TEST(Plan, CsvWithAndWithoutHeader) {
-  auto p = loadPlan(writeTemp("a.csv", "# NASA-like path\n37.1,-76.3,10,start\n37.2,-76.4\n37.3,-76.5,tower\n"));
+  const test::TempDir tmp;
+  auto p = loadPlan(tmp.write("a.csv", "# NASA-like path\n37.1,-76.3,10,start\n37.2,-76.4\n37.3,-76.5,tower\n"));
   ASSERT_EQ(p.waypoints.size(), 3U);
   EXPECT_EQ(p.waypoints[0].name, "start");
   EXPECT_EQ(p.waypoints[0].altM, 10.0);
@@ -35,39 +31,41 @@ TEST(Plan, CsvWithAndWithoutHeader) {
   EXPECT_FALSE(p.waypoints[1].altM);
   EXPECT_EQ(p.waypoints[2].name, "tower");
   EXPECT_TRUE(p.ordered);
-  p = loadPlan(writeTemp("b.csv", "name,lon,lat,alt\nA,-76.3,37.1,5\nB,-76.4,37.2,\n"));
+  p = loadPlan(tmp.write("b.csv", "name,lon,lat,alt\nA,-76.3,37.1,5\nB,-76.4,37.2,\n"));
   ASSERT_EQ(p.waypoints.size(), 2U);
   EXPECT_DOUBLE_EQ(p.waypoints[0].latDeg, 37.1);
   EXPECT_DOUBLE_EQ(p.waypoints[0].lonDeg, -76.3);
   EXPECT_EQ(p.waypoints[1].name, "B");
   try {
-    loadPlan(writeTemp("c.csv", "lat,lon\n37.1,-76.3\n37.x,-76\n"));
+    loadPlan(tmp.write("c.csv", "lat,lon\n37.1,-76.3\n37.x,-76\n"));
     FAIL();
   } catch (const InputError& e) {
     EXPECT_EQ(e.line(), 3U);
   }
-  EXPECT_THROW(loadPlan(writeTemp("d.csv", "lat,lon\n95,0\n")), InputError);
-  EXPECT_THROW(loadPlan(writeTemp("e.csv", "x,y\n1,2\n")), InputError);
-  EXPECT_THROW(loadPlan(writeTemp("f.csv", "# nothing\n")), InputError);
-  EXPECT_THROW(loadPlan(writeTemp("g.gpx", "")), InputError);
+  EXPECT_THROW(loadPlan(tmp.write("d.csv", "lat,lon\n95,0\n")), InputError);
+  EXPECT_THROW(loadPlan(tmp.write("e.csv", "x,y\n1,2\n")), InputError);
+  EXPECT_THROW(loadPlan(tmp.write("f.csv", "# nothing\n")), InputError);
+  EXPECT_THROW(loadPlan(tmp.write("g.gpx", "")), InputError);
 }
 
 TEST(Plan, GeoJsonPointsAndLines) {
-  const auto p = loadPlan(writeTemp("a.geojson", R"({"type":"FeatureCollection","features":[
+  const test::TempDir tmp;
+  const auto p = loadPlan(tmp.write("a.geojson", R"({"type":"FeatureCollection","features":[
     {"type":"Feature","properties":{"name":"pad"},"geometry":{"type":"Point","coordinates":[-76.3,37.1,2.5]}},
     {"type":"Feature","properties":{},"geometry":{"type":"LineString","coordinates":[[-76.31,37.11],[-76.32,37.12]]}}]})"));
   ASSERT_EQ(p.waypoints.size(), 3U);
   EXPECT_EQ(p.waypoints[0].name, "pad");
   EXPECT_EQ(p.waypoints[0].altM, 2.5);
   EXPECT_DOUBLE_EQ(p.waypoints[2].latDeg, 37.12);
-  EXPECT_THROW(loadPlan(writeTemp("b.geojson", R"({"type":"Feature","geometry":{"type":"Polygon","coordinates":[]}})")),
+  EXPECT_THROW(loadPlan(tmp.write("b.geojson", R"({"type":"Feature","geometry":{"type":"Polygon","coordinates":[]}})")),
                InputError);
-  EXPECT_THROW(loadPlan(writeTemp("c.geojson", R"({"type":"Feature","geometry":{"type":"Point","coordinates":[1]}})")),
+  EXPECT_THROW(loadPlan(tmp.write("c.geojson", R"({"type":"Feature","geometry":{"type":"Point","coordinates":[1]}})")),
                InputError);
 }
 
 TEST(Plan, KmlPlacemarks) {
-  const auto p = loadPlan(writeTemp("a.kml", R"(<?xml version="1.0"?>
+  const test::TempDir tmp;
+  const auto p = loadPlan(tmp.write("a.kml", R"(<?xml version="1.0"?>
 <kml xmlns="http://www.opengis.net/kml/2.2"><Document>
 <Placemark><name>Tower</name><Point><coordinates>-76.3,37.1,12</coordinates></Point></Placemark>
 <Placemark><name>Route</name><LineString><coordinates>
@@ -81,12 +79,12 @@ TEST(Plan, KmlPlacemarks) {
   EXPECT_EQ(p.waypoints[3].name, "Route-3");
   EXPECT_DOUBLE_EQ(p.waypoints[3].lonDeg, -76.33);
   // Namespace-prefixed elements read the same.
-  const auto q = loadPlan(writeTemp("b.kml", "<kml:kml><kml:Placemark><kml:Point><kml:coordinates>1,2</kml:coordinates>"
+  const auto q = loadPlan(tmp.write("b.kml", "<kml:kml><kml:Placemark><kml:Point><kml:coordinates>1,2</kml:coordinates>"
                                              "</kml:Point></kml:Placemark></kml:kml>"));
   ASSERT_EQ(q.waypoints.size(), 1U);
   EXPECT_DOUBLE_EQ(q.waypoints[0].latDeg, 2.0);
-  EXPECT_THROW(loadPlan(writeTemp("c.kml", "<kml></kml>")), InputError);
-  EXPECT_THROW(loadPlan(writeTemp("d.kml", "<Placemark><Point><coordinates>x,y</coordinates></Point></Placemark>")),
+  EXPECT_THROW(loadPlan(tmp.write("c.kml", "<kml></kml>")), InputError);
+  EXPECT_THROW(loadPlan(tmp.write("d.kml", "<Placemark><Point><coordinates>x,y</coordinates></Point></Placemark>")),
                InputError);
 }
 

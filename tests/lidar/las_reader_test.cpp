@@ -61,7 +61,8 @@ std::string openError(const std::filesystem::path& path) {
 } // namespace
 
 TEST(LasReader, EveryFormatEveryVersionEveryField) {
-  const auto dir = tempDir("formats");
+  const test::TempDir scratch;
+  const auto& dir = scratch.path();
   for (int minor = 0; minor <= 4; ++minor) {
     for (int format = 0; format <= 10; ++format) {
       for (int extra : {0, 5}) {
@@ -100,7 +101,8 @@ TEST(LasReader, EveryFormatEveryVersionEveryField) {
 TEST(LasReader, ChunkedReadsAcrossInternalBlocks) {
   // 70,000 records of 34 bytes span three of the reader's 1 MiB blocks; reading in odd-sized
   // chunks must return each point once, in order.
-  const auto dir = tempDir("chunks");
+  const test::TempDir scratch;
+  const auto& dir = scratch.path();
   LasSpec spec;
   spec.pointFormat = 3;
   const auto pts = makePoints(3, 70000, 7);
@@ -118,7 +120,8 @@ TEST(LasReader, ChunkedReadsAcrossInternalBlocks) {
 }
 
 TEST(LasReader, Las14SixtyFourBitCount) {
-  const auto dir = tempDir("count64");
+  const test::TempDir scratch;
+  const auto& dir = scratch.path();
   LasSpec spec;
   spec.versionMinor = 4;
   spec.pointFormat = 1; // legacy format in 1.4: both counts are written
@@ -137,7 +140,8 @@ TEST(LasReader, Las14SixtyFourBitCount) {
 }
 
 TEST(LasReader, WktVlrGeoTiffKeysAndPrecedence) {
-  const auto dir = tempDir("crs");
+  const test::TempDir scratch;
+  const auto& dir = scratch.path();
   const auto pts = makePoints(3, 5, 1);
   const std::string wkt = "PROJCRS[\"RGF93 v1 / Lambert-93\",ID[\"EPSG\",2154]]";
   LasSpec spec;
@@ -189,7 +193,8 @@ TEST(LasReader, WktVlrGeoTiffKeysAndPrecedence) {
 }
 
 TEST(LasReader, BadInputGivesClearErrors) {
-  const auto dir = tempDir("bad");
+  const test::TempDir scratch;
+  const auto& dir = scratch.path();
   LasSpec spec;
   const auto pts = makePoints(3, 20, 5);
   const auto good = buildLas(spec, pts);

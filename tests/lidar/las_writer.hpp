@@ -14,7 +14,7 @@
 #include <string>
 #include <vector>
 
-#include <unistd.h>
+#include "support/temp_dir.hpp"
 
 namespace gnssray::test {
 
@@ -214,26 +214,6 @@ inline std::string geoKeys(const std::vector<std::pair<int, int>>& keys) {
     w.put<std::uint16_t>(static_cast<std::uint16_t>(value));
   }
   return std::string(w.bytes.begin(), w.bytes.end());
-}
-
-/// Removes the temporary folders of this process when it exits (ctest runs one test per process).
-struct TempDirCleaner {
-  std::vector<std::filesystem::path> dirs;
-  ~TempDirCleaner() {
-    std::error_code ec;
-    for (const auto& d : dirs)
-      std::filesystem::remove_all(d, ec);
-  }
-};
-inline TempDirCleaner tempDirCleaner;
-
-/// A fresh, empty temporary folder per test, removed at exit.
-inline std::filesystem::path tempDir(const std::string& name) {
-  auto dir = std::filesystem::temp_directory_path() / ("gnssray_lidar_test_" + name + "_" + std::to_string(::getpid()));
-  std::filesystem::remove_all(dir);
-  std::filesystem::create_directories(dir);
-  tempDirCleaner.dirs.push_back(dir);
-  return dir;
 }
 
 } // namespace gnssray::test

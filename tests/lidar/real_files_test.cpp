@@ -142,7 +142,8 @@ TEST(RealLidarFile, TruncatedLazIsAnInputError) {
   const auto src = test::sharedData() / "lidar/house.laz";
   std::ifstream in(src, std::ios::binary);
   std::vector<char> bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  const auto dir = test::tempDir("laz");
+  const test::TempDir scratch;
+  const auto& dir = scratch.path();
   // Cut at 60 %: the points of the first chunks decode, then the data ends early. The chunk
   // table (at the end) is gone too, which the decoder must survive.
   for (double keep : {0.6, 0.1}) {

@@ -26,7 +26,8 @@ std::string errorOf(const std::filesystem::path& p) {
 } // namespace
 
 TEST(XyzReader, SpaceSeparatedWithCommentsAndClass) {
-  const auto dir = tempDir("xyz");
+  const test::TempDir scratch;
+  const auto& dir = scratch.path();
   writeText(dir / "a.xyz", "# a comment\n\n 1.5 2.25 -3e2  6\n10\t20\t30\t2 # trailing comment\n");
   auto r = openPointCloud(dir / "a.xyz");
   EXPECT_EQ(r->info().format, "XYZ");
@@ -41,7 +42,8 @@ TEST(XyzReader, SpaceSeparatedWithCommentsAndClass) {
 }
 
 TEST(XyzReader, CsvWithHeaderInAnyOrder) {
-  const auto dir = tempDir("csv");
+  const test::TempDir scratch;
+  const auto& dir = scratch.path();
   writeText(dir / "a.csv", "Classification,intensity,X,Y,Z\n5,300,1.25,2.5,3.75\n2,7,-1,-2,-3\n");
   const auto pts = readAllPoints(*openPointCloud(dir / "a.csv"));
   ASSERT_EQ(pts.size(), 2u);
@@ -60,7 +62,8 @@ TEST(XyzReader, CsvWithHeaderInAnyOrder) {
 TEST(XyzReader, IndependentOfTheLocale) {
   // A decimal-comma locale must not change how "1.5" is read (parseDouble is from_chars based).
   const char* set = std::setlocale(LC_NUMERIC, "de_DE.UTF-8");
-  const auto dir = tempDir("locale");
+  const test::TempDir scratch;
+  const auto& dir = scratch.path();
   writeText(dir / "a.txt", "1.5 2.5 3.5\n");
   const auto pts = readAllPoints(*openPointCloud(dir / "a.txt"));
   std::setlocale(LC_NUMERIC, "C");
@@ -72,7 +75,8 @@ TEST(XyzReader, IndependentOfTheLocale) {
 }
 
 TEST(XyzReader, BadInputNamesFileAndLine) {
-  const auto dir = tempDir("xyzbad");
+  const test::TempDir scratch;
+  const auto& dir = scratch.path();
   writeText(dir / "nan.xyz", "1 2 3\n4 nan 6\n");
   auto msg = errorOf(dir / "nan.xyz");
   EXPECT_NE(msg.find("nan.xyz:2:"), std::string::npos) << msg;
@@ -97,7 +101,8 @@ TEST(XyzReader, BadInputNamesFileAndLine) {
 }
 
 TEST(PclReader, AsciiPcdWithLabels) {
-  const auto dir = tempDir("pcd");
+  const test::TempDir scratch;
+  const auto& dir = scratch.path();
   writeText(dir / "a.pcd", "# .PCD v0.7 - Point Cloud Data file format\nVERSION 0.7\nFIELDS x y z intensity label\n"
                            "SIZE 8 8 4 4 4\nTYPE F F F F U\nCOUNT 1 1 1 1 1\nWIDTH 3\nHEIGHT 1\n"
                            "VIEWPOINT 0 0 0 1 0 0 0\nPOINTS 3\nDATA ascii\n"
@@ -117,7 +122,8 @@ TEST(PclReader, AsciiPcdWithLabels) {
 }
 
 TEST(PclReader, AsciiPlyWithClassification) {
-  const auto dir = tempDir("ply");
+  const test::TempDir scratch;
+  const auto& dir = scratch.path();
   writeText(dir / "a.ply", "ply\nformat ascii 1.0\nelement vertex 2\nproperty double x\nproperty double y\n"
                            "property double z\nproperty uchar classification\nend_header\n"
                            "10.5 20.25 30.125 6\n-1 -2 -3 2\n");
@@ -133,7 +139,8 @@ TEST(PclReader, AsciiPlyWithClassification) {
 }
 
 TEST(PclReader, BadInput) {
-  const auto dir = tempDir("pclbad");
+  const test::TempDir scratch;
+  const auto& dir = scratch.path();
   writeText(dir / "nan.pcd", "VERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\nWIDTH 2\nHEIGHT 1\n"
                              "POINTS 2\nDATA ascii\n1 2 3\nnan nan nan\n");
   auto msg = errorOf(dir / "nan.pcd");

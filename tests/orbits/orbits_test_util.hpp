@@ -1,6 +1,7 @@
 #pragma once
 // Helpers shared by the orbit tests: scratch files and SP3 text built by hand.
 #include "gnssray/orbits/sp3.hpp"
+#include "support/temp_dir.hpp"
 
 #include <gtest/gtest.h>
 
@@ -13,34 +14,6 @@
 #include <vector>
 
 namespace gnssray::test {
-
-/// A scratch directory removed when the object dies.
-class TempDir {
-public:
-  TempDir() {
-    std::random_device rd;
-    m_path = std::filesystem::temp_directory_path() / ("gnssray-orbits-" + std::to_string(rd()) + std::to_string(rd()));
-    std::filesystem::create_directories(m_path);
-  }
-  ~TempDir() {
-    std::error_code ec;
-    std::filesystem::remove_all(m_path, ec);
-  }
-  TempDir(const TempDir&) = delete;
-  TempDir& operator=(const TempDir&) = delete;
-
-  const std::filesystem::path& path() const { return m_path; }
-  /// Writes `content` (bytes as given, NUL included) to a file in the directory.
-  std::filesystem::path write(const std::string& name, const std::string& content) const {
-    const auto p = m_path / name;
-    std::ofstream out(p, std::ios::binary);
-    out.write(content.data(), static_cast<std::streamsize>(content.size()));
-    return p;
-  }
-
-private:
-  std::filesystem::path m_path;
-};
 
 /// The raw bytes of a file.
 inline std::string slurp(const std::filesystem::path& p) {

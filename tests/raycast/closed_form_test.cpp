@@ -10,6 +10,7 @@
 // Rays in between (the quantisation band) are not asserted; the tests check that band is thin.
 #include "gnssray/raycast/raycaster.hpp"
 #include "gnssray/scene/scene.hpp"
+#include "support/brute_force.hpp"
 
 #include <gtest/gtest.h>
 
@@ -66,24 +67,6 @@ struct Scene {
 Scene makeScene(const std::string& kind, std::map<std::string, double> params) {
   SceneRequest r{kind, std::move(params)};
   return Scene(voxelizeScene(r, defaultSceneOrigin(), kVoxel));
-}
-
-// Brute force over every occupied voxel of both layers.
-std::vector<OccupiedCrossing> bruteForce(const Scene& sc, const Ray& ray) {
-  const GridRay r(sc.s.frame, ray);
-  std::vector<OccupiedCrossing> out;
-  for (int l = 0; l < 2; ++l) {
-    sc.s.layers[static_cast<std::size_t>(l)].forEach([&](const VoxelIndex& v, std::uint16_t c) {
-      const RayInterval iv = r.clip(v);
-      if (iv.crossed()) {
-        out.push_back({v, static_cast<Layer>(l), iv.lo, iv.hi, c});
-      }
-    });
-  }
-  std::sort(out.begin(), out.end(), [](const OccupiedCrossing& a, const OccupiedCrossing& b) {
-    return std::tie(a.enterM, a.voxel, a.layer) < std::tie(b.enterM, b.voxel, b.layer);
-  });
-  return out;
 }
 
 } // namespace
@@ -247,7 +230,8 @@ TEST(ClosedForm, SceneRaysMatchPlainAndBruteForce) {
       if (n < 150) {
         std::vector<OccupiedCrossing> listed;
         sc.rc.list(rays[n], listed);
-        const auto truth = bruteForce(sc, rays[n]);
+        const auto truth =
+            test::bruteForceOccupied(sc.s.frame, sc.s.layer(Layer::Building), sc.s.layer(Layer::Foliage), rays[n]);
         ASSERT_EQ(listed.size(), truth.size()) << kind << " ray " << n;
         for (std::size_t c = 0; c < truth.size(); ++c) {
           ASSERT_EQ(listed[c], truth[c]) << kind << " ray " << n << " crossing " << c;

@@ -3,6 +3,7 @@
 #include "gnssray/raycast/raycaster.hpp"
 
 #include "gnssray/core/error.hpp"
+#include "support/brute_force.hpp"
 
 #include <gtest/gtest.h>
 
@@ -72,25 +73,6 @@ std::vector<Ray> randomRays(std::uint64_t seed, const GridFrame& frame, int n) {
   return rays;
 }
 
-// Brute force over every occupied voxel of both layers: its closed box against the segment.
-std::vector<OccupiedCrossing> bruteForce(const RandomMap& m, const Ray& ray) {
-  const GridRay r(m.frame, ray);
-  std::vector<OccupiedCrossing> out;
-  const VoxelLayer* layers[2] = {&m.building, &m.foliage};
-  for (int l = 0; l < 2; ++l) {
-    layers[l]->forEach([&](const VoxelIndex& v, std::uint16_t c) {
-      const RayInterval iv = r.clip(v);
-      if (iv.crossed()) {
-        out.push_back({v, static_cast<Layer>(l), iv.lo, iv.hi, c});
-      }
-    });
-  }
-  std::sort(out.begin(), out.end(), [](const OccupiedCrossing& a, const OccupiedCrossing& b) {
-    return std::tie(a.enterM, a.voxel, a.layer) < std::tie(b.enterM, b.voxel, b.layer);
-  });
-  return out;
-}
-
 RayStats statsOf(const std::vector<OccupiedCrossing>& list) {
   RayStats s;
   for (const auto& c : list) {
@@ -116,7 +98,7 @@ TEST(Raycaster, MatchesBruteForceAndPlainTraversal) {
     std::size_t hits = 0;
     for (std::size_t n = 0; n < rays.size(); ++n) {
       const Ray& ray = rays[n];
-      const auto truth = bruteForce(m, ray);
+      const auto truth = test::bruteForceOccupied(m.frame, m.building, m.foliage, ray);
       std::vector<OccupiedCrossing> listed;
       rc.list(ray, listed);
       ASSERT_EQ(listed.size(), truth.size()) << "ray " << n;

@@ -3,6 +3,7 @@
 #include "gnssray/geodesy/geodesy.hpp"
 #include "gnssray/raycast/raycaster.hpp"
 #include "gnssray/voxel/build_map.hpp"
+#include "support/brute_force.hpp"
 
 #include "test_config.hpp"
 
@@ -47,19 +48,7 @@ TEST(RealMap, RaycasterMatchesBruteForceOnAutzen) {
     const Eigen::Vector3d dir(std::sqrt(1 - z * z) * std::sin(az), std::sqrt(1 - z * z) * std::cos(az), z);
     const Ray ray{near + offset, enu.directionToEcef(dir)};
 
-    const GridRay r(map.frame, ray);
-    std::vector<OccupiedCrossing> truth;
-    for (const Layer l : {Layer::Building, Layer::Foliage}) {
-      map.layer(l).forEach([&](const VoxelIndex& v, std::uint16_t c) {
-        const RayInterval iv = r.clip(v);
-        if (iv.crossed()) {
-          truth.push_back({v, l, iv.lo, iv.hi, c});
-        }
-      });
-    }
-    std::sort(truth.begin(), truth.end(), [](const OccupiedCrossing& a, const OccupiedCrossing& b) {
-      return std::tie(a.enterM, a.voxel, a.layer) < std::tie(b.enterM, b.voxel, b.layer);
-    });
+    const auto truth = test::bruteForceOccupied(map.frame, map.layer(Layer::Building), map.layer(Layer::Foliage), ray);
     std::vector<OccupiedCrossing> listed;
     rc.list(ray, listed);
     ASSERT_EQ(listed.size(), truth.size()) << "ray " << n;

@@ -2,6 +2,7 @@
 // and corners, boundary origins) and against a brute-force slab test of every voxel of a box.
 #include "gnssray/core/error.hpp"
 #include "gnssray/raycast/traversal.hpp"
+#include "support/brute_force.hpp"
 
 #include <gtest/gtest.h>
 
@@ -24,25 +25,6 @@ Ray gridRay(const GridFrame& f, const Eigen::Vector3d& originGrid, const Eigen::
 }
 
 IndexBox box(VoxelIndex lo, VoxelIndex hi) { return {lo, hi}; }
-
-// Brute force: every voxel of the box, its closed box clipped against the segment.
-std::vector<VoxelCrossing> bruteForce(const GridRay& r, const IndexBox& b) {
-  std::vector<VoxelCrossing> out;
-  for (int k = b.min.k; k <= b.max.k; ++k) {
-    for (int j = b.min.j; j <= b.max.j; ++j) {
-      for (int i = b.min.i; i <= b.max.i; ++i) {
-        const RayInterval iv = r.clip(VoxelIndex{i, j, k});
-        if (iv.crossed()) {
-          out.push_back({{i, j, k}, iv.lo, iv.hi});
-        }
-      }
-    }
-  }
-  std::sort(out.begin(), out.end(), [](const VoxelCrossing& a, const VoxelCrossing& b) {
-    return std::tie(a.enterM, a.voxel) < std::tie(b.enterM, b.voxel);
-  });
-  return out;
-}
 
 // An independent slab test in long double with its own arithmetic (no planeM): the interval of
 // the segment in voxel v's closed box.
@@ -147,7 +129,7 @@ TEST(Traversal, DiagonalThroughCornersSkipsTouchedVoxels) {
   ASSERT_EQ(k.size(), 5U);
   EXPECT_EQ(k[0].voxel, (VoxelIndex{2, 3, 4}));
   EXPECT_EQ(k[0].enterM, 0.0);
-  expectSame(k, bruteForce(GridRay(f, gridRay(f, {2, 3, 4}, {1, 1, 1})), b));
+  expectSame(k, test::bruteForceBox(GridRay(f, gridRay(f, {2, 3, 4}, {1, 1, 1})), b));
 }
 
 TEST(Traversal, OriginOnABoundary) {
@@ -226,7 +208,7 @@ TEST(Traversal, MatchesBruteForceOnRandomRays) {
     for (VoxelCrossing c; w.next(c);) {
       walked.push_back(c);
     }
-    const auto truth = bruteForce(r, b);
+    const auto truth = test::bruteForceBox(r, b);
     expectSame(walked, truth);
     crossings += walked.size();
     if (&f == &exact) {

@@ -3,14 +3,14 @@
 #include "gnssray/core/error.hpp"
 #include "gnssray/scene/las_writer.hpp"
 
+#include "support/temp_dir.hpp"
+
 #include <gtest/gtest.h>
 
 #include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
-
-#include <unistd.h>
 
 using namespace gnssray;
 
@@ -28,14 +28,11 @@ T at(const std::string& b, std::size_t off) {
   return v;
 }
 
-std::filesystem::path tmpPath(const std::string& name) {
-  return std::filesystem::temp_directory_path() / ("gnssray_test_" + std::to_string(::getpid()) + "_" + name);
-}
-
 } // namespace
 
 TEST(LasWriter, HeaderVlrAndPointsFollowTheSpecification) {
-  const auto path = tmpPath("scene.las");
+  const test::TempDir tmp;
+  const auto path = tmp.path() / "scene.las";
   const std::vector<ScenePoint> pts = {
       {1.2344, -5.0, 3.5, kClassBuilding}, {-7.25, 8.0, 0.0, kClassGround}, {0.0, 0.0, 19.9996, kClassHighVegetation}};
   LasWriterOptions o;
@@ -90,7 +87,8 @@ TEST(LasWriter, HeaderVlrAndPointsFollowTheSpecification) {
 }
 
 TEST(LasWriter, PointFormat3AndErrors) {
-  const auto path = tmpPath("rgb.las");
+  const test::TempDir tmp;
+  const auto path = tmp.path() / "rgb.las";
   LasWriterOptions o;
   o.pointFormat = 3;
   {
@@ -109,7 +107,7 @@ TEST(LasWriter, PointFormat3AndErrors) {
   o.pointFormat = 2;
   EXPECT_THROW(LasWriter(path, o), UsageError);
   o.pointFormat = 1;
-  const auto big = tmpPath("big.las");
+  const auto big = tmp.path() / "big.las";
   {
     LasWriter w(big, o);
     const std::vector<ScenePoint> far = {{3e6, 0, 0, 1}};

@@ -4,6 +4,8 @@
 #include "gnssray/voxel/export.hpp"
 #include "voxel/octomap_readback.hpp"
 
+#include "support/temp_dir.hpp"
+
 #include <gtest/gtest.h>
 
 #include <filesystem>
@@ -15,14 +17,6 @@ using namespace gnssray;
 namespace fs = std::filesystem;
 
 namespace {
-
-fs::path tempDir() {
-  const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-  const fs::path dir = fs::temp_directory_path() / ("gnssray_export_" + std::string(info->name()));
-  fs::remove_all(dir);
-  fs::create_directories(dir);
-  return dir;
-}
 
 VoxelLayer sampleLayer(int spread, int n = 20000) {
   std::mt19937 rng(4);
@@ -45,7 +39,8 @@ VoxelLayer sampleLayer(int spread, int n = 20000) {
 } // namespace
 
 TEST(Export, CsvParsesBackToTheLayer) {
-  const auto dir = tempDir();
+  const test::TempDir scratch;
+  const auto& dir = scratch.path();
   const VoxelLayer layer = sampleLayer(60);
   exportCsv(layer, dir / "l.csv");
   std::ifstream in(dir / "l.csv");
@@ -67,7 +62,8 @@ TEST(Export, CsvParsesBackToTheLayer) {
 }
 
 TEST(Export, OctomapBinaryAndFullReadBack) {
-  const auto dir = tempDir();
+  const test::TempDir scratch;
+  const auto& dir = scratch.path();
   const VoxelLayer layer = sampleLayer(300);
   GridFrame frame;
   frame.anchorEcef = {4283000.0, 647000.0, 4670000.0};
@@ -91,7 +87,8 @@ TEST(Export, OctomapBinaryAndFullReadBack) {
 }
 
 TEST(Export, RefusesSpansBeyondOctomapKeysAndBadExtensions) {
-  const auto dir = tempDir();
+  const test::TempDir scratch;
+  const auto& dir = scratch.path();
   GridFrame frame;
   VoxelLayerBuilder b;
   b.add({-40000, 0, 0});

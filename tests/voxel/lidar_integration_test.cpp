@@ -15,6 +15,8 @@
 #include <GeographicLib/TransverseMercator.hpp>
 #include <GeographicLib/UTMUPS.hpp>
 
+#include "support/temp_dir.hpp"
+
 #include <gtest/gtest.h>
 
 #include <array>
@@ -88,14 +90,6 @@ std::string runCli(const std::string& args, int& code) {
   return out;
 }
 
-fs::path tempDir() {
-  const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-  const fs::path dir = fs::temp_directory_path() / ("gnssray_lidar_" + std::string(info->name()));
-  fs::remove_all(dir);
-  fs::create_directories(dir);
-  return dir;
-}
-
 } // namespace
 
 TEST(LidarIntegration, PrintedExtentMatchesIndependentProjectionOfHeaderBounds) {
@@ -137,7 +131,8 @@ TEST(LidarIntegration, PrintedExtentMatchesIndependentProjectionOfHeaderBounds) 
     if (std::string(c.file).ends_with(".laz") && !lazSupported()) {
       continue;
     }
-    const auto dir = tempDir();
+    const test::TempDir scratch;
+    const auto& dir = scratch.path();
     int code = 0;
     const std::string out =
         runCli("voxelize " + (test::sharedData() / c.file).string() + " -o " + (dir / "m.gvx").string() + " --quiet" +
@@ -242,7 +237,8 @@ TEST(LidarIntegration, SyntheticSceneThroughALasFileMatchesTheSceneVoxelizer) {
   // A street canyon written to LAS in its ENU frame (the gnssray VLR carries the frame), read
   // back by the LAS reader and voxelized by buildMap on the scene's grid; the truth is the scene
   // module's own voxelizer fed the same file points, so the comparison is exact.
-  const auto dir = tempDir();
+  const test::TempDir scratch;
+  const auto& dir = scratch.path();
   const Geodetic origin = defaultSceneOrigin();
   SceneRequest req;
   req.kind = "canyon";

@@ -2,6 +2,8 @@
 #include "gnssray/core/error.hpp"
 #include "gnssray/voxel/voxel_map.hpp"
 
+#include "support/temp_dir.hpp"
+
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -14,14 +16,6 @@ using namespace gnssray;
 namespace fs = std::filesystem;
 
 namespace {
-
-fs::path tempDir() {
-  const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-  const fs::path dir = fs::temp_directory_path() / ("gnssray_map_" + std::string(info->name()));
-  fs::remove_all(dir);
-  fs::create_directories(dir);
-  return dir;
-}
 
 VoxelLayer randomLayer(unsigned seed, int n, int spread) {
   std::mt19937 rng(seed);
@@ -97,7 +91,8 @@ T readAt(const std::string& s, std::size_t off) {
 } // namespace
 
 TEST(MapFile, RoundTripIsBitIdentical) {
-  const auto dir = tempDir();
+  const test::TempDir scratch;
+  const auto& dir = scratch.path();
   const VoxelMap m = sampleMap();
   saveMap(m, dir / "a.gvx");
   const VoxelMap r = loadMap(dir / "a.gvx");
@@ -139,7 +134,8 @@ TEST(MapFile, RoundTripIsBitIdentical) {
 }
 
 TEST(MapFile, EmptyMapRoundTrips) {
-  const auto dir = tempDir();
+  const test::TempDir scratch;
+  const auto& dir = scratch.path();
   VoxelMap m;
   m.frame.anchorEcef = {1.0, 2.0, 6378137.0};
   saveMap(m, dir / "e.gvx");
@@ -152,7 +148,8 @@ TEST(MapFile, EmptyMapRoundTrips) {
 }
 
 TEST(MapFile, DamagedFilesGiveClearErrors) {
-  const auto dir = tempDir();
+  const test::TempDir scratch;
+  const auto& dir = scratch.path();
   saveMap(sampleMap(), dir / "good.gvx");
   const std::string good = slurp(dir / "good.gvx");
   const fs::path bad = dir / "bad.gvx";
@@ -207,7 +204,8 @@ TEST(MapFile, DamagedFilesGiveClearErrors) {
 TEST(MapFile, ConsistentChecksumsButBadContentIsStillCaught) {
   // A section rewritten with a valid checksum but inconsistent content (a brick count offset
   // off by one) is caught by the layer validation, not trusted.
-  const auto dir = tempDir();
+  const test::TempDir scratch;
+  const auto& dir = scratch.path();
   saveMap(sampleMap(), dir / "good.gvx");
   std::string s = slurp(dir / "good.gvx");
   const std::size_t bld = 128 + 32 * 1; // entry of BLDB
@@ -243,7 +241,8 @@ TEST(MapFile, ConsistentChecksumsButBadContentIsStillCaught) {
 }
 
 TEST(MapFile, SaveIsAtomic) {
-  const auto dir = tempDir();
+  const test::TempDir scratch;
+  const auto& dir = scratch.path();
   // Into a folder that does not exist: an error, and nothing written anywhere.
   EXPECT_THROW(saveMap(sampleMap(), dir / "no" / "such" / "m.gvx"), Error);
   EXPECT_FALSE(fs::exists(dir / "no"));
@@ -263,7 +262,8 @@ TEST(MapFile, RandomDamageIsAlwaysAnInputError) {
   // Any single changed byte or any truncation: an InputError, never a crash or a silent load
   // (every byte is under a checksum; the padding between sections is covered by the file size
   // only, so changes there load the same map).
-  const auto dir = tempDir();
+  const test::TempDir scratch;
+  const auto& dir = scratch.path();
   saveMap(sampleMap(), dir / "good.gvx");
   const std::string good = slurp(dir / "good.gvx");
   // Bytes covered by a checksum: header, table, and each section's [offset, offset + size).
