@@ -19,15 +19,16 @@ namespace gnssray {
 
 std::vector<GpsTime> timeSeries(GpsTime start, GpsTime end, double stepS, std::size_t maxTimes) {
   if (!(stepS > 0.0)) {
-    throw UsageError("the time step must be positive");
+    throw ConfigurationError("the time step must be positive");
   }
   if (end < start) {
-    throw UsageError("the end time " + formatIso8601Utc(end) + " is before the start " + formatIso8601Utc(start));
+    throw ConfigurationError("the end time " + formatIso8601Utc(end) + " is before the start " +
+                             formatIso8601Utc(start));
   }
   const auto count = static_cast<std::size_t>(std::floor((end - start) / stepS + 1e-9)) + 1;
   if (count > maxTimes) {
-    throw UsageError("the window holds " + std::to_string(count) + " epochs (at most " + std::to_string(maxTimes) +
-                     "); use a larger step");
+    throw ConfigurationError("the window holds " + std::to_string(count) + " epochs (at most " +
+                             std::to_string(maxTimes) + "); use a larger step");
   }
   std::vector<GpsTime> out;
   out.reserve(count);
@@ -103,7 +104,7 @@ std::vector<std::pair<double, double>> mapFootprint(const VoxelMap& map) {
 ForecastResult runForecast(const ForecastRequest& req, const VoxelMap* map, const Ephemeris& eph,
                            const SignalModel& model, const ProgressFn& progress) {
   if (req.plan.waypoints.empty() || req.altitudesM.empty() || req.times.empty()) {
-    throw UsageError("a forecast needs at least one waypoint, one altitude and one time");
+    throw ConfigurationError("a forecast needs at least one waypoint, one altitude and one time");
   }
   validateSystems(req.sky.systems);
   // Orbit coverage first: the whole window, with the signal travel time before the first epoch.

@@ -337,10 +337,10 @@ Plan loadPlan(const std::filesystem::path& path) {
 Plan gridPlan(double minLatDeg, double minLonDeg, double maxLatDeg, double maxLonDeg, double spacingM,
               std::size_t maxPoints) {
   if (!(spacingM > 0.0)) {
-    throw UsageError("grid spacing must be a positive number of metres");
+    throw ConfigurationError("grid spacing must be a positive number of metres");
   }
   if (!(maxLatDeg > minLatDeg) || !(maxLonDeg > minLonDeg) || minLatDeg < -90 || maxLatDeg > 90) {
-    throw UsageError("grid box must have MINLAT < MAXLAT and MINLON < MAXLON (degrees)");
+    throw ConfigurationError("grid box must have MINLAT < MAXLAT and MINLON < MAXLON (degrees)");
   }
   const Geodetic centre{(minLatDeg + maxLatDeg) / 2, (minLonDeg + maxLonDeg) / 2, 0.0};
   const EnuFrame frame(centre);
@@ -349,8 +349,8 @@ Plan gridPlan(double minLatDeg, double minLonDeg, double maxLatDeg, double maxLo
   const int cols = static_cast<int>(std::floor((ne.x() - sw.x()) / spacingM + 1e-9)) + 1;
   const int rows = static_cast<int>(std::floor((ne.y() - sw.y()) / spacingM + 1e-9)) + 1;
   if (static_cast<double>(cols) * rows > static_cast<double>(maxPoints)) {
-    throw UsageError("the grid would hold " + std::to_string(static_cast<long long>(cols) * rows) +
-                     " points; the limit is " + std::to_string(maxPoints));
+    throw ConfigurationError("the grid would hold " + std::to_string(static_cast<long long>(cols) * rows) +
+                             " points; the limit is " + std::to_string(maxPoints));
   }
   Plan plan;
   plan.ordered = false;
@@ -382,7 +382,7 @@ Plan parseGridPlan(std::string_view text) {
     v.push_back(*d);
   }
   if (v.size() != 5 || parts.size() != 5) {
-    throw UsageError("--grid: expected MINLAT,MINLON,MAXLAT,MAXLON,SPACING_M, got '" + std::string(text) + "'");
+    throw ConfigurationError("--grid: expected MINLAT,MINLON,MAXLAT,MAXLON,SPACING_M, got '" + std::string(text) + "'");
   }
   return gridPlan(v[0], v[1], v[2], v[3], v[4]);
 }
@@ -392,7 +392,7 @@ Plan densify(const Plan& plan, double spacingM) {
     return plan;
   }
   if (!(spacingM > 0.0)) {
-    throw UsageError("densification spacing must be a positive number of metres");
+    throw ConfigurationError("densification spacing must be a positive number of metres");
   }
   const auto& geod = GeographicLib::Geodesic::WGS84();
   Plan out = plan;
@@ -429,8 +429,9 @@ std::string_view altitudeModeName(AltitudeMode mode) {
 
 std::vector<double> parseAltitudes(std::string_view text) {
   const auto bad = [&]() {
-    throw UsageError("--altitudes: expected a list such as 0,10,20 or a range START:STOP:STEP such as 0:40:10, got '" +
-                     std::string(text) + "'");
+    throw ConfigurationError(
+        "--altitudes: expected a list such as 0,10,20 or a range START:STOP:STEP such as 0:40:10, got '" +
+        std::string(text) + "'");
   };
   std::vector<double> out;
   if (text.find(':') != std::string_view::npos) {

@@ -97,15 +97,16 @@ std::vector<LineOfSight> linesOfSight(const std::vector<SatelliteView>& sats) {
 std::vector<DopEpoch> dopSeries(const Ephemeris& eph, const Eigen::Vector3d& receiverEcef, GpsTime start, GpsTime end,
                                 double stepS, const SkyOptions& sky, const DopOptions& dop) {
   if (!(stepS > 0.0)) {
-    throw UsageError("the time step must be positive");
+    throw ConfigurationError("the time step must be positive");
   }
   if (end < start) {
-    throw UsageError("the end time " + formatIso8601Utc(end) + " is before the start " + formatIso8601Utc(start));
+    throw ConfigurationError("the end time " + formatIso8601Utc(end) + " is before the start " +
+                             formatIso8601Utc(start));
   }
   const double span = end - start;
   const auto count = static_cast<std::size_t>(std::floor(span / stepS + 1e-9)) + 1;
   if (count > 10'000'000) {
-    throw UsageError("the window holds " + std::to_string(count) + " epochs; use a larger step");
+    throw ConfigurationError("the window holds " + std::to_string(count) + " epochs; use a larger step");
   }
   requireCoverage(eph, start, end);
   std::vector<DopEpoch> out;

@@ -9,13 +9,13 @@ namespace gnssray {
 
 void validateSystems(const std::string& systems) {
   if (systems.empty()) {
-    throw UsageError("empty system list, expected letters of " + std::string(kKnownSystems));
+    throw ConfigurationError("empty system list, expected letters of " + std::string(kKnownSystems));
   }
   for (char c : systems) {
     if (kKnownSystems.find(c) == std::string_view::npos) {
-      throw UsageError(std::string("unknown GNSS system letter '") + c + "', expected letters of " +
-                       std::string(kKnownSystems) +
-                       " (G GPS, R GLONASS, E Galileo, C BeiDou, J QZSS, I NavIC, S SBAS)");
+      throw ConfigurationError(std::string("unknown GNSS system letter '") + c + "', expected letters of " +
+                               std::string(kKnownSystems) +
+                               " (G GPS, R GLONASS, E Galileo, C BeiDou, J QZSS, I NavIC, S SBAS)");
     }
   }
 }

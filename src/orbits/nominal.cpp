@@ -153,12 +153,12 @@ double NominalConstellation::argLatitudeRateRadPerS(double a, double i) {
 
 NominalConstellation::NominalConstellation(std::string_view systems) {
   if (systems.empty()) {
-    throw UsageError("nominal: no system given; expected letters of GREC");
+    throw ConfigurationError("nominal: no system given; expected letters of GREC");
   }
   for (char c : systems) {
     const char u = static_cast<char>(c >= 'a' && c <= 'z' ? c - 'a' + 'A' : c);
     if (std::string_view("GREC").find(u) == std::string_view::npos) {
-      throw UsageError(std::string("nominal: unknown system '") + c + "'; expected letters of GREC");
+      throw ConfigurationError(std::string("nominal: unknown system '") + c + "'; expected letters of GREC");
     }
     if (m_systems.find(u) == std::string::npos) {
       m_systems += u;

@@ -246,7 +246,7 @@ std::string OrbitLoadReport::json() const {
 
 std::unique_ptr<Ephemeris> loadOrbits(const std::vector<std::string>& sources, OrbitLoadReport* report) {
   if (sources.empty()) {
-    throw UsageError("no orbit source given; expected SP3 files or nominal[:GREC]");
+    throw ConfigurationError("no orbit source given; expected SP3 files or nominal[:GREC]");
   }
   std::string nominalSystems;
   std::vector<std::string> paths;
@@ -255,16 +255,17 @@ std::unique_ptr<Ephemeris> loadOrbits(const std::vector<std::string>& sources, O
       const auto colon = s.find(':');
       const std::string letters = colon == std::string::npos ? "GREC" : s.substr(colon + 1);
       if (letters.empty()) {
-        throw UsageError("'" + s + "': expected nominal or nominal:SYSTEMS with letters of GREC, e.g. nominal:GE");
+        throw ConfigurationError("'" + s +
+                                 "': expected nominal or nominal:SYSTEMS with letters of GREC, e.g. nominal:GE");
       }
-      NominalConstellation check(letters); // validates the letters (UsageError)
+      NominalConstellation check(letters); // validates the letters (ConfigurationError)
       nominalSystems += check.systems();
     } else {
       paths.push_back(s);
     }
   }
   if (!nominalSystems.empty() && !paths.empty()) {
-    throw UsageError("nominal constellations and SP3 files cannot be combined in one orbit source");
+    throw ConfigurationError("nominal constellations and SP3 files cannot be combined in one orbit source");
   }
 
   OrbitLoadReport local;

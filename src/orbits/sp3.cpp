@@ -184,7 +184,7 @@ private:
   GpsTime toGpst(const CalendarTime& cal, std::uint64_t line, std::string_view text) const {
     try {
       return fromCalendar(cal, m_out.header.timeScale);
-    } catch (const UsageError&) {
+    } catch (const ConfigurationError&) {
       fail(line, "impossible date or time '" + printable(text) + "' in time system " + m_out.header.timeSystemText);
     }
   }
@@ -282,7 +282,7 @@ private:
             try {
               h.timeScale = parseTimeScale(ts);
               h.timeSystemText = std::string(ts);
-            } catch (const UsageError&) {
+            } catch (const ConfigurationError&) {
               fail(l.number, "unknown time system '" + printable(ts) +
                                  "' in columns 10-12; expected GPS, GLO, GAL, BDT, QZS, IRN, TAI or UTC");
             }

@@ -39,8 +39,8 @@ std::string baseName(const std::string& path) { return std::filesystem::path(pat
 Sp3Ephemeris::Sp3Ephemeris(const std::vector<Sp3File>& files, const Sp3InterpolationOptions& options)
     : m_order(options.order), m_kepler(options.keplerReference) {
   if (m_order < 1 || m_order > kMaxOrder) {
-    throw UsageError("interpolation order " + std::to_string(m_order) + " out of range; expected 1 to " +
-                     std::to_string(kMaxOrder));
+    throw ConfigurationError("interpolation order " + std::to_string(m_order) + " out of range; expected 1 to " +
+                             std::to_string(kMaxOrder));
   }
   // Lagrange denominators prod_{m != j} (j - m) for equally spaced nodes 0..order.
   for (int j = 0; j <= m_order; ++j) {

@@ -36,7 +36,7 @@ public:
       part = trim(part);
       const auto eq = part.find('=');
       if (eq == std::string_view::npos || eq == 0) {
-        throw UsageError("signal model " + m_model + ": expected key=value, got '" + std::string(part) + "'");
+        throw ConfigurationError("signal model " + m_model + ": expected key=value, got '" + std::string(part) + "'");
       }
       const std::string key(trim(part.substr(0, eq)));
       if (std::find(keys.begin(), keys.end(), key) == keys.end()) {
@@ -44,11 +44,11 @@ public:
         for (const auto& k : keys) {
           list += (list.empty() ? "" : ", ") + k;
         }
-        throw UsageError("signal model " + m_model + ": unknown parameter '" + key + "'" +
-                         (keys.empty() ? std::string(" (it takes none)") : " (expected one of: " + list + ")"));
+        throw ConfigurationError("signal model " + m_model + ": unknown parameter '" + key + "'" +
+                                 (keys.empty() ? std::string(" (it takes none)") : " (expected one of: " + list + ")"));
       }
       if (!m_values.emplace(key, std::string(trim(part.substr(eq + 1)))).second) {
-        throw UsageError("signal model " + m_model + ": parameter '" + key + "' given twice");
+        throw ConfigurationError("signal model " + m_model + ": parameter '" + key + "' given twice");
       }
     }
   }
@@ -61,8 +61,8 @@ public:
     }
     const auto v = parseDouble(m_values.at(key));
     if (!v || !std::isfinite(*v) || (openLo ? !(*v > lo) : !(*v >= lo))) {
-      throw UsageError("signal model " + m_model + ": " + key + ": expected a number " + (openLo ? "> " : ">= ") +
-                       shortest(lo) + ", got '" + m_values.at(key) + "'");
+      throw ConfigurationError("signal model " + m_model + ": " + key + ": expected a number " +
+                               (openLo ? "> " : ">= ") + shortest(lo) + ", got '" + m_values.at(key) + "'");
     }
     return *v;
   }
@@ -102,7 +102,8 @@ SignalResult SignalModel::evaluateHit(bool, double) const {
 VoxelSumModel::VoxelSumModel(const VoxelSumParams& p) : m_p(p) {
   if (p.alphaBuilding < 0 || p.alphaFoliage < 0 || !(p.yellow > 0) || p.orange < p.yellow || p.red < p.orange ||
       !(p.usableBelow > 0)) {
-    throw UsageError("signal model voxel-sum: expected ab >= 0, af >= 0, 0 < yellow <= orange <= red, usable > 0");
+    throw ConfigurationError(
+        "signal model voxel-sum: expected ab >= 0, af >= 0, 0 < yellow <= orange <= red, usable > 0");
   }
 }
 
@@ -138,7 +139,7 @@ SignalResult VoxelSumModel::evaluate(const RayStats& ray, double) const {
 
 OpenSkyCn0 OpenSkyCn0::curve(double zenithDbHz, double dropDb, double power) {
   if (!std::isfinite(zenithDbHz) || !(dropDb >= 0) || !(power > 0)) {
-    throw UsageError("open-sky C/N0: expected a finite zenith value, drop >= 0 dB and power > 0");
+    throw ConfigurationError("open-sky C/N0: expected a finite zenith value, drop >= 0 dB and power > 0");
   }
   OpenSkyCn0 c;
   c.m_zenith = zenithDbHz;
@@ -149,16 +150,16 @@ OpenSkyCn0 OpenSkyCn0::curve(double zenithDbHz, double dropDb, double power) {
 
 OpenSkyCn0 OpenSkyCn0::table(std::vector<std::pair<double, double>> rows) {
   if (rows.empty()) {
-    throw UsageError("open-sky C/N0 table: expected at least one elevation:dB-Hz pair");
+    throw ConfigurationError("open-sky C/N0 table: expected at least one elevation:dB-Hz pair");
   }
   for (std::size_t n = 0; n < rows.size(); ++n) {
     const auto [el, db] = rows[n];
     if (!(el >= -90 && el <= 90) || !std::isfinite(db)) {
-      throw UsageError("open-sky C/N0 table: row " + std::to_string(n + 1) +
-                       ": expected an elevation in [-90, 90] deg and a finite dB-Hz value");
+      throw ConfigurationError("open-sky C/N0 table: row " + std::to_string(n + 1) +
+                               ": expected an elevation in [-90, 90] deg and a finite dB-Hz value");
     }
     if (n > 0 && !(el > rows[n - 1].first)) {
-      throw UsageError("open-sky C/N0 table: elevations must increase (row " + std::to_string(n + 1) + ")");
+      throw ConfigurationError("open-sky C/N0 table: elevations must increase (row " + std::to_string(n + 1) + ")");
     }
   }
   OpenSkyCn0 c;
@@ -174,7 +175,8 @@ OpenSkyCn0 OpenSkyCn0::parseTable(std::string_view text) {
     const auto el = colon == std::string_view::npos ? std::nullopt : parseDouble(row.substr(0, colon));
     const auto db = colon == std::string_view::npos ? std::nullopt : parseDouble(row.substr(colon + 1));
     if (!el || !db) {
-      throw UsageError("open-sky C/N0 table: expected EL:DBHZ;EL:DBHZ;... (deg:dB-Hz), got '" + std::string(row) + "'");
+      throw ConfigurationError("open-sky C/N0 table: expected EL:DBHZ;EL:DBHZ;... (deg:dB-Hz), got '" +
+                               std::string(row) + "'");
     }
     rows.emplace_back(*el, *db);
   }
@@ -219,7 +221,7 @@ const std::vector<ItuPreset>& ituP833Presets() {
 
 ItuP833Model::ItuP833Model(const ItuP833Params& p) : m_p(p) {
   if (!(p.maxAttenuationDb > 0) || !(p.gammaDbPerM > 0) || !std::isfinite(p.thresholdDbHz)) {
-    throw UsageError("signal model itu-p833: expected am > 0 dB, gamma > 0 dB/m and a finite threshold");
+    throw ConfigurationError("signal model itu-p833: expected am > 0 dB, gamma > 0 dB/m and a finite threshold");
   }
 }
 
@@ -278,7 +280,7 @@ std::unique_ptr<SignalModel> makeSignalModel(std::string_view spec) {
   const std::string name(trim(spec.substr(0, colon)));
   const std::string_view rest = colon == std::string_view::npos ? std::string_view{} : trim(spec.substr(colon + 1));
   if (colon != std::string_view::npos && rest.empty()) {
-    throw UsageError("signal model " + name + ": expected key=value after ':'");
+    throw ConfigurationError("signal model " + name + ": expected key=value after ':'");
   }
   if (name == "voxel-sum") {
     const SpecParams p(name, rest, {"ab", "af", "yellow", "orange", "red", "usable"});
@@ -306,7 +308,8 @@ std::unique_ptr<SignalModel> makeSignalModel(std::string_view spec) {
       for (const auto& pr : presets) {
         list += (list.empty() ? "" : ", ") + pr.name;
       }
-      throw UsageError("signal model itu-p833: unknown preset '" + v.preset + "' (expected one of: " + list + ")");
+      throw ConfigurationError("signal model itu-p833: unknown preset '" + v.preset + "' (expected one of: " + list +
+                               ")");
     }
     v.maxAttenuationDb = p.number("am", it->maxAttenuationDb, 0.0, true);
     v.gammaDbPerM = p.number("gamma", it->gammaDbPerM, 0.0, true);
@@ -314,7 +317,8 @@ std::unique_ptr<SignalModel> makeSignalModel(std::string_view spec) {
     const bool curveKeys = p.has("cn0-zenith") || p.has("cn0-drop") || p.has("cn0-power");
     if (p.has("cn0-table")) {
       if (curveKeys) {
-        throw UsageError("signal model itu-p833: give either cn0-table or the cn0-zenith/cn0-drop/cn0-power curve");
+        throw ConfigurationError(
+            "signal model itu-p833: give either cn0-table or the cn0-zenith/cn0-drop/cn0-power curve");
       }
       v.openSky = OpenSkyCn0::parseTable(p.text("cn0-table"));
     } else {
@@ -329,7 +333,7 @@ std::unique_ptr<SignalModel> makeSignalModel(std::string_view spec) {
     const SpecParams p(name, rest, {});
     return std::make_unique<BinaryModel>();
   }
-  throw UsageError("unknown signal model '" + name + "' (expected one of: voxel-sum, itu-p833, binary)");
+  throw ConfigurationError("unknown signal model '" + name + "' (expected one of: voxel-sum, itu-p833, binary)");
 }
 
 std::vector<SatelliteSignal> predictSignals(const VoxelRaycaster& raycaster, const SignalModel& model,

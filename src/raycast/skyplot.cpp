@@ -324,7 +324,7 @@ std::string renderSkyPlotSvg(const SkyPlotInput& in) {
 
 std::string renderSkyPlotPng(const SkyPlotInput& in, int sizePx) {
   if (sizePx < 200 || sizePx > 8000) {
-    throw UsageError("sky plot size must be between 200 and 8000 pixels");
+    throw ConfigurationError("sky plot size must be between 200 and 8000 pixels");
   }
   const int top = sizePx / 10;
   Image img(sizePx, sizePx + top, kWhite);

@@ -120,10 +120,10 @@ struct LasWriter::Impl {
 
 LasWriter::LasWriter(const std::filesystem::path& path, const LasWriterOptions& options) {
   if (options.pointFormat != 1 && options.pointFormat != 3) {
-    throw UsageError("LAS writer: point format must be 1 or 3, got " + std::to_string(options.pointFormat));
+    throw ConfigurationError("LAS writer: point format must be 1 or 3, got " + std::to_string(options.pointFormat));
   }
   if (!(options.scaleM > 0.0) || !std::isfinite(options.scaleM)) {
-    throw UsageError("LAS writer: scale must be > 0");
+    throw ConfigurationError("LAS writer: scale must be > 0");
   }
   m_impl = std::make_unique<Impl>(path, options);
   if (options.enuOrigin) {

@@ -230,10 +230,11 @@ public:
         for (const auto& p : kind.params) {
           names += (names.empty() ? "" : ", ") + p.name;
         }
-        throw UsageError("scene " + kind.name + ": unknown parameter '" + name + "' (expected one of: " + names + ")");
+        throw ConfigurationError("scene " + kind.name + ": unknown parameter '" + name +
+                                 "' (expected one of: " + names + ")");
       }
       if (!std::isfinite(value)) {
-        throw UsageError("scene " + kind.name + ": parameter " + name + " must be a finite number");
+        throw ConfigurationError("scene " + kind.name + ": parameter " + name + " must be a finite number");
       }
       m_values[name] = value;
     }
@@ -242,21 +243,21 @@ public:
   double positive(const std::string& name) const {
     const double v = get(name);
     if (!(v > 0.0)) {
-      throw UsageError("scene " + m_kind.name + ": " + name + " must be > 0, got " + formatFixed(v, 3));
+      throw ConfigurationError("scene " + m_kind.name + ": " + name + " must be > 0, got " + formatFixed(v, 3));
     }
     return v;
   }
   double nonNegative(const std::string& name) const {
     const double v = get(name);
     if (v < 0.0) {
-      throw UsageError("scene " + m_kind.name + ": " + name + " must be >= 0, got " + formatFixed(v, 3));
+      throw ConfigurationError("scene " + m_kind.name + ": " + name + " must be >= 0, got " + formatFixed(v, 3));
     }
     return v;
   }
   double fraction(const std::string& name) const {
     const double v = get(name);
     if (!(v > 0.0 && v <= 1.0)) {
-      throw UsageError("scene " + m_kind.name + ": " + name + " must be in (0, 1], got " + formatFixed(v, 3));
+      throw ConfigurationError("scene " + m_kind.name + ": " + name + " must be in (0, 1], got " + formatFixed(v, 3));
     }
     return v;
   }
@@ -326,7 +327,7 @@ void plantForest(const Params& p, Build& b, double extent, const std::vector<std
   const double spacing = p.positive("tree-spacing"), fill = p.fraction("fill"), trunk = p.nonNegative("trunk-radius");
   const double jitter = p.nonNegative("height-jitter");
   if (base >= h) {
-    throw UsageError("scene: crown-base must be below tree-height");
+    throw ConfigurationError("scene: crown-base must be below tree-height");
   }
   Rng rng(seed);
   const int n = static_cast<int>(std::floor(extent / spacing));
@@ -449,7 +450,7 @@ const SceneKind& sceneKind(std::string_view name) {
     for (const auto& k : kinds) {
       names += (names.empty() ? "" : ", ") + k.name;
     }
-    throw UsageError("unknown scene kind '" + std::string(name) + "' (expected one of: " + names + ")");
+    throw ConfigurationError("unknown scene kind '" + std::string(name) + "' (expected one of: " + names + ")");
   }
   return *kind;
 }
@@ -459,7 +460,7 @@ Geodetic defaultSceneOrigin() { return {37.0861, -76.3799, 0.0}; }
 SceneSummary generateScene(const SceneRequest& request, PointSink& sink) {
   const SceneKind* kind = &sceneKind(request.kind);
   if (!(request.spacingM > 0.0) || !(request.groundSpacingM > 0.0)) {
-    throw UsageError("scene: sample spacing must be > 0 m");
+    throw ConfigurationError("scene: sample spacing must be > 0 m");
   }
   const Params p(*kind, request.params);
   Build b;
@@ -611,7 +612,7 @@ Geodetic parseEnuFrameString(const std::string& text) {
   }
   const auto parts = split(body, ',');
   const auto bad = [&] {
-    return UsageError(
+    return ConfigurationError(
         "expected an ENU frame 'enu:LAT,LON,H' (degrees, degrees, metres above the WGS84 ellipsoid), got '" + text +
         "'");
   };
@@ -637,7 +638,7 @@ std::optional<Layer> sceneLayerOfClass(std::uint8_t classification) {
 
 GridFrame sceneGrid(const Geodetic& origin, double voxelSizeM) {
   if (!(voxelSizeM > 0.0)) {
-    throw UsageError("voxel size must be > 0 m");
+    throw ConfigurationError("voxel size must be > 0 m");
   }
   return {geodeticToEcef(origin), voxelSizeM};
 }

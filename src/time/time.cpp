@@ -79,7 +79,7 @@ std::string calendarText(const CalendarTime& c) {
 void validate(const CalendarTime& c) {
   if (c.month < 1 || c.month > 12 || c.day < 1 || c.day > daysInMonth(c.year, c.month) || c.hour < 0 || c.hour > 23 ||
       c.minute < 0 || c.minute > 59 || !(c.second >= 0.0) || !(c.second < 61.0)) {
-    throw UsageError("invalid date or time " + calendarText(c));
+    throw ConfigurationError("invalid date or time " + calendarText(c));
   }
 }
 
@@ -133,7 +133,7 @@ GpsTime fromUtcCalendar(const CalendarTime& c) {
   if (c.second >= 60.0) {
     const bool leapDay = c.hour == 23 && c.minute == 59 && offsetOnUtcDay(day + 1) == off + 1;
     if (!leapDay) {
-      throw UsageError("second 60 is only valid during a leap second, not at " + calendarText(c));
+      throw ConfigurationError("second 60 is only valid during a leap second, not at " + calendarText(c));
     }
   }
   return GpsTime::fromNanoseconds(countNs(c) + (off - kTaiMinusGpst) * kNsPerSecond);
@@ -189,7 +189,8 @@ TimeScale parseTimeScale(std::string_view name) {
   if (n == "bdt" || n == "bds") return TimeScale::BDT;
   if (n == "qzs" || n == "qzsst") return TimeScale::QZSST;
   if (n == "irn" || n == "irnsst") return TimeScale::IRNSST;
-  throw UsageError("unknown time scale '" + std::string(name) + "', expected one of GPS UTC TAI GLO GAL BDT QZS IRN");
+  throw ConfigurationError("unknown time scale '" + std::string(name) +
+                           "', expected one of GPS UTC TAI GLO GAL BDT QZS IRN");
 }
 
 std::string_view timeScaleName(TimeScale scale) {
@@ -241,7 +242,8 @@ GpsTime fromCalendar(const CalendarTime& cal, TimeScale scale) {
   }
   validate(cal);
   if (cal.second >= 60.0) {
-    throw UsageError("second 60 does not exist in " + std::string(timeScaleName(scale)) + ": " + calendarText(cal));
+    throw ConfigurationError("second 60 does not exist in " + std::string(timeScaleName(scale)) + ": " +
+                             calendarText(cal));
   }
   const std::int64_t ns = countNs(cal);
   switch (scale) {
@@ -264,9 +266,9 @@ CalendarTime toCalendar(GpsTime t, TimeScale scale) {
 namespace {
 
 [[noreturn]] void badIso(std::string_view text) {
-  throw UsageError("invalid time '" + std::string(text) +
-                   "', expected ISO 8601 such as 2021-04-28T19:00:00Z, 2021-04-28T21:00:00.5+02:00 or "
-                   "2021-04-28 19:00");
+  throw ConfigurationError("invalid time '" + std::string(text) +
+                           "', expected ISO 8601 such as 2021-04-28T19:00:00Z, 2021-04-28T21:00:00.5+02:00 or "
+                           "2021-04-28 19:00");
 }
 
 int digits(std::string_view s, std::size_t pos, std::size_t n, std::string_view text) {
@@ -346,7 +348,7 @@ GpsTime parseIso8601(std::string_view text, TimeScale bareScale) {
   }
   try {
     validate(c);
-  } catch (const UsageError&) {
+  } catch (const ConfigurationError&) {
     badIso(text);
   }
   if (offsetMinutes != 0) {
@@ -390,7 +392,7 @@ std::string formatGpst(GpsTime t, int decimals) {
 double parseDuration(std::string_view text) {
   const std::string_view s = trim(text);
   if (s.empty()) {
-    throw UsageError("empty duration, expected for example 30s, 10min, 2h");
+    throw ConfigurationError("empty duration, expected for example 30s, 10min, 2h");
   }
   double total = 0.0;
   std::size_t pos = 0;
@@ -417,7 +419,8 @@ double parseDuration(std::string_view text) {
     else if (unit == "d")
       scale = 86400.0;
     if (!value || scale == 0.0 || (unit.empty() && uend != s.size())) {
-      throw UsageError("invalid duration '" + std::string(text) + "', expected for example 30s, 10min, 2h, 1.5h, 1d");
+      throw ConfigurationError("invalid duration '" + std::string(text) +
+                               "', expected for example 30s, 10min, 2h, 1.5h, 1d");
     }
     total += *value * scale;
     pos = uend;

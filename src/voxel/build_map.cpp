@@ -269,13 +269,13 @@ MemoryEstimate estimateBuildMemory(const std::vector<MapSource>& sources, const 
 BuildResult buildMap(std::vector<MapSource> sources, const BuildOptions& opt) {
   const auto start = std::chrono::steady_clock::now();
   if (!(opt.voxelSizeM >= 0.05 && opt.voxelSizeM <= 10.0)) {
-    throw UsageError("voxel size " + formatFixed(opt.voxelSizeM, 3) + " m is outside 0.05 to 10 m");
+    throw ConfigurationError("voxel size " + formatFixed(opt.voxelSizeM, 3) + " m is outside 0.05 to 10 m");
   }
   if (!(opt.terrainCellM >= 0.1 && opt.terrainCellM <= 100.0)) {
-    throw UsageError("terrain resolution " + formatFixed(opt.terrainCellM, 3) + " m is outside 0.1 to 100 m");
+    throw ConfigurationError("terrain resolution " + formatFixed(opt.terrainCellM, 3) + " m is outside 0.1 to 100 m");
   }
   if (sources.empty()) {
-    throw UsageError("no input point clouds");
+    throw ConfigurationError("no input point clouds");
   }
   for (const auto& s : sources) {
     if (!s.read || !s.makeTransform) {

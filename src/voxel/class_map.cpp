@@ -14,8 +14,8 @@ bool isSpace(char c) { return c == ' ' || c == '\t' || c == '\n' || c == '\r'; }
 std::uint8_t parseClass(std::string_view text, std::string_view group) {
   const auto v = parseInt(text);
   if (!v || *v < 0 || *v > 255) {
-    throw UsageError("class map: '" + std::string(group) + "': expected a class number 0-255, got '" +
-                     std::string(text) + "'");
+    throw ConfigurationError("class map: '" + std::string(group) + "': expected a class number 0-255, got '" +
+                             std::string(text) + "'");
   }
   return static_cast<std::uint8_t>(*v);
 }
@@ -63,8 +63,9 @@ ClassMap ClassMap::parse(std::string_view text) {
     anyGroup = true;
     const auto eq = group.find('=');
     if (eq == std::string_view::npos) {
-      throw UsageError("class map: '" + std::string(group) +
-                       "': expected NAME=CLASSES with NAME building, foliage, ground or ignore (e.g. foliage=3-5)");
+      throw ConfigurationError(
+          "class map: '" + std::string(group) +
+          "': expected NAME=CLASSES with NAME building, foliage, ground or ignore (e.g. foliage=3-5)");
     }
     const std::string_view name = group.substr(0, eq);
     ClassTarget target = ClassTarget::Ignore;
@@ -75,8 +76,8 @@ ClassMap ClassMap::parse(std::string_view text) {
     } else if (name == "ground") {
       target = ClassTarget::Ground;
     } else if (name != "ignore") {
-      throw UsageError("class map: unknown target '" + std::string(name) +
-                       "', expected building, foliage, ground or ignore");
+      throw ConfigurationError("class map: unknown target '" + std::string(name) +
+                               "', expected building, foliage, ground or ignore");
     }
     const std::string_view list = group.substr(eq + 1);
     if (list.empty()) {
@@ -92,14 +93,15 @@ ClassMap ClassMap::parse(std::string_view text) {
         lo = parseClass(item.substr(0, dash), group);
         hi = parseClass(item.substr(dash + 1), group);
         if (hi < lo) {
-          throw UsageError("class map: '" + std::string(group) + "': range " + std::string(item) + " is reversed");
+          throw ConfigurationError("class map: '" + std::string(group) + "': range " + std::string(item) +
+                                   " is reversed");
         }
       }
       for (unsigned c = lo; c <= hi; ++c) {
         if (assigned[c] && m.m_target[c] != target) {
-          throw UsageError("class map: class " + std::to_string(c) + " is given to both " +
-                           std::string(classTargetName(m.m_target[c])) + " and " +
-                           std::string(classTargetName(target)));
+          throw ConfigurationError("class map: class " + std::to_string(c) + " is given to both " +
+                                   std::string(classTargetName(m.m_target[c])) + " and " +
+                                   std::string(classTargetName(target)));
         }
         assigned[c] = true;
         m.m_target[c] = target;
@@ -107,7 +109,7 @@ ClassMap ClassMap::parse(std::string_view text) {
     }
   }
   if (!anyGroup) {
-    throw UsageError("class map: empty text, expected e.g. \"building=6 foliage=3-5 ground=2\"");
+    throw ConfigurationError("class map: empty text, expected e.g. \"building=6 foliage=3-5 ground=2\"");
   }
   return m;
 }

@@ -92,7 +92,8 @@ void exportCsv(const VoxelLayer& layer, const std::filesystem::path& path) {
 OctomapExport exportOctomap(const VoxelLayer& layer, const GridFrame& frame, const std::filesystem::path& path) {
   const std::string ext = lowerExtension(path);
   if (ext != ".bt" && ext != ".ot") {
-    throw UsageError(path.string() + ": OctoMap output must end in .bt (binary) or .ot (full), got '" + ext + "'");
+    throw ConfigurationError(path.string() + ": OctoMap output must end in .bt (binary) or .ot (full), got '" + ext +
+                             "'");
   }
   OctomapExport info;
   info.resolutionM = frame.voxelSizeM;

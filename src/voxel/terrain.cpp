@@ -224,7 +224,7 @@ std::array<double, 4> TerrainModel::boundsLatLon() const {
 TerrainBuilder::TerrainBuilder(const EnuFrame& frame, double cellSizeM, std::size_t stagingPoints)
     : m_frame(frame), m_cellSizeM(cellSizeM), m_stagingLimit(std::max<std::size_t>(stagingPoints, 1)) {
   if (!(cellSizeM > 0.0) || !std::isfinite(cellSizeM)) {
-    throw UsageError("terrain cell size must be a positive number of metres, got " + std::to_string(cellSizeM));
+    throw ConfigurationError("terrain cell size must be a positive number of metres, got " + std::to_string(cellSizeM));
   }
 }
 

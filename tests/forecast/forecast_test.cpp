@@ -143,6 +143,6 @@ TEST(Forecast, HeightModesAndErrors) {
   for (const auto& e : open.estimates) {
     EXPECT_EQ(e.usable, e.aboveMask);
   }
-  EXPECT_THROW(timeSeries(GpsTime::fromSeconds(10), GpsTime::fromSeconds(0), 60), UsageError);
+  EXPECT_THROW(timeSeries(GpsTime::fromSeconds(10), GpsTime::fromSeconds(0), 60), ConfigurationError);
   EXPECT_EQ(timeSeries(GpsTime::fromSeconds(0), GpsTime::fromSeconds(600), 60).size(), 11U);
 }

@@ -102,10 +102,10 @@ TEST(Plan, GridSpacingIsMetres) {
   // Neighbours are 10 m apart within 1 mm (tangent-plane grid projected on the ellipsoid).
   EXPECT_NEAR(distanceM(g.waypoints[0], g.waypoints[1]), 10.0, 1e-3);
   EXPECT_NEAR(distanceM(g.waypoints[0], g.waypoints[static_cast<std::size_t>(g.gridColumns)]), 10.0, 1e-3);
-  EXPECT_THROW(parseGridPlan("37,-76,36,-75,10"), UsageError);
-  EXPECT_THROW(parseGridPlan("37,-76,38,-75,0"), UsageError);
-  EXPECT_THROW(parseGridPlan("37,-76,38,-75"), UsageError);
-  EXPECT_THROW(gridPlan(0, 0, 10, 10, 1.0), UsageError); // billions of points
+  EXPECT_THROW(parseGridPlan("37,-76,36,-75,10"), ConfigurationError);
+  EXPECT_THROW(parseGridPlan("37,-76,38,-75,0"), ConfigurationError);
+  EXPECT_THROW(parseGridPlan("37,-76,38,-75"), ConfigurationError);
+  EXPECT_THROW(gridPlan(0, 0, 10, 10, 1.0), ConfigurationError); // billions of points
 }
 
 TEST(Plan, DensifyAlongGeodesic) {
@@ -128,6 +128,6 @@ TEST(Plan, Altitudes) {
   EXPECT_EQ(parseAltitudes("5"), (std::vector<double>{5}));
   EXPECT_EQ(parseAltitudes("0:45:10"), (std::vector<double>{0, 10, 20, 30, 40}));
   for (const char* bad : {"", "a", "0:10", "10:0:5", "0:10:0", "1,,2"}) {
-    EXPECT_THROW(parseAltitudes(bad), UsageError) << bad;
+    EXPECT_THROW(parseAltitudes(bad), ConfigurationError) << bad;
   }
 }

@@ -72,7 +72,7 @@ TEST(Sky, MaskSystemsAndCoverage) {
   EXPECT_THROW(visibleSatellites(eph, f.originEcef(), GpsTime::fromSeconds(90000.0)), ProcessingError);
   // At the very first epoch the transmission instant precedes the coverage: a clear error.
   EXPECT_THROW(visibleSatellites(eph, f.originEcef(), GpsTime::fromSeconds(0.0)), ProcessingError);
-  EXPECT_THROW(validateSystems("GX"), UsageError);
+  EXPECT_THROW(validateSystems("GX"), ConfigurationError);
   EXPECT_NO_THROW(validateSystems("GRECJ"));
 }
 

@@ -75,8 +75,8 @@ TEST(Nominal, SatellitesDescriptionAndCoverage) {
   EXPECT_EQ(ge.systems(), "GE");
   EXPECT_EQ(ge.satellites().size(), 48u);
   EXPECT_NE(ge.description().find("(approximate)"), std::string::npos);
-  EXPECT_THROW(NominalConstellation("GX"), UsageError);
-  EXPECT_THROW(NominalConstellation(""), UsageError);
+  EXPECT_THROW(NominalConstellation("GX"), ConfigurationError);
+  EXPECT_THROW(NominalConstellation(""), ConfigurationError);
   EXPECT_EQ(all.coverage().first, GpsTime::fromNanoseconds(0));
   EXPECT_EQ(all.coverage().last, utc(2100, 1, 1));
   EXPECT_THROW(all.state(SatId{'G', 1}, utc(2100, 1, 1) + 1.0), ProcessingError);

@@ -102,9 +102,9 @@ TEST(LoadOrbits, Nominal) {
 }
 
 TEST(LoadOrbits, Errors) {
-  EXPECT_THROW(loadOrbits({}), UsageError);
-  EXPECT_THROW(loadOrbits({"nominal:"}), UsageError);
-  EXPECT_THROW(loadOrbits({"nominal:GX"}), UsageError);
+  EXPECT_THROW(loadOrbits({}), ConfigurationError);
+  EXPECT_THROW(loadOrbits({"nominal:"}), ConfigurationError);
+  EXPECT_THROW(loadOrbits({"nominal:GX"}), ConfigurationError);
   TempDir dir;
   EXPECT_THROW(loadOrbits({(dir.path() / "missing.sp3").string()}), InputError);
   EXPECT_THROW(loadOrbits({dir.path().string()}), InputError);
@@ -117,7 +117,7 @@ TEST(LoadOrbits, Errors) {
     EXPECT_EQ(e.line(), 1u);
   }
   GNSSRAY_REQUIRE_SHARED(kOrbits + "igs15904.sp3");
-  EXPECT_THROW(loadOrbits({"nominal", (sharedData() / kOrbits / "igs15904.sp3").string()}), UsageError);
+  EXPECT_THROW(loadOrbits({"nominal", (sharedData() / kOrbits / "igs15904.sp3").string()}), ConfigurationError);
 }
 
 TEST(LoadOrbits, JsonEscapesPaths) {

@@ -260,8 +260,8 @@ TEST(Sp3Ephemeris, CoverageErrorsAndUnknownSatellites) {
     EXPECT_NE(msg.find("GPST"), std::string::npos);
   }
   EXPECT_THROW(store.state(SatId{'G', 1}, kT0 + 19 * 900.0 + 1e-6), ProcessingError);
-  EXPECT_THROW(Sp3Ephemeris({f}, Sp3InterpolationOptions{0, true}), UsageError);
-  EXPECT_THROW(Sp3Ephemeris({f}, Sp3InterpolationOptions{Sp3Ephemeris::kMaxOrder + 1, true}), UsageError);
+  EXPECT_THROW(Sp3Ephemeris({f}, Sp3InterpolationOptions{0, true}), ConfigurationError);
+  EXPECT_THROW(Sp3Ephemeris({f}, Sp3InterpolationOptions{Sp3Ephemeris::kMaxOrder + 1, true}), ConfigurationError);
   EXPECT_THROW(Sp3Ephemeris(std::vector<Sp3File>{}), InputError);
   const auto sats = store.satellites();
   ASSERT_EQ(sats.size(), 2u);

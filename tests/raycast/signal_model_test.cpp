@@ -107,11 +107,11 @@ TEST(SignalModel, SpecsRoundTrip) {
             "itu-p833:preset=gnss-l1,am=33,gamma=3,threshold=35,cn0-zenith=48,cn0-drop=12,cn0-power=1");
 }
 
-TEST(SignalModel, BadSpecsAreUsageErrors) {
+TEST(SignalModel, BadSpecsAreConfigurationErrors) {
   const auto message = [](const char* spec) {
     try {
       makeSignalModel(spec);
-    } catch (const UsageError& e) {
+    } catch (const ConfigurationError& e) {
       return std::string(e.what());
     }
     return std::string("no error");

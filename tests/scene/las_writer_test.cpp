@@ -107,7 +107,7 @@ TEST(LasWriter, PointFormat3AndErrors) {
   std::filesystem::remove(path);
 
   o.pointFormat = 2;
-  EXPECT_THROW(LasWriter(path, o), UsageError);
+  EXPECT_THROW(LasWriter(path, o), ConfigurationError);
   o.pointFormat = 1;
   const auto big = tmpPath("big.las");
   {

@@ -176,14 +176,14 @@ TEST(Scene, SlabFillThinsTheLattice) {
 
 TEST(Scene, RejectsBadRequests) {
   PointCollector c;
-  EXPECT_THROW(generateScene({"castle", {}}, c), UsageError);
-  EXPECT_THROW(generateScene({"wall", {{"colour", 1.0}}}, c), UsageError);
-  EXPECT_THROW(generateScene({"wall", {{"height", -1.0}}}, c), UsageError);
-  EXPECT_THROW(generateScene({"slab", {{"fill", 1.5}}}, c), UsageError);
-  EXPECT_THROW(generateScene({"corridor", {{"crown-base", 30.0}}}, c), UsageError);
+  EXPECT_THROW(generateScene({"castle", {}}, c), ConfigurationError);
+  EXPECT_THROW(generateScene({"wall", {{"colour", 1.0}}}, c), ConfigurationError);
+  EXPECT_THROW(generateScene({"wall", {{"height", -1.0}}}, c), ConfigurationError);
+  EXPECT_THROW(generateScene({"slab", {{"fill", 1.5}}}, c), ConfigurationError);
+  EXPECT_THROW(generateScene({"corridor", {{"crown-base", 30.0}}}, c), ConfigurationError);
   try {
     generateScene({"wall", {{"colour", 1.0}}}, c);
-  } catch (const UsageError& e) {
+  } catch (const ConfigurationError& e) {
     EXPECT_NE(std::string(e.what()).find("height"), std::string::npos); // lists what is expected
   }
 }
@@ -195,8 +195,8 @@ TEST(Scene, EnuFrameStrings) {
   EXPECT_DOUBLE_EQ(g.latDeg, 37.0861);
   EXPECT_DOUBLE_EQ(g.lonDeg, -76.3799);
   EXPECT_DOUBLE_EQ(g.heightM, -33.5);
-  EXPECT_THROW(parseEnuFrameString("enu:95,0,0"), UsageError);
-  EXPECT_THROW(parseEnuFrameString("enu:1,2"), UsageError);
+  EXPECT_THROW(parseEnuFrameString("enu:95,0,0"), ConfigurationError);
+  EXPECT_THROW(parseEnuFrameString("enu:1,2"), ConfigurationError);
 }
 
 TEST(Scene, VoxelizerMapsClassesToLayers) {

@@ -49,8 +49,8 @@ TEST(Time, AcrossLeapSecond2016) {
 }
 
 TEST(Time, SecondSixtyOnlyDuringLeapSecond) {
-  EXPECT_THROW(parseIso8601("2016-12-30T23:59:60Z"), UsageError);
-  EXPECT_THROW(parseIso8601("2018-12-31T23:59:60Z"), UsageError);
+  EXPECT_THROW(parseIso8601("2016-12-30T23:59:60Z"), ConfigurationError);
+  EXPECT_THROW(parseIso8601("2018-12-31T23:59:60Z"), ConfigurationError);
   EXPECT_NO_THROW(parseIso8601("2015-06-30T23:59:60Z"));
 }
 
@@ -98,7 +98,7 @@ TEST(Time, IsoForms) {
   EXPECT_EQ(formatIso8601Utc(z + 0.9996, 3), "2021-04-28T19:00:01.000Z");
   for (const char* bad : {"", "2021", "2021-13-01T00:00:00Z", "2021-02-30T00:00Z", "2021-04-28T25:00Z",
                           "2021-04-28T19:00:00Q", "2021-04-28T19:00:00+2", "28/04/2021", "2021-04-28T19:0a"}) {
-    EXPECT_THROW(parseIso8601(bad), UsageError) << bad;
+    EXPECT_THROW(parseIso8601(bad), ConfigurationError) << bad;
   }
 }
 
@@ -112,6 +112,6 @@ TEST(Time, Durations) {
   EXPECT_DOUBLE_EQ(parseDuration("500ms"), 0.5);
   EXPECT_DOUBLE_EQ(parseDuration("1d"), 86400.0);
   for (const char* bad : {"", "abc", "10 parsecs", "1.2.3s", "h"}) {
-    EXPECT_THROW(parseDuration(bad), UsageError) << bad;
+    EXPECT_THROW(parseDuration(bad), ConfigurationError) << bad;
   }
 }

@@ -317,12 +317,12 @@ TEST(BuildMap, ErrorsNameTheFileAndPoint) {
     EXPECT_NE(std::string(e.what()).find("far.las: point 2"), std::string::npos) << e.what();
   }
   o.voxelSizeM = 0.01;
-  EXPECT_THROW(buildMap({vectorSource("x", pts)}, o), UsageError);
+  EXPECT_THROW(buildMap({vectorSource("x", pts)}, o), ConfigurationError);
   o.voxelSizeM = 0.5;
   o.terrainCellM = 0.0;
-  EXPECT_THROW(buildMap({vectorSource("x", pts)}, o), UsageError);
+  EXPECT_THROW(buildMap({vectorSource("x", pts)}, o), ConfigurationError);
   o.terrainCellM = 1.0;
-  EXPECT_THROW(buildMap({}, o), UsageError);
+  EXPECT_THROW(buildMap({}, o), ConfigurationError);
   BuildOptions o2 = noCheck();
   EXPECT_THROW(buildMap({vectorSource("empty", {})}, o2), ProcessingError);
 }

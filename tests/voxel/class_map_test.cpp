@@ -60,12 +60,12 @@ TEST(ClassMap, RejectsBadText) {
   for (const char* bad :
        {"", "   ", "building", "roof=6", "building=6,", "building=-1", "building=256", "building=5-3",
         "building=6 foliage=6", "building=2 ground=1-3", "building=x", "building=3-", "building=1.5"}) {
-    EXPECT_THROW(ClassMap::parse(bad), UsageError) << bad;
+    EXPECT_THROW(ClassMap::parse(bad), ConfigurationError) << bad;
   }
   try {
     ClassMap::parse("building=6 foliage=4-7 ground=6");
     FAIL();
-  } catch (const UsageError& e) {
+  } catch (const ConfigurationError& e) {
     EXPECT_NE(std::string(e.what()).find("class 6"), std::string::npos) << e.what();
   }
 }

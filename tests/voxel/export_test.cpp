@@ -114,7 +114,7 @@ TEST(Export, RefusesSpansBeyondOctomapKeysAndBadExtensions) {
   ASSERT_EQ(back.occupied.size(), 2U);
   EXPECT_EQ(back.occupied[0][0], -32768);
   EXPECT_EQ(back.occupied[1][0], 32767);
-  EXPECT_THROW(exportOctomap(c.build(), frame, dir / "x.vtk"), UsageError);
+  EXPECT_THROW(exportOctomap(c.build(), frame, dir / "x.vtk"), ConfigurationError);
   // An empty layer gives an empty, readable tree.
   exportOctomap(VoxelLayer(), frame, dir / "empty.ot");
   EXPECT_TRUE(detail::readOctomapOccupied(dir / "empty.ot").occupied.empty());

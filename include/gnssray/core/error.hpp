@@ -1,6 +1,7 @@
 #pragma once
 // The library's one exception root and the cases callers need to tell apart. The library
-// never prints; the gnssray command catches these and maps them to exit codes.
+// never prints; the gnssray command catches these and maps them to exit codes. Command-line
+// usage errors (unknown options, missing values) belong to the command, not to the library.
 
 #include <cstdint>
 #include <stdexcept>
@@ -39,11 +40,13 @@ public:
   explicit ProcessingError(const std::string& message) : Error(message) {}
 };
 
-/// A malformed parameter value given by the user (bad time string, unknown model name).
-/// The command line maps this to exit code 2.
-class UsageError : public Error {
+/// A bad parameter value handed to the library: a voxel size out of range, malformed class map
+/// text, an unknown scene kind or signal model, a time string that does not parse. It says the
+/// caller (not the data) is wrong; the gnssray command maps it to exit code 2, like its own
+/// usage errors, and InputError and ProcessingError to exit code 1.
+class ConfigurationError : public Error {
 public:
-  explicit UsageError(const std::string& message) : Error(message) {}
+  explicit ConfigurationError(const std::string& message) : Error(message) {}
 };
 
 } // namespace gnssray

@@ -126,7 +126,7 @@ struct ForecastRequest {
   unsigned threads = 0; ///< 0: every core
 };
 
-/// Times start, start + step, ... up to end inclusive. Throws UsageError for a non-positive step,
+/// Times start, start + step, ... up to end inclusive. Throws ConfigurationError for a non-positive step,
 /// an end before the start or more than maxTimes epochs.
 std::vector<GpsTime> timeSeries(GpsTime start, GpsTime end, double stepS, std::size_t maxTimes = 1'000'000);
 

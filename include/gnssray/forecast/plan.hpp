@@ -36,7 +36,7 @@ struct Plan {
 Plan loadPlan(const std::filesystem::path& path);
 
 /// A grid over a latitude/longitude box with a spacing in metres (along the local east and
-/// north axes at the box centre). Throws UsageError for an empty box or more than `maxPoints`.
+/// north axes at the box centre). Throws ConfigurationError for an empty box or more than `maxPoints`.
 Plan gridPlan(double minLatDeg, double minLonDeg, double maxLatDeg, double maxLonDeg, double spacingM,
               std::size_t maxPoints = 10'000'000);
 
@@ -55,7 +55,7 @@ enum class AltitudeMode {
 std::string_view altitudeModeName(AltitudeMode mode); ///< "agl", "ellipsoidal", "msl"
 
 /// Parses "0,10,20" (a list) or "0:40:10" (start:stop:step, stop included when on the step).
-/// Throws UsageError.
+/// Throws ConfigurationError.
 std::vector<double> parseAltitudes(std::string_view text);
 
 } // namespace gnssray

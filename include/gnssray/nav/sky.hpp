@@ -69,7 +69,7 @@ private:
   std::vector<Entry> m_sats;
 };
 
-/// Throws UsageError unless every letter of `systems` is a known system letter.
+/// Throws ConfigurationError unless every letter of `systems` is a known system letter.
 void validateSystems(const std::string& systems);
 
 } // namespace gnssray

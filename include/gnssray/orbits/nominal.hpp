@@ -39,7 +39,7 @@ struct NominalSlot {
 
 class NominalConstellation final : public Ephemeris {
 public:
-  /// @param systems  letters of the systems to include, any of "GREC" (UsageError otherwise)
+  /// @param systems  letters of the systems to include, any of "GREC" (ConfigurationError otherwise)
   explicit NominalConstellation(std::string_view systems = "GREC");
 
   std::vector<SatId> satellites() const override;

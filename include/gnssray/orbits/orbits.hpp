@@ -57,7 +57,7 @@ struct OrbitLoadReport {
 /// Loads orbits from `sources`: each is a path to an SP3 file (plain or gzip) or
 /// "nominal[:GREC]" (default all four systems). Several SP3 files merge into one store, later
 /// files winning where they overlap (see Sp3Ephemeris). Nominal and SP3 sources cannot be mixed.
-/// Throws InputError for unreadable or malformed files, UsageError for an empty list, a bad
+/// Throws InputError for unreadable or malformed files, ConfigurationError for an empty list, a bad
 /// nominal spec or a mix.
 std::unique_ptr<Ephemeris> loadOrbits(const std::vector<std::string>& sources, OrbitLoadReport* report = nullptr);
 

@@ -50,7 +50,7 @@ public:
   /// earlier files' samples inside its own span [first epoch, last epoch] when it lists or
   /// records that satellite (so overlapping epochs come from the later file and consecutive
   /// days join without a seam). Samples without a position are dropped and leave a gap.
-  /// Throws UsageError for an order out of range, InputError when no file has an epoch.
+  /// Throws ConfigurationError for an order out of range, InputError when no file has an epoch.
   explicit Sp3Ephemeris(const std::vector<Sp3File>& files, const Sp3InterpolationOptions& options = {});
 
   std::vector<SatId> satellites() const override;

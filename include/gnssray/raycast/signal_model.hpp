@@ -48,7 +48,7 @@ public:
   virtual SignalResult evaluateHit(bool hit, double elevationDeg) const;
 };
 
-/// Builds a model from "name" or "name:key=value,...". Throws UsageError naming the model and
+/// Builds a model from "name" or "name:key=value,...". Throws ConfigurationError naming the model and
 /// what was expected for an unknown name, an unknown or repeated key, or a bad value.
 std::unique_ptr<SignalModel> makeSignalModel(std::string_view spec);
 /// "voxel-sum", "itu-p833", "binary".
@@ -93,9 +93,9 @@ public:
   /// Defaults: 48 dB-Hz at zenith, 12 dB less toward the horizon, linear in (1 - sin el).
   OpenSkyCn0() = default;
   static OpenSkyCn0 curve(double zenithDbHz, double dropDb, double power);
-  /// Throws UsageError when empty, unsorted, repeated or outside [-90, 90] deg.
+  /// Throws ConfigurationError when empty, unsorted, repeated or outside [-90, 90] deg.
   static OpenSkyCn0 table(std::vector<std::pair<double, double>> elevationDegToDbHz);
-  /// "EL:DBHZ;EL:DBHZ;..." e.g. "5:37;30:44;90:48". Throws UsageError.
+  /// "EL:DBHZ;EL:DBHZ;..." e.g. "5:37;30:44;90:48". Throws ConfigurationError.
   static OpenSkyCn0 parseTable(std::string_view text);
   double operator()(double elevationDeg) const;
   bool isTable() const { return !m_table.empty(); }

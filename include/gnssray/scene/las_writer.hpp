@@ -36,7 +36,7 @@ struct LasWriterOptions {
 /// renames the file into place. Destroyed without finish(), it leaves no file behind.
 class LasWriter : public PointSink {
 public:
-  /// Throws UsageError for an unsupported point format or scale.
+  /// Throws ConfigurationError for an unsupported point format or scale.
   LasWriter(const std::filesystem::path& path, const LasWriterOptions& options);
   ~LasWriter() override;
   LasWriter(const LasWriter&) = delete;

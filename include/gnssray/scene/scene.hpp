@@ -76,7 +76,7 @@ struct SceneKind {
 
 /// Every kind: wall, canyon, slab, gantry, corridor, large.
 const std::vector<SceneKind>& sceneKinds();
-/// The kind of that name. Throws UsageError listing the kinds.
+/// The kind of that name. Throws ConfigurationError listing the kinds.
 const SceneKind& sceneKind(std::string_view name);
 
 /// The default ENU origin: NASA Langley Research Center, Hampton VA (37.0861 N, 76.3799 W,
@@ -101,13 +101,13 @@ struct SceneSummary {
   Eigen::Vector3d maxEnu = Eigen::Vector3d::Zero();
 };
 
-/// Generates a scene into a sink, column by column. Throws UsageError for an unknown kind, an
+/// Generates a scene into a sink, column by column. Throws ConfigurationError for an unknown kind, an
 /// unknown parameter or a value out of range.
 SceneSummary generateScene(const SceneRequest& request, PointSink& sink);
 
 /// "enu:LAT,LON,H" for an origin (degrees to 9 decimals, metres to 4, trailing zeros removed).
 std::string enuFrameString(const Geodetic& origin);
-/// Parses "enu:LAT,LON,H" (the "enu:" prefix optional). Throws UsageError.
+/// Parses "enu:LAT,LON,H" (the "enu:" prefix optional). Throws ConfigurationError.
 Geodetic parseEnuFrameString(const std::string& text);
 
 /// The layer a scene class goes to: 6 building; 3, 4, 5 (vegetation) foliage; others none

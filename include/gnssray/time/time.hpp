@@ -15,7 +15,7 @@ namespace gnssray {
 enum class TimeScale { GPST, UTC, TAI, GLONASST, GST, BDT, QZSST, IRNSST };
 
 /// Parses "GPS", "UTC", "TAI", "GLO", "GAL", "BDT", "QZS", "IRN" (SP3 %c spelling) and
-/// the long names "gpst", "glonasst", "gst", case-insensitively. Throws UsageError.
+/// the long names "gpst", "glonasst", "gst", case-insensitively. Throws ConfigurationError.
 TimeScale parseTimeScale(std::string_view name);
 std::string_view timeScaleName(TimeScale scale);
 
@@ -60,7 +60,7 @@ struct CalendarTime {
   double second = 0.0;
 };
 
-/// The instant that reads `cal` in time scale `scale`. Throws UsageError for impossible dates
+/// The instant that reads `cal` in time scale `scale`. Throws ConfigurationError for impossible dates
 /// (month 13, Feb 30, second 60 outside a leap second).
 GpsTime fromCalendar(const CalendarTime& cal, TimeScale scale);
 
@@ -76,7 +76,7 @@ inline int gpstMinusUtc(GpsTime t) { return taiMinusUtc(t) - 19; }
 
 /// Parses ISO 8601: "2021-04-28T19:00:00Z", "2021-04-28T19:00:00.250Z", "2021-04-28 21:00:00+02:00",
 /// "2021-04-28T19:00" (seconds optional). A time without 'Z' or an offset is read in
-/// `bareScale` (UTC unless the user asked for --time-scale gpst). Throws UsageError naming the
+/// `bareScale` (UTC unless the user asked for --time-scale gpst). Throws ConfigurationError naming the
 /// text and the expected form.
 GpsTime parseIso8601(std::string_view text, TimeScale bareScale = TimeScale::UTC);
 
@@ -87,7 +87,7 @@ std::string formatIso8601Utc(GpsTime t, int decimals = 0);
 std::string formatGpst(GpsTime t, int decimals = 0);
 
 /// Parses a duration: "30s", "10min", "2h", "1d", "1.5h", "90" (seconds), "500ms".
-/// Returns seconds. Throws UsageError.
+/// Returns seconds. Throws ConfigurationError.
 double parseDuration(std::string_view text);
 
 /// Days since 1970-01-01 of a proleptic Gregorian date (negative before).

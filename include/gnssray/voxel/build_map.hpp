@@ -110,7 +110,7 @@ struct BuildResult {
 MemoryEstimate estimateBuildMemory(const std::vector<MapSource>& sources, const BuildOptions& options,
                                    unsigned threads);
 
-/// Builds a map from the sources in one pass. Throws UsageError for bad options,
+/// Builds a map from the sources in one pass. Throws ConfigurationError for bad options,
 /// ProcessingError when the estimate exceeds the memory budget (with both numbers) or a point
 /// lies beyond the grid's index range, and the sources' InputErrors.
 BuildResult buildMap(std::vector<MapSource> sources, const BuildOptions& options);

@@ -34,7 +34,7 @@ public:
   /// NAME is building, foliage, ground or ignore and LIST is comma-separated classes (0-255) or
   /// ranges A-B. The text replaces the whole table: classes it does not name are ignored, so
   /// "building=6" alone gives no foliage and no terrain. A group may be given empty
-  /// ("foliage="). Throws UsageError naming the offending group on unknown names, bad numbers,
+  /// ("foliage="). Throws ConfigurationError naming the offending group on unknown names, bad numbers,
   /// reversed ranges or a class given to two targets.
   static ClassMap parse(std::string_view text);
 

@@ -28,7 +28,7 @@ struct OctomapExport {
 
 /// Writes a layer as an OctoMap OcTree of the map's voxel size: ".bt" (binary, occupied or
 /// free) or ".ot" (full, log-odds at the clamping maximum for every occupied voxel), chosen by
-/// the extension. Written atomically. Throws UsageError for another extension and
+/// the extension. Written atomically. Throws ConfigurationError for another extension and
 /// ProcessingError when the layer spans more than the 65536 voxels OctoMap keys hold per axis.
 OctomapExport exportOctomap(const VoxelLayer& layer, const GridFrame& frame, const std::filesystem::path& path);
 
