@@ -26,30 +26,22 @@ public:
   }
   std::vector<OptionSpec> options() const override {
     auto o = orbitOptions();
-    o.push_back({"lla", "LAT,LON,H", "receiver: latitude, longitude (degrees), ellipsoidal height (m)"});
-    o.push_back({"start", "TIME", "first epoch (ISO 8601)"});
-    o.push_back({"end", "TIME", "last epoch, inclusive (ISO 8601)"});
-    o.push_back({"step", "DURATION", "epoch spacing, e.g. 30s, 2min, 1h (default 2min)"});
-    o.push_back({"mask", "DEG", "elevation mask in degrees (default 5)"});
-    o.push_back({"systems", "LETTERS", "systems to use, e.g. GRE (default all: GRECJIS)"});
+    add(o, receiverOptions(false));
+    add(o, timeWindowOptions("2min"));
+    add(o, skyOptionSpecs("all: GRECJIS"));
     o.push_back({"weighted", "", "elevation-dependent weights, sigma^2 = 1 + 1/sin^2(el)"});
-    o.push_back({"format", "FMT", "table (default), csv or json"});
-    o.push_back({"no-light-time", "", "use satellite positions at each epoch, without light time"});
+    o.push_back(formatSpec({"table", "csv", "json"}));
     return o;
   }
   int run(const Args& args) override {
     const auto format = formatOption(args, {"table", "csv", "json"});
-    const auto scale = timeScaleOption(args);
-    const GpsTime start = parseIso8601(args.required("start"), scale);
-    const GpsTime end = parseIso8601(args.required("end"), scale);
-    const double step = parseDuration(args.get("step", "2min"));
-    const auto lla = parseLla(args.required("lla"));
+    const auto window = timeWindowOption(args, "2min");
+    const Geodetic rx = receiverOption(args);
     const SkyOptions sky = skyOptions(args, std::string(kKnownSystems));
     DopOptions dop;
     dop.elevationWeighting = args.has("weighted");
     const auto eph = orbitsOption(args);
-    const Geodetic rx{lla.latDeg, lla.lonDeg, lla.heightM};
-    const auto series = dopSeries(*eph, geodeticToEcef(rx), start, end, step, sky, dop);
+    const auto series = dopSeries(*eph, geodeticToEcef(rx), window.start, window.end, window.stepS, sky, dop);
     const ReportContext ctx{rx, eph->description(), eph->approximate(), sky};
     if (format == "csv") {
       std::cout << formatDopCsv(series);

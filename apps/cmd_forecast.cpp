@@ -37,28 +37,27 @@ public:
   std::vector<OptionSpec> options() const override {
     auto o = orbitOptions();
     o.push_back({"map", "MAP.gvx", "voxel map from gnssray voxelize (omit for open sky; then not --agl)"});
-    o.push_back({"plan", "FILE", "waypoints: .csv, .geojson/.json or .kml"});
-    o.push_back({"grid", "BOX", "a grid instead of waypoints: MINLAT,MINLON,MAXLAT,MAXLON,SPACING_M"});
-    o.push_back({"densify", "M", "insert points every M metres along the path"});
-    o.push_back({"altitudes", "LIST", "0,10,20 or START:STOP:STEP in metres (default 0:40:10)"});
+    o.push_back({"plan", "FILE", "waypoints: .csv, .geojson/.json or .kml (WGS84 degrees)"});
+    o.push_back(
+        {"grid", "BOX", "a grid instead of waypoints: MINLAT,MINLON,MAXLAT,MAXLON (degrees),SPACING_M (metres)"});
+    o.push_back({"densify", "M", "insert points every M metres along the path, above 0 and at most 100000"});
+    o.push_back({"altitudes", "LIST",
+                 "0,10,20 or START:STOP:STEP in metres, each from -1000 to 100000, in the --agl/--ellipsoidal/--msl "
+                 "reference (default 0:40:10)"});
     o.push_back({"agl", "", "altitudes above the map's terrain model (default)"});
     o.push_back({"ellipsoidal", "", "altitudes above the WGS84 ellipsoid"});
     o.push_back({"msl", "", "altitudes above the EGM96 geoid"});
-    o.push_back({"start", "TIME", "first epoch (ISO 8601)"});
-    o.push_back({"end", "TIME", "last epoch, inclusive"});
-    o.push_back({"step", "DURATION", "epoch spacing (default 10min)"});
-    o.push_back({"times", "LIST", "explicit epochs instead of --start/--end/--step", true});
-    o.push_back({"systems", "LETTERS", "systems to use (default GR, as in the NASA study)"});
-    o.push_back({"mask", "DEG", "elevation mask in degrees (default 5)"});
-    o.push_back({"model", "SPEC", "signal model (default voxel-sum)"});
-    o.push_back({"classes", "R,Y,G", "class thresholds on the usable count (default 5,8,11)"});
-    o.push_back({"min-usable", "N", "satellites needed for a fix (default 4)"});
-    o.push_back({"hdop-max", "H", "availability threshold: HDOP below H (default 10)"});
+    add(o, timeWindowOptions("10min"));
+    o.push_back({"times", "LIST", "explicit epochs instead of --start/--end/--step, read as --start", true});
+    add(o, skyOptionSpecs("GR, as in the NASA study"));
+    o.push_back({"model", "SPEC", "signal model: voxel-sum (default), itu-p833[:...], binary"});
+    o.push_back({"classes", "R,Y,G", "class thresholds on the usable count, increasing (default 5,8,11)"});
+    o.push_back({"min-usable", "N", "satellites needed for a fix, 1 to 100 (default 4)"});
+    o.push_back({"hdop-max", "H", "availability threshold: HDOP below H, above 0 and at most 1000 (default 10)"});
     o.push_back({"weighted", "", "elevation-weighted DOP"});
-    o.push_back({"no-light-time", "", "satellite positions at each epoch, without light time"});
-    o.push_back({"threads", "N", "worker threads (default: every core)"});
+    o.push_back(threadsSpec());
     o.push_back({"output", "OUTDIR", "output folder", false, 'o'});
-    o.push_back({"quiet", "", "no progress bar"});
+    o.push_back(quietSpec());
     return o;
   }
 
@@ -69,11 +68,15 @@ public:
     if (args.has("plan") == args.has("grid")) {
       throw UsageError("give exactly one of --plan FILE and --grid MINLAT,MINLON,MAXLAT,MAXLON,SPACING_M");
     }
-    req.plan = args.has("plan") ? loadPlan(args.get("plan")) : parseGridPlan(args.get("grid"));
-    if (args.has("densify")) {
-      req.plan = densify(req.plan, args.number("densify", 0.0));
-    }
+    // Every option is checked before any file is opened, so usage errors come first.
+    const double densifyM = args.number("densify", {0.0, 100000.0, "m", true}, 0.0);
     req.altitudesM = parseAltitudes(args.get("altitudes", "0:40:10"));
+    for (const double h : req.altitudesM) {
+      if (!(h >= -1000.0 && h <= 100000.0)) {
+        throw UsageError("--altitudes: expected heights from -1000 to 100000 m, got " + formatFixed(h, 3) + " in '" +
+                         args.get("altitudes") + "'");
+      }
+    }
     const int modes = (args.has("agl") ? 1 : 0) + (args.has("ellipsoidal") ? 1 : 0) + (args.has("msl") ? 1 : 0);
     if (modes > 1) {
       throw UsageError("give at most one of --agl, --ellipsoidal and --msl");
@@ -90,8 +93,8 @@ public:
         req.times.push_back(parseIso8601(t, scale));
       }
     } else {
-      req.times = timeSeries(parseIso8601(args.required("start"), scale), parseIso8601(args.required("end"), scale),
-                             parseDuration(args.get("step", "10min")));
+      const auto window = timeWindowOption(args, "10min");
+      req.times = timeSeries(window.start, window.end, window.stepS);
     }
     req.sky = skyOptions(args, "GR");
     req.dop.elevationWeighting = args.has("weighted");
@@ -109,9 +112,13 @@ public:
       }
       req.thresholds = {static_cast<int>(v[0]), static_cast<int>(v[1]), static_cast<int>(v[2])};
     }
-    req.availability.minUsable = static_cast<int>(args.number("min-usable", 4));
-    req.availability.hdopMax = args.number("hdop-max", 10.0);
-    req.threads = static_cast<unsigned>(args.number("threads", 0));
+    req.availability.minUsable = static_cast<int>(args.integer("min-usable", 1, 100, 4));
+    req.availability.hdopMax = args.number("hdop-max", {0.0, 1000.0, "", true}, 10.0);
+    req.threads = threadsOption(args);
+    req.plan = args.has("plan") ? loadPlan(args.get("plan")) : parseGridPlan(args.get("grid"));
+    if (args.has("densify")) {
+      req.plan = densify(req.plan, densifyM);
+    }
     const auto model = makeSignalModel(args.get("model", "voxel-sum"));
     const auto eph = orbitsOption(args);
     std::optional<VoxelMap> map;

@@ -21,7 +21,7 @@ public:
            "voxels and index box, the ECEF and geodetic boxes, the terrain grid and the provenance.\n"
            "JSON keys are listed in docs/map-format.md.\n";
   }
-  std::vector<OptionSpec> options() const override { return {{"format", "FORMAT", "text (default) or json"}}; }
+  std::vector<OptionSpec> options() const override { return {formatSpec({"text", "json"})}; }
   bool takesPositional() const override { return true; }
 
   int run(const Args& args) override {
@@ -29,10 +29,7 @@ public:
       throw UsageError("expected one map file, got " + std::to_string(args.positional().size()) +
                        " (usage: gnssray info MAP.gvx [--format text|json])");
     }
-    const std::string format = args.get("format", "text");
-    if (format != "text" && format != "json") {
-      throw UsageError("--format: expected text or json, got '" + format + "'");
-    }
+    const std::string format = formatOption(args, {"text", "json"});
     const std::filesystem::path path = args.positional().front();
     const VoxelMap map = loadMap(path);
     std::error_code ec;

@@ -23,19 +23,14 @@ public:
            "example: gnssray orbits-info WUM0MGXFIN_20191010000_01D_15M_ORB.SP3 "
            "WUM0MGXFIN_20191020000_01D_15M_ORB.SP3\n";
   }
-  std::vector<OptionSpec> options() const override {
-    return {{"format", "FMT", "output format: table (default) or json"}};
-  }
+  std::vector<OptionSpec> options() const override { return {formatSpec({"table", "json"})}; }
   bool takesPositional() const override { return true; }
 
   int run(const Args& args) override {
     if (args.positional().empty()) {
       throw UsageError("expected at least one SP3 file or nominal[:GREC] (see gnssray orbits-info --help)");
     }
-    const std::string format = args.get("format", "table");
-    if (format != "table" && format != "json") {
-      throw UsageError("--format: expected table or json, got '" + format + "'");
-    }
+    const std::string format = formatOption(args, {"table", "json"});
     OrbitLoadReport report;
     loadOrbits(args.positional(), &report);
     std::cout << (format == "json" ? report.json() : report.summary());

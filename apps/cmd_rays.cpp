@@ -17,12 +17,9 @@ namespace {
 std::vector<OptionSpec> rayOptions() {
   auto o = orbitOptions();
   o.push_back({"map", "MAP.gvx", "voxel map from gnssray voxelize"});
-  o.push_back({"at", "TIME", "instant (ISO 8601)"});
-  o.push_back({"lla", "LAT,LON,H", "receiver: latitude, longitude (degrees), ellipsoidal height (m)"});
-  o.push_back({"mask", "DEG", "elevation mask in degrees (default 5)"});
-  o.push_back({"systems", "LETTERS", "systems to keep (default all: GRECJIS)"});
+  add(o, receiverOptions(true));
+  add(o, skyOptionSpecs("all: GRECJIS"));
   o.push_back({"model", "SPEC", "signal model: voxel-sum (default), itu-p833[:...], binary"});
-  o.push_back({"no-light-time", "", "satellite positions at TIME, without light time"});
   return o;
 }
 
@@ -40,9 +37,8 @@ struct RayJob {
 };
 
 void runRays(const Args& args, RayJob& job) {
-  job.t = parseIso8601(args.required("at"), timeScaleOption(args));
-  const auto lla = parseLla(args.required("lla"));
-  job.rx = {lla.latDeg, lla.lonDeg, lla.heightM};
+  job.t = instantOption(args);
+  job.rx = receiverOption(args);
   job.sky = skyOptions(args, std::string(kKnownSystems));
   job.model = makeSignalModel(args.get("model", "voxel-sum"));
   job.map = loadMap(args.required("map"));
@@ -69,7 +65,7 @@ public:
   }
   std::vector<OptionSpec> options() const override {
     auto o = rayOptions();
-    o.push_back({"format", "FMT", "table (default), csv or json"});
+    o.push_back(formatSpec({"table", "csv", "json"}));
     return o;
   }
   int run(const Args& args) override {
@@ -102,7 +98,7 @@ public:
   std::vector<OptionSpec> options() const override {
     auto o = rayOptions();
     o.push_back({"output", "FILE", "sky.svg or sky.png", false, 'o'});
-    o.push_back({"size", "PX", "PNG size in pixels (default 720)"});
+    o.push_back({"size", "PX", "PNG width and height in pixels, 200 to 8000 (default 720)"});
     return o;
   }
   int run(const Args& args) override {
@@ -111,6 +107,7 @@ public:
     if (ext != ".svg" && ext != ".png") {
       throw UsageError("-o: expected a file ending in .svg or .png, got '" + out.string() + "'");
     }
+    args.integer("size", 200, 8000, 720); // checked here so a bad size is reported before any file is read
     RayJob job;
     runRays(args, job);
     SkyPlotInput in;

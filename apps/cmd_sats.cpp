@@ -28,21 +28,17 @@ public:
   }
   std::vector<OptionSpec> options() const override {
     auto o = orbitOptions();
-    o.push_back({"at", "TIME", "instant (ISO 8601)"});
-    o.push_back({"lla", "LAT,LON,H", "receiver: latitude, longitude (degrees), ellipsoidal height (m)"});
-    o.push_back({"mask", "DEG", "elevation mask in degrees (default 5)"});
-    o.push_back({"systems", "LETTERS", "systems to keep, e.g. GRE (default all: GRECJIS)"});
-    o.push_back({"format", "FMT", "table (default), csv or json"});
-    o.push_back({"no-light-time", "", "use satellite positions at TIME, without light time"});
+    add(o, receiverOptions(true));
+    add(o, skyOptionSpecs("all: GRECJIS"));
+    o.push_back(formatSpec({"table", "csv", "json"}));
     return o;
   }
   int run(const Args& args) override {
     const auto format = formatOption(args, {"table", "csv", "json"});
-    const GpsTime t = parseIso8601(args.required("at"), timeScaleOption(args));
-    const auto lla = parseLla(args.required("lla"));
+    const GpsTime t = instantOption(args);
+    const Geodetic rx = receiverOption(args);
     const SkyOptions sky = skyOptions(args, std::string(kKnownSystems));
     const auto eph = orbitsOption(args);
-    const Geodetic rx{lla.latDeg, lla.lonDeg, lla.heightM};
     const auto sats = visibleSatellites(*eph, geodeticToEcef(rx), t, sky);
     const ReportContext ctx{rx, eph->description(), eph->approximate(), sky};
     if (format == "csv") {

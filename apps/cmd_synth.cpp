@@ -55,12 +55,16 @@ public:
         {"origin", "LAT,LON,H",
          "ENU origin, degrees and metres above the WGS84 ellipsoid, optionally as enu:LAT,LON,H (default " +
              enuFrameString(defaultSceneOrigin()) + ", NASA Langley)"},
-        {"spacing", "M", "sample lattice spacing of solids (m), at most half the voxel size you will use (0.25)"},
-        {"ground-spacing", "M", "spacing of the ground points, class 2 (m; 0.5)"},
+        {"spacing", "M",
+         "sample lattice spacing of solids in metres, above 0 and at most 10; at most half the voxel size you will "
+         "use (0.25)"},
+        {"ground-spacing", "M", "spacing of the ground points (class 2) in metres, above 0 and at most 10 (0.5)"},
         {"no-ground", "", "leave out the ground points"},
-        {"seed", "N", "seed for tree placement and foliage thinning (1)"},
+        {"seed", "N", "seed for tree placement and foliage thinning, 0 to 4294967295 (1)"},
         {"point-format", "1|3", "LAS point format: 1, or 3 with RGB by class (1)"},
-        {"voxels", "SIZE", "also voxelize at this voxel size (m) and print the occupied voxels per layer"},
+        {"voxels", "SIZE",
+         "also voxelize at this voxel size in metres (0.05 to 10, as voxelize) and print the occupied voxels per "
+         "layer"},
     };
     // Every kind's parameters, once each, with the kinds they belong to.
     std::vector<std::pair<std::string, std::string>> params;
@@ -125,14 +129,10 @@ public:
     }
     const std::string output = args.required("output");
     const Geodetic origin = args.has("origin") ? parseEnuFrameString(args.get("origin")) : defaultSceneOrigin();
-    req.spacingM = args.number("spacing", req.spacingM);
-    req.groundSpacingM = args.number("ground-spacing", req.groundSpacingM);
+    req.spacingM = args.number("spacing", {0.0, 10.0, "m", true}, req.spacingM);
+    req.groundSpacingM = args.number("ground-spacing", {0.0, 10.0, "m", true}, req.groundSpacingM);
     req.ground = !args.has("no-ground");
-    const double seed = args.number("seed", 1.0);
-    if (seed < 0 || seed != static_cast<double>(static_cast<std::uint64_t>(seed))) {
-      throw UsageError("--seed: expected a whole number >= 0, got '" + args.get("seed") + "'");
-    }
-    req.seed = static_cast<std::uint64_t>(seed);
+    req.seed = static_cast<std::uint64_t>(args.integer("seed", 0, 4294967295LL, 1));
     LasWriterOptions las;
     const double format = args.number("point-format", 1.0);
     if (format != 1.0 && format != 3.0) {
@@ -143,10 +143,7 @@ public:
     std::optional<SceneVoxelizer> voxelizer;
     double voxelSize = 0.0;
     if (args.has("voxels")) {
-      voxelSize = args.number("voxels", 0.0);
-      if (!(voxelSize > 0.0)) {
-        throw UsageError("--voxels: expected a voxel size > 0 m, got '" + args.get("voxels") + "'");
-      }
+      voxelSize = args.number("voxels", {0.05, 10.0, "m"}, 0.0);
       if (voxelSize < 2.0 * req.spacingM) {
         std::cerr << "gnssray synth: warning: sample spacing " << formatFixed(req.spacingM, 3)
                   << " m is more than half the voxel size; voxels on surfaces may be missed\n";

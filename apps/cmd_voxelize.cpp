@@ -80,16 +80,16 @@ public:
   std::vector<OptionSpec> options() const override {
     return {
         {"output", "FILE", "map file to write (.gvx)", false, 'o'},
-        {"voxel", "M", "voxel edge in metres (default 0.5; 0.05 to 10)"},
+        {"voxel", "M", "voxel edge in metres, 0.05 to 10 (default 0.5)"},
         {"crs", "CRS", "CRS of the inputs, overriding the files' own"},
-        {"heights", "MODE", "z is ellipsoidal, orthometric, or auto (default)"},
+        {"heights", "MODE", "z is ellipsoidal (WGS84), orthometric (geoid), or auto from the CRS (default)"},
         {"class-map", "TEXT", "class to layer table, e.g. \"building=6,17 foliage=3-5 ground=2\""},
         {"buildings", "FILE", "files whose points all go to the building layer", true},
         {"foliage", "FILE", "files whose points all go to the foliage layer", true},
-        {"terrain-res", "M", "terrain cell edge in metres (default 1; 0.1 to 100)"},
-        {"max-memory", "SIZE", "memory budget, e.g. 8G (default: MemAvailable)"},
-        {"threads", "N", "worker threads (default: all cores)"},
-        {"quiet", "", "no progress bar"},
+        {"terrain-res", "M", "terrain cell edge in metres, 0.1 to 100 (default 1)"},
+        {"max-memory", "SIZE", "memory budget in bytes, K/M/G/T binary multiples, e.g. 8G (default: MemAvailable)"},
+        threadsSpec(),
+        quietSpec(),
     };
   }
   bool takesPositional() const override { return true; }
@@ -97,21 +97,15 @@ public:
   int run(const Args& args) override {
     const std::string output = args.required("output");
     BuildOptions opt;
-    opt.voxelSizeM = args.number("voxel", 0.5);
-    opt.terrainCellM = args.number("terrain-res", 1.0);
+    opt.voxelSizeM = args.number("voxel", {0.05, 10.0, "m"}, 0.5);
+    opt.terrainCellM = args.number("terrain-res", {0.1, 100.0, "m"}, 1.0);
     if (args.has("class-map")) {
       opt.classMap = ClassMap::parse(args.get("class-map"));
     }
     if (args.has("max-memory")) {
       opt.maxMemoryBytes = parseBytes(args.get("max-memory"));
     }
-    if (args.has("threads")) {
-      const auto n = parseInt(args.get("threads"));
-      if (!n || *n < 1 || *n > 1024) {
-        throw UsageError("--threads: expected a number from 1 to 1024, got '" + args.get("threads") + "'");
-      }
-      opt.threads = static_cast<unsigned>(*n);
-    }
+    opt.threads = threadsOption(args);
     CrsOptions crs;
     crs.crsOverride = args.get("crs");
     const std::string heights = args.get("heights", "auto");
@@ -135,14 +129,6 @@ public:
     if (inputs.empty()) {
       throw UsageError("no input point clouds (give INPUT files, or --buildings and --foliage files)");
     }
-    // Validate the options before opening anything, so usage errors come first.
-    if (!(opt.voxelSizeM >= 0.05 && opt.voxelSizeM <= 10.0)) {
-      throw UsageError("--voxel: expected 0.05 to 10 m, got " + args.get("voxel"));
-    }
-    if (!(opt.terrainCellM >= 0.1 && opt.terrainCellM <= 100.0)) {
-      throw UsageError("--terrain-res: expected 0.1 to 100 m, got " + args.get("terrain-res"));
-    }
-
     std::vector<MapSource> sources;
     for (const auto& [file, role] : inputs) {
       sources.push_back(openLidarSource(file, role, crs));

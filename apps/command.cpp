@@ -3,11 +3,63 @@
 #include "gnssray/core/error.hpp"
 #include "gnssray/core/text.hpp"
 #include "gnssray/orbits/orbits.hpp"
+#include "gnssray/time/time.hpp"
 
 #include <cctype>
+#include <cmath>
 #include <sstream>
 
 namespace gnssray::app {
+
+namespace {
+
+// A range bound as written on a command line: 0.05, 10, -10, 1024 (no trailing zeros).
+std::string bound(double v) {
+  std::string t = formatFixed(v, 6);
+  if (t.find('.') != std::string::npos) {
+    while (t.back() == '0') {
+      t.pop_back();
+    }
+    if (t.back() == '.') {
+      t.pop_back();
+    }
+  }
+  return t == "-0" ? "0" : t;
+}
+
+// "from -10 to 90 degrees", "above 0 and at most 100000 m".
+std::string describe(const Range& r) {
+  const std::string unit = r.unit.empty() ? "" : " " + r.unit;
+  return r.aboveLo ? "above " + bound(r.lo) + " and at most " + bound(r.hi) + unit
+                   : "from " + bound(r.lo) + " to " + bound(r.hi) + unit;
+}
+
+// `text` broken at spaces into lines of at most `width` columns, continuation lines indented by
+// `indent` (the first line starts at column `indent` already).
+std::string wrap(const std::string& text, std::size_t indent, std::size_t width) {
+  std::string out;
+  std::size_t column = indent;
+  for (const auto word : split(text, ' ')) {
+    if (column > indent && column + 1 + word.size() > width) {
+      out += "\n" + std::string(indent, ' ');
+      column = indent;
+    } else if (column > indent) {
+      out += ' ';
+      ++column;
+    }
+    out += word;
+    column += word.size();
+  }
+  return out;
+}
+
+bool within(double v, const Range& r) { return (r.aboveLo ? v > r.lo : v >= r.lo) && v <= r.hi; }
+
+// The largest --threads value: far more than any machine this runs on, small enough that a
+// typo (100000) is caught rather than spawning that many threads.
+constexpr long long kMaxThreads = 1024;
+
+} // namespace
 
 std::string Args::get(const std::string& name, const std::string& fallback) const {
   const auto it = m_values.find(name);
@@ -48,10 +100,49 @@ double Args::number(const std::string& name, double fallback) const {
   }
   const auto text = get(name);
   const auto v = parseDouble(text);
-  if (!v) {
+  if (!v || !std::isfinite(*v)) {
     throw UsageError("--" + name + ": expected a number, got '" + text + "'");
   }
   return *v;
+}
+
+double Args::number(const std::string& name, const Range& range, double fallback) const {
+  if (!has(name)) {
+    return fallback;
+  }
+  const auto text = get(name);
+  const auto v = parseDouble(text);
+  if (!v || !within(*v, range)) {
+    throw UsageError("--" + name + ": expected a number " + describe(range) + ", got '" + text + "'");
+  }
+  return *v;
+}
+
+long long Args::integer(const std::string& name, long long lo, long long hi, long long fallback) const {
+  if (!has(name)) {
+    return fallback;
+  }
+  const auto text = get(name);
+  const auto v = parseInt(text);
+  if (!v || *v < lo || *v > hi) {
+    throw UsageError("--" + name + ": expected an integer from " + std::to_string(lo) + " to " + std::to_string(hi) +
+                     ", got '" + text + "'");
+  }
+  return *v;
+}
+
+double Args::duration(const std::string& name, const Range& range, const std::string& fallback) const {
+  const auto text = get(name, fallback);
+  std::optional<double> seconds;
+  try {
+    seconds = parseDuration(text);
+  } catch (const ConfigurationError&) {
+  }
+  if (!seconds || !within(*seconds, range)) {
+    throw UsageError("--" + name + ": expected a duration " + describe(range) + ", such as 30s, 10min or 2h, got '" +
+                     text + "'");
+  }
+  return *seconds;
 }
 
 Args Command::parse(const std::vector<std::string>& argv) const {
@@ -139,7 +230,7 @@ std::string Command::help() const {
     } else {
       left += "\n" + std::string(28, ' ');
     }
-    out << left << s.help << "\n";
+    out << left << wrap(s.help, 28, 100) << "\n";
   }
   const auto extra = details();
   if (!extra.empty()) {
@@ -156,43 +247,19 @@ std::map<std::string, std::unique_ptr<Command>>& registry() {
   return commands;
 }
 
-LatLonH parseLla(const std::string& text) {
-  const auto parts = split(text, ',');
-  if (parts.size() != 3) {
-    throw UsageError("--lla: expected LAT,LON,H (degrees, degrees, metres above the WGS84 ellipsoid), got '" + text +
-                     "'");
-  }
-  const auto lat = parseDouble(parts[0]);
-  const auto lon = parseDouble(parts[1]);
-  const auto h = parseDouble(parts[2]);
-  if (!lat || !lon || !h || *lat < -90.0 || *lat > 90.0 || *lon < -180.0 || *lon > 360.0) {
-    throw UsageError("--lla: expected LAT in [-90, 90], LON in [-180, 360], H in metres, got '" + text + "'");
-  }
-  return {*lat, *lon, *h};
+void add(std::vector<OptionSpec>& to, const std::vector<OptionSpec>& group) {
+  to.insert(to.end(), group.begin(), group.end());
 }
 
 std::vector<OptionSpec> orbitOptions() {
   return {
-      {"orbits", "SRC", "SP3 files (plain or .gz), merged in order, later files win on overlap; or nominal[:GREC]",
+      {"orbits", "SRC",
+       "SP3 files (plain or .gz; ECEF positions), merged in order, later files win on overlap; or nominal[:GREC] "
+       "(approximate constellations)",
        true},
-      {"time-scale", "SCALE", "time scale of times given without Z or offset: utc (default) or gpst"},
+      {"time-scale", "SCALE",
+       "time scale of times written without Z or offset: utc (default) or gpst (also tai, glo, gal, bdt)"},
   };
-}
-
-TimeScale timeScaleOption(const Args& args) {
-  return args.has("time-scale") ? parseTimeScale(args.get("time-scale")) : TimeScale::UTC;
-}
-
-SkyOptions skyOptions(const Args& args, const std::string& defaultSystems) {
-  SkyOptions sky;
-  sky.elevationMaskDeg = args.number("mask", 5.0);
-  if (!(sky.elevationMaskDeg >= -90.0 && sky.elevationMaskDeg < 90.0)) {
-    throw UsageError("--mask: expected an elevation in degrees below 90");
-  }
-  sky.systems = args.get("systems", defaultSystems);
-  validateSystems(sky.systems);
-  sky.lightTime = !args.has("no-light-time");
-  return sky;
 }
 
 std::unique_ptr<Ephemeris> orbitsOption(const Args& args) {
@@ -203,6 +270,111 @@ std::unique_ptr<Ephemeris> orbitsOption(const Args& args) {
   return loadOrbits(sources);
 }
 
+TimeScale timeScaleOption(const Args& args) {
+  return args.has("time-scale") ? parseTimeScale(args.get("time-scale")) : TimeScale::UTC;
+}
+
+// The elevation mask: degrees above the receiver's local horizontal plane (normal to the WGS84
+// ellipsoid). Negative masks are accepted because a receiver well above the terrain (a drone, an
+// aircraft) sees below that plane: the horizon dips by about 1 degree at 1 km and 3 degrees at
+// 10 km; -10 degrees covers every height the forecast is meant for.
+const Range kMaskRange{-10.0, 90.0, "degrees"};
+
+std::vector<OptionSpec> skyOptionSpecs(const std::string& defaultSystems) {
+  return {
+      {"mask", "DEG",
+       "elevation mask, degrees above the local horizontal (WGS84 normal), -10 to 90 (default 5); negative for "
+       "receivers high above the terrain"},
+      {"systems", "LETTERS",
+       "GNSS systems, letters of G GPS, R GLONASS, E Galileo, C BeiDou, J QZSS, I NavIC, S SBAS (default " +
+           defaultSystems + ")"},
+      {"no-light-time", "", "satellite positions at the epoch itself, without light time and Earth rotation"},
+  };
+}
+
+SkyOptions skyOptions(const Args& args, const std::string& defaultSystems) {
+  SkyOptions sky;
+  sky.elevationMaskDeg = args.number("mask", kMaskRange, 5.0);
+  sky.systems = args.get("systems", defaultSystems);
+  validateSystems(sky.systems);
+  sky.lightTime = !args.has("no-light-time");
+  return sky;
+}
+
+namespace {
+const char* const kTimeHelp = "ISO 8601, e.g. 2019-04-12T00:40:00Z (UTC unless an offset or --time-scale says else)";
+} // namespace
+
+std::vector<OptionSpec> receiverOptions(bool instant) {
+  std::vector<OptionSpec> o = {
+      {"lla", "LAT,LON,H",
+       "receiver: WGS84 latitude -90 to 90 and longitude -180 to 360 (degrees), height above the WGS84 ellipsoid "
+       "-12000 to 100000 (metres; not above the geoid)"},
+  };
+  if (instant) {
+    o.push_back({"at", "TIME", std::string("instant, ") + kTimeHelp});
+  }
+  return o;
+}
+
+Geodetic receiverOption(const Args& args) {
+  const std::string text = args.required("lla");
+  const auto parts = split(text, ',');
+  std::optional<double> lat, lon, h;
+  if (parts.size() == 3) {
+    lat = parseDouble(parts[0]);
+    lon = parseDouble(parts[1]);
+    h = parseDouble(parts[2]);
+  }
+  if (!lat || !lon || !h || !within(*lat, {-90.0, 90.0, ""}) || !within(*lon, {-180.0, 360.0, ""}) ||
+      !within(*h, {-12000.0, 100000.0, "m"})) {
+    throw UsageError("--lla: expected LAT,LON,H with LAT from -90 to 90 and LON from -180 to 360 degrees and H from "
+                     "-12000 to 100000 m above the WGS84 ellipsoid, got '" +
+                     text + "'");
+  }
+  return {*lat, *lon, *h};
+}
+
+GpsTime instantOption(const Args& args) { return parseIso8601(args.required("at"), timeScaleOption(args)); }
+
+std::vector<OptionSpec> timeWindowOptions(const std::string& defaultStep) {
+  return {
+      {"start", "TIME", std::string("first epoch, ") + kTimeHelp},
+      {"end", "TIME", "last epoch, inclusive, read as --start"},
+      {"step", "DURATION",
+       "epoch spacing, above 0 s and at most 1 d, e.g. 30s, 10min, 2h (default " + defaultStep + ")"},
+  };
+}
+
+TimeWindow timeWindowOption(const Args& args, const std::string& defaultStep) {
+  const auto scale = timeScaleOption(args);
+  TimeWindow w;
+  w.start = parseIso8601(args.required("start"), scale);
+  w.end = parseIso8601(args.required("end"), scale);
+  w.stepS = args.duration("step", {0.0, 86400.0, "s", true}, defaultStep);
+  return w;
+}
+
+OptionSpec threadsSpec() {
+  return {"threads", "N", "worker threads, 1 to " + std::to_string(kMaxThreads) + " (default: one per core)"};
+}
+
+unsigned threadsOption(const Args& args) { return static_cast<unsigned>(args.integer("threads", 1, kMaxThreads, 0)); }
+
+namespace {
+std::string listOf(const std::vector<std::string>& allowed) {
+  std::string list;
+  for (std::size_t n = 0; n < allowed.size(); ++n) {
+    list += (n == 0 ? "" : n + 1 == allowed.size() ? " or " : ", ") + allowed[n];
+  }
+  return list;
+}
+} // namespace
+
+OptionSpec formatSpec(const std::vector<std::string>& allowed) {
+  return {"format", "FMT", "output format: " + listOf(allowed) + " (default " + allowed.front() + ")"};
+}
+
 std::string formatOption(const Args& args, const std::vector<std::string>& allowed) {
   const auto format = args.get("format", allowed.front());
   for (const auto& a : allowed) {
@@ -210,11 +382,9 @@ std::string formatOption(const Args& args, const std::vector<std::string>& allow
       return format;
     }
   }
-  std::string list;
-  for (const auto& a : allowed) {
-    list += (list.empty() ? "" : ", ") + a;
-  }
-  throw UsageError("--format: expected one of " + list + ", got '" + format + "'");
+  throw UsageError("--format: expected " + listOf(allowed) + ", got '" + format + "'");
 }
+
+OptionSpec quietSpec() { return {"quiet", "", "no progress bar on stderr"}; }
 
 } // namespace gnssray::app

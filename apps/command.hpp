@@ -1,17 +1,29 @@
 #pragma once
 // The front end's kernel pattern: each subcommand declares its options, the base parses and
 // validates them, and main() catches every error in one place and maps it to an exit code.
+// Options that several commands share are defined once here, as option groups: a function that
+// declares the specs (one help text each, stating unit and frame) and one that reads them.
 
+#include "gnssray/geodesy/geodesy.hpp"
 #include "gnssray/nav/sky.hpp"
 #include "gnssray/orbits/ephemeris.hpp"
 
 #include <map>
 #include <memory>
 #include <optional>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
 namespace gnssray::app {
+
+/// A command line the front end cannot parse: an unknown option, a missing or malformed value,
+/// a number out of range. main() prints it and exits with code 2, as it does for the library's
+/// ConfigurationError; it is not a gnssray::Error because the library never throws it.
+class UsageError : public std::runtime_error {
+public:
+  explicit UsageError(const std::string& message) : std::runtime_error(message) {}
+};
 
 struct OptionSpec {
   std::string name;      ///< long name without dashes, e.g. "orbits"
@@ -19,6 +31,15 @@ struct OptionSpec {
   std::string help;
   bool multi = false; ///< takes several values: "--orbits a.sp3 b.sp3" or "--orbits a.sp3,b.sp3"
   char shortName = 0; ///< optional one-letter alias, e.g. 'o' for "-o FILE"; 0 for none
+};
+
+/// The values a numeric option accepts, closed at both ends unless `aboveLo` (lo excluded).
+/// Every range is finite, so NaN and infinities are always refused.
+struct Range {
+  double lo = 0.0;
+  double hi = 0.0;
+  std::string unit; ///< printed after the range, e.g. "m" or "degrees"; empty for counts
+  bool aboveLo = false;
 };
 
 /// Parsed command line of one subcommand.
@@ -31,7 +52,15 @@ public:
   std::string required(const std::string& name) const;
   /// Every value given to a multi option (comma-separated values split).
   std::vector<std::string> all(const std::string& name) const;
+  /// A finite number, or `fallback` when absent. UsageError naming the option otherwise; the
+  /// range of the value is the library's to check (scene parameters).
   double number(const std::string& name, double fallback) const;
+  /// A number within `range`, or `fallback` when absent (the fallback is not checked).
+  double number(const std::string& name, const Range& range, double fallback) const;
+  /// A whole number from lo to hi, or `fallback` when absent.
+  long long integer(const std::string& name, long long lo, long long hi, long long fallback) const;
+  /// A duration such as 30s, 10min, 2h (seconds) within `range`; `fallback` (text) when absent.
+  double duration(const std::string& name, const Range& range, const std::string& fallback) const;
   const std::vector<std::string>& positional() const { return m_positional; }
 
   std::map<std::string, std::vector<std::string>> m_values;
@@ -50,7 +79,7 @@ public:
   virtual std::vector<OptionSpec> options() const = 0;
   /// Whether positional arguments are accepted (e.g. input files).
   virtual bool takesPositional() const { return false; }
-  /// Runs the command; returns the exit code. Throws gnssray::Error subclasses on failure.
+  /// Runs the command; returns the exit code. Throws UsageError or gnssray::Error subclasses.
   virtual int run(const Args& args) = 0;
 
   /// Parses argv (after the subcommand name). Throws UsageError.
@@ -70,24 +99,50 @@ struct Registrar {
   }
 };
 
-/// Parses "LAT,LON,H" (degrees, degrees, metres). Throws UsageError.
-struct LatLonH {
-  double latDeg;
-  double lonDeg;
-  double heightM;
-};
-LatLonH parseLla(const std::string& text);
+/// Appends the specs of an option group to a command's list.
+void add(std::vector<OptionSpec>& to, const std::vector<OptionSpec>& group);
 
-/// Options shared by the commands that read orbits and a receiver position.
+// Option groups. Each pair declares the options (for parse() and help) and reads them.
+
+/// --orbits SRC... and --time-scale SCALE.
 std::vector<OptionSpec> orbitOptions();
-
-/// --time-scale (utc unless gpst or another scale is named) for times without Z or offset.
-TimeScale timeScaleOption(const Args& args);
-/// --mask, --systems (default `defaultSystems`) and --no-light-time.
-SkyOptions skyOptions(const Args& args, const std::string& defaultSystems);
 /// The orbits named by --orbits (files or nominal[:GREC]); UsageError when absent.
 std::unique_ptr<Ephemeris> orbitsOption(const Args& args);
-/// --format, one of `allowed` (the first is the default). UsageError otherwise.
+/// --time-scale (UTC unless gpst or another scale is named) for times without Z or offset.
+TimeScale timeScaleOption(const Args& args);
+
+/// --mask DEG, --systems LETTERS (default `defaultSystems`) and --no-light-time.
+std::vector<OptionSpec> skyOptionSpecs(const std::string& defaultSystems);
+SkyOptions skyOptions(const Args& args, const std::string& defaultSystems);
+
+/// --lla LAT,LON,H and, with `instant`, --at TIME.
+std::vector<OptionSpec> receiverOptions(bool instant);
+/// The receiver of --lla (required): geodetic WGS84, height above the ellipsoid.
+Geodetic receiverOption(const Args& args);
+/// The instant of --at (required), read in --time-scale.
+GpsTime instantOption(const Args& args);
+
+/// --start TIME, --end TIME, --step DURATION (default `defaultStep`).
+std::vector<OptionSpec> timeWindowOptions(const std::string& defaultStep);
+struct TimeWindow {
+  GpsTime start;
+  GpsTime end;
+  double stepS = 0.0;
+};
+/// The window of --start and --end (both required) and --step, read in --time-scale.
+TimeWindow timeWindowOption(const Args& args, const std::string& defaultStep);
+
+/// --threads N.
+OptionSpec threadsSpec();
+/// The --threads value, 1 to 1024, or 0 (one thread per core) when absent.
+unsigned threadsOption(const Args& args);
+
+/// --format FMT, one of `allowed` (the first is the default).
+OptionSpec formatSpec(const std::vector<std::string>& allowed);
+/// The --format value; UsageError when not one of `allowed`.
 std::string formatOption(const Args& args, const std::vector<std::string>& allowed);
+
+/// --quiet.
+OptionSpec quietSpec();
 
 } // namespace gnssray::app

@@ -1,5 +1,7 @@
 // gnssray: one binary, subcommands registered in apps/cmd_*.cpp. Exit codes: 0 success,
-// 1 input or processing error, 2 usage error. Errors are one line on stderr.
+// 1 input or processing error (InputError, ProcessingError), 2 usage error (the front end's
+// UsageError, or a ConfigurationError: a parameter value the library refused). Errors are one
+// line on stderr.
 #include "command.hpp"
 
 #include "gnssray/core/error.hpp"
@@ -20,6 +22,8 @@ void printHelp(std::ostream& out) {
     left.resize(16, ' ');
     out << left << cmd->summary() << "\n";
   }
+  out << "\nexit codes: 0 success, 1 input or processing error (unreadable file, time outside the orbits),\n"
+         "2 usage error (unknown option, missing or out-of-range value). Errors are one line on stderr.\n";
 }
 
 } // namespace
@@ -62,7 +66,10 @@ int main(int argc, char** argv) {
   try {
     const auto parsed = cmd.parse(args);
     return cmd.run(parsed);
-  } catch (const gnssray::UsageError& e) {
+  } catch (const gnssray::app::UsageError& e) {
+    std::cerr << "gnssray " << name << ": " << e.what() << "\n";
+    return 2;
+  } catch (const gnssray::ConfigurationError& e) {
     std::cerr << "gnssray " << name << ": " << e.what() << "\n";
     return 2;
   } catch (const gnssray::Error& e) {

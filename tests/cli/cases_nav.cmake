@@ -20,6 +20,6 @@ gnssray_cli_test(sats_bad_system 2 "unknown GNSS system letter 'X'"
 gnssray_cli_test(sats_missing_file 1 "no_such_file.sp3"
   sats --orbits no_such_file.sp3 --at 2019-04-12T00:00:00Z --lla 0,0,0)
 gnssray_cli_test(sats_missing_option 2 "missing required option --at" sats --orbits nominal --lla 0,0,0)
-gnssray_cli_test(dop_bad_step 2 "invalid duration" dop --orbits nominal --lla 0,0,0 --start 2026-01-01T00:00:00Z
+gnssray_cli_test(dop_bad_step 2 "--step: expected a duration above 0 and at most 86400 s, such as 30s, 10min or 2h, got .fast." dop --orbits nominal --lla 0,0,0 --start 2026-01-01T00:00:00Z
   --end 2026-01-01T01:00:00Z --step fast)
 gnssray_cli_test(sats_help 0 "usage: gnssray sats" sats --help)

@@ -15,7 +15,7 @@ gnssray_cli_test(info_help_shows_usage 0 "usage: gnssray info MAP.gvx" info --he
 gnssray_cli_test(voxelize_no_output 2 "missing required option --output" voxelize in.las)
 gnssray_cli_test(voxelize_no_input 2 "no input point clouds" voxelize -o ${CMAKE_CURRENT_BINARY_DIR}/never.gvx)
 gnssray_cli_test(voxelize_bad_class_map 2 "class map: unknown target 'roof'" voxelize in.las -o x.gvx --class-map "roof=6")
-gnssray_cli_test(voxelize_bad_voxel 2 "--voxel: expected 0.05 to 10 m" voxelize in.las -o x.gvx --voxel 20)
+gnssray_cli_test(voxelize_bad_voxel 2 "--voxel: expected a number from 0.05 to 10 m, got .20." voxelize in.las -o x.gvx --voxel 20)
 gnssray_cli_test(voxelize_bad_heights 2 "--heights: expected" voxelize in.las -o x.gvx --heights geoid)
 gnssray_cli_test(voxelize_bad_max_memory 2 "--max-memory: expected a size" voxelize in.las -o x.gvx --max-memory lots)
 gnssray_cli_test(voxelize_missing_input 1 "cannot open" voxelize ${CMAKE_CURRENT_BINARY_DIR}/no_such.las -o ${CMAKE_CURRENT_BINARY_DIR}/never.gvx)
