@@ -6,6 +6,7 @@
 #include "gnssray/time/time.hpp"
 
 #include <cctype>
+#include <charconv>
 #include <cmath>
 #include <sstream>
 
@@ -13,18 +14,12 @@ namespace gnssray::app {
 
 namespace {
 
-// A range bound as written on a command line: 0.05, 10, -10, 1024 (no trailing zeros).
+// A range bound as written on a command line: 0.05, 10, -10, 100000 (the shortest fixed-point
+// text that reads back as the same double).
 std::string bound(double v) {
-  std::string t = formatFixed(v, 6);
-  if (t.find('.') != std::string::npos) {
-    while (t.back() == '0') {
-      t.pop_back();
-    }
-    if (t.back() == '.') {
-      t.pop_back();
-    }
-  }
-  return t == "-0" ? "0" : t;
+  char buf[64];
+  const auto res = std::to_chars(buf, buf + sizeof buf, v, std::chars_format::fixed);
+  return std::string(buf, res.ptr);
 }
 
 // "from -10 to 90 degrees", "above 0 and at most 100000 m".
