@@ -224,11 +224,11 @@ public:
     }
     for (const auto& [name, value] : given) {
       if (!m_values.count(name)) {
-        throw UsageError("scene " + kind.name + ": unknown parameter '" + name +
-                         "' (expected one of: " + join(kind.params, ", ", &SceneParam::name) + ")");
+        throw ConfigurationError("scene " + kind.name + ": unknown parameter '" + name +
+                                 "' (expected one of: " + join(kind.params, ", ", &SceneParam::name) + ")");
       }
       if (!std::isfinite(value)) {
-        throw UsageError("scene " + kind.name + ": parameter " + name + " must be a finite number");
+        throw ConfigurationError("scene " + kind.name + ": parameter " + name + " must be a finite number");
       }
       m_values[name] = value;
     }
@@ -237,21 +237,21 @@ public:
   double positive(const std::string& name) const {
     const double v = get(name);
     if (!(v > 0.0)) {
-      throw UsageError("scene " + m_kind.name + ": " + name + " must be > 0, got " + formatFixed(v, 3));
+      throw ConfigurationError("scene " + m_kind.name + ": " + name + " must be > 0, got " + formatFixed(v, 3));
     }
     return v;
   }
   double nonNegative(const std::string& name) const {
     const double v = get(name);
     if (v < 0.0) {
-      throw UsageError("scene " + m_kind.name + ": " + name + " must be >= 0, got " + formatFixed(v, 3));
+      throw ConfigurationError("scene " + m_kind.name + ": " + name + " must be >= 0, got " + formatFixed(v, 3));
     }
     return v;
   }
   double fraction(const std::string& name) const {
     const double v = get(name);
     if (!(v > 0.0 && v <= 1.0)) {
-      throw UsageError("scene " + m_kind.name + ": " + name + " must be in (0, 1], got " + formatFixed(v, 3));
+      throw ConfigurationError("scene " + m_kind.name + ": " + name + " must be in (0, 1], got " + formatFixed(v, 3));
     }
     return v;
   }
@@ -321,7 +321,7 @@ void plantForest(const Params& p, Build& b, double extent, const std::vector<std
   const double spacing = p.positive("tree-spacing"), fill = p.fraction("fill"), trunk = p.nonNegative("trunk-radius");
   const double jitter = p.nonNegative("height-jitter");
   if (base >= h) {
-    throw UsageError("scene: crown-base must be below tree-height");
+    throw ConfigurationError("scene: crown-base must be below tree-height");
   }
   Rng rng(seed);
   const int n = static_cast<int>(std::floor(extent / spacing));
@@ -440,8 +440,8 @@ const SceneKind& sceneKind(std::string_view name) {
   const auto& kinds = sceneKinds();
   const auto kind = std::find_if(kinds.begin(), kinds.end(), [&](const SceneKind& k) { return k.name == name; });
   if (kind == kinds.end()) {
-    throw UsageError("unknown scene kind '" + std::string(name) +
-                     "' (expected one of: " + join(kinds, ", ", &SceneKind::name) + ")");
+    throw ConfigurationError("unknown scene kind '" + std::string(name) +
+                             "' (expected one of: " + join(kinds, ", ", &SceneKind::name) + ")");
   }
   return *kind;
 }
@@ -619,11 +619,11 @@ SceneSummary generateScene(const SceneRequest& request, PointSink& sink) {
   const SceneKind& kind = sceneKind(request.kind);
   const auto builder = sceneBuilders().find(kind.name);
   if (builder == sceneBuilders().end()) {
-    throw UsageError("scene kind '" + kind.name + "' is listed but has no builder (known builders: " +
-                     join(sceneBuilders(), ", ", [](const auto& e) { return e.first; }) + ")");
+    throw ConfigurationError("scene kind '" + kind.name + "' is listed but has no builder (known builders: " +
+                             join(sceneBuilders(), ", ", [](const auto& e) { return e.first; }) + ")");
   }
   if (!(request.spacingM > 0.0) || !(request.groundSpacingM > 0.0)) {
-    throw UsageError("scene: sample spacing must be > 0 m");
+    throw ConfigurationError("scene: sample spacing must be > 0 m");
   }
   const Params p(kind, request.params);
   Build b;
@@ -665,7 +665,7 @@ Geodetic parseEnuFrameString(const std::string& text) {
   }
   const auto parts = split(body, ',');
   const auto bad = [&] {
-    return UsageError(
+    return ConfigurationError(
         "expected an ENU frame 'enu:LAT,LON,H' (degrees, degrees, metres above the WGS84 ellipsoid), got '" + text +
         "'");
   };
@@ -691,7 +691,7 @@ std::optional<Layer> sceneLayerOfClass(std::uint8_t classification) {
 
 GridFrame sceneGrid(const Geodetic& origin, double voxelSizeM) {
   if (!(voxelSizeM > 0.0)) {
-    throw UsageError("voxel size must be > 0 m");
+    throw ConfigurationError("voxel size must be > 0 m");
   }
   return {geodeticToEcef(origin), voxelSizeM};
 }
