@@ -20,7 +20,8 @@ foreach(module IN LISTS GNSSRAY_TEST_MODULES)
   endif()
   add_executable(test_${module} ${test_sources})
   target_compile_options(test_${module} PRIVATE ${GNSSRAY_WARNINGS})
-  target_link_libraries(test_${module} PRIVATE gnssray::gnssray gnssray_testsupport GTest::gtest GTest::gtest_main)
+  target_link_libraries(test_${module} PRIVATE gnssray::gnssray gnssray_testsupport GTest::gtest GTest::gtest_main
+    Dep::nlohmann_json) # tests read JSON back through src/core/json.hpp
   target_include_directories(test_${module} PRIVATE ${PROJECT_SOURCE_DIR}/src)
   if(TARGET gnssray_cli)
     add_dependencies(test_${module} gnssray_cli)

@@ -1,5 +1,6 @@
-#include "gnssray/core/json.hpp"
 #include "gnssray/forecast/output.hpp"
+
+#include "core/json.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -19,87 +20,75 @@ constexpr std::size_t kMaxSatellitesWithSky = 400'000;
 } // namespace
 
 std::string forecastHtml(const ForecastResult& r) {
-  JsonWriter w(0);
-  w.beginObject();
-  w.key("meta").beginObject();
-  w.key("orbits").value(r.orbitDescription).key("approximate").value(r.approximate);
-  w.key("model").value(r.modelDescription).key("map").value(r.mapDescription);
-  w.key("altitude_mode").value(altitudeModeName(r.altitudeMode)).key("systems").value(r.sky.systems);
-  w.key("thresholds").beginObject().key("red_max").value(r.thresholds.redMax);
-  w.key("yellow_max").value(r.thresholds.yellowMax).key("green_max").value(r.thresholds.greenMax).endObject();
-  w.endObject();
+  Json doc = Json::object();
+  doc["meta"] = {{"orbits", r.orbitDescription},
+                 {"approximate", r.approximate},
+                 {"model", r.modelDescription},
+                 {"map", r.mapDescription},
+                 {"altitude_mode", altitudeModeName(r.altitudeMode)},
+                 {"systems", r.sky.systems},
+                 {"thresholds",
+                  {{"red_max", r.thresholds.redMax},
+                   {"yellow_max", r.thresholds.yellowMax},
+                   {"green_max", r.thresholds.greenMax}}}};
   double latSum = 0, lonSum = 0;
-  w.key("waypoints").beginArray();
+  Json& waypoints = doc["waypoints"] = Json::array();
   for (const auto& wp : r.plan.waypoints) {
-    w.beginArray().value(wp.name).value(wp.latDeg, 8).value(wp.lonDeg, 8).endArray();
+    waypoints.push_back(Json::array({wp.name, jsonFixed(wp.latDeg, 8), jsonFixed(wp.lonDeg, 8)}));
     latSum += wp.latDeg;
     lonSum += wp.lonDeg;
   }
-  w.endArray();
   const double n = std::max<double>(1.0, static_cast<double>(r.plan.waypoints.size()));
-  w.key("center").beginArray().value(latSum / n, 8).value(lonSum / n, 8).endArray();
-  w.key("ordered").value(r.plan.ordered);
-  w.key("altitudes").beginArray();
-  for (double a : r.altitudesM) {
-    w.value(a, 2);
-  }
-  w.endArray();
-  w.key("heights").beginArray();
-  for (double h : r.heightsM) {
-    w.value(h, 2);
-  }
-  w.endArray();
-  w.key("times").beginArray();
-  for (const auto& t : r.times) {
-    w.value(formatIso8601Utc(t));
-  }
-  w.endArray();
-  w.key("footprint").beginArray();
-  for (const auto& [lat, lon] : r.footprintLatLon) {
-    w.beginArray().value(lat, 8).value(lon, 8).endArray();
-  }
-  w.endArray();
-  w.key("usable").beginArray();
-  for (const auto& e : r.estimates) {
-    w.value(static_cast<int>(e.usable));
-  }
-  w.endArray();
-  if (r.estimates.size() <= kMaxEstimatesWithHdop) {
-    w.key("hdop").beginArray();
-    for (const auto& e : r.estimates) {
-      w.value(static_cast<double>(e.hdop), 2);
+  doc["center"] = Json::array({jsonFixed(latSum / n, 8), jsonFixed(lonSum / n, 8)});
+  doc["ordered"] = r.plan.ordered;
+  const auto numbers = [&](const char* key, const auto& values, int decimals) {
+    Json& a = doc[key] = Json::array();
+    for (double v : values) {
+      a.push_back(jsonFixed(v, decimals));
     }
-    w.endArray();
+  };
+  numbers("altitudes", r.altitudesM, 2);
+  numbers("heights", r.heightsM, 2);
+  Json& times = doc["times"] = Json::array();
+  for (const auto& t : r.times) {
+    times.push_back(formatIso8601Utc(t));
+  }
+  Json& footprint = doc["footprint"] = Json::array();
+  for (const auto& [lat, lon] : r.footprintLatLon) {
+    footprint.push_back(Json::array({jsonFixed(lat, 8), jsonFixed(lon, 8)}));
+  }
+  Json& usable = doc["usable"] = Json::array();
+  for (const auto& e : r.estimates) {
+    usable.push_back(static_cast<int>(e.usable));
+  }
+  if (r.estimates.size() <= kMaxEstimatesWithHdop) {
+    Json& hdop = doc["hdop"] = Json::array();
+    for (const auto& e : r.estimates) {
+      hdop.push_back(jsonFixed(static_cast<double>(e.hdop), 2));
+    }
   }
   std::size_t skySats = 0;
   for (const auto& s : r.skies) {
     skySats += s.size();
   }
   if (!r.skies.empty() && skySats <= kMaxSatellitesWithSky) {
-    w.key("skies").beginArray();
+    Json& skies = doc["skies"] = Json::array();
     for (const auto& sky : r.skies) {
-      w.beginArray();
+      Json& one = skies.emplace_back(Json::array());
       for (const auto& s : sky) {
-        w.beginArray().value(s.sat.str()).value(static_cast<double>(s.azimuthDeg), 1);
-        w.value(static_cast<double>(s.elevationDeg), 1).value(static_cast<int>(s.status)).value(s.usable ? 1 : 0);
-        w.endArray();
+        one.push_back(Json::array({s.sat.str(), jsonFixed(static_cast<double>(s.azimuthDeg), 1),
+                                   jsonFixed(static_cast<double>(s.elevationDeg), 1), static_cast<int>(s.status),
+                                   s.usable ? 1 : 0}));
       }
-      w.endArray();
     }
-    w.endArray();
   }
-  w.key("fix_loss").beginArray();
+  Json& fixLoss = doc["fix_loss"] = Json::array();
   for (const auto& loss : firstFixLoss(r)) {
-    if (loss) {
-      w.beginArray().value(static_cast<unsigned long long>(loss->waypoint));
-      w.value(static_cast<unsigned long long>(loss->time)).endArray();
-    } else {
-      w.null();
-    }
+    fixLoss.push_back(loss ? Json::array({static_cast<unsigned long long>(loss->waypoint),
+                                          static_cast<unsigned long long>(loss->time)})
+                           : Json(nullptr));
   }
-  w.endArray();
-  w.endObject();
-  std::string data = w.str();
+  std::string data = dumpJson(doc, JsonLayout::Compact);
   // Inside a <script> element "</" would end it early.
   for (std::size_t pos = data.find("</"); pos != std::string::npos; pos = data.find("</", pos + 3)) {
     data.replace(pos, 2, "<\\/");

@@ -1,8 +1,9 @@
 #include "gnssray/forecast/output.hpp"
 
+#include "core/json.hpp"
+
 #include "gnssray/core/error.hpp"
 #include "gnssray/core/io.hpp"
-#include "gnssray/core/json.hpp"
 #include "gnssray/core/text.hpp"
 #include "gnssray/geodesy/geoid.hpp"
 
@@ -109,47 +110,49 @@ std::string summaryCsv(const ForecastResult& r) {
 }
 
 std::string forecastGeoJson(const ForecastResult& r) {
-  JsonWriter w(0);
   const auto sums = summarize(r);
-  w.beginObject().key("type").value("FeatureCollection");
-  w.key("properties").beginObject();
-  w.key("orbits").value(r.orbitDescription).key("approximate").value(r.approximate);
-  w.key("model").value(r.modelDescription).key("map").value(r.mapDescription);
-  w.key("altitude_mode").value(altitudeModeName(r.altitudeMode));
-  w.key("times").beginArray();
+  Json times = Json::array();
   for (const auto& t : r.times) {
-    w.value(formatIso8601Utc(t));
+    times.push_back(formatIso8601Utc(t));
   }
-  w.endArray().endObject();
-  w.key("features").beginArray();
+  Json features = Json::array();
   for (std::size_t i = 0; i < r.plan.waypoints.size(); ++i) {
     const auto& wp = r.plan.waypoints[i];
     for (std::size_t a = 0; a < r.altitudesM.size(); ++a) {
       const std::size_t p = r.pointIndex(i, a);
-      w.beginObject().key("type").value("Feature");
-      w.key("geometry").beginObject().key("type").value("Point").key("coordinates").beginArray();
-      w.value(wp.lonDeg, 8).value(wp.latDeg, 8).value(r.heightsM[p], 3).endArray().endObject();
-      w.key("properties").beginObject();
-      w.key("waypoint").value(wp.name).key("alt_m").value(r.altitudesM[a], 2).key("height_m").value(r.heightsM[p], 3);
-      w.key("min_usable").value(sums[p].minUsable).key("mean_usable").value(sums[p].meanUsable, 3);
-      w.key("availability").value(sums[p].fractionHdopBelow, 4);
+      Json props = {{"waypoint", wp.name},
+                    {"alt_m", jsonFixed(r.altitudesM[a], 2)},
+                    {"height_m", jsonFixed(r.heightsM[p], 3)},
+                    {"min_usable", sums[p].minUsable},
+                    {"mean_usable", jsonFixed(sums[p].meanUsable, 3)},
+                    {"availability", jsonFixed(sums[p].fractionHdopBelow, 4)}};
       const auto series = [&](const char* key, auto get) {
-        w.key(key).beginArray();
+        Json& s = props[key] = Json::array();
         for (std::size_t t = 0; t < r.times.size(); ++t) {
-          get(r.at(i, a, t));
+          s.push_back(get(r.at(i, a, t)));
         }
-        w.endArray();
       };
-      series("n_usable", [&](const Estimate& e) { w.value(static_cast<int>(e.usable)); });
-      series("n_above_mask", [&](const Estimate& e) { w.value(static_cast<int>(e.aboveMask)); });
-      series("n_blocked", [&](const Estimate& e) { w.value(static_cast<int>(e.blocked)); });
-      series("hdop", [&](const Estimate& e) { w.value(static_cast<double>(e.hdop), 3); });
-      series("class", [&](const Estimate& e) { w.value(forecastClassName(e.cls)); });
-      w.endObject().endObject();
+      series("n_usable", [](const Estimate& e) { return static_cast<int>(e.usable); });
+      series("n_above_mask", [](const Estimate& e) { return static_cast<int>(e.aboveMask); });
+      series("n_blocked", [](const Estimate& e) { return static_cast<int>(e.blocked); });
+      series("hdop", [](const Estimate& e) { return jsonFixed(static_cast<double>(e.hdop), 3); });
+      series("class", [](const Estimate& e) { return forecastClassName(e.cls); });
+      Json coords = {jsonFixed(wp.lonDeg, 8), jsonFixed(wp.latDeg, 8), jsonFixed(r.heightsM[p], 3)};
+      features.push_back({{"type", "Feature"},
+                          {"geometry", {{"type", "Point"}, {"coordinates", std::move(coords)}}},
+                          {"properties", std::move(props)}});
     }
   }
-  w.endArray().endObject();
-  return w.str();
+  const Json doc = {{"type", "FeatureCollection"},
+                    {"properties",
+                     {{"orbits", r.orbitDescription},
+                      {"approximate", r.approximate},
+                      {"model", r.modelDescription},
+                      {"map", r.mapDescription},
+                      {"altitude_mode", altitudeModeName(r.altitudeMode)},
+                      {"times", std::move(times)}}},
+                    {"features", std::move(features)}};
+  return dumpJson(doc, JsonLayout::Compact);
 }
 
 std::string forecastKml(const ForecastResult& r) {

@@ -2,9 +2,10 @@
 
 #include "gnssray/core/error.hpp"
 #include "gnssray/core/io.hpp"
-#include "gnssray/core/json_value.hpp"
 #include "gnssray/core/text.hpp"
 #include "gnssray/geodesy/geodesy.hpp"
+
+#include "core/json.hpp"
 
 #include <GeographicLib/Geodesic.hpp>
 
@@ -113,77 +114,101 @@ Plan loadCsv(const std::filesystem::path& path) {
   return plan;
 }
 
-Waypoint positionToWaypoint(const JsonValue& pos, const std::string& file, const std::string& where) {
-  if (!pos.isArray() || pos.asArray().size() < 2 || !pos.asArray()[0].isNumber() || !pos.asArray()[1].isNumber()) {
-    throw InputError(file, 0, where + ": expected a position [lon, lat] or [lon, lat, alt]");
+// A parsed GeoJSON plan with the line of each of its values, for errors about the content.
+struct GeoJsonSource {
+  std::string file;
+  JsonLines lines;
+
+  [[noreturn]] void fail(const std::string& pointer, const std::string& what) const {
+    const auto it = lines.find(pointer);
+    throw InputError(file, it == lines.end() ? 0 : it->second, what);
   }
-  const auto& a = pos.asArray();
+};
+
+const Json* member(const Json& object, const char* key) {
+  if (!object.is_object()) {
+    return nullptr;
+  }
+  const auto it = object.find(key);
+  return it == object.end() ? nullptr : &*it;
+}
+
+Waypoint positionToWaypoint(const Json& pos, const GeoJsonSource& src, const std::string& pointer,
+                            const std::string& where) {
+  if (!pos.is_array() || pos.size() < 2 || !pos[0].is_number() || !pos[1].is_number()) {
+    src.fail(pointer, where + ": expected a position [lon, lat] or [lon, lat, alt]");
+  }
   Waypoint wp;
-  wp.lonDeg = a[0].asNumber();
-  wp.latDeg = a[1].asNumber();
-  if (a.size() > 2 && a[2].isNumber()) {
-    wp.altM = a[2].asNumber();
+  wp.lonDeg = pos[0].get<double>();
+  wp.latDeg = pos[1].get<double>();
+  if (pos.size() > 2 && pos[2].is_number()) {
+    wp.altM = pos[2].get<double>();
   }
-  checkLatLon(wp.latDeg, wp.lonDeg, file, 0);
+  const auto line = src.lines.find(pointer);
+  checkLatLon(wp.latDeg, wp.lonDeg, src.file, line == src.lines.end() ? 0 : line->second);
   return wp;
 }
 
 Plan loadGeoJson(const std::filesystem::path& path) {
-  const std::string file = path.string();
-  const JsonValue doc = parseJson(readTextFile(path), file);
+  GeoJsonSource src{path.string(), {}};
+  const Json doc = parseJson(readTextFile(path), src.file, &src.lines);
   Plan plan;
-  plan.source = file;
-  std::vector<const JsonValue*> features;
-  const JsonValue* type = doc.find("type");
-  if (!type || !type->isString()) {
-    throw InputError(file, 0, "GeoJSON object without a \"type\"");
+  plan.source = src.file;
+  std::vector<std::pair<const Json*, std::string>> features; // with their JSON Pointers
+  const Json* type = member(doc, "type");
+  if (!type || !type->is_string()) {
+    src.fail("", "GeoJSON object without a \"type\"");
   }
-  if (type->asString() == "FeatureCollection") {
-    const JsonValue* fs = doc.find("features");
-    if (!fs || !fs->isArray()) {
-      throw InputError(file, 0, "FeatureCollection without a \"features\" array");
+  if (*type == "FeatureCollection") {
+    const Json* fs = member(doc, "features");
+    if (!fs || !fs->is_array()) {
+      src.fail(fs ? "/features" : "", "FeatureCollection without a \"features\" array");
     }
-    for (const auto& f : fs->asArray()) {
-      features.push_back(&f);
+    for (std::size_t n = 0; n < fs->size(); ++n) {
+      features.emplace_back(&(*fs)[n], "/features/" + std::to_string(n));
     }
   } else {
-    features.push_back(&doc);
+    features.emplace_back(&doc, "");
   }
   for (std::size_t n = 0; n < features.size(); ++n) {
-    const JsonValue& f = *features[n];
+    const Json& f = *features[n].first;
     const std::string where = "feature " + std::to_string(n + 1);
-    const JsonValue* geom = f.find("geometry");
+    const Json* geom = member(f, "geometry");
+    std::string geomPointer = features[n].second + "/geometry";
     if (!geom) {
       geom = &f; // a bare geometry
+      geomPointer = features[n].second;
     }
     std::string base;
-    if (const JsonValue* props = f.find("properties");
-        props && props->find("name") && props->find("name")->isString()) {
-      base = props->find("name")->asString();
+    const Json* props = member(f, "properties");
+    if (const Json* name = props ? member(*props, "name") : nullptr; name && name->is_string()) {
+      base = name->get<std::string>();
     }
-    const JsonValue* gtype = geom->find("type");
-    const JsonValue* coords = geom->find("coordinates");
-    if (!gtype || !gtype->isString() || !coords) {
-      throw InputError(file, 0, where + ": expected a geometry with \"type\" and \"coordinates\"");
+    const Json* gtype = member(*geom, "type");
+    const Json* coords = member(*geom, "coordinates");
+    if (!gtype || !gtype->is_string() || !coords) {
+      src.fail(geomPointer, where + ": expected a geometry with \"type\" and \"coordinates\"");
     }
-    const std::string& gt = gtype->asString();
+    const std::string gt = gtype->get<std::string>();
+    const std::string coordsPointer = geomPointer + "/coordinates";
     if (gt == "Point") {
-      Waypoint wp = positionToWaypoint(*coords, file, where);
+      Waypoint wp = positionToWaypoint(*coords, src, coordsPointer, where);
       wp.name = base.empty() ? "WP" + std::to_string(plan.waypoints.size() + 1) : base;
       plan.waypoints.push_back(std::move(wp));
     } else if (gt == "LineString" || gt == "MultiPoint") {
-      if (!coords->isArray()) {
-        throw InputError(file, 0, where + ": " + gt + " coordinates must be an array of positions");
+      if (!coords->is_array()) {
+        src.fail(coordsPointer, where + ": " + gt + " coordinates must be an array of positions");
       }
-      std::size_t k = 0;
-      for (const auto& p : coords->asArray()) {
-        Waypoint wp = positionToWaypoint(p, file, where + " vertex " + std::to_string(++k));
-        wp.name = (base.empty() ? "WP" + std::to_string(plan.waypoints.size() + 1) : base + "-" + std::to_string(k));
+      for (std::size_t k = 0; k < coords->size(); ++k) {
+        Waypoint wp = positionToWaypoint((*coords)[k], src, coordsPointer + "/" + std::to_string(k),
+                                         where + " vertex " + std::to_string(k + 1));
+        wp.name =
+            (base.empty() ? "WP" + std::to_string(plan.waypoints.size() + 1) : base + "-" + std::to_string(k + 1));
         plan.waypoints.push_back(std::move(wp));
       }
     } else {
-      throw InputError(file, 0,
-                       where + ": geometry type " + gt + " is not supported; expected Point, MultiPoint or LineString");
+      src.fail(geomPointer + "/type",
+               where + ": geometry type " + gt + " is not supported; expected Point, MultiPoint or LineString");
     }
   }
   return plan;

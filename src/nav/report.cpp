@@ -1,8 +1,9 @@
 #include "gnssray/nav/report.hpp"
 
 #include "gnssray/core/error.hpp"
-#include "gnssray/core/json.hpp"
 #include "gnssray/core/text.hpp"
+
+#include "core/json.hpp"
 
 #include <cmath>
 #include <cstdio>
@@ -25,14 +26,15 @@ std::string contextLine(const ReportContext& ctx) {
   return s;
 }
 
-void contextJson(JsonWriter& w, const ReportContext& ctx) {
-  w.key("receiver_lla").beginArray().value(ctx.receiver.latDeg, 8).value(ctx.receiver.lonDeg, 8);
-  w.value(ctx.receiver.heightM, 3).endArray();
-  w.key("orbits").value(ctx.orbitDescription);
-  w.key("approximate").value(ctx.approximate);
-  w.key("mask_deg").value(ctx.sky.elevationMaskDeg, 3);
-  w.key("systems").value(ctx.sky.systems);
-  w.key("light_time").value(ctx.sky.lightTime);
+// The members every report starts with (after its time), in this order.
+void contextJson(Json& j, const ReportContext& ctx) {
+  j["receiver_lla"] = Json::array(
+      {jsonFixed(ctx.receiver.latDeg, 8), jsonFixed(ctx.receiver.lonDeg, 8), jsonFixed(ctx.receiver.heightM, 3)});
+  j["orbits"] = ctx.orbitDescription;
+  j["approximate"] = ctx.approximate;
+  j["mask_deg"] = jsonFixed(ctx.sky.elevationMaskDeg, 3);
+  j["systems"] = ctx.sky.systems;
+  j["light_time"] = ctx.sky.lightTime;
 }
 
 } // namespace
@@ -48,26 +50,21 @@ std::string formatSatsCsv(const std::vector<SatelliteView>& sats) {
 }
 
 std::string formatSatsJson(const std::vector<SatelliteView>& sats, GpsTime t, const ReportContext& ctx) {
-  JsonWriter w;
-  w.beginObject();
-  w.key("time_utc").value(formatIso8601Utc(t, 3));
-  w.key("time_gpst").beginObject().key("week").value(t.week()).key("seconds_of_week").value(t.secondsOfWeek(), 3);
-  w.endObject();
-  contextJson(w, ctx);
-  w.key("satellites").beginArray();
+  Json j = {{"time_utc", formatIso8601Utc(t, 3)},
+            {"time_gpst", {{"week", t.week()}, {"seconds_of_week", jsonFixed(t.secondsOfWeek(), 3)}}}};
+  contextJson(j, ctx);
+  Json& out = j["satellites"] = Json::array();
   for (const auto& s : sats) {
-    w.beginObject();
-    w.key("sat").value(s.sat.str());
-    w.key("system").value(systemName(s.sat.system));
-    w.key("ecef_m").beginArray().value(s.ecefAtT.x(), 3).value(s.ecefAtT.y(), 3).value(s.ecefAtT.z(), 3).endArray();
-    w.key("az_deg").value(s.look.azimuthDeg, 4);
-    w.key("el_deg").value(s.look.elevationDeg, 4);
-    w.key("range_m").value(s.look.rangeM, 3);
-    w.key("light_time_s").value(s.lightTimeS, 9);
-    w.endObject();
+    out.push_back({{"sat", s.sat.str()},
+                   {"system", systemName(s.sat.system)},
+                   {"ecef_m", Json::array({jsonFixed(s.ecefAtT.x(), 3), jsonFixed(s.ecefAtT.y(), 3),
+                                           jsonFixed(s.ecefAtT.z(), 3)})},
+                   {"az_deg", jsonFixed(s.look.azimuthDeg, 4)},
+                   {"el_deg", jsonFixed(s.look.elevationDeg, 4)},
+                   {"range_m", jsonFixed(s.look.rangeM, 3)},
+                   {"light_time_s", jsonFixed(s.lightTimeS, 9)}});
   }
-  w.endArray().endObject();
-  return w.str();
+  return dumpJson(j, JsonLayout::Indented);
 }
 
 std::string formatSatsTable(const std::vector<SatelliteView>& sats, GpsTime t, const ReportContext& ctx) {
@@ -129,16 +126,14 @@ std::string formatDopCsv(const std::vector<DopEpoch>& series) {
 }
 
 std::string formatDopJson(const std::vector<DopEpoch>& series, const ReportContext& ctx) {
-  JsonWriter w;
-  w.beginObject();
-  contextJson(w, ctx);
-  w.key("epochs").beginArray();
+  Json j = Json::object();
+  contextJson(j, ctx);
+  Json& epochs = j["epochs"] = Json::array();
   for (const auto& e : series) {
-    w.beginObject();
-    w.key("time").value(formatIso8601Utc(e.time));
-    w.key("n_sats").value(e.dop.satellites);
-    w.key("clocks").value(e.dop.clocks);
-    w.key("available").value(e.dop.available);
+    Json o = {{"time", formatIso8601Utc(e.time)},
+              {"n_sats", e.dop.satellites},
+              {"clocks", e.dop.clocks},
+              {"available", e.dop.available}};
     for (auto [k, v] : {std::pair{"gdop", e.dop.gdop},
                         {"pdop", e.dop.pdop},
                         {"hdop", e.dop.hdop},
@@ -146,12 +141,11 @@ std::string formatDopJson(const std::vector<DopEpoch>& series, const ReportConte
                         {"tdop", e.dop.tdop},
                         {"edop", e.dop.edop},
                         {"ndop", e.dop.ndop}}) {
-      w.key(k).value(v, 3);
+      o[k] = jsonFixed(v, 3);
     }
-    w.endObject();
+    epochs.push_back(std::move(o));
   }
-  w.endArray().endObject();
-  return w.str();
+  return dumpJson(j, JsonLayout::Indented);
 }
 
 std::string formatDopTable(const std::vector<DopEpoch>& series, const ReportContext& ctx) {

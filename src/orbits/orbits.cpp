@@ -6,9 +6,10 @@
 #include "gnssray/orbits/sp3.hpp"
 #include "gnssray/orbits/sp3_ephemeris.hpp"
 
+#include "core/json.hpp"
+
 #include <algorithm>
 #include <cctype>
-#include <cstdio>
 #include <sstream>
 
 namespace gnssray {
@@ -77,54 +78,27 @@ std::string intervalText(double s) {
   return (whole ? std::to_string(static_cast<long long>(std::llround(s))) : formatFixed(s, 3)) + " s";
 }
 
-std::string jsonString(std::string_view s) {
-  std::string out = "\"";
-  for (char c : s) {
-    const auto u = static_cast<unsigned char>(c);
-    if (c == '"' || c == '\\') {
-      out += '\\';
-      out += c;
-    } else if (u < 0x20) {
-      char buf[8];
-      std::snprintf(buf, sizeof buf, "\\u%04x", u);
-      out += buf;
-    } else {
-      out += c;
-    }
-  }
-  return out + "\"";
-}
-
-std::string jsonNumber(double v) {
+// Whole seconds as an integer, anything else with 6 decimals.
+Json jsonSeconds(double v) {
   if (std::abs(v - std::round(v)) < 1e-9 && std::abs(v) < 1e15) {
-    return std::to_string(static_cast<long long>(std::llround(v)));
+    return static_cast<long long>(std::llround(v));
   }
-  return formatFixed(v, 6);
+  return jsonFixed(v, 6);
 }
 
-std::string jsonCounts(const std::map<char, std::uint64_t>& m) {
-  std::string out = "{";
-  bool first = true;
+Json jsonCounts(const std::map<char, std::uint64_t>& m) {
+  Json out = Json::object();
   for (char c : orderedSystems(m)) {
-    out += (first ? "" : ", ") + jsonString(std::string(1, c)) + ": " + std::to_string(m.at(c));
-    first = false;
+    out[std::string(1, c)] = m.at(c);
   }
-  return out + "}";
+  return out;
 }
 
-std::string jsonStrings(const std::vector<std::string>& v) {
-  std::string out = "[";
-  for (std::size_t i = 0; i < v.size(); ++i) {
-    out += (i ? ", " : "") + jsonString(v[i]);
-  }
-  return out + "]";
-}
-
-std::string jsonCoverage(const TimeSpan& c) {
-  return "{\"first_utc\": " + jsonString(formatIso8601Utc(c.first)) +
-         ", \"last_utc\": " + jsonString(formatIso8601Utc(c.last)) +
-         ", \"first_gpst\": " + jsonString(formatGpst(c.first)) + ", \"last_gpst\": " + jsonString(formatGpst(c.last)) +
-         "}";
+Json jsonCoverage(const TimeSpan& c) {
+  return {{"first_utc", formatIso8601Utc(c.first)},
+          {"last_utc", formatIso8601Utc(c.last)},
+          {"first_gpst", formatGpst(c.first)},
+          {"last_gpst", formatGpst(c.last)}};
 }
 
 void coverageLines(std::ostringstream& out, const TimeSpan& c) {
@@ -218,30 +192,33 @@ std::string OrbitLoadReport::summary() const {
 }
 
 std::string OrbitLoadReport::json() const {
-  std::ostringstream out;
-  out << "{\n  \"description\": " << jsonString(description) << ",\n";
-  out << "  \"approximate\": " << (approximate ? "true" : "false") << ",\n";
-  out << "  \"coverage\": " << jsonCoverage(coverage) << ",\n";
-  out << "  \"interval_s\": " << jsonNumber(intervalS) << ",\n";
-  out << "  \"satellites\": " << jsonCounts(satellitesPerSystem) << ",\n";
-  out << "  \"satellite_total\": " << satelliteTotal() << ",\n";
-  out << "  \"skipped_records\": " << skippedTotal() << ",\n";
-  out << "  \"warnings\": " << jsonStrings(warnings) << ",\n";
-  out << "  \"sources\": [";
-  for (std::size_t i = 0; i < sources.size(); ++i) {
-    const auto& s = sources[i];
-    out << (i ? ",\n" : "\n") << "    {\"source\": " << jsonString(s.source)
-        << ", \"nominal\": " << (s.nominal ? "true" : "false") << ", \"format\": " << jsonString(s.format)
-        << ", \"data_type\": " << jsonString(std::string(1, s.dataType)) << ", \"agency\": " << jsonString(s.agency)
-        << ", \"time_system\": " << jsonString(s.timeSystem) << ", \"frame\": " << jsonString(s.coordinateFrame)
-        << ", \"interval_s\": " << jsonNumber(s.intervalS) << ", \"epochs\": " << s.epochs
-        << ", \"coverage\": " << jsonCoverage(s.coverage) << ", \"satellites\": " << jsonCounts(s.satellitesPerSystem)
-        << ", \"skipped_records\": " << jsonCounts(s.skippedRecords)
-        << ", \"missing_positions\": " << s.missingPositions << ", \"velocity_records\": " << s.velocityRecords
-        << ", \"warnings\": " << jsonStrings(s.warnings) << "}";
+  Json out = {{"description", description},
+              {"approximate", approximate},
+              {"coverage", jsonCoverage(coverage)},
+              {"interval_s", jsonSeconds(intervalS)},
+              {"satellites", jsonCounts(satellitesPerSystem)},
+              {"satellite_total", satelliteTotal()},
+              {"skipped_records", skippedTotal()},
+              {"warnings", warnings}};
+  Json& list = out["sources"] = Json::array();
+  for (const auto& s : sources) {
+    list.push_back({{"source", s.source},
+                    {"nominal", s.nominal},
+                    {"format", s.format},
+                    {"data_type", std::string(1, s.dataType)},
+                    {"agency", s.agency},
+                    {"time_system", s.timeSystem},
+                    {"frame", s.coordinateFrame},
+                    {"interval_s", jsonSeconds(s.intervalS)},
+                    {"epochs", s.epochs},
+                    {"coverage", jsonCoverage(s.coverage)},
+                    {"satellites", jsonCounts(s.satellitesPerSystem)},
+                    {"skipped_records", jsonCounts(s.skippedRecords)},
+                    {"missing_positions", s.missingPositions},
+                    {"velocity_records", s.velocityRecords},
+                    {"warnings", s.warnings}});
   }
-  out << "\n  ]\n}\n";
-  return out.str();
+  return dumpJson(out, JsonLayout::Shallow);
 }
 
 std::unique_ptr<Ephemeris> loadOrbits(const std::vector<std::string>& sources, OrbitLoadReport* report) {

@@ -1,7 +1,8 @@
 #include "gnssray/raycast/sky_rays.hpp"
 
-#include "gnssray/core/json.hpp"
 #include "gnssray/core/text.hpp"
+
+#include "core/json.hpp"
 
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
@@ -77,35 +78,34 @@ std::string formatRaysCsv(const std::vector<SatelliteRay>& rays, const SignalMod
 
 std::string formatRaysJson(const std::vector<SatelliteRay>& rays, const SignalModel& model, GpsTime t,
                            const Geodetic& rx, const std::string& orbitDescription, bool approximate) {
-  JsonWriter w;
-  w.beginObject();
-  w.key("time_utc").value(formatIso8601Utc(t, 3));
-  w.key("receiver_lla").beginArray().value(rx.latDeg, 8).value(rx.lonDeg, 8).value(rx.heightM, 3).endArray();
-  w.key("orbits").value(orbitDescription).key("approximate").value(approximate);
-  w.key("model").value(model.spec()).key("attenuation_unit").value(model.attenuationUnit());
-  w.key("satellites").beginArray();
+  Json sats = Json::array();
   for (const auto& r : rays) {
-    w.beginObject();
-    w.key("sat").value(r.view.sat.str());
-    w.key("az_deg").value(r.view.look.azimuthDeg, 4).key("el_deg").value(r.view.look.elevationDeg, 4);
+    Json o = {{"sat", r.view.sat.str()},
+              {"az_deg", jsonFixed(r.view.look.azimuthDeg, 4)},
+              {"el_deg", jsonFixed(r.view.look.elevationDeg, 4)}};
     for (Layer l : {Layer::Building, Layer::Foliage}) {
       const auto& s = r.ray[l];
-      w.key(std::string(layerName(l))).beginObject();
-      w.key("voxels").value(static_cast<unsigned long long>(s.voxels));
-      w.key("depth_m").value(s.lengthM, 3);
-      w.key("points").value(static_cast<unsigned long long>(s.points));
-      w.key("first_m").value(s.firstM, 3); // null when the ray crosses none
-      w.endObject();
+      o[std::string(layerName(l))] = {{"voxels", static_cast<unsigned long long>(s.voxels)},
+                                      {"depth_m", jsonFixed(s.lengthM, 3)},
+                                      {"points", static_cast<unsigned long long>(s.points)},
+                                      {"first_m", jsonFixed(s.firstM, 3)}}; // null when the ray crosses none
     }
-    w.key("alpha").value(r.alpha, 4);
-    w.key("attenuation").value(r.signal.attenuation, 3);
-    w.key("cn0_dbhz").value(r.signal.cn0DbHz, 2);
-    w.key("status").value(signalStatusName(r.signal.status));
-    w.key("usable").value(r.signal.usable);
-    w.endObject();
+    o["alpha"] = jsonFixed(r.alpha, 4);
+    o["attenuation"] = jsonFixed(r.signal.attenuation, 3);
+    o["cn0_dbhz"] = jsonFixed(r.signal.cn0DbHz, 2);
+    o["status"] = signalStatusName(r.signal.status);
+    o["usable"] = r.signal.usable;
+    sats.push_back(std::move(o));
   }
-  w.endArray().endObject();
-  return w.str();
+  const Json doc = {
+      {"time_utc", formatIso8601Utc(t, 3)},
+      {"receiver_lla", Json::array({jsonFixed(rx.latDeg, 8), jsonFixed(rx.lonDeg, 8), jsonFixed(rx.heightM, 3)})},
+      {"orbits", orbitDescription},
+      {"approximate", approximate},
+      {"model", model.spec()},
+      {"attenuation_unit", model.attenuationUnit()},
+      {"satellites", std::move(sats)}};
+  return dumpJson(doc, JsonLayout::Indented);
 }
 
 std::string formatRaysTable(const std::vector<SatelliteRay>& rays, const SignalModel& model, GpsTime t,

@@ -1,7 +1,8 @@
 #include "gnssray/voxel/map_info.hpp"
 
-#include "gnssray/core/json.hpp"
 #include "gnssray/core/text.hpp"
+
+#include "core/json.hpp"
 
 #include <algorithm>
 #include <sstream>
@@ -34,11 +35,18 @@ TerrainHeights terrainHeights(const TerrainModel& t) {
   return {h0 + *mn, h0 + *mx};
 }
 
-void index3(JsonWriter& j, const VoxelIndex& v) { j.beginArray().value(v.i).value(v.j).value(v.k).endArray(); }
+Json index3(const VoxelIndex& v) { return Json::array({v.i, v.j, v.k}); }
 
-void ecef3(JsonWriter& j, const Eigen::Vector3d& p) {
-  j.beginArray().value(p.x(), kEcefDecimals).value(p.y(), kEcefDecimals).value(p.z(), kEcefDecimals).endArray();
+// Any number of values with the same decimals, as one array.
+Json fixedArray(std::initializer_list<double> values, int decimals) {
+  Json a = Json::array();
+  for (const double v : values) {
+    a.push_back(jsonFixed(v, decimals));
+  }
+  return a;
 }
+
+Json ecef3(const Eigen::Vector3d& p) { return fixedArray({p.x(), p.y(), p.z()}, kEcefDecimals); }
 
 } // namespace
 
@@ -104,119 +112,77 @@ std::string mapInfoText(const VoxelMap& map, const std::string& fileName, std::u
 }
 
 std::string mapInfoJson(const VoxelMap& map, const std::string& fileName, std::uint64_t fileBytes) {
-  JsonWriter j;
   const Geodetic a = map.anchorGeodetic();
-  j.beginObject();
-  j.key("file").value(fileName);
-  j.key("file_bytes").value(static_cast<unsigned long long>(fileBytes));
-  j.key("format_version").value(static_cast<unsigned long long>(kMapFormatVersion));
-  j.key("voxel_size_m").value(map.frame.voxelSizeM, 6);
-  j.key("anchor_ecef_m");
-  ecef3(j, map.frame.anchorEcef);
-  j.key("anchor_lla")
-      .beginArray()
-      .value(a.latDeg, kDegDecimals)
-      .value(a.lonDeg, kDegDecimals)
-      .value(a.heightM, kHeightDecimals)
-      .endArray();
-  j.key("layers").beginObject();
+  Json j = {{"file", fileName},
+            {"file_bytes", fileBytes},
+            {"format_version", static_cast<unsigned long long>(kMapFormatVersion)},
+            {"voxel_size_m", jsonFixed(map.frame.voxelSizeM, 6)},
+            {"anchor_ecef_m", ecef3(map.frame.anchorEcef)},
+            {"anchor_lla", Json::array({jsonFixed(a.latDeg, kDegDecimals), jsonFixed(a.lonDeg, kDegDecimals),
+                                        jsonFixed(a.heightM, kHeightDecimals)})}};
+  Json& layers = j["layers"] = Json::object();
   for (std::size_t l = 0; l < kLayerCount; ++l) {
     const auto& layer = map.layers[l];
-    j.key(layerName(static_cast<Layer>(l))).beginObject();
-    j.key("voxels").value(static_cast<unsigned long long>(layer.voxelCount()));
-    j.key("bricks").value(static_cast<unsigned long long>(layer.bricks().size()));
-    j.key("memory_bytes").value(static_cast<unsigned long long>(layer.memoryBytes()));
+    Json& o = layers[std::string(layerName(static_cast<Layer>(l)))] = {
+        {"voxels", static_cast<unsigned long long>(layer.voxelCount())},
+        {"bricks", static_cast<unsigned long long>(layer.bricks().size())},
+        {"memory_bytes", static_cast<unsigned long long>(layer.memoryBytes())}};
     if (layer.empty()) {
-      j.key("index_min").null();
-      j.key("index_max").null();
-      j.key("bbox_ecef_m").null();
+      for (const char* key : {"index_min", "index_max", "bbox_ecef_m"}) {
+        o[key] = nullptr;
+      }
     } else {
       const auto& b = layer.bounds();
-      j.key("index_min");
-      index3(j, b.min);
-      j.key("index_max");
-      index3(j, b.max);
-      j.key("bbox_ecef_m").beginArray();
+      o["index_min"] = index3(b.min);
+      o["index_max"] = index3(b.max);
       const Eigen::Vector3d lo = map.frame.toEcef(Eigen::Vector3d(b.min.i, b.min.j, b.min.k));
       const Eigen::Vector3d hi = map.frame.toEcef(Eigen::Vector3d(b.max.i + 1.0, b.max.j + 1.0, b.max.k + 1.0));
-      for (const double v : {lo.x(), lo.y(), lo.z(), hi.x(), hi.y(), hi.z()}) {
-        j.value(v, kEcefDecimals);
-      }
-      j.endArray();
+      o["bbox_ecef_m"] = fixedArray({lo.x(), lo.y(), lo.z(), hi.x(), hi.y(), hi.z()}, kEcefDecimals);
     }
-    j.endObject();
   }
-  j.endObject();
-  j.key("bbox_ecef_m");
   if (const auto box = map.ecefBounds()) {
-    j.beginArray();
-    for (const double v : {(*box)[0].x(), (*box)[0].y(), (*box)[0].z(), (*box)[1].x(), (*box)[1].y(), (*box)[1].z()}) {
-      j.value(v, kEcefDecimals);
-    }
-    j.endArray();
+    j["bbox_ecef_m"] = fixedArray(
+        {(*box)[0].x(), (*box)[0].y(), (*box)[0].z(), (*box)[1].x(), (*box)[1].y(), (*box)[1].z()}, kEcefDecimals);
   } else {
-    j.null();
+    j["bbox_ecef_m"] = nullptr;
   }
-  const auto g = map.geodeticBounds();
-  j.key("bbox_lla");
-  if (g) {
-    j.beginArray()
-        .value(g->minLatDeg, kDegDecimals)
-        .value(g->minLonDeg, kDegDecimals)
-        .value(g->maxLatDeg, kDegDecimals)
-        .value(g->maxLonDeg, kDegDecimals)
-        .endArray();
-    j.key("height_range_m")
-        .beginArray()
-        .value(g->minHeightM, kHeightDecimals)
-        .value(g->maxHeightM, kHeightDecimals)
-        .endArray();
+  if (const auto g = map.geodeticBounds()) {
+    j["bbox_lla"] = fixedArray({g->minLatDeg, g->minLonDeg, g->maxLatDeg, g->maxLonDeg}, kDegDecimals);
+    j["height_range_m"] = fixedArray({g->minHeightM, g->maxHeightM}, kHeightDecimals);
   } else {
-    j.null();
-    j.key("height_range_m").null();
+    j["bbox_lla"] = nullptr;
+    j["height_range_m"] = nullptr;
   }
-  j.key("terrain");
   const auto& t = map.terrain;
   if (t.empty()) {
-    j.null();
+    j["terrain"] = nullptr;
   } else {
     const auto b = t.boundsLatLon();
     const auto h = terrainHeights(t);
-    j.beginObject();
-    j.key("resolution_m").value(t.cellSizeM(), 6);
-    j.key("columns").value(static_cast<unsigned long long>(t.columns()));
-    j.key("rows").value(static_cast<unsigned long long>(t.rows()));
-    j.key("first_cell_en").beginArray().value(t.firstCellEast()).value(t.firstCellNorth()).endArray();
-    j.key("measured_cells").value(static_cast<unsigned long long>(t.measuredCount()));
-    j.key("filled_cells").value(static_cast<unsigned long long>(t.heights().size() - t.measuredCount()));
-    j.key("bbox_lla").beginArray();
-    for (const double v : b) {
-      j.value(v, kDegDecimals);
-    }
-    j.endArray();
-    j.key("height_range_m").beginArray().value(h.min, kHeightDecimals).value(h.max, kHeightDecimals).endArray();
-    j.endObject();
+    j["terrain"] = {{"resolution_m", jsonFixed(t.cellSizeM(), 6)},
+                    {"columns", static_cast<unsigned long long>(t.columns())},
+                    {"rows", static_cast<unsigned long long>(t.rows())},
+                    {"first_cell_en", Json::array({t.firstCellEast(), t.firstCellNorth()})},
+                    {"measured_cells", static_cast<unsigned long long>(t.measuredCount())},
+                    {"filled_cells", static_cast<unsigned long long>(t.heights().size() - t.measuredCount())},
+                    {"bbox_lla", fixedArray({b[0], b[1], b[2], b[3]}, kDegDecimals)},
+                    {"height_range_m", fixedArray({h.min, h.max}, kHeightDecimals)}};
   }
   const auto& p = map.provenance;
-  j.key("provenance").beginObject();
-  j.key("gnssray_version").value(p.gnssrayVersion);
-  j.key("created_utc").value(p.createdUtc);
-  j.key("class_map").value(p.classMap);
-  j.key("source_crs").value(p.sourceCrs);
-  j.key("sources").beginArray();
+  Json sources = Json::array();
   for (const auto& s : p.sources) {
-    j.beginObject();
-    j.key("path").value(s.path);
-    j.key("format").value(s.format);
-    j.key("role").value(s.role);
-    j.key("points").value(static_cast<unsigned long long>(s.pointsRead));
-    j.key("crs").value(s.crsDescription);
-    j.endObject();
+    sources.push_back({{"path", s.path},
+                       {"format", s.format},
+                       {"role", s.role},
+                       {"points", static_cast<unsigned long long>(s.pointsRead)},
+                       {"crs", s.crsDescription}});
   }
-  j.endArray();
-  j.endObject();
-  j.endObject();
-  return j.str();
+  j["provenance"] = {{"gnssray_version", p.gnssrayVersion},
+                     {"created_utc", p.createdUtc},
+                     {"class_map", p.classMap},
+                     {"source_crs", p.sourceCrs},
+                     {"sources", std::move(sources)}};
+  return dumpJson(j, JsonLayout::Indented);
 }
 
 } // namespace gnssray

@@ -1,9 +1,10 @@
 // Forecast files from a hand-built result: exact CSV header, one row per estimate in the
 // documented order, summaries recomputed by brute force, GeoJSON parsed back.
 #include "gnssray/core/io.hpp"
-#include "gnssray/core/json_value.hpp"
 #include "gnssray/core/text.hpp"
 #include "gnssray/forecast/output.hpp"
+
+#include "core/json.hpp"
 
 #include <gtest/gtest.h>
 
@@ -106,16 +107,16 @@ TEST(ForecastOutput, SummariesAndFixLoss) {
 TEST(ForecastOutput, GeoJsonParsesBack) {
   const auto r = sampleResult();
   const auto doc = parseJson(forecastGeoJson(r), "forecast.geojson");
-  const auto& features = doc.find("features")->asArray();
+  const auto& features = doc.at("features");
   ASSERT_EQ(features.size(), 6U);
   const auto& f = features[3]; // waypoint B, 20 m
-  const auto& c = f.find("geometry")->find("coordinates")->asArray();
-  EXPECT_DOUBLE_EQ(c[0].asNumber(), -76.299);
-  EXPECT_DOUBLE_EQ(c[2].asNumber(), 30.0);
-  const auto& usable = f.find("properties")->find("n_usable")->asArray();
+  const auto& c = f.at("geometry").at("coordinates");
+  EXPECT_DOUBLE_EQ(c[0].get<double>(), -76.299);
+  EXPECT_DOUBLE_EQ(c[2].get<double>(), 30.0);
+  const auto& usable = f.at("properties").at("n_usable");
   ASSERT_EQ(usable.size(), 4U);
-  EXPECT_DOUBLE_EQ(usable[2].asNumber(), 3 + 4 + 2);
-  EXPECT_EQ(f.find("properties")->find("class")->asArray()[3].asString(), "green");
+  EXPECT_DOUBLE_EQ(usable[2].get<double>(), 3 + 4 + 2);
+  EXPECT_EQ(f.at("properties").at("class")[3].get<std::string>(), "green");
 }
 
 TEST(ForecastOutput, FilesWrittenTogether) {

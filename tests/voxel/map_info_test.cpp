@@ -1,6 +1,7 @@
 // The info report: JSON keys and values against the map, escaping, and locale independence.
-#include "gnssray/core/json_value.hpp"
 #include "gnssray/voxel/map_info.hpp"
+
+#include "core/json.hpp"
 
 #include <gtest/gtest.h>
 
@@ -26,10 +27,10 @@ VoxelMap sample() {
   return m;
 }
 
-std::vector<double> numbers(const JsonValue& v) {
+std::vector<double> numbers(const Json& v) {
   std::vector<double> out;
-  for (const auto& e : v.asArray()) {
-    out.push_back(e.asNumber());
+  for (const auto& e : v) {
+    out.push_back(e.get<double>());
   }
   return out;
 }
@@ -38,51 +39,51 @@ std::vector<double> numbers(const JsonValue& v) {
 
 TEST(MapInfo, JsonKeysAndValues) {
   const VoxelMap m = sample();
-  const JsonValue j = parseJson(mapInfoJson(m, "m.gvx", 1234), "info");
-  EXPECT_EQ(j.find("voxel_size_m")->asNumber(), 0.5);
-  const auto anchor = numbers(*j.find("anchor_ecef_m"));
+  const Json j = parseJson(mapInfoJson(m, "m.gvx", 1234), "info");
+  EXPECT_EQ(j.at("voxel_size_m").get<double>(), 0.5);
+  const auto anchor = numbers(j.at("anchor_ecef_m"));
   ASSERT_EQ(anchor.size(), 3U);
   for (int a = 0; a < 3; ++a) {
     EXPECT_NEAR(anchor[static_cast<std::size_t>(a)], m.frame.anchorEcef[a], 1e-4);
   }
-  const auto lla = numbers(*j.find("anchor_lla"));
+  const auto lla = numbers(j.at("anchor_lla"));
   const Geodetic g = ecefToGeodetic(m.frame.anchorEcef);
   EXPECT_NEAR(lla[0], g.latDeg, 1e-9);
   EXPECT_NEAR(lla[1], g.lonDeg, 1e-9);
   EXPECT_NEAR(lla[2], g.heightM, 1e-3);
-  const JsonValue& layers = *j.find("layers");
-  EXPECT_EQ(layers.find("building")->find("voxels")->asNumber(), 2.0);
-  EXPECT_EQ(layers.find("foliage")->find("voxels")->asNumber(), 0.0);
-  EXPECT_TRUE(layers.find("foliage")->find("index_min")->isNull());
-  EXPECT_EQ(numbers(*layers.find("building")->find("index_min")), (std::vector<double>{-3, -7, 0}));
-  EXPECT_EQ(numbers(*layers.find("building")->find("index_max")), (std::vector<double>{10, 4, 5}));
+  const Json& layers = j.at("layers");
+  EXPECT_EQ(layers.at("building").at("voxels").get<double>(), 2.0);
+  EXPECT_EQ(layers.at("foliage").at("voxels").get<double>(), 0.0);
+  EXPECT_TRUE(layers.at("foliage").at("index_min").is_null());
+  EXPECT_EQ(numbers(layers.at("building").at("index_min")), (std::vector<double>{-3, -7, 0}));
+  EXPECT_EQ(numbers(layers.at("building").at("index_max")), (std::vector<double>{10, 4, 5}));
   // ECEF box: anchor + [min, max + 1] * size.
-  const auto box = numbers(*j.find("bbox_ecef_m"));
+  const auto box = numbers(j.at("bbox_ecef_m"));
   EXPECT_NEAR(box[0], m.frame.anchorEcef.x() - 1.5, 1e-4);
   EXPECT_NEAR(box[5], m.frame.anchorEcef.z() + 3.0, 1e-4);
-  const auto bbox = numbers(*j.find("bbox_lla"));
+  const auto bbox = numbers(j.at("bbox_lla"));
   const auto truth = *m.geodeticBounds();
   EXPECT_NEAR(bbox[0], truth.minLatDeg, 1e-9);
   EXPECT_NEAR(bbox[1], truth.minLonDeg, 1e-9);
   EXPECT_NEAR(bbox[2], truth.maxLatDeg, 1e-9);
   EXPECT_NEAR(bbox[3], truth.maxLonDeg, 1e-9);
-  const JsonValue& t = *j.find("terrain");
-  EXPECT_EQ(t.find("resolution_m")->asNumber(), 1.0);
-  EXPECT_EQ(t.find("columns")->asNumber(), 4.0);
-  EXPECT_EQ(t.find("measured_cells")->asNumber(), 12.0);
-  const JsonValue& src = j.find("provenance")->find("sources")->asArray().at(0);
-  EXPECT_EQ(src.find("path")->asString(), "dir/a \"quoted\"\tfile.las");
-  EXPECT_EQ(src.find("crs")->asString(), "EPSG:2056\nLN02");
-  EXPECT_EQ(src.find("points")->asNumber(), 42.0);
+  const Json& t = j.at("terrain");
+  EXPECT_EQ(t.at("resolution_m").get<double>(), 1.0);
+  EXPECT_EQ(t.at("columns").get<double>(), 4.0);
+  EXPECT_EQ(t.at("measured_cells").get<double>(), 12.0);
+  const Json& src = j.at("provenance").at("sources").at(0);
+  EXPECT_EQ(src.at("path").get<std::string>(), "dir/a \"quoted\"\tfile.las");
+  EXPECT_EQ(src.at("crs").get<std::string>(), "EPSG:2056\nLN02");
+  EXPECT_EQ(src.at("points").get<double>(), 42.0);
 }
 
 TEST(MapInfo, EmptyMapHasNullBoxes) {
   VoxelMap m;
   m.frame.anchorEcef = {0.0, 0.0, 6378137.0};
-  const JsonValue j = parseJson(mapInfoJson(m, "e.gvx", 0), "info");
-  EXPECT_TRUE(j.find("bbox_lla")->isNull());
-  EXPECT_TRUE(j.find("bbox_ecef_m")->isNull());
-  EXPECT_TRUE(j.find("terrain")->isNull());
+  const Json j = parseJson(mapInfoJson(m, "e.gvx", 0), "info");
+  EXPECT_TRUE(j.at("bbox_lla").is_null());
+  EXPECT_TRUE(j.at("bbox_ecef_m").is_null());
+  EXPECT_TRUE(j.at("terrain").is_null());
   EXPECT_NE(mapInfoText(m, "e.gvx", 0).find("empty map"), std::string::npos);
 }
 
