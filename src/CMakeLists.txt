@@ -54,6 +54,17 @@ foreach(module IN LISTS GNSSRAY_MODULES)
   target_sources(gnssray PRIVATE $<TARGET_OBJECTS:gnssray_${module}>)
 endforeach()
 
+# Internal headers: a few private headers of a module that the modules above it may include
+# too (never installed, so third-party types may appear in them). Each is linked into
+# module_include/<module>/internal/<module>/ and reached as "<module>/<file>"; every other
+# private header stays private.
+set(GNSSRAY_INTERNAL_HEADERS core/json.hpp)
+foreach(header IN LISTS GNSSRAY_INTERNAL_HEADERS)
+  string(REGEX MATCH "^[^/]+" module ${header})
+  gnssray_link_tree(${GNSSRAY_MODULE_TREES}/${module}/internal/${header} ${CMAKE_CURRENT_SOURCE_DIR}/${header})
+  target_include_directories(gnssray_${module} PUBLIC ${GNSSRAY_MODULE_TREES}/${module}/internal)
+endforeach()
+
 # The combined library: its users (the command, tests, benchmarks, installed consumers) see every
 # public header, and link what the modules link; header-only private dependencies stay out.
 gnssray_module_dependencies(GNSSRAY_PUBLIC_DEPENDENCIES PUBLIC)
