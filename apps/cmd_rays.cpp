@@ -90,9 +90,9 @@ public:
 class SkyplotCommand : public Command {
 public:
   std::string name() const override { return "skyplot"; }
-  std::string summary() const override { return "polar sky plot of satellites and map obstruction (SVG or PNG)"; }
+  std::string summary() const override { return "polar sky plot of satellites and map obstruction (SVG, PNG or PDF)"; }
   std::string usage() const override {
-    return "--map MAP.gvx --orbits F...|nominal --at TIME --lla LAT,LON,H [--model SPEC] -o sky.svg|sky.png";
+    return "--map MAP.gvx --orbits F...|nominal --at TIME --lla LAT,LON,H [--model SPEC] -o sky.svg|sky.png|sky.pdf";
   }
   std::string details() const override {
     return "North up, east right, elevation rings every 15 deg, the mask dashed. The obstruction of each layer\n"
@@ -101,15 +101,20 @@ public:
   }
   std::vector<OptionSpec> options() const override {
     auto o = rayOptions();
-    o.push_back({"output", "FILE", "sky.svg or sky.png", false, 'o'});
-    o.push_back({"size", "PX", "PNG size in pixels (default 720)"});
+    o.push_back({"output", "FILE", "sky.svg, sky.png or sky.pdf", false, 'o'});
+    o.push_back({"size", "PX", "width in pixels (PDF: points; default 720), height 1.2 x width"});
     return o;
   }
   int run(const Args& args) override {
     const std::filesystem::path out = args.required("output");
     const auto ext = out.extension().string();
-    if (ext != ".svg" && ext != ".png") {
-      throw UsageError("-o: expected a file ending in .svg or .png, got '" + out.string() + "'");
+    auto format = SkyPlotFormat::Svg;
+    if (ext == ".png") {
+      format = SkyPlotFormat::Png;
+    } else if (ext == ".pdf") {
+      format = SkyPlotFormat::Pdf;
+    } else if (ext != ".svg") {
+      throw UsageError("-o: expected a file ending in .svg, .png or .pdf, got '" + out.string() + "'");
     }
     RayJob job;
     runRays(args, job);
@@ -120,8 +125,7 @@ public:
     in.title = formatIso8601Utc(job.t) + "  " + formatFixed(job.rx.latDeg, 6) + ", " + formatFixed(job.rx.lonDeg, 6) +
                ", h " + formatFixed(job.rx.heightM, 1) + " m";
     in.subtitle = job.eph->description() + (job.eph->approximate() ? " [APPROXIMATE]" : "") + "; " + job.model->spec();
-    writeFileAtomic(out, ext == ".svg" ? renderSkyPlotSvg(in)
-                                       : renderSkyPlotPng(in, static_cast<int>(args.number("size", 720))));
+    writeFileAtomic(out, renderSkyPlot(in, format, static_cast<int>(args.number("size", 720))));
     int usable = 0;
     for (const auto& r : job.rays) {
       usable += r.signal.usable ? 1 : 0;

@@ -10,4 +10,5 @@ include(${CMAKE_CURRENT_LIST_DIR}/proj.cmake)
 include(${CMAKE_CURRENT_LIST_DIR}/octomap.cmake)
 include(${CMAKE_CURRENT_LIST_DIR}/embree.cmake)
 include(${CMAKE_CURRENT_LIST_DIR}/pcl.cmake)
+include(${CMAKE_CURRENT_LIST_DIR}/cairo.cmake)
 include(${CMAKE_CURRENT_LIST_DIR}/laz.cmake) # only when GNSSRAY_WITH_LAZ

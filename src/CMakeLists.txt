@@ -18,7 +18,7 @@ target_include_directories(gnssray
 # Eigen types appear in the public headers; the rest stays behind the library's own types.
 target_link_libraries(gnssray
   PUBLIC Dep::eigen
-  PRIVATE Dep::geographiclib Dep::zlib Dep::tbb Dep::proj Dep::pcl Dep::octomap $<$<BOOL:${GNSSRAY_WITH_LAZ}>:Dep::laz>)
+  PRIVATE Dep::geographiclib Dep::zlib Dep::tbb Dep::proj Dep::pcl Dep::octomap Dep::cairo $<$<BOOL:${GNSSRAY_WITH_LAZ}>:Dep::laz>)
 set_target_properties(gnssray PROPERTIES EXPORT_NAME gnssray)
 
 configure_file(${CMAKE_CURRENT_SOURCE_DIR}/gnssray_version.h.in ${CMAKE_CURRENT_BINARY_DIR}/gnssray_version.h @ONLY)

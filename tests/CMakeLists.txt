@@ -28,6 +28,10 @@ foreach(module IN LISTS GNSSRAY_TEST_MODULES)
   endif()
   gtest_discover_tests(test_${module} PROPERTIES LABELS "unit;${module}" DISCOVERY_TIMEOUT 60)
 endforeach()
+# The sky-plot tests decode PNGs with cairo's own reader.
+if(TARGET test_raycast)
+  target_link_libraries(test_raycast PRIVATE Dep::cairo)
+endif()
 
 if(TARGET gnssray_cli)
   include(${CMAKE_CURRENT_SOURCE_DIR}/cli/cli_tests.cmake)

@@ -1,22 +1,38 @@
-// Sky plots: the obstruction raster, the mask, the satellites. SVG embeds the raster as a PNG so
-// the file stays small and self-contained; the PNG is drawn pixel by pixel with a 5x7 font.
+// Sky plots through cairo: one routine draws the titles, the obstruction raster, the rings, the
+// mask, the satellites and the legend on any cairo context; SVG, PDF and PNG differ only in the
+// surface it draws on. Everything is laid out on a nominal 720 x 864 canvas and scaled to the
+// requested width, so every size and format shows the same picture. Text uses cairo's toy font
+// API with "DejaVu Sans" (fonts-dejavu-core), which cairo resolves through fontconfig.
 #include "gnssray/core/error.hpp"
 #include "gnssray/core/text.hpp"
 #include "gnssray/raycast/sky_rays.hpp"
 
-#include <zlib.h>
+#include <cairo-pdf.h>
+#include <cairo-svg.h>
+#include <cairo.h>
 
 #include <algorithm>
-#include <array>
-#include <cctype>
 #include <cmath>
 #include <cstdint>
+#include <functional>
+#include <memory>
 #include <numbers>
+#include <optional>
 #include <string_view>
 
 namespace gnssray {
 
 namespace {
+
+// The nominal canvas (layout units); see the layout in sky_rays.hpp.
+constexpr double kWidth = 720.0;
+constexpr double kHeight = 1.2 * kWidth;
+constexpr double kZenithX = 0.5 * kWidth;
+constexpr double kZenithY = 0.63 * kWidth;
+constexpr double kHorizonR = 0.42 * kWidth;
+constexpr double kMargin = 16.0; // nothing is drawn closer to the left and right edges
+constexpr double kLegendTop = 790.0;
+constexpr const char* kFont = "DejaVu Sans";
 
 struct Rgb {
   std::uint8_t r, g, b;
@@ -24,8 +40,11 @@ struct Rgb {
 
 constexpr Rgb kWhite{255, 255, 255};
 constexpr Rgb kSkyBackground{246, 248, 252};
-constexpr Rgb kRing{190, 190, 190};
-constexpr Rgb kText{40, 40, 40};
+constexpr Rgb kRing{178, 182, 190};
+constexpr Rgb kSpoke{205, 208, 214};
+constexpr Rgb kText{34, 34, 34};
+constexpr Rgb kSoftText{96, 96, 96};
+constexpr Rgb kScaleText{120, 120, 120};
 constexpr Rgb kMask{214, 39, 40};
 
 Rgb statusColour(SignalStatus s) {
@@ -37,323 +56,436 @@ Rgb statusColour(SignalStatus s) {
   return kText;
 }
 
-// Buildings grey (shallow) to black (30 m and more); foliage light green to dark green (20 m).
+// Buildings grey (shallow) to near black (30 m and more); foliage light green to dark green
+// (20 m). Both are linear in the depth up to the cap, so the legend's gradients are exact.
+constexpr double kBuildingCapM = 30.0;
+constexpr double kFoliageCapM = 20.0;
+Rgb buildingColour(double f) {
+  const auto v = static_cast<std::uint8_t>(150 - 130 * f);
+  return {v, v, v};
+}
+Rgb foliageColour(double f) {
+  return {static_cast<std::uint8_t>(184 - 160 * f), static_cast<std::uint8_t>(224 - 130 * f),
+          static_cast<std::uint8_t>(168 - 140 * f)};
+}
 std::optional<Rgb> cellColour(float buildingM, float foliageM) {
   if (buildingM > 0.0f) {
-    const double f = std::min(1.0, buildingM / 30.0);
-    const auto v = static_cast<std::uint8_t>(150 - 130 * f);
-    return Rgb{v, v, v};
+    return buildingColour(std::min(1.0, buildingM / kBuildingCapM));
   }
   if (foliageM > 0.0f) {
-    const double f = std::min(1.0, foliageM / 20.0);
-    return Rgb{static_cast<std::uint8_t>(184 - 160 * f), static_cast<std::uint8_t>(224 - 130 * f),
-               static_cast<std::uint8_t>(168 - 140 * f)};
+    return foliageColour(std::min(1.0, foliageM / kFoliageCapM));
   }
   return std::nullopt;
 }
 
-std::string hex(Rgb c) {
-  char buf[8];
-  std::snprintf(buf, sizeof buf, "#%02x%02x%02x", c.r, c.g, c.b);
-  return buf;
+void setColour(cairo_t* cr, Rgb c) { cairo_set_source_rgb(cr, c.r / 255.0, c.g / 255.0, c.b / 255.0); }
+
+double radiusOf(double elDeg) { return kHorizonR * (90.0 - elDeg) / 90.0; }
+double xOf(double azDeg, double radius) { return kZenithX + radius * std::sin(azDeg * std::numbers::pi / 180); }
+double yOf(double azDeg, double radius) { return kZenithY - radius * std::cos(azDeg * std::numbers::pi / 180); }
+
+void setFont(cairo_t* cr, double size, bool bold) {
+  cairo_select_font_face(cr, kFont, CAIRO_FONT_SLANT_NORMAL, bold ? CAIRO_FONT_WEIGHT_BOLD : CAIRO_FONT_WEIGHT_NORMAL);
+  cairo_set_font_size(cr, size);
 }
 
-class Image {
-public:
-  Image(int w, int h, Rgb fill) : m_w(w), m_h(h), m_px(static_cast<std::size_t>(w * h), fill) {}
-  void set(int x, int y, Rgb c) {
-    if (x >= 0 && y >= 0 && x < m_w && y < m_h) {
-      m_px[static_cast<std::size_t>(y * m_w + x)] = c;
-    }
+// The horizontal room a string takes, ink and advance (layout units, current font).
+double textWidth(cairo_t* cr, const std::string& s) {
+  cairo_text_extents_t e;
+  cairo_text_extents(cr, s.c_str(), &e);
+  return std::max(e.x_advance, e.x_bearing + e.width);
+}
+
+// Draws `s` with its baseline starting at (x, y); with a halo, a white outline first keeps it
+// readable over the raster and the rings.
+void drawText(cairo_t* cr, double x, double y, const std::string& s, Rgb colour, bool halo = false) {
+  cairo_move_to(cr, x, y);
+  if (halo) {
+    cairo_text_path(cr, s.c_str());
+    setColour(cr, kWhite);
+    cairo_set_line_width(cr, 3.0);
+    cairo_set_line_join(cr, CAIRO_LINE_JOIN_ROUND);
+    cairo_stroke_preserve(cr);
+    setColour(cr, colour);
+    cairo_fill(cr);
+    return;
   }
-  void disc(double cx, double cy, double r, Rgb c) {
-    for (int y = static_cast<int>(cy - r - 1); y <= static_cast<int>(cy + r + 1); ++y) {
-      for (int x = static_cast<int>(cx - r - 1); x <= static_cast<int>(cx + r + 1); ++x) {
-        if (std::hypot(x + 0.5 - cx, y + 0.5 - cy) <= r) {
-          set(x, y, c);
+  setColour(cr, colour);
+  cairo_show_text(cr, s.c_str());
+}
+
+// Draws `s` centred on (x, y), by its ink.
+void drawCentred(cairo_t* cr, double x, double y, const std::string& s, Rgb colour, bool halo = false) {
+  cairo_text_extents_t e;
+  cairo_text_extents(cr, s.c_str(), &e);
+  drawText(cr, x - e.x_bearing - e.width / 2, y - e.y_bearing - e.height / 2, s, colour, halo);
+}
+
+// Splits `s` into lines no wider than `width`: at spaces, and when `breakWords`, inside a word
+// too long for a line (between UTF-8 characters). Empty when a word does not fit and may not
+// be broken.
+std::vector<std::string> wrapText(cairo_t* cr, std::string_view s, double width, bool breakWords) {
+  std::vector<std::string> lines;
+  std::string line;
+  std::size_t pos = 0;
+  while (pos < s.size()) {
+    const std::size_t end = std::min(s.find(' ', pos), s.size());
+    std::string word(s.substr(pos, end - pos));
+    pos = end + 1;
+    if (word.empty()) {
+      continue;
+    }
+    if (const std::string joined = line.empty() ? word : line + " " + word; textWidth(cr, joined) <= width) {
+      line = joined;
+      continue;
+    }
+    if (!line.empty()) {
+      lines.push_back(line);
+      line.clear();
+    }
+    while (textWidth(cr, word) > width) {
+      if (!breakWords) {
+        return {};
+      }
+      // The longest prefix that fits, at least one character.
+      std::size_t cut = 0;
+      for (std::size_t i = 1; i <= word.size(); ++i) {
+        if (i < word.size() && (static_cast<unsigned char>(word[i]) & 0xC0) == 0x80) {
+          continue; // inside a UTF-8 sequence
         }
-      }
-    }
-  }
-  void ring(double cx, double cy, double r, double width, Rgb c, double dashDeg = 0) {
-    const int steps = static_cast<int>(2 * std::numbers::pi * r * 3);
-    for (int s = 0; s < steps; ++s) {
-      const double a = 2 * std::numbers::pi * s / steps;
-      if (dashDeg > 0 && static_cast<int>(a * 180 / std::numbers::pi / dashDeg) % 2 == 1) {
-        continue;
-      }
-      disc(cx + r * std::sin(a), cy - r * std::cos(a), width / 2, c);
-    }
-  }
-  void line(double x0, double y0, double x1, double y1, Rgb c) {
-    const int n = static_cast<int>(std::max(std::abs(x1 - x0), std::abs(y1 - y0))) + 1;
-    for (int s = 0; s <= n; ++s) {
-      set(static_cast<int>(x0 + (x1 - x0) * s / n), static_cast<int>(y0 + (y1 - y0) * s / n), c);
-    }
-  }
-  void text(int x, int y, std::string_view s, int scale, Rgb c);
-  std::string png() const;
-  int width() const { return m_w; }
-
-private:
-  int m_w, m_h;
-  std::vector<Rgb> m_px;
-};
-
-// A 5x7 pixel font: each glyph is 7 rows of 5 bits (MSB left).
-struct Glyph {
-  char c;
-  std::array<std::uint8_t, 7> rows;
-};
-constexpr Glyph kFont[] = {
-    {'0', {14, 17, 19, 21, 25, 17, 14}}, {'1', {4, 12, 4, 4, 4, 4, 14}},      {'2', {14, 17, 1, 2, 4, 8, 31}},
-    {'3', {31, 2, 4, 2, 1, 17, 14}},     {'4', {2, 6, 10, 18, 31, 2, 2}},     {'5', {31, 16, 30, 1, 1, 17, 14}},
-    {'6', {6, 8, 16, 30, 17, 17, 14}},   {'7', {31, 1, 2, 4, 8, 8, 8}},       {'8', {14, 17, 17, 14, 17, 17, 14}},
-    {'9', {14, 17, 17, 15, 1, 2, 12}},   {'A', {14, 17, 17, 31, 17, 17, 17}}, {'B', {30, 17, 17, 30, 17, 17, 30}},
-    {'C', {14, 17, 16, 16, 16, 17, 14}}, {'D', {28, 18, 17, 17, 17, 18, 28}}, {'E', {31, 16, 16, 30, 16, 16, 31}},
-    {'F', {31, 16, 16, 30, 16, 16, 16}}, {'G', {14, 17, 16, 23, 17, 17, 15}}, {'H', {17, 17, 17, 31, 17, 17, 17}},
-    {'I', {14, 4, 4, 4, 4, 4, 14}},      {'J', {7, 2, 2, 2, 2, 18, 12}},      {'K', {17, 18, 20, 24, 20, 18, 17}},
-    {'L', {16, 16, 16, 16, 16, 16, 31}}, {'M', {17, 27, 21, 21, 17, 17, 17}}, {'N', {17, 17, 25, 21, 19, 17, 17}},
-    {'O', {14, 17, 17, 17, 17, 17, 14}}, {'P', {30, 17, 17, 30, 16, 16, 16}}, {'Q', {14, 17, 17, 17, 21, 18, 13}},
-    {'R', {30, 17, 17, 30, 20, 18, 17}}, {'S', {15, 16, 16, 14, 1, 1, 30}},   {'T', {31, 4, 4, 4, 4, 4, 4}},
-    {'U', {17, 17, 17, 17, 17, 17, 14}}, {'V', {17, 17, 17, 17, 17, 10, 4}},  {'W', {17, 17, 17, 21, 21, 21, 10}},
-    {'X', {17, 17, 10, 4, 10, 17, 17}},  {'Y', {17, 17, 10, 4, 4, 4, 4}},     {'Z', {31, 1, 2, 4, 8, 16, 31}},
-    {'.', {0, 0, 0, 0, 0, 12, 12}},      {',', {0, 0, 0, 0, 12, 4, 8}},       {':', {0, 12, 12, 0, 12, 12, 0}},
-    {'-', {0, 0, 0, 31, 0, 0, 0}},       {'+', {0, 4, 4, 31, 4, 4, 0}},       {'/', {1, 1, 2, 4, 8, 16, 16}},
-    {'(', {2, 4, 8, 8, 8, 4, 2}},        {')', {8, 4, 2, 2, 2, 4, 8}},        {'=', {0, 0, 31, 0, 31, 0, 0}},
-    {'_', {0, 0, 0, 0, 0, 0, 31}},       {'[', {14, 8, 8, 8, 8, 8, 14}},      {']', {14, 2, 2, 2, 2, 2, 14}},
-};
-
-void Image::text(int x, int y, std::string_view s, int scale, Rgb c) {
-  for (char ch : s) {
-    const char u = static_cast<char>(std::toupper(static_cast<unsigned char>(ch)));
-    for (const auto& g : kFont) {
-      if (g.c != u) {
-        continue;
-      }
-      for (int row = 0; row < 7; ++row) {
-        for (int col = 0; col < 5; ++col) {
-          if (g.rows[static_cast<std::size_t>(row)] & (16 >> col)) {
-            for (int dy = 0; dy < scale; ++dy) {
-              for (int dx = 0; dx < scale; ++dx) {
-                set(x + col * scale + dx, y + row * scale + dy, c);
-              }
-            }
-          }
+        if (cut > 0 && textWidth(cr, word.substr(0, i)) > width) {
+          break;
         }
+        cut = i;
       }
+      lines.push_back(word.substr(0, cut));
+      word.erase(0, cut);
     }
-    x += 6 * scale;
+    line = word;
   }
+  if (!line.empty()) {
+    lines.push_back(line);
+  }
+  return lines;
 }
 
-void putU32(std::string& s, std::uint32_t v) {
-  for (int sh = 24; sh >= 0; sh -= 8) {
-    s += static_cast<char>((v >> sh) & 0xFF);
-  }
-}
-
-void chunk(std::string& out, const char* type, const std::string& data) {
-  putU32(out, static_cast<std::uint32_t>(data.size()));
-  const std::string body = std::string(type, 4) + data;
-  out += body;
-  putU32(out, static_cast<std::uint32_t>(
-                  crc32(0L, reinterpret_cast<const Bytef*>(body.data()), static_cast<uInt>(body.size()))));
-}
-
-std::string Image::png() const {
-  std::string raw;
-  raw.reserve(static_cast<std::size_t>(m_h * (1 + 3 * m_w)));
-  for (int y = 0; y < m_h; ++y) {
-    raw += '\0'; // filter: none
-    for (int x = 0; x < m_w; ++x) {
-      const Rgb& p = m_px[static_cast<std::size_t>(y * m_w + x)];
-      raw += static_cast<char>(p.r);
-      raw += static_cast<char>(p.g);
-      raw += static_cast<char>(p.b);
-    }
-  }
-  uLongf size = compressBound(static_cast<uLong>(raw.size()));
-  std::string z(size, '\0');
-  if (compress2(reinterpret_cast<Bytef*>(z.data()), &size, reinterpret_cast<const Bytef*>(raw.data()),
-                static_cast<uLong>(raw.size()), 6) != Z_OK) {
-    throw Error("PNG: zlib compression failed");
-  }
-  z.resize(size);
-  std::string out("\x89PNG\r\n\x1a\n", 8);
-  std::string ihdr;
-  putU32(ihdr, static_cast<std::uint32_t>(m_w));
-  putU32(ihdr, static_cast<std::uint32_t>(m_h));
-  ihdr += std::string("\x08\x02\x00\x00\x00", 5); // 8-bit RGB, deflate, no filter, no interlace
-  chunk(out, "IHDR", ihdr);
-  chunk(out, "IDAT", z);
-  chunk(out, "IEND", "");
-  return out;
-}
-
-// Polar geometry shared by both renderers: centre (c, c), horizon radius r.
-struct Polar {
-  double c, r;
-  double radius(double elDeg) const { return r * (90.0 - elDeg) / 90.0; }
-  double x(double azDeg, double elDeg) const { return c + radius(elDeg) * std::sin(azDeg * std::numbers::pi / 180); }
-  double y(double azDeg, double elDeg) const { return c - radius(elDeg) * std::cos(azDeg * std::numbers::pi / 180); }
+struct FittedText {
+  double size = 0.0;
+  std::vector<std::string> lines;
 };
 
-// Paints the obstruction raster inside the horizon circle of radius r about (cx, cy).
-void paintRaster(Image& img, const SkyRaster& raster, double cx, double cy, double r) {
-  for (int y = static_cast<int>(cy - r) - 1; y <= static_cast<int>(cy + r) + 1; ++y) {
-    for (int x = static_cast<int>(cx - r) - 1; x <= static_cast<int>(cx + r) + 1; ++x) {
-      const double dx = x + 0.5 - cx, dy = cy - (y + 0.5);
+// The largest font size, from `preferred` down, at which `s` fits a box `width` wide and
+// `height` tall (lines 1.2 x the size apart): first wrapping at spaces only, down to 70 % of the
+// preferred size; then also breaking words, shrinking as far as needed, so any text fits and
+// nothing is ever cut at the edge.
+constexpr double kLinePitch = 1.2;
+FittedText fitText(cairo_t* cr, const std::string& s, double width, double height, double preferred, bool bold) {
+  for (const bool breakWords : {false, true}) {
+    const double floor = breakWords ? 0.5 : 0.7 * preferred;
+    for (double size = preferred; size >= floor; size *= 0.95) {
+      setFont(cr, size, bold);
+      auto lines = wrapText(cr, s, width, breakWords);
+      const bool wrapped = !lines.empty() || s.find_first_not_of(' ') == std::string::npos;
+      if (wrapped && static_cast<double>(lines.size()) * kLinePitch * size <= height) {
+        return {size, std::move(lines)};
+      }
+    }
+  }
+  setFont(cr, 0.5, bold);
+  return {0.5, wrapText(cr, s, width, true)};
+}
+
+// Draws the fitted lines from `top` down; returns the bottom.
+double drawLines(cairo_t* cr, const FittedText& t, double top, bool bold, Rgb colour) {
+  setFont(cr, t.size, bold);
+  cairo_font_extents_t fe;
+  cairo_font_extents(cr, &fe);
+  double baseline = top + fe.ascent;
+  for (const auto& line : t.lines) {
+    drawText(cr, kMargin, baseline, line, colour);
+    baseline += kLinePitch * t.size;
+  }
+  return top + kLinePitch * t.size * static_cast<double>(t.lines.size());
+}
+
+// The title (bold, up to two lines at its full size) and below it the subtitle, in what room is
+// left of the header band (the top 0.13 of the width).
+void drawTitles(cairo_t* cr, const SkyPlotInput& in) {
+  constexpr double kTop = 12.0, kHeaderBottom = 0.13 * kWidth - 2.0, kTitleSize = 18.0, kGap = 4.0;
+  const double width = kWidth - 2 * kMargin;
+  const double y =
+      drawLines(cr, fitText(cr, in.title, width, 2 * kLinePitch * kTitleSize, kTitleSize, true), kTop, true, kText) +
+      kGap;
+  drawLines(cr, fitText(cr, in.subtitle, width, kHeaderBottom - y, 13.0, false), y, false, kSoftText);
+}
+
+// The obstruction raster as an image of `pxPerUnit` pixels per layout unit covering the horizon
+// disc, painted clipped to it: each pixel takes the colour of the 1 deg cell its centre falls in.
+void drawRaster(cairo_t* cr, const SkyRaster& raster, double pxPerUnit) {
+  const double x0 = std::floor((kZenithX - kHorizonR) * pxPerUnit) / pxPerUnit;
+  const double y0 = std::floor((kZenithY - kHorizonR) * pxPerUnit) / pxPerUnit;
+  const int n = static_cast<int>(std::ceil(2 * kHorizonR * pxPerUnit)) + 2;
+  std::unique_ptr<cairo_surface_t, decltype(&cairo_surface_destroy)> img(
+      cairo_image_surface_create(CAIRO_FORMAT_ARGB32, n, n), &cairo_surface_destroy);
+  if (cairo_surface_status(img.get()) != CAIRO_STATUS_SUCCESS) {
+    throw ProcessingError("sky plot: cannot allocate the " + std::to_string(n) + " px raster image");
+  }
+  cairo_surface_flush(img.get());
+  unsigned char* data = cairo_image_surface_get_data(img.get());
+  const int stride = cairo_image_surface_get_stride(img.get());
+  for (int j = 0; j < n; ++j) {
+    auto* row = reinterpret_cast<std::uint32_t*>(data + static_cast<std::ptrdiff_t>(j) * stride);
+    for (int i = 0; i < n; ++i) {
+      const double dx = x0 + (i + 0.5) / pxPerUnit - kZenithX;
+      const double dy = kZenithY - (y0 + (j + 0.5) / pxPerUnit);
       const double rr = std::hypot(dx, dy);
-      if (rr > r) {
-        continue;
+      std::optional<Rgb> c;
+      if (rr <= kHorizonR) {
+        double az = std::atan2(dx, dy) * 180 / std::numbers::pi;
+        if (az < 0) {
+          az += 360;
+        }
+        const int ai = std::min(359, static_cast<int>(az));
+        const int ei = std::clamp(static_cast<int>(90.0 - rr / kHorizonR * 90.0), 0, 89);
+        c = cellColour(raster.building(ai, ei), raster.foliage(ai, ei));
       }
-      const double el = 90.0 - rr / r * 90.0;
-      double az = std::atan2(dx, dy) * 180 / std::numbers::pi;
-      if (az < 0) {
-        az += 360;
-      }
-      const int ai = std::min(359, static_cast<int>(az));
-      const int ei = std::clamp(static_cast<int>(el), 0, 89);
-      img.set(x, y, cellColour(raster.building(ai, ei), raster.foliage(ai, ei)).value_or(kSkyBackground));
+      // Cairo's ARGB32: premultiplied, native-endian 0xAARRGGBB; transparent where the sky is open.
+      row[i] = c ? 0xFF000000u | (std::uint32_t{c->r} << 16) | (std::uint32_t{c->g} << 8) | c->b : 0u;
+    }
+  }
+  cairo_surface_mark_dirty(img.get());
+  cairo_save(cr);
+  cairo_arc(cr, kZenithX, kZenithY, kHorizonR, 0, 2 * std::numbers::pi);
+  cairo_clip(cr);
+  cairo_translate(cr, x0, y0);
+  cairo_scale(cr, 1 / pxPerUnit, 1 / pxPerUnit);
+  cairo_set_source_surface(cr, img.get(), 0, 0);
+  cairo_pattern_set_filter(cairo_get_source(cr), CAIRO_FILTER_NEAREST);
+  cairo_paint(cr);
+  cairo_restore(cr);
+}
+
+std::string degrees(double v) { return formatFixed(v, v == std::round(v) ? 0 : 1) + "\u00b0"; }
+
+void drawGrid(cairo_t* cr, double maskDeg) {
+  // Spokes every 30 deg of azimuth, rings every 15 deg of elevation (the horizon heavier).
+  setColour(cr, kSpoke);
+  cairo_set_line_width(cr, 0.7);
+  for (int az = 0; az < 360; az += 30) {
+    cairo_move_to(cr, kZenithX, kZenithY);
+    cairo_line_to(cr, xOf(az, kHorizonR), yOf(az, kHorizonR));
+  }
+  cairo_stroke(cr);
+  setColour(cr, kRing);
+  for (int el = 0; el < 90; el += 15) {
+    cairo_set_line_width(cr, el == 0 ? 1.6 : 0.8);
+    cairo_new_sub_path(cr);
+    cairo_arc(cr, kZenithX, kZenithY, radiusOf(el), 0, 2 * std::numbers::pi);
+    cairo_stroke(cr);
+  }
+  // The mask, dashed.
+  const double dash[] = {6.0, 4.0};
+  cairo_set_dash(cr, dash, 2, 0.0);
+  setColour(cr, kMask);
+  cairo_set_line_width(cr, 1.4);
+  cairo_new_sub_path(cr);
+  cairo_arc(cr, kZenithX, kZenithY, radiusOf(maskDeg), 0, 2 * std::numbers::pi);
+  cairo_stroke(cr);
+  cairo_set_dash(cr, nullptr, 0, 0.0);
+  // Elevation labels beside the north spoke, azimuth labels outside the horizon.
+  setFont(cr, 10.0, false);
+  for (int el = 15; el < 90; el += 15) {
+    drawText(cr, kZenithX + 4, kZenithY - radiusOf(el) - 3, degrees(el), kScaleText, true);
+  }
+  for (int az = 0; az < 360; az += 30) {
+    if (az % 90 == 0) {
+      static constexpr const char* kCompass[] = {"N", "E", "S", "W"};
+      setFont(cr, 17.0, true);
+      drawCentred(cr, xOf(az, kHorizonR + 19), yOf(az, kHorizonR + 19), kCompass[az / 90], kText);
+    } else {
+      setFont(cr, 10.5, false);
+      drawCentred(cr, xOf(az, kHorizonR + 16), yOf(az, kHorizonR + 16), degrees(az), kScaleText);
     }
   }
 }
 
-std::string base64(const std::string& in) {
-  static constexpr char kAlphabet[] = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
-  std::string out;
-  std::size_t i = 0;
-  for (; i + 2 < in.size(); i += 3) {
-    const unsigned v = (static_cast<unsigned char>(in[i]) << 16) | (static_cast<unsigned char>(in[i + 1]) << 8) |
-                       static_cast<unsigned char>(in[i + 2]);
-    out += kAlphabet[(v >> 18) & 63];
-    out += kAlphabet[(v >> 12) & 63];
-    out += kAlphabet[(v >> 6) & 63];
-    out += kAlphabet[v & 63];
-  }
-  if (i < in.size()) {
-    unsigned v = static_cast<unsigned char>(in[i]) << 16;
-    if (i + 1 < in.size()) {
-      v |= static_cast<unsigned char>(in[i + 1]) << 8;
-    }
-    out += kAlphabet[(v >> 18) & 63];
-    out += kAlphabet[(v >> 12) & 63];
-    out += i + 1 < in.size() ? kAlphabet[(v >> 6) & 63] : '=';
-    out += '=';
-  }
-  return out;
+constexpr double kSatRadius = 8.0;
+
+// A satellite marker: the status colour, ringed black when usable and white when not.
+void drawMarker(cairo_t* cr, double x, double y, Rgb fill, bool usable) {
+  cairo_new_sub_path(cr);
+  cairo_arc(cr, x, y, kSatRadius, 0, 2 * std::numbers::pi);
+  setColour(cr, fill);
+  cairo_fill_preserve(cr);
+  setColour(cr, usable ? Rgb{0, 0, 0} : kWhite);
+  cairo_set_line_width(cr, 2.0);
+  cairo_stroke(cr);
 }
 
-std::string xml(const std::string& s) {
-  std::string out;
-  for (char c : s) {
-    if (c == '&')
-      out += "&amp;";
-    else if (c == '<')
-      out += "&lt;";
-    else if (c == '>')
-      out += "&gt;";
-    else
-      out += c;
+void drawSatellites(cairo_t* cr, const std::vector<SatelliteRay>& sats) {
+  for (const auto& sat : sats) {
+    const double d = radiusOf(sat.view.look.elevationDeg);
+    drawMarker(cr, xOf(sat.view.look.azimuthDeg, d), yOf(sat.view.look.azimuthDeg, d), statusColour(sat.signal.status),
+               sat.signal.usable);
   }
-  return out;
+  // Labels after every marker, so no marker hides a label; to the left near the right edge.
+  setFont(cr, 11.0, false);
+  for (const auto& sat : sats) {
+    const double d = radiusOf(sat.view.look.elevationDeg);
+    const double x = xOf(sat.view.look.azimuthDeg, d), y = yOf(sat.view.look.azimuthDeg, d);
+    const std::string label = sat.view.sat.str();
+    const double w = textWidth(cr, label);
+    const double lx = x + kSatRadius + 3 + w <= kWidth - kMargin ? x + kSatRadius + 3 : x - kSatRadius - 3 - w;
+    drawText(cr, lx, y + 4, label, kText, true);
+  }
+}
+
+// One legend entry: a symbol `symbolWidth` wide drawn by `symbol(x, yMid)`, then its text.
+struct LegendItem {
+  double symbolWidth;
+  std::function<void(double, double)> symbol;
+  std::string text;
+};
+
+// A row of entries centred at `yMid`, scaled down as a whole should it be wider than the page.
+void drawLegendRow(cairo_t* cr, const std::vector<LegendItem>& items, double yMid) {
+  constexpr double kGap = 6.0, kSpacing = 22.0;
+  setFont(cr, 12.0, false);
+  double width = 0;
+  for (const auto& item : items) {
+    width += item.symbolWidth + kGap + textWidth(cr, item.text);
+  }
+  width += kSpacing * static_cast<double>(items.size() - 1);
+  const double scale = std::min(1.0, (kWidth - 2 * kMargin) / width);
+  cairo_save(cr);
+  cairo_translate(cr, kWidth / 2, yMid);
+  cairo_scale(cr, scale, scale);
+  double x = -width / 2;
+  for (const auto& item : items) {
+    item.symbol(x, 0.0);
+    x += item.symbolWidth + kGap;
+    drawText(cr, x, 4.3, item.text, kText);
+    x += textWidth(cr, item.text) + kSpacing;
+  }
+  cairo_restore(cr);
+}
+
+void drawLegend(cairo_t* cr, double maskDeg) {
+  const auto marker = [cr](Rgb fill, bool usable) {
+    return [cr, fill, usable](double x, double y) { drawMarker(cr, x + kSatRadius + 1, y, fill, usable); };
+  };
+  const double markerWidth = 2 * kSatRadius + 2;
+  drawLegendRow(cr,
+                {{markerWidth, marker(statusColour(SignalStatus::Clear), false), "clear"},
+                 {markerWidth, marker(statusColour(SignalStatus::Attenuated), false), "attenuated"},
+                 {markerWidth, marker(statusColour(SignalStatus::Blocked), false), "blocked"},
+                 {markerWidth, marker({200, 200, 200}, true), "usable (ringed black)"}},
+                kLegendTop + 18);
+  const auto gradient = [cr](Rgb (*colour)(double)) {
+    return [cr, colour](double x, double y) {
+      std::unique_ptr<cairo_pattern_t, decltype(&cairo_pattern_destroy)> g(cairo_pattern_create_linear(x, 0, x + 44, 0),
+                                                                           &cairo_pattern_destroy);
+      for (const double f : {0.0, 1.0}) {
+        const Rgb c = colour(f);
+        cairo_pattern_add_color_stop_rgb(g.get(), f, c.r / 255.0, c.g / 255.0, c.b / 255.0);
+      }
+      cairo_rectangle(cr, x, y - 6, 44, 12);
+      cairo_set_source(cr, g.get());
+      cairo_fill(cr);
+    };
+  };
+  const auto maskLine = [cr](double x, double y) {
+    const double dash[] = {6.0, 4.0};
+    cairo_set_dash(cr, dash, 2, 0.0);
+    setColour(cr, kMask);
+    cairo_set_line_width(cr, 1.4);
+    cairo_move_to(cr, x, y);
+    cairo_line_to(cr, x + 26, y);
+    cairo_stroke(cr);
+    cairo_set_dash(cr, nullptr, 0, 0.0);
+  };
+  drawLegendRow(cr,
+                {{44, gradient(buildingColour), "buildings, depth 0\u201330 m"},
+                 {44, gradient(foliageColour), "foliage, depth 0\u201320 m"},
+                 {26, maskLine, "elevation mask " + degrees(maskDeg)}},
+                kLegendTop + 46);
+}
+
+// The whole picture on `cr`, in layout units (the caller scales them to the surface).
+void drawSkyPlot(cairo_t* cr, const SkyPlotInput& in, double rasterPxPerUnit) {
+  setColour(cr, kWhite);
+  cairo_paint(cr);
+  drawTitles(cr, in);
+  cairo_arc(cr, kZenithX, kZenithY, kHorizonR, 0, 2 * std::numbers::pi);
+  setColour(cr, kSkyBackground);
+  cairo_fill(cr);
+  drawRaster(cr, in.raster, rasterPxPerUnit);
+  drawGrid(cr, in.maskDeg);
+  drawSatellites(cr, in.satellites);
+  drawLegend(cr, in.maskDeg);
+}
+
+cairo_status_t appendBytes(void* closure, const unsigned char* data, unsigned int length) {
+  static_cast<std::string*>(closure)->append(reinterpret_cast<const char*>(data), length);
+  return CAIRO_STATUS_SUCCESS;
+}
+
+void check(cairo_status_t status, const char* what) {
+  if (status != CAIRO_STATUS_SUCCESS) {
+    throw ProcessingError(std::string("sky plot: ") + what + ": " + cairo_status_to_string(status));
+  }
 }
 
 } // namespace
 
-std::string renderSkyPlotSvg(const SkyPlotInput& in) {
-  const int size = 640;
-  const Polar p{320.0, 270.0};
-  const int top = 60; // room for the titles
-  Image raster(size, size, kWhite);
-  paintRaster(raster, in.raster, p.c, p.c, p.r);
-  std::string s = "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n<svg xmlns=\"http://www.w3.org/2000/svg\" "
-                  "xmlns:xlink=\"http://www.w3.org/1999/xlink\" width=\"" +
-                  std::to_string(size) + "\" height=\"" + std::to_string(size + top + 40) + "\" viewBox=\"0 0 " +
-                  std::to_string(size) + " " + std::to_string(size + top + 40) +
-                  "\" font-family=\"sans-serif\">\n<rect width=\"100%\" height=\"100%\" fill=\"#ffffff\"/>\n";
-  s += "<text x=\"10\" y=\"22\" font-size=\"15\" fill=\"#222\">" + xml(in.title) + "</text>\n";
-  s += "<text x=\"10\" y=\"42\" font-size=\"12\" fill=\"#555\">" + xml(in.subtitle) + "</text>\n";
-  s += "<g transform=\"translate(0," + std::to_string(top) + ")\">\n";
-  s += "<image id=\"obstruction\" x=\"0\" y=\"0\" width=\"" + std::to_string(size) + "\" height=\"" +
-       std::to_string(size) + "\" xlink:href=\"data:image/png;base64," + base64(raster.png()) + "\"/>\n";
-  for (int el = 0; el < 90; el += 15) {
-    s += "<circle cx=\"320\" cy=\"320\" r=\"" + formatFixed(p.radius(el), 1) +
-         "\" fill=\"none\" stroke=\"#bbbbbb\" stroke-width=\"" + (el == 0 ? "1.5" : "0.8") + "\"/>\n";
-    if (el > 0) {
-      s += "<text x=\"" + formatFixed(p.c + 3, 1) + "\" y=\"" + formatFixed(p.c - p.radius(el) - 3, 1) +
-           "\" font-size=\"10\" fill=\"#777\">" + std::to_string(el) + "&#176;</text>\n";
-    }
-  }
-  s += "<circle id=\"mask\" cx=\"320\" cy=\"320\" r=\"" + formatFixed(p.radius(in.maskDeg), 1) +
-       "\" fill=\"none\" stroke=\"" + hex(kMask) + "\" stroke-dasharray=\"5 4\" stroke-width=\"1\"/>\n";
-  for (const auto& [label, az] : {std::pair{"N", 0}, {"E", 90}, {"S", 180}, {"W", 270}}) {
-    s += "<line x1=\"320\" y1=\"320\" x2=\"" + formatFixed(p.x(az, 0), 1) + "\" y2=\"" + formatFixed(p.y(az, 0), 1) +
-         "\" stroke=\"#cccccc\" stroke-width=\"0.8\"/>\n";
-    s += "<text x=\"" + formatFixed(p.c + (p.r + 16) * std::sin(az * std::numbers::pi / 180) - 5, 1) + "\" y=\"" +
-         formatFixed(p.c - (p.r + 16) * std::cos(az * std::numbers::pi / 180) + 5, 1) +
-         "\" font-size=\"14\" font-weight=\"bold\" fill=\"#222\">" + label + "</text>\n";
-  }
-  for (const auto& sat : in.satellites) {
-    const double x = p.x(sat.view.look.azimuthDeg, sat.view.look.elevationDeg);
-    const double y = p.y(sat.view.look.azimuthDeg, sat.view.look.elevationDeg);
-    s += "<g class=\"sat\" data-sat=\"" + sat.view.sat.str() + "\" data-status=\"" +
-         std::string(signalStatusName(sat.signal.status)) + "\"><circle cx=\"" + formatFixed(x, 1) + "\" cy=\"" +
-         formatFixed(y, 1) + "\" r=\"8\" fill=\"" + hex(statusColour(sat.signal.status)) + "\" stroke=\"" +
-         (sat.signal.usable ? "#000000" : "#ffffff") + "\" stroke-width=\"2\"/><text x=\"" + formatFixed(x + 10, 1) +
-         "\" y=\"" + formatFixed(y + 4, 1) + "\" font-size=\"11\" fill=\"#111\">" + sat.view.sat.str() +
-         "</text></g>\n";
-  }
-  s += "</g>\n";
-  const int ly = size + top + 24;
-  int lx = 10;
-  for (const auto& [name, colour] : {std::pair{"clear", statusColour(SignalStatus::Clear)},
-                                     {"attenuated", statusColour(SignalStatus::Attenuated)},
-                                     {"blocked", statusColour(SignalStatus::Blocked)}}) {
-    s += "<circle cx=\"" + std::to_string(lx + 6) + "\" cy=\"" + std::to_string(ly - 4) + "\" r=\"6\" fill=\"" +
-         hex(colour) + "\"/><text x=\"" + std::to_string(lx + 16) + "\" y=\"" + std::to_string(ly) +
-         "\" font-size=\"12\">" + name + "</text>\n";
-    lx += 100;
-  }
-  s += "<text x=\"" + std::to_string(lx) + "\" y=\"" + std::to_string(ly) +
-       "\" font-size=\"12\">black ring: usable; grey-black: buildings; green: foliage (darker = deeper); dashed: "
-       "mask</text>\n</svg>\n";
-  return s;
-}
-
-std::string renderSkyPlotPng(const SkyPlotInput& in, int sizePx) {
+std::string renderSkyPlot(const SkyPlotInput& in, SkyPlotFormat format, int sizePx) {
   if (sizePx < 200 || sizePx > 8000) {
-    throw UsageError("sky plot size must be between 200 and 8000 pixels");
+    throw UsageError("sky plot size must be between 200 and 8000 pixels, got " + std::to_string(sizePx));
   }
-  const int top = sizePx / 10;
-  Image img(sizePx, sizePx + top, kWhite);
-  const double r = sizePx * 0.42;
-  const Polar p{sizePx / 2.0, r};
-  const double cy = sizePx / 2.0 + top;
-  paintRaster(img, in.raster, p.c, cy, r);
-  const int scale = std::max(1, sizePx / 360);
-  img.text(8, 6, in.title, scale, kText);
-  img.text(8, 6 + 10 * scale, in.subtitle, scale, {90, 90, 90});
-  for (int el = 0; el < 90; el += 15) {
-    img.ring(p.c, cy, p.radius(el), el == 0 ? 2.0 : 1.0, kRing);
+  constexpr auto kCells = static_cast<std::size_t>(SkyRaster::kAzCells * SkyRaster::kElCells);
+  if (in.raster.buildingDepthM.size() != kCells || in.raster.foliageDepthM.size() != kCells) {
+    throw ProcessingError("sky plot: the obstruction raster holds " + std::to_string(in.raster.buildingDepthM.size()) +
+                          " building and " + std::to_string(in.raster.foliageDepthM.size()) +
+                          " foliage cells, expected 360 x 90 = 32400 of each (see skyRaster())");
   }
-  img.ring(p.c, cy, p.radius(in.maskDeg), 1.5, kMask, 4.0);
-  for (const auto& [label, az] : {std::pair{"N", 0}, {"E", 90}, {"S", 180}, {"W", 270}}) {
-    const double a = az * std::numbers::pi / 180;
-    img.line(p.c, cy, p.c + r * std::sin(a), cy - r * std::cos(a), kRing);
-    img.text(static_cast<int>(p.c + (r + 10 * scale) * std::sin(a) - 3 * scale),
-             static_cast<int>(cy - (r + 10 * scale) * std::cos(a) - 3 * scale), label, scale + 1, kText);
+  const double scale = sizePx / kWidth;
+  const int height = static_cast<int>(std::lround(1.2 * sizePx));
+  std::string out;
+  using SurfacePtr = std::unique_ptr<cairo_surface_t, decltype(&cairo_surface_destroy)>;
+  SurfacePtr surface(nullptr, &cairo_surface_destroy);
+  switch (format) {
+  case SkyPlotFormat::Png: surface.reset(cairo_image_surface_create(CAIRO_FORMAT_RGB24, sizePx, height)); break;
+  case SkyPlotFormat::Svg:
+    surface.reset(cairo_svg_surface_create_for_stream(appendBytes, &out, sizePx, height));
+    cairo_svg_surface_set_document_unit(surface.get(), CAIRO_SVG_UNIT_USER);
+    break;
+  case SkyPlotFormat::Pdf:
+    surface.reset(cairo_pdf_surface_create_for_stream(appendBytes, &out, sizePx, height));
+    cairo_pdf_surface_set_metadata(surface.get(), CAIRO_PDF_METADATA_TITLE, in.title.c_str());
+    cairo_pdf_surface_set_metadata(surface.get(), CAIRO_PDF_METADATA_CREATOR, "gnssray skyplot");
+    break;
   }
-  for (const auto& sat : in.satellites) {
-    const double x = p.x(sat.view.look.azimuthDeg, sat.view.look.elevationDeg);
-    const double y = p.y(sat.view.look.azimuthDeg, sat.view.look.elevationDeg) - p.c + cy;
-    const double rad = 4.0 + 2.0 * scale;
-    img.disc(x, y, rad + 1.5, sat.signal.usable ? Rgb{0, 0, 0} : kWhite);
-    img.disc(x, y, rad, statusColour(sat.signal.status));
-    img.text(static_cast<int>(x + rad + 3), static_cast<int>(y - 3 * scale), sat.view.sat.str(), scale, kText);
+  check(cairo_surface_status(surface.get()), "cannot create the drawing surface");
+  {
+    std::unique_ptr<cairo_t, decltype(&cairo_destroy)> cr(cairo_create(surface.get()), &cairo_destroy);
+    // Unhinted metrics: text is laid out identically at every size and in every format.
+    std::unique_ptr<cairo_font_options_t, decltype(&cairo_font_options_destroy)> fo(cairo_font_options_create(),
+                                                                                    &cairo_font_options_destroy);
+    cairo_font_options_set_hint_metrics(fo.get(), CAIRO_HINT_METRICS_OFF);
+    cairo_font_options_set_hint_style(fo.get(), CAIRO_HINT_STYLE_SLIGHT);
+    cairo_set_font_options(cr.get(), fo.get());
+    cairo_scale(cr.get(), scale, scale);
+    // The PNG's raster matches its pixels; vector formats embed it at 2 px per layout unit.
+    drawSkyPlot(cr.get(), in, format == SkyPlotFormat::Png ? scale : 2.0);
+    check(cairo_status(cr.get()), "drawing failed");
   }
-  return img.png();
+  if (format == SkyPlotFormat::Png) {
+    check(cairo_surface_write_to_png_stream(surface.get(), appendBytes, &out), "PNG encoding failed");
+  } else {
+    cairo_surface_finish(surface.get());
+    check(cairo_surface_status(surface.get()), "writing failed");
+  }
+  return out;
 }
 
 } // namespace gnssray

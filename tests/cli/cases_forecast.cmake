@@ -40,5 +40,5 @@ if(EXISTS ${WUM2})
 endif()
 gnssray_cli_test(rays_missing_map 1 "no_map.gvx" rays --map no_map.gvx --orbits nominal --at 2026-01-01T00:00:00Z
   --lla 37,-76,0)
-gnssray_cli_test(skyplot_bad_extension 2 "svg or .png" skyplot --map x.gvx --orbits nominal --at 2026-01-01T00:00:00Z
+gnssray_cli_test(skyplot_bad_extension 2 "ending in .svg, .png or .pdf" skyplot --map x.gvx --orbits nominal --at 2026-01-01T00:00:00Z
   --lla 37,-76,0 -o sky.jpg)

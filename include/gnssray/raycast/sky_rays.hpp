@@ -57,12 +57,22 @@ struct SkyPlotInput {
   double maskDeg = 5.0;
 };
 
-/// A polar sky plot, north up, east right (as seen looking up from below is the other
-/// convention; this is the map convention of receiver sky plots): elevation rings every 15 deg,
-/// the obstruction raster (buildings grey to black by depth, foliage light to dark green by
-/// depth), the mask ring, and every satellite coloured by status with its label.
-std::string renderSkyPlotSvg(const SkyPlotInput& in);
-/// The same picture as a PNG image (RGB, `sizePx` square), with a built-in pixel font.
-std::string renderSkyPlotPng(const SkyPlotInput& in, int sizePx = 720);
+/// File formats of a sky plot.
+enum class SkyPlotFormat { Svg, Png, Pdf };
+
+/// A polar sky plot, north up, east right (the map convention of receiver sky plots; looking up
+/// from below would mirror it): elevation rings every 15 deg, the obstruction raster (buildings
+/// grey to black by depth, foliage light to dark green by depth), the mask ring, every satellite
+/// coloured by status (clear #1f77b4, attenuated #ff9f1c, blocked #d62728) and ringed black when
+/// usable, white when not, with its label; the title and subtitle above, wrapped and if need be
+/// shrunk to fit the width, and a legend below. One drawing for every format.
+///
+/// Layout, for a width S (`sizePx`: pixels for PNG and SVG, points for PDF): the picture is S wide
+/// and round(1.2 S) tall; the zenith is at (0.5 S, 0.63 S) from the top-left corner, x right and
+/// y down; a direction at azimuth A and elevation E (deg) is drawn at distance 0.42 S (90 - E) / 90
+/// from the zenith, at x = 0.5 S + d sin A, y = 0.63 S - d cos A (the horizon circle has radius
+/// 0.42 S); the title and subtitle stay in the top 0.13 S. PNG is 8-bit RGB. Returns the file's bytes; throws
+/// UsageError when S is outside 200..8000.
+std::string renderSkyPlot(const SkyPlotInput& in, SkyPlotFormat format, int sizePx = 720);
 
 } // namespace gnssray
