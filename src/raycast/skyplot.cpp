@@ -463,6 +463,8 @@ std::string renderSkyPlot(const SkyPlotInput& in, SkyPlotFormat format, int size
     surface.reset(cairo_pdf_surface_create_for_stream(appendBytes, &out, sizePx, height));
     cairo_pdf_surface_set_metadata(surface.get(), CAIRO_PDF_METADATA_TITLE, in.title.c_str());
     cairo_pdf_surface_set_metadata(surface.get(), CAIRO_PDF_METADATA_CREATOR, "gnssray skyplot");
+    // No creation date (cairo leaves it out when it is empty): the same plot, the same bytes.
+    cairo_pdf_surface_set_metadata(surface.get(), CAIRO_PDF_METADATA_CREATE_DATE, "");
     break;
   }
   check(cairo_surface_status(surface.get()), "cannot create the drawing surface");

@@ -262,7 +262,7 @@ TEST(SkyPlot, LongTitlesFitTheWidth) {
 
 // The SVG and PDF are complete documents of the documented size (the SVG's XML is parsed by the
 // CLI test skyplot_files_parse); the PDF embeds DejaVu Sans, the font the text asks for, and the
-// raster as an image.
+// raster as an image, and carries no creation date, so the same plot gives the same bytes.
 TEST(SkyPlot, SvgAndPdfAreCompleteDocuments) {
   const WallFixture f;
   const SkyPlotInput in = wallPlot(f);
@@ -281,6 +281,8 @@ TEST(SkyPlot, SvgAndPdfAreCompleteDocuments) {
   EXPECT_NE(pdf.find("/MediaBox [ 0 0 400 480 ]"), std::string::npos);
   EXPECT_NE(pdf.find("DejaVuSans"), std::string::npos);
   EXPECT_NE(pdf.find("/Subtype /Image"), std::string::npos);
+  // No creation date, so the bytes depend on the plot only.
+  EXPECT_EQ(pdf.find("/CreationDate"), std::string::npos);
 }
 
 TEST(SkyPlot, BadSizeOrRasterIsAnError) {
