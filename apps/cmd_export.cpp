@@ -26,7 +26,7 @@ public:
            "j on y and k on z (see gnssray info for the anchor).\n";
   }
   std::vector<OptionSpec> options() const override {
-    return {{"layer", "LAYER", "building or foliage"},
+    return {{"layer", "LAYER", "name of the layer to export: building or foliage (gnssray info lists a map's layers)"},
             {"octomap", "FILE", "write an OctoMap tree: .bt (binary) or .ot (full)"},
             {"csv", "FILE", "write the occupied voxels as CSV"}};
   }
@@ -37,17 +37,19 @@ public:
       throw UsageError("expected one map file, got " + std::to_string(args.positional().size()));
     }
     const std::string layerText = args.required("layer");
-    Layer layer = Layer::Building;
-    if (layerText == "foliage") {
-      layer = Layer::Foliage;
-    } else if (layerText != "building") {
-      throw UsageError("--layer: expected building or foliage, got '" + layerText + "'");
-    }
     if (args.has("octomap") == args.has("csv")) {
       throw UsageError("give exactly one of --octomap FILE and --csv FILE");
     }
     const VoxelMap map = loadMap(args.positional().front());
-    const auto& l = map.layer(layer);
+    const MapLayer* found = map.find(layerText);
+    if (!found) {
+      std::string names;
+      for (const auto& m : map.layers) {
+        names += (names.empty() ? "" : ", ") + m.name;
+      }
+      throw UsageError("--layer: the map has no layer '" + layerText + "' (its layers: " + names + ")");
+    }
+    const VoxelLayer& l = found->voxels;
     if (args.has("csv")) {
       const std::string out = args.get("csv");
       exportCsv(l, out);

@@ -49,8 +49,7 @@ void runRays(const Args& args, RayJob& job) {
   job.eph = orbitsOption(args);
   const Eigen::Vector3d rxEcef = geodeticToEcef(job.rx);
   const auto views = visibleSatellites(*job.eph, rxEcef, job.t, job.sky);
-  job.caster =
-      std::make_unique<VoxelRaycaster>(job.map.frame, job.map.layer(Layer::Building), job.map.layer(Layer::Foliage));
+  job.caster = std::make_unique<VoxelRaycaster>(job.map);
   job.rays = castSatelliteRays(*job.caster, *job.model, rxEcef, views);
 }
 

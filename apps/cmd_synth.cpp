@@ -170,10 +170,10 @@ public:
               << ", " << formatFixed(s.minEnu.y(), 2) << " .. " << formatFixed(s.maxEnu.y(), 2) << ", "
               << formatFixed(s.minEnu.z(), 2) << " .. " << formatFixed(s.maxEnu.z(), 2) << "\n";
     if (voxelizer) {
-      const auto layers = voxelizer->build();
+      VoxelMap voxels;
+      voxels.layers = voxelizer->build();
       std::cout << "occupied voxels at " << formatFixed(voxelSize, 3) << " m: building "
-                << layers[static_cast<std::size_t>(Layer::Building)].voxelCount() << ", foliage "
-                << layers[static_cast<std::size_t>(Layer::Foliage)].voxelCount() << "\n";
+                << voxels.voxelCount(Layer::Building) << ", foliage " << voxels.voxelCount(Layer::Foliage) << "\n";
     }
     return 0;
   }

@@ -79,7 +79,7 @@ std::vector<std::pair<double, double>> mapFootprint(const VoxelMap& map) {
     Eigen::Vector3d lo = Eigen::Vector3d::Constant(std::numeric_limits<double>::infinity());
     Eigen::Vector3d hi = -lo;
     for (const auto& layer : map.layers) {
-      for (const auto& b : layer.bricks()) {
+      for (const auto& b : layer.voxels.bricks()) {
         const Eigen::Vector3d c = rot * (Eigen::Vector3d(b.bx + 0.5, b.by + 0.5, b.bz + 0.5) * brickM);
         lo = lo.cwiseMin(c - half);
         hi = hi.cwiseMax(c + half);
@@ -139,14 +139,11 @@ ForecastResult runForecast(const ForecastRequest& req, const VoxelMap* map, cons
   }
   centre /= static_cast<double>(nP);
 
-  VoxelLayer emptyLayer;
-  GridFrame openSky;
-  const GridFrame& grid = map ? map->frame : openSky;
-  const VoxelRaycaster caster(grid, map ? map->layer(Layer::Building) : emptyLayer,
-                              map ? map->layer(Layer::Foliage) : emptyLayer);
+  const VoxelMap openSky;
+  const VoxelRaycaster caster(map ? *map : openSky);
   if (map) {
-    r.mapDescription = std::to_string(map->layer(Layer::Building).voxelCount()) + " building and " +
-                       std::to_string(map->layer(Layer::Foliage).voxelCount()) + " foliage voxels of " +
+    r.mapDescription = std::to_string(map->voxelCount(Layer::Building)) + " building and " +
+                       std::to_string(map->voxelCount(Layer::Foliage)) + " foliage voxels of " +
                        formatFixed(map->frame.voxelSizeM, 2) + " m";
     r.footprintLatLon = mapFootprint(*map);
   } else {

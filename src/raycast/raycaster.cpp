@@ -13,6 +13,7 @@
 #include <limits>
 #include <optional>
 #include <string>
+#include <utility>
 
 namespace gnssray {
 
@@ -54,10 +55,20 @@ const VoxelLayer& emptyLayer() {
 
 std::int32_t axisOf(const VoxelIndex& v, int a) { return a == 0 ? v.i : a == 1 ? v.j : v.k; }
 
+// Calls f.template operator()<L>() for each layer L whose bit is set in kPresent, in order, until
+// one returns true; true when one did. With kPresent a constant, absent layers cost nothing.
+template <unsigned kPresent, typename F>
+inline bool anyPresent(F&& f) {
+  return [&]<std::size_t... L>(std::index_sequence<L...>) {
+    return ((((kPresent >> L) & 1U) != 0 && f.template operator()<L>()) || ...);
+  }
+  (std::make_index_sequence<kMaxLayers>{});
+}
+
 } // namespace
 
 bool RayStats::operator==(const RayStats& o) const {
-  for (std::size_t l = 0; l < kLayerCount; ++l) {
+  for (std::size_t l = 0; l < kLayerRoleCount; ++l) {
     const auto& a = layers[l];
     const auto& b = o.layers[l];
     if (a.voxels != b.voxels || a.lengthM != b.lengthM || a.points != b.points || a.firstM != b.firstM) {
@@ -67,13 +78,42 @@ bool RayStats::operator==(const RayStats& o) const {
   return true;
 }
 
-VoxelRaycaster::VoxelRaycaster(const GridFrame& frame, std::array<const VoxelLayer*, kLayerCount> layers)
-    : m_frame(frame) {
+namespace {
+
+std::vector<RaycastLayer> layersOfMap(const VoxelMap& map) {
+  if (map.layers.size() > kMaxLayers) {
+    throw ProcessingError("raycaster: the map has " + std::to_string(map.layers.size()) + " layers, at most " +
+                          std::to_string(kMaxLayers) + " are supported");
+  }
+  std::vector<RaycastLayer> out;
+  for (const auto& l : map.layers) {
+    out.push_back({&l.voxels, l.role});
+  }
+  return out;
+}
+
+} // namespace
+
+VoxelRaycaster::VoxelRaycaster(const GridFrame& frame, const VoxelLayer& building, const VoxelLayer& foliage)
+    : VoxelRaycaster(frame, std::array<RaycastLayer, 2>{{{&building, Layer::Building}, {&foliage, Layer::Foliage}}}) {}
+
+VoxelRaycaster::VoxelRaycaster(const VoxelMap& map) : VoxelRaycaster(map.frame, layersOfMap(map)) {}
+
+VoxelRaycaster::VoxelRaycaster(const GridFrame& frame, std::span<const RaycastLayer> layers)
+    : m_frame(frame), m_layerCount(layers.size()) {
   if (!(frame.voxelSizeM > 0.0)) {
     throw ProcessingError("raycaster: voxel size must be > 0 m");
   }
-  for (std::size_t l = 0; l < kLayerCount; ++l) {
-    m_layers[l] = layers[l] ? layers[l] : &emptyLayer();
+  if (layers.size() > kMaxLayers) {
+    throw ProcessingError("raycaster: " + std::to_string(layers.size()) + " layers, at most " +
+                          std::to_string(kMaxLayers) + " are supported");
+  }
+  for (std::size_t l = 0; l < kMaxLayers; ++l) {
+    m_layers[l] = l < layers.size() && layers[l].voxels ? layers[l].voxels : &emptyLayer();
+    m_roles[l] = l < layers.size() ? layers[l].role : Layer::Building;
+    if (static_cast<std::size_t>(m_roles[l]) >= kLayerRoleCount) {
+      throw ProcessingError("raycaster: layer " + std::to_string(l) + " has an unknown role");
+    }
     if (!m_layers[l]->empty()) {
       m_bounds.extend(m_layers[l]->bounds().min);
       m_bounds.extend(m_layers[l]->bounds().max);
@@ -94,7 +134,9 @@ VoxelRaycaster::VoxelRaycaster(const GridFrame& frame, std::array<const VoxelLay
                           " voxels; split the map into tiles");
   }
   m_super.assign(cells, kNone);
-  for (std::size_t l = 0; l < kLayerCount; ++l) {
+  Slot none;
+  none.brick.fill(kNone);
+  for (std::size_t l = 0; l < m_layerCount; ++l) {
     const auto bricks = m_layers[l]->bricks();
     m_bricks[l].resize(bricks.size());
     m_meta[l].resize(bricks.size());
@@ -107,7 +149,7 @@ VoxelRaycaster::VoxelRaycaster(const GridFrame& frame, std::array<const VoxelLay
           m_super[(sz * static_cast<std::size_t>(m_superDim[1]) + sy) * static_cast<std::size_t>(m_superDim[0]) + sx];
       if (block == kNone) {
         block = static_cast<std::uint32_t>(m_slots.size() / kSlotsPerBlock);
-        m_slots.resize(m_slots.size() + kSlotsPerBlock, Slot{{kNone, kNone}});
+        m_slots.resize(m_slots.size() + kSlotsPerBlock, none);
         m_blockMasks.push_back({});
       }
       const unsigned slot = slotOfBrick(b.bx, b.by, b.bz);
@@ -137,7 +179,7 @@ VoxelRaycaster::VoxelRaycaster(const GridFrame& frame, std::array<const VoxelLay
   const double half = 0.5 * (std::abs(m_up.x()) + std::abs(m_up.y()) + std::abs(m_up.z()));
   double lo = kInfiniteRange;
   double hi = -kInfiniteRange;
-  for (std::size_t l = 0; l < kLayerCount; ++l) {
+  for (std::size_t l = 0; l < m_layerCount; ++l) {
     for (const VoxelBrick& b : m_layers[l]->bricks()) {
       const double base = m_up.x() * (b.bx * 8 + 0.5) + m_up.y() * (b.by * 8 + 0.5) + m_up.z() * (b.bz * 8 + 0.5);
       for (unsigned w = 0; w < 8; ++w) {
@@ -161,8 +203,8 @@ VoxelRaycaster::VoxelRaycaster(const GridFrame& frame, std::array<const VoxelLay
 
 std::size_t VoxelRaycaster::occupiedVoxels() const {
   std::size_t n = 0;
-  for (const auto* l : m_layers) {
-    n += l->voxelCount();
+  for (std::size_t l = 0; l < m_layerCount; ++l) {
+    n += m_layers[l]->voxelCount();
   }
   return n;
 }
@@ -170,7 +212,7 @@ std::size_t VoxelRaycaster::occupiedVoxels() const {
 std::size_t VoxelRaycaster::memoryBytes() const {
   std::size_t n = m_super.capacity() * sizeof(std::uint32_t) + m_slots.capacity() * sizeof(Slot) + sizeof(*this);
   n += m_blockMasks.capacity() * sizeof(BlockMask);
-  for (std::size_t l = 0; l < kLayerCount; ++l) {
+  for (std::size_t l = 0; l < m_layerCount; ++l) {
     n += m_bricks[l].capacity() * sizeof(Brick) + m_meta[l].capacity() * sizeof(BrickMeta);
   }
   return n;
@@ -178,8 +220,8 @@ std::size_t VoxelRaycaster::memoryBytes() const {
 
 std::size_t VoxelRaycaster::layerBytes() const {
   std::size_t n = 0;
-  for (const auto* l : m_layers) {
-    n += l->memoryBytes();
+  for (std::size_t l = 0; l < m_layerCount; ++l) {
+    n += m_layers[l]->memoryBytes();
   }
   return n;
 }
@@ -241,8 +283,9 @@ RayInterval VoxelRaycaster::clipToData(const GridRay& ray) const {
 // (n - o) * inverse with GridRay's o and inverse, so results equal the plain traversal's.
 //
 // Visitors: visit(layer, brick, local, v, enterM, exitM) for each occupied voxel of the layers
-// in the mask, in order, returning false to stop; or, with kDense, visit.step<present>(brick0,
-// brick1, local, enterM, exitM) on every voxel step inside occupied bricks, so it can
+// in the mask, in order, returning false to stop (layer is the raycaster's layer index; roles()
+// maps it to its role); or, with kDense, visit.step<present>(bricks, local, enterM, exitM) on
+// every voxel step inside occupied bricks (bricks[l] for each layer l in present), so it can
 // accumulate without branching on occupancy. kCounts asks for the count arrays to be fetched.
 
 namespace {
@@ -258,11 +301,33 @@ concept CountingVisitor = requires {
 
 // Statistics without point counts. Adding (exit - enter) * 0 adds +0.0, so the sums equal those
 // of the sparse path.
+// Accumulates per raycaster layer (the role lookup would sit in the step loop otherwise) and
+// folds the layers into their roles at the end: with one layer per role, a plain copy.
 struct DenseStats {
   static constexpr bool kDense = true;
-  RayStats stats;
+  const Layer* roles = nullptr; // role of each raycaster layer
+  std::array<LayerRayStats, kMaxLayers> perLayer{};
+  RayStats result() const {
+    RayStats out;
+    for (std::size_t l = 0; l < kMaxLayers; ++l) {
+      const LayerRayStats& p = perLayer[l];
+      if (p.voxels == 0) {
+        continue;
+      }
+      LayerRayStats& s = out.layers[static_cast<std::size_t>(roles[l])];
+      if (s.voxels == 0) {
+        s = p;
+        continue;
+      }
+      s.voxels += p.voxels;
+      s.lengthM += p.lengthM;
+      s.points += p.points;
+      s.firstM = std::min(s.firstM, p.firstM);
+    }
+    return out;
+  }
   void add(std::size_t l, bool bit, double enter, double exit) {
-    LayerRayStats& s = stats.layers[l];
+    LayerRayStats& s = perLayer[l];
     if ((s.voxels == 0) & bit) {
       s.firstM = enter;
     }
@@ -270,13 +335,11 @@ struct DenseStats {
     s.lengthM += (exit - enter) * static_cast<double>(bit);
   }
   template <unsigned kPresent, typename B>
-  void step(const B& b0, const B& b1, unsigned local, double enter, double exit) {
-    if constexpr (kPresent & 1U) {
-      add(0, testBit(b0, local), enter, exit);
-    }
-    if constexpr (kPresent & 2U) {
-      add(1, testBit(b1, local), enter, exit);
-    }
+  void step(const B* const* bricks, unsigned local, double enter, double exit) {
+    anyPresent<kPresent>([&]<std::size_t L>() {
+      add(L, testBit(*bricks[L], local), enter, exit);
+      return false;
+    });
   }
   template <typename B>
   bool operator()(int l, const B&, unsigned, const std::int32_t*, double enter, double exit) {
@@ -286,11 +349,13 @@ struct DenseStats {
 };
 
 struct HitVisit {
+  const Layer* roles = nullptr;
   FirstHit hit;
   template <typename B>
   bool operator()(int l, const B&, unsigned, const std::int32_t* v, double enter, double) {
     hit.hit = true;
-    hit.layer = static_cast<Layer>(l);
+    hit.layer = roles[l];
+    hit.layerIndex = static_cast<std::uint8_t>(l);
     hit.voxel = {v[0], v[1], v[2]};
     hit.distanceM = enter;
     return false;
@@ -313,7 +378,7 @@ struct VoxelRaycaster::PointStats {
   const VoxelRaycaster* rc = nullptr;
   RayStats stats;
   bool operator()(int l, const Brick& b, unsigned local, const std::int32_t*, double enter, double exit) {
-    LayerRayStats& s = stats.layers[static_cast<std::size_t>(l)];
+    LayerRayStats& s = stats.layers[static_cast<std::size_t>(rc->m_roles[static_cast<std::size_t>(l)])];
     if (s.voxels == 0) {
       s.firstM = enter;
     }
@@ -329,8 +394,9 @@ struct VoxelRaycaster::ListVisit {
   const VoxelRaycaster* rc = nullptr;
   std::vector<OccupiedCrossing>* out = nullptr;
   bool operator()(int l, const Brick& b, unsigned local, const std::int32_t* v, double enter, double exit) {
+    const auto n = static_cast<std::size_t>(l);
     out->push_back(
-        {{v[0], v[1], v[2]}, static_cast<Layer>(l), enter, exit, rc->countOf(static_cast<std::size_t>(l), b, local)});
+        {{v[0], v[1], v[2]}, rc->m_roles[n], static_cast<std::uint8_t>(l), enter, exit, rc->countOf(n, b, local)});
     return true;
   }
 };
@@ -344,15 +410,15 @@ struct VoxelRaycaster::Cursor {
   int s[3];
   int exitOff[3];
   double tEnd;
-  bool use[kLayerCount];
+  bool use[kMaxLayers];
   // Where it is.
   double t;
   std::int32_t v[3];
   Stage stage;
   std::uint32_t block;
   unsigned slotIndex;
-  bool has[kLayerCount];
-  std::uint32_t brick[kLayerCount];
+  unsigned present; // bit l: layer l has a brick here (and is in use)
+  std::uint32_t brick[kMaxLayers];
 
   double plane(int a, std::int64_t n) const { return (static_cast<double>(n) - o[a]) * inv[a]; }
   // GridRay::locate, on the copied values: the same bits.
@@ -399,8 +465,8 @@ bool VoxelRaycaster::begin(Cursor& c, const Ray& ray, LayerMask mask, Visit& vis
       return false;
     }
   }
-  for (std::size_t l = 0; l < kLayerCount; ++l) {
-    c.use[l] = ((mask >> l) & 1U) && !m_layers[l]->empty();
+  for (std::size_t l = 0; l < kMaxLayers; ++l) {
+    c.use[l] = l < m_layerCount && ((mask >> static_cast<unsigned>(m_roles[l])) & 1U) && !m_layers[l]->empty();
   }
   c.t = iv.lo;
   c.tEnd = iv.hi;
@@ -445,19 +511,18 @@ bool VoxelRaycaster::advance(Cursor& c, Visit& visit, MarchWork* work) const {
     }
     case Cursor::kSlot: {
       const Slot& slot = m_slots[c.block * kSlotsPerBlock + c.slotIndex];
-      bool any = false;
-      for (std::size_t l = 0; l < kLayerCount; ++l) {
-        c.has[l] = c.use[l] && slot.brick[l] != kNone;
+      c.present = 0;
+      for (std::size_t l = 0; l < kMaxLayers; ++l) {
         c.brick[l] = slot.brick[l];
-        if (c.has[l]) {
-          any = true;
+        if (c.use[l] && slot.brick[l] != kNone) {
+          c.present |= 1U << l;
           __builtin_prefetch(&m_bricks[l][c.brick[l]]);
           if constexpr (CountingVisitor<Visit>) {
             __builtin_prefetch(&m_meta[l][c.brick[l]]);
           }
         }
       }
-      if (!any) {
+      if (c.present == 0) {
         // Only layers outside the mask here.
         if constexpr (kCount) {
           ++work->brickSkips;
@@ -472,8 +537,8 @@ bool VoxelRaycaster::advance(Cursor& c, Visit& visit, MarchWork* work) const {
       return true;
     }
     case Cursor::kMeta: {
-      for (std::size_t l = 0; l < kLayerCount; ++l) {
-        if (c.has[l]) {
+      for (std::size_t l = 0; l < kMaxLayers; ++l) {
+        if ((c.present >> l) & 1U) {
           __builtin_prefetch(m_layers[l]->counts().data() + m_meta[l][c.brick[l]].firstCount);
         }
       }
@@ -484,10 +549,7 @@ bool VoxelRaycaster::advance(Cursor& c, Visit& visit, MarchWork* work) const {
       if constexpr (kCount) {
         ++work->bricksVisited;
       }
-      const bool done = c.has[0] && c.has[1] ? runBrick<3U, kCount>(c, visit, work)
-                        : c.has[0]           ? runBrick<1U, kCount>(c, visit, work)
-                                             : runBrick<2U, kCount>(c, visit, work);
-      if (done) {
+      if (dispatchBrick<(1U << kMaxLayers) - 1, kCount>(c.present, c, visit, work)) {
         return false;
       }
       c.stage = Cursor::kFind;
@@ -536,8 +598,10 @@ template <unsigned kPresent, bool kCount, typename Visit>
 bool VoxelRaycaster::runBrick(Cursor& c, Visit& visit, MarchWork* work) const {
   using U = std::uint64_t;
   static const Brick kEmptyBrick{};
-  const Brick* b0 = (kPresent & 1U) ? &m_bricks[0][c.brick[0]] : &kEmptyBrick;
-  const Brick* b1 = (kPresent & 2U) ? &m_bricks[1][c.brick[1]] : &kEmptyBrick;
+  const Brick* bricks[kMaxLayers];
+  for (std::size_t l = 0; l < kMaxLayers; ++l) {
+    bricks[l] = ((kPresent >> l) & 1U) ? &m_bricks[l][c.brick[l]] : &kEmptyBrick;
+  }
   // ring[a][j & 7] = parameter of plane n0 + j * s on axis a, for j in [k, k + 7].
   // n0 + j * s is an exact integer in a double, as is the index planeM converts: same bits.
   const auto refill = [](U* r, double first, double step, double o, double inv) {
@@ -580,18 +644,18 @@ bool VoxelRaycaster::runBrick(Cursor& c, Visit& visit, MarchWork* work) const {
     const double enterM = std::bit_cast<double>(t);
     const double exitM = std::bit_cast<double>(std::min(tx, end));
     if constexpr (DenseVisitor<Visit>) {
-      visit.template step<kPresent>(*b0, *b1, local, enterM, exitM);
+      visit.template step<kPresent>(bricks, local, enterM, exitM);
     } else {
-      const auto call = [&](int l, const Brick& b) {
+      const bool stopped = anyPresent<kPresent>([&]<std::size_t L>() {
+        if (!testBit(*bricks[L], local)) {
+          return false;
+        }
         const std::int32_t vv[3] = {base0 + static_cast<std::int32_t>(local & 7),
                                     base1 + static_cast<std::int32_t>((local >> 3) & 7),
                                     base2 + static_cast<std::int32_t>(local >> 6)};
-        return visit(l, b, local, vv, enterM, exitM);
-      };
-      if ((kPresent & 1U) && testBit(*b0, local) && !call(0, *b0)) {
-        return true;
-      }
-      if ((kPresent & 2U) && testBit(*b1, local) && !call(1, *b1)) {
+        return !visit(static_cast<int>(L), *bricks[L], local, vv, enterM, exitM);
+      });
+      if (stopped) {
         return true;
       }
     }
@@ -639,21 +703,21 @@ bool VoxelRaycaster::runBrick(Cursor& c, Visit& visit, MarchWork* work) const {
         return false;
       }
       const Slot& slot = m_slots[block * kSlotsPerBlock + si];
-      const bool h0 = c.use[0] && slot.brick[0] != kNone;
-      const bool h1 = c.use[1] && slot.brick[1] != kNone;
-      if (h0 != ((kPresent & 1U) != 0) || h1 != ((kPresent & 2U) != 0)) {
+      unsigned present = 0;
+      for (std::size_t l = 0; l < kMaxLayers; ++l) {
+        present |= static_cast<unsigned>(c.use[l] && slot.brick[l] != kNone) << l;
+      }
+      if (present != kPresent) {
         return false; // empty for these layers, or other layers: the stage machine decides
       }
       if constexpr (kCount) {
         ++work->bricksVisited;
       }
-      c.brick[0] = slot.brick[0];
-      c.brick[1] = slot.brick[1];
-      if constexpr (kPresent & 1U) {
-        b0 = &m_bricks[0][slot.brick[0]];
-      }
-      if constexpr (kPresent & 2U) {
-        b1 = &m_bricks[1][slot.brick[1]];
+      for (std::size_t l = 0; l < kMaxLayers; ++l) {
+        c.brick[l] = slot.brick[l];
+        if ((kPresent >> l) & 1U) {
+          bricks[l] = &m_bricks[l][slot.brick[l]];
+        }
       }
       r0 = r0 < 0 ? 7 : r0;
       r1 = r1 < 0 ? 7 : r1;
@@ -663,6 +727,20 @@ bool VoxelRaycaster::runBrick(Cursor& c, Visit& visit, MarchWork* work) const {
       base2 = v2 & ~7;
       local = localOf(v0, v1, v2);
     }
+  }
+}
+
+// runBrick for the set of layers present, as a compile-time constant (kPresent counts down from
+// every layer; present is never 0 here).
+template <unsigned kPresent, bool kCount, typename Visit>
+bool VoxelRaycaster::dispatchBrick(unsigned present, Cursor& c, Visit& visit, MarchWork* work) const {
+  if constexpr (kPresent == 0) {
+    return true;
+  } else {
+    if (present == kPresent) {
+      return runBrick<kPresent, kCount>(c, visit, work);
+    }
+    return dispatchBrick<kPresent - 1, kCount>(present, c, visit, work);
   }
 }
 
@@ -726,8 +804,8 @@ void VoxelRaycaster::marchPlain(const GridRay& ray, LayerMask mask, Visit& visit
     }
     const unsigned local = localOf(c.voxel.i, c.voxel.j, c.voxel.k);
     const std::int32_t v[3] = {c.voxel.i, c.voxel.j, c.voxel.k};
-    for (std::size_t l = 0; l < kLayerCount; ++l) {
-      if (!((mask >> l) & 1U) || slot->brick[l] == kNone) {
+    for (std::size_t l = 0; l < m_layerCount; ++l) {
+      if (!((mask >> static_cast<unsigned>(m_roles[l])) & 1U) || slot->brick[l] == kNone) {
         continue;
       }
       const Brick& b = m_bricks[l][slot->brick[l]];
@@ -744,9 +822,9 @@ RayStats VoxelRaycaster::cast(const Ray& ray, const CastOptions& options) const 
     march<false>(ray, options.layers, visit, nullptr);
     return visit.stats;
   }
-  DenseStats visit;
+  DenseStats visit{m_roles.data(), {}};
   march<false>(ray, options.layers, visit, nullptr);
-  return visit.stats;
+  return visit.result();
 }
 
 MarchWork VoxelRaycaster::work(const Ray& ray) const {
@@ -765,7 +843,7 @@ RayStats VoxelRaycaster::castPlain(const Ray& ray) const {
 }
 
 FirstHit VoxelRaycaster::firstHit(const Ray& ray, LayerMask mask) const {
-  HitVisit visit;
+  HitVisit visit{m_roles.data(), {}};
   march<false>(ray, mask, visit, nullptr);
   return visit.hit;
 }
@@ -857,8 +935,11 @@ void VoxelRaycaster::cast(std::span<const Ray> rays, std::span<RayStats> out, un
           [&](std::uint32_t r, const PointStats& v) { out[r] = v.stats; });
     } else {
       interleave<DenseStats>(
-          rays, part, options.layers, [] { return DenseStats{}; },
-          [&](std::uint32_t r, const DenseStats& v) { out[r] = v.stats; });
+          rays, part, options.layers,
+          [&] {
+            return DenseStats{m_roles.data(), {}};
+          },
+          [&](std::uint32_t r, const DenseStats& v) { out[r] = v.result(); });
     }
   });
 }
@@ -870,7 +951,11 @@ void VoxelRaycaster::firstHit(std::span<const Ray> rays, std::span<FirstHit> out
   runBatch(rays.size(), threads, [&](std::size_t b, std::size_t e) {
     const std::span<const std::uint32_t> part(order.data() + b, e - b);
     interleave<HitVisit>(
-        rays, part, mask, [] { return HitVisit{}; }, [&](std::uint32_t r, const HitVisit& v) { out[r] = v.hit; });
+        rays, part, mask,
+        [&] {
+          return HitVisit{m_roles.data(), {}};
+        },
+        [&](std::uint32_t r, const HitVisit& v) { out[r] = v.hit; });
   });
 }
 

@@ -654,12 +654,18 @@ void SceneVoxelizer::add(std::span<const ScenePoint> points) {
   }
 }
 
-std::array<VoxelLayer, kLayerCount> SceneVoxelizer::build() {
-  std::array<VoxelLayer, kLayerCount> out;
-  for (std::size_t l = 0; l < kLayerCount; ++l) {
-    out[l] = m_builders[l].build();
+std::vector<MapLayer> SceneVoxelizer::build() {
+  return VoxelMap::standardLayers(m_builders[static_cast<std::size_t>(Layer::Building)].build(),
+                                  m_builders[static_cast<std::size_t>(Layer::Foliage)].build());
+}
+
+const VoxelLayer& SceneLayers::layer(Layer role) const {
+  for (const auto& l : layers) {
+    if (l.role == role) {
+      return l.voxels;
+    }
   }
-  return out;
+  throw ProcessingError("scene: no " + std::string(layerName(role)) + " layer");
 }
 
 SceneLayers voxelizeScene(const SceneRequest& request, const Geodetic& origin, double voxelSizeM) {

@@ -65,10 +65,10 @@ struct Worker {
 
   std::vector<PointTransform> transforms;
   std::vector<Eigen::Vector3d> ecef;
-  std::array<VoxelLayerBuilder, kLayerCount> layers;
+  std::array<VoxelLayerBuilder, kLayerRoleCount> layers; // one per role: the map's standard layers
   TerrainBuilder terrain;
   std::array<std::uint64_t, 256> perClass{};
-  std::array<std::uint64_t, kLayerCount> perLayer{};
+  std::array<std::uint64_t, kLayerRoleCount> perLayer{};
   std::uint64_t ground = 0;
   std::uint64_t ignored = 0;
   Extent extent;
@@ -120,7 +120,7 @@ void process(Worker& w, const Chunk& c, const MapSource& src, const GridFrame& g
                             " km from the map anchor, beyond the grid's " + std::to_string(kMaxVoxelIndex) +
                             " voxels; use a larger voxel size or split the survey");
     }
-    const std::size_t layer = target == ClassTarget::Building ? 0 : 1;
+    const auto layer = static_cast<std::size_t>(layerOfTarget(target));
     w.layers[layer].add(
         {static_cast<std::int32_t>(f.x()), static_cast<std::int32_t>(f.y()), static_cast<std::int32_t>(f.z())});
     ++w.perLayer[layer];
@@ -410,14 +410,14 @@ BuildResult buildMap(std::vector<MapSource> sources, const BuildOptions& opt) {
   owned.clear();
 
   // Merge the threads' builders and counters.
-  std::array<VoxelLayerBuilder, kLayerCount> layers{VoxelLayerBuilder(1), VoxelLayerBuilder(1)};
+  std::array<VoxelLayerBuilder, kLayerRoleCount> layers{VoxelLayerBuilder(1), VoxelLayerBuilder(1)};
   TerrainBuilder terrain(enu, opt.terrainCellM, 1);
   Extent extent;
   for (auto& w : workers) {
     if (!w) {
       continue;
     }
-    for (std::size_t l = 0; l < kLayerCount; ++l) {
+    for (std::size_t l = 0; l < kLayerRoleCount; ++l) {
       layers[l].merge(std::move(w->layers[l]));
       sum.pointsPerLayer[l] += w->perLayer[l];
     }
@@ -433,9 +433,9 @@ BuildResult buildMap(std::vector<MapSource> sources, const BuildOptions& opt) {
 
   VoxelMap& map = result.map;
   map.frame = grid;
-  for (std::size_t l = 0; l < kLayerCount; ++l) {
-    map.layers[l] = layers[l].build();
-    sum.voxelsPerLayer[l] = map.layers[l].voxelCount();
+  map.layers = VoxelMap::standardLayers(layers[0].build(), layers[1].build());
+  for (const MapLayer& l : map.layers) {
+    sum.voxelsPerLayer[static_cast<std::size_t>(l.role)] = l.voxels.voxelCount();
   }
   // The terrain grid covers the ground points' bounding box, unknown before the pass when the
   // sources have no header bounds: refuse a grid that would not fit rather than swap.

@@ -32,6 +32,16 @@ std::string_view classTargetName(ClassTarget target) {
   return "ignore";
 }
 
+Layer layerOfTarget(ClassTarget target) {
+  switch (target) {
+  case ClassTarget::Building: return Layer::Building;
+  case ClassTarget::Foliage: return Layer::Foliage;
+  case ClassTarget::Ground:
+  case ClassTarget::Ignore: break;
+  }
+  throw ProcessingError("class target '" + std::string(classTargetName(target)) + "' has no voxel layer");
+}
+
 ClassMap ClassMap::asprsDefault() {
   ClassMap m;
   m.set(6, ClassTarget::Building);

@@ -17,6 +17,7 @@
 #include <map>
 #include <memory>
 #include <type_traits>
+#include <utility>
 
 namespace gnssray {
 
@@ -41,9 +42,20 @@ constexpr std::uint32_t tag(const char (&s)[5]) {
          static_cast<std::uint32_t>(static_cast<unsigned char>(s[3])) << 24;
 }
 constexpr std::uint32_t kMeta = tag("META");
-constexpr std::array<std::uint32_t, kLayerCount> kBricks{tag("BLDB"), tag("FOLB")};
-constexpr std::array<std::uint32_t, kLayerCount> kCounts{tag("BLDC"), tag("FOLC")};
+constexpr std::uint32_t kLayerTable = tag("LAYR");
 constexpr std::uint32_t kTerrain = tag("TERR");
+// Version 1: two fixed layers, building then foliage.
+constexpr std::array<std::uint32_t, 2> kV1Bricks{tag("BLDB"), tag("FOLB")};
+constexpr std::array<std::uint32_t, 2> kV1Counts{tag("BLDC"), tag("FOLC")};
+
+// Version 2 data sections are numbered: "LB07" = bricks of layer 7, "LC07" its counts, "CH12" =
+// channel 12 of the map (channels numbered across layers in table order).
+constexpr std::uint32_t numberedTag(char a, char b, std::size_t n) {
+  return static_cast<std::uint32_t>(static_cast<unsigned char>(a)) |
+         static_cast<std::uint32_t>(static_cast<unsigned char>(b)) << 8 |
+         static_cast<std::uint32_t>('0' + (n / 10) % 10) << 16 | static_cast<std::uint32_t>('0' + n % 10) << 24;
+}
+constexpr std::size_t kMaxChannels = 100;
 
 std::string tagName(std::uint32_t t) {
   std::string s(4, ' ');
@@ -178,16 +190,19 @@ struct Entry {
   std::uint32_t crc = 0;
 };
 
-// Cursor over the META section.
+// Cursor over a section of records (META, LAYR).
 class MetaParser {
 public:
-  MetaParser(const std::vector<unsigned char>& data, Reader& r) : m_data(data), m_reader(r) {}
-  std::uint32_t u32() {
-    need(4);
-    const auto v = get<std::uint32_t>(m_data.data() + m_pos);
-    m_pos += 4;
+  MetaParser(const std::vector<unsigned char>& data, Reader& r, std::string section = "META")
+      : m_data(data), m_reader(r), m_section(std::move(section)) {}
+  template <typename T>
+  T value() {
+    need(sizeof(T));
+    const auto v = get<T>(m_data.data() + m_pos);
+    m_pos += sizeof(T);
     return v;
   }
+  std::uint32_t u32() { return value<std::uint32_t>(); }
   std::string str() {
     const std::uint32_t n = u32();
     need(n);
@@ -200,11 +215,13 @@ public:
 private:
   void need(std::size_t n) {
     if (n > m_data.size() - m_pos) {
-      m_reader.fail("section META: record at byte " + std::to_string(m_pos) + " runs past the section end");
+      m_reader.fail("section " + m_section + ": record at byte " + std::to_string(m_pos) +
+                    " runs past the section end");
     }
   }
   const std::vector<unsigned char>& m_data;
   Reader& m_reader;
+  std::string m_section;
   std::size_t m_pos = 0;
 };
 
@@ -250,18 +267,264 @@ MapProvenance decodeMeta(const std::vector<unsigned char>& data, Reader& r) {
   return out;
 }
 
+// LAYR: u32 layer count, then per layer: name, u8 role, u8 x 3 reserved, u32 channel count, and
+// per channel: name, u8 type, u8 components, u16 reserved, description. Data sections are
+// numbered (numberedTag), so the table holds no offsets.
+std::string encodeLayerTable(const std::vector<MapLayer>& layers) {
+  std::string out;
+  put<std::uint32_t>(out, static_cast<std::uint32_t>(layers.size()));
+  for (const auto& l : layers) {
+    putString(out, l.name);
+    put<std::uint8_t>(out, static_cast<std::uint8_t>(l.role));
+    out.append(3, '\0');
+    put<std::uint32_t>(out, static_cast<std::uint32_t>(l.channels.size()));
+    for (const auto& c : l.channels) {
+      putString(out, c.name);
+      put<std::uint8_t>(out, static_cast<std::uint8_t>(c.type));
+      put<std::uint8_t>(out, c.components);
+      put<std::uint16_t>(out, 0);
+      putString(out, c.description);
+    }
+  }
+  return out;
+}
+
+// The section table of a file, read and checked.
+class SectionTable {
+public:
+  SectionTable(Reader& r, const std::vector<unsigned char>& table) : m_reader(r) {
+    for (std::size_t n = 0; n < table.size() / kEntrySize; ++n) {
+      const unsigned char* p = table.data() + n * kEntrySize;
+      Entry e{get<std::uint32_t>(p), get<std::uint64_t>(p + 8), get<std::uint64_t>(p + 16), get<std::uint32_t>(p + 24)};
+      if (e.offset % kAlign != 0 || e.offset > r.size() || e.size > r.size() - e.offset) {
+        r.fail("section " + tagName(e.tag) + ": bytes " + std::to_string(e.offset) + "+" + std::to_string(e.size) +
+               " lie outside the file or are misaligned");
+      }
+      if (!m_entries.emplace(e.tag, e).second) {
+        r.fail("section " + tagName(e.tag) + " appears twice");
+      }
+    }
+  }
+
+  const Entry& section(std::uint32_t t) const {
+    const auto it = m_entries.find(t);
+    if (it == m_entries.end()) {
+      m_reader.fail("required section " + tagName(t) + " is missing");
+    }
+    return it->second;
+  }
+
+  // Reads a section straight into an array of T, checking its size and checksum.
+  template <typename T>
+  void readArray(std::uint32_t t, std::vector<T>& out) const {
+    const Entry& e = section(t);
+    if (e.size % sizeof(T) != 0) {
+      m_reader.fail("section " + tagName(e.tag) + ": " + std::to_string(e.size) + " bytes is not a whole number of " +
+                    std::to_string(sizeof(T)) + "-byte records");
+    }
+    out.resize(e.size / sizeof(T));
+    m_reader.read(e.offset, out.data(), e.size, "section " + tagName(e.tag));
+    if (crc(out.data(), e.size) != e.crc) {
+      m_reader.fail("section " + tagName(e.tag) + " checksum mismatch (corrupted file)");
+    }
+  }
+
+  Reader& reader() const { return m_reader; }
+
+private:
+  Reader& m_reader;
+  std::map<std::uint32_t, Entry> m_entries;
+};
+
+struct Header {
+  std::uint32_t version = 0;
+  std::vector<unsigned char> table; ///< the raw section table
+};
+
+// Reads and checks the fixed header and the section table; fills the map's grid frame.
+Header readHeader(Reader& r, GridFrame& frame) {
+  std::array<unsigned char, kHeaderSize> h{};
+  if (r.size() < kMagic.size()) {
+    r.fail("not a gnssray map (.gvx): only " + std::to_string(r.size()) + " bytes");
+  }
+  r.read(0, h.data(), kMagic.size(), "magic");
+  if (std::memcmp(h.data(), kMagic.data(), kMagic.size()) != 0) {
+    r.fail("not a gnssray map (.gvx): wrong magic bytes at the start of the file");
+  }
+  r.read(0, h.data(), kHeaderSize, "header");
+  const auto version = get<std::uint32_t>(h.data() + 8);
+  if (version == 0 || version > kMapFormatVersion) {
+    r.fail("map format version " + std::to_string(version) + ", this gnssray reads versions 1 to " +
+           std::to_string(kMapFormatVersion) + (version > kMapFormatVersion ? " (written by a newer gnssray?)" : ""));
+  }
+  if (crc(h.data(), kHeaderSize - 4) != get<std::uint32_t>(h.data() + kHeaderSize - 4)) {
+    r.fail("header checksum mismatch (corrupted file)");
+  }
+  if (get<std::uint32_t>(h.data() + 12) != kHeaderSize) {
+    r.fail("header size " + std::to_string(get<std::uint32_t>(h.data() + 12)) + ", expected 128");
+  }
+  const auto fileSize = get<std::uint64_t>(h.data() + 16);
+  if (fileSize != r.size()) {
+    r.fail((r.size() < fileSize ? "truncated: " : "trailing bytes: ") + std::string("the header says ") +
+           std::to_string(fileSize) + " bytes, the file has " + std::to_string(r.size()));
+  }
+  const auto count = get<std::uint32_t>(h.data() + 24);
+  if (count > 1024) {
+    r.fail("section count " + std::to_string(count) + " is implausible (corrupted header)");
+  }
+  std::vector<unsigned char> table(count * kEntrySize);
+  r.read(kHeaderSize, table.data(), table.size(), "section table");
+  if (crc(table.data(), table.size()) != get<std::uint32_t>(h.data() + 28)) {
+    r.fail("section table checksum mismatch (corrupted file)");
+  }
+  frame.anchorEcef = {get<double>(h.data() + 32), get<double>(h.data() + 40), get<double>(h.data() + 48)};
+  frame.voxelSizeM = get<double>(h.data() + 56);
+  if (!frame.anchorEcef.allFinite() || !(frame.voxelSizeM > 0.0) || !std::isfinite(frame.voxelSizeM)) {
+    r.fail("header: anchor or voxel size is not a finite positive value");
+  }
+  return {version, std::move(table)};
+}
+
+// One layer's bricks and counts, validated.
+VoxelLayer readLayer(const SectionTable& s, std::uint32_t bricksTag, std::uint32_t countsTag, const std::string& name) {
+  Reader& r = s.reader();
+  std::vector<VoxelBrick> bricks;
+  std::vector<std::uint16_t> counts;
+  s.readArray(bricksTag, bricks);
+  s.readArray(countsTag, counts);
+  // Brick coordinates beyond the index range would overflow when turned into voxel indices.
+  constexpr std::int32_t kMaxBrick = (kMaxVoxelIndex >> kBrickShift) + 1;
+  for (std::size_t n = 0; n < bricks.size(); ++n) {
+    const auto& b = bricks[n];
+    if (std::max({std::abs(std::int64_t{b.bx}), std::abs(std::int64_t{b.by}), std::abs(std::int64_t{b.bz})}) >
+        kMaxBrick) {
+      r.fail("section " + tagName(bricksTag) + ": brick " + std::to_string(n) + " at (" + std::to_string(b.bx) + ", " +
+             std::to_string(b.by) + ", " + std::to_string(b.bz) + ") is beyond the index range");
+    }
+  }
+  VoxelLayer layer;
+  try {
+    layer = VoxelLayer(std::move(bricks), std::move(counts));
+  } catch (const InputError&) {
+    throw;
+  } catch (const Error& e) {
+    r.fail("sections " + tagName(bricksTag) + "/" + tagName(countsTag) + ": " + e.what());
+  }
+  const IndexBox& b = layer.bounds();
+  if (!b.empty() && (std::max({-b.min.i, -b.min.j, -b.min.k, b.max.i, b.max.j, b.max.k}) > kMaxVoxelIndex)) {
+    r.fail("layer " + name + ": voxel index beyond +/-" + std::to_string(kMaxVoxelIndex));
+  }
+  return layer;
+}
+
+std::vector<MapLayer> readLayersV1(const SectionTable& s) {
+  std::vector<MapLayer> layers = VoxelMap::standardLayers();
+  for (std::size_t l = 0; l < layers.size(); ++l) {
+    layers[l].voxels = readLayer(s, kV1Bricks[l], kV1Counts[l], layers[l].name);
+  }
+  return layers;
+}
+
+std::vector<MapLayer> readLayersV2(const SectionTable& s) {
+  Reader& r = s.reader();
+  std::vector<unsigned char> table;
+  s.readArray(kLayerTable, table);
+  MetaParser p(table, r, "LAYR");
+  const std::uint32_t n = p.u32();
+  if (n > kMaxLayers) {
+    r.fail("section LAYR: " + std::to_string(n) + " layers, this gnssray reads at most " + std::to_string(kMaxLayers));
+  }
+  std::vector<MapLayer> layers(n);
+  std::size_t channel = 0;
+  for (std::size_t l = 0; l < n; ++l) {
+    MapLayer& layer = layers[l];
+    layer.name = p.str();
+    const auto role = p.value<std::uint8_t>();
+    if (role >= kLayerRoleCount) {
+      r.fail("section LAYR: layer '" + layer.name + "' has role " + std::to_string(role) +
+             ", expected 0 (building) or 1 (foliage)");
+    }
+    layer.role = static_cast<Layer>(role);
+    p.value<std::uint8_t>();
+    p.value<std::uint16_t>();
+    const std::uint32_t channels = p.u32();
+    if (channel + channels > kMaxChannels) {
+      r.fail("section LAYR: more than " + std::to_string(kMaxChannels) + " channels");
+    }
+    layer.voxels = readLayer(s, numberedTag('L', 'B', l), numberedTag('L', 'C', l), "'" + layer.name + "'");
+    for (std::uint32_t c = 0; c < channels; ++c) {
+      VoxelChannel ch;
+      ch.name = p.str();
+      ch.type = static_cast<ChannelType>(p.value<std::uint8_t>());
+      ch.components = p.value<std::uint8_t>();
+      p.value<std::uint16_t>();
+      ch.description = p.str();
+      s.readArray(numberedTag('C', 'H', channel++), ch.data);
+      layer.channels.push_back(std::move(ch));
+    }
+  }
+  if (!p.atEnd()) {
+    r.fail("section LAYR: " + std::to_string(n) + " layers do not fill the section");
+  }
+  return layers;
+}
+
+TerrainModel readTerrain(const SectionTable& s) {
+  Reader& r = s.reader();
+  std::vector<unsigned char> terr;
+  s.readArray(kTerrain, terr);
+  if (terr.size() < kTerrainHeaderSize) {
+    r.fail("section TERR: " + std::to_string(terr.size()) + " bytes, shorter than its 64-byte header");
+  }
+  const unsigned char* t = terr.data();
+  const Geodetic origin{get<double>(t), get<double>(t + 8), get<double>(t + 16)};
+  const double cell = get<double>(t + 24);
+  const auto firstE = get<std::int32_t>(t + 32);
+  const auto firstN = get<std::int32_t>(t + 36);
+  const auto cols = get<std::uint32_t>(t + 40);
+  const auto rows = get<std::uint32_t>(t + 44);
+  const std::uint64_t cells = std::uint64_t{cols} * rows;
+  if (terr.size() != kTerrainHeaderSize + cells * 5) {
+    r.fail("section TERR: " + std::to_string(terr.size()) + " bytes, expected " +
+           std::to_string(kTerrainHeaderSize + cells * 5) + " for " + std::to_string(cols) + " x " +
+           std::to_string(rows) + " cells");
+  }
+  if (cells == 0) {
+    return {};
+  }
+  std::vector<float> heights(cells);
+  std::vector<std::uint8_t> flags(cells);
+  std::memcpy(heights.data(), t + kTerrainHeaderSize, cells * sizeof(float));
+  std::memcpy(flags.data(), t + kTerrainHeaderSize + cells * sizeof(float), cells);
+  try {
+    return TerrainModel(origin, cell, firstE, firstN, cols, rows, std::move(heights), std::move(flags));
+  } catch (const Error& e) {
+    r.fail(std::string("section TERR: ") + e.what());
+  }
+}
+
 } // namespace
 
 void saveMap(const VoxelMap& map, const std::filesystem::path& path) {
   if (!(map.frame.voxelSizeM > 0.0) || !map.frame.anchorEcef.allFinite()) {
     throw Error(path.string() + ": cannot save a map without a positive voxel size and a finite anchor");
   }
+  try {
+    map.validate();
+  } catch (const Error& e) {
+    throw Error(path.string() + ": cannot save the map: " + e.what());
+  }
   std::vector<OutSection> sections;
   sections.push_back({kMeta, encodeMeta(map.provenance)});
-  for (std::size_t l = 0; l < kLayerCount; ++l) {
-    const auto& layer = map.layers[l];
-    sections.push_back({kBricks[l], {}, layer.bricks().data(), layer.bricks().size_bytes()});
-    sections.push_back({kCounts[l], {}, layer.counts().data(), layer.counts().size_bytes()});
+  sections.push_back({kLayerTable, encodeLayerTable(map.layers)});
+  std::size_t channel = 0;
+  for (std::size_t l = 0; l < map.layers.size(); ++l) {
+    const VoxelLayer& layer = map.layers[l].voxels;
+    sections.push_back({numberedTag('L', 'B', l), {}, layer.bricks().data(), layer.bricks().size_bytes()});
+    sections.push_back({numberedTag('L', 'C', l), {}, layer.counts().data(), layer.counts().size_bytes()});
+    for (const auto& c : map.layers[l].channels) {
+      sections.push_back({numberedTag('C', 'H', channel++), {}, c.data.data(), c.data.size()});
+    }
   }
   sections.push_back({kTerrain, encodeTerrainHeader(map.terrain)});
   for (auto& s : sections) {
@@ -316,141 +579,21 @@ void saveMap(const VoxelMap& map, const std::filesystem::path& path) {
 
 VoxelMap loadMap(const std::filesystem::path& path) {
   Reader r(path);
-  std::array<unsigned char, kHeaderSize> h{};
-  if (r.size() < kMagic.size()) {
-    r.fail("not a gnssray map (.gvx): only " + std::to_string(r.size()) + " bytes");
-  }
-  r.read(0, h.data(), kMagic.size(), "magic");
-  if (std::memcmp(h.data(), kMagic.data(), kMagic.size()) != 0) {
-    r.fail("not a gnssray map (.gvx): wrong magic bytes at the start of the file");
-  }
-  r.read(0, h.data(), kHeaderSize, "header");
-  const auto version = get<std::uint32_t>(h.data() + 8);
-  if (version == 0 || version > kMapFormatVersion) {
-    r.fail("map format version " + std::to_string(version) + ", this gnssray reads versions 1 to " +
-           std::to_string(kMapFormatVersion) + (version > kMapFormatVersion ? " (written by a newer gnssray?)" : ""));
-  }
-  if (crc(h.data(), kHeaderSize - 4) != get<std::uint32_t>(h.data() + kHeaderSize - 4)) {
-    r.fail("header checksum mismatch (corrupted file)");
-  }
-  if (get<std::uint32_t>(h.data() + 12) != kHeaderSize) {
-    r.fail("header size " + std::to_string(get<std::uint32_t>(h.data() + 12)) + ", expected 128");
-  }
-  const auto fileSize = get<std::uint64_t>(h.data() + 16);
-  if (fileSize != r.size()) {
-    r.fail((r.size() < fileSize ? "truncated: " : "trailing bytes: ") + std::string("the header says ") +
-           std::to_string(fileSize) + " bytes, the file has " + std::to_string(r.size()));
-  }
-  const auto count = get<std::uint32_t>(h.data() + 24);
-  if (count > 1024) {
-    r.fail("section count " + std::to_string(count) + " is implausible (corrupted header)");
-  }
-  std::vector<unsigned char> table(count * kEntrySize);
-  r.read(kHeaderSize, table.data(), table.size(), "section table");
-  if (crc(table.data(), table.size()) != get<std::uint32_t>(h.data() + 28)) {
-    r.fail("section table checksum mismatch (corrupted file)");
-  }
   VoxelMap map;
-  map.frame.anchorEcef = {get<double>(h.data() + 32), get<double>(h.data() + 40), get<double>(h.data() + 48)};
-  map.frame.voxelSizeM = get<double>(h.data() + 56);
-  if (!map.frame.anchorEcef.allFinite() || !(map.frame.voxelSizeM > 0.0) || !std::isfinite(map.frame.voxelSizeM)) {
-    r.fail("header: anchor or voxel size is not a finite positive value");
-  }
-
-  std::map<std::uint32_t, Entry> entries;
-  for (std::uint32_t n = 0; n < count; ++n) {
-    const unsigned char* p = table.data() + n * kEntrySize;
-    Entry e{get<std::uint32_t>(p), get<std::uint64_t>(p + 8), get<std::uint64_t>(p + 16), get<std::uint32_t>(p + 24)};
-    if (e.offset % kAlign != 0 || e.offset > r.size() || e.size > r.size() - e.offset) {
-      r.fail("section " + tagName(e.tag) + ": bytes " + std::to_string(e.offset) + "+" + std::to_string(e.size) +
-             " lie outside the file or are misaligned");
-    }
-    if (!entries.emplace(e.tag, e).second) {
-      r.fail("section " + tagName(e.tag) + " appears twice");
-    }
-  }
-  const auto section = [&](std::uint32_t t) -> const Entry& {
-    const auto it = entries.find(t);
-    if (it == entries.end()) {
-      r.fail("required section " + tagName(t) + " is missing");
-    }
-    return it->second;
-  };
-  // Reads a section straight into an array of T, checking its size and checksum.
-  const auto readArray = [&]<typename T>(const Entry& e, std::vector<T>& out) {
-    if (e.size % sizeof(T) != 0) {
-      r.fail("section " + tagName(e.tag) + ": " + std::to_string(e.size) + " bytes is not a whole number of " +
-             std::to_string(sizeof(T)) + "-byte records");
-    }
-    out.resize(e.size / sizeof(T));
-    r.read(e.offset, out.data(), e.size, "section " + tagName(e.tag));
-    if (crc(out.data(), e.size) != e.crc) {
-      r.fail("section " + tagName(e.tag) + " checksum mismatch (corrupted file)");
-    }
-  };
+  const Header header = readHeader(r, map.frame);
+  const SectionTable sections(r, header.table);
 
   std::vector<unsigned char> meta;
-  readArray(section(kMeta), meta);
+  sections.readArray(kMeta, meta);
   map.provenance = decodeMeta(meta, r);
-
-  for (std::size_t l = 0; l < kLayerCount; ++l) {
-    std::vector<VoxelBrick> bricks;
-    std::vector<std::uint16_t> counts;
-    readArray(section(kBricks[l]), bricks);
-    readArray(section(kCounts[l]), counts);
-    // Brick coordinates beyond the index range would overflow when turned into voxel indices.
-    constexpr std::int32_t kMaxBrick = (kMaxVoxelIndex >> kBrickShift) + 1;
-    for (std::size_t n = 0; n < bricks.size(); ++n) {
-      const auto& b = bricks[n];
-      if (std::max({std::abs(std::int64_t{b.bx}), std::abs(std::int64_t{b.by}), std::abs(std::int64_t{b.bz})}) >
-          kMaxBrick) {
-        r.fail("section " + tagName(kBricks[l]) + ": brick " + std::to_string(n) + " at (" + std::to_string(b.bx) +
-               ", " + std::to_string(b.by) + ", " + std::to_string(b.bz) + ") is beyond the index range");
-      }
-    }
-    try {
-      map.layers[l] = VoxelLayer(std::move(bricks), std::move(counts));
-    } catch (const InputError&) {
-      throw;
-    } catch (const Error& e) {
-      r.fail("sections " + tagName(kBricks[l]) + "/" + tagName(kCounts[l]) + ": " + e.what());
-    }
-    const IndexBox& b = map.layers[l].bounds();
-    if (!b.empty() && (std::max({-b.min.i, -b.min.j, -b.min.k, b.max.i, b.max.j, b.max.k}) > kMaxVoxelIndex)) {
-      r.fail("layer " + std::string(layerName(static_cast<Layer>(l))) + ": voxel index beyond +/-" +
-             std::to_string(kMaxVoxelIndex));
-    }
+  map.loadedFormatVersion = header.version;
+  map.layers = header.version == 1 ? readLayersV1(sections) : readLayersV2(sections);
+  try {
+    map.validate();
+  } catch (const Error& e) {
+    r.fail(std::string("section LAYR: ") + e.what());
   }
-
-  std::vector<unsigned char> terr;
-  readArray(section(kTerrain), terr);
-  if (terr.size() < kTerrainHeaderSize) {
-    r.fail("section TERR: " + std::to_string(terr.size()) + " bytes, shorter than its 64-byte header");
-  }
-  const unsigned char* t = terr.data();
-  const Geodetic origin{get<double>(t), get<double>(t + 8), get<double>(t + 16)};
-  const double cell = get<double>(t + 24);
-  const auto firstE = get<std::int32_t>(t + 32);
-  const auto firstN = get<std::int32_t>(t + 36);
-  const auto cols = get<std::uint32_t>(t + 40);
-  const auto rows = get<std::uint32_t>(t + 44);
-  const std::uint64_t cells = std::uint64_t{cols} * rows;
-  if (terr.size() != kTerrainHeaderSize + cells * 5) {
-    r.fail("section TERR: " + std::to_string(terr.size()) + " bytes, expected " +
-           std::to_string(kTerrainHeaderSize + cells * 5) + " for " + std::to_string(cols) + " x " +
-           std::to_string(rows) + " cells");
-  }
-  if (cells > 0) {
-    std::vector<float> heights(cells);
-    std::vector<std::uint8_t> flags(cells);
-    std::memcpy(heights.data(), t + kTerrainHeaderSize, cells * sizeof(float));
-    std::memcpy(flags.data(), t + kTerrainHeaderSize + cells * sizeof(float), cells);
-    try {
-      map.terrain = TerrainModel(origin, cell, firstE, firstN, cols, rows, std::move(heights), std::move(flags));
-    } catch (const Error& e) {
-      r.fail(std::string("section TERR: ") + e.what());
-    }
-  }
+  map.terrain = readTerrain(sections);
   return map;
 }
 

@@ -47,20 +47,32 @@ std::string mapInfoText(const VoxelMap& map, const std::string& fileName, std::u
   const Geodetic a = map.anchorGeodetic();
   out << "map:        " << fileName;
   if (fileBytes) {
-    out << " (" << mib(fileBytes) << ", format version " << kMapFormatVersion << ")";
+    out << " (" << mib(fileBytes) << ", format version " << map.loadedFormatVersion << ")";
   }
   out << "\nvoxel size: " << formatFixed(map.frame.voxelSizeM, 3) << " m\n"
       << "anchor:     ECEF " << ecefText(map.frame.anchorEcef) << " m = lat " << formatFixed(a.latDeg, kDegDecimals)
       << " lon " << formatFixed(a.lonDeg, kDegDecimals) << " h " << formatFixed(a.heightM, kHeightDecimals)
       << " m (WGS84 ellipsoidal)\n";
-  for (std::size_t l = 0; l < kLayerCount; ++l) {
-    const auto& layer = map.layers[l];
-    out << "layer " << layerName(static_cast<Layer>(l)) << ": " << layer.voxelCount() << " voxels in "
-        << layer.bricks().size() << " bricks (" << mib(layer.memoryBytes()) << ")";
+  for (const MapLayer& l : map.layers) {
+    const VoxelLayer& layer = l.voxels;
+    out << "layer " << l.name;
+    if (l.name != layerName(l.role)) {
+      out << " (" << layerName(l.role) << ")";
+    }
+    out << ": " << layer.voxelCount() << " voxels in " << layer.bricks().size() << " bricks ("
+        << mib(layer.memoryBytes()) << ")";
     if (!layer.empty()) {
       out << ", index box " << indexText(layer.bounds().min) << " .. " << indexText(layer.bounds().max);
     }
     out << "\n";
+    for (const VoxelChannel& c : l.channels) {
+      out << "  channel " << c.name << ": " << static_cast<unsigned>(c.components) << " x " << channelTypeName(c.type)
+          << " per voxel (" << mib(c.data.size()) << ")";
+      if (!c.description.empty()) {
+        out << ", " << c.description;
+      }
+      out << "\n";
+    }
   }
   if (const auto box = map.ecefBounds()) {
     out << "ECEF box:   " << ecefText((*box)[0]) << " .. " << ecefText((*box)[1]) << " m\n";
@@ -109,7 +121,7 @@ std::string mapInfoJson(const VoxelMap& map, const std::string& fileName, std::u
   j.beginObject();
   j.key("file").value(fileName);
   j.key("file_bytes").value(static_cast<unsigned long long>(fileBytes));
-  j.key("format_version").value(static_cast<unsigned long long>(kMapFormatVersion));
+  j.key("format_version").value(static_cast<unsigned long long>(map.loadedFormatVersion));
   j.key("voxel_size_m").value(map.frame.voxelSizeM, 6);
   j.key("anchor_ecef_m");
   ecef3(j, map.frame.anchorEcef);
@@ -120,9 +132,20 @@ std::string mapInfoJson(const VoxelMap& map, const std::string& fileName, std::u
       .value(a.heightM, kHeightDecimals)
       .endArray();
   j.key("layers").beginObject();
-  for (std::size_t l = 0; l < kLayerCount; ++l) {
-    const auto& layer = map.layers[l];
-    j.key(layerName(static_cast<Layer>(l))).beginObject();
+  for (const MapLayer& l : map.layers) {
+    const VoxelLayer& layer = l.voxels;
+    j.key(l.name).beginObject();
+    j.key("role").value(layerName(l.role));
+    j.key("channels").beginArray();
+    for (const VoxelChannel& c : l.channels) {
+      j.beginObject();
+      j.key("name").value(c.name);
+      j.key("type").value(channelTypeName(c.type));
+      j.key("components").value(static_cast<unsigned long long>(c.components));
+      j.key("description").value(c.description);
+      j.endObject();
+    }
+    j.endArray();
     j.key("voxels").value(static_cast<unsigned long long>(layer.voxelCount()));
     j.key("bricks").value(static_cast<unsigned long long>(layer.bricks().size()));
     j.key("memory_bytes").value(static_cast<unsigned long long>(layer.memoryBytes()));

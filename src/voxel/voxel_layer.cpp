@@ -48,6 +48,15 @@ bool brickLess(const VoxelBrick& b, std::int32_t bx, std::int32_t by, std::int32
 
 std::string_view layerName(Layer layer) { return layer == Layer::Building ? "building" : "foliage"; }
 
+std::optional<Layer> layerFromName(std::string_view name) {
+  for (std::size_t r = 0; r < kLayerRoleCount; ++r) {
+    if (layerName(static_cast<Layer>(r)) == name) {
+      return static_cast<Layer>(r);
+    }
+  }
+  return std::nullopt;
+}
+
 VoxelIndex GridFrame::indexOf(const Eigen::Vector3d& ecef) const {
   const Eigen::Vector3d g = toGrid(ecef);
   return {static_cast<std::int32_t>(std::floor(g.x())), static_cast<std::int32_t>(std::floor(g.y())),
@@ -128,17 +137,22 @@ std::ptrdiff_t VoxelLayer::findBrick(std::int32_t bx, std::int32_t by, std::int3
   return it - m_bricks.begin();
 }
 
-std::uint16_t VoxelLayer::count(const VoxelIndex& v) const {
+std::ptrdiff_t VoxelLayer::rankOf(const VoxelIndex& v) const {
   const auto n = findBrick(brickOf(v.i), brickOf(v.j), brickOf(v.k));
   if (n < 0) {
-    return 0;
+    return -1;
   }
   const auto& b = m_bricks[static_cast<std::size_t>(n)];
   const unsigned local = localOf(v);
   if (!b.occupied(local)) {
-    return 0;
+    return -1;
   }
-  return m_counts[b.firstCount + b.rank(local)];
+  return static_cast<std::ptrdiff_t>(b.firstCount + b.rank(local));
+}
+
+std::uint16_t VoxelLayer::count(const VoxelIndex& v) const {
+  const auto r = rankOf(v);
+  return r < 0 ? 0 : m_counts[static_cast<std::size_t>(r)];
 }
 
 void VoxelLayer::forEach(const std::function<void(const VoxelIndex&, std::uint16_t)>& fn) const {

@@ -4,7 +4,8 @@ gnssray_cli_test(info_bad_format 2 "--format: expected text or json" info x.gvx 
 gnssray_cli_test(info_missing_file 1 "cannot open" info ${CMAKE_CURRENT_BINARY_DIR}/no_such_map.gvx)
 gnssray_cli_test(info_not_a_map 1 "not a gnssray map" info ${PROJECT_SOURCE_DIR}/CMakeLists.txt)
 gnssray_cli_test(info_directory 1 "is a directory" info ${CMAKE_CURRENT_SOURCE_DIR})
-gnssray_cli_test(export_bad_layer 2 "--layer: expected building or foliage" export x.gvx --layer roof --csv o.csv)
+gnssray_cli_test(export_bad_layer 2 "--layer: the map has no layer 'roof' \\(its layers: building, foliage\\)"
+  export ${PROJECT_SOURCE_DIR}/tests/data/map_v1/v1_mixed.gvx --layer roof --csv ${CMAKE_CURRENT_BINARY_DIR}/never.csv)
 gnssray_cli_test(export_no_layer 2 "missing required option --layer" export x.gvx --csv o.csv)
 gnssray_cli_test(export_two_outputs 2 "exactly one of --octomap" export x.gvx --layer building --csv a.csv --octomap a.bt)
 gnssray_cli_test(export_not_a_map 1 "not a gnssray map" export ${PROJECT_SOURCE_DIR}/CMakeLists.txt --layer building --csv ${CMAKE_CURRENT_BINARY_DIR}/never.csv)

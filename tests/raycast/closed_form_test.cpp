@@ -72,11 +72,12 @@ Scene makeScene(const std::string& kind, std::map<std::string, double> params) {
 std::vector<OccupiedCrossing> bruteForce(const Scene& sc, const Ray& ray) {
   const GridRay r(sc.s.frame, ray);
   std::vector<OccupiedCrossing> out;
-  for (int l = 0; l < 2; ++l) {
-    sc.s.layers[static_cast<std::size_t>(l)].forEach([&](const VoxelIndex& v, std::uint16_t c) {
+  for (std::size_t l = 0; l < sc.s.layers.size(); ++l) {
+    const MapLayer& layer = sc.s.layers[l];
+    layer.voxels.forEach([&](const VoxelIndex& v, std::uint16_t c) {
       const RayInterval iv = r.clip(v);
       if (iv.crossed()) {
-        out.push_back({v, static_cast<Layer>(l), iv.lo, iv.hi, c});
+        out.push_back({v, layer.role, static_cast<std::uint8_t>(l), iv.lo, iv.hi, c});
       }
     });
   }

@@ -81,7 +81,7 @@ std::vector<OccupiedCrossing> bruteForce(const RandomMap& m, const Ray& ray) {
     layers[l]->forEach([&](const VoxelIndex& v, std::uint16_t c) {
       const RayInterval iv = r.clip(v);
       if (iv.crossed()) {
-        out.push_back({v, static_cast<Layer>(l), iv.lo, iv.hi, c});
+        out.push_back({v, static_cast<Layer>(l), static_cast<std::uint8_t>(l), iv.lo, iv.hi, c});
       }
     });
   }

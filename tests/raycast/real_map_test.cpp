@@ -49,11 +49,12 @@ TEST(RealMap, RaycasterMatchesBruteForceOnAutzen) {
 
     const GridRay r(map.frame, ray);
     std::vector<OccupiedCrossing> truth;
-    for (const Layer l : {Layer::Building, Layer::Foliage}) {
-      map.layer(l).forEach([&](const VoxelIndex& v, std::uint16_t c) {
+    for (std::size_t l = 0; l < map.layers.size(); ++l) {
+      const MapLayer& layer = map.layers[l];
+      layer.voxels.forEach([&](const VoxelIndex& v, std::uint16_t c) {
         const RayInterval iv = r.clip(v);
         if (iv.crossed()) {
-          truth.push_back({v, l, iv.lo, iv.hi, c});
+          truth.push_back({v, layer.role, static_cast<std::uint8_t>(l), iv.lo, iv.hi, c});
         }
       });
     }

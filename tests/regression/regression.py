@@ -9,6 +9,8 @@ usage: regression.py GNSSRAY WORKDIR SHARED_DATA [--write]
             its commit message must say so, with before/after figures)
 
 Jobs:
+  v1      rays through tests/data/map_v1/v1_mixed.gvx, a map in format version 1 (expected:
+          what the gnssray that wrote it printed)
   demo    the demo of scripts/demo.sh at a fixed start time: synth corridor, voxelize,
           forecast (nominal GPS+GLONASS), rays and dop at the last waypoint
   autzen  the real-data end-to-end job: autzen_class.las voxelized, forecast over a 25 m grid
@@ -55,6 +57,11 @@ def jobs(exe, work, shared):
                                    "GR", "--at", start, "--lla", lla, "--format", "csv", "--model", "itu-p833")
     yield "demo/dop.csv", run(exe, "dop", "--orbits", "nominal:GR", "--systems", "GR", "--lla", lla, "--start", start,
                               "--end", end, "--step", "10min", "--format", "csv")
+
+    # A map in the old format (version 1), written before the format held N layers and channels.
+    v1 = os.path.join(REPO, "tests/data/map_v1/v1_mixed.gvx")
+    yield "v1/rays.csv", run(exe, "rays", "--map", v1, "--orbits", "nominal:GR", "--at", "2026-01-01T12:00:00Z",
+                             "--lla", "37.0862,-76.3799,1.5", "--format", "csv")
 
     autzen = os.path.join(shared, "lidar/autzen_class.las")
     wum = os.path.join(shared, "orbits/WUM0MGXFIN_20191020000_01D_15M_ORB.SP3")

@@ -207,12 +207,15 @@ TEST(Scene, VoxelizerMapsClassesToLayers) {
                                        {-4.0, 5.0, 6.0, kClassHighVegetation}, {-4.0, 5.0, 6.0, 4},
                                        {0.0, 0.0, 0.0, kClassGround},          {7.0, 7.0, 7.0, 1}};
   v.add(pts);
-  const auto layers = v.build();
-  EXPECT_EQ(layers[0].voxelCount(), 1U);
-  EXPECT_EQ(layers[1].voxelCount(), 1U);
+  VoxelMap m;
+  m.layers = v.build();
+  const VoxelLayer& building = m.layer(Layer::Building);
+  const VoxelLayer& foliage = m.layer(Layer::Foliage);
+  EXPECT_EQ(building.voxelCount(), 1U);
+  EXPECT_EQ(foliage.voxelCount(), 1U);
   // The voxel of an ENU point: its ECEF position (through the geodesy module) over the grid.
   const EnuFrame enu(origin);
-  EXPECT_EQ(layers[0].count(frame.indexOf(enu.toEcef({1.0, 2.0, 3.0}))), 2);
-  EXPECT_EQ(layers[1].count(frame.indexOf(enu.toEcef({-4.0, 5.0, 6.0}))), 2);
+  EXPECT_EQ(building.count(frame.indexOf(enu.toEcef({1.0, 2.0, 3.0}))), 2);
+  EXPECT_EQ(foliage.count(frame.indexOf(enu.toEcef({-4.0, 5.0, 6.0}))), 2);
   EXPECT_EQ(frame.anchorEcef, geodeticToEcef(origin));
 }

@@ -203,9 +203,10 @@ TEST(BuildMap, ResultDoesNotDependOnThreadsOrChunks) {
     runs.push_back(buildMap({vectorSource("cloud", pts, enuToEcef, SourceRole::Classified, true)}, o));
   }
   for (std::size_t n = 1; n < runs.size(); ++n) {
-    for (std::size_t l = 0; l < kLayerCount; ++l) {
-      const auto& a = runs[0].map.layers[l];
-      const auto& b = runs[n].map.layers[l];
+    ASSERT_EQ(runs[0].map.layers.size(), runs[n].map.layers.size());
+    for (std::size_t l = 0; l < runs[0].map.layers.size(); ++l) {
+      const auto& a = runs[0].map.layers[l].voxels;
+      const auto& b = runs[n].map.layers[l].voxels;
       ASSERT_EQ(a.bricks().size(), b.bricks().size());
       EXPECT_EQ(0, std::memcmp(a.bricks().data(), b.bricks().data(), a.bricks().size_bytes()));
       EXPECT_TRUE(std::equal(a.counts().begin(), a.counts().end(), b.counts().begin(), b.counts().end()));

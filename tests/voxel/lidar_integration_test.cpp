@@ -274,13 +274,17 @@ TEST(LidarIntegration, SyntheticSceneThroughALasFileMatchesTheSceneVoxelizer) {
     truth.add(pts);
   }
   const auto layers = truth.build();
-  for (std::size_t l = 0; l < kLayerCount; ++l) {
-    ASSERT_EQ(r.map.layers[l].voxelCount(), layers[l].voxelCount()) << l;
+  ASSERT_EQ(r.map.layers.size(), layers.size());
+  for (std::size_t l = 0; l < layers.size(); ++l) {
+    const VoxelLayer& got = r.map.layers[l].voxels;
+    const VoxelLayer& want = layers[l].voxels;
+    EXPECT_EQ(r.map.layers[l].name, layers[l].name);
+    ASSERT_EQ(got.voxelCount(), want.voxelCount()) << l;
     std::size_t same = 0;
-    layers[l].forEach([&](const VoxelIndex& v, std::uint16_t c) { same += r.map.layers[l].count(v) == c; });
-    EXPECT_EQ(same, layers[l].voxelCount()) << l;
+    want.forEach([&](const VoxelIndex& v, std::uint16_t c) { same += got.count(v) == c; });
+    EXPECT_EQ(same, want.voxelCount()) << l;
   }
-  EXPECT_GT(r.map.layers[0].voxelCount(), 1000U);
+  EXPECT_GT(r.map.layer(Layer::Building).voxelCount(), 1000U);
   // The scene's ground is z = 0 in its ENU frame: the terrain reads the origin height there,
   // up to the curvature of the tangent plane (d^2 / 2R: under 2 mm within 150 m).
   const auto g = r.map.terrain.heightAt(origin.latDeg, origin.lonDeg);

@@ -1,6 +1,7 @@
 // The .gvx file: bit-identical round trips, and clear errors on damaged files.
 #include "gnssray/core/error.hpp"
 #include "gnssray/voxel/voxel_map.hpp"
+#include "test_config.hpp"
 
 #include <gtest/gtest.h>
 
@@ -9,6 +10,7 @@
 #include <filesystem>
 #include <fstream>
 #include <random>
+#include <set>
 
 using namespace gnssray;
 namespace fs = std::filesystem;
@@ -37,8 +39,7 @@ VoxelMap sampleMap() {
   VoxelMap m;
   m.frame.anchorEcef = {4283000.5, 647000.25, 4670000.75};
   m.frame.voxelSizeM = 0.25;
-  m.layers[0] = randomLayer(1, 30000, 200);
-  m.layers[1] = randomLayer(2, 50000, 120);
+  m.layers = VoxelMap::standardLayers(randomLayer(1, 30000, 200), randomLayer(2, 50000, 120));
   std::vector<float> h(12 * 7);
   std::vector<std::uint8_t> f(12 * 7);
   for (std::size_t n = 0; n < h.size(); ++n) {
@@ -103,8 +104,11 @@ TEST(MapFile, RoundTripIsBitIdentical) {
   const VoxelMap r = loadMap(dir / "a.gvx");
   EXPECT_EQ(r.frame.anchorEcef, m.frame.anchorEcef);
   EXPECT_EQ(r.frame.voxelSizeM, m.frame.voxelSizeM);
-  for (std::size_t l = 0; l < kLayerCount; ++l) {
-    expectSameLayer(r.layers[l], m.layers[l]);
+  ASSERT_EQ(r.layers.size(), m.layers.size());
+  for (std::size_t l = 0; l < m.layers.size(); ++l) {
+    EXPECT_EQ(r.layers[l].name, m.layers[l].name);
+    EXPECT_EQ(r.layers[l].role, m.layers[l].role);
+    expectSameLayer(r.layers[l].voxels, m.layers[l].voxels);
   }
   const auto& t = r.terrain;
   EXPECT_EQ(t.columns(), 12U);
@@ -131,7 +135,8 @@ TEST(MapFile, RoundTripIsBitIdentical) {
   // Sections are 64-byte aligned, as documented in docs/map-format.md.
   const std::string bytes = slurp(dir / "a.gvx");
   const auto count = readAt<std::uint32_t>(bytes, 24);
-  EXPECT_EQ(count, 6U);
+  EXPECT_EQ(count, 7U); // META, LAYR, LB00, LC00, LB01, LC01, TERR
+  EXPECT_EQ(readAt<std::uint32_t>(bytes, 8), kMapFormatVersion);
   for (std::uint32_t n = 0; n < count; ++n) {
     EXPECT_EQ(readAt<std::uint64_t>(bytes, 128 + 32 * n + 8) % 64, 0U);
   }
@@ -144,8 +149,7 @@ TEST(MapFile, EmptyMapRoundTrips) {
   m.frame.anchorEcef = {1.0, 2.0, 6378137.0};
   saveMap(m, dir / "e.gvx");
   const VoxelMap r = loadMap(dir / "e.gvx");
-  EXPECT_TRUE(r.layers[0].empty());
-  EXPECT_TRUE(r.layers[1].empty());
+  EXPECT_TRUE(r.layers.empty());
   EXPECT_TRUE(r.terrain.empty());
   EXPECT_FALSE(r.geodeticBounds());
   EXPECT_EQ(r.frame.voxelSizeM, 0.5);
@@ -163,10 +167,10 @@ TEST(MapFile, DamagedFilesGiveClearErrors) {
   EXPECT_NE(loadError(bad).find("not a gnssray map"), std::string::npos);
 
   std::string future = good;
-  const std::uint32_t v2 = 2;
-  std::memcpy(future.data() + 8, &v2, 4);
+  const std::uint32_t next = kMapFormatVersion + 1;
+  std::memcpy(future.data() + 8, &next, 4);
   spit(bad, future);
-  EXPECT_NE(loadError(bad).find("version 2"), std::string::npos);
+  EXPECT_NE(loadError(bad).find("version " + std::to_string(next)), std::string::npos);
 
   // Truncation at every interesting place: inside the magic, header, table and each section.
   for (const std::size_t len :
@@ -210,8 +214,8 @@ TEST(MapFile, ConsistentChecksumsButBadContentIsStillCaught) {
   const auto dir = tempDir();
   saveMap(sampleMap(), dir / "good.gvx");
   std::string s = slurp(dir / "good.gvx");
-  const std::size_t bld = 128 + 32 * 1; // entry of BLDB
-  ASSERT_EQ(s.substr(bld, 4), "BLDB");
+  const std::size_t bld = 128 + 32 * 2; // entry of LB00, the building layer's bricks
+  ASSERT_EQ(s.substr(bld, 4), "LB00");
   const auto off = readAt<std::uint64_t>(s, bld + 8);
   const auto size = readAt<std::uint64_t>(s, bld + 16);
   // Second brick's firstCount (offset 12 within the 80-byte brick).
@@ -238,7 +242,7 @@ TEST(MapFile, ConsistentChecksumsButBadContentIsStillCaught) {
   const fs::path bad = dir / "bad.gvx";
   spit(bad, s);
   const std::string msg = loadError(bad);
-  EXPECT_NE(msg.find("BLDB/BLDC"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("LB00/LC00"), std::string::npos) << msg;
   EXPECT_NE(msg.find("count offset"), std::string::npos) << msg;
 }
 
@@ -296,5 +300,169 @@ TEST(MapFile, RandomDamageIsAlwaysAnInputError) {
   for (int k = 0; k < 50; ++k) {
     spit(bad, good.substr(0, pos(rng)));
     EXPECT_THROW(loadMap(bad), InputError);
+  }
+}
+
+// ---- layers and channels as data (format version 2) ----------------------------------------
+
+namespace {
+
+// A map of three layers, two of one role, with channels of every type on two of them.
+VoxelMap channelMap() {
+  VoxelMap m = sampleMap();
+  MapLayer shrubs;
+  shrubs.name = "shrubs";
+  shrubs.role = Layer::Foliage;
+  shrubs.voxels = randomLayer(3, 2000, 40);
+  m.layers.push_back(std::move(shrubs));
+  const std::size_t nb = m.layers[0].voxels.voxelCount();
+  const std::size_t nf = m.layers[1].voxels.voxelCount();
+  std::vector<float> normal(3 * nb);
+  for (std::size_t n = 0; n < normal.size(); ++n) {
+    normal[n] = static_cast<float>(n % 7) * 0.25F - 0.75F;
+  }
+  std::vector<float> delta(nf);
+  std::vector<std::uint16_t> tree(nf);
+  std::vector<std::uint8_t> flag(nf);
+  for (std::size_t n = 0; n < nf; ++n) {
+    delta[n] = static_cast<float>(n % 200) / 100.0F - 1.0F;
+    tree[n] = static_cast<std::uint16_t>(n * 7919 % 65536);
+    flag[n] = static_cast<std::uint8_t>(n % 3);
+  }
+  m.layers[0].channels.push_back(
+      VoxelChannel::of<float>("normal", 3, normal, "surface normal, ECEF unit vector (x, y, z)"));
+  m.layers[1].channels.push_back(VoxelChannel::of<float>("delta", 1, delta, "median spherical level delta, unitless"));
+  m.layers[1].channels.push_back(VoxelChannel::of<std::uint16_t>("tree_id", 1, tree, "tree component, 0 = none"));
+  m.layers[1].channels.push_back(VoxelChannel::of<std::uint8_t>("flag", 1, flag, ""));
+  return m;
+}
+
+} // namespace
+
+TEST(MapFile, LayersAndChannelsRoundTrip) {
+  const auto dir = tempDir();
+  const VoxelMap m = channelMap();
+  saveMap(m, dir / "c.gvx");
+  const VoxelMap r = loadMap(dir / "c.gvx");
+  ASSERT_EQ(r.layers.size(), 3U);
+  for (std::size_t l = 0; l < 3; ++l) {
+    EXPECT_EQ(r.layers[l].name, m.layers[l].name);
+    EXPECT_EQ(r.layers[l].role, m.layers[l].role);
+    expectSameLayer(r.layers[l].voxels, m.layers[l].voxels);
+    ASSERT_EQ(r.layers[l].channels.size(), m.layers[l].channels.size());
+    for (std::size_t c = 0; c < m.layers[l].channels.size(); ++c) {
+      const VoxelChannel& a = r.layers[l].channels[c];
+      const VoxelChannel& b = m.layers[l].channels[c];
+      EXPECT_EQ(a.name, b.name);
+      EXPECT_EQ(a.type, b.type);
+      EXPECT_EQ(a.components, b.components);
+      EXPECT_EQ(a.description, b.description);
+      EXPECT_EQ(a.data, b.data);
+    }
+  }
+  // Typed access: the values written, at the voxel's rank.
+  const MapLayer* fol = r.find("foliage");
+  ASSERT_NE(fol, nullptr);
+  const auto delta = fol->channel("delta")->values<float>();
+  ASSERT_EQ(delta.size(), fol->voxels.voxelCount());
+  std::size_t n = 0;
+  fol->voxels.forEach([&](const VoxelIndex& v, std::uint16_t) {
+    ASSERT_EQ(fol->voxels.rankOf(v), static_cast<std::ptrdiff_t>(n));
+    EXPECT_EQ(delta[n], static_cast<float>(n % 200) / 100.0F - 1.0F);
+    ++n;
+  });
+  EXPECT_EQ(fol->voxels.rankOf({100000, 0, 0}), -1);
+  EXPECT_THROW(fol->channel("delta")->values<std::uint16_t>(), Error);
+  EXPECT_EQ(fol->channel("missing"), nullptr);
+  // Two foliage layers: the per-role counts add; the single-layer accessor refuses to choose.
+  EXPECT_EQ(r.voxelCount(Layer::Foliage), m.layers[1].voxels.voxelCount() + m.layers[2].voxels.voxelCount());
+  EXPECT_THROW(r.layer(Layer::Foliage), Error);
+  EXPECT_EQ(&r.layer(Layer::Building), &r.layers[0].voxels);
+  // Deterministic: saving the loaded map gives the same bytes.
+  saveMap(r, dir / "d.gvx");
+  EXPECT_EQ(slurp(dir / "c.gvx"), slurp(dir / "d.gvx"));
+}
+
+TEST(MapFile, InvalidLayersAndChannelsAreRefusedOnSave) {
+  const auto dir = tempDir();
+  const auto saveError = [&](const VoxelMap& m) {
+    try {
+      saveMap(m, dir / "x.gvx");
+    } catch (const Error& e) {
+      EXPECT_FALSE(fs::exists(dir / "x.gvx"));
+      return std::string(e.what());
+    }
+    ADD_FAILURE() << "saved an invalid map";
+    return std::string();
+  };
+  VoxelMap m = channelMap();
+  m.layers[1].channels[0].data.pop_back();
+  EXPECT_NE(saveError(m).find("channel 'delta'"), std::string::npos);
+  m = channelMap();
+  m.layers[2].name = "foliage";
+  EXPECT_NE(saveError(m).find("appears twice"), std::string::npos);
+  m = channelMap();
+  m.layers[2].name = "Bad Name";
+  EXPECT_NE(saveError(m).find("name"), std::string::npos);
+  m = channelMap();
+  m.layers[0].channels[0].components = 0;
+  EXPECT_NE(saveError(m).find("components"), std::string::npos);
+  m = channelMap();
+  while (m.layers.size() <= kMaxLayers) {
+    MapLayer extra;
+    extra.name = "extra" + std::to_string(m.layers.size());
+    m.layers.push_back(std::move(extra));
+  }
+  EXPECT_NE(saveError(m).find("at most"), std::string::npos);
+}
+
+TEST(MapFile, DamagedChannelSectionsGiveClearErrors) {
+  const auto dir = tempDir();
+  saveMap(channelMap(), dir / "c.gvx");
+  const std::string good = slurp(dir / "c.gvx");
+  const fs::path bad = dir / "bad.gvx";
+  // Every section, the channel sections CH00.. included, named on a flipped bit.
+  const auto count = readAt<std::uint32_t>(good, 24);
+  std::set<std::string> tags;
+  for (std::uint32_t n = 0; n < count; ++n) {
+    const std::size_t e = 128 + 32 * n;
+    const std::string tag = good.substr(e, 4);
+    tags.insert(tag);
+    std::string s = good;
+    const auto off = readAt<std::uint64_t>(good, e + 8);
+    const auto size = readAt<std::uint64_t>(good, e + 16);
+    if (size == 0) {
+      continue;
+    }
+    s[off + size / 2] = static_cast<char>(s[off + size / 2] ^ 0x04);
+    spit(bad, s);
+    EXPECT_NE(loadError(bad).find("section " + tag + " checksum"), std::string::npos) << tag;
+  }
+  EXPECT_EQ(tags, (std::set<std::string>{"META", "LAYR", "LB00", "LC00", "LB01", "LC01", "LB02", "LC02", "CH00", "CH01",
+                                         "CH02", "CH03", "TERR"}));
+}
+
+TEST(MapFile, ReadsFormatVersion1) {
+  // A map written by gnssray before format version 2 (tests/data/map_v1/README.md): two fixed
+  // layers. It loads as the two standard layers, and saving it writes version 2 with the same
+  // layers; tests/cli checks that rays on it print what that gnssray printed.
+  const fs::path v1 = gnssray::test::testData() / "map_v1" / "v1_mixed.gvx";
+  const VoxelMap m = loadMap(v1);
+  EXPECT_EQ(m.loadedFormatVersion, 1U);
+  ASSERT_EQ(m.layers.size(), 2U);
+  EXPECT_EQ(m.layers[0].name, "building");
+  EXPECT_EQ(m.layers[0].role, Layer::Building);
+  EXPECT_EQ(m.layers[1].name, "foliage");
+  EXPECT_EQ(m.layers[1].role, Layer::Foliage);
+  // The voxel counts gnssray info printed for this file then (v1_mixed_info.json).
+  EXPECT_EQ(m.layers[0].voxels.voxelCount(), 276U);
+  EXPECT_EQ(m.layers[1].voxels.voxelCount(), 1706U);
+  EXPECT_FALSE(m.terrain.empty());
+  const auto dir = tempDir();
+  saveMap(m, dir / "v2.gvx");
+  const VoxelMap r = loadMap(dir / "v2.gvx");
+  EXPECT_EQ(r.loadedFormatVersion, kMapFormatVersion);
+  for (std::size_t l = 0; l < 2; ++l) {
+    expectSameLayer(r.layers[l].voxels, m.layers[l].voxels);
   }
 }

@@ -17,7 +17,7 @@ VoxelMap sample() {
   VoxelLayerBuilder b;
   b.add({-3, 4, 5}, 2);
   b.add({10, -7, 0});
-  m.layers[0] = b.build();
+  m.layers = VoxelMap::standardLayers(b.build());
   const Geodetic a = ecefToGeodetic(m.frame.anchorEcef);
   m.terrain = TerrainModel(a, 1.0, -2, -1, 4, 3, std::vector<float>(12, 1.5F), std::vector<std::uint8_t>(12, 1));
   m.provenance.sources = {{"dir/a \"quoted\"\tfile.las", "LAS 1.2", "classified", 42, "EPSG:2056\nLN02"}};

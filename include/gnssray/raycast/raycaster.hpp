@@ -19,6 +19,7 @@
 
 #include "gnssray/raycast/traversal.hpp"
 #include "gnssray/voxel/voxel_layer.hpp"
+#include "gnssray/voxel/voxel_map.hpp"
 
 #include <Eigen/Core>
 
@@ -29,10 +30,16 @@
 
 namespace gnssray {
 
-/// A set of layers as bits: bit n is Layer(n).
+/// A set of layer roles as bits: bit n is Layer(n). A mask selects every layer of its roles.
 using LayerMask = unsigned;
 inline constexpr LayerMask layerBit(Layer layer) { return 1U << static_cast<unsigned>(layer); }
-inline constexpr LayerMask kAllLayers = (1U << kLayerCount) - 1;
+inline constexpr LayerMask kAllLayers = (1U << kLayerRoleCount) - 1;
+
+/// One layer as the raycaster sees it: its voxels and its role.
+struct RaycastLayer {
+  const VoxelLayer* voxels = nullptr; ///< nullptr for none
+  Layer role = Layer::Building;
+};
 
 /// What one ray crossed in one layer.
 struct LayerRayStats {
@@ -42,9 +49,10 @@ struct LayerRayStats {
   double firstM = kInfiniteRange; ///< distance (m) from the origin to the first one; infinity when none
 };
 
-/// What one ray crossed, per layer (indexed by Layer).
+/// What one ray crossed, per role (indexed by Layer): a role's figures add up the figures of
+/// every layer of that role (firstM is the nearest).
 struct RayStats {
-  std::array<LayerRayStats, kLayerCount> layers{};
+  std::array<LayerRayStats, kLayerRoleCount> layers{};
   const LayerRayStats& operator[](Layer l) const { return layers[static_cast<std::size_t>(l)]; }
   LayerRayStats& operator[](Layer l) { return layers[static_cast<std::size_t>(l)]; }
   bool operator==(const RayStats& o) const;
@@ -53,9 +61,10 @@ struct RayStats {
 /// One occupied voxel crossed (list mode).
 struct OccupiedCrossing {
   VoxelIndex voxel;
-  Layer layer = Layer::Building;
-  double enterM = 0.0; ///< ray parameter (m) where the ray enters the voxel
-  double exitM = 0.0;  ///< ray parameter (m) where it leaves (or the segment ends)
+  Layer layer = Layer::Building; ///< the role of its layer
+  std::uint8_t layerIndex = 0;   ///< the layer, as given to the raycaster
+  double enterM = 0.0;           ///< ray parameter (m) where the ray enters the voxel
+  double exitM = 0.0;            ///< ray parameter (m) where it leaves (or the segment ends)
   std::uint16_t points = 0;
   double lengthM() const { return exitM - enterM; }
   bool operator==(const OccupiedCrossing&) const = default;
@@ -65,7 +74,8 @@ struct OccupiedCrossing {
 struct FirstHit {
   bool hit = false;
   VoxelIndex voxel;
-  Layer layer = Layer::Building;
+  Layer layer = Layer::Building;     ///< the role of its layer
+  std::uint8_t layerIndex = 0;       ///< the layer, as given to the raycaster
   double distanceM = kInfiniteRange; ///< ray parameter (m) where the voxel is entered
 };
 
@@ -89,10 +99,12 @@ struct CastOptions {
 class VoxelRaycaster {
 public:
   /// @param frame   the grid shared by the layers
-  /// @param layers  layers[n] is the layer of Layer(n); nullptr or an empty layer for none
-  VoxelRaycaster(const GridFrame& frame, std::array<const VoxelLayer*, kLayerCount> layers);
-  VoxelRaycaster(const GridFrame& frame, const VoxelLayer& building, const VoxelLayer& foliage)
-      : VoxelRaycaster(frame, {&building, &foliage}) {}
+  /// @param layers  at most kMaxLayers layers with their roles (empty or nullptr voxels allowed)
+  VoxelRaycaster(const GridFrame& frame, std::span<const RaycastLayer> layers);
+  /// Two layers: a building one and a foliage one.
+  VoxelRaycaster(const GridFrame& frame, const VoxelLayer& building, const VoxelLayer& foliage);
+  /// Every layer of a map, in its order (the map must outlive the raycaster).
+  explicit VoxelRaycaster(const VoxelMap& map);
 
   /// Statistics of one ray.
   RayStats cast(const Ray& ray, const CastOptions& options = {}) const;
@@ -109,7 +121,7 @@ public:
                 unsigned threads = 1) const;
 
   /// Appends every occupied voxel of the layers in `mask` crossed by the ray, in order of entry
-  /// (a voxel occupied in two layers: building first).
+  /// (a voxel occupied in several layers: in the order of the layers).
   void list(const Ray& ray, std::vector<OccupiedCrossing>& out, LayerMask mask = kAllLayers) const;
 
   /// What the traversal of one ray costs, counted.
@@ -122,7 +134,10 @@ public:
   const GridFrame& frame() const { return m_frame; }
   /// Union of the layers' bounds (inclusive voxel indices); empty when every layer is.
   const IndexBox& bounds() const { return m_bounds; }
-  const VoxelLayer& layer(Layer l) const { return *m_layers[static_cast<std::size_t>(l)]; }
+  std::size_t layerCount() const { return m_layerCount; }
+  /// The voxels of layer n (an empty layer when none was given).
+  const VoxelLayer& layerVoxels(std::size_t n) const { return *m_layers[n]; }
+  Layer layerRole(std::size_t n) const { return m_roles[n]; }
   /// Occupied voxels summed over the layers (a voxel in both layers counts twice).
   std::size_t occupiedVoxels() const;
   /// Bytes of the acceleration structure (not counting the layers).
@@ -134,7 +149,7 @@ public:
 
 private:
   struct Slot {
-    std::array<std::uint32_t, kLayerCount> brick;
+    std::array<std::uint32_t, kMaxLayers> brick;
   };
   /// A layer brick's mask as the traversal reads it: one cache line.
   struct alignas(64) Brick {
@@ -161,6 +176,8 @@ private:
   bool skip(Cursor& c, int shift) const;
   template <unsigned kPresent, bool kCount, typename Visit>
   bool runBrick(Cursor& c, Visit& visit, MarchWork* work) const;
+  template <unsigned kPresent, bool kCount, typename Visit>
+  bool dispatchBrick(unsigned present, Cursor& c, Visit& visit, MarchWork* work) const;
   template <bool kCount, typename Visit>
   void march(const Ray& ray, LayerMask mask, Visit& visit, MarchWork* work) const;
   template <typename Visit, typename Make, typename Done>
@@ -176,15 +193,17 @@ private:
   std::vector<std::uint32_t> traceOrder(std::span<const Ray> rays) const;
 
   GridFrame m_frame;
-  std::array<const VoxelLayer*, kLayerCount> m_layers{};
+  std::size_t m_layerCount = 0;
+  std::array<const VoxelLayer*, kMaxLayers> m_layers{};
+  std::array<Layer, kMaxLayers> m_roles{};
   IndexBox m_bounds;
   std::array<std::int32_t, 3> m_superMin{}; ///< super-cell coordinates of m_super[0]
   std::array<std::int32_t, 3> m_superDim{};
-  std::vector<std::uint32_t> m_super;                   ///< per super cell: block number or kNone
-  std::vector<Slot> m_slots;                            ///< 512 per block
-  std::vector<BlockMask> m_blockMasks;                  ///< one per block
-  std::array<std::vector<Brick>, kLayerCount> m_bricks; ///< parallel to each layer's bricks()
-  std::array<std::vector<BrickMeta>, kLayerCount> m_meta;
+  std::vector<std::uint32_t> m_super;                  ///< per super cell: block number or kNone
+  std::vector<Slot> m_slots;                           ///< 512 per block
+  std::vector<BlockMask> m_blockMasks;                 ///< one per block
+  std::array<std::vector<Brick>, kMaxLayers> m_bricks; ///< parallel to each layer's bricks()
+  std::array<std::vector<BrickMeta>, kMaxLayers> m_meta;
   Eigen::Vector3d m_up = Eigen::Vector3d::UnitZ();
   double m_slabLo = 0.0; ///< grid units along m_up
   double m_slabHi = 0.0;

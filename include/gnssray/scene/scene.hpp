@@ -15,6 +15,7 @@
 
 #include "gnssray/geodesy/geodesy.hpp"
 #include "gnssray/voxel/voxel_layer.hpp"
+#include "gnssray/voxel/voxel_map.hpp"
 
 #include <Eigen/Core>
 
@@ -122,13 +123,13 @@ class SceneVoxelizer : public PointSink {
 public:
   SceneVoxelizer(const Geodetic& origin, const GridFrame& frame);
   void add(std::span<const ScenePoint> points) override;
-  /// Finishes the layers (indexed by Layer); the voxelizer is left empty.
-  std::array<VoxelLayer, kLayerCount> build();
+  /// Finishes the map's standard layers (building, foliage); the voxelizer is left empty.
+  std::vector<MapLayer> build();
 
 private:
   EnuFrame m_enu;
   GridFrame m_frame;
-  std::array<VoxelLayerBuilder, kLayerCount> m_builders;
+  std::array<VoxelLayerBuilder, kLayerRoleCount> m_builders; ///< one per role
 };
 
 /// A scene voxelized directly, without a file (tests and benchmarks).
@@ -136,9 +137,10 @@ struct SceneLayers {
   Geodetic origin;
   EnuFrame enu;
   GridFrame frame;
-  std::array<VoxelLayer, kLayerCount> layers;
+  std::vector<MapLayer> layers; ///< the standard layers
   SceneSummary summary;
-  const VoxelLayer& layer(Layer l) const { return layers[static_cast<std::size_t>(l)]; }
+  /// The layer of a role.
+  const VoxelLayer& layer(Layer role) const;
 };
 SceneLayers voxelizeScene(const SceneRequest& request, const Geodetic& origin, double voxelSizeM);
 

@@ -84,11 +84,11 @@ struct MemoryEstimate {
 struct BuildSummary {
   std::uint64_t pointsRead = 0;
   std::array<std::uint64_t, 256> pointsPerClass{};
-  std::array<std::uint64_t, kLayerCount> pointsPerLayer{}; ///< points binned into each layer
-  std::uint64_t groundPoints = 0;                          ///< points into the terrain model
+  std::array<std::uint64_t, kLayerRoleCount> pointsPerLayer{}; ///< points binned into each layer, by role
+  std::uint64_t groundPoints = 0;                              ///< points into the terrain model
   std::uint64_t ignoredPoints = 0;
-  std::array<std::size_t, kLayerCount> voxelsPerLayer{};
-  std::optional<GeodeticBox> pointExtent; ///< of the points kept (layers and terrain)
+  std::array<std::size_t, kLayerRoleCount> voxelsPerLayer{}; ///< by role
+  std::optional<GeodeticBox> pointExtent;                    ///< of the points kept (layers and terrain)
   Eigen::Vector3d anchorEcef = Eigen::Vector3d::Zero();
   Geodetic anchor;
   std::size_t terrainCells = 0;         ///< cells in the terrain extent

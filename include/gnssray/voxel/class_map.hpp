@@ -4,6 +4,8 @@
 // model only); everything else (0 never classified, 1 unclassified, 7 and 18 noise, 9 water,
 // 17 bridge deck, ...) is ignored.
 
+#include "gnssray/voxel/voxel_layer.hpp"
+
 #include <array>
 #include <cstdint>
 #include <string>
@@ -20,6 +22,8 @@ enum class ClassTarget : std::uint8_t {
 };
 
 std::string_view classTargetName(ClassTarget target); ///< "ignore", "building", "foliage", "ground"
+/// The layer role of a Building or Foliage target (ProcessingError for Ignore and Ground).
+Layer layerOfTarget(ClassTarget target);
 
 /// A table from the 256 point classes to their targets.
 class ClassMap {

@@ -17,16 +17,24 @@
 #include <cstddef>
 #include <cstdint>
 #include <functional>
+#include <optional>
 #include <span>
 #include <string_view>
 #include <vector>
 
 namespace gnssray {
 
-/// The layers of a map. Building voxels block; foliage voxels attenuate.
+/// What a layer's voxels do to a signal: building voxels block, foliage voxels attenuate. A map
+/// holds any number of layers (up to kMaxLayers), each with a name and one of these roles; the
+/// signal models read the ray statistics per role.
 enum class Layer : std::uint8_t { Building = 0, Foliage = 1 };
-inline constexpr std::size_t kLayerCount = 2;
+/// Number of roles (the size of per-role arrays such as RayStats::layers).
+inline constexpr std::size_t kLayerRoleCount = 2;
+/// Most layers a map (and a raycaster) holds.
+inline constexpr std::size_t kMaxLayers = 4;
 std::string_view layerName(Layer layer); ///< "building", "foliage"
+/// The role named "building" or "foliage"; nullopt for any other text.
+std::optional<Layer> layerFromName(std::string_view name);
 
 /// Integer voxel index relative to the grid anchor.
 struct VoxelIndex {
@@ -93,6 +101,9 @@ public:
   bool empty() const { return m_counts.empty(); }
   /// Point count of a voxel; 0 when it is not occupied.
   std::uint16_t count(const VoxelIndex& v) const;
+  /// Position of an occupied voxel in counts() (and in every channel of the layer); -1 when the
+  /// voxel is not occupied.
+  std::ptrdiff_t rankOf(const VoxelIndex& v) const;
   bool occupied(const VoxelIndex& v) const { return count(v) != 0; }
   /// Calls fn for each occupied voxel, in brick order.
   void forEach(const std::function<void(const VoxelIndex&, std::uint16_t)>& fn) const;

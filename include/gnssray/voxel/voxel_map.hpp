@@ -1,6 +1,7 @@
 #pragma once
-// A voxel map: the building and foliage layers on one grid, the terrain model, and where it
-// all came from. Saved to and loaded from our own versioned, checksummed .gvx format
+// A voxel map: named layers on one grid (each with a role: building voxels block, foliage
+// voxels attenuate), optional typed per-voxel channels on each layer, the terrain model, and
+// where it all came from. Saved to and loaded from our own versioned, checksummed .gvx format
 // (docs/map-format.md).
 
 #include "gnssray/geodesy/geodesy.hpp"
@@ -10,10 +11,14 @@
 #include <Eigen/Core>
 
 #include <array>
+#include <cstddef>
 #include <cstdint>
 #include <filesystem>
 #include <optional>
+#include <span>
 #include <string>
+#include <string_view>
+#include <type_traits>
 #include <vector>
 
 namespace gnssray {
@@ -42,14 +47,68 @@ struct GeodeticBox {
   double maxLatDeg = 0.0, maxLonDeg = 0.0, maxHeightM = 0.0;
 };
 
+/// Current .gvx format version written by saveMap(). Version 1 (two fixed layers, no channels)
+/// is still read.
+inline constexpr std::uint32_t kMapFormatVersion = 2;
+
+/// Element type of a channel.
+enum class ChannelType : std::uint8_t { U8 = 1, U16 = 2, F32 = 3 };
+std::string_view channelTypeName(ChannelType type); ///< "u8", "u16", "f32"
+std::size_t channelTypeBytes(ChannelType type);     ///< 1, 2, 4
+
+/// A per-voxel attribute of one layer: `components` values of `type` per occupied voxel, in the
+/// order of the layer's counts() (VoxelLayer::rankOf gives a voxel's position). Examples: the
+/// median spherical level delta (f32, 1), a tree-component id (u16, 1), a surface normal (f32, 3,
+/// ECEF unit vector). The unit and frame of the values are part of the channel's description.
+struct VoxelChannel {
+  std::string name; ///< [a-z0-9_]+, unique within the layer, e.g. "delta"
+  ChannelType type = ChannelType::F32;
+  std::uint8_t components = 1; ///< values per voxel, 1 to 16
+  std::string description;     ///< what the values mean, with unit and frame, e.g. "median delta, unitless"
+  std::vector<std::byte> data; ///< voxelCount() * components * channelTypeBytes(type) bytes, little-endian
+
+  /// Makes a channel from typed values. T must match `type` (uint8_t, uint16_t or float).
+  template <typename T>
+  static VoxelChannel of(std::string name, std::uint8_t components, std::span<const T> values, std::string description);
+  /// The values as T; throws Error when T does not match the type.
+  template <typename T>
+  std::span<const T> values() const;
+  /// Values per voxel times voxels: the number of elements.
+  std::size_t elements() const { return data.size() / channelTypeBytes(type); }
+};
+
+/// One layer of a map: its name, role, occupied voxels and channels.
+struct MapLayer {
+  std::string name;             ///< [a-z0-9_]+, unique in the map, e.g. "building", "foliage"
+  Layer role = Layer::Building; ///< what its voxels do to a signal
+  VoxelLayer voxels;
+  std::vector<VoxelChannel> channels;
+
+  /// The channel of that name; nullptr when there is none.
+  const VoxelChannel* channel(std::string_view name) const;
+};
+
 /// The map. Plain data: buildMap() and loadMap() fill it.
 struct VoxelMap {
-  GridFrame frame;                              ///< the grid shared by every layer
-  std::array<VoxelLayer, kLayerCount> layers{}; ///< indexed by Layer
-  TerrainModel terrain;                         ///< empty when there were no ground points
+  GridFrame frame;              ///< the grid shared by every layer
+  std::vector<MapLayer> layers; ///< at most kMaxLayers, names unique
+  TerrainModel terrain;         ///< empty when there were no ground points
   MapProvenance provenance;
+  /// Format version of the .gvx file the map was loaded from; the current version otherwise.
+  std::uint32_t loadedFormatVersion = kMapFormatVersion;
 
-  const VoxelLayer& layer(Layer l) const { return layers[static_cast<std::size_t>(l)]; }
+  /// The two standard layers, "building" (role Building) then "foliage" (role Foliage).
+  static std::vector<MapLayer> standardLayers(VoxelLayer building = {}, VoxelLayer foliage = {});
+  /// The layer of that name; nullptr when there is none.
+  const MapLayer* find(std::string_view name) const;
+  MapLayer* find(std::string_view name);
+  /// The voxels of the one layer of a role (an empty layer when there is none); throws Error
+  /// when several layers have that role (iterate `layers` then).
+  const VoxelLayer& layer(Layer role) const;
+  /// Occupied voxels summed over the layers of a role.
+  std::size_t voxelCount(Layer role) const;
+  /// Throws Error when the layers break the rules above (count, names, channel sizes).
+  void validate() const;
   /// Geodetic position of the anchor (the corner of voxel (0, 0, 0)).
   Geodetic anchorGeodetic() const { return ecefToGeodetic(frame.anchorEcef); }
   /// Union of the layers' index boxes (empty when both layers are).
@@ -62,9 +121,6 @@ struct VoxelMap {
   std::size_t memoryBytes() const;
 };
 
-/// Current .gvx format version written by saveMap().
-inline constexpr std::uint32_t kMapFormatVersion = 1;
-
 /// Writes a map atomically (a failed write leaves no file and any old file untouched).
 /// Throws Error on write failure.
 void saveMap(const VoxelMap& map, const std::filesystem::path& path);
@@ -73,5 +129,36 @@ void saveMap(const VoxelMap& map, const std::filesystem::path& path);
 /// a newer format version, truncation, a checksum mismatch (naming the section), or
 /// inconsistent content.
 VoxelMap loadMap(const std::filesystem::path& path);
+
+template <typename T>
+VoxelChannel VoxelChannel::of(std::string name, std::uint8_t components, std::span<const T> values,
+                              std::string description) {
+  static_assert(std::is_same_v<T, std::uint8_t> || std::is_same_v<T, std::uint16_t> || std::is_same_v<T, float>,
+                "channel values are uint8_t, uint16_t or float");
+  VoxelChannel c;
+  c.name = std::move(name);
+  c.type = std::is_same_v<T, float>           ? ChannelType::F32
+           : std::is_same_v<T, std::uint16_t> ? ChannelType::U16
+                                              : ChannelType::U8;
+  c.components = components;
+  c.description = std::move(description);
+  const auto bytes = std::as_bytes(values);
+  c.data.assign(bytes.begin(), bytes.end());
+  return c;
+}
+
+[[noreturn]] void throwChannelTypeMismatch(const VoxelChannel& channel, ChannelType asked);
+
+template <typename T>
+std::span<const T> VoxelChannel::values() const {
+  constexpr ChannelType want = std::is_same_v<T, float>           ? ChannelType::F32
+                               : std::is_same_v<T, std::uint16_t> ? ChannelType::U16
+                                                                  : ChannelType::U8;
+  static_assert(std::is_same_v<T, std::uint8_t> || std::is_same_v<T, std::uint16_t> || std::is_same_v<T, float>);
+  if (type != want) {
+    throwChannelTypeMismatch(*this, want);
+  }
+  return {reinterpret_cast<const T*>(data.data()), data.size() / sizeof(T)};
+}
 
 } // namespace gnssray
