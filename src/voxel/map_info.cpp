@@ -55,20 +55,32 @@ std::string mapInfoText(const VoxelMap& map, const std::string& fileName, std::u
   const Geodetic a = map.anchorGeodetic();
   out << "map:        " << fileName;
   if (fileBytes) {
-    out << " (" << mib(fileBytes) << ", format version " << kMapFormatVersion << ")";
+    out << " (" << mib(fileBytes) << ", format version " << map.loadedFormatVersion << ")";
   }
   out << "\nvoxel size: " << formatFixed(map.frame.voxelSizeM, 3) << " m\n"
       << "anchor:     ECEF " << ecefText(map.frame.anchorEcef) << " m = lat " << formatFixed(a.latDeg, kDegDecimals)
       << " lon " << formatFixed(a.lonDeg, kDegDecimals) << " h " << formatFixed(a.heightM, kHeightDecimals)
       << " m (WGS84 ellipsoidal)\n";
-  for (std::size_t l = 0; l < kLayerCount; ++l) {
-    const auto& layer = map.layers[l];
-    out << "layer " << layerName(static_cast<Layer>(l)) << ": " << layer.voxelCount() << " voxels in "
-        << layer.bricks().size() << " bricks (" << mib(layer.memoryBytes()) << ")";
+  for (const MapLayer& l : map.layers) {
+    const VoxelLayer& layer = l.voxels;
+    out << "layer " << l.name;
+    if (l.name != layerName(l.role)) {
+      out << " (" << layerName(l.role) << ")";
+    }
+    out << ": " << layer.voxelCount() << " voxels in " << layer.bricks().size() << " bricks ("
+        << mib(layer.memoryBytes()) << ")";
     if (!layer.empty()) {
       out << ", index box " << indexText(layer.bounds().min) << " .. " << indexText(layer.bounds().max);
     }
     out << "\n";
+    for (const VoxelChannel& c : l.channels) {
+      out << "  channel " << c.name << ": " << static_cast<unsigned>(c.components) << " x " << channelTypeName(c.type)
+          << " per voxel (" << mib(c.data.size()) << ")";
+      if (!c.description.empty()) {
+        out << ", " << c.description;
+      }
+      out << "\n";
+    }
   }
   if (const auto box = map.ecefBounds()) {
     out << "ECEF box:   " << ecefText((*box)[0]) << " .. " << ecefText((*box)[1]) << " m\n";
@@ -115,18 +127,26 @@ std::string mapInfoJson(const VoxelMap& map, const std::string& fileName, std::u
   const Geodetic a = map.anchorGeodetic();
   Json j = {{"file", fileName},
             {"file_bytes", fileBytes},
-            {"format_version", static_cast<unsigned long long>(kMapFormatVersion)},
+            {"format_version", static_cast<unsigned long long>(map.loadedFormatVersion)},
             {"voxel_size_m", jsonFixed(map.frame.voxelSizeM, 6)},
             {"anchor_ecef_m", ecef3(map.frame.anchorEcef)},
             {"anchor_lla", Json::array({jsonFixed(a.latDeg, kDegDecimals), jsonFixed(a.lonDeg, kDegDecimals),
                                         jsonFixed(a.heightM, kHeightDecimals)})}};
   Json& layers = j["layers"] = Json::object();
-  for (std::size_t l = 0; l < kLayerCount; ++l) {
-    const auto& layer = map.layers[l];
-    Json& o = layers[std::string(layerName(static_cast<Layer>(l)))] = {
-        {"voxels", static_cast<unsigned long long>(layer.voxelCount())},
-        {"bricks", static_cast<unsigned long long>(layer.bricks().size())},
-        {"memory_bytes", static_cast<unsigned long long>(layer.memoryBytes())}};
+  for (const MapLayer& l : map.layers) {
+    const VoxelLayer& layer = l.voxels;
+    Json channels = Json::array();
+    for (const VoxelChannel& c : l.channels) {
+      channels.push_back({{"name", c.name},
+                          {"type", std::string(channelTypeName(c.type))},
+                          {"components", static_cast<unsigned long long>(c.components)},
+                          {"description", c.description}});
+    }
+    Json& o = layers[l.name] = {{"role", std::string(layerName(l.role))},
+                                {"channels", std::move(channels)},
+                                {"voxels", static_cast<unsigned long long>(layer.voxelCount())},
+                                {"bricks", static_cast<unsigned long long>(layer.bricks().size())},
+                                {"memory_bytes", static_cast<unsigned long long>(layer.memoryBytes())}};
     if (layer.empty()) {
       for (const char* key : {"index_min", "index_max", "bbox_ecef_m"}) {
         o[key] = nullptr;

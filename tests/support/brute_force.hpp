@@ -31,8 +31,9 @@ inline std::vector<VoxelCrossing> bruteForceBox(const GridRay& r, const IndexBox
   return out;
 }
 
-/// Every occupied voxel of the building and foliage layers the ray crosses, with its layer and
-/// point count, by entry distance, then voxel, then layer (the order VoxelRaycaster::list gives).
+/// Every occupied voxel of the building and foliage layers the ray crosses, with its layer (a
+/// raycaster built from (building, foliage): layer index 0 and 1) and point count, by entry distance, then voxel, then
+/// layer (the order VoxelRaycaster::list gives).
 inline std::vector<OccupiedCrossing> bruteForceOccupied(const GridFrame& frame, const VoxelLayer& building,
                                                         const VoxelLayer& foliage, const Ray& ray) {
   const GridRay r(frame, ray);
@@ -41,7 +42,7 @@ inline std::vector<OccupiedCrossing> bruteForceOccupied(const GridFrame& frame, 
     (l == Layer::Building ? building : foliage).forEach([&](const VoxelIndex& v, std::uint16_t c) {
       const RayInterval iv = r.clip(v);
       if (iv.crossed()) {
-        out.push_back({v, l, iv.lo, iv.hi, c});
+        out.push_back({v, l, static_cast<std::uint8_t>(l), iv.lo, iv.hi, c});
       }
     });
   }
