@@ -89,6 +89,7 @@ public:
         {"terrain-res", "M", "terrain cell edge in metres (default 1; 0.1 to 100)"},
         {"max-memory", "SIZE", "memory budget, e.g. 8G (default: MemAvailable)"},
         {"threads", "N", "worker threads (default: all cores)"},
+        {"keep-outliers", "", "keep isolated point clusters (default: reported and left out)"},
         {"quiet", "", "no progress bar"},
     };
   }
@@ -112,6 +113,7 @@ public:
       }
       opt.threads = static_cast<unsigned>(*n);
     }
+    opt.keepOutliers = args.has("keep-outliers");
     CrsOptions crs;
     crs.crsOverride = args.get("crs");
     const std::string heights = args.get("heights", "auto");
@@ -191,6 +193,12 @@ private:
     out << "anchor:      ECEF (" << formatFixed(s.anchorEcef.x(), 3) << ", " << formatFixed(s.anchorEcef.y(), 3) << ", "
         << formatFixed(s.anchorEcef.z(), 3) << ") m = lat " << formatFixed(s.anchor.latDeg, 7) << " lon "
         << formatFixed(s.anchor.lonDeg, 7) << " h " << formatFixed(s.anchor.heightM, 2) << " m\n";
+    for (const auto& o : s.outliers) {
+      out << "outliers:    " << o.points << " point" << (o.points == 1 ? "" : "s") << " at lat "
+          << formatFixed(o.centre.latDeg, 7) << " lon " << formatFixed(o.centre.lonDeg, 7) << " h "
+          << formatFixed(o.centre.heightM, 2) << " m, " << formatFixed(o.distanceM / 1000.0, 2)
+          << " km from the survey, " << (s.outlierPoints ? "left out" : "kept (--keep-outliers)") << "\n";
+    }
     out << "terrain:     " << s.terrainCells << " cells, " << s.terrainMeasuredCells << " measured\n";
     out << "time:        " << formatFixed(s.seconds, 2) << " s on " << s.threads << " thread"
         << (s.threads == 1 ? "" : "s") << ", peak memory " << mib(s.peakRssBytes) << " (estimate "

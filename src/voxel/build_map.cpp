@@ -21,6 +21,8 @@
 #include <memory>
 #include <mutex>
 #include <set>
+#include <unordered_map>
+#include <unordered_set>
 
 namespace gnssray {
 
@@ -57,6 +59,61 @@ struct Extent {
   }
 };
 
+// Outlier detection: points binned into cubes of BuildOptions::outlierDistanceM in the ENU
+// frame of the first pass's anchor; a cube's key packs its three 21-bit indices.
+std::uint64_t cubeKey(const EnuFrame& frame, double cubeM, const Eigen::Vector3d& ecef) {
+  const Eigen::Vector3d q = (frame.toEnu(ecef) / cubeM).array().floor();
+  std::uint64_t key = 0;
+  for (int a = 0; a < 3; ++a) {
+    const double v = std::clamp(q[a], -1048576.0, 1048575.0);
+    key = (key << 21) | static_cast<std::uint64_t>(static_cast<std::int64_t>(v) + 1048576);
+  }
+  return key;
+}
+std::uint64_t neighbourKey(std::uint64_t key, int di, int dj, int dk) {
+  const std::int64_t d[3] = {di, dj, dk};
+  std::uint64_t out = 0;
+  for (int a = 0; a < 3; ++a) {
+    const auto v = static_cast<std::int64_t>((key >> (21 * (2 - a))) & 0x1fffff) + d[a];
+    out = (out << 21) | static_cast<std::uint64_t>(std::clamp<std::int64_t>(v, 0, 0x1fffff));
+  }
+  return out;
+}
+
+// What the points of one source in one cube measured: counts, the ECEF sum (relative to the
+// cube frame's origin) and the bounding box in the file's own coordinates.
+struct CubeStats {
+  std::uint64_t points = 0, kept = 0;
+  Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+  Eigen::Vector3d lo = Eigen::Vector3d::Constant(std::numeric_limits<double>::infinity()), hi = -lo;
+  void add(const CubeStats& o) {
+    points += o.points;
+    kept += o.kept;
+    sum += o.sum;
+    lo = lo.cwiseMin(o.lo);
+    hi = hi.cwiseMax(o.hi);
+  }
+};
+struct CubeId {
+  std::uint64_t cube;
+  std::size_t source;
+  bool operator==(const CubeId&) const = default;
+};
+struct CubeIdHash {
+  std::size_t operator()(const CubeId& c) const { return std::hash<std::uint64_t>()(c.cube * 31 + c.source); }
+};
+using CubeMap = std::unordered_map<CubeId, CubeStats, CubeIdHash>;
+
+// What a pass needs besides the sources: the map frame, the cube frame, and the outlier cubes
+// to leave out (empty in a first pass).
+struct PassSetup {
+  GridFrame grid;
+  EnuFrame enu;
+  EnuFrame cubeFrame;
+  double cubeM = 50.0;
+  std::unordered_set<std::uint64_t> drop;
+};
+
 // Per-thread state: a transformation per source, the builders and the counters.
 struct Worker {
   Worker(const EnuFrame& enu, const BuildOptions& opt, std::size_t sourceCount)
@@ -71,7 +128,11 @@ struct Worker {
   std::array<std::uint64_t, kLayerCount> perLayer{};
   std::uint64_t ground = 0;
   std::uint64_t ignored = 0;
+  std::uint64_t dropped = 0;
   Extent extent;
+  CubeMap cubes;
+  CubeId lastId{~std::uint64_t{0}, 0};
+  CubeStats* last = nullptr; // element references of an unordered_map survive rehashing
 };
 
 ClassTarget targetOf(const ClassMap& map, SourceRole role, std::uint8_t cls) {
@@ -84,7 +145,23 @@ ClassTarget targetOf(const ClassMap& map, SourceRole role, std::uint8_t cls) {
   return t;
 }
 
-void process(Worker& w, const Chunk& c, const MapSource& src, const GridFrame& grid, const ClassMap& classMap) {
+void measureCube(Worker& w, const PassSetup& setup, std::size_t source, const LidarPoint& p, const Eigen::Vector3d& e,
+                 std::uint64_t cube, bool kept) {
+  const CubeId id{cube, source};
+  if (!w.last || !(w.lastId == id)) {
+    w.last = &w.cubes[id];
+    w.lastId = id;
+  }
+  CubeStats& c = *w.last;
+  ++c.points;
+  c.kept += kept ? 1 : 0;
+  c.sum += e - setup.cubeFrame.originEcef();
+  const Eigen::Vector3d xyz(p.x, p.y, p.z);
+  c.lo = c.lo.cwiseMin(xyz);
+  c.hi = c.hi.cwiseMax(xyz);
+}
+
+void process(Worker& w, const Chunk& c, const MapSource& src, const PassSetup& setup, const ClassMap& classMap) {
   auto& transform = w.transforms[c.source];
   if (!transform) {
     transform = src.makeTransform();
@@ -92,19 +169,30 @@ void process(Worker& w, const Chunk& c, const MapSource& src, const GridFrame& g
   w.ecef.resize(c.size);
   transform(std::span<const LidarPoint>(c.points.data(), c.size), std::span<Eigen::Vector3d>(w.ecef.data(), c.size),
             c.firstRecord);
+  const GridFrame& grid = setup.grid;
   const double inv = 1.0 / grid.voxelSizeM;
   constexpr double kLimit = kMaxVoxelIndex;
+  const bool measure = setup.drop.empty();
   for (std::size_t n = 0; n < c.size; ++n) {
     const std::uint8_t cls = c.points[n].classification;
     ++w.perClass[cls];
     const ClassTarget target = targetOf(classMap, src.role, cls);
+    const Eigen::Vector3d& e = w.ecef[n];
+    const bool finite = e.allFinite();
+    const std::uint64_t cube = finite ? cubeKey(setup.cubeFrame, setup.cubeM, e) : 0;
+    if (finite && measure) {
+      measureCube(w, setup, c.source, c.points[n], e, cube, target != ClassTarget::Ignore);
+    }
     if (target == ClassTarget::Ignore) {
       ++w.ignored;
       continue;
     }
-    const Eigen::Vector3d& e = w.ecef[n];
-    if (!e.allFinite()) {
+    if (!finite) {
       throw InputError(src.name, c.firstRecord + n + 1, "point does not transform to a finite ECEF position");
+    }
+    if (!measure && setup.drop.count(cube)) {
+      ++w.dropped;
+      continue;
     }
     const Geodetic g = ecefToGeodetic(e);
     w.extent.add(g);
@@ -256,7 +344,7 @@ MemoryEstimate estimateBuildMemory(const std::vector<MapSource>& sources, const 
       mul(2 * t * stagingKeys, sizeof(std::uint64_t)),          // voxel staging buffers
       mul(t * terrainStaging, 16),                              // terrain staging buffers
       mul(m.terrainCells, TerrainBuilder::kBytesPerCell),       // terrain cell sums
-      mul(terrainGrid, 26),                                     // terrain grid and gap filling (26 B per cell)
+      mul(m.terrainCells, 2 * sizeof(TerrainCell)),             // terrain cells and the sparse model
       chunkBytes,                                               // chunks in flight
   };
   for (const auto v : terms) {
@@ -266,13 +354,20 @@ MemoryEstimate estimateBuildMemory(const std::vector<MapSource>& sources, const 
   return m;
 }
 
-BuildResult buildMap(std::vector<MapSource> sources, const BuildOptions& opt) {
-  const auto start = std::chrono::steady_clock::now();
+namespace {
+
+void validate(const std::vector<MapSource>& sources, const BuildOptions& opt) {
   if (!(opt.voxelSizeM >= 0.05 && opt.voxelSizeM <= 10.0)) {
     throw UsageError("voxel size " + formatFixed(opt.voxelSizeM, 3) + " m is outside 0.05 to 10 m");
   }
   if (!(opt.terrainCellM >= 0.1 && opt.terrainCellM <= 100.0)) {
     throw UsageError("terrain resolution " + formatFixed(opt.terrainCellM, 3) + " m is outside 0.1 to 100 m");
+  }
+  if (!(opt.outlierDistanceM >= 1.0 && opt.outlierDistanceM <= 100000.0)) {
+    throw UsageError("outlier distance " + formatFixed(opt.outlierDistanceM, 3) + " m is outside 1 to 100000 m");
+  }
+  if (!(opt.outlierMaxFraction >= 0.0 && opt.outlierMaxFraction <= 1.0)) {
+    throw UsageError("outlier fraction " + formatFixed(opt.outlierMaxFraction, 6) + " is outside 0 to 1");
   }
   if (sources.empty()) {
     throw UsageError("no input point clouds");
@@ -282,7 +377,377 @@ BuildResult buildMap(std::vector<MapSource> sources, const BuildOptions& opt) {
       throw Error("map source '" + s.name + "' has no reader or no transformation");
     }
   }
-  const std::size_t chunkPoints = std::max<std::size_t>(opt.chunkPoints, 1);
+}
+
+void checkBudget(const BuildSummary& sum, const BuildOptions& opt, unsigned threads) {
+  if (sum.availableBytes && sum.estimate.bytes > *sum.availableBytes) {
+    throw ProcessingError("voxelizing needs up to " + mib(sum.estimate.bytes) + " (" +
+                          std::to_string(sum.estimate.points) + " points, at most " +
+                          std::to_string(sum.estimate.voxelBound) + " voxels being built by " +
+                          std::to_string(threads) + " threads) but only " + mib(*sum.availableBytes) +
+                          " are available" + (opt.maxMemoryBytes ? " (--max-memory)" : " (MemAvailable)") +
+                          "; use a larger voxel size, fewer threads, split the survey, or raise --max-memory");
+  }
+}
+
+// Serial reading of the sources in order, in pooled chunks (at most a few per thread exist).
+class ChunkReader {
+public:
+  ChunkReader(std::vector<MapSource>& sources, const BuildOptions& opt)
+      : readPerSource(sources.size(), 0), m_sources(sources), m_opt(opt),
+        m_chunkPoints(std::max<std::size_t>(opt.chunkPoints, 1)) {
+    for (const auto& s : sources) {
+      if (s.pointCount == 0) {
+        total = 0;
+        break;
+      }
+      total += s.pointCount;
+    }
+  }
+  // The next chunk of points, or nullptr at the end.
+  Chunk* next() {
+    while (m_current < m_sources.size()) {
+      Chunk* c = acquire();
+      const std::size_t n = m_sources[m_current].read(std::span<LidarPoint>(c->points.data(), m_chunkPoints));
+      if (n == 0) {
+        release(c);
+        ++m_current;
+        continue;
+      }
+      if (n > m_chunkPoints) {
+        throw Error("map source '" + m_sources[m_current].name + "' returned more points than asked for");
+      }
+      c->source = m_current;
+      c->firstRecord = readPerSource[m_current];
+      c->size = n;
+      readPerSource[m_current] += n;
+      pointsRead += n;
+      if (m_opt.progress) {
+        m_opt.progress(pointsRead, total);
+      }
+      return c;
+    }
+    return nullptr;
+  }
+  void release(Chunk* c) { m_free.push(c); }
+
+  std::uint64_t total = 0; // from the headers, 0 when one is unknown
+  std::vector<std::uint64_t> readPerSource;
+  std::uint64_t pointsRead = 0;
+
+private:
+  Chunk* acquire() {
+    Chunk* c = nullptr;
+    if (!m_free.try_pop(c)) {
+      std::lock_guard lock(m_mutex);
+      m_owned.push_back(std::make_unique<Chunk>());
+      c = m_owned.back().get();
+      c->points.resize(m_chunkPoints);
+    }
+    return c;
+  }
+  std::vector<MapSource>& m_sources;
+  const BuildOptions& m_opt;
+  std::size_t m_chunkPoints;
+  std::size_t m_current = 0;
+  std::mutex m_mutex;
+  std::vector<std::unique_ptr<Chunk>> m_owned;
+  tbb::concurrent_queue<Chunk*> m_free;
+};
+
+// The anchor from the first chunk of points, when no header gives bounds; the chunk is kept
+// for the pass.
+Eigen::Vector3d firstChunkAnchor(ChunkReader& reader, std::vector<MapSource>& sources, const BuildOptions& opt,
+                                 Chunk*& first) {
+  first = reader.next();
+  if (!first) {
+    throw ProcessingError("the inputs hold no points");
+  }
+  std::vector<Eigen::Vector3d> ecef(first->size);
+  sources[first->source].makeTransform()(std::span<const LidarPoint>(first->points.data(), first->size), ecef,
+                                         first->firstRecord);
+  const auto bad = std::find_if(ecef.begin(), ecef.end(), [](const Eigen::Vector3d& p) { return !p.allFinite(); });
+  if (bad != ecef.end()) {
+    throw InputError(sources[first->source].name, first->firstRecord + (bad - ecef.begin()) + 1,
+                     "point does not transform to a finite ECEF position");
+  }
+  return lowerCentreAnchor(ecef, opt.voxelSizeM);
+}
+
+// One pass's builders and counters, merged over the threads.
+struct Pass {
+  Pass(const EnuFrame& enu, double cellM) : terrain(enu, cellM, 1) {}
+  std::array<VoxelLayerBuilder, kLayerCount> layers{VoxelLayerBuilder(1), VoxelLayerBuilder(1)};
+  TerrainBuilder terrain;
+  std::array<std::uint64_t, 256> perClass{};
+  std::array<std::uint64_t, kLayerCount> perLayer{};
+  std::uint64_t ground = 0, ignored = 0, dropped = 0;
+  Extent extent;
+  CubeMap cubes;
+};
+
+void mergeWorker(Pass& pass, Worker& w) {
+  for (std::size_t l = 0; l < kLayerCount; ++l) {
+    pass.layers[l].merge(std::move(w.layers[l]));
+    pass.perLayer[l] += w.perLayer[l];
+  }
+  pass.terrain.merge(std::move(w.terrain));
+  for (std::size_t c = 0; c < 256; ++c) {
+    pass.perClass[c] += w.perClass[c];
+  }
+  pass.ground += w.ground;
+  pass.ignored += w.ignored;
+  pass.dropped += w.dropped;
+  pass.extent.add(w.extent);
+  for (const auto& [id, stats] : w.cubes) {
+    pass.cubes[id].add(stats);
+  }
+}
+
+// Reads every point once: transforms and bins them in parallel, one worker per thread.
+void runPass(Pass& pass, std::vector<MapSource>& sources, const BuildOptions& opt, unsigned threads,
+             const PassSetup& setup, ChunkReader& reader, Chunk* first) {
+  tbb::enumerable_thread_specific<std::unique_ptr<Worker>> workers;
+  tbb::task_arena arena(static_cast<int>(threads));
+  arena.execute([&] {
+    tbb::parallel_pipeline(
+        2 * threads + 1,
+        tbb::make_filter<void, Chunk*>(tbb::filter_mode::serial_in_order, [&](tbb::flow_control& fc) -> Chunk* {
+          if (first) {
+            return std::exchange(first, nullptr);
+          }
+          Chunk* c = reader.next();
+          if (!c) {
+            fc.stop();
+          }
+          return c;
+        }) & tbb::make_filter<Chunk*, void>(tbb::filter_mode::parallel, [&](Chunk* c) {
+          auto& w = workers.local();
+          if (!w) {
+            w = std::make_unique<Worker>(setup.enu, opt, sources.size());
+          }
+          process(*w, *c, sources[c->source], setup, opt.classMap);
+          reader.release(c);
+        }));
+  });
+  for (auto& w : workers) {
+    if (w) {
+      mergeWorker(pass, *w);
+      w.reset();
+    }
+  }
+}
+
+// Clusters of touching cubes (26 neighbours); those other than the largest that hold at most
+// outlierMaxFraction of the points and some points for a layer or the terrain are outliers.
+struct OutlierScan {
+  std::vector<OutlierCluster> clusters;
+  std::unordered_set<std::uint64_t> cubes; // of the outlier clusters
+};
+
+OutlierScan findOutliers(const CubeMap& cubes, const PassSetup& setup, const BuildOptions& opt) {
+  std::unordered_map<std::uint64_t, CubeStats> cells;
+  std::uint64_t total = 0;
+  for (const auto& [id, stats] : cubes) {
+    cells[id.cube].add(stats);
+    total += stats.points;
+  }
+  std::unordered_map<std::uint64_t, std::size_t> label;
+  std::vector<std::vector<std::uint64_t>> members;
+  std::vector<CubeStats> sums;
+  for (const auto& [seed, unused] : cells) {
+    if (label.count(seed)) {
+      continue;
+    }
+    const std::size_t id = members.size();
+    members.emplace_back(std::vector<std::uint64_t>{seed});
+    sums.emplace_back();
+    label[seed] = id;
+    for (std::size_t n = 0; n < members[id].size(); ++n) {
+      const std::uint64_t cube = members[id][n];
+      sums[id].add(cells[cube]);
+      for (int d = 0; d < 27; ++d) {
+        const std::uint64_t nb = neighbourKey(cube, d % 3 - 1, d / 3 % 3 - 1, d / 9 - 1);
+        if (cells.count(nb) && label.emplace(nb, id).second) {
+          members[id].push_back(nb);
+        }
+      }
+    }
+  }
+  OutlierScan out;
+  if (sums.size() < 2) {
+    return out;
+  }
+  const std::size_t largest = static_cast<std::size_t>(
+      std::max_element(sums.begin(), sums.end(), [](const auto& a, const auto& b) { return a.points < b.points; }) -
+      sums.begin());
+  const Eigen::Vector3d core = sums[largest].sum / static_cast<double>(sums[largest].points);
+  for (std::size_t c = 0; c < sums.size(); ++c) {
+    const auto& k = sums[c];
+    if (c == largest || k.kept == 0 || static_cast<double>(k.points) > opt.outlierMaxFraction * total) {
+      continue;
+    }
+    const Eigen::Vector3d centre = k.sum / static_cast<double>(k.points);
+    out.clusters.push_back(
+        {k.points, k.kept, ecefToGeodetic(centre + setup.cubeFrame.originEcef()), (centre - core).norm()});
+    out.cubes.insert(members[c].begin(), members[c].end());
+  }
+  return out;
+}
+
+// Per source, the ECEF of the 8 corners of the file-coordinate box of its points (those outside
+// `leaveOut` cubes); empty for a source without such points or whose corners do not transform.
+std::vector<std::vector<Eigen::Vector3d>> measuredCorners(const std::vector<MapSource>& sources, const CubeMap& cubes,
+                                                          const std::unordered_set<std::uint64_t>& leaveOut) {
+  std::vector<CubeStats> box(sources.size());
+  for (const auto& [id, stats] : cubes) {
+    if (!leaveOut.count(id.cube)) {
+      box[id.source].add(stats);
+    }
+  }
+  std::vector<std::vector<Eigen::Vector3d>> out(sources.size());
+  for (std::size_t s = 0; s < sources.size(); ++s) {
+    if (box[s].points == 0) {
+      continue;
+    }
+    std::vector<LidarPoint> corners(8);
+    for (int c = 0; c < 8; ++c) {
+      auto& p = corners[static_cast<std::size_t>(c)];
+      p.x = (c & 1) ? box[s].hi.x() : box[s].lo.x();
+      p.y = (c & 2) ? box[s].hi.y() : box[s].lo.y();
+      p.z = (c & 4) ? box[s].hi.z() : box[s].lo.z();
+    }
+    std::vector<Eigen::Vector3d> ecef(8);
+    try {
+      sources[s].makeTransform()(corners, ecef, 0);
+    } catch (const InputError&) {
+      continue;
+    }
+    if (std::all_of(ecef.begin(), ecef.end(), [](const Eigen::Vector3d& e) { return e.allFinite(); })) {
+      out[s] = std::move(ecef);
+    }
+  }
+  return out;
+}
+
+// A warning when a source's header bounds and its points' bounds differ by more than 1 m or 1 %
+// of the extent on an axis of the local ENU frame; empty when they agree.
+std::string headerMismatch(const MapSource& src, const std::vector<Eigen::Vector3d>& measured, const EnuFrame& enu) {
+  if (src.cornersEcef.empty() || measured.empty()) {
+    return {};
+  }
+  const auto box = [&](const std::vector<Eigen::Vector3d>& corners) {
+    std::array<Eigen::Vector3d, 2> b{Eigen::Vector3d::Constant(std::numeric_limits<double>::infinity()),
+                                     Eigen::Vector3d::Constant(-std::numeric_limits<double>::infinity())};
+    for (const auto& c : corners) {
+      b[0] = b[0].cwiseMin(enu.toEnu(c));
+      b[1] = b[1].cwiseMax(enu.toEnu(c));
+    }
+    return b;
+  };
+  const auto h = box(src.cornersEcef), p = box(measured);
+  bool differ = false;
+  for (int a = 0; a < 3; ++a) {
+    const double tol = std::max(1.0, 0.01 * std::max(h[1][a] - h[0][a], p[1][a] - p[0][a]));
+    differ = differ || std::abs(h[0][a] - p[0][a]) > tol || std::abs(h[1][a] - p[1][a]) > tol;
+  }
+  if (!differ) {
+    return {};
+  }
+  const auto text = [](const std::array<Eigen::Vector3d, 2>& b) {
+    return "east " + formatFixed(b[0].x(), 1) + " .. " + formatFixed(b[1].x(), 1) + ", north " +
+           formatFixed(b[0].y(), 1) + " .. " + formatFixed(b[1].y(), 1) + ", up " + formatFixed(b[0].z(), 1) +
+           " .. " + formatFixed(b[1].z(), 1) + " m";
+  };
+  return src.name + ": the header's bounds (" + text(h) + ") disagree with its points' (" + text(p) +
+         ", local ENU frame at the map anchor); the memory estimate uses the points'";
+}
+
+// After a first pass: outliers, header checks and the estimate from the measured bounds.
+// Returns whether a second pass is needed (outliers to leave out).
+bool reviewFirstPass(const Pass& pass, std::vector<MapSource>& sources, const BuildOptions& opt, unsigned threads,
+                     PassSetup& setup, BuildSummary& sum) {
+  OutlierScan scan = findOutliers(pass.cubes, setup, opt);
+  sum.outliers = scan.clusters;
+  const bool leaveOut = !scan.clusters.empty() && !opt.keepOutliers;
+  const bool canReread = std::all_of(sources.begin(), sources.end(), [](const MapSource& s) { return bool(s.rewind); });
+  if (leaveOut && !canReread) {
+    sum.warnings.push_back("outliers kept: an input cannot be read a second time");
+  }
+  const auto all = measuredCorners(sources, pass.cubes, {});
+  for (std::size_t s = 0; s < sources.size(); ++s) {
+    if (const auto w = headerMismatch(sources[s], all[s], setup.enu); !w.empty()) {
+      sum.warnings.push_back(w);
+    }
+  }
+  const bool second = leaveOut && canReread;
+  const auto kept = second ? measuredCorners(sources, pass.cubes, scan.cubes) : all;
+  // The estimate from what the points measured, not from what the headers claimed.
+  std::vector<MapSource> measured(sources.size());
+  std::vector<Eigen::Vector3d> keptCorners;
+  for (std::size_t s = 0; s < sources.size(); ++s) {
+    measured[s].pointCount = sources[s].pointCount;
+    measured[s].cornersEcef = kept[s];
+    keptCorners.insert(keptCorners.end(), kept[s].begin(), kept[s].end());
+  }
+  sum.estimate = estimateBuildMemory(measured, opt, threads);
+  if (second) {
+    checkBudget(sum, opt, threads);
+    if (!opt.anchorEcef && !keptCorners.empty()) {
+      setup.grid.anchorEcef = lowerCentreAnchor(keptCorners, opt.voxelSizeM);
+      setup.enu = EnuFrame(ecefToGeodetic(setup.grid.anchorEcef));
+    }
+    setup.drop = std::move(scan.cubes);
+  }
+  return second;
+}
+
+// The finished map and the summary's counts from the final pass.
+void finishMap(Pass& pass, const ChunkReader& reader, const std::vector<MapSource>& sources, const BuildOptions& opt,
+               const PassSetup& setup, BuildResult& result) {
+  BuildSummary& sum = result.summary;
+  VoxelMap& map = result.map;
+  map.frame = setup.grid;
+  for (std::size_t l = 0; l < kLayerCount; ++l) {
+    map.layers[l] = pass.layers[l].build();
+    sum.voxelsPerLayer[l] = map.layers[l].voxelCount();
+  }
+  map.terrain = pass.terrain.build();
+  auto& prov = map.provenance;
+  std::set<std::string> crsTexts;
+  for (std::size_t s = 0; s < sources.size(); ++s) {
+    const auto& src = sources[s];
+    prov.sources.push_back(
+        {src.name, src.format, std::string(sourceRoleName(src.role)), reader.readPerSource[s], src.crsDescription});
+    if (!src.crsText.empty() && crsTexts.insert(src.crsText).second) {
+      prov.sourceCrs += (prov.sourceCrs.empty() ? "" : "\n") + src.crsText;
+    }
+  }
+  prov.classMap = opt.classMap.toString();
+  prov.gnssrayVersion = versionString();
+  prov.createdUtc = nowUtc();
+
+  sum.pointsRead = reader.pointsRead;
+  sum.pointsPerClass = pass.perClass;
+  sum.pointsPerLayer = pass.perLayer;
+  sum.groundPoints = pass.ground;
+  sum.ignoredPoints = pass.ignored;
+  sum.outlierPoints = pass.dropped;
+  const Extent& e = pass.extent;
+  if (e.any) {
+    sum.pointExtent = GeodeticBox{e.minLat, e.minLon, e.minH, e.maxLat, e.maxLon, e.maxH};
+  }
+  sum.anchorEcef = setup.grid.anchorEcef;
+  sum.anchor = setup.enu.originGeodetic();
+  sum.terrainCells = map.terrain.cellCount();
+  sum.terrainMeasuredCells = map.terrain.measuredCount();
+}
+
+} // namespace
+
+BuildResult buildMap(std::vector<MapSource> sources, const BuildOptions& opt) {
+  const auto start = std::chrono::steady_clock::now();
+  validate(sources, opt);
   // More threads than cores gains nothing, and TBB would print a warning about it.
   const auto cores = static_cast<unsigned>(std::max(1, tbb::info::default_concurrency()));
   const unsigned threads = opt.threads ? std::min(opt.threads, cores) : cores;
@@ -299,176 +764,41 @@ BuildResult buildMap(std::vector<MapSource> sources, const BuildOptions& opt) {
   }
   sum.estimate = estimateBuildMemory(sources, opt, threads);
   sum.availableBytes = opt.maxMemoryBytes ? opt.maxMemoryBytes : availableMemoryBytes();
-  if (sum.availableBytes && sum.estimate.bytes > *sum.availableBytes) {
-    throw ProcessingError("voxelizing needs up to " + mib(sum.estimate.bytes) + " (" +
-                          std::to_string(sum.estimate.points) + " points, at most " +
-                          std::to_string(sum.estimate.voxelBound) + " voxels being built by " +
-                          std::to_string(threads) + " threads) but only " + mib(*sum.availableBytes) +
-                          " are available" + (opt.maxMemoryBytes ? " (--max-memory)" : " (MemAvailable)") +
-                          "; use a larger voxel size, fewer threads, split the survey, or raise --max-memory");
-  }
-
-  // Chunks are pooled: at most a few per thread ever exist.
-  std::vector<std::unique_ptr<Chunk>> owned;
-  tbb::concurrent_queue<Chunk*> freeChunks;
-  const auto acquire = [&]() -> Chunk* {
-    Chunk* c = nullptr;
-    if (!freeChunks.try_pop(c)) {
-      owned.push_back(std::make_unique<Chunk>());
-      c = owned.back().get();
-      c->points.resize(chunkPoints);
-    }
-    return c;
-  };
-  std::vector<std::uint64_t> readPerSource(sources.size(), 0);
-  std::size_t current = 0;
-  std::uint64_t pointsRead = 0;
-  std::uint64_t total = 0;
-  for (const auto& s : sources) {
-    if (s.pointCount == 0) {
-      total = 0;
-      break;
-    }
-    total += s.pointCount;
-  }
-  // Serial: the next chunk of points from the sources in order, or nullptr at the end.
-  const auto readChunk = [&]() -> Chunk* {
-    while (current < sources.size()) {
-      Chunk* c = acquire();
-      const std::size_t n = sources[current].read(std::span<LidarPoint>(c->points.data(), chunkPoints));
-      if (n == 0) {
-        freeChunks.push(c);
-        ++current;
-        continue;
-      }
-      if (n > chunkPoints) {
-        throw Error("map source '" + sources[current].name + "' returned more points than asked for");
-      }
-      c->source = current;
-      c->firstRecord = readPerSource[current];
-      c->size = n;
-      readPerSource[current] += n;
-      pointsRead += n;
-      if (opt.progress) {
-        opt.progress(pointsRead, total);
-      }
-      return c;
-    }
-    return nullptr;
-  };
+  checkBudget(sum, opt, threads);
 
   // The anchor: forced, or from the header corners, or from the first chunk of points.
+  auto reader = std::make_unique<ChunkReader>(sources, opt);
   Chunk* first = nullptr;
-  Eigen::Vector3d anchor;
+  PassSetup setup;
   if (opt.anchorEcef) {
-    anchor = *opt.anchorEcef;
+    setup.grid.anchorEcef = *opt.anchorEcef;
   } else if (const auto corners = allCorners(sources); !corners.empty()) {
-    anchor = lowerCentreAnchor(corners, opt.voxelSizeM);
+    setup.grid.anchorEcef = lowerCentreAnchor(corners, opt.voxelSizeM);
   } else {
-    first = readChunk();
-    if (!first) {
-      throw ProcessingError("the inputs hold no points");
-    }
-    std::vector<Eigen::Vector3d> ecef(first->size);
-    sources[first->source].makeTransform()(std::span<const LidarPoint>(first->points.data(), first->size), ecef,
-                                           first->firstRecord);
-    const auto bad = std::find_if(ecef.begin(), ecef.end(), [](const Eigen::Vector3d& p) { return !p.allFinite(); });
-    if (bad != ecef.end()) {
-      throw InputError(sources[first->source].name, first->firstRecord + (bad - ecef.begin()) + 1,
-                       "point does not transform to a finite ECEF position");
-    }
-    anchor = lowerCentreAnchor(ecef, opt.voxelSizeM);
+    setup.grid.anchorEcef = firstChunkAnchor(*reader, sources, opt, first);
   }
-  GridFrame grid;
-  grid.anchorEcef = anchor;
-  grid.voxelSizeM = opt.voxelSizeM;
-  const EnuFrame enu(ecefToGeodetic(anchor));
+  setup.grid.voxelSizeM = opt.voxelSizeM;
+  setup.enu = EnuFrame(ecefToGeodetic(setup.grid.anchorEcef));
+  setup.cubeFrame = setup.enu;
+  setup.cubeM = opt.outlierDistanceM;
 
-  tbb::enumerable_thread_specific<std::unique_ptr<Worker>> workers;
-  tbb::task_arena arena(static_cast<int>(threads));
-  arena.execute([&] {
-    tbb::parallel_pipeline(
-        2 * threads + 1,
-        tbb::make_filter<void, Chunk*>(tbb::filter_mode::serial_in_order, [&](tbb::flow_control& fc) -> Chunk* {
-          if (first) {
-            return std::exchange(first, nullptr);
-          }
-          Chunk* c = readChunk();
-          if (!c) {
-            fc.stop();
-          }
-          return c;
-        }) & tbb::make_filter<Chunk*, void>(tbb::filter_mode::parallel, [&](Chunk* c) {
-          auto& w = workers.local();
-          if (!w) {
-            w = std::make_unique<Worker>(enu, opt, sources.size());
-          }
-          process(*w, *c, sources[c->source], grid, opt.classMap);
-          freeChunks.push(c);
-        }));
-  });
-  owned.clear();
-
-  // Merge the threads' builders and counters.
-  std::array<VoxelLayerBuilder, kLayerCount> layers{VoxelLayerBuilder(1), VoxelLayerBuilder(1)};
-  TerrainBuilder terrain(enu, opt.terrainCellM, 1);
-  Extent extent;
-  for (auto& w : workers) {
-    if (!w) {
-      continue;
+  auto pass = std::make_unique<Pass>(setup.enu, opt.terrainCellM);
+  runPass(*pass, sources, opt, threads, setup, *reader, first);
+  if (reviewFirstPass(*pass, sources, opt, threads, setup, sum)) {
+    // Leave the outliers out of the layers, the terrain and the anchor: read everything again.
+    pass.reset();
+    reader.reset();
+    for (auto& s : sources) {
+      s.rewind();
     }
-    for (std::size_t l = 0; l < kLayerCount; ++l) {
-      layers[l].merge(std::move(w->layers[l]));
-      sum.pointsPerLayer[l] += w->perLayer[l];
-    }
-    terrain.merge(std::move(w->terrain));
-    for (std::size_t c = 0; c < 256; ++c) {
-      sum.pointsPerClass[c] += w->perClass[c];
-    }
-    sum.groundPoints += w->ground;
-    sum.ignoredPoints += w->ignored;
-    extent.add(w->extent);
-    w.reset();
+    reader = std::make_unique<ChunkReader>(sources, opt);
+    pass = std::make_unique<Pass>(setup.enu, opt.terrainCellM);
+    runPass(*pass, sources, opt, threads, setup, *reader, nullptr);
+    sum.passes = 2;
   }
-
-  VoxelMap& map = result.map;
-  map.frame = grid;
-  for (std::size_t l = 0; l < kLayerCount; ++l) {
-    map.layers[l] = layers[l].build();
-    sum.voxelsPerLayer[l] = map.layers[l].voxelCount();
-  }
-  // The terrain grid covers the ground points' bounding box, unknown before the pass when the
-  // sources have no header bounds: refuse a grid that would not fit rather than swap.
-  std::uint64_t maxTerrainCells = std::uint64_t{1} << 31;
-  if (sum.availableBytes) {
-    maxTerrainCells = std::min<std::uint64_t>(maxTerrainCells, *sum.availableBytes / 26);
-  }
-  map.terrain = terrain.build(maxTerrainCells);
-
-  auto& prov = map.provenance;
-  std::set<std::string> crsTexts;
-  for (std::size_t s = 0; s < sources.size(); ++s) {
-    const auto& src = sources[s];
-    prov.sources.push_back(
-        {src.name, src.format, std::string(sourceRoleName(src.role)), readPerSource[s], src.crsDescription});
-    if (!src.crsText.empty() && crsTexts.insert(src.crsText).second) {
-      prov.sourceCrs += (prov.sourceCrs.empty() ? "" : "\n") + src.crsText;
-    }
-  }
-  prov.classMap = opt.classMap.toString();
-  prov.gnssrayVersion = versionString();
-  prov.createdUtc = nowUtc();
-
-  sum.pointsRead = pointsRead;
-  if (extent.any) {
-    sum.pointExtent = GeodeticBox{extent.minLat, extent.minLon, extent.minH, extent.maxLat, extent.maxLon, extent.maxH};
-  }
-  sum.anchorEcef = anchor;
-  sum.anchor = enu.originGeodetic();
-  sum.terrainCells = map.terrain.heights().size();
-  sum.terrainMeasuredCells = map.terrain.measuredCount();
+  finishMap(*pass, *reader, sources, opt, setup, result);
   if (opt.progress) {
-    opt.progress(pointsRead, total == 0 ? pointsRead : total);
+    opt.progress(reader->pointsRead, reader->total == 0 ? reader->pointsRead : reader->total);
   }
   sum.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   sum.peakRssBytes = peakResidentBytes();

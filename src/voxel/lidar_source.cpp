@@ -9,8 +9,8 @@
 namespace gnssray {
 
 MapSource openLidarSource(const std::filesystem::path& path, SourceRole role, const CrsOptions& crs) {
-  std::shared_ptr<PointReader> reader = openPointCloud(path);
-  const CloudInfo& info = reader->info();
+  auto reader = std::make_shared<std::shared_ptr<PointReader>>(openPointCloud(path));
+  const CloudInfo info = (*reader)->info();
   // Built now so a missing or bad CRS fails before any work, naming the file.
   auto transformer = std::make_shared<const CrsTransformer>(info, crs);
 
@@ -44,7 +44,8 @@ MapSource openLidarSource(const std::filesystem::path& path, SourceRole role, co
       // first points, and the points themselves report any real problem.
     }
   }
-  src.read = [reader](std::span<LidarPoint> out) { return reader->read(out); };
+  src.read = [reader](std::span<LidarPoint> out) { return (*reader)->read(out); };
+  src.rewind = [reader, path]() { *reader = openPointCloud(path); };
   src.makeTransform = [transformer]() -> PointTransform {
     return [transformer](std::span<const LidarPoint> in, std::span<Eigen::Vector3d> out, std::uint64_t first) {
       transformer->toEcef(in, out, first);

@@ -43,7 +43,9 @@ constexpr std::uint32_t tag(const char (&s)[5]) {
 constexpr std::uint32_t kMeta = tag("META");
 constexpr std::array<std::uint32_t, kLayerCount> kBricks{tag("BLDB"), tag("FOLB")};
 constexpr std::array<std::uint32_t, kLayerCount> kCounts{tag("BLDC"), tag("FOLC")};
-constexpr std::uint32_t kTerrain = tag("TERR");
+constexpr std::uint32_t kTerrainDense = tag("TERR"); // format 1: every cell of the extent
+constexpr std::uint32_t kTerrain = tag("TERS");      // sparse: the measured cells only
+constexpr std::size_t kSparseCellBytes = 16;           // column u32, row u32, height f64
 
 std::string tagName(std::uint32_t t) {
   std::string s(4, ' ');
@@ -119,11 +121,18 @@ std::string encodeTerrainHeader(const TerrainModel& t) {
   put<std::int32_t>(out, t.firstCellNorth());
   put<std::uint32_t>(out, t.columns());
   put<std::uint32_t>(out, t.rows());
+  put<std::uint64_t>(out, t.measuredCount());
   out.resize(kTerrainHeaderSize, '\0');
-  const auto h = t.heights();
-  out.append(reinterpret_cast<const char*>(h.data()), h.size_bytes());
-  const auto f = t.measuredFlags();
-  out.append(reinterpret_cast<const char*>(f.data()), f.size_bytes());
+  const auto cells = t.measuredCells();
+  for (const auto& c : cells) {
+    put<std::uint32_t>(out, c.column);
+  }
+  for (const auto& c : cells) {
+    put<std::uint32_t>(out, c.row);
+  }
+  for (const auto& c : cells) {
+    put<double>(out, c.heightM);
+  }
   return out;
 }
 
@@ -314,8 +323,12 @@ void saveMap(const VoxelMap& map, const std::filesystem::path& path) {
   out.commit();
 }
 
-VoxelMap loadMap(const std::filesystem::path& path) {
-  Reader r(path);
+namespace {
+
+using Entries = std::map<std::uint32_t, Entry>;
+
+// The fixed header: magic, version, checksums and sizes; fills the grid frame.
+std::array<unsigned char, kHeaderSize> readHeader(Reader& r, GridFrame& frame) {
   std::array<unsigned char, kHeaderSize> h{};
   if (r.size() < kMagic.size()) {
     r.fail("not a gnssray map (.gvx): only " + std::to_string(r.size()) + " bytes");
@@ -341,6 +354,16 @@ VoxelMap loadMap(const std::filesystem::path& path) {
     r.fail((r.size() < fileSize ? "truncated: " : "trailing bytes: ") + std::string("the header says ") +
            std::to_string(fileSize) + " bytes, the file has " + std::to_string(r.size()));
   }
+  frame.anchorEcef = {get<double>(h.data() + 32), get<double>(h.data() + 40), get<double>(h.data() + 48)};
+  frame.voxelSizeM = get<double>(h.data() + 56);
+  if (!frame.anchorEcef.allFinite() || !(frame.voxelSizeM > 0.0) || !std::isfinite(frame.voxelSizeM)) {
+    r.fail("header: anchor or voxel size is not a finite positive value");
+  }
+  return h;
+}
+
+// The section table, checked against the header's checksum and the file's size.
+Entries readTable(Reader& r, const std::array<unsigned char, kHeaderSize>& h) {
   const auto count = get<std::uint32_t>(h.data() + 24);
   if (count > 1024) {
     r.fail("section count " + std::to_string(count) + " is implausible (corrupted header)");
@@ -350,14 +373,7 @@ VoxelMap loadMap(const std::filesystem::path& path) {
   if (crc(table.data(), table.size()) != get<std::uint32_t>(h.data() + 28)) {
     r.fail("section table checksum mismatch (corrupted file)");
   }
-  VoxelMap map;
-  map.frame.anchorEcef = {get<double>(h.data() + 32), get<double>(h.data() + 40), get<double>(h.data() + 48)};
-  map.frame.voxelSizeM = get<double>(h.data() + 56);
-  if (!map.frame.anchorEcef.allFinite() || !(map.frame.voxelSizeM > 0.0) || !std::isfinite(map.frame.voxelSizeM)) {
-    r.fail("header: anchor or voxel size is not a finite positive value");
-  }
-
-  std::map<std::uint32_t, Entry> entries;
+  Entries entries;
   for (std::uint32_t n = 0; n < count; ++n) {
     const unsigned char* p = table.data() + n * kEntrySize;
     Entry e{get<std::uint32_t>(p), get<std::uint64_t>(p + 8), get<std::uint64_t>(p + 16), get<std::uint32_t>(p + 24)};
@@ -369,35 +385,37 @@ VoxelMap loadMap(const std::filesystem::path& path) {
       r.fail("section " + tagName(e.tag) + " appears twice");
     }
   }
-  const auto section = [&](std::uint32_t t) -> const Entry& {
-    const auto it = entries.find(t);
-    if (it == entries.end()) {
-      r.fail("required section " + tagName(t) + " is missing");
-    }
-    return it->second;
-  };
-  // Reads a section straight into an array of T, checking its size and checksum.
-  const auto readArray = [&]<typename T>(const Entry& e, std::vector<T>& out) {
-    if (e.size % sizeof(T) != 0) {
-      r.fail("section " + tagName(e.tag) + ": " + std::to_string(e.size) + " bytes is not a whole number of " +
-             std::to_string(sizeof(T)) + "-byte records");
-    }
-    out.resize(e.size / sizeof(T));
-    r.read(e.offset, out.data(), e.size, "section " + tagName(e.tag));
-    if (crc(out.data(), e.size) != e.crc) {
-      r.fail("section " + tagName(e.tag) + " checksum mismatch (corrupted file)");
-    }
-  };
+  return entries;
+}
 
-  std::vector<unsigned char> meta;
-  readArray(section(kMeta), meta);
-  map.provenance = decodeMeta(meta, r);
+const Entry& section(Reader& r, const Entries& entries, std::uint32_t t) {
+  const auto it = entries.find(t);
+  if (it == entries.end()) {
+    r.fail("required section " + tagName(t) + " is missing");
+  }
+  return it->second;
+}
 
+// Reads a section straight into an array of T, checking its size and checksum.
+template <typename T>
+void readArray(Reader& r, const Entry& e, std::vector<T>& out) {
+  if (e.size % sizeof(T) != 0) {
+    r.fail("section " + tagName(e.tag) + ": " + std::to_string(e.size) + " bytes is not a whole number of " +
+           std::to_string(sizeof(T)) + "-byte records");
+  }
+  out.resize(e.size / sizeof(T));
+  r.read(e.offset, out.data(), e.size, "section " + tagName(e.tag));
+  if (crc(out.data(), e.size) != e.crc) {
+    r.fail("section " + tagName(e.tag) + " checksum mismatch (corrupted file)");
+  }
+}
+
+void readLayers(Reader& r, const Entries& entries, VoxelMap& map) {
   for (std::size_t l = 0; l < kLayerCount; ++l) {
     std::vector<VoxelBrick> bricks;
     std::vector<std::uint16_t> counts;
-    readArray(section(kBricks[l]), bricks);
-    readArray(section(kCounts[l]), counts);
+    readArray(r, section(r, entries, kBricks[l]), bricks);
+    readArray(r, section(r, entries, kCounts[l]), counts);
     // Brick coordinates beyond the index range would overflow when turned into voxel indices.
     constexpr std::int32_t kMaxBrick = (kMaxVoxelIndex >> kBrickShift) + 1;
     for (std::size_t n = 0; n < bricks.size(); ++n) {
@@ -421,11 +439,17 @@ VoxelMap loadMap(const std::filesystem::path& path) {
              std::to_string(kMaxVoxelIndex));
     }
   }
+}
 
+// The terrain section, sparse (TERS) or the dense TERR of format 1.
+TerrainModel readTerrain(Reader& r, const Entries& entries) {
+  const bool sparse = entries.count(kTerrain) != 0;
+  const Entry& e = section(r, entries, sparse || entries.count(kTerrainDense) == 0 ? kTerrain : kTerrainDense);
+  const std::string name = "section " + tagName(e.tag);
   std::vector<unsigned char> terr;
-  readArray(section(kTerrain), terr);
+  readArray(r, e, terr);
   if (terr.size() < kTerrainHeaderSize) {
-    r.fail("section TERR: " + std::to_string(terr.size()) + " bytes, shorter than its 64-byte header");
+    r.fail(name + ": " + std::to_string(terr.size()) + " bytes, shorter than its 64-byte header");
   }
   const unsigned char* t = terr.data();
   const Geodetic origin{get<double>(t), get<double>(t + 8), get<double>(t + 16)};
@@ -434,23 +458,48 @@ VoxelMap loadMap(const std::filesystem::path& path) {
   const auto firstN = get<std::int32_t>(t + 36);
   const auto cols = get<std::uint32_t>(t + 40);
   const auto rows = get<std::uint32_t>(t + 44);
-  const std::uint64_t cells = std::uint64_t{cols} * rows;
-  if (terr.size() != kTerrainHeaderSize + cells * 5) {
-    r.fail("section TERR: " + std::to_string(terr.size()) + " bytes, expected " +
-           std::to_string(kTerrainHeaderSize + cells * 5) + " for " + std::to_string(cols) + " x " +
-           std::to_string(rows) + " cells");
+  const std::uint64_t cells = sparse ? get<std::uint64_t>(t + 48) : std::uint64_t{cols} * rows;
+  const std::uint64_t bytesPerCell = sparse ? kSparseCellBytes : 5;
+  if (cells > (terr.size() - kTerrainHeaderSize) / bytesPerCell ||
+      terr.size() != kTerrainHeaderSize + cells * bytesPerCell) {
+    r.fail(name + ": " + std::to_string(terr.size()) + " bytes, expected " + std::to_string(kTerrainHeaderSize) +
+           " + " + std::to_string(bytesPerCell) + " per cell for " + std::to_string(cells) + " cells");
   }
-  if (cells > 0) {
-    std::vector<float> heights(cells);
-    std::vector<std::uint8_t> flags(cells);
-    std::memcpy(heights.data(), t + kTerrainHeaderSize, cells * sizeof(float));
-    std::memcpy(flags.data(), t + kTerrainHeaderSize + cells * sizeof(float), cells);
-    try {
-      map.terrain = TerrainModel(origin, cell, firstE, firstN, cols, rows, std::move(heights), std::move(flags));
-    } catch (const Error& e) {
-      r.fail(std::string("section TERR: ") + e.what());
+  if (cells == 0) {
+    return {};
+  }
+  const unsigned char* body = t + kTerrainHeaderSize;
+  try {
+    if (!sparse) {
+      std::vector<float> heights(cells);
+      std::vector<std::uint8_t> flags(cells);
+      std::memcpy(heights.data(), body, cells * sizeof(float));
+      std::memcpy(flags.data(), body + cells * sizeof(float), cells);
+      return TerrainModel(origin, cell, firstE, firstN, cols, rows, heights, flags);
     }
+    std::vector<TerrainCell> measured(cells);
+    for (std::size_t n = 0; n < cells; ++n) {
+      measured[n] = {get<std::uint32_t>(body + 4 * n), get<std::uint32_t>(body + 4 * (cells + n)),
+                     get<double>(body + 8 * (cells + n))};
+    }
+    return TerrainModel(origin, cell, firstE, firstN, cols, rows, std::move(measured));
+  } catch (const Error& ex) {
+    r.fail(name + ": " + ex.what());
   }
+}
+
+} // namespace
+
+VoxelMap loadMap(const std::filesystem::path& path) {
+  Reader r(path);
+  VoxelMap map;
+  const auto header = readHeader(r, map.frame);
+  const Entries entries = readTable(r, header);
+  std::vector<unsigned char> meta;
+  readArray(r, section(r, entries, kMeta), meta);
+  map.provenance = decodeMeta(meta, r);
+  readLayers(r, entries, map);
+  map.terrain = readTerrain(r, entries);
   return map;
 }
 

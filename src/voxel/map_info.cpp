@@ -29,9 +29,9 @@ struct TerrainHeights {
   double min = 0.0, max = 0.0;
 };
 TerrainHeights terrainHeights(const TerrainModel& t) {
-  const auto [mn, mx] = std::minmax_element(t.heights().begin(), t.heights().end());
+  const auto range = t.heightRange();
   const double h0 = t.frame().originGeodetic().heightM;
-  return {h0 + *mn, h0 + *mx};
+  return {h0 + range[0], h0 + range[1]};
 }
 
 void index3(JsonWriter& j, const VoxelIndex& v) { j.beginArray().value(v.i).value(v.j).value(v.k).endArray(); }
@@ -78,7 +78,7 @@ std::string mapInfoText(const VoxelMap& map, const std::string& fileName, std::u
   } else {
     const auto b = t.boundsLatLon();
     const auto h = terrainHeights(t);
-    const std::size_t cells = t.heights().size();
+    const std::uint64_t cells = t.cellCount();
     out << "terrain:    " << t.columns() << " x " << t.rows() << " cells of " << formatFixed(t.cellSizeM(), 2) << " m, "
         << t.measuredCount() << " measured, " << cells - t.measuredCount() << " filled; lat " << formatFixed(b[0], 7)
         << " .. " << formatFixed(b[2], 7) << ", lon " << formatFixed(b[1], 7) << " .. " << formatFixed(b[3], 7)
@@ -188,7 +188,7 @@ std::string mapInfoJson(const VoxelMap& map, const std::string& fileName, std::u
     j.key("rows").value(static_cast<unsigned long long>(t.rows()));
     j.key("first_cell_en").beginArray().value(t.firstCellEast()).value(t.firstCellNorth()).endArray();
     j.key("measured_cells").value(static_cast<unsigned long long>(t.measuredCount()));
-    j.key("filled_cells").value(static_cast<unsigned long long>(t.heights().size() - t.measuredCount()));
+    j.key("filled_cells").value(static_cast<unsigned long long>(t.cellCount() - t.measuredCount()));
     j.key("bbox_lla").beginArray();
     for (const double v : b) {
       j.value(v, kDegDecimals);

@@ -5,6 +5,8 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <optional>
+#include <span>
 #include <string>
 
 namespace gnssray {
@@ -18,28 +20,6 @@ std::uint64_t cellKey(std::int32_t ce, std::int32_t cn) {
 }
 std::int32_t keyEast(std::uint64_t key) { return static_cast<std::int32_t>(static_cast<std::uint32_t>(key)); }
 std::int32_t keyNorth(std::uint64_t key) { return static_cast<std::int32_t>(static_cast<std::uint32_t>(key >> 32)); }
-
-// Nearest known cells along one line (a row or a column) of the grid, for every cell of it.
-// prev[n] / next[n]: position of the nearest known cell at or before / at or after n, -1 if none.
-void scanLine(const std::vector<std::uint8_t>& known, std::size_t start, std::size_t stride, std::size_t count,
-              std::vector<std::int64_t>& prev, std::vector<std::int64_t>& next) {
-  prev.assign(count, -1);
-  next.assign(count, -1);
-  std::int64_t last = -1;
-  for (std::size_t n = 0; n < count; ++n) {
-    if (known[start + n * stride]) {
-      last = static_cast<std::int64_t>(n);
-    }
-    prev[n] = last;
-  }
-  last = -1;
-  for (std::size_t n = count; n-- > 0;) {
-    if (known[start + n * stride]) {
-      last = static_cast<std::int64_t>(n);
-    }
-    next[n] = last;
-  }
-}
 
 // Estimates of one unknown cell from its line: two-sided linear interpolation (weight the
 // inverse of the span) and one-sided inverse-distance values.
@@ -64,80 +44,204 @@ void addLine(Estimate& e, double valuePrev, double valueNext, std::int64_t dPrev
   }
 }
 
-// One filling pass: every unknown cell with a known cell in its row or column gets a value.
-// Values computed in this pass are not used within it, so the result is symmetric.
-void fillPass(std::vector<double>& value, std::vector<std::uint8_t>& known, std::size_t cols, std::size_t rows) {
-  std::vector<Estimate> est(cols * rows);
-  std::vector<std::int64_t> prev, next;
-  for (std::size_t r = 0; r < rows; ++r) {
-    scanLine(known, r * cols, 1, cols, prev, next);
-    for (std::size_t c = 0; c < cols; ++c) {
-      const std::size_t n = r * cols + c;
-      if (known[n]) {
-        continue;
-      }
-      const auto ci = static_cast<std::int64_t>(c);
-      addLine(est[n], prev[c] >= 0 ? value[r * cols + static_cast<std::size_t>(prev[c])] : 0.0,
-              next[c] >= 0 ? value[r * cols + static_cast<std::size_t>(next[c])] : 0.0, ci - prev[c], next[c] - ci,
-              prev[c] >= 0, next[c] >= 0);
-    }
+double finish(const Estimate& e) {
+  if (e.twoW > 0.0F) {
+    return static_cast<double>(e.twoWv) / e.twoW;
   }
-  for (std::size_t c = 0; c < cols; ++c) {
-    scanLine(known, c, cols, rows, prev, next);
-    for (std::size_t r = 0; r < rows; ++r) {
-      const std::size_t n = r * cols + c;
-      if (known[n]) {
-        continue;
-      }
-      const auto ri = static_cast<std::int64_t>(r);
-      addLine(est[n], prev[r] >= 0 ? value[static_cast<std::size_t>(prev[r]) * cols + c] : 0.0,
-              next[r] >= 0 ? value[static_cast<std::size_t>(next[r]) * cols + c] : 0.0, ri - prev[r], next[r] - ri,
-              prev[r] >= 0, next[r] >= 0);
-    }
+  return e.oneW > 0.0F ? static_cast<double>(e.oneWv) / e.oneW : 0.0;
+}
+
+// Nearest entries of a sorted list strictly before and after x (x itself not in the list).
+struct Around {
+  bool hasPrev = false, hasNext = false;
+  std::uint32_t prev = 0, next = 0;
+};
+Around around(std::span<const std::uint32_t> sorted, std::uint32_t x) {
+  Around a;
+  const auto it = std::lower_bound(sorted.begin(), sorted.end(), x);
+  if (it != sorted.begin()) {
+    a.hasPrev = true;
+    a.prev = *(it - 1);
   }
-  std::vector<std::uint8_t> newly(cols * rows, 0);
-  for (std::size_t n = 0; n < est.size(); ++n) {
-    if (known[n]) {
-      continue;
-    }
-    if (est[n].twoW > 0.0F) {
-      value[n] = static_cast<double>(est[n].twoWv) / est[n].twoW;
-      newly[n] = 1;
-    } else if (est[n].oneW > 0.0F) {
-      value[n] = static_cast<double>(est[n].oneWv) / est[n].oneW;
-      newly[n] = 1;
-    }
+  const auto after = (it != sorted.end() && *it == x) ? it + 1 : it;
+  if (after != sorted.end()) {
+    a.hasNext = true;
+    a.next = *after;
   }
-  for (std::size_t n = 0; n < newly.size(); ++n) {
-    known[n] |= newly[n];
+  return a;
+}
+
+// Position of x in a sorted list, or nullopt.
+std::optional<std::size_t> indexOf(std::span<const std::uint32_t> sorted, std::uint32_t x) {
+  const auto it = std::lower_bound(sorted.begin(), sorted.end(), x);
+  if (it == sorted.end() || *it != x) {
+    return std::nullopt;
   }
+  return static_cast<std::size_t>(it - sorted.begin());
 }
 
 } // namespace
 
 TerrainModel::TerrainModel(const Geodetic& origin, double cellSizeM, std::int32_t firstCellEast,
                            std::int32_t firstCellNorth, std::uint32_t columns, std::uint32_t rows,
-                           std::vector<float> heightsM, std::vector<std::uint8_t> measured)
+                           std::vector<TerrainCell> measured)
     : m_frame(origin), m_cellSizeM(cellSizeM), m_firstCellEast(firstCellEast), m_firstCellNorth(firstCellNorth),
-      m_columns(columns), m_rows(rows), m_heights(std::move(heightsM)), m_measured(std::move(measured)) {
-  const auto cells = static_cast<std::uint64_t>(columns) * rows;
+      m_columns(columns), m_rows(rows) {
   if (!(cellSizeM > 0.0) || !std::isfinite(cellSizeM)) {
     throw Error("terrain: cell size " + std::to_string(cellSizeM) + " m is not a positive number");
   }
-  if (m_heights.size() != cells || m_measured.size() != cells) {
-    throw Error("terrain: " + std::to_string(columns) + " x " + std::to_string(rows) + " grid with " +
-                std::to_string(m_heights.size()) + " heights and " + std::to_string(m_measured.size()) + " flags");
-  }
-  for (std::size_t n = 0; n < m_heights.size(); ++n) {
-    if (!std::isfinite(m_heights[n])) {
-      throw Error("terrain: height of cell " + std::to_string(n) + " is not finite");
+  const auto rowMajor = [](const TerrainCell& a, const TerrainCell& b) {
+    return a.row != b.row ? a.row < b.row : a.column < b.column;
+  };
+  std::sort(measured.begin(), measured.end(), rowMajor);
+  m_cellColumns.reserve(measured.size());
+  m_values.reserve(measured.size());
+  for (std::size_t n = 0; n < measured.size(); ++n) {
+    const auto& c = measured[n];
+    if (c.column >= columns || c.row >= rows) {
+      throw Error("terrain: cell (" + std::to_string(c.column) + ", " + std::to_string(c.row) + ") lies outside the " +
+                  std::to_string(columns) + " x " + std::to_string(rows) + " extent");
     }
-    if (m_measured[n] > 1) {
-      throw Error("terrain: flag of cell " + std::to_string(n) + " is " + std::to_string(m_measured[n]) +
+    if (n > 0 && !rowMajor(measured[n - 1], c)) {
+      throw Error("terrain: cell (" + std::to_string(c.column) + ", " + std::to_string(c.row) + ") is given twice");
+    }
+    if (!std::isfinite(c.heightM)) {
+      throw Error("terrain: height of cell (" + std::to_string(c.column) + ", " + std::to_string(c.row) +
+                  ") is not finite");
+    }
+    if (m_rowIds.empty() || m_rowIds.back() != c.row) {
+      m_rowIds.push_back(c.row);
+      m_rowStart.push_back(static_cast<std::uint32_t>(n));
+    }
+    m_cellColumns.push_back(c.column);
+    m_values.push_back(c.heightM);
+  }
+  m_rowStart.push_back(static_cast<std::uint32_t>(measured.size()));
+  std::sort(measured.begin(), measured.end(), [](const TerrainCell& a, const TerrainCell& b) {
+    return a.column != b.column ? a.column < b.column : a.row < b.row;
+  });
+  m_cellRows.reserve(measured.size());
+  for (std::size_t n = 0; n < measured.size(); ++n) {
+    if (m_columnIds.empty() || m_columnIds.back() != measured[n].column) {
+      m_columnIds.push_back(measured[n].column);
+      m_columnStart.push_back(static_cast<std::uint32_t>(n));
+    }
+    m_cellRows.push_back(measured[n].row);
+  }
+  m_columnStart.push_back(static_cast<std::uint32_t>(measured.size()));
+}
+
+namespace {
+std::vector<TerrainCell> cellsOfGrid(std::uint32_t columns, std::uint32_t rows, const std::vector<float>& heightsM,
+                                     const std::vector<std::uint8_t>& measured) {
+  const auto cells = static_cast<std::uint64_t>(columns) * rows;
+  if (heightsM.size() != cells || measured.size() != cells) {
+    throw Error("terrain: " + std::to_string(columns) + " x " + std::to_string(rows) + " grid with " +
+                std::to_string(heightsM.size()) + " heights and " + std::to_string(measured.size()) + " flags");
+  }
+  std::vector<TerrainCell> out;
+  for (std::size_t n = 0; n < measured.size(); ++n) {
+    if (measured[n] > 1) {
+      throw Error("terrain: flag of cell " + std::to_string(n) + " is " + std::to_string(measured[n]) +
                   ", expected 0 or 1");
     }
-    m_measuredCount += m_measured[n];
+    if (measured[n]) {
+      out.push_back({static_cast<std::uint32_t>(n % columns), static_cast<std::uint32_t>(n / columns), heightsM[n]});
+    }
   }
+  return out;
+}
+} // namespace
+
+TerrainModel::TerrainModel(const Geodetic& origin, double cellSizeM, std::int32_t firstCellEast,
+                           std::int32_t firstCellNorth, std::uint32_t columns, std::uint32_t rows,
+                           const std::vector<float>& heightsM, const std::vector<std::uint8_t>& measured)
+    : TerrainModel(origin, cellSizeM, firstCellEast, firstCellNorth, columns, rows,
+                   cellsOfGrid(columns, rows, heightsM, measured)) {}
+
+std::optional<std::size_t> TerrainModel::find(std::uint32_t column, std::uint32_t row) const {
+  const auto r = indexOf(m_rowIds, row);
+  if (!r) {
+    return std::nullopt;
+  }
+  const std::span<const std::uint32_t> cols(m_cellColumns.data() + m_rowStart[*r], m_rowStart[*r + 1] - m_rowStart[*r]);
+  const auto c = indexOf(cols, column);
+  return c ? std::optional<std::size_t>(m_rowStart[*r] + *c) : std::nullopt;
+}
+
+// The first pass of the fill at an unmeasured cell: the nearest measured cells of its row
+// (when the row holds any) and of its column (likewise), row first.
+double TerrainModel::firstPass(std::uint32_t column, std::uint32_t row, bool rowMeasured, bool columnMeasured) const {
+  Estimate e;
+  if (rowMeasured) {
+    const std::size_t r = *indexOf(m_rowIds, row);
+    const std::span<const std::uint32_t> cols(m_cellColumns.data() + m_rowStart[r], m_rowStart[r + 1] - m_rowStart[r]);
+    const Around a = around(cols, column);
+    addLine(e, a.hasPrev ? m_values[*find(a.prev, row)] : 0.0, a.hasNext ? m_values[*find(a.next, row)] : 0.0,
+            std::int64_t{column} - a.prev, std::int64_t{a.next} - column, a.hasPrev, a.hasNext);
+  }
+  if (columnMeasured) {
+    const std::size_t c = *indexOf(m_columnIds, column);
+    const std::span<const std::uint32_t> rows(m_cellRows.data() + m_columnStart[c],
+                                              m_columnStart[c + 1] - m_columnStart[c]);
+    const Around a = around(rows, row);
+    addLine(e, a.hasPrev ? m_values[*find(column, a.prev)] : 0.0, a.hasNext ? m_values[*find(column, a.next)] : 0.0,
+            std::int64_t{row} - a.prev, std::int64_t{a.next} - row, a.hasPrev, a.hasNext);
+  }
+  return finish(e);
+}
+
+// A cell's value in double precision. Cells whose row or column holds a measured cell are
+// filled by the first pass; the others by a second pass along their row (whose nearest cells
+// with a measured column were filled by the first pass) and their column (likewise).
+double TerrainModel::value(std::uint32_t column, std::uint32_t row) const {
+  if (const auto n = find(column, row)) {
+    return m_values[*n];
+  }
+  const bool rowMeasured = indexOf(m_rowIds, row).has_value();
+  const bool columnMeasured = indexOf(m_columnIds, column).has_value();
+  if (rowMeasured || columnMeasured) {
+    return firstPass(column, row, rowMeasured, columnMeasured);
+  }
+  Estimate e;
+  const Around c = around(m_columnIds, column);
+  addLine(e, c.hasPrev ? firstPass(c.prev, row, false, true) : 0.0, c.hasNext ? firstPass(c.next, row, false, true) : 0.0,
+          std::int64_t{column} - c.prev, std::int64_t{c.next} - column, c.hasPrev, c.hasNext);
+  const Around r = around(m_rowIds, row);
+  addLine(e, r.hasPrev ? firstPass(column, r.prev, true, false) : 0.0, r.hasNext ? firstPass(column, r.next, true, false) : 0.0,
+          std::int64_t{row} - r.prev, std::int64_t{r.next} - row, r.hasPrev, r.hasNext);
+  return finish(e);
+}
+
+float TerrainModel::cellHeight(std::uint32_t column, std::uint32_t row) const {
+  return static_cast<float>(value(column, row));
+}
+
+bool TerrainModel::cellMeasured(std::uint32_t column, std::uint32_t row) const { return find(column, row).has_value(); }
+
+std::vector<TerrainCell> TerrainModel::measuredCells() const {
+  std::vector<TerrainCell> out;
+  out.reserve(m_values.size());
+  for (std::size_t r = 0; r < m_rowIds.size(); ++r) {
+    for (std::uint32_t n = m_rowStart[r]; n < m_rowStart[r + 1]; ++n) {
+      out.push_back({m_cellColumns[n], m_rowIds[r], m_values[n]});
+    }
+  }
+  return out;
+}
+
+std::array<float, 2> TerrainModel::heightRange() const {
+  if (empty()) {
+    return {0.0F, 0.0F};
+  }
+  const auto [mn, mx] = std::minmax_element(m_values.begin(), m_values.end());
+  return {static_cast<float>(*mn), static_cast<float>(*mx)};
+}
+
+std::size_t TerrainModel::memoryBytes() const {
+  const std::size_t u32 = m_rowIds.size() + m_rowStart.size() + m_cellColumns.size() + m_columnIds.size() +
+                          m_columnStart.size() + m_cellRows.size();
+  return u32 * sizeof(std::uint32_t) + m_values.size() * sizeof(double);
 }
 
 Eigen::Vector2d TerrainModel::footEnu(double latDeg, double lonDeg) const {
@@ -175,16 +279,14 @@ std::optional<TerrainSample> TerrainModel::heightAtEnu(double eastM, double nort
   double fx = 0.0, fy = 0.0;
   axis(gx, m_columns, x0, fx);
   axis(gy, m_rows, y0, fy);
-  const auto at = [&](std::uint32_t x, std::uint32_t y) {
-    return static_cast<double>(m_heights[static_cast<std::size_t>(y) * m_columns + x]);
-  };
+  const auto at = [&](std::uint32_t x, std::uint32_t y) { return static_cast<double>(cellHeight(x, y)); };
   const std::uint32_t x1 = std::min(x0 + 1, m_columns - 1);
   const std::uint32_t y1 = std::min(y0 + 1, m_rows - 1);
   const double h =
       (1 - fy) * ((1 - fx) * at(x0, y0) + fx * at(x1, y0)) + fy * ((1 - fx) * at(x0, y1) + fx * at(x1, y1));
   TerrainSample s;
   s.heightM = m_frame.originGeodetic().heightM + h;
-  s.measured = m_measured[static_cast<std::size_t>(cy) * m_columns + cx] != 0;
+  s.measured = cellMeasured(cx, cy);
   return s;
 }
 
@@ -328,7 +430,7 @@ std::size_t TerrainBuilder::distinctCells() {
   return m_keys.size();
 }
 
-TerrainModel TerrainBuilder::build(std::uint64_t maxCells) {
+TerrainModel TerrainBuilder::build() {
   flush();
   if (m_keys.empty()) {
     return {};
@@ -343,38 +445,21 @@ TerrainModel TerrainBuilder::build(std::uint64_t maxCells) {
   }
   const auto cols = static_cast<std::uint64_t>(std::int64_t{maxE} - minE + 1);
   const auto rows = static_cast<std::uint64_t>(std::int64_t{maxN} - minN + 1);
-  if (cols * rows > maxCells || cols > 0xffffffffU || rows > 0xffffffffU) {
+  if (cols > 0xffffffffU || rows > 0xffffffffU) {
     throw ProcessingError("terrain: the ground points span " + std::to_string(cols) + " x " + std::to_string(rows) +
-                          " cells of " + std::to_string(m_cellSizeM) + " m, more than " + std::to_string(maxCells) +
-                          "; use a coarser terrain resolution");
+                          " cells of " + std::to_string(m_cellSizeM) + " m, more than 2^32 - 1 along an axis");
   }
-  const std::size_t cells = static_cast<std::size_t>(cols * rows);
-  std::vector<double> value(cells, 0.0);
-  std::vector<std::uint8_t> known(cells, 0);
+  std::vector<TerrainCell> cells(m_keys.size());
   for (std::size_t n = 0; n < m_keys.size(); ++n) {
-    const auto c = static_cast<std::size_t>(keyEast(m_keys[n]) - minE);
-    const auto r = static_cast<std::size_t>(keyNorth(m_keys[n]) - minN);
-    value[r * cols + c] = static_cast<double>(m_sums[n]) / kFixedPerM / m_counts[n];
-    known[r * cols + c] = 1;
+    cells[n] = {static_cast<std::uint32_t>(keyEast(m_keys[n]) - minE),
+                static_cast<std::uint32_t>(keyNorth(m_keys[n]) - minN),
+                static_cast<double>(m_sums[n]) / kFixedPerM / m_counts[n]};
   }
-  std::vector<std::uint8_t> measured = known;
   m_keys = {};
   m_sums = {};
   m_counts = {};
-  // After the first pass every row holding a measured cell is complete, so every column meets a
-  // known cell and the second pass completes the grid.
-  for (int pass = 0; pass < 2; ++pass) {
-    if (std::find(known.begin(), known.end(), 0) == known.end()) {
-      break;
-    }
-    fillPass(value, known, static_cast<std::size_t>(cols), static_cast<std::size_t>(rows));
-  }
-  std::vector<float> heights(cells);
-  for (std::size_t n = 0; n < cells; ++n) {
-    heights[n] = static_cast<float>(value[n]);
-  }
   return TerrainModel(m_frame.originGeodetic(), m_cellSizeM, minE, minN, static_cast<std::uint32_t>(cols),
-                      static_cast<std::uint32_t>(rows), std::move(heights), std::move(measured));
+                      static_cast<std::uint32_t>(rows), std::move(cells));
 }
 
 } // namespace gnssray

@@ -69,9 +69,9 @@ std::optional<GeodeticBox> VoxelMap::geodeticBounds() const {
     out.maxLatDeg = std::max(out.maxLatDeg, b[2]);
     out.maxLonDeg = std::max(out.maxLonDeg, b[3]);
     const double h0 = terrain.frame().originGeodetic().heightM;
-    const auto [mn, mx] = std::minmax_element(terrain.heights().begin(), terrain.heights().end());
-    out.minHeightM = std::min(out.minHeightM, h0 + *mn);
-    out.maxHeightM = std::max(out.maxHeightM, h0 + *mx);
+    const auto range = terrain.heightRange();
+    out.minHeightM = std::min(out.minHeightM, h0 + range[0]);
+    out.maxHeightM = std::max(out.maxHeightM, h0 + range[1]);
     any = true;
   }
   if (!any) {

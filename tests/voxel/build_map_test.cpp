@@ -212,7 +212,12 @@ TEST(BuildMap, ResultDoesNotDependOnThreadsOrChunks) {
     }
     const auto& ta = runs[0].map.terrain;
     const auto& tb = runs[n].map.terrain;
-    EXPECT_TRUE(std::equal(ta.heights().begin(), ta.heights().end(), tb.heights().begin(), tb.heights().end()));
+    ASSERT_EQ(ta.cellCount(), tb.cellCount());
+    for (std::uint32_t r = 0; r < ta.rows(); ++r) {
+      for (std::uint32_t c = 0; c < ta.columns(); ++c) {
+        EXPECT_EQ(ta.cellHeight(c, r), tb.cellHeight(c, r));
+      }
+    }
     EXPECT_EQ(runs[0].summary.pointsPerClass, runs[n].summary.pointsPerClass);
   }
 }

@@ -112,8 +112,12 @@ TEST(MapFile, RoundTripIsBitIdentical) {
   EXPECT_EQ(t.firstCellEast(), -5);
   EXPECT_EQ(t.firstCellNorth(), -3);
   EXPECT_EQ(t.cellSizeM(), 1.5);
-  EXPECT_TRUE(std::equal(t.heights().begin(), t.heights().end(), m.terrain.heights().begin()));
-  EXPECT_TRUE(std::equal(t.measuredFlags().begin(), t.measuredFlags().end(), m.terrain.measuredFlags().begin()));
+  for (std::uint32_t row = 0; row < t.rows(); ++row) {
+    for (std::uint32_t c = 0; c < t.columns(); ++c) {
+      EXPECT_EQ(t.cellHeight(c, row), m.terrain.cellHeight(c, row));
+      EXPECT_EQ(t.cellMeasured(c, row), m.terrain.cellMeasured(c, row));
+    }
+  }
   EXPECT_EQ(t.frame().originGeodetic().latDeg, m.terrain.frame().originGeodetic().latDeg);
   const auto& p = r.provenance;
   EXPECT_EQ(p.gnssrayVersion, "0.1.0");

@@ -47,6 +47,7 @@ inline MapSource vectorSource(std::string name, std::vector<LidarPoint> points,
     *next += n;
     return n;
   };
+  s.rewind = [next]() { *next = 0; };
   s.makeTransform = [toEcef]() -> PointTransform {
     return [toEcef](std::span<const LidarPoint> in, std::span<Eigen::Vector3d> out, std::uint64_t) {
       for (std::size_t n = 0; n < in.size(); ++n) {

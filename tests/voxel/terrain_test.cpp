@@ -92,9 +92,9 @@ TEST(Terrain, PlaneWithHolesIsReproduced) {
   for (int r = 0; r < 30; ++r) {
     for (int c = 0; c < 40; ++c) {
       const std::size_t n = static_cast<std::size_t>(r) * 40 + static_cast<std::size_t>(c);
-      EXPECT_EQ(t.measuredFlags()[n], hole(c, r) ? 0 : 1);
+      EXPECT_EQ(t.cellMeasured(c, r), !hole(c, r)) << n;
       if (!(r >= 25 && c >= 35)) {
-        EXPECT_NEAR(t.heights()[n], plane(-20 + c + 0.5, -10 + r + 0.5), 1e-4) << c << "," << r;
+        EXPECT_NEAR(t.cellHeight(c, r), plane(-20 + c + 0.5, -10 + r + 0.5), 1e-4) << c << "," << r;
       }
     }
   }
@@ -122,7 +122,7 @@ TEST(Terrain, SteepSlopeAndOneSidedEdges) {
   const TerrainModel t = buildSurface(slope, 0, 0, 40, 40, cell, notch, 3);
   for (int r = 0; r < 40; ++r) {
     for (int c = 0; c < 40; ++c) {
-      const float h = t.heights()[static_cast<std::size_t>(r) * 40 + static_cast<std::size_t>(c)];
+      const float h = t.cellHeight(c, r);
       const double truth = slope((c + 0.5) * cell, 0.0);
       if (!notch(c, r)) {
         EXPECT_NEAR(h, truth, 1e-4);
@@ -147,7 +147,7 @@ TEST(Terrain, CurvedSurfaceInHoleWithinInterpolationBound) {
   for (int r = 10; r < 19; ++r) {
     for (int c = 10; c < 19; ++c) {
       const double truth = bowl(-15 + c + 0.5, -15 + r + 0.5);
-      EXPECT_NEAR(t.heights()[static_cast<std::size_t>(r) * 30 + static_cast<std::size_t>(c)], truth, bound);
+      EXPECT_NEAR(t.cellHeight(c, r), truth, bound);
     }
   }
 }
@@ -193,10 +193,10 @@ TEST(Terrain, RandomPointsGiveCellMeans) {
   }
   a.merge(std::move(b));
   const TerrainModel t = a.build();
-  ASSERT_EQ(t.heights().size(), 25U);
+  ASSERT_EQ(t.cellCount(), 25U);
   for (std::size_t c = 0; c < 25; ++c) {
     // Fixed-point sums at 0.1 mm: each point rounds by at most 0.05 mm.
-    EXPECT_NEAR(t.heights()[c], sum[c] / count[c], 1e-4) << c;
+    EXPECT_NEAR(t.cellHeight(c % 5, c / 5), sum[c] / count[c], 1e-4) << c;
   }
 }
 
@@ -207,6 +207,92 @@ TEST(Terrain, RejectsInconsistentArrays) {
   EXPECT_THROW(TerrainModel(kOrigin, 0.0, 0, 0, 1, 1, {0}, {1}), Error);
   TerrainBuilder b(EnuFrame(kOrigin), 1.0);
   b.add({kOrigin.latDeg, kOrigin.lonDeg, kOrigin.heightM});
-  b.add({kOrigin.latDeg + 5.0, kOrigin.lonDeg, kOrigin.heightM}); // 550 km north
-  EXPECT_THROW(b.build(100'000), ProcessingError);
+  b.add({kOrigin.latDeg + 5.0, kOrigin.lonDeg, kOrigin.heightM + 7.0}); // 550 km north
+  // Sparse storage: two measured cells, whatever the 550 km extent between them.
+  const TerrainModel far = b.build();
+  EXPECT_EQ(far.measuredCount(), 2U);
+  EXPECT_GT(far.cellCount(), 500'000U);
+  EXPECT_LT(far.memoryBytes(), 200U);
+  const auto s = far.heightAt(kOrigin.latDeg + 5.0, kOrigin.lonDeg);
+  ASSERT_TRUE(s);
+  EXPECT_TRUE(s->measured);
+  EXPECT_NEAR(s->heightM, kOrigin.heightM + 7.0, 1e-3);
+}
+
+// The dense two-pass fill the sparse model must reproduce bit for bit: every unknown cell gets
+// row then column estimates (two-sided linear, else one-sided inverse distance) from the known
+// cells of the previous pass, all in the same float/double arithmetic.
+std::vector<float> denseFill(const std::vector<double>& measured, const std::vector<bool>& known0, int cols, int rows) {
+  std::vector<double> value = measured;
+  std::vector<bool> known = known0;
+  for (int pass = 0; pass < 2; ++pass) {
+    std::vector<double> next = value;
+    std::vector<bool> nextKnown = known;
+    for (int r = 0; r < rows; ++r) {
+      for (int c = 0; c < cols; ++c) {
+        if (known[r * cols + c]) {
+          continue;
+        }
+        float twoWv = 0, twoW = 0, oneWv = 0, oneW = 0;
+        const auto line = [&](int pos, int count, auto at) {
+          int p = pos - 1, q = pos + 1;
+          while (p >= 0 && !known[at(p)]) --p;
+          while (q < count && !known[at(q)]) ++q;
+          const bool hp = p >= 0, hn = q < count;
+          if (hp && hn) {
+            const double span = q - p;
+            const double v = (value[at(p)] * (q - pos) + value[at(q)] * (pos - p)) / span;
+            twoWv += static_cast<float>(v / span);
+            twoW += static_cast<float>(1.0 / span);
+          } else if (hp) {
+            oneWv += static_cast<float>(value[at(p)] / (pos - p));
+            oneW += static_cast<float>(1.0 / (pos - p));
+          } else if (hn) {
+            oneWv += static_cast<float>(value[at(q)] / (q - pos));
+            oneW += static_cast<float>(1.0 / (q - pos));
+          }
+        };
+        line(c, cols, [&](int x) { return r * cols + x; });
+        line(r, rows, [&](int y) { return y * cols + c; });
+        if (twoW > 0) {
+          next[r * cols + c] = static_cast<double>(twoWv) / twoW, nextKnown[r * cols + c] = true;
+        } else if (oneW > 0) {
+          next[r * cols + c] = static_cast<double>(oneWv) / oneW, nextKnown[r * cols + c] = true;
+        }
+      }
+    }
+    value = next;
+    known = nextKnown;
+  }
+  return {value.begin(), value.end()};
+}
+
+TEST(Terrain, SparseFillEqualsDenseTwoPassFill) {
+  // Scattered measured cells (8 %) over a 60 x 45 extent, random heights: most cells are filled,
+  // many in rows and columns without any measured cell (second pass). Exact equality: the
+  // sparse model must do the same arithmetic as the dense fill (numbers must not move).
+  const int cols = 60, rows = 45;
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  std::vector<double> value(cols * rows, 0.0);
+  std::vector<bool> known(cols * rows, false);
+  std::vector<TerrainCell> cells;
+  for (int r = 0; r < rows; ++r) {
+    for (int c = 0; c < cols; ++c) {
+      const bool corner = (r == 0 && c == 0) || (r == rows - 1 && c == cols - 1);
+      if (corner || (u(rng) < 0.08 && r % 7 != 3 && c % 9 != 4)) {
+        value[r * cols + c] = 100.0 * u(rng);
+        known[r * cols + c] = true;
+        cells.push_back({static_cast<std::uint32_t>(c), static_cast<std::uint32_t>(r), value[r * cols + c]});
+      }
+    }
+  }
+  const auto truth = denseFill(value, known, cols, rows);
+  const TerrainModel t(kOrigin, 1.0, -30, -20, cols, rows, cells);
+  for (int r = 0; r < rows; ++r) {
+    for (int c = 0; c < cols; ++c) {
+      ASSERT_EQ(t.cellHeight(c, r), truth[r * cols + c]) << c << "," << r;
+      ASSERT_EQ(t.cellMeasured(c, r), known[r * cols + c]);
+    }
+  }
 }

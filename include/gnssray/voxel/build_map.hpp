@@ -53,6 +53,9 @@ struct MapSource {
   std::function<std::size_t(std::span<LidarPoint> out)> read;
   /// Makes a transformation; called once per worker thread, each result used by one thread.
   std::function<PointTransform()> makeTransform;
+  /// Starts reading again from the first point; empty when the source cannot be re-read. Used
+  /// for a second pass when the first found outliers or a header whose bounds mislead.
+  std::function<void()> rewind;
 };
 
 /// Parameters of buildMap().
@@ -69,15 +72,32 @@ struct BuildOptions {
   /// snapped to a multiple of the voxel size on each axis.
   std::optional<Eigen::Vector3d> anchorEcef;
   ProgressFn progress; ///< points read so far / total from the headers (0 when unknown)
+  /// Outliers: points are grouped into clusters of cubes of this edge (m, local ENU frame at the
+  /// data) that touch (26 neighbours), so two clusters are at least this far apart. A cluster
+  /// other than the largest holding at most outlierMaxFraction of all points, and holding
+  /// points for a layer or the terrain, is an outlier cluster: reported, and left out of the
+  /// layers, the terrain and the anchor unless keepOutliers.
+  double outlierDistanceM = 50.0;
+  double outlierMaxFraction = 0.001; ///< of the points read (0 to 1)
+  bool keepOutliers = false;
 };
 
-/// Upper bound of the memory a build needs, from header point counts and bounds.
+/// Upper bound of the memory a build needs, from header point counts and bounds (or, once a pass
+/// has measured them, the points' own bounds).
 struct MemoryEstimate {
   std::uint64_t points = 0;       ///< sum of header point counts
   std::uint64_t boxCells = 0;     ///< voxels in the data's bounding box (0 when unknown)
   std::uint64_t voxelBound = 0;   ///< min(points, 2 layers x box cells), summed over threads
   std::uint64_t terrainCells = 0; ///< terrain cells in the bounding box (or points when unknown)
   std::uint64_t bytes = 0;        ///< total upper bound (bytes)
+};
+
+/// A cluster of points isolated from the rest (see BuildOptions::outlierDistanceM).
+struct OutlierCluster {
+  std::uint64_t points = 0;     ///< points of the cluster, ignored classes included
+  std::uint64_t keptPoints = 0; ///< of which would go to a layer or the terrain
+  Geodetic centre;              ///< mean position (WGS84, ellipsoidal height)
+  double distanceM = 0.0;       ///< from the centre of the largest cluster (m)
 };
 
 /// What a build did, for the voxelize summary.
@@ -98,6 +118,9 @@ struct BuildSummary {
   MemoryEstimate estimate;
   std::optional<std::uint64_t> availableBytes; ///< the budget checked against
   unsigned threads = 0;
+  std::vector<OutlierCluster> outliers; ///< isolated clusters found (left out unless kept)
+  std::uint64_t outlierPoints = 0;      ///< points left out as outliers (0 with keepOutliers)
+  unsigned passes = 1;                  ///< passes over the points (2 after outliers or a bad header)
   std::vector<std::string> warnings;
 };
 

@@ -14,6 +14,12 @@
 // reproduces a plane exactly inside holes; cells with measured cells on one side only take
 // those neighbours' values, weighted by inverse distance. Queries interpolate bilinearly
 // between cell centres.
+//
+// Storage is sparse: only the measured cells are held (row-major, with a column-major index),
+// and a filled cell's value is computed when asked for, from the nearest measured cells of its
+// row and column, in the same arithmetic as a dense two-pass fill would use. Memory therefore
+// follows the surveyed area (about 16 bytes per measured cell plus 8 per occupied row and
+// column), not the extent: one stray ground point 30 km away adds one cell, not a 30 km grid.
 
 #include "gnssray/geodesy/geodesy.hpp"
 
@@ -33,7 +39,14 @@ struct TerrainSample {
   bool measured = false; ///< the cell holding the position had ground points (else it was filled)
 };
 
-/// An immutable ground-height grid.
+/// One measured terrain cell: its column and row inside the extent and its mean height.
+struct TerrainCell {
+  std::uint32_t column = 0; ///< 0-based, from the extent's first (westmost) column
+  std::uint32_t row = 0;    ///< 0-based, from the extent's first (southmost) row
+  double heightM = 0.0;     ///< mean ellipsoidal height minus the frame origin's height (m)
+};
+
+/// An immutable ground-height grid, stored sparsely (see above).
 class TerrainModel {
 public:
   TerrainModel() = default; ///< empty: every query returns nullopt
@@ -42,15 +55,21 @@ public:
   /// @param cellSizeM      cell edge (m), > 0
   /// @param firstCellEast  east cell index of the first column (cells of cellSizeM from the origin)
   /// @param firstCellNorth north cell index of the first row
-  /// @param columns, rows  grid size (cells); row-major storage, row 0 southmost
-  /// @param heightsM       per cell, ellipsoidal height minus origin.heightM (m)
-  /// @param measured       per cell, 1 when the cell had ground points, 0 when filled
-  /// Throws Error when the sizes disagree, a height is not finite or a flag is not 0 or 1.
+  /// @param columns, rows  extent (cells); row 0 southmost
+  /// @param measured       the measured cells, any order, each inside the extent, at most once
+  /// Throws Error when a cell lies outside the extent or twice, or a height is not finite.
   TerrainModel(const Geodetic& origin, double cellSizeM, std::int32_t firstCellEast, std::int32_t firstCellNorth,
-               std::uint32_t columns, std::uint32_t rows, std::vector<float> heightsM,
-               std::vector<std::uint8_t> measured);
+               std::uint32_t columns, std::uint32_t rows, std::vector<TerrainCell> measured);
 
-  bool empty() const { return m_heights.empty(); }
+  /// From a dense grid (row-major heightsM, ellipsoidal height minus origin.heightM in m, and
+  /// measured flags 1/0), as stored by map format 1: the filled cells' stored values are
+  /// dropped and recomputed. Throws Error when the sizes disagree, a measured height is not
+  /// finite or a flag is not 0 or 1.
+  TerrainModel(const Geodetic& origin, double cellSizeM, std::int32_t firstCellEast, std::int32_t firstCellNorth,
+               std::uint32_t columns, std::uint32_t rows, const std::vector<float>& heightsM,
+               const std::vector<std::uint8_t>& measured);
+
+  bool empty() const { return m_values.empty(); }
 
   /// Ground height at a latitude and longitude (degrees, WGS84); nullopt outside the extent.
   std::optional<TerrainSample> heightAt(double latDeg, double lonDeg) const;
@@ -66,25 +85,39 @@ public:
   std::int32_t firstCellNorth() const { return m_firstCellNorth; }
   std::uint32_t columns() const { return m_columns; }
   std::uint32_t rows() const { return m_rows; }
-  /// Per cell, ellipsoidal height minus frame().originGeodetic().heightM (m), row-major.
-  std::span<const float> heights() const { return m_heights; }
-  /// Per cell, 1 measured, 0 filled.
-  std::span<const std::uint8_t> measuredFlags() const { return m_measured; }
-  std::size_t measuredCount() const { return m_measuredCount; }
+  /// Cells in the extent, measured or filled (columns x rows).
+  std::uint64_t cellCount() const { return std::uint64_t{m_columns} * m_rows; }
+  /// Height of a cell of the extent, ellipsoidal height minus frame().originGeodetic().heightM
+  /// (m, single precision as queries use it): the measured mean or the fill.
+  float cellHeight(std::uint32_t column, std::uint32_t row) const;
+  bool cellMeasured(std::uint32_t column, std::uint32_t row) const;
+  /// The measured cells, row-major (row, then column, ascending).
+  std::vector<TerrainCell> measuredCells() const;
+  std::size_t measuredCount() const { return m_values.size(); }
+  /// Lowest and highest cell height (m, relative as cellHeight); fills lie between the measured
+  /// values they interpolate, so this is over the measured cells. {0, 0} when empty.
+  std::array<float, 2> heightRange() const;
   /// Latitude/longitude of the extent's corners: {minLat, minLon, maxLat, maxLon} (degrees).
   std::array<double, 4> boundsLatLon() const;
-  std::size_t memoryBytes() const { return m_heights.size() * (sizeof(float) + 1); }
+  std::size_t memoryBytes() const;
 
 private:
+  std::optional<std::size_t> find(std::uint32_t column, std::uint32_t row) const;
+  double value(std::uint32_t column, std::uint32_t row) const;
+  double firstPass(std::uint32_t column, std::uint32_t row, bool rowMeasured, bool columnMeasured) const;
+
   EnuFrame m_frame;
   double m_cellSizeM = 1.0;
   std::int32_t m_firstCellEast = 0;
   std::int32_t m_firstCellNorth = 0;
   std::uint32_t m_columns = 0;
   std::uint32_t m_rows = 0;
-  std::vector<float> m_heights;
-  std::vector<std::uint8_t> m_measured;
-  std::size_t m_measuredCount = 0;
+  // Row-major measured cells: rows holding any (ascending), where each starts in m_cellColumns
+  // (one more entry than rows), the cells' columns and their heights (m, double precision).
+  std::vector<std::uint32_t> m_rowIds, m_rowStart, m_cellColumns;
+  std::vector<double> m_values;
+  // The same cells column-major: columns holding any, where each starts, the cells' rows.
+  std::vector<std::uint32_t> m_columnIds, m_columnStart, m_cellRows;
 };
 
 /// Accumulates ground points into cell means, streaming: about 20 bytes per distinct cell plus
@@ -101,9 +134,10 @@ public:
   void add(const Geodetic& point);
   void merge(TerrainBuilder&& other);
   std::size_t distinctCells();
-  /// Fills the gaps and returns the model; the builder is left empty. Throws ProcessingError
-  /// when the extent would exceed maxCells cells.
-  TerrainModel build(std::uint64_t maxCells = std::uint64_t{1} << 31);
+  /// Returns the model of the cells' means; the builder is left empty. Throws ProcessingError
+  /// when the extent exceeds 2^32 - 1 cells along an axis.
+  TerrainModel build();
+
 
   /// Bytes per distinct cell while building (sorted key, sum and count, doubled during a merge).
   static constexpr std::size_t kBytesPerCell = 40;
