@@ -656,8 +656,8 @@ std::string headerMismatch(const MapSource& src, const std::vector<Eigen::Vector
   }
   const auto text = [](const std::array<Eigen::Vector3d, 2>& b) {
     return "east " + formatFixed(b[0].x(), 1) + " .. " + formatFixed(b[1].x(), 1) + ", north " +
-           formatFixed(b[0].y(), 1) + " .. " + formatFixed(b[1].y(), 1) + ", up " + formatFixed(b[0].z(), 1) +
-           " .. " + formatFixed(b[1].z(), 1) + " m";
+           formatFixed(b[0].y(), 1) + " .. " + formatFixed(b[1].y(), 1) + ", up " + formatFixed(b[0].z(), 1) + " .. " +
+           formatFixed(b[1].z(), 1) + " m";
   };
   return src.name + ": the header's bounds (" + text(h) + ") disagree with its points' (" + text(p) +
          ", local ENU frame at the map anchor); the memory estimate uses the points'";

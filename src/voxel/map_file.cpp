@@ -45,7 +45,7 @@ constexpr std::array<std::uint32_t, kLayerCount> kBricks{tag("BLDB"), tag("FOLB"
 constexpr std::array<std::uint32_t, kLayerCount> kCounts{tag("BLDC"), tag("FOLC")};
 constexpr std::uint32_t kTerrainDense = tag("TERR"); // format 1: every cell of the extent
 constexpr std::uint32_t kTerrain = tag("TERS");      // sparse: the measured cells only
-constexpr std::size_t kSparseCellBytes = 16;           // column u32, row u32, height f64
+constexpr std::size_t kSparseCellBytes = 16;         // column u32, row u32, height f64
 
 std::string tagName(std::uint32_t t) {
   std::string s(4, ' ');

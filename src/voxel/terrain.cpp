@@ -205,11 +205,13 @@ double TerrainModel::value(std::uint32_t column, std::uint32_t row) const {
   }
   Estimate e;
   const Around c = around(m_columnIds, column);
-  addLine(e, c.hasPrev ? firstPass(c.prev, row, false, true) : 0.0, c.hasNext ? firstPass(c.next, row, false, true) : 0.0,
-          std::int64_t{column} - c.prev, std::int64_t{c.next} - column, c.hasPrev, c.hasNext);
+  addLine(e, c.hasPrev ? firstPass(c.prev, row, false, true) : 0.0,
+          c.hasNext ? firstPass(c.next, row, false, true) : 0.0, std::int64_t{column} - c.prev,
+          std::int64_t{c.next} - column, c.hasPrev, c.hasNext);
   const Around r = around(m_rowIds, row);
-  addLine(e, r.hasPrev ? firstPass(column, r.prev, true, false) : 0.0, r.hasNext ? firstPass(column, r.next, true, false) : 0.0,
-          std::int64_t{row} - r.prev, std::int64_t{r.next} - row, r.hasPrev, r.hasNext);
+  addLine(e, r.hasPrev ? firstPass(column, r.prev, true, false) : 0.0,
+          r.hasNext ? firstPass(column, r.next, true, false) : 0.0, std::int64_t{row} - r.prev,
+          std::int64_t{r.next} - row, r.hasPrev, r.hasNext);
   return finish(e);
 }
 

@@ -136,8 +136,11 @@ TEST(Outliers, OneStrayPointDoesNotDecideTheJob) {
   s.points[s.moved].Y += 3'000'000;
   test::writeBytes(dir / "stray.las", test::buildLas(s.spec, s.points));
   const auto voxelize = [&](const std::string& name, std::vector<std::string> extra) {
-    std::vector<std::string> args{"voxelize", (dir / (name + ".las")).string(), "-o", (dir / (name + ".gvx")).string(),
-                                  "--crs", s.wkt, "--quiet", "--threads", "2"};
+    std::vector<std::string> args{"voxelize", (dir / (name + ".las")).string(),
+                                  "-o",       (dir / (name + ".gvx")).string(),
+                                  "--crs",    s.wkt,
+                                  "--quiet",  "--threads",
+                                  "2"};
     args.insert(args.end(), extra.begin(), extra.end());
     return runCli(args, dir, name + (extra.empty() ? "" : "-kept"));
   };
@@ -197,8 +200,8 @@ TEST(Outliers, UnderstatedHeaderWarnsAndTheEstimateFollowsThePoints) {
   }
   test::writeBytes(dir / "small.las", bytes);
   const CliRun r = runCli({"voxelize", (dir / "small.las").string(), "-o", (dir / "small.gvx").string(), "--crs", s.wkt,
-                        "--quiet", "--threads", "2"},
-                       dir, "small");
+                           "--quiet", "--threads", "2"},
+                          dir, "small");
   EXPECT_NE(r.err.find("header's bounds"), std::string::npos) << r.err;
   EXPECT_NE(r.err.find("disagree with its points'"), std::string::npos) << r.err;
   // Within 20 % of the child's measured peak, as the issue asks.

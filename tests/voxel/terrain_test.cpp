@@ -236,8 +236,10 @@ std::vector<float> denseFill(const std::vector<double>& measured, const std::vec
         float twoWv = 0, twoW = 0, oneWv = 0, oneW = 0;
         const auto line = [&](int pos, int count, auto at) {
           int p = pos - 1, q = pos + 1;
-          while (p >= 0 && !known[at(p)]) --p;
-          while (q < count && !known[at(q)]) ++q;
+          while (p >= 0 && !known[at(p)])
+            --p;
+          while (q < count && !known[at(q)])
+            ++q;
           const bool hp = p >= 0, hn = q < count;
           if (hp && hn) {
             const double span = q - p;

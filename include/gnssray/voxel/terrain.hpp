@@ -138,7 +138,6 @@ public:
   /// when the extent exceeds 2^32 - 1 cells along an axis.
   TerrainModel build();
 
-
   /// Bytes per distinct cell while building (sorted key, sum and count, doubled during a merge).
   static constexpr std::size_t kBytesPerCell = 40;
 
