@@ -43,7 +43,9 @@ constexpr std::uint32_t tag(const char (&s)[5]) {
 }
 constexpr std::uint32_t kMeta = tag("META");
 constexpr std::uint32_t kLayerTable = tag("LAYR");
-constexpr std::uint32_t kTerrain = tag("TERR");
+constexpr std::uint32_t kTerrainDense = tag("TERR"); // format 1: every cell of the extent
+constexpr std::uint32_t kTerrain = tag("TERS");      // sparse: the measured cells only
+constexpr std::size_t kSparseCellBytes = 16;         // column u32, row u32, height f64
 // Version 1: two fixed layers, building then foliage.
 constexpr std::array<std::uint32_t, 2> kV1Bricks{tag("BLDB"), tag("FOLB")};
 constexpr std::array<std::uint32_t, 2> kV1Counts{tag("BLDC"), tag("FOLC")};
@@ -131,11 +133,18 @@ std::string encodeTerrainHeader(const TerrainModel& t) {
   put<std::int32_t>(out, t.firstCellNorth());
   put<std::uint32_t>(out, t.columns());
   put<std::uint32_t>(out, t.rows());
+  put<std::uint64_t>(out, t.measuredCount());
   out.resize(kTerrainHeaderSize, '\0');
-  const auto h = t.heights();
-  out.append(reinterpret_cast<const char*>(h.data()), h.size_bytes());
-  const auto f = t.measuredFlags();
-  out.append(reinterpret_cast<const char*>(f.data()), f.size_bytes());
+  const auto cells = t.measuredCells();
+  for (const auto& c : cells) {
+    put<std::uint32_t>(out, c.column);
+  }
+  for (const auto& c : cells) {
+    put<std::uint32_t>(out, c.row);
+  }
+  for (const auto& c : cells) {
+    put<double>(out, c.heightM);
+  }
   return out;
 }
 
@@ -306,6 +315,8 @@ public:
     }
   }
 
+  bool has(std::uint32_t t) const { return m_entries.count(t) != 0; }
+
   const Entry& section(std::uint32_t t) const {
     const auto it = m_entries.find(t);
     if (it == m_entries.end()) {
@@ -469,12 +480,16 @@ std::vector<MapLayer> readLayersV2(const SectionTable& s) {
   return layers;
 }
 
+// The terrain section, sparse (TERS) or the dense TERR of format 1.
 TerrainModel readTerrain(const SectionTable& s) {
   Reader& r = s.reader();
+  const bool sparse = s.has(kTerrain);
+  const Entry& e = s.section(sparse || !s.has(kTerrainDense) ? kTerrain : kTerrainDense);
+  const std::string name = "section " + tagName(e.tag);
   std::vector<unsigned char> terr;
-  s.readArray(kTerrain, terr);
+  s.readArray(e.tag, terr);
   if (terr.size() < kTerrainHeaderSize) {
-    r.fail("section TERR: " + std::to_string(terr.size()) + " bytes, shorter than its 64-byte header");
+    r.fail(name + ": " + std::to_string(terr.size()) + " bytes, shorter than its 64-byte header");
   }
   const unsigned char* t = terr.data();
   const Geodetic origin{get<double>(t), get<double>(t + 8), get<double>(t + 16)};
@@ -483,23 +498,33 @@ TerrainModel readTerrain(const SectionTable& s) {
   const auto firstN = get<std::int32_t>(t + 36);
   const auto cols = get<std::uint32_t>(t + 40);
   const auto rows = get<std::uint32_t>(t + 44);
-  const std::uint64_t cells = std::uint64_t{cols} * rows;
-  if (terr.size() != kTerrainHeaderSize + cells * 5) {
-    r.fail("section TERR: " + std::to_string(terr.size()) + " bytes, expected " +
-           std::to_string(kTerrainHeaderSize + cells * 5) + " for " + std::to_string(cols) + " x " +
-           std::to_string(rows) + " cells");
+  const std::uint64_t cells = sparse ? get<std::uint64_t>(t + 48) : std::uint64_t{cols} * rows;
+  const std::uint64_t bytesPerCell = sparse ? kSparseCellBytes : 5;
+  if (cells > (terr.size() - kTerrainHeaderSize) / bytesPerCell ||
+      terr.size() != kTerrainHeaderSize + cells * bytesPerCell) {
+    r.fail(name + ": " + std::to_string(terr.size()) + " bytes, expected " + std::to_string(kTerrainHeaderSize) +
+           " + " + std::to_string(bytesPerCell) + " per cell for " + std::to_string(cells) + " cells");
   }
   if (cells == 0) {
     return {};
   }
-  std::vector<float> heights(cells);
-  std::vector<std::uint8_t> flags(cells);
-  std::memcpy(heights.data(), t + kTerrainHeaderSize, cells * sizeof(float));
-  std::memcpy(flags.data(), t + kTerrainHeaderSize + cells * sizeof(float), cells);
+  const unsigned char* body = t + kTerrainHeaderSize;
   try {
-    return TerrainModel(origin, cell, firstE, firstN, cols, rows, std::move(heights), std::move(flags));
-  } catch (const Error& e) {
-    r.fail(std::string("section TERR: ") + e.what());
+    if (!sparse) {
+      std::vector<float> heights(cells);
+      std::vector<std::uint8_t> flags(cells);
+      std::memcpy(heights.data(), body, cells * sizeof(float));
+      std::memcpy(flags.data(), body + cells * sizeof(float), cells);
+      return TerrainModel(origin, cell, firstE, firstN, cols, rows, heights, flags);
+    }
+    std::vector<TerrainCell> measured(cells);
+    for (std::size_t n = 0; n < cells; ++n) {
+      measured[n] = {get<std::uint32_t>(body + 4 * n), get<std::uint32_t>(body + 4 * (cells + n)),
+                     get<double>(body + 8 * (cells + n))};
+    }
+    return TerrainModel(origin, cell, firstE, firstN, cols, rows, std::move(measured));
+  } catch (const Error& ex) {
+    r.fail(name + ": " + ex.what());
   }
 }
 

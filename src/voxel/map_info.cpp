@@ -30,9 +30,9 @@ struct TerrainHeights {
   double min = 0.0, max = 0.0;
 };
 TerrainHeights terrainHeights(const TerrainModel& t) {
-  const auto [mn, mx] = std::minmax_element(t.heights().begin(), t.heights().end());
+  const auto range = t.heightRange();
   const double h0 = t.frame().originGeodetic().heightM;
-  return {h0 + *mn, h0 + *mx};
+  return {h0 + range[0], h0 + range[1]};
 }
 
 Json index3(const VoxelIndex& v) { return Json::array({v.i, v.j, v.k}); }
@@ -98,7 +98,7 @@ std::string mapInfoText(const VoxelMap& map, const std::string& fileName, std::u
   } else {
     const auto b = t.boundsLatLon();
     const auto h = terrainHeights(t);
-    const std::size_t cells = t.heights().size();
+    const std::uint64_t cells = t.cellCount();
     out << "terrain:    " << t.columns() << " x " << t.rows() << " cells of " << formatFixed(t.cellSizeM(), 2) << " m, "
         << t.measuredCount() << " measured, " << cells - t.measuredCount() << " filled; lat " << formatFixed(b[0], 7)
         << " .. " << formatFixed(b[2], 7) << ", lon " << formatFixed(b[1], 7) << " .. " << formatFixed(b[3], 7)
@@ -184,7 +184,7 @@ std::string mapInfoJson(const VoxelMap& map, const std::string& fileName, std::u
                     {"rows", static_cast<unsigned long long>(t.rows())},
                     {"first_cell_en", Json::array({t.firstCellEast(), t.firstCellNorth()})},
                     {"measured_cells", static_cast<unsigned long long>(t.measuredCount())},
-                    {"filled_cells", static_cast<unsigned long long>(t.heights().size() - t.measuredCount())},
+                    {"filled_cells", static_cast<unsigned long long>(t.cellCount() - t.measuredCount())},
                     {"bbox_lla", fixedArray({b[0], b[1], b[2], b[3]}, kDegDecimals)},
                     {"height_range_m", fixedArray({h.min, h.max}, kHeightDecimals)}};
   }

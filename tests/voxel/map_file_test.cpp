@@ -111,8 +111,12 @@ TEST(MapFile, RoundTripIsBitIdentical) {
   EXPECT_EQ(t.firstCellEast(), -5);
   EXPECT_EQ(t.firstCellNorth(), -3);
   EXPECT_EQ(t.cellSizeM(), 1.5);
-  EXPECT_TRUE(std::equal(t.heights().begin(), t.heights().end(), m.terrain.heights().begin()));
-  EXPECT_TRUE(std::equal(t.measuredFlags().begin(), t.measuredFlags().end(), m.terrain.measuredFlags().begin()));
+  for (std::uint32_t row = 0; row < t.rows(); ++row) {
+    for (std::uint32_t c = 0; c < t.columns(); ++c) {
+      EXPECT_EQ(t.cellHeight(c, row), m.terrain.cellHeight(c, row));
+      EXPECT_EQ(t.cellMeasured(c, row), m.terrain.cellMeasured(c, row));
+    }
+  }
   EXPECT_EQ(t.frame().originGeodetic().latDeg, m.terrain.frame().originGeodetic().latDeg);
   const auto& p = r.provenance;
   EXPECT_EQ(p.gnssrayVersion, "0.1.0");
@@ -130,7 +134,7 @@ TEST(MapFile, RoundTripIsBitIdentical) {
   // Sections are 64-byte aligned, as documented in docs/map-format.md.
   const std::string bytes = slurp(dir / "a.gvx");
   const auto count = readAt<std::uint32_t>(bytes, 24);
-  EXPECT_EQ(count, 7U); // META, LAYR, LB00, LC00, LB01, LC01, TERR
+  EXPECT_EQ(count, 7U); // META, LAYR, LB00, LC00, LB01, LC01, TERS
   EXPECT_EQ(readAt<std::uint32_t>(bytes, 8), kMapFormatVersion);
   for (std::uint32_t n = 0; n < count; ++n) {
     EXPECT_EQ(readAt<std::uint64_t>(bytes, 128 + 32 * n + 8) % 64, 0U);
@@ -442,7 +446,7 @@ TEST(MapFile, DamagedChannelSectionsGiveClearErrors) {
     EXPECT_NE(loadError(bad).find("section " + tag + " checksum"), std::string::npos) << tag;
   }
   EXPECT_EQ(tags, (std::set<std::string>{"META", "LAYR", "LB00", "LC00", "LB01", "LC01", "LB02", "LC02", "CH00", "CH01",
-                                         "CH02", "CH03", "TERR"}));
+                                         "CH02", "CH03", "TERS"}));
 }
 
 TEST(MapFile, ReadsFormatVersion1) {
