@@ -364,7 +364,8 @@ void validate(const std::vector<MapSource>& sources, const BuildOptions& opt) {
     throw ConfigurationError("terrain resolution " + formatFixed(opt.terrainCellM, 3) + " m is outside 0.1 to 100 m");
   }
   if (!(opt.outlierDistanceM >= 1.0 && opt.outlierDistanceM <= 100000.0)) {
-    throw ConfigurationError("outlier distance " + formatFixed(opt.outlierDistanceM, 3) + " m is outside 1 to 100000 m");
+    throw ConfigurationError("outlier distance " + formatFixed(opt.outlierDistanceM, 3) +
+                             " m is outside 1 to 100000 m");
   }
   if (!(opt.outlierMaxFraction >= 0.0 && opt.outlierMaxFraction <= 1.0)) {
     throw ConfigurationError("outlier fraction " + formatFixed(opt.outlierMaxFraction, 6) + " is outside 0 to 1");
