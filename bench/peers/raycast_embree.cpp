@@ -59,6 +59,17 @@ RTCRay makeRay(const PeerRay& r) {
   return ray;
 }
 
+// The nearest hit of a ray in a committed scene (geomID RTC_INVALID_GEOMETRY_ID when none).
+RTCRayHit intersectNearest(RTCScene scene, const PeerRay& r) {
+  RTCIntersectContext ctx;
+  rtcInitIntersectContext(&ctx);
+  RTCRayHit rh{};
+  rh.ray = makeRay(r);
+  rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
+  rtcIntersect1(scene, &ctx, &rh);
+  return rh;
+}
+
 // The ray's interval inside a voxel box (closed), float arithmetic as Embree's rays are.
 bool slab(const float org[3], const float dir[3], float tnear, float tfar, const float lo[3], const float hi[3],
           float& t0, float& t1) {
@@ -174,12 +185,7 @@ public:
   }
 
   PeerHit firstHit(const PeerRay& r) override {
-    RTCIntersectContext ctx;
-    rtcInitIntersectContext(&ctx);
-    RTCRayHit rh{};
-    rh.ray = makeRay(r);
-    rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
-    rtcIntersect1(m_dev->scene, &ctx, &rh);
+    const RTCRayHit rh = intersectNearest(m_dev->scene, r);
     PeerHit h;
     if (rh.hit.geomID != RTC_INVALID_GEOMETRY_ID) {
       h.hit = true;
@@ -355,12 +361,7 @@ public:
   }
 
   PeerHit firstHit(const PeerRay& r) override {
-    RTCIntersectContext ctx;
-    rtcInitIntersectContext(&ctx);
-    RTCRayHit rh{};
-    rh.ray = makeRay(r);
-    rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
-    rtcIntersect1(m_dev->scene, &ctx, &rh);
+    const RTCRayHit rh = intersectNearest(m_dev->scene, r);
     PeerHit h;
     h.hit = rh.hit.geomID != RTC_INVALID_GEOMETRY_ID;
     return h;
