@@ -114,6 +114,15 @@ std::uint64_t mibOf(const std::string& text, const std::string& label) {
   return static_cast<std::uint64_t>(std::stod(m[1]) * 1024 * 1024);
 }
 
+// Under AddressSanitizer a process's resident memory includes the shadow and the quarantine of
+// freed blocks (a file read twice keeps its first pass there), so memory figures are compared in
+// the normal build only; the other assertions hold in both.
+#if defined(__SANITIZE_ADDRESS__)
+constexpr bool kSanitized = true;
+#else
+constexpr bool kSanitized = false;
+#endif
+
 void expectSameLayers(const VoxelMap& a, const VoxelMap& b) {
   EXPECT_EQ(a.frame.anchorEcef, b.frame.anchorEcef);
   ASSERT_EQ(a.layers.size(), b.layers.size());
@@ -152,7 +161,9 @@ TEST(Outliers, OneStrayPointDoesNotDecideTheJob) {
   const CliRun clean = voxelize("clean", {});
   const CliRun stray = voxelize("stray", {});
   // Memory within 2x of the clean file's (the unfixed build peaked at 6.9 GB against 58 MB).
-  EXPECT_LT(stray.peakBytes, 2 * clean.peakBytes) << clean.peakBytes << " vs " << stray.peakBytes;
+  if (!kSanitized) {
+    EXPECT_LT(stray.peakBytes, 2 * clean.peakBytes) << clean.peakBytes << " vs " << stray.peakBytes;
+  }
   // Exactly one outlier, one point, reported with its position about 31 km away.
   EXPECT_EQ(std::count(clean.out.begin(), clean.out.end(), '\n') + 1,
             std::count(stray.out.begin(), stray.out.end(), '\n'))
@@ -169,7 +180,9 @@ TEST(Outliers, OneStrayPointDoesNotDecideTheJob) {
 
   // Kept: the far point is in the terrain, and memory still within 2x (sparse terrain).
   const CliRun kept = voxelize("stray", {"--keep-outliers"});
-  EXPECT_LT(kept.peakBytes, 2 * clean.peakBytes) << clean.peakBytes << " vs " << kept.peakBytes;
+  if (!kSanitized) {
+    EXPECT_LT(kept.peakBytes, 2 * clean.peakBytes) << clean.peakBytes << " vs " << kept.peakBytes;
+  }
   EXPECT_NE(kept.out.find("kept (--keep-outliers)"), std::string::npos) << kept.out;
   const VoxelMap k = loadMap(dir / "stray.gvx");
   EXPECT_GT(k.terrain.cellCount(), 100'000'000U); // the 8 x 30 km extent, not stored
@@ -210,7 +223,12 @@ TEST(Outliers, UnderstatedHeaderWarnsAndTheEstimateFollowsThePoints) {
                           dir, "small");
   EXPECT_NE(r.err.find("header's bounds"), std::string::npos) << r.err;
   EXPECT_NE(r.err.find("disagree with its points'"), std::string::npos) << r.err;
-  // Within 20 % of the child's measured peak, as the issue asks.
+  // Within 20 % of the child's measured peak, as the issue asks. Under AddressSanitizer the
+  // child's resident memory includes the shadow and quarantine, which no estimate of gnssray's own
+  // buffers can predict: only the warning is checked there.
+  if (kSanitized) {
+    GTEST_SKIP() << "estimate against peak not comparable under AddressSanitizer (warning checked)";
+  }
   const double estimate = static_cast<double>(mibOf(r.out, "estimate"));
   EXPECT_NEAR(estimate, static_cast<double>(r.peakBytes), 0.2 * static_cast<double>(r.peakBytes)) << r.out;
   std::printf("estimate %.1f MiB, peak %.1f MiB\n", estimate / 1048576.0, r.peakBytes / 1048576.0);
