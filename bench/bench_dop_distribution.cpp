@@ -33,11 +33,7 @@ void BM_DopDistributionExact(benchmark::State& state) {
     p += d.pFix;
     benchmark::DoNotOptimize(p);
   }
-  state.counters["subsets"] = static_cast<double>(1U << state.range(0));
-  state.counters["ns_per_subset"] =
-      benchmark::Counter(static_cast<double>(state.iterations()) * static_cast<double>(1U << state.range(0)),
-                         benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
-  state.counters["ns_per_subset"] = state.counters["ns_per_subset"] * 1e9;
+  state.SetItemsProcessed(state.iterations() * (std::int64_t{1} << state.range(0))); // subsets per second
 }
 BENCHMARK(BM_DopDistributionExact)->Arg(8)->Arg(12)->Arg(16)->Arg(20)->Unit(benchmark::kMillisecond);
 

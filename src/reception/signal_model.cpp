@@ -3,6 +3,7 @@
 #include "gnssray/core/error.hpp"
 #include "gnssray/core/text.hpp"
 #include "gnssray/geodesy/geodesy.hpp"
+#include "gnssray/reception/probabilistic_model.hpp"
 
 #include <algorithm>
 #include <charconv>
@@ -68,6 +69,42 @@ private:
   std::string m_model;
   std::map<std::string, std::string> m_values;
 };
+
+std::vector<std::string> ituKeys() {
+  return {"preset", "am", "gamma", "threshold", "cn0-zenith", "cn0-drop", "cn0-power", "cn0-table"};
+}
+
+// The itu-p833 parameters (shared by itu-p833 and probabilistic:source=itu).
+ItuP833Params ituParams(const SpecParams& p) {
+  ItuP833Params v;
+  if (p.has("preset")) {
+    v.preset = p.text("preset");
+  }
+  const auto& presets = ituP833Presets();
+  const auto it =
+      std::find_if(presets.begin(), presets.end(), [&](const ItuPreset& pr) { return pr.name == v.preset; });
+  if (it == presets.end()) {
+    throw ConfigurationError("signal model itu-p833: unknown preset '" + v.preset +
+                             "' (expected one of: " + join(presets, ", ", &ItuPreset::name) + ")");
+  }
+  v.maxAttenuationDb = p.number("am", it->maxAttenuationDb, 0.0, true);
+  v.gammaDbPerM = p.number("gamma", it->gammaDbPerM, 0.0, true);
+  v.thresholdDbHz = p.number("threshold", v.thresholdDbHz, -kInf, true);
+  const bool curveKeys = p.has("cn0-zenith") || p.has("cn0-drop") || p.has("cn0-power");
+  if (p.has("cn0-table")) {
+    if (curveKeys) {
+      throw ConfigurationError(
+          "signal model itu-p833: give either cn0-table or the cn0-zenith/cn0-drop/cn0-power curve");
+    }
+    v.openSky = OpenSkyCn0::parseTable(p.text("cn0-table"));
+  } else {
+    const OpenSkyCn0 d;
+    v.openSky =
+        OpenSkyCn0::curve(p.number("cn0-zenith", d.zenithDbHz(), -kInf, true),
+                          p.number("cn0-drop", d.dropDb(), 0.0, false), p.number("cn0-power", d.power(), 0.0, true));
+  }
+  return v;
+}
 
 } // namespace
 
@@ -269,7 +306,7 @@ SignalResult BinaryModel::evaluateHit(bool hit, double) const {
 
 // ---- selection
 
-std::vector<std::string> signalModelNames() { return {"voxel-sum", "itu-p833", "binary"}; }
+std::vector<std::string> signalModelNames() { return {"voxel-sum", "itu-p833", "binary", "probabilistic"}; }
 
 std::unique_ptr<SignalModel> makeSignalModel(std::string_view spec) {
   spec = trim(spec);
@@ -291,42 +328,40 @@ std::unique_ptr<SignalModel> makeSignalModel(std::string_view spec) {
     return std::make_unique<VoxelSumModel>(v);
   }
   if (name == "itu-p833") {
-    const SpecParams p(name, rest,
-                       {"preset", "am", "gamma", "threshold", "cn0-zenith", "cn0-drop", "cn0-power", "cn0-table"});
-    ItuP833Params v;
-    if (p.has("preset")) {
-      v.preset = p.text("preset");
+    const SpecParams p(name, rest, ituKeys());
+    return std::make_unique<ItuP833Model>(ituParams(p));
+  }
+  if (name == "probabilistic") {
+    const auto itu = ituKeys();
+    auto keys = itu;
+    keys.insert(keys.end(), {"source", "p_thin", "p_dense", "ratio", "sigma"});
+    const SpecParams p(name, rest, keys);
+    ProbabilisticParams v;
+    const std::string source = p.has("source") ? p.text("source") : "trees";
+    if (source != "trees" && source != "itu") {
+      throw ConfigurationError("signal model probabilistic: source must be trees or itu, got '" + source + "'");
     }
-    const auto& presets = ituP833Presets();
-    const auto it =
-        std::find_if(presets.begin(), presets.end(), [&](const ItuPreset& pr) { return pr.name == v.preset; });
-    if (it == presets.end()) {
-      throw ConfigurationError("signal model itu-p833: unknown preset '" + v.preset +
-                               "' (expected one of: " + join(presets, ", ", &ItuPreset::name) + ")");
+    v.source = source == "itu" ? SurvivalSource::Itu : SurvivalSource::Trees;
+    const bool ituOnly =
+        p.has("sigma") || std::any_of(itu.begin(), itu.end(), [&](const std::string& k) { return p.has(k); });
+    const bool treeOnly = p.has("p_thin") || p.has("p_dense") || p.has("ratio");
+    if ((v.source == SurvivalSource::Trees && ituOnly) || (v.source == SurvivalSource::Itu && treeOnly)) {
+      throw ConfigurationError("signal model probabilistic: p_thin, p_dense and ratio belong to source=trees; sigma "
+                               "and the itu-p833 keys to source=itu");
     }
-    v.maxAttenuationDb = p.number("am", it->maxAttenuationDb, 0.0, true);
-    v.gammaDbPerM = p.number("gamma", it->gammaDbPerM, 0.0, true);
-    v.thresholdDbHz = p.number("threshold", v.thresholdDbHz, -kInf, true);
-    const bool curveKeys = p.has("cn0-zenith") || p.has("cn0-drop") || p.has("cn0-power");
-    if (p.has("cn0-table")) {
-      if (curveKeys) {
-        throw ConfigurationError(
-            "signal model itu-p833: give either cn0-table or the cn0-zenith/cn0-drop/cn0-power curve");
-      }
-      v.openSky = OpenSkyCn0::parseTable(p.text("cn0-table"));
-    } else {
-      const OpenSkyCn0 d;
-      v.openSky =
-          OpenSkyCn0::curve(p.number("cn0-zenith", d.zenithDbHz(), -kInf, true),
-                            p.number("cn0-drop", d.dropDb(), 0.0, false), p.number("cn0-power", d.power(), 0.0, true));
-    }
-    return std::make_unique<ItuP833Model>(v);
+    v.pThin = p.number("p_thin", v.pThin, 0.0, false);
+    v.pDense = p.number("p_dense", v.pDense, 0.0, false);
+    v.ratio = p.number("ratio", v.ratio, 0.0, false);
+    v.sigmaDb = p.number("sigma", v.sigmaDb, 0.0, true);
+    v.itu = ituParams(p);
+    return std::make_unique<ProbabilisticModel>(v);
   }
   if (name == "binary") {
     const SpecParams p(name, rest, {});
     return std::make_unique<BinaryModel>();
   }
-  throw ConfigurationError("unknown signal model '" + name + "' (expected one of: voxel-sum, itu-p833, binary)");
+  throw ConfigurationError("unknown signal model '" + name +
+                           "' (expected one of: voxel-sum, itu-p833, binary, probabilistic)");
 }
 
 std::vector<SatelliteSignal> predictSignals(const VoxelRaycaster& raycaster, const SignalModel& model,

@@ -7,6 +7,8 @@
 //   itu-p833   buildings block; foliage loss A = A_m (1 - exp(-D gamma / A_m)) dB over the
 //              foliage depth D (ITU-R P.833), predicted C/N0 = open-sky C/N0(el) - A
 //   binary     any occupied voxel blocks (the point-cloud baseline of Maier and Kleiner)
+//   probabilistic  buildings block, foliage keeps a satellite with a probability (translucent
+//              trees, Lohani and Kumar; probabilistic_model.hpp)
 
 #include "gnssray/raycast/raycaster.hpp"
 
@@ -28,6 +30,9 @@ struct SignalResult {
   double attenuation = 0.0; ///< in the model's attenuationUnit(); infinity when blocked (itu-p833)
   bool usable = true;
   double cn0DbHz = std::numeric_limits<double>::quiet_NaN(); ///< predicted C/N0 (itu-p833), else NaN
+  /// Probability that the satellite is received (probabilistic model, dimensionless in [0, 1]);
+  /// NaN for the deterministic models.
+  double probability = std::numeric_limits<double>::quiet_NaN();
 };
 
 class SignalModel {
