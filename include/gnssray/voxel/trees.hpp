@@ -20,11 +20,14 @@
 
 namespace gnssray {
 
+/// Defaults: chosen on MixedConifer.laz (205 reference trees; 217 found with these). The count
+/// depends on them: on that plot, cell 0.5 m with peak radius 1.5 / 2 / 2.5 m gives 297 / 245 /
+/// 217 trees (one smoothing pass), and cell 1 m with radius 2 m gives 153.
 struct TreeSegmentationParams {
   std::string_view layer = "foliage"; ///< the layer to segment (role foliage)
-  double cellM = 1.0;                 ///< CHM cell edge (m, horizontal ENU at the map anchor), > 0
+  double cellM = 0.5;                 ///< CHM cell edge (m, horizontal ENU at the map anchor), > 0
   double minHeightM = 2.0;            ///< CHM cells lower than this above the ground hold no tree (m)
-  double peakRadiusM = 2.0;           ///< a tree top is the highest CHM cell within this radius (m)
+  double peakRadiusM = 2.5;           ///< a tree top is the highest CHM cell within this radius (m)
   double canopyDepthM = 2.0;          ///< depth of the canopy below the CHM surface (m), > 0
   int smoothPasses = 1;               ///< 3 x 3 mean passes over the CHM before finding tops (0..5)
 };
