@@ -25,3 +25,15 @@ gnssray_cli_test(synth_bad_value 2 "scene wall: height must be > 0" synth wall -
 gnssray_cli_test(synth_no_output 2 "missing required option --output" synth wall)
 gnssray_cli_test(synth_bad_origin 2 "expected an ENU frame 'enu:LAT,LON,H'" synth wall --origin 95,0,0 -o ${synth_dir}/never.las)
 gnssray_cli_test(synth_bad_format 2 "--point-format: expected 1 or 3" synth wall --point-format 6 -o ${synth_dir}/never.las)
+
+# gnssray dop-distribution (issue 10): the wall scene (no trees: every satellite certain or lost),
+# and the option checks of the probabilistic model.
+gnssray_cli_test(dop_distribution_wall 0 "0 uncertain; 1 events enumerated.*P\\(fix\\) +1\\.0000"
+  dop-distribution --map ${synth_dir}/wall.gvx --orbits nominal --at 2026-01-01T00:00:00Z --lla 37.0861,-76.3799,1.5)
+set_tests_properties(cli_synth_then_voxelize PROPERTIES FIXTURES_SETUP synth_wall_gvx)
+set_tests_properties(cli_dop_distribution_wall PROPERTIES FIXTURES_REQUIRED "synth_wall_las;synth_wall_gvx")
+gnssray_cli_test(dop_distribution_bad_probability 2 "p_thin, p_dense and ratio must lie in \\[0, 1\\]"
+  dop-distribution --map no_map.gvx --orbits nominal --at 2026-01-01T00:00:00Z --lla 37.0861,-76.3799,1.5
+  --model probabilistic:p_thin=1.5)
+gnssray_cli_test(dop_distribution_not_probabilistic 2 "needs a probabilistic model"
+  dop-distribution --map no_map.gvx --orbits nominal --at 2026-01-01T00:00:00Z --lla 37.0861,-76.3799,1.5 --model binary)
