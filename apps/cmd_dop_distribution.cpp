@@ -8,7 +8,6 @@
 #include "gnssray/nav/dop_distribution.hpp"
 #include "gnssray/orbits/orbits.hpp"
 #include "gnssray/reception/tree_crossing.hpp"
-#include "gnssray/voxel/trees.hpp"
 
 #include <algorithm>
 #include <iostream>
@@ -82,11 +81,8 @@ public:
     VoxelMap map = loadMap(args.required("map"));
     std::string treeNote;
     const bool trees = pm->params().source == SurvivalSource::Trees;
-    if (trees && map.find("foliage") != nullptr && map.find("foliage")->channel("tree_id") == nullptr) {
-      const auto seg = segmentTrees(map);
-      addTreeChannels(map, seg);
-      treeNote =
-          "trees: " + std::to_string(seg.trees.size()) + " segmented from the foliage layer (no tree_id channel)";
+    if (const long n = segmentTreesIfNeeded(*model, map); n >= 0) {
+      treeNote = "trees: " + std::to_string(n) + " segmented from the foliage layer (no tree_id channel)";
     }
     const auto eph = orbitsOption(args);
     const Eigen::Vector3d rxEcef = geodeticToEcef(rx);

@@ -8,6 +8,7 @@
 #include "gnssray/forecast/output.hpp"
 #include "gnssray/orbits/orbits.hpp"
 #include "gnssray/reception/signal_model.hpp"
+#include "gnssray/reception/tree_crossing.hpp"
 #include "gnssray/voxel/voxel_map.hpp"
 
 #include <chrono>
@@ -124,6 +125,7 @@ public:
     std::optional<VoxelMap> map;
     if (args.has("map")) {
       map = loadMap(args.get("map"));
+      segmentTreesIfNeeded(*model, *map); // probabilistic model: trees from the foliage layer
     }
     const bool quiet = args.has("quiet");
     ForecastResult result;

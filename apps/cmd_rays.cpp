@@ -6,6 +6,7 @@
 #include "gnssray/core/text.hpp"
 #include "gnssray/orbits/orbits.hpp"
 #include "gnssray/reception/sky_rays.hpp"
+#include "gnssray/reception/tree_crossing.hpp"
 #include "gnssray/voxel/voxel_map.hpp"
 
 #include <iostream>
@@ -19,7 +20,7 @@ std::vector<OptionSpec> rayOptions() {
   o.push_back({"map", "MAP.gvx", "voxel map from gnssray voxelize"});
   add(o, receiverOptions(true));
   add(o, skyOptionSpecs("all: GRECJIS"));
-  o.push_back({"model", "SPEC", "signal model: voxel-sum (default), itu-p833[:...], binary"});
+  o.push_back({"model", "SPEC", "signal model: voxel-sum (default), itu-p833[:...], binary, probabilistic[:...]"});
   return o;
 }
 
@@ -45,8 +46,17 @@ void runRays(const Args& args, RayJob& job) {
   job.eph = orbitsOption(args);
   const Eigen::Vector3d rxEcef = geodeticToEcef(job.rx);
   const auto views = visibleSatellites(*job.eph, rxEcef, job.t, job.sky);
+  segmentTreesIfNeeded(*job.model, job.map); // probabilistic model: trees from the foliage layer
   job.caster = std::make_unique<VoxelRaycaster>(job.map);
   job.rays = castSatelliteRays(*job.caster, *job.model, rxEcef, views);
+  if (const auto* pm = dynamic_cast<const ProbabilisticModel*>(job.model.get());
+      pm != nullptr && pm->params().source == SurvivalSource::Trees) {
+    const TreeCrossings trees(job.map, *job.caster); // prod P_L over the trees each ray crosses
+    for (auto& r : job.rays) {
+      const Eigen::Vector3d d = r.view.apparentEcef - rxEcef;
+      r.signal = trees.evaluate(*pm, {rxEcef, d, d.norm()}, r.ray, r.view.look.elevationDeg);
+    }
+  }
 }
 
 class RaysCommand : public Command {

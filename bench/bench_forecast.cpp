@@ -6,11 +6,12 @@
 // Orbits: the Wuhan MGEX finals of 2019-04-11/12 from ../shared/data when present, else the
 // nominal constellations.
 //
-// usage: bench_forecast [--large] [--threads N]
+// usage: bench_forecast [--large] [--threads N] [--model SPEC]
 #include "gnssray/forecast/forecast.hpp"
 #include "gnssray/orbits/orbits.hpp"
 #include "gnssray/raycast/raycaster.hpp"
 #include "gnssray/reception/signal_model.hpp"
+#include "gnssray/reception/tree_crossing.hpp"
 #include "gnssray/scene/scene.hpp"
 #include "gnssray/voxel/voxel_map.hpp"
 
@@ -35,11 +36,14 @@ double seconds(std::chrono::steady_clock::time_point a) {
 int main(int argc, char** argv) {
   bool large = false;
   unsigned threads = 0;
+  std::string modelSpec = "voxel-sum";
   for (int i = 1; i < argc; ++i) {
     if (std::strcmp(argv[i], "--large") == 0)
       large = true;
     else if (std::strcmp(argv[i], "--threads") == 0 && i + 1 < argc)
       threads = static_cast<unsigned>(std::atoi(argv[++i]));
+    else if (std::strcmp(argv[i], "--model") == 0 && i + 1 < argc)
+      modelSpec = argv[++i];
   }
   const std::filesystem::path shared = std::filesystem::path(GNSSRAY_SOURCE_DIR) / "../shared/data/orbits";
   std::vector<std::string> orbitFiles;
@@ -62,8 +66,14 @@ int main(int argc, char** argv) {
   const std::size_t voxels = built.layer(Layer::Building).voxelCount() + built.layer(Layer::Foliage).voxelCount();
   built = VoxelMap{};
   t0 = std::chrono::steady_clock::now();
-  const VoxelMap map = loadMap(path);
+  VoxelMap map = loadMap(path);
   const double loadS = seconds(t0);
+  const auto model = makeSignalModel(modelSpec);
+  t0 = std::chrono::steady_clock::now();
+  if (const long trees = segmentTreesIfNeeded(*model, map); trees >= 0) {
+    std::printf("trees: %ld segmented from the foliage layer in %.2f s (map preparation, before the timings)\n", trees,
+                seconds(t0));
+  }
   const auto fileBytes = std::filesystem::file_size(path);
   std::filesystem::remove(path);
 
@@ -74,7 +84,7 @@ int main(int argc, char** argv) {
                 seconds(t0), static_cast<double>(caster.memoryBytes() + caster.layerBytes()) / voxels);
   }
   const EnuFrame enu(defaultSceneOrigin());
-  const auto model = makeSignalModel("voxel-sum");
+  std::printf("model: %s\n", model->spec().c_str());
   std::printf("machine: %u hardware threads; orbits: %s\n\n", std::thread::hardware_concurrency(),
               eph->description().c_str());
   std::printf("| case | estimates | rays (sats above mask) | wall time | estimates/s |\n|---|---|---|---|---|\n");

@@ -3,9 +3,11 @@
 #include "gnssray/core/error.hpp"
 #include "gnssray/core/text.hpp"
 #include "gnssray/geodesy/geoid.hpp"
+#include "gnssray/nav/dop_distribution.hpp"
 #include "gnssray/orbits/ephemeris.hpp"
 #include "gnssray/raycast/raycaster.hpp"
 #include "gnssray/reception/signal_model.hpp"
+#include "gnssray/reception/tree_crossing.hpp"
 #include "gnssray/voxel/voxel_map.hpp"
 
 #include <tbb/blocked_range.h>
@@ -14,6 +16,7 @@
 
 #include <cmath>
 #include <limits>
+#include <optional>
 
 namespace gnssray {
 
@@ -99,6 +102,40 @@ std::vector<std::pair<double, double>> mapFootprint(const VoxelMap& map) {
   return {{minLat, minLon}, {maxLat, minLon}, {maxLat, maxLon}, {minLat, maxLon}};
 }
 
+ProbabilisticEstimate distributionOf(const ProbabilisticModel& model, const TreeCrossings* trees,
+                                     const Eigen::Vector3d& receiver, const std::vector<SatelliteView>& views,
+                                     const std::vector<SatelliteSignal>& signals, const DopDistributionOptions& opts) {
+  std::vector<LineOfSight> certain;
+  std::vector<TranslucentSatellite> uncertain;
+  for (std::size_t n = 0; n < views.size(); ++n) {
+    double p = signals[n].signal.probability;
+    if (trees && p > 0.0 && p < 1.0) {
+      const Eigen::Vector3d d = views[n].apparentEcef - receiver;
+      const Ray ray{receiver, d, d.norm()};
+      p = trees->evaluate(model, ray, signals[n].ray, views[n].look.elevationDeg).probability;
+    }
+    const LineOfSight los{views[n].sat.system, views[n].look.azimuthDeg, views[n].look.elevationDeg};
+    if (p == 1.0) {
+      certain.push_back(los);
+    } else if (p > 0.0) {
+      uncertain.push_back({los, p});
+    }
+  }
+  const DopDistribution d = computeDopDistribution(certain, uncertain, opts);
+  ProbabilisticEstimate e;
+  e.pFix = static_cast<float>(d.pFix);
+  e.expectedUsable = static_cast<float>(d.expectedUsable);
+  e.gdopP50 = static_cast<float>(d.gdopP50);
+  e.gdopP90 = static_cast<float>(d.gdopP90);
+  e.hdopP50 = static_cast<float>(d.hdopP50);
+  e.hdopP90 = static_cast<float>(d.hdopP90);
+  for (std::size_t b = 0; b < e.gdopBins.size(); ++b) {
+    e.gdopBins[b] = static_cast<float>(d.gdopBins[b]);
+  }
+  e.exact = d.exact;
+  return e;
+}
+
 } // namespace
 
 ForecastResult runForecast(const ForecastRequest& req, const VoxelMap* map, const Ephemeris& eph,
@@ -152,6 +189,23 @@ ForecastResult runForecast(const ForecastRequest& req, const VoxelMap* map, cons
   }
 
   r.estimates.resize(nP * nT);
+  // Translucent trees: each satellite's survival probability (prod P_L over the trees of the
+  // map's tree_id channel, or the itu source), then the DOP distribution of the estimate. Up to
+  // 16 uncertain satellites exactly (65,536 events), beyond that 4,000 Monte Carlo draws.
+  const auto* prob = dynamic_cast<const ProbabilisticModel*>(&model);
+  std::optional<TreeCrossings> trees;
+  if (prob && map && prob->params().source == SurvivalSource::Trees) {
+    trees.emplace(*map, caster);
+  }
+  DopDistributionOptions distOpts;
+  distOpts.dop = req.dop;
+  distOpts.minUsable = req.availability.minUsable;
+  distOpts.hdopMax = req.availability.hdopMax;
+  distOpts.maxExact = 16;
+  distOpts.samples = 4000;
+  if (prob) {
+    r.probabilistic.resize(nP * nT);
+  }
   const bool keepSkies = nP * nT <= req.keepSkiesUpTo;
   if (keepSkies) {
     r.skies.resize(nP * nT);
@@ -198,6 +252,10 @@ ForecastResult runForecast(const ForecastRequest& req, const VoxelMap* map, cons
                               static_cast<float>(views[n].look.elevationDeg), static_cast<std::uint8_t>(s.status),
                               s.usable, static_cast<float>(s.attenuation)});
             }
+          }
+          if (prob) {
+            r.probabilistic[p * nT + t] =
+                distributionOf(*prob, trees ? &*trees : nullptr, receivers[p], views, signals, distOpts);
           }
           const Dop d = computeDop(usable, req.dop);
           e.gdop = static_cast<float>(d.gdop);

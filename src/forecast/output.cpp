@@ -14,6 +14,8 @@ namespace gnssray {
 namespace {
 
 std::string num(double v, int decimals) { return std::isfinite(v) ? formatFixed(v, decimals) : "NaN"; }
+/// A DOP quantile: "inf" when it falls on events without a solution.
+std::string quantileText(double v) { return std::isinf(v) ? "inf" : num(v, 3); }
 
 std::string csvField(const std::string& s) {
   if (s.find_first_of(",\"\n") == std::string::npos) {
@@ -47,6 +49,11 @@ std::string forecastCsv(const ForecastResult& r) {
   for (char c : systems) {
     out += std::string(",n_above_") + c;
   }
+  const bool prob = !r.probabilistic.empty();
+  if (prob) {
+    out += ",p_fix,e_usable,gdop_p50,gdop_p90,hdop_p50,hdop_p90,p_gdop_lt3,p_gdop_3_4,p_gdop_4_5,p_gdop_5_6,"
+           "p_gdop_6_7,p_gdop_7_8,p_gdop_gt8";
+  }
   out += "\n";
   std::vector<std::string> timeText;
   for (const auto& t : r.times) {
@@ -67,6 +74,14 @@ std::string forecastCsv(const ForecastResult& r) {
                std::string(forecastClassName(e.cls));
         for (char c : systems) {
           out += "," + std::to_string(e.aboveMaskBySystem[systemSlot(c)]);
+        }
+        if (prob) {
+          const auto& q = r.probabilistic[r.pointIndex(w, a) * r.times.size() + t];
+          out += "," + formatFixed(q.pFix, 4) + "," + formatFixed(q.expectedUsable, 3) + "," + quantileText(q.gdopP50) +
+                 "," + quantileText(q.gdopP90) + "," + quantileText(q.hdopP50) + "," + quantileText(q.hdopP90);
+          for (const float b : q.gdopBins) {
+            out += "," + formatFixed(b, 4);
+          }
         }
         out += "\n";
       }

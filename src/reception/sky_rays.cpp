@@ -64,14 +64,18 @@ std::vector<SatelliteRay> castSatelliteRays(const VoxelRaycaster& caster, const 
 }
 
 std::string formatRaysCsv(const std::vector<SatelliteRay>& rays, const SignalModel& model) {
+  // The probabilistic model adds the probability that the satellite is received (column p).
+  const bool prob = model.name() == "probabilistic";
   std::string out = "sat,az_deg,el_deg,building_voxels,foliage_voxels,building_depth_m,foliage_depth_m,alpha,atten_db,"
-                    "status,usable\n";
+                    "status,usable";
+  out += prob ? ",p\n" : "\n";
   for (const auto& r : rays) {
     out += r.view.sat.str() + "," + formatFixed(r.view.look.azimuthDeg, 4) + "," +
            formatFixed(r.view.look.elevationDeg, 4) + "," + std::to_string(r.ray[Layer::Building].voxels) + "," +
            std::to_string(r.ray[Layer::Foliage].voxels) + "," + formatFixed(r.ray[Layer::Building].lengthM, 3) + "," +
            formatFixed(r.ray[Layer::Foliage].lengthM, 3) + "," + formatFixed(r.alpha, 3) + "," + attenDb(model, r) +
-           "," + std::string(signalStatusName(r.signal.status)) + "," + (r.signal.usable ? "1" : "0") + "\n";
+           "," + std::string(signalStatusName(r.signal.status)) + "," + (r.signal.usable ? "1" : "0") +
+           (prob ? "," + formatFixed(r.signal.probability, 4) : std::string()) + "\n";
   }
   return out;
 }
@@ -95,6 +99,9 @@ std::string formatRaysJson(const std::vector<SatelliteRay>& rays, const SignalMo
     o["cn0_dbhz"] = jsonFixed(r.signal.cn0DbHz, 2);
     o["status"] = signalStatusName(r.signal.status);
     o["usable"] = r.signal.usable;
+    if (model.name() == "probabilistic") {
+      o["p"] = jsonFixed(r.signal.probability, 4);
+    }
     sats.push_back(std::move(o));
   }
   const Json doc = {

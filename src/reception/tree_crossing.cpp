@@ -1,6 +1,7 @@
 #include "gnssray/reception/tree_crossing.hpp"
 
 #include "gnssray/core/error.hpp"
+#include "gnssray/voxel/trees.hpp"
 
 #include <algorithm>
 
@@ -61,6 +62,18 @@ SignalResult TreeCrossings::evaluate(const ProbabilisticModel& model, const Ray&
     p.push_back(model.treeProbability(r));
   }
   return model.evaluateTrees(stats, elevationDeg, p);
+}
+
+long segmentTreesIfNeeded(const SignalModel& model, VoxelMap& map) {
+  const auto* pm = dynamic_cast<const ProbabilisticModel*>(&model);
+  const MapLayer* foliage = map.find("foliage");
+  if (pm == nullptr || pm->params().source != SurvivalSource::Trees || foliage == nullptr ||
+      foliage->channel("tree_id") != nullptr) {
+    return -1;
+  }
+  const auto seg = segmentTrees(map);
+  addTreeChannels(map, seg);
+  return static_cast<long>(seg.trees.size());
 }
 
 } // namespace gnssray

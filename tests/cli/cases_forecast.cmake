@@ -42,3 +42,12 @@ gnssray_cli_test(rays_missing_map 1 "no_map.gvx" rays --map no_map.gvx --orbits 
   --lla 37,-76,0)
 gnssray_cli_test(skyplot_bad_extension 2 "ending in .svg, .png or .pdf" skyplot --map x.gvx --orbits nominal --at 2026-01-01T00:00:00Z
   --lla 37,-76,0 -o sky.jpg)
+
+# Issue 10: the probabilistic model adds the DOP-distribution columns (the default columns are
+# checked byte for byte by tests/regression).
+gnssray_cli_test(forecast_probabilistic_columns 0 "wrote .*forecast.csv" forecast --orbits nominal
+  --grid 37,-76,37.0005,-75.9995,40 --ellipsoidal --altitudes 10 --times 2026-01-01T00:00:00Z --model probabilistic
+  --quiet -o ${CMAKE_CURRENT_BINARY_DIR}/forecast_probabilistic)
+gnssray_cli_test(forecast_probabilistic_bad_option 2 "p_thin, p_dense and ratio must lie in \\[0, 1\\]" forecast
+  --orbits nominal --grid 37,-76,37.0005,-75.9995,40 --ellipsoidal --altitudes 10 --times 2026-01-01T00:00:00Z
+  --model probabilistic:ratio=1.5 -o ${CMAKE_CURRENT_BINARY_DIR}/never)

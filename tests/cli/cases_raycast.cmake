@@ -37,3 +37,7 @@ gnssray_cli_test(dop_distribution_bad_probability 2 "p_thin, p_dense and ratio m
   --model probabilistic:p_thin=1.5)
 gnssray_cli_test(dop_distribution_not_probabilistic 2 "needs a probabilistic model"
   dop-distribution --map no_map.gvx --orbits nominal --at 2026-01-01T00:00:00Z --lla 37.0861,-76.3799,1.5 --model binary)
+gnssray_cli_test(rays_probabilistic_p_column 0 "status,usable,p\n[A-Z][0-9]+,.*,(0|1)\\.0000"
+  rays --map ${synth_dir}/wall.gvx --orbits nominal --at 2026-01-01T00:00:00Z --lla 37.0861,-76.3799,1.5
+  --model probabilistic --format csv)
+set_tests_properties(cli_rays_probabilistic_p_column PROPERTIES FIXTURES_REQUIRED "synth_wall_las;synth_wall_gvx")

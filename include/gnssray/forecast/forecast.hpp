@@ -59,6 +59,17 @@ struct Estimate {
   ForecastClass cls = ForecastClass::Red;
 };
 
+/// The DOP distribution of one estimate under a probabilistic model (translucent trees): see
+/// nav/dop_distribution.hpp. Probabilities and counts are dimensionless; DOP quantiles are
+/// infinity when they fall on events without a solution.
+struct ProbabilisticEstimate {
+  float pFix = 0;
+  float expectedUsable = 0;
+  float gdopP50 = 0, gdopP90 = 0, hdopP50 = 0, hdopP90 = 0;
+  std::array<float, 7> gdopBins{}; ///< < 3, 3-4, 4-5, 5-6, 6-7, 7-8, > 8 (and no solution)
+  bool exact = true;               ///< false: Monte Carlo
+};
+
 /// Summary over the time window of one (waypoint, altitude).
 struct PointSummary {
   int minUsable = 0;
@@ -90,6 +101,8 @@ struct ForecastResult {
   /// Ellipsoidal height (m) of each (waypoint, altitude): [waypoint * altitudes + altitude].
   std::vector<double> heightsM;
   std::vector<Estimate> estimates;
+  /// Same indexing as estimates; filled only when the model is probabilistic.
+  std::vector<ProbabilisticEstimate> probabilistic;
   /// Per-estimate satellites, same indexing as estimates; empty when sky plots were not kept.
   std::vector<std::vector<SatOutcome>> skies;
   /// Outline of the map's footprint (latitude, longitude in degrees), for plan views.

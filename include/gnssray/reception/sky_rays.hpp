@@ -28,7 +28,8 @@ std::vector<SatelliteRay> castSatelliteRays(const VoxelRaycaster& caster, const 
 /// CSV with the header exactly
 /// sat,az_deg,el_deg,building_voxels,foliage_voxels,building_depth_m,foliage_depth_m,alpha,atten_db,status,usable
 /// atten_db is the model's loss in dB (itu-p833: the foliage loss, "inf" when a building blocks),
-/// empty for models without a dB value; usable is 0 or 1.
+/// empty for models without a dB value; usable is 0 or 1. The probabilistic model appends a
+/// column p, the probability that the satellite is received.
 std::string formatRaysCsv(const std::vector<SatelliteRay>& rays, const SignalModel& model);
 std::string formatRaysJson(const std::vector<SatelliteRay>& rays, const SignalModel& model, GpsTime t,
                            const Geodetic& receiver, const std::string& orbitDescription, bool approximate);

@@ -8,6 +8,7 @@
 #include "gnssray/voxel/voxel_map.hpp"
 
 #include <cstdint>
+#include <string>
 #include <vector>
 
 namespace gnssray {
@@ -31,5 +32,10 @@ private:
   const VoxelRaycaster& m_caster;
   std::vector<const MapLayer*> m_layers;
 };
+
+/// For a probabilistic model of the trees source and a map whose foliage layer has no tree_id
+/// channel: segments the trees (segmentTrees defaults) and adds the channels. Returns the number
+/// of trees segmented, or -1 when nothing was needed.
+long segmentTreesIfNeeded(const SignalModel& model, VoxelMap& map);
 
 } // namespace gnssray
