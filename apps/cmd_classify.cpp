@@ -1,0 +1,236 @@
+// gnssray classify: ground, building, vegetation and unclassified from the geometry of the cloud
+// alone (docs/classify.md), written as LAS 1.4 with the features as extra bytes.
+#include "command.hpp"
+
+#include "gnssray/core/error.hpp"
+#include "gnssray/core/text.hpp"
+#include "gnssray/features/classify.hpp"
+#include "gnssray/features/las14_writer.hpp"
+#include "gnssray/geodesy/geodesy.hpp"
+#include "gnssray/lidar/point_cloud.hpp"
+
+#include <chrono>
+#include <cmath>
+#include <iostream>
+#include <limits>
+
+namespace gnssray::app {
+
+namespace {
+
+struct Input {
+  CloudInfo info;
+  std::vector<LidarPoint> points;
+};
+
+const std::vector<ExtraBytesField>& featureFields() {
+  static const std::vector<ExtraBytesField> fields{
+      {"delta", "spherical level u - s"},       {"u", "unstructuredness l1/l3"},
+      {"s", "structuredness"},                  {"linearity", "(l3 - l2) / l3"},
+      {"planarity", "(l2 - l1) / l3"},          {"scattering", "l1 / l3"},
+      {"verticality", "1 - |normal z|"},        {"normal_x", "unit normal, local east"},
+      {"normal_y", "unit normal, local north"}, {"normal_z", "unit normal, local up"},
+      {"l1", "smallest eigenvalue (m^2)"},      {"l2", "middle eigenvalue (m^2)"},
+      {"l3", "largest eigenvalue (m^2)"},       {"height_above_ground", "above the terrain (m)"}};
+  return fields;
+}
+
+class ClassifyCommand : public Command {
+public:
+  std::string name() const override { return "classify"; }
+  std::string summary() const override { return "classify a point cloud from its geometry (ground, building, vegetation)"; }
+  std::string usage() const override {
+    return "INPUT... -o OUT.las [--crs CRS] [--keep-existing] [--evaluate] [--knn 50] [--voxel-filter 0.1] ...";
+  }
+  std::string details() const override {
+    return "Every point gets ground (2), building (6), low/medium/high vegetation (3/4/5) or unclassified (1)\n"
+           "from per-point geometry features (seed file 000; docs/classify.md). The input's classes are not\n"
+           "used unless --keep-existing (classes other than 0 and 1 kept) or --evaluate (agreement of the\n"
+           "result with them, per 0.5 m voxel, printed as F1 per group). Output: LAS 1.4 point format 6 in\n"
+           "the CRS and units of the first input, with the features as float extra bytes (delta, u, s,\n"
+           "linearity, planarity, scattering, verticality, normal_x/y/z in local ENU, l1, l2, l3 in m^2,\n"
+           "height_above_ground in m; NaN for outliers). Inputs must share one CRS.\n";
+  }
+  std::vector<OptionSpec> options() const override {
+    std::vector<OptionSpec> o{
+        {"output", "FILE", "LAS 1.4 file to write (.las)", false, 'o'},
+        {"crs", "CRS", "CRS of the inputs, overriding the files' own (EPSG:2056, WKT, PROJ string)"},
+        {"keep-existing", "", "keep the input's classes other than 0 (never classified) and 1 (unclassified)"},
+        {"evaluate", "", "print the voxel-level F1 of the result against the input's own classes"},
+        {"eval-voxel", "M", "voxel edge of --evaluate in metres, 0.05 to 10 (default 0.5)"},
+        {"voxel-filter", "M", "d_box: one point per cube of this edge, metres, 0 to 1 (default 0.1)"},
+        {"knn", "K", "k_nn: neighbours per point, the point included, 3 to 1000 (default 50)"},
+        {"outlier", "M", "d_nn: largest offset of a point from its neighbours' mean, metres (default 0.25)"},
+        {"tile", "M", "edge of the square search tiles, metres, 0 for one tile (default 50)"},
+        {"ground-delta", "D", "delta_ground: ground has delta below this, -1 to 1 (default -0.6)"},
+        {"ground-normal", "DEG", "eps: ground normals within this of vertical, degrees (default 10)"},
+        {"ground-tolerance", "M", "ground lies within this of the terrain surface, metres (default 0.3)"},
+        {"max-window", "M", "largest morphological window, metres: wider roofs stay ground (default 40)"},
+        {"slope", "S", "terrain slope the morphological filter tolerates, m per m (default 0.5)"},
+        {"planar-below", "D", "planar points have delta below this (default -0.3)"},
+        {"diffuse-above", "D", "diffuse points have delta above this (default 0)"},
+        {"min-building-height", "M", "buildings reach at least this above the terrain, metres (default 2)"},
+        {"min-building-cells", "N", "smallest building in 1 m cells (default 30)"},
+        {"heights", "MODE", "z is ellipsoidal, orthometric, or auto from the CRS (default)"},
+        threadsSpec(),
+        quietSpec()};
+    return o;
+  }
+  bool takesPositional() const override { return true; }
+
+  int run(const Args& args) override {
+    if (args.positional().empty()) {
+      throw UsageError("no input point clouds");
+    }
+    const std::string output = args.required("output");
+    if (output.size() < 4 || toLower(output.substr(output.size() - 4)) != ".las") {
+      throw UsageError("-o: only LAS output (.las) is written, got '" + output + "'");
+    }
+    ClassifyOptions o;
+    o.features.voxelFilterM = args.number("voxel-filter", {0.0, 1.0, "m"}, 0.1);
+    o.features.neighbours = static_cast<int>(args.integer("knn", 3, 1000, 50));
+    o.features.outlierOffsetM = args.number("outlier", {0.0, 100.0, "m", true}, 0.25);
+    o.features.tileSizeM = args.number("tile", {0.0, 100000.0, "m"}, 50.0);
+    o.features.threads = threadsOption(args);
+    o.groundDelta = args.number("ground-delta", {-1.0, 1.0, ""}, -0.6);
+    o.groundNormalDeg = args.number("ground-normal", {0.0, 90.0, "degrees"}, 10.0);
+    o.groundToleranceM = args.number("ground-tolerance", {0.0, 100.0, "m", true}, 0.3);
+    o.maxWindowM = args.number("max-window", {1.0, 10000.0, "m"}, 40.0);
+    o.terrainSlope = args.number("slope", {0.0, 100.0, ""}, 0.5);
+    o.planarBelow = args.number("planar-below", {-1.0, 1.0, ""}, -0.3);
+    o.diffuseAbove = args.number("diffuse-above", {-1.0, 1.0, ""}, 0.0);
+    o.minBuildingHeightM = args.number("min-building-height", {0.0, 1000.0, "m"}, 2.0);
+    o.minBuildingCells = static_cast<int>(args.integer("min-building-cells", 1, 1000000, 30));
+    CrsOptions crs;
+    crs.crsOverride = args.get("crs");
+    const std::string heights = args.get("heights", "auto");
+    crs.heights = heights == "ellipsoidal"   ? HeightMode::Ellipsoidal
+                  : heights == "orthometric" ? HeightMode::Orthometric
+                                             : HeightMode::Auto;
+    if (heights != "auto" && crs.heights == HeightMode::Auto) {
+      throw UsageError("--heights: expected auto, ellipsoidal or orthometric, got '" + heights + "'");
+    }
+    const bool quiet = args.has("quiet");
+
+    // Read every input and bring it to one local ENU frame (metres, z up).
+    std::vector<Input> inputs;
+    std::vector<Eigen::Vector3d> ecef;
+    for (const auto& path : args.positional()) {
+      auto reader = openPointCloud(path);
+      Input in{reader->info(), readAllPoints(*reader)};
+      if (!inputs.empty() && crs.crsOverride.empty() && in.info.crsWkt != inputs.front().info.crsWkt) {
+        throw UsageError("inputs " + inputs.front().info.path.string() + " and " + path +
+                         " have different CRSs; classify them separately or give --crs");
+      }
+      const CrsTransformer transformer(in.info, crs);
+      std::vector<Eigen::Vector3d> e(in.points.size());
+      transformer.toEcef(in.points, e);
+      ecef.insert(ecef.end(), e.begin(), e.end());
+      inputs.push_back(std::move(in));
+    }
+    Eigen::Vector3d centre = Eigen::Vector3d::Zero();
+    for (const auto& p : ecef) {
+      centre += p / static_cast<double>(ecef.size());
+    }
+    const EnuFrame frame(ecefToGeodetic(centre));
+    std::vector<Eigen::Vector3d> enu(ecef.size());
+    for (std::size_t n = 0; n < ecef.size(); ++n) {
+      enu[n] = frame.toEnu(ecef[n]);
+    }
+    ecef = {};
+
+    std::vector<std::uint8_t> existing;
+    for (const auto& in : inputs) {
+      for (const auto& p : in.points) {
+        existing.push_back(p.classification);
+      }
+    }
+    std::size_t rich = 0;
+    for (const auto c : existing) {
+      rich += c > 1 ? 1 : 0;
+    }
+    if (!quiet && rich > 0) {
+      std::cerr << "gnssray classify: note: " << rich << " of " << existing.size()
+                << " input points already have a class other than 0/1; "
+                << (args.has("keep-existing") ? "kept (--keep-existing)" : "replaced (--keep-existing keeps them)")
+                << "\n";
+    }
+    const auto t0 = std::chrono::steady_clock::now();
+    const Classification result = classifyCloud(enu, o);
+    const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    std::vector<std::uint8_t> classes = result.classes;
+    if (args.has("keep-existing")) {
+      for (std::size_t n = 0; n < classes.size(); ++n) {
+        classes[n] = existing[n] > 1 ? existing[n] : classes[n];
+      }
+    }
+    write(output, inputs, crs, result, classes);
+
+    std::cout << "points:      " << enu.size() << " read, " << result.features.points.size() << " after the "
+              << formatFixed(o.features.voxelFilterM, 2) << " m filter, " << result.features.outliers
+              << " outliers (d_nn " << formatFixed(o.features.outlierOffsetM, 2) << " m)\n";
+    std::cout << "classes:     ground " << result.counts[0] << ", building " << result.counts[1] << ", vegetation "
+              << result.counts[2] << ", other " << result.counts[3] << "\n";
+    std::cout << "time:        " << formatFixed(seconds, 2) << " s features and classification ("
+              << formatFixed(static_cast<double>(enu.size()) / seconds / 1e6, 2) << " M points/s)\n";
+    if (args.has("evaluate")) {
+      const double voxel = args.number("eval-voxel", {0.05, 10.0, "m"}, 0.5);
+      const VoxelAgreement a = voxelAgreement(enu, existing, classes, voxel);
+      std::cout << "agreement with the input's classes (" << formatFixed(voxel, 2) << " m voxels, " << a.voxels
+                << "):\n";
+      const std::pair<const char*, const GroupAgreement*> rows[] = {
+          {"ground", &a.ground}, {"building", &a.building}, {"vegetation", &a.vegetation}};
+      for (const auto& [label, g] : rows) {
+        std::cout << "  " << label << ": truth " << g->truthVoxels << ", predicted " << g->predictedVoxels
+                  << ", both " << g->bothVoxels << ", precision " << formatFixed(g->precision, 3) << ", recall "
+                  << formatFixed(g->recall, 3) << ", F1 " << formatFixed(g->f1, 3) << "\n";
+      }
+    }
+    std::cout << "wrote:       " << output << "\n";
+    return 0;
+  }
+
+private:
+  static void write(const std::string& output, const std::vector<Input>& inputs, const CrsOptions& crs,
+                    const Classification& result, const std::vector<std::uint8_t>& classes) {
+    Las14WriterOptions w;
+    w.crsWkt = crsDefinitionToWkt(crs.crsOverride.empty() ? inputs.front().info.crsWkt : crs.crsOverride);
+    w.extraFloats = featureFields();
+    Eigen::Vector3d lo = Eigen::Vector3d::Constant(std::numeric_limits<double>::infinity());
+    double largest = 0.0;
+    for (const auto& in : inputs) {
+      for (const auto& p : in.points) {
+        lo = lo.cwiseMin(Eigen::Vector3d(p.x, p.y, p.z));
+        largest = std::max({largest, std::abs(p.x), std::abs(p.y)});
+      }
+    }
+    // Degrees need finer steps than metres or feet.
+    w.scale = largest <= 360.0 ? Eigen::Vector3d(1e-7, 1e-7, 0.001) : Eigen::Vector3d::Constant(0.001);
+    w.offset = lo.array().floor().matrix();
+    Las14Writer writer(output, w);
+    const float nan = std::numeric_limits<float>::quiet_NaN();
+    std::vector<float> extras(w.extraFloats.size());
+    std::size_t n = 0;
+    for (const auto& in : inputs) {
+      for (LidarPoint p : in.points) {
+        const PointFeatures& f = result.features.features[result.features.representative[n]];
+        const float v[] = {f.delta,       f.u,         f.s,         f.linearity, f.planarity, f.scattering, f.verticality,
+                           f.normal.x(),  f.normal.y(), f.normal.z(), f.l1,       f.l2,        f.l3};
+        for (std::size_t m = 0; m < 13; ++m) {
+          extras[m] = f.valid ? v[m] : nan;
+        }
+        extras[13] = result.heightAboveGroundM[n];
+        p.classification = classes[n];
+        writer.add(p, extras);
+        ++n;
+      }
+    }
+    writer.finish();
+  }
+};
+
+const Registrar<ClassifyCommand> registrar;
+
+} // namespace
+
+} // namespace gnssray::app

@@ -1,0 +1,85 @@
+#pragma once
+// Classification of an unlabelled cloud from its geometry features (docs/classify.md):
+//   ground (2)      the paper's rule (delta < delta_ground, normal within eps of vertical) for
+//                   points near a terrain surface; the surface comes from a progressive
+//                   morphological filter on a grid of lowest points, which lifts flat roofs off
+//                   the ground (a roof wider than a window stands above its surroundings by
+//                   more than the window's height threshold);
+//   building (6)    planar points (delta < planarBelow) at least minBuildingHeight above the
+//                   terrain, grown into connected 3-D cells; a group of planar-majority cells
+//                   with at least minBuildingCells cells is a building and every point in its
+//                   cells that is not diffuse is building (edges, delta ~ 0, go to the cell's
+//                   majority);
+//   vegetation      other non-ground points that are not planar, by height above the terrain:
+//                   3 (low) below lowVegetationM, 4 (medium) below highVegetationM, else 5;
+//   unclassified 1  the rest (small planar objects, points just above the terrain that fail the
+//                   ground rule).
+// Points without features (outliers by d_nn) that are not ground take the class of the nearest
+// point with features within outlierAdoptM, else stay 1.
+// Frame: metres, z up (local ENU), as for computeFeatures.
+
+#include "gnssray/features/features.hpp"
+
+#include <cstdint>
+#include <span>
+#include <string>
+#include <vector>
+
+namespace gnssray {
+
+struct ClassifyOptions {
+  FeatureOptions features;
+  double groundDelta = -0.6;        ///< delta_ground: ground points have delta below this
+  double groundNormalDeg = 10.0;    ///< eps: largest angle of a ground normal from vertical (deg)
+  double groundToleranceM = 0.3;    ///< ground points lie within this of the terrain surface (m)
+  double groundNearM = 0.1;         ///< within this of the surface a point is ground whatever its shape (m)
+  double gridCellM = 1.0;           ///< cell of the lowest-point grid and of the terrain surface (m)
+  double maxWindowM = 40.0;         ///< largest morphological window (m): wider roofs stay ground
+  double terrainSlope = 0.5;        ///< terrain slope the filter tolerates (m per m)
+  double initialHeightM = 0.3;      ///< height threshold of the smallest window (m)
+  double maxHeightM = 2.5;          ///< cap of the height threshold (m): roofs lower than this may stay ground
+  double planarBelow = -0.3;        ///< planar points: delta below this
+  double diffuseAbove = 0.0;        ///< diffuse points: delta above this
+  double minBuildingHeightM = 2.0;  ///< building seeds stand at least this above the terrain (m)
+  double buildingCellM = 1.0;       ///< cell of the building region growing (m)
+  int minBuildingCells = 30;        ///< smallest building, in cells
+  double lowVegetationM = 0.5;      ///< below this above the terrain: low vegetation, 3 (m)
+  double highVegetationM = 2.0;     ///< below this: medium vegetation, 4; else high, 5 (m)
+  double minVegetationM = 0.2;      ///< vegetation stands at least this above the terrain (m)
+  double outlierAdoptM = 1.0;       ///< a point without features takes the class of the nearest one within this (m)
+};
+
+struct Classification {
+  std::vector<std::uint8_t> classes;        ///< ASPRS class per input point
+  std::vector<float> heightAboveGroundM;    ///< per input point, above the terrain surface (m)
+  FeatureCloud features;                    ///< the features the classes came from
+  std::size_t counts[4] = {0, 0, 0, 0};     ///< ground, building, vegetation, other (input points)
+};
+
+/// Classifies every input point. Throws what computeFeatures throws and ConfigurationError for
+/// an option out of range.
+Classification classifyCloud(std::span<const Eigen::Vector3d> points, const ClassifyOptions& options = {});
+
+/// Agreement of two labellings at voxel level: each voxel (cubic, `voxelM` edge, aligned on
+/// multiples of it) gets the majority group of its points under each labelling (ground 2,
+/// building 6, vegetation 3-5, other; ties to the lower group), and F1 = 2 TP / (2 TP + FP + FN)
+/// per group over the voxels.
+struct GroupAgreement {
+  std::size_t truthVoxels = 0;
+  std::size_t predictedVoxels = 0;
+  std::size_t bothVoxels = 0;
+  double precision = 0.0;
+  double recall = 0.0;
+  double f1 = 0.0;
+};
+struct VoxelAgreement {
+  GroupAgreement ground, building, vegetation;
+  std::size_t voxels = 0;
+};
+VoxelAgreement voxelAgreement(std::span<const Eigen::Vector3d> points, std::span<const std::uint8_t> truth,
+                              std::span<const std::uint8_t> predicted, double voxelM = 0.5);
+
+/// "ground", "building", "vegetation" or "other" for an ASPRS class.
+std::string classGroupName(std::uint8_t asprsClass);
+
+} // namespace gnssray

@@ -1,0 +1,399 @@
+#include "gnssray/features/classify.hpp"
+
+#include "gnssray/core/error.hpp"
+
+#include <nanoflann.hpp>
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <deque>
+#include <limits>
+#include <unordered_map>
+
+namespace gnssray {
+
+namespace {
+
+constexpr float kEmpty = std::numeric_limits<float>::infinity();
+
+void checkOptions(const ClassifyOptions& o) {
+  const auto positive = [](double v, const char* what) {
+    if (!(v > 0.0) || !std::isfinite(v)) {
+      throw ConfigurationError(std::string("classify: ") + what + " must be > 0, got " + std::to_string(v));
+    }
+  };
+  positive(o.groundToleranceM, "ground tolerance (m)");
+  positive(o.gridCellM, "grid cell (m)");
+  positive(o.maxWindowM, "largest window (m)");
+  positive(o.initialHeightM, "initial height threshold (m)");
+  positive(o.maxHeightM, "largest height threshold (m)");
+  positive(o.buildingCellM, "building cell (m)");
+  if (!(o.groundNormalDeg >= 0.0 && o.groundNormalDeg <= 90.0)) {
+    throw ConfigurationError("classify: ground normal angle must be 0 to 90 deg");
+  }
+  if (!(o.terrainSlope >= 0.0) || !std::isfinite(o.terrainSlope) || o.minBuildingCells < 1) {
+    throw ConfigurationError("classify: terrain slope must be >= 0 and the smallest building >= 1 cell");
+  }
+}
+
+// A 2-D raster over x-y in cells of `cell` metres; row-major from (x0, y0).
+struct Grid {
+  double x0 = 0.0, y0 = 0.0, cell = 1.0;
+  long nx = 0, ny = 0;
+  std::vector<float> v;
+  float& at(long c, long r) { return v[static_cast<std::size_t>(r * nx + c)]; }
+  float at(long c, long r) const { return v[static_cast<std::size_t>(r * nx + c)]; }
+  long col(double x) const { return std::clamp(static_cast<long>(std::floor((x - x0) / cell)), 0L, nx - 1); }
+  long row(double y) const { return std::clamp(static_cast<long>(std::floor((y - y0) / cell)), 0L, ny - 1); }
+  /// Bilinear between cell centres, clamped at the borders.
+  double sample(double x, double y) const {
+    const double fx = std::clamp((x - x0) / cell - 0.5, 0.0, static_cast<double>(nx - 1));
+    const double fy = std::clamp((y - y0) / cell - 0.5, 0.0, static_cast<double>(ny - 1));
+    const long c = std::min(static_cast<long>(fx), nx - 1), r = std::min(static_cast<long>(fy), ny - 1);
+    const long c1 = std::min(c + 1, nx - 1), r1 = std::min(r + 1, ny - 1);
+    const double tx = fx - static_cast<double>(c), ty = fy - static_cast<double>(r);
+    return (1 - ty) * ((1 - tx) * at(c, r) + tx * at(c1, r)) + ty * ((1 - tx) * at(c, r1) + tx * at(c1, r1));
+  }
+};
+
+// Fills empty cells with the value of the nearest filled cell (4-connected breadth first).
+void fillNearest(Grid& g) {
+  std::deque<long> queue;
+  for (long n = 0; n < g.nx * g.ny; ++n) {
+    if (g.v[static_cast<std::size_t>(n)] != kEmpty) {
+      queue.push_back(n);
+    }
+  }
+  if (queue.empty()) {
+    std::fill(g.v.begin(), g.v.end(), 0.0F);
+    return;
+  }
+  while (!queue.empty()) {
+    const long n = queue.front();
+    queue.pop_front();
+    const long c = n % g.nx, r = n / g.nx;
+    const std::array<std::array<long, 2>, 4> next{{{c - 1, r}, {c + 1, r}, {c, r - 1}, {c, r + 1}}};
+    for (const auto& [cc, rr] : next) {
+      if (cc >= 0 && cc < g.nx && rr >= 0 && rr < g.ny && g.at(cc, rr) == kEmpty) {
+        g.at(cc, rr) = g.v[static_cast<std::size_t>(n)];
+        queue.push_back(rr * g.nx + cc);
+      }
+    }
+  }
+}
+
+// Min (erosion) or max (dilation) over a square window of `half` cells each side; separable.
+void squareFilter(Grid& g, long half, bool takeMin) {
+  std::vector<float> tmp(g.v.size());
+  const auto pick = [takeMin](float a, float b) { return takeMin ? std::min(a, b) : std::max(a, b); };
+  for (long r = 0; r < g.ny; ++r) {
+    for (long c = 0; c < g.nx; ++c) {
+      float best = g.at(c, r);
+      for (long d = std::max(0L, c - half); d <= std::min(g.nx - 1, c + half); ++d) {
+        best = pick(best, g.at(d, r));
+      }
+      tmp[static_cast<std::size_t>(r * g.nx + c)] = best;
+    }
+  }
+  for (long r = 0; r < g.ny; ++r) {
+    for (long c = 0; c < g.nx; ++c) {
+      float best = tmp[static_cast<std::size_t>(r * g.nx + c)];
+      for (long d = std::max(0L, r - half); d <= std::min(g.ny - 1, r + half); ++d) {
+        best = pick(best, tmp[static_cast<std::size_t>(d * g.nx + c)]);
+      }
+      g.at(c, r) = best;
+    }
+  }
+}
+
+// The terrain surface: a progressive morphological filter (growing windows, each opening the
+// surface and flagging cells that stand above it by more than the window's height threshold)
+// over the lowest valid point per cell; the unflagged cells keep their lowest point and the
+// others take the nearest unflagged cell's.
+// The lowest point per cell of the points `take` accepts (empty cells: kEmpty).
+template <class Take>
+Grid lowestGrid(const FeatureCloud& fc, double cell, Take take) {
+  Grid g;
+  g.cell = cell;
+  double x1 = -std::numeric_limits<double>::infinity(), y1 = x1;
+  g.x0 = g.y0 = std::numeric_limits<double>::infinity();
+  for (const auto& p : fc.points) {
+    g.x0 = std::min(g.x0, p.x());
+    g.y0 = std::min(g.y0, p.y());
+    x1 = std::max(x1, p.x());
+    y1 = std::max(y1, p.y());
+  }
+  g.nx = static_cast<long>(std::floor((x1 - g.x0) / g.cell)) + 1;
+  g.ny = static_cast<long>(std::floor((y1 - g.y0) / g.cell)) + 1;
+  g.v.assign(static_cast<std::size_t>(g.nx * g.ny), kEmpty);
+  for (std::size_t n = 0; n < fc.points.size(); ++n) {
+    if (take(n)) {
+      float& z = g.at(g.col(fc.points[n].x()), g.row(fc.points[n].y()));
+      z = std::min(z, static_cast<float>(fc.points[n].z()));
+    }
+  }
+  return g;
+}
+
+Grid terrainSurface(const FeatureCloud& fc, const ClassifyOptions& o) {
+  Grid g = lowestGrid(fc, o.gridCellM, [&](std::size_t n) { return fc.features[n].valid; });
+  const std::vector<float> lowest = g.v;
+  fillNearest(g);
+  std::vector<bool> flagged(g.v.size(), false);
+  long previous = 1;
+  for (long half = 1;; half *= 2) {
+    const long w = 2 * half + 1;
+    if (static_cast<double>(w) * g.cell > o.maxWindowM && half > 1) {
+      break;
+    }
+    Grid opened = g;
+    squareFilter(opened, half, true);
+    squareFilter(opened, half, false);
+    const double dh = previous == 1
+                          ? o.initialHeightM
+                          : std::min(o.maxHeightM, o.initialHeightM + o.terrainSlope * static_cast<double>(w - previous) * g.cell);
+    for (std::size_t n = 0; n < g.v.size(); ++n) {
+      if (g.v[n] - opened.v[n] > dh) {
+        flagged[n] = true;
+      }
+    }
+    g.v = opened.v;
+    previous = w;
+  }
+  for (std::size_t n = 0; n < g.v.size(); ++n) {
+    g.v[n] = flagged[n] ? kEmpty : lowest[n];
+  }
+  fillNearest(g);
+  return g;
+}
+
+struct CellKey {
+  std::int64_t i, j, k;
+  bool operator==(const CellKey&) const = default;
+};
+struct CellHash {
+  std::size_t operator()(const CellKey& c) const {
+    std::uint64_t h = static_cast<std::uint64_t>(c.i) * 0x9E3779B97F4A7C15ULL;
+    h ^= static_cast<std::uint64_t>(c.j) * 0xC2B2AE3D27D4EB4FULL + (h << 6) + (h >> 2);
+    h ^= static_cast<std::uint64_t>(c.k) * 0x165667B19E3779F9ULL + (h << 6) + (h >> 2);
+    return static_cast<std::size_t>(h);
+  }
+};
+CellKey cellOf(const Eigen::Vector3d& p, double cell) {
+  return {static_cast<std::int64_t>(std::floor(p.x() / cell)), static_cast<std::int64_t>(std::floor(p.y() / cell)),
+          static_cast<std::int64_t>(std::floor(p.z() / cell))};
+}
+
+int groupOf(std::uint8_t c) {
+  switch (c) {
+  case 2: return 0;
+  case 6: return 1;
+  case 3:
+  case 4:
+  case 5: return 2;
+  default: return 3;
+  }
+}
+
+struct ValidCloud {
+  const FeatureCloud* fc = nullptr;
+  std::vector<std::uint32_t> members;
+  std::size_t kdtree_get_point_count() const { return members.size(); }
+  double kdtree_get_pt(std::size_t n, std::size_t dim) const {
+    return fc->points[members[n]][static_cast<Eigen::Index>(dim)];
+  }
+  template <class Box>
+  bool kdtree_get_bbox(Box&) const {
+    return false;
+  }
+};
+
+template <class Kind>
+void adoptNearest(const FeatureCloud& fc, const std::vector<Kind>& kind, double radiusM, std::vector<std::uint8_t>& cls) {
+  ValidCloud valid{&fc, {}};
+  for (std::size_t n = 0; n < fc.points.size(); ++n) {
+    if (fc.features[n].valid) {
+      valid.members.push_back(static_cast<std::uint32_t>(n));
+    }
+  }
+  if (valid.members.empty() || !(radiusM > 0.0)) {
+    return;
+  }
+  using Tree = nanoflann::KDTreeSingleIndexAdaptor<nanoflann::L2_Simple_Adaptor<double, ValidCloud>, ValidCloud, 3, std::uint32_t>;
+  Tree tree(3, valid, nanoflann::KDTreeSingleIndexAdaptorParams(16));
+  tree.buildIndex();
+  for (std::size_t n = 0; n < fc.points.size(); ++n) {
+    if (fc.features[n].valid || kind[n] != Kind{}) {
+      continue; // has features, or is ground already
+    }
+    std::uint32_t nearest = 0;
+    double distSq = 0.0;
+    tree.knnSearch(fc.points[n].data(), 1, &nearest, &distSq);
+    if (distSq <= radiusM * radiusM) {
+      cls[n] = cls[valid.members[nearest]];
+    }
+  }
+}
+
+} // namespace
+
+std::string classGroupName(std::uint8_t asprsClass) {
+  static const char* names[] = {"ground", "building", "vegetation", "other"};
+  return names[groupOf(asprsClass)];
+}
+
+Classification classifyCloud(std::span<const Eigen::Vector3d> points, const ClassifyOptions& o) {
+  checkOptions(o);
+  Classification out;
+  out.features = computeFeatures(points, o.features);
+  const FeatureCloud& fc = out.features;
+  const Grid terrain = terrainSurface(fc, o);
+  const std::size_t kept = fc.points.size();
+  const double cosEps = std::cos(o.groundNormalDeg * std::acos(-1.0) / 180.0);
+
+  enum Kind : std::uint8_t { Other, Ground, Planar, Edge, Diffuse };
+  std::vector<Kind> kind(kept, Other);
+  std::vector<float> height(kept);
+  for (std::size_t n = 0; n < kept; ++n) {
+    const auto& p = fc.points[n];
+    const auto& f = fc.features[n];
+    height[n] = static_cast<float>(p.z() - terrain.sample(p.x(), p.y()));
+    const double h = height[n];
+    const bool paperGround = f.valid && f.delta < o.groundDelta && f.normal.z() >= cosEps;
+    if (std::abs(h) <= o.groundNearM || (std::abs(h) <= o.groundToleranceM && paperGround)) {
+      kind[n] = Ground;
+    } else if (!f.valid) {
+      kind[n] = Other;
+    } else if (f.delta < o.planarBelow) {
+      kind[n] = Planar;
+    } else if (f.delta > o.diffuseAbove) {
+      kind[n] = Diffuse;
+    } else {
+      kind[n] = Edge;
+    }
+  }
+
+  // Heights above the ground found: the lowest ground point per cell, carried into cells
+  // without ground from the nearest cell with it.
+  Grid ground = lowestGrid(fc, o.gridCellM, [&](std::size_t n) { return kind[n] == Ground; });
+  fillNearest(ground);
+  for (std::size_t n = 0; n < kept; ++n) {
+    height[n] = static_cast<float>(fc.points[n].z() - ground.sample(fc.points[n].x(), fc.points[n].y()));
+  }
+
+  // Building region growing: cells where planar points outnumber diffuse ones, 26-connected.
+  struct Cell {
+    int planar = 0, diffuse = 0;
+    float top = -std::numeric_limits<float>::infinity();
+    int component = -1;
+  };
+  std::unordered_map<CellKey, Cell, CellHash> cells;
+  for (std::size_t n = 0; n < kept; ++n) {
+    if ((kind[n] == Planar || kind[n] == Diffuse) && height[n] >= o.minVegetationM) {
+      Cell& c = cells[cellOf(fc.points[n], o.buildingCellM)];
+      (kind[n] == Planar ? c.planar : c.diffuse) += 1;
+      c.top = std::max(c.top, height[n]);
+    }
+  }
+  std::vector<bool> componentIsBuilding;
+  for (auto& [key, cell] : cells) {
+    if (cell.component >= 0 || cell.planar <= cell.diffuse) {
+      continue;
+    }
+    const int id = static_cast<int>(componentIsBuilding.size());
+    std::vector<CellKey> stack{key}, members;
+    cell.component = id;
+    float top = -std::numeric_limits<float>::infinity();
+    while (!stack.empty()) {
+      const CellKey c = stack.back();
+      stack.pop_back();
+      members.push_back(c);
+      top = std::max(top, cells[c].top);
+      for (int di = -1; di <= 1; ++di) {
+        for (int dj = -1; dj <= 1; ++dj) {
+          for (int dk = -1; dk <= 1; ++dk) {
+            const auto it = cells.find({c.i + di, c.j + dj, c.k + dk});
+            if (it != cells.end() && it->second.component < 0 && it->second.planar > it->second.diffuse) {
+              it->second.component = id;
+              stack.push_back(it->first);
+            }
+          }
+        }
+      }
+    }
+    componentIsBuilding.push_back(static_cast<int>(members.size()) >= o.minBuildingCells && top >= o.minBuildingHeightM);
+  }
+
+  std::vector<std::uint8_t> keptClass(kept, 1);
+  for (std::size_t n = 0; n < kept; ++n) {
+    const double h = height[n];
+    if (kind[n] == Ground) {
+      keptClass[n] = 2;
+      continue;
+    }
+    if (kind[n] == Other || h < o.minVegetationM) {
+      continue;
+    }
+    const auto it = cells.find(cellOf(fc.points[n], o.buildingCellM));
+    const bool inBuilding = it != cells.end() && it->second.component >= 0 &&
+                            componentIsBuilding[static_cast<std::size_t>(it->second.component)];
+    if (inBuilding && kind[n] != Diffuse) {
+      keptClass[n] = 6;
+    } else if (kind[n] != Planar) {
+      keptClass[n] = h < o.lowVegetationM ? 3 : (h < o.highVegetationM ? 4 : 5);
+    }
+  }
+
+  // Points without features (over d_nn: rims, corners, sparse spots) take the class of the
+  // nearest point that has them, when one lies within outlierAdoptM; else they stay 1.
+  adoptNearest(fc, kind, o.outlierAdoptM, keptClass);
+
+  out.classes.resize(points.size());
+  out.heightAboveGroundM.resize(points.size());
+  for (std::size_t n = 0; n < points.size(); ++n) {
+    const std::uint8_t c = keptClass[fc.representative[n]];
+    out.classes[n] = c;
+    out.heightAboveGroundM[n] = static_cast<float>(points[n].z() - ground.sample(points[n].x(), points[n].y()));
+    out.counts[groupOf(c)] += 1;
+  }
+  return out;
+}
+
+VoxelAgreement voxelAgreement(std::span<const Eigen::Vector3d> points, std::span<const std::uint8_t> truth,
+                              std::span<const std::uint8_t> predicted, double voxelM) {
+  if (truth.size() != points.size() || predicted.size() != points.size()) {
+    throw ConfigurationError("voxelAgreement: one class per point in each labelling");
+  }
+  if (!(voxelM > 0.0)) {
+    throw ConfigurationError("voxelAgreement: voxel edge must be > 0 m");
+  }
+  std::unordered_map<CellKey, std::array<std::uint32_t, 8>, CellHash> votes;
+  for (std::size_t n = 0; n < points.size(); ++n) {
+    auto& v = votes[cellOf(points[n], voxelM)];
+    v[static_cast<std::size_t>(groupOf(truth[n]))] += 1;
+    v[4 + static_cast<std::size_t>(groupOf(predicted[n]))] += 1;
+  }
+  VoxelAgreement a;
+  a.voxels = votes.size();
+  GroupAgreement* groups[3] = {&a.ground, &a.building, &a.vegetation};
+  for (const auto& [key, v] : votes) {
+    const auto t = std::max_element(v.begin(), v.begin() + 4) - v.begin();
+    const auto p = std::max_element(v.begin() + 4, v.end()) - (v.begin() + 4);
+    for (long g = 0; g < 3; ++g) {
+      groups[g]->truthVoxels += t == g ? 1 : 0;
+      groups[g]->predictedVoxels += p == g ? 1 : 0;
+      groups[g]->bothVoxels += (t == g && p == g) ? 1 : 0;
+    }
+  }
+  for (auto* g : groups) {
+    const double tp = static_cast<double>(g->bothVoxels);
+    g->precision = g->predictedVoxels ? tp / static_cast<double>(g->predictedVoxels) : 0.0;
+    g->recall = g->truthVoxels ? tp / static_cast<double>(g->truthVoxels) : 0.0;
+    const double denom = static_cast<double>(g->truthVoxels + g->predictedVoxels);
+    g->f1 = denom > 0.0 ? 2.0 * tp / denom : 0.0;
+  }
+  return a;
+}
+
+} // namespace gnssray

@@ -1,0 +1,318 @@
+#include "gnssray/features/features.hpp"
+
+#include "gnssray/core/error.hpp"
+
+#include <Eigen/Eigenvalues>
+#include <nanoflann.hpp>
+#include <tbb/global_control.h>
+#include <tbb/parallel_for.h>
+
+#include <algorithm>
+#include <array>
+#include <atomic>
+#include <cmath>
+#include <limits>
+#include <memory>
+#include <optional>
+#include <string>
+#include <unordered_map>
+
+namespace gnssray {
+
+namespace {
+
+void checkOptions(const FeatureOptions& o) {
+  if (!(o.voxelFilterM >= 0.0) || !std::isfinite(o.voxelFilterM)) {
+    throw ConfigurationError("features: voxel filter cell (d_box) must be >= 0 m, got " + std::to_string(o.voxelFilterM));
+  }
+  if (o.neighbours < 3 || o.neighbours > 10000) {
+    throw ConfigurationError("features: neighbours (k_nn) must be 3 to 10000, got " + std::to_string(o.neighbours));
+  }
+  if (!(o.outlierOffsetM > 0.0)) {
+    throw ConfigurationError("features: outlier offset (d_nn) must be > 0 m, got " + std::to_string(o.outlierOffsetM));
+  }
+  if (!(o.tileSizeM >= 0.0) || !std::isfinite(o.tileSizeM) || !(o.tileOverlapM > 0.0) ||
+      !std::isfinite(o.tileOverlapM)) {
+    throw ConfigurationError("features: tile size must be >= 0 m and tile overlap > 0 m");
+  }
+}
+
+// Voxel filter: the first point of each d_box cell, in input order.
+void voxelFilter(std::span<const Eigen::Vector3d> points, double cell, FeatureCloud& out) {
+  out.representative.resize(points.size());
+  if (cell == 0.0) {
+    out.points.assign(points.begin(), points.end());
+    out.keptInput.resize(points.size());
+    for (std::size_t n = 0; n < points.size(); ++n) {
+      out.keptInput[n] = static_cast<std::uint32_t>(n);
+      out.representative[n] = static_cast<std::uint32_t>(n);
+    }
+    return;
+  }
+  struct KeyHash {
+    std::size_t operator()(const std::array<std::int64_t, 3>& k) const {
+      std::uint64_t h = static_cast<std::uint64_t>(k[0]) * 0x9E3779B97F4A7C15ULL;
+      h ^= static_cast<std::uint64_t>(k[1]) * 0xC2B2AE3D27D4EB4FULL + (h << 6) + (h >> 2);
+      h ^= static_cast<std::uint64_t>(k[2]) * 0x165667B19E3779F9ULL + (h << 6) + (h >> 2);
+      return static_cast<std::size_t>(h);
+    }
+  };
+  std::unordered_map<std::array<std::int64_t, 3>, std::uint32_t, KeyHash> cells;
+  cells.reserve(points.size());
+  for (std::size_t n = 0; n < points.size(); ++n) {
+    const Eigen::Vector3d& p = points[n];
+    const std::array<std::int64_t, 3> key{static_cast<std::int64_t>(std::floor(p.x() / cell)),
+                                          static_cast<std::int64_t>(std::floor(p.y() / cell)),
+                                          static_cast<std::int64_t>(std::floor(p.z() / cell))};
+    const auto [it, inserted] = cells.try_emplace(key, static_cast<std::uint32_t>(out.points.size()));
+    if (inserted) {
+      out.points.push_back(p);
+      out.keptInput.push_back(static_cast<std::uint32_t>(n));
+    }
+    out.representative[n] = it->second;
+  }
+}
+
+// A tile's points for nanoflann: indices into the kept points.
+struct TileCloud {
+  const std::vector<Eigen::Vector3d>* all = nullptr;
+  std::vector<std::uint32_t> members;
+  std::size_t kdtree_get_point_count() const { return members.size(); }
+  double kdtree_get_pt(std::size_t n, std::size_t dim) const { return (*all)[members[n]][static_cast<Eigen::Index>(dim)]; }
+  template <class Box>
+  bool kdtree_get_bbox(Box&) const {
+    return false;
+  }
+};
+using Tree = nanoflann::KDTreeSingleIndexAdaptor<nanoflann::L2_Simple_Adaptor<double, TileCloud>, TileCloud, 3, std::uint32_t>;
+
+struct Box2 {
+  double x0, y0, x1, y1;
+};
+
+// The square x-y tiles over the kept points, each with the (sorted) indices of its points.
+struct Tiling {
+  Box2 bounds{};
+  double size = 0.0;
+  long nx = 1;
+  long ny = 1;
+  std::vector<std::vector<std::uint32_t>> members;
+
+  Tiling(const std::vector<Eigen::Vector3d>& pts, double tileSize) {
+    bounds = {std::numeric_limits<double>::infinity(), std::numeric_limits<double>::infinity(),
+              -std::numeric_limits<double>::infinity(), -std::numeric_limits<double>::infinity()};
+    for (const auto& p : pts) {
+      bounds.x0 = std::min(bounds.x0, p.x());
+      bounds.y0 = std::min(bounds.y0, p.y());
+      bounds.x1 = std::max(bounds.x1, p.x());
+      bounds.y1 = std::max(bounds.y1, p.y());
+    }
+    const double extent = std::max(bounds.x1 - bounds.x0, bounds.y1 - bounds.y0);
+    size = tileSize > 0.0 ? tileSize : std::max(extent, 1.0) * 2.0;
+    nx = static_cast<long>(std::floor((bounds.x1 - bounds.x0) / size)) + 1;
+    ny = static_cast<long>(std::floor((bounds.y1 - bounds.y0) / size)) + 1;
+    members.resize(static_cast<std::size_t>(nx * ny));
+    for (std::size_t n = 0; n < pts.size(); ++n) {
+      members[static_cast<std::size_t>(index(pts[n].x(), pts[n].y()))].push_back(static_cast<std::uint32_t>(n));
+    }
+  }
+  long column(double x) const { return std::clamp(static_cast<long>(std::floor((x - bounds.x0) / size)), 0L, nx - 1); }
+  long row(double y) const { return std::clamp(static_cast<long>(std::floor((y - bounds.y0) / size)), 0L, ny - 1); }
+  long index(double x, double y) const { return row(y) * nx + column(x); }
+  Box2 box(long t) const {
+    const double x0 = bounds.x0 + static_cast<double>(t % nx) * size;
+    const double y0 = bounds.y0 + static_cast<double>(t / nx) * size;
+    return {x0, y0, x0 + size, y0 + size};
+  }
+};
+
+struct Neighbour {
+  std::uint32_t index; // into the kept points
+  double distSq;
+};
+
+// Searches the k nearest kept points of each query within a tile grown by `margin`; writes the
+// features of those whose neighbourhood provably lies inside the gathered box and returns the
+// others.
+std::vector<std::uint32_t> searchTile(const std::vector<Eigen::Vector3d>& pts, const Tiling& tiling, long tile,
+                                      std::span<const std::uint32_t> queries, double margin,
+                                      const FeatureOptions& o, std::vector<PointFeatures>& features) {
+  const Box2 core = tiling.box(tile);
+  const Box2 g{core.x0 - margin, core.y0 - margin, core.x1 + margin, core.y1 + margin};
+  TileCloud cloud;
+  cloud.all = &pts;
+  const long c0 = tiling.column(g.x0), c1 = tiling.column(g.x1), r0 = tiling.row(g.y0), r1 = tiling.row(g.y1);
+  for (long r = r0; r <= r1; ++r) {
+    for (long c = c0; c <= c1; ++c) {
+      for (const std::uint32_t n : tiling.members[static_cast<std::size_t>(r * tiling.nx + c)]) {
+        const Eigen::Vector3d& p = pts[n];
+        if (p.x() >= g.x0 && p.x() <= g.x1 && p.y() >= g.y0 && p.y() <= g.y1) {
+          cloud.members.push_back(n);
+        }
+      }
+    }
+  }
+  // A side of the gathered box beyond the cloud's bounds hides no point.
+  const double inf = std::numeric_limits<double>::infinity();
+  const Box2& b = tiling.bounds;
+  const bool openX0 = g.x0 <= b.x0, openX1 = g.x1 >= b.x1, openY0 = g.y0 <= b.y0, openY1 = g.y1 >= b.y1;
+
+  std::vector<std::uint32_t> again;
+  if (cloud.members.size() < static_cast<std::size_t>(o.neighbours)) {
+    again.assign(queries.begin(), queries.end());
+    return again;
+  }
+  Tree tree(3, cloud, nanoflann::KDTreeSingleIndexAdaptorParams(16));
+  tree.buildIndex();
+  const std::size_t k = static_cast<std::size_t>(o.neighbours);
+  const std::size_t extra = std::min<std::size_t>(k + 4, cloud.members.size());
+  std::vector<std::uint32_t> idx(extra);
+  std::vector<double> dist(extra);
+  std::vector<Neighbour> hood;
+  std::vector<std::pair<std::uint32_t, double>> radius;
+  std::vector<Eigen::Vector3d> hoodPts(k);
+  for (const std::uint32_t q : queries) {
+    const Eigen::Vector3d& p = pts[q];
+    const std::size_t found = tree.knnSearch(p.data(), extra, idx.data(), dist.data());
+    hood.clear();
+    const double kth = dist[k - 1];
+    if (found > k && dist[found - 1] == kth) {
+      // Ties run past the extra neighbours: take every point at the k-th distance.
+      radius.clear();
+      tree.radiusSearch(p.data(), std::nextafter(kth, inf), radius, nanoflann::SearchParams(32, 0.0F, false));
+      for (const auto& [m, d] : radius) {
+        if (d <= kth) {
+          hood.push_back({cloud.members[m], d});
+        }
+      }
+    } else {
+      for (std::size_t n = 0; n < found; ++n) {
+        hood.push_back({cloud.members[idx[n]], dist[n]});
+      }
+    }
+    const double reach = std::sqrt(kth);
+    const double room = std::min({openX0 ? inf : p.x() - g.x0, openX1 ? inf : g.x1 - p.x(),
+                                  openY0 ? inf : p.y() - g.y0, openY1 ? inf : g.y1 - p.y()});
+    if (!(reach < room)) {
+      again.push_back(q);
+      continue;
+    }
+    std::sort(hood.begin(), hood.end(), [](const Neighbour& a, const Neighbour& c) {
+      return a.distSq != c.distSq ? a.distSq < c.distSq : a.index < c.index;
+    });
+    for (std::size_t n = 0; n < k; ++n) {
+      hoodPts[n] = pts[hood[n].index];
+    }
+    PointFeatures f = neighbourhoodFeatures(p, hoodPts);
+    f.valid = f.valid && f.offsetM <= o.outlierOffsetM;
+    features[q] = f;
+  }
+  return again;
+}
+
+} // namespace
+
+PointFeatures neighbourhoodFeatures(const Eigen::Vector3d& query, std::span<const Eigen::Vector3d> neighbours) {
+  PointFeatures f;
+  if (neighbours.size() < 3) {
+    return f;
+  }
+  // Moments about the query point (small numbers, whatever the frame's origin).
+  Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+  Eigen::Matrix3d outer = Eigen::Matrix3d::Zero();
+  for (const auto& n : neighbours) {
+    const Eigen::Vector3d d = n - query;
+    sum += d;
+    outer.noalias() += d * d.transpose();
+  }
+  const double count = static_cast<double>(neighbours.size());
+  const Eigen::Vector3d mean = sum / count;
+  const Eigen::Matrix3d cov = outer / count - mean * mean.transpose();
+  f.offsetM = static_cast<float>(mean.norm());
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> solver(cov);
+  const Eigen::Vector3d ev = solver.eigenvalues().cwiseMax(0.0); // ascending
+  const double l1 = ev[0], l2 = ev[1], l3 = ev[2];
+  f.l1 = static_cast<float>(l1);
+  f.l2 = static_cast<float>(l2);
+  f.l3 = static_cast<float>(l3);
+  if (!(l3 > 0.0)) {
+    return f; // every neighbour at one spot: no shape
+  }
+  const double u = l1 / l3;
+  const double norm12 = std::sqrt(l2 * l2 + l1 * l1);
+  const double s = norm12 > 0.0 ? (l2 / l3) * (l2 - l1) / norm12 : 0.0;
+  f.u = static_cast<float>(u);
+  f.s = static_cast<float>(s);
+  f.delta = static_cast<float>(u - s);
+  f.linearity = static_cast<float>((l3 - l2) / l3);
+  f.planarity = static_cast<float>((l2 - l1) / l3);
+  f.scattering = static_cast<float>(l1 / l3);
+  Eigen::Vector3d normal = solver.eigenvectors().col(0).normalized();
+  if (normal.z() < 0.0) {
+    normal = -normal;
+  }
+  f.normal = normal.cast<float>();
+  f.verticality = static_cast<float>(1.0 - std::abs(normal.z()));
+  f.valid = true;
+  return f;
+}
+
+FeatureCloud computeFeatures(std::span<const Eigen::Vector3d> points, const FeatureOptions& options) {
+  checkOptions(options);
+  for (std::size_t n = 0; n < points.size(); ++n) {
+    if (!points[n].allFinite()) {
+      throw InputError("features: point " + std::to_string(n) + " has a non-finite coordinate");
+    }
+  }
+  if (points.size() > std::numeric_limits<std::uint32_t>::max()) {
+    throw InputError("features: at most 4294967295 points per call, got " + std::to_string(points.size()));
+  }
+  FeatureCloud out;
+  voxelFilter(points, options.voxelFilterM, out);
+  const std::size_t k = static_cast<std::size_t>(options.neighbours);
+  if (out.points.size() < k) {
+    throw InputError("features: the cloud has " + std::to_string(out.points.size()) + " points after the " +
+                     std::to_string(options.voxelFilterM) + " m voxel filter, fewer than the " + std::to_string(k) +
+                     " neighbours each point needs (lower --knn or --voxel-filter)");
+  }
+  out.features.assign(out.points.size(), PointFeatures{});
+  const Tiling tiling(out.points, options.tileSizeM);
+  std::optional<tbb::global_control> limit;
+  if (options.threads > 0) {
+    limit.emplace(tbb::global_control::max_allowed_parallelism, options.threads);
+  }
+  const long tileCount = tiling.nx * tiling.ny;
+  std::vector<std::size_t> researched(static_cast<std::size_t>(tileCount), 0);
+  std::atomic<std::size_t> tilesSearched{0};
+  tbb::parallel_for(0L, tileCount, [&](long t) {
+    const auto& own = tiling.members[static_cast<std::size_t>(t)];
+    if (own.empty()) {
+      return;
+    }
+    tilesSearched.fetch_add(1);
+    std::vector<std::uint32_t> pending(own.begin(), own.end());
+    double margin = options.tileOverlapM;
+    const double whole = std::max(tiling.bounds.x1 - tiling.bounds.x0, tiling.bounds.y1 - tiling.bounds.y0) + 1.0;
+    while (!pending.empty()) {
+      pending = searchTile(out.points, tiling, t, pending, margin, options, out.features);
+      if (!pending.empty()) {
+        researched[static_cast<std::size_t>(t)] += pending.size();
+        if (margin > whole + tiling.size) {
+          // The whole cloud is gathered: every side is open, so this cannot happen.
+          throw ProcessingError("features: neighbour search did not converge");
+        }
+        margin *= 2.0;
+      }
+    }
+  });
+  out.tiles = tilesSearched.load();
+  for (const auto r : researched) {
+    out.researched += r;
+  }
+  for (const auto& f : out.features) {
+    out.outliers += f.valid ? 0 : 1;
+  }
+  return out;
+}
+
+} // namespace gnssray

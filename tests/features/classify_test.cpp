@@ -1,0 +1,136 @@
+#include "gnssray/core/error.hpp"
+#include "gnssray/features/classify.hpp"
+
+#include <gtest/gtest.h>
+
+#include <random>
+#include <vector>
+
+namespace gnssray {
+namespace {
+
+// A 60 m x 60 m field (z = 0) with a 20 m x 20 m flat-roofed building 8 m high in the middle
+// and five round crowns (radius 2.5 m, centre 6 m up) away from it; `truth` holds the class of
+// each point by construction.
+struct Scene {
+  std::vector<Eigen::Vector3d> points;
+  std::vector<std::uint8_t> truth;
+  void add(const Eigen::Vector3d& p, std::uint8_t c) {
+    points.push_back(p);
+    truth.push_back(c);
+  }
+};
+
+Scene makeScene() {
+  Scene s;
+  std::mt19937 rng(42);
+  std::uniform_real_distribution<double> uni(0.0, 1.0);
+  std::normal_distribution<double> noise(0.0, 0.01);
+  const auto inBuilding = [](double x, double y) { return x > 20 && x < 40 && y > 20 && y < 40; };
+  for (int n = 0; n < 60 * 60 * 20; ++n) {
+    const double x = 60 * uni(rng), y = 60 * uni(rng);
+    if (!inBuilding(x, y)) {
+      s.add({x, y, noise(rng)}, 2);
+    }
+  }
+  for (int n = 0; n < 20 * 20 * 20; ++n) {
+    s.add({20 + 20 * uni(rng), 20 + 20 * uni(rng), 8 + noise(rng)}, 6);
+  }
+  for (int n = 0; n < 4 * 20 * 8 * 20; ++n) { // four walls
+    const double t = 20 * uni(rng), z = 8 * uni(rng);
+    const int side = n % 4;
+    const Eigen::Vector3d p = side == 0   ? Eigen::Vector3d(20 + t, 20, z)
+                              : side == 1 ? Eigen::Vector3d(20 + t, 40, z)
+                              : side == 2 ? Eigen::Vector3d(20, 20 + t, z)
+                                          : Eigen::Vector3d(40, 20 + t, z);
+    s.add(p + Eigen::Vector3d(noise(rng), noise(rng), 0), 6);
+  }
+  const Eigen::Vector3d crowns[] = {{8, 8, 6}, {8, 50, 6}, {50, 8, 6}, {50, 50, 6}, {10, 30, 6}};
+  for (const auto& c : crowns) {
+    int placed = 0;
+    while (placed < 4000) {
+      const Eigen::Vector3d d(5 * uni(rng) - 2.5, 5 * uni(rng) - 2.5, 5 * uni(rng) - 2.5);
+      if (d.norm() <= 2.5) {
+        s.add(c + d, 5);
+        ++placed;
+      }
+    }
+  }
+  return s;
+}
+
+double share(const Scene& s, const std::vector<std::uint8_t>& got, std::uint8_t truth, std::uint8_t want) {
+  std::size_t all = 0, hit = 0;
+  for (std::size_t n = 0; n < got.size(); ++n) {
+    if (s.truth[n] == truth) {
+      ++all;
+      hit += got[n] == want ? 1 : 0;
+    }
+  }
+  return static_cast<double>(hit) / static_cast<double>(all);
+}
+
+TEST(Classify, GroundRoofWallsAndCrownsOfAKnownScene) {
+  const Scene s = makeScene();
+  const Classification c = classifyCloud(s.points);
+  // Thresholds: the synthetic geometry is clean, so nearly every point must be right; edges (the
+  // ground along the walls, crown rims) account for the few percent allowed.
+  EXPECT_GT(share(s, c.classes, 2, 2), 0.97);
+  EXPECT_GT(share(s, c.classes, 6, 6), 0.95);
+  EXPECT_GT(share(s, c.classes, 5, 5), 0.90);
+  // The flat roof is not ground; only the wall base within groundNearM (0.1 m of 8 m, 1.25 % of
+  // the wall points) is.
+  EXPECT_LT(share(s, c.classes, 6, 2), 0.02);
+  const VoxelAgreement a = voxelAgreement(s.points, s.truth, c.classes, 0.5);
+  EXPECT_GT(a.ground.f1, 0.97);
+  EXPECT_GT(a.building.f1, 0.95);
+  EXPECT_GT(a.vegetation.f1, 0.90);
+  // Heights above the terrain: the roof stands 8 m above it. The terrain under the building is
+  // carried in from the cells along its walls, whose lowest points with features lie up to
+  // ~0.2 m up the wall (the wall foot's points are outliers by d_nn): 0.3 m.
+  std::size_t roof = 0;
+  for (std::size_t n = 0; n < s.points.size(); ++n) {
+    if (s.truth[n] == 6 && s.points[n].z() > 7.9) {
+      EXPECT_NEAR(c.heightAboveGroundM[n], 8.0, 0.3);
+      ++roof;
+    }
+  }
+  EXPECT_GT(roof, 7000U);
+}
+
+TEST(Classify, TheMorphologicalFilterIsWhatKeepsTheRoofOffTheGround) {
+  // With windows smaller than the 20 m roof, the paper's rule alone (flat, level) makes the
+  // roof's inner part ground.
+  const Scene s = makeScene();
+  ClassifyOptions o;
+  o.maxWindowM = 8.0;
+  const Classification c = classifyCloud(s.points, o);
+  std::size_t roof = 0, roofGround = 0;
+  for (std::size_t n = 0; n < s.points.size(); ++n) {
+    if (s.truth[n] == 6 && s.points[n].z() > 7.9) {
+      ++roof;
+      roofGround += c.classes[n] == 2 ? 1 : 0;
+    }
+  }
+  // Cells more than 4 m (half the largest window) inside the walls stay unflagged: 12 x 12 of
+  // the 20 x 20 m roof, 36 %; with the bilinear edges most of the roof ends up ground.
+  EXPECT_GT(static_cast<double>(roofGround) / static_cast<double>(roof), 0.3);
+}
+
+TEST(VoxelAgreement, CountsVoxelsByMajority) {
+  // Three voxels of 1 m: truth ground/building/vegetation; prediction ground/ground/vegetation.
+  const std::vector<Eigen::Vector3d> pts{{0.5, 0.5, 0.5}, {1.5, 0.5, 0.5}, {1.6, 0.5, 0.5}, {2.5, 0.5, 0.5}};
+  const std::vector<std::uint8_t> truth{2, 6, 6, 4};
+  const std::vector<std::uint8_t> pred{2, 2, 6, 5}; // voxel 2: a tie, resolved to the lower group (ground)
+  const VoxelAgreement a = voxelAgreement(pts, truth, pred, 1.0);
+  EXPECT_EQ(a.voxels, 3U);
+  EXPECT_EQ(a.ground.truthVoxels, 1U);
+  EXPECT_EQ(a.ground.predictedVoxels, 2U);
+  EXPECT_DOUBLE_EQ(a.ground.f1, 2.0 / 3.0);
+  EXPECT_DOUBLE_EQ(a.building.f1, 0.0);
+  EXPECT_DOUBLE_EQ(a.vegetation.f1, 1.0);
+  EXPECT_THROW(voxelAgreement(pts, truth, std::vector<std::uint8_t>{2}, 1.0), ConfigurationError);
+}
+
+} // namespace
+} // namespace gnssray
