@@ -73,18 +73,24 @@ void voxelFilter(std::span<const Eigen::Vector3d> points, double cell, FeatureCl
   }
 }
 
-// A tile's points for nanoflann: indices into the kept points.
+// A tile's points for nanoflann: a contiguous single-precision copy (the same conversion for
+// every tile, so distances are bit-identical whichever tile computes them) and their indices
+// into the kept points.
 struct TileCloud {
-  const std::vector<Eigen::Vector3d>* all = nullptr;
+  std::vector<std::array<float, 3>> xyz;
   std::vector<std::uint32_t> members;
   std::size_t kdtree_get_point_count() const { return members.size(); }
-  double kdtree_get_pt(std::size_t n, std::size_t dim) const { return (*all)[members[n]][static_cast<Eigen::Index>(dim)]; }
+  float kdtree_get_pt(std::size_t n, std::size_t dim) const { return xyz[n][dim]; }
   template <class Box>
   bool kdtree_get_bbox(Box&) const {
     return false;
   }
 };
-using Tree = nanoflann::KDTreeSingleIndexAdaptor<nanoflann::L2_Simple_Adaptor<double, TileCloud>, TileCloud, 3, std::uint32_t>;
+using Tree = nanoflann::KDTreeSingleIndexAdaptor<nanoflann::L2_Simple_Adaptor<float, TileCloud>, TileCloud, 3, std::uint32_t>;
+
+std::array<float, 3> single(const Eigen::Vector3d& p) {
+  return {static_cast<float>(p.x()), static_cast<float>(p.y()), static_cast<float>(p.z())};
+}
 
 struct Box2 {
   double x0, y0, x1, y1;
@@ -128,7 +134,7 @@ struct Tiling {
 
 struct Neighbour {
   std::uint32_t index; // into the kept points
-  double distSq;
+  float distSq;
 };
 
 // Searches the k nearest kept points of each query within a tile grown by `margin`; writes the
@@ -140,7 +146,6 @@ std::vector<std::uint32_t> searchTile(const std::vector<Eigen::Vector3d>& pts, c
   const Box2 core = tiling.box(tile);
   const Box2 g{core.x0 - margin, core.y0 - margin, core.x1 + margin, core.y1 + margin};
   TileCloud cloud;
-  cloud.all = &pts;
   const long c0 = tiling.column(g.x0), c1 = tiling.column(g.x1), r0 = tiling.row(g.y0), r1 = tiling.row(g.y1);
   for (long r = r0; r <= r1; ++r) {
     for (long c = c0; c <= c1; ++c) {
@@ -148,6 +153,7 @@ std::vector<std::uint32_t> searchTile(const std::vector<Eigen::Vector3d>& pts, c
         const Eigen::Vector3d& p = pts[n];
         if (p.x() >= g.x0 && p.x() <= g.x1 && p.y() >= g.y0 && p.y() <= g.y1) {
           cloud.members.push_back(n);
+          cloud.xyz.push_back(single(p));
         }
       }
     }
@@ -165,21 +171,23 @@ std::vector<std::uint32_t> searchTile(const std::vector<Eigen::Vector3d>& pts, c
   Tree tree(3, cloud, nanoflann::KDTreeSingleIndexAdaptorParams(16));
   tree.buildIndex();
   const std::size_t k = static_cast<std::size_t>(o.neighbours);
-  const std::size_t extra = std::min<std::size_t>(k + 4, cloud.members.size());
+  const std::size_t extra = std::min<std::size_t>(k + 1, cloud.members.size());
   std::vector<std::uint32_t> idx(extra);
-  std::vector<double> dist(extra);
+  std::vector<float> dist(extra);
   std::vector<Neighbour> hood;
-  std::vector<std::pair<std::uint32_t, double>> radius;
+  std::vector<std::pair<std::uint32_t, float>> radius;
   std::vector<Eigen::Vector3d> hoodPts(k);
   for (const std::uint32_t q : queries) {
     const Eigen::Vector3d& p = pts[q];
-    const std::size_t found = tree.knnSearch(p.data(), extra, idx.data(), dist.data());
+    const std::array<float, 3> pf = single(p);
+    const std::size_t found = tree.knnSearch(pf.data(), extra, idx.data(), dist.data());
     hood.clear();
-    const double kth = dist[k - 1];
+    const float kth = dist[k - 1];
     if (found > k && dist[found - 1] == kth) {
-      // Ties run past the extra neighbours: take every point at the k-th distance.
+      // The (k+1)-th ties with the k-th: take every point at the k-th distance.
       radius.clear();
-      tree.radiusSearch(p.data(), std::nextafter(kth, inf), radius, nanoflann::SearchParams(32, 0.0F, false));
+      tree.radiusSearch(pf.data(), std::nextafter(kth, std::numeric_limits<float>::infinity()), radius,
+                        nanoflann::SearchParams(32, 0.0F, false));
       for (const auto& [m, d] : radius) {
         if (d <= kth) {
           hood.push_back({cloud.members[m], d});
@@ -190,7 +198,8 @@ std::vector<std::uint32_t> searchTile(const std::vector<Eigen::Vector3d>& pts, c
         hood.push_back({cloud.members[idx[n]], dist[n]});
       }
     }
-    const double reach = std::sqrt(kth);
+    // Single-precision distances err by far less than 1e-4 relative; the margin covers it.
+    const double reach = std::sqrt(static_cast<double>(kth)) * (1.0 + 1e-4) + 1e-6;
     const double room = std::min({openX0 ? inf : p.x() - g.x0, openX1 ? inf : g.x1 - p.x(),
                                   openY0 ? inf : p.y() - g.y0, openY1 ? inf : g.y1 - p.y()});
     if (!(reach < room)) {
@@ -290,8 +299,25 @@ FeatureCloud computeFeatures(std::span<const Eigen::Vector3d> points, const Feat
       return;
     }
     tilesSearched.fetch_add(1);
+    // Queries in 1 m row-major cells, so consecutive searches visit the same branches.
     std::vector<std::uint32_t> pending(own.begin(), own.end());
-    double margin = options.tileOverlapM;
+    const Box2 box = tiling.box(t);
+    std::vector<std::pair<std::int64_t, std::uint32_t>> order;
+    order.reserve(pending.size());
+    for (const std::uint32_t n : pending) {
+      const auto cx = static_cast<std::int64_t>(out.points[n].x() - box.x0);
+      const auto cy = static_cast<std::int64_t>(out.points[n].y() - box.y0);
+      order.emplace_back(cy * 1000000 + cx, n);
+    }
+    std::sort(order.begin(), order.end());
+    for (std::size_t n = 0; n < order.size(); ++n) {
+      pending[n] = order[n].second;
+    }
+    // First margin: the option, or 1.5 times the radius that holds k points at the tile's mean
+    // areal density, whichever is larger (sparse airborne clouds need metres).
+    const double area = tiling.size * tiling.size;
+    double margin = std::max(options.tileOverlapM,
+                             1.5 * std::sqrt(static_cast<double>(k) * area / (std::acos(-1.0) * static_cast<double>(own.size()))));
     const double whole = std::max(tiling.bounds.x1 - tiling.bounds.x0, tiling.bounds.y1 - tiling.bounds.y0) + 1.0;
     while (!pending.empty()) {
       pending = searchTile(out.points, tiling, t, pending, margin, options, out.features);
