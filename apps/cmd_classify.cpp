@@ -9,6 +9,8 @@
 #include "gnssray/geodesy/geodesy.hpp"
 #include "gnssray/lidar/point_cloud.hpp"
 
+#include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <iostream>
@@ -31,7 +33,8 @@ const std::vector<ExtraBytesField>& featureFields() {
       {"verticality", "1 - |normal z|"},        {"normal_x", "unit normal, local east"},
       {"normal_y", "unit normal, local north"}, {"normal_z", "unit normal, local up"},
       {"l1", "smallest eigenvalue (m^2)"},      {"l2", "middle eigenvalue (m^2)"},
-      {"l3", "largest eigenvalue (m^2)"},       {"height_above_ground", "above the terrain (m)"}};
+      {"l3", "largest eigenvalue (m^2)"},       {"nn_offset", "to the neighbours' mean (m)"},
+      {"height_above_ground", "above the terrain (m)"}};
   return fields;
 }
 
@@ -49,7 +52,8 @@ public:
            "result with them, per 0.5 m voxel, printed as F1 per group). Output: LAS 1.4 point format 6 in\n"
            "the CRS and units of the first input, with the features as float extra bytes (delta, u, s,\n"
            "linearity, planarity, scattering, verticality, normal_x/y/z in local ENU, l1, l2, l3 in m^2,\n"
-           "height_above_ground in m; NaN for outliers). Inputs must share one CRS.\n";
+           "nn_offset and height_above_ground in m; NaN where the\n"
+           "neighbours have no spread; outliers by d_nn are those with nn_offset > --outlier). Inputs must share one CRS.\n";
   }
   std::vector<OptionSpec> options() const override {
     std::vector<OptionSpec> o{
@@ -69,8 +73,14 @@ public:
         {"slope", "S", "terrain slope the morphological filter tolerates, m per m (default 0.5)"},
         {"planar-below", "D", "planar points have delta below this (default -0.3)"},
         {"diffuse-above", "D", "diffuse points have delta above this (default 0)"},
+        {"planar-max-u", "U", "planar points also have u = l1/l3 below this (default 0.06)"},
+        {"diffuse-min-u", "U", "points with u above this are diffuse whatever their delta (default 0.1)"},
+        {"building-max-u", "U", "in a building's cells, points with u below this are building (default 0.15)"},
+        {"terrain-normal", "DEG", "sloped ground: normals within this of vertical, degrees (default 25)"},
+        {"ground-near", "M", "within this of the terrain every point is ground, metres (default 0.2)"},
+        {"max-step", "M", "terrain growing: largest rise between neighbour cells, m per m (default 1)"},
         {"min-building-height", "M", "buildings reach at least this above the terrain, metres (default 2)"},
-        {"min-building-cells", "N", "smallest building in 1 m cells (default 30)"},
+        {"min-building-cells", "N", "smallest building in 1 m cells (default 15)"},
         {"heights", "MODE", "z is ellipsoidal, orthometric, or auto from the CRS (default)"},
         threadsSpec(),
         quietSpec()};
@@ -99,8 +109,14 @@ public:
     o.terrainSlope = args.number("slope", {0.0, 100.0, ""}, 0.5);
     o.planarBelow = args.number("planar-below", {-1.0, 1.0, ""}, -0.3);
     o.diffuseAbove = args.number("diffuse-above", {-1.0, 1.0, ""}, 0.0);
+    o.planarMaxU = args.number("planar-max-u", {0.0, 1.0, ""}, 0.06);
+    o.diffuseMinU = args.number("diffuse-min-u", {0.0, 1.0, ""}, 0.1);
+    o.buildingMaxU = args.number("building-max-u", {0.0, 1.0, ""}, 0.15);
+    o.terrainNormalDeg = args.number("terrain-normal", {0.0, 90.0, "degrees"}, 25.0);
+    o.groundNearM = args.number("ground-near", {0.0, 10.0, "m"}, 0.2);
+    o.maxStepM = args.number("max-step", {0.0, 100.0, "m", true}, 1.0);
     o.minBuildingHeightM = args.number("min-building-height", {0.0, 1000.0, "m"}, 2.0);
-    o.minBuildingCells = static_cast<int>(args.integer("min-building-cells", 1, 1000000, 30));
+    o.minBuildingCells = static_cast<int>(args.integer("min-building-cells", 1, 1000000, 15));
     CrsOptions crs;
     crs.crsOverride = args.get("crs");
     const std::string heights = args.get("heights", "auto");
@@ -175,7 +191,25 @@ public:
               << formatFixed(static_cast<double>(enu.size()) / seconds / 1e6, 2) << " M points/s)\n";
     if (args.has("evaluate")) {
       const double voxel = args.number("eval-voxel", {0.05, 10.0, "m"}, 0.5);
-      const VoxelAgreement a = voxelAgreement(enu, existing, classes, voxel);
+      // A survey that labels no low or medium vegetation (3, 4) leaves those points in class 1;
+      // such predictions are compared as unclassified, so the conventions match.
+      std::array<bool, 256> used{};
+      for (const auto c : existing) {
+        used[c] = true;
+      }
+      std::vector<std::uint8_t> compared = classes;
+      std::string mapped;
+      for (const std::uint8_t v : {std::uint8_t{3}, std::uint8_t{4}}) {
+        if (!used[v]) {
+          std::replace(compared.begin(), compared.end(), v, std::uint8_t{1});
+          mapped += (mapped.empty() ? "" : " and ") + std::to_string(v);
+        }
+      }
+      if (!mapped.empty()) {
+        std::cout << "note:        the input has no class " << mapped << "; predicted " << mapped
+                  << " compared as unclassified (1)\n";
+      }
+      const VoxelAgreement a = voxelAgreement(enu, existing, compared, voxel);
       std::cout << "agreement with the input's classes (" << formatFixed(voxel, 2) << " m voxels, " << a.voxels
                 << "):\n";
       const std::pair<const char*, const GroupAgreement*> rows[] = {
@@ -217,9 +251,10 @@ private:
         const float v[] = {f.delta,       f.u,         f.s,         f.linearity, f.planarity, f.scattering, f.verticality,
                            f.normal.x(),  f.normal.y(), f.normal.z(), f.l1,       f.l2,        f.l3};
         for (std::size_t m = 0; m < 13; ++m) {
-          extras[m] = f.valid ? v[m] : nan;
+          extras[m] = f.shaped ? v[m] : nan;
         }
-        extras[13] = result.heightAboveGroundM[n];
+        extras[13] = f.offsetM;
+        extras[14] = result.heightAboveGroundM[n];
         p.classification = classes[n];
         writer.add(p, extras);
         ++n;

@@ -136,8 +136,66 @@ Grid lowestGrid(const FeatureCloud& fc, double cell, Take take) {
   return g;
 }
 
+// Splits the reached cells into regions connected through small steps and drops every region
+// that stands raised: more of its border drops down (to a lower neighbour outside it) than rises
+// up. Terrain is bounded by rises (walls, trees) or the survey's edge; a roof wider than the
+// blocks that seeded it is bounded by drops.
+void dropRaisedRegions(const Grid& g, const std::vector<float>& z, double maxStep, std::vector<bool>& reached) {
+  std::vector<int> region(z.size(), -1);
+  std::vector<long> stack, members;
+  const auto stepOf = [&](long dr, long dc) { return maxStep * g.cell * ((dr != 0 && dc != 0) ? std::sqrt(2.0) : 1.0); };
+  for (long start = 0; start < g.nx * g.ny; ++start) {
+    if (!reached[static_cast<std::size_t>(start)] || region[static_cast<std::size_t>(start)] >= 0) {
+      continue;
+    }
+    const int id = static_cast<int>(start);
+    stack.assign(1, start);
+    members.clear();
+    region[static_cast<std::size_t>(start)] = id;
+    std::size_t down = 0, up = 0;
+    while (!stack.empty()) {
+      const long n = stack.back();
+      stack.pop_back();
+      members.push_back(n);
+      const long c = n % g.nx, r = n / g.nx;
+      for (long dr = -1; dr <= 1; ++dr) {
+        for (long dc = -1; dc <= 1; ++dc) {
+          const long cc = c + dc, rr = r + dr;
+          if ((dr == 0 && dc == 0) || cc < 0 || cc >= g.nx || rr < 0 || rr >= g.ny) {
+            continue;
+          }
+          const auto m = static_cast<std::size_t>(rr * g.nx + cc);
+          const double d = z[m] - z[static_cast<std::size_t>(n)];
+          if (reached[m] && std::abs(d) <= stepOf(dr, dc)) {
+            if (region[m] < 0) {
+              region[m] = id;
+              stack.push_back(static_cast<long>(m));
+            }
+          } else if (d < -stepOf(dr, dc)) {
+            ++down;
+          } else if (d > stepOf(dr, dc)) {
+            ++up;
+          }
+        }
+      }
+    }
+    if (down > up) {
+      for (const long n : members) {
+        reached[static_cast<std::size_t>(n)] = false;
+      }
+    }
+  }
+}
+
 Grid terrainSurface(const FeatureCloud& fc, const ClassifyOptions& o) {
-  Grid g = lowestGrid(fc, o.gridCellM, [&](std::size_t n) { return fc.features[n].valid; });
+  // The grid holds the lowest point per cell of those the paper's rule calls ground-like (kept
+  // by d_nn, delta < delta_ground, normal within eps of vertical): pitched roofs, walls and
+  // crowns never enter it.
+  const double cosEps = std::cos(std::max(o.groundNormalDeg, o.terrainNormalDeg) * std::acos(-1.0) / 180.0);
+  Grid g = lowestGrid(fc, o.gridCellM, [&](std::size_t n) {
+    const PointFeatures& f = fc.features[n];
+    return f.valid && f.delta < o.groundDelta && f.normal.z() >= cosEps;
+  });
   const std::vector<float> lowest = g.v;
   fillNearest(g);
   std::vector<bool> flagged(g.v.size(), false);
@@ -161,8 +219,61 @@ Grid terrainSurface(const FeatureCloud& fc, const ClassifyOptions& o) {
     g.v = opened.v;
     previous = w;
   }
+  // Lowest-surface region growing: from the lowest unflagged cells of each block (maxWindowM
+  // square), across neighbours (8-connected) whose lowest points differ by at most
+  // maxStepM per metre, never into flagged cells. A roof is cut off by the step at its eaves even
+  // where the filter missed it (wider than the windows, or on a slope).
+  const std::vector<float> filled = [&] {
+    Grid f = g;
+    f.v = lowest;
+    fillNearest(f);
+    return f.v;
+  }();
+  const long block = std::max(1L, static_cast<long>(std::ceil(o.maxWindowM / g.cell)));
+  std::vector<bool> reached(g.v.size(), false);
+  std::deque<long> queue;
+  for (long br = 0; br < g.ny; br += block) {
+    for (long bc = 0; bc < g.nx; bc += block) {
+      float low = kEmpty;
+      for (long r = br; r < std::min(g.ny, br + block); ++r) {
+        for (long c = bc; c < std::min(g.nx, bc + block); ++c) {
+          const auto n = static_cast<std::size_t>(r * g.nx + c);
+          low = flagged[n] ? low : std::min(low, lowest[n]);
+        }
+      }
+      for (long r = br; r < std::min(g.ny, br + block); ++r) {
+        for (long c = bc; c < std::min(g.nx, bc + block); ++c) {
+          const auto n = static_cast<std::size_t>(r * g.nx + c);
+          if (!flagged[n] && lowest[n] != kEmpty && lowest[n] <= low + o.initialHeightM) {
+            reached[n] = true;
+            queue.push_back(static_cast<long>(n));
+          }
+        }
+      }
+    }
+  }
+  while (!queue.empty()) {
+    const long n = queue.front();
+    queue.pop_front();
+    const long c = n % g.nx, r = n / g.nx;
+    for (long dr = -1; dr <= 1; ++dr) {
+      for (long dc = -1; dc <= 1; ++dc) {
+        const long cc = c + dc, rr = r + dr;
+        if (cc < 0 || cc >= g.nx || rr < 0 || rr >= g.ny) {
+          continue;
+        }
+        const auto m = static_cast<std::size_t>(rr * g.nx + cc);
+        const double step = o.maxStepM * g.cell * ((dr != 0 && dc != 0) ? std::sqrt(2.0) : 1.0);
+        if (!reached[m] && !flagged[m] && std::abs(filled[m] - filled[static_cast<std::size_t>(n)]) <= step) {
+          reached[m] = true;
+          queue.push_back(static_cast<long>(m));
+        }
+      }
+    }
+  }
+  dropRaisedRegions(g, filled, o.maxStepM, reached);
   for (std::size_t n = 0; n < g.v.size(); ++n) {
-    g.v[n] = flagged[n] ? kEmpty : lowest[n];
+    g.v[n] = reached[n] ? lowest[n] : kEmpty;
   }
   fillNearest(g);
   return g;
@@ -213,7 +324,7 @@ template <class Kind>
 void adoptNearest(const FeatureCloud& fc, const std::vector<Kind>& kind, double radiusM, std::vector<std::uint8_t>& cls) {
   ValidCloud valid{&fc, {}};
   for (std::size_t n = 0; n < fc.points.size(); ++n) {
-    if (fc.features[n].valid) {
+    if (fc.features[n].shaped) {
       valid.members.push_back(static_cast<std::uint32_t>(n));
     }
   }
@@ -224,7 +335,7 @@ void adoptNearest(const FeatureCloud& fc, const std::vector<Kind>& kind, double 
   Tree tree(3, valid, nanoflann::KDTreeSingleIndexAdaptorParams(16));
   tree.buildIndex();
   for (std::size_t n = 0; n < fc.points.size(); ++n) {
-    if (fc.features[n].valid || kind[n] != Kind{}) {
+    if (fc.features[n].shaped || kind[n] != Kind{}) {
       continue; // has features, or is ground already
     }
     std::uint32_t nearest = 0;
@@ -251,6 +362,7 @@ Classification classifyCloud(std::span<const Eigen::Vector3d> points, const Clas
   const Grid terrain = terrainSurface(fc, o);
   const std::size_t kept = fc.points.size();
   const double cosEps = std::cos(o.groundNormalDeg * std::acos(-1.0) / 180.0);
+  const double cosTerrain = std::cos(o.terrainNormalDeg * std::acos(-1.0) / 180.0);
 
   enum Kind : std::uint8_t { Other, Ground, Planar, Edge, Diffuse };
   std::vector<Kind> kind(kept, Other);
@@ -260,14 +372,15 @@ Classification classifyCloud(std::span<const Eigen::Vector3d> points, const Clas
     const auto& f = fc.features[n];
     height[n] = static_cast<float>(p.z() - terrain.sample(p.x(), p.y()));
     const double h = height[n];
-    const bool paperGround = f.valid && f.delta < o.groundDelta && f.normal.z() >= cosEps;
-    if (std::abs(h) <= o.groundNearM || (std::abs(h) <= o.groundToleranceM && paperGround)) {
+    const bool paperGround = f.shaped && f.delta < o.groundDelta && f.normal.z() >= cosEps;
+    const bool slopedGround = f.shaped && f.delta < o.groundDelta && f.normal.z() >= cosTerrain;
+    if (std::abs(h) <= o.groundNearM || (std::abs(h) <= o.groundToleranceM && (paperGround || slopedGround))) {
       kind[n] = Ground;
-    } else if (!f.valid) {
+    } else if (!f.shaped) {
       kind[n] = Other;
-    } else if (f.delta < o.planarBelow) {
+    } else if (f.delta < o.planarBelow && f.u < o.planarMaxU) {
       kind[n] = Planar;
-    } else if (f.delta > o.diffuseAbove) {
+    } else if (f.delta > o.diffuseAbove || f.u > o.diffuseMinU) {
       kind[n] = Diffuse;
     } else {
       kind[n] = Edge;
@@ -325,6 +438,20 @@ Classification classifyCloud(std::span<const Eigen::Vector3d> points, const Clas
     componentIsBuilding.push_back(static_cast<int>(members.size()) >= o.minBuildingCells && top >= o.minBuildingHeightM);
   }
 
+  // A building's cells and their 26 neighbours: the edges between its planes (walls meeting the
+  // roof, ridges) fall in cells of their own where planes need not outnumber crowns.
+  std::unordered_map<CellKey, bool, CellHash> building;
+  for (const auto& [key, cell] : cells) {
+    if (cell.component >= 0 && componentIsBuilding[static_cast<std::size_t>(cell.component)]) {
+      for (int di = -1; di <= 1; ++di) {
+        for (int dj = -1; dj <= 1; ++dj) {
+          for (int dk = -1; dk <= 1; ++dk) {
+            building[{key.i + di, key.j + dj, key.k + dk}] = true;
+          }
+        }
+      }
+    }
+  }
   std::vector<std::uint8_t> keptClass(kept, 1);
   for (std::size_t n = 0; n < kept; ++n) {
     const double h = height[n];
@@ -335,18 +462,17 @@ Classification classifyCloud(std::span<const Eigen::Vector3d> points, const Clas
     if (kind[n] == Other || h < o.minVegetationM) {
       continue;
     }
-    const auto it = cells.find(cellOf(fc.points[n], o.buildingCellM));
-    const bool inBuilding = it != cells.end() && it->second.component >= 0 &&
-                            componentIsBuilding[static_cast<std::size_t>(it->second.component)];
-    if (inBuilding && kind[n] != Diffuse) {
+    const bool inBuilding = building.count(cellOf(fc.points[n], o.buildingCellM)) != 0;
+    if (inBuilding && fc.features[n].u < o.buildingMaxU) {
       keptClass[n] = 6;
     } else if (kind[n] != Planar) {
       keptClass[n] = h < o.lowVegetationM ? 3 : (h < o.highVegetationM ? 4 : 5);
     }
   }
 
-  // Points without features (over d_nn: rims, corners, sparse spots) take the class of the
-  // nearest point that has them, when one lies within outlierAdoptM; else they stay 1.
+  // Points without a shape (all neighbours at one spot) take the class of the nearest point with
+  // features, when one lies within outlierAdoptM; else they stay 1. Outliers by d_nn are
+  // classified from their own features: they are left out of the terrain only.
   adoptNearest(fc, kind, o.outlierAdoptM, keptClass);
 
   out.classes.resize(points.size());

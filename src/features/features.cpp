@@ -262,6 +262,7 @@ PointFeatures neighbourhoodFeatures(const Eigen::Vector3d& query, std::span<cons
   }
   f.normal = normal.cast<float>();
   f.verticality = static_cast<float>(1.0 - std::abs(normal.z()));
+  f.shaped = true;
   f.valid = true;
   return f;
 }

@@ -1,21 +1,24 @@
 #pragma once
 // Classification of an unlabelled cloud from its geometry features (docs/classify.md):
 //   ground (2)      the paper's rule (delta < delta_ground, normal within eps of vertical) for
-//                   points near a terrain surface; the surface comes from a progressive
-//                   morphological filter on a grid of lowest points, which lifts flat roofs off
-//                   the ground (a roof wider than a window stands above its surroundings by
-//                   more than the window's height threshold);
+//                   points near a terrain surface; the surface comes from a grid of lowest
+//                   points, where a progressive morphological filter flags cells that stand
+//                   above growing windows by more than the window's height threshold (roofs up
+//                   to the largest window, trees) and region growing from the lowest unflagged
+//                   cells of each block keeps only cells reached through small steps (a roof
+//                   is cut off by the step at its eaves even when wider than the windows);
 //   building (6)    planar points (delta < planarBelow) at least minBuildingHeight above the
 //                   terrain, grown into connected 3-D cells; a group of planar-majority cells
 //                   with at least minBuildingCells cells is a building and every point in its
-//                   cells that is not diffuse is building (edges, delta ~ 0, go to the cell's
-//                   majority);
+//                   cells with u < buildingMaxU is building (edges and ridges, whose u and delta
+//                   sit between planes and crowns, go with the cell's majority);
 //   vegetation      other non-ground points that are not planar, by height above the terrain:
 //                   3 (low) below lowVegetationM, 4 (medium) below highVegetationM, else 5;
 //   unclassified 1  the rest (small planar objects, points just above the terrain that fail the
 //                   ground rule).
-// Points without features (outliers by d_nn) that are not ground take the class of the nearest
-// point with features within outlierAdoptM, else stay 1.
+// Outliers by d_nn are classified from their own features (the terrain grid leaves them out);
+// points whose neighbours have no spread take the class of the nearest point with features
+// within outlierAdoptM, else stay 1.
 // Frame: metres, z up (local ENU), as for computeFeatures.
 
 #include "gnssray/features/features.hpp"
@@ -31,18 +34,26 @@ struct ClassifyOptions {
   FeatureOptions features;
   double groundDelta = -0.6;        ///< delta_ground: ground points have delta below this
   double groundNormalDeg = 10.0;    ///< eps: largest angle of a ground normal from vertical (deg)
+  double terrainNormalDeg = 25.0;   ///< sloped ground: planar points (delta < delta_ground) whose
+                                    ///< normal is within this of vertical (deg) also make the terrain
+                                    ///< grid and count as ground near it (hillsides steeper than eps)
   double groundToleranceM = 0.3;    ///< ground points lie within this of the terrain surface (m)
-  double groundNearM = 0.1;         ///< within this of the surface a point is ground whatever its shape (m)
+  double groundNearM = 0.2;         ///< within this of the surface a point is ground whatever its shape (m)
   double gridCellM = 1.0;           ///< cell of the lowest-point grid and of the terrain surface (m)
   double maxWindowM = 40.0;         ///< largest morphological window (m): wider roofs stay ground
   double terrainSlope = 0.5;        ///< terrain slope the filter tolerates (m per m)
   double initialHeightM = 0.3;      ///< height threshold of the smallest window (m)
   double maxHeightM = 2.5;          ///< cap of the height threshold (m): roofs lower than this may stay ground
-  double planarBelow = -0.3;        ///< planar points: delta below this
-  double diffuseAbove = 0.0;        ///< diffuse points: delta above this
+  double maxStepM = 1.0;            ///< terrain region growing: largest rise between neighbour cells, m per m
+  double planarBelow = -0.3;        ///< planar points: delta below this and u below planarMaxU
+  double planarMaxU = 0.06;         ///< planar points: u = l1/l3 below this
+  double diffuseAbove = 0.0;        ///< diffuse points: delta above this, or u above diffuseMinU
+  double diffuseMinU = 0.1;         ///< diffuse points: u above this (airborne canopy is a rough
+                                    ///< 2.5-D surface: its delta stays negative, its u does not)
   double minBuildingHeightM = 2.0;  ///< building seeds stand at least this above the terrain (m)
   double buildingCellM = 1.0;       ///< cell of the building region growing (m)
-  int minBuildingCells = 30;        ///< smallest building, in cells
+  int minBuildingCells = 15;        ///< smallest building, in cells
+  double buildingMaxU = 0.15;       ///< in a building's cells every point with u below this is building
   double lowVegetationM = 0.5;      ///< below this above the terrain: low vegetation, 3 (m)
   double highVegetationM = 2.0;     ///< below this: medium vegetation, 4; else high, 5 (m)
   double minVegetationM = 0.2;      ///< vegetation stands at least this above the terrain (m)

@@ -51,7 +51,8 @@ struct PointFeatures {
   float verticality = 0.0F;
   Eigen::Vector3f normal = Eigen::Vector3f::UnitZ(); ///< unit, n_z >= 0
   float offsetM = 0.0F; ///< distance from the point to the mean of its neighbours (m)
-  bool valid = false;   ///< false for outliers (offsetM > d_nn)
+  bool shaped = false;  ///< the neighbourhood has a spread (l3 > 0): the values above are defined
+  bool valid = false;   ///< shaped and not an outlier (offsetM <= d_nn): the paper's kept points
 };
 
 struct FeatureCloud {
