@@ -6,12 +6,12 @@
 #include "gnssray/core/text.hpp"
 #include "gnssray/features/classify.hpp"
 #include "gnssray/features/las14_writer.hpp"
-#include "gnssray/geodesy/geodesy.hpp"
 #include "gnssray/lidar/point_cloud.hpp"
 
 #include <algorithm>
 #include <array>
 #include <chrono>
+#include <filesystem>
 #include <cmath>
 #include <iostream>
 #include <limits>
@@ -19,11 +19,6 @@
 namespace gnssray::app {
 
 namespace {
-
-struct Input {
-  CloudInfo info;
-  std::vector<LidarPoint> points;
-};
 
 const std::vector<ExtraBytesField>& featureFields() {
   static const std::vector<ExtraBytesField> fields{
@@ -128,66 +123,42 @@ public:
     }
     const bool quiet = args.has("quiet");
 
-    // Read every input and bring it to one local ENU frame (metres, z up).
-    std::vector<Input> inputs;
-    std::vector<Eigen::Vector3d> ecef;
-    for (const auto& path : args.positional()) {
-      auto reader = openPointCloud(path);
-      Input in{reader->info(), readAllPoints(*reader)};
-      if (!inputs.empty() && crs.crsOverride.empty() && in.info.crsWkt != inputs.front().info.crsWkt) {
-        throw UsageError("inputs " + inputs.front().info.path.string() + " and " + path +
+    std::vector<std::filesystem::path> paths(args.positional().begin(), args.positional().end());
+    const auto t0 = std::chrono::steady_clock::now();
+    const ClassifiedFiles files = classifyFiles(paths, crs, o);
+    const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    for (std::size_t n = 1; n < files.infos.size() && crs.crsOverride.empty(); ++n) {
+      if (files.infos[n].crsWkt != files.infos.front().crsWkt) {
+        throw UsageError("inputs " + paths.front().string() + " and " + paths[n].string() +
                          " have different CRSs; classify them separately or give --crs");
       }
-      const CrsTransformer transformer(in.info, crs);
-      std::vector<Eigen::Vector3d> e(in.points.size());
-      transformer.toEcef(in.points, e);
-      ecef.insert(ecef.end(), e.begin(), e.end());
-      inputs.push_back(std::move(in));
     }
-    Eigen::Vector3d centre = Eigen::Vector3d::Zero();
-    for (const auto& p : ecef) {
-      centre += p / static_cast<double>(ecef.size());
-    }
-    const EnuFrame frame(ecefToGeodetic(centre));
-    std::vector<Eigen::Vector3d> enu(ecef.size());
-    for (std::size_t n = 0; n < ecef.size(); ++n) {
-      enu[n] = frame.toEnu(ecef[n]);
-    }
-    ecef = {};
-
+    const Classification& result = files.result;
+    const std::vector<Eigen::Vector3d>& enu = files.enu;
     std::vector<std::uint8_t> existing;
-    for (const auto& in : inputs) {
-      for (const auto& p : in.points) {
-        existing.push_back(p.classification);
-      }
+    for (const auto& p : files.points) {
+      existing.push_back(p.classification);
     }
-    std::size_t rich = 0;
-    for (const auto c : existing) {
-      rich += c > 1 ? 1 : 0;
-    }
-    if (!quiet && rich > 0) {
-      std::cerr << "gnssray classify: note: " << rich << " of " << existing.size()
+    if (!quiet && files.alreadyClassified > 0) {
+      std::cerr << "gnssray classify: note: " << files.alreadyClassified << " of " << existing.size()
                 << " input points already have a class other than 0/1; "
                 << (args.has("keep-existing") ? "kept (--keep-existing)" : "replaced (--keep-existing keeps them)")
                 << "\n";
     }
-    const auto t0 = std::chrono::steady_clock::now();
-    const Classification result = classifyCloud(enu, o);
-    const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     std::vector<std::uint8_t> classes = result.classes;
     if (args.has("keep-existing")) {
       for (std::size_t n = 0; n < classes.size(); ++n) {
         classes[n] = existing[n] > 1 ? existing[n] : classes[n];
       }
     }
-    write(output, inputs, crs, result, classes);
+    write(output, files, crs, classes);
 
     std::cout << "points:      " << enu.size() << " read, " << result.features.points.size() << " after the "
               << formatFixed(o.features.voxelFilterM, 2) << " m filter, " << result.features.outliers
               << " outliers (d_nn " << formatFixed(o.features.outlierOffsetM, 2) << " m)\n";
     std::cout << "classes:     ground " << result.counts[0] << ", building " << result.counts[1] << ", vegetation "
               << result.counts[2] << ", other " << result.counts[3] << "\n";
-    std::cout << "time:        " << formatFixed(seconds, 2) << " s features and classification ("
+    std::cout << "time:        " << formatFixed(seconds, 2) << " s reading, features and classification ("
               << formatFixed(static_cast<double>(enu.size()) / seconds / 1e6, 2) << " M points/s)\n";
     if (args.has("evaluate")) {
       const double voxel = args.number("eval-voxel", {0.05, 10.0, "m"}, 0.5);
@@ -225,18 +196,17 @@ public:
   }
 
 private:
-  static void write(const std::string& output, const std::vector<Input>& inputs, const CrsOptions& crs,
-                    const Classification& result, const std::vector<std::uint8_t>& classes) {
+  static void write(const std::string& output, const ClassifiedFiles& files, const CrsOptions& crs,
+                    const std::vector<std::uint8_t>& classes) {
+    const Classification& result = files.result;
     Las14WriterOptions w;
-    w.crsWkt = crsDefinitionToWkt(crs.crsOverride.empty() ? inputs.front().info.crsWkt : crs.crsOverride);
+    w.crsWkt = crsDefinitionToWkt(crs.crsOverride.empty() ? files.infos.front().crsWkt : crs.crsOverride);
     w.extraFloats = featureFields();
     Eigen::Vector3d lo = Eigen::Vector3d::Constant(std::numeric_limits<double>::infinity());
     double largest = 0.0;
-    for (const auto& in : inputs) {
-      for (const auto& p : in.points) {
-        lo = lo.cwiseMin(Eigen::Vector3d(p.x, p.y, p.z));
-        largest = std::max({largest, std::abs(p.x), std::abs(p.y)});
-      }
+    for (const auto& p : files.points) {
+      lo = lo.cwiseMin(Eigen::Vector3d(p.x, p.y, p.z));
+      largest = std::max({largest, std::abs(p.x), std::abs(p.y)});
     }
     // Degrees need finer steps than metres or feet.
     w.scale = largest <= 360.0 ? Eigen::Vector3d(1e-7, 1e-7, 0.001) : Eigen::Vector3d::Constant(0.001);
@@ -244,21 +214,18 @@ private:
     Las14Writer writer(output, w);
     const float nan = std::numeric_limits<float>::quiet_NaN();
     std::vector<float> extras(w.extraFloats.size());
-    std::size_t n = 0;
-    for (const auto& in : inputs) {
-      for (LidarPoint p : in.points) {
-        const PointFeatures& f = result.features.features[result.features.representative[n]];
-        const float v[] = {f.delta,       f.u,         f.s,         f.linearity, f.planarity, f.scattering, f.verticality,
-                           f.normal.x(),  f.normal.y(), f.normal.z(), f.l1,       f.l2,        f.l3};
-        for (std::size_t m = 0; m < 13; ++m) {
-          extras[m] = f.shaped ? v[m] : nan;
-        }
-        extras[13] = f.offsetM;
-        extras[14] = result.heightAboveGroundM[n];
-        p.classification = classes[n];
-        writer.add(p, extras);
-        ++n;
+    for (std::size_t n = 0; n < files.points.size(); ++n) {
+      LidarPoint p = files.points[n];
+      const PointFeatures& f = result.features.features[result.features.representative[n]];
+      const float v[] = {f.delta,      f.u,          f.s,          f.linearity, f.planarity, f.scattering, f.verticality,
+                         f.normal.x(), f.normal.y(), f.normal.z(), f.l1,        f.l2,        f.l3};
+      for (std::size_t m = 0; m < 13; ++m) {
+        extras[m] = f.shaped ? v[m] : nan;
       }
+      extras[13] = f.offsetM;
+      extras[14] = result.heightAboveGroundM[n];
+      p.classification = classes[n];
+      writer.add(p, extras);
     }
     writer.finish();
   }

@@ -5,9 +5,12 @@
 
 #include "gnssray/core/error.hpp"
 #include "gnssray/core/text.hpp"
+#include "gnssray/features/classify.hpp"
 #include "gnssray/voxel/build_map.hpp"
 
+#include <algorithm>
 #include <cctype>
+#include <memory>
 #include <filesystem>
 #include <iostream>
 
@@ -89,6 +92,8 @@ public:
         {"terrain-res", "M", "terrain cell edge in metres, 0.1 to 100 (default 1)"},
         {"max-memory", "SIZE", "memory budget in bytes, K/M/G/T binary multiples, e.g. 8G (default: MemAvailable)"},
         threadsSpec(),
+        {"classify", "", "classify unlabelled points (classes 0 and 1) from their geometry first (docs/classify.md)"},
+        {"classify-all", "", "classify every point from its geometry, replacing the file's classes"},
         {"keep-outliers", "", "keep isolated point clusters (default: reported and left out; docs/voxelize.md)"},
         quietSpec(),
     };
@@ -134,6 +139,9 @@ public:
     std::vector<MapSource> sources;
     for (const auto& [file, role] : inputs) {
       sources.push_back(openLidarSource(file, role, crs));
+      if (role == SourceRole::Classified && (args.has("classify") || args.has("classify-all"))) {
+        classifySource(sources.back(), file, crs, args.has("classify-all"));
+      }
     }
     ProgressBar bar("voxelize", "points", !args.has("quiet"));
     opt.progress = bar.callback();
@@ -145,6 +153,29 @@ public:
   }
 
 private:
+  // Replaces the source's reader by the file's points with classes from their geometry: every
+  // point with `all`, else only those in class 0 or 1.
+  static void classifySource(MapSource& source, const std::string& file, const CrsOptions& crs, bool all) {
+    auto files = std::make_shared<ClassifiedFiles>(classifyFiles({file}, crs));
+    const std::size_t count = files->points.size();
+    if (!all && files->alreadyClassified * 2 > count) {
+      std::cerr << "gnssray voxelize: note: " << file << ": " << files->alreadyClassified << " of " << count
+                << " points already have classes other than 0/1; they are kept (--classify-all replaces them)\n";
+    }
+    for (std::size_t n = 0; n < count; ++n) {
+      auto& p = files->points[n];
+      p.classification = (all || p.classification <= 1) ? files->result.classes[n] : p.classification;
+    }
+    auto next = std::make_shared<std::size_t>(0);
+    source.read = [files, next](std::span<LidarPoint> out) {
+      const std::size_t take = std::min(out.size(), files->points.size() - *next);
+      std::copy_n(files->points.begin() + static_cast<std::ptrdiff_t>(*next), take, out.begin());
+      *next += take;
+      return take;
+    };
+    source.rewind = [next] { *next = 0; };
+  }
+
   static void print(const BuildResult& r, const std::string& output) {
     const auto& s = r.summary;
     auto& out = std::cout;

@@ -1,6 +1,7 @@
 #include "gnssray/features/classify.hpp"
 
 #include "gnssray/core/error.hpp"
+#include "gnssray/geodesy/geodesy.hpp"
 
 #include <nanoflann.hpp>
 
@@ -483,6 +484,37 @@ Classification classifyCloud(std::span<const Eigen::Vector3d> points, const Clas
     out.heightAboveGroundM[n] = static_cast<float>(points[n].z() - ground.sample(points[n].x(), points[n].y()));
     out.counts[groupOf(c)] += 1;
   }
+  return out;
+}
+
+ClassifiedFiles classifyFiles(const std::vector<std::filesystem::path>& paths, const CrsOptions& crs,
+                              const ClassifyOptions& options) {
+  ClassifiedFiles out;
+  std::vector<Eigen::Vector3d> ecef;
+  for (const auto& path : paths) {
+    auto reader = openPointCloud(path);
+    out.infos.push_back(reader->info());
+    out.firstPoint.push_back(out.points.size());
+    std::vector<LidarPoint> pts = readAllPoints(*reader);
+    const CrsTransformer transformer(reader->info(), crs);
+    std::vector<Eigen::Vector3d> e(pts.size());
+    transformer.toEcef(pts, e);
+    ecef.insert(ecef.end(), e.begin(), e.end());
+    out.points.insert(out.points.end(), pts.begin(), pts.end());
+  }
+  Eigen::Vector3d centre = Eigen::Vector3d::Zero();
+  for (const auto& p : ecef) {
+    centre += p / static_cast<double>(ecef.size());
+  }
+  const EnuFrame frame(ecefToGeodetic(centre));
+  out.enu.resize(ecef.size());
+  for (std::size_t n = 0; n < ecef.size(); ++n) {
+    out.enu[n] = frame.toEnu(ecef[n]);
+  }
+  for (const auto& p : out.points) {
+    out.alreadyClassified += p.classification > 1 ? 1 : 0;
+  }
+  out.result = classifyCloud(out.enu, options);
   return out;
 }
 

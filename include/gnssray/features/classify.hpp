@@ -22,8 +22,10 @@
 // Frame: metres, z up (local ENU), as for computeFeatures.
 
 #include "gnssray/features/features.hpp"
+#include "gnssray/lidar/point_cloud.hpp"
 
 #include <cstdint>
+#include <filesystem>
 #include <span>
 #include <string>
 #include <vector>
@@ -70,6 +72,22 @@ struct Classification {
 /// Classifies every input point. Throws what computeFeatures throws and ConfigurationError for
 /// an option out of range.
 Classification classifyCloud(std::span<const Eigen::Vector3d> points, const ClassifyOptions& options = {});
+
+/// Point clouds read from files and classified together, in one local ENU frame about their
+/// centroid (so lengths are metres whatever the files' units).
+struct ClassifiedFiles {
+  std::vector<CloudInfo> infos;            ///< per file
+  std::vector<std::size_t> firstPoint;     ///< per file, the index of its first point below
+  std::vector<LidarPoint> points;          ///< every point as read (the input's own classes)
+  std::vector<Eigen::Vector3d> enu;        ///< the same points in the local ENU frame (m)
+  Classification result;                   ///< classes from the geometry alone
+  std::size_t alreadyClassified = 0;       ///< points whose input class is neither 0 nor 1
+};
+
+/// Reads the files (CRS from each file or crs.crsOverride) and classifies their points together.
+/// Throws InputError for unreadable files, a missing CRS, or a cloud too sparse for k neighbours.
+ClassifiedFiles classifyFiles(const std::vector<std::filesystem::path>& paths, const CrsOptions& crs,
+                              const ClassifyOptions& options = {});
 
 /// Agreement of two labellings at voxel level: each voxel (cubic, `voxelM` edge, aligned on
 /// multiples of it) gets the majority group of its points under each labelling (ground 2,
