@@ -1,0 +1,30 @@
+# gnssray classify: bad input and a real file read back with laspy (docs/classify.md).
+set(CLS_DIR ${CMAKE_CURRENT_BINARY_DIR}/classify)
+file(MAKE_DIRECTORY ${CLS_DIR})
+file(WRITE ${CLS_DIR}/sparse.xyz "0 0 0\n1 0 0\n0 1 0\n1 1 0\n2 2 1\n")
+gnssray_cli_test(classify_no_input 2 "no input point clouds" classify -o ${CLS_DIR}/x.las)
+gnssray_cli_test(classify_laz_output_refused 2 "only LAS output" classify ${CLS_DIR}/sparse.xyz -o ${CLS_DIR}/x.laz)
+gnssray_cli_test(classify_bad_knn 2 "--knn" classify ${CLS_DIR}/sparse.xyz -o ${CLS_DIR}/x.las --knn 2)
+gnssray_cli_test(classify_too_sparse 1 "fewer than the 50 neighbours" classify ${CLS_DIR}/sparse.xyz --crs enu:45,7,0
+  -o ${CLS_DIR}/sparse.las)
+file(WRITE ${CLS_DIR}/nan.xyz "0 0 0\n1 0 nan\n")
+gnssray_cli_test(classify_nan_coordinate 1 "nan|finite|NaN" classify ${CLS_DIR}/nan.xyz --crs enu:45,7,0 -o ${CLS_DIR}/nan.las)
+
+set(CLS_HOUSE ${GNSSRAY_SHARED}/lidar/house.laz)
+find_package(Python3 COMPONENTS Interpreter)
+if(EXISTS ${CLS_HOUSE} AND Python3_FOUND AND GNSSRAY_WITH_LAZ)
+  gnssray_cli_test(classify_house 0 "building: truth 1591, " classify ${CLS_HOUSE} -o ${CLS_DIR}/house.las --evaluate --quiet)
+  set_tests_properties(cli_classify_house PROPERTIES FIXTURES_SETUP classified_house)
+  add_test(NAME classify_house_laspy COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/cli/check_classify_las.py
+    ${CLS_DIR}/house.las 57084)
+  set_tests_properties(classify_house_laspy PROPERTIES FIXTURES_REQUIRED classified_house SKIP_RETURN_CODE 77)
+endif()
+
+set(CLS_MEGA ${GNSSRAY_SHARED}/lidar/Megaplot.laz)
+if(EXISTS ${CLS_MEGA} AND GNSSRAY_WITH_LAZ)
+  # The forest plot puts its canopy in class 1: without --classify the foliage layer is empty.
+  gnssray_cli_test(voxelize_megaplot_unclassified 0 "voxels: +building 0, foliage 0 " voxelize ${CLS_MEGA}
+    -o ${CLS_DIR}/mega0.gvx --quiet)
+  gnssray_cli_test(voxelize_megaplot_classify 0 "voxels: +building [0-9]+, foliage [1-9][0-9][0-9][0-9]+ " voxelize
+    ${CLS_MEGA} -o ${CLS_DIR}/mega.gvx --classify --quiet)
+endif()

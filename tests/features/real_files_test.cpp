@@ -1,0 +1,54 @@
+// The classifier against the survey's own classes on real files (labels never seen by it).
+// Thresholds sit a little under the figures measured when the defaults were set
+// (docs/classify.md), so a change that loses accuracy fails here.
+#include "gnssray/features/classify.hpp"
+#include "gnssray/lidar/point_cloud.hpp"
+#include "test_config.hpp"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+
+namespace gnssray {
+namespace {
+
+VoxelAgreement agreementOf(const ClassifiedFiles& f) {
+  std::vector<std::uint8_t> truth;
+  for (const auto& p : f.points) {
+    truth.push_back(p.classification);
+  }
+  // These surveys label no low or medium vegetation (their class 1 holds it): compare 3 and 4 as 1.
+  std::vector<std::uint8_t> predicted = f.result.classes;
+  std::replace_if(predicted.begin(), predicted.end(), [](std::uint8_t c) { return c == 3 || c == 4; }, std::uint8_t{1});
+  return voxelAgreement(f.enu, truth, predicted, 0.5);
+}
+
+TEST(ClassifyRealFiles, HouseAgreesWithTheSurvey) {
+  GNSSRAY_REQUIRE_SHARED("lidar/house.laz");
+  if (!lazSupported()) {
+    GTEST_SKIP() << "built without LAZ";
+  }
+  const ClassifiedFiles f = classifyFiles({test::sharedData() / "lidar/house.laz"}, {});
+  const VoxelAgreement a = agreementOf(f);
+  // Measured 0.873, 0.827, 0.980.
+  EXPECT_GT(a.ground.f1, 0.85);
+  EXPECT_GT(a.building.f1, 0.80);
+  EXPECT_GT(a.vegetation.f1, 0.96);
+}
+
+TEST(ClassifyRealFiles, FusaAgreesWithTheSurvey) {
+  GNSSRAY_REQUIRE_SHARED("lidar/fusa.laz");
+  if (!lazSupported()) {
+    GTEST_SKIP() << "built without LAZ";
+  }
+  const ClassifiedFiles f = classifyFiles({test::sharedData() / "lidar/fusa.laz"}, {});
+  const VoxelAgreement a = agreementOf(f);
+  // Measured 0.981, 0.924, 0.919.
+  EXPECT_GT(a.ground.f1, 0.97);
+  EXPECT_GT(a.building.f1, 0.90);
+  EXPECT_GT(a.vegetation.f1, 0.90);
+  EXPECT_EQ(f.alreadyClassified, 260020U); // classes other than 0/1 in the file (not used)
+}
+
+} // namespace
+} // namespace gnssray
