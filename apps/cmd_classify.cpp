@@ -11,8 +11,8 @@
 #include <algorithm>
 #include <array>
 #include <chrono>
-#include <filesystem>
 #include <cmath>
+#include <filesystem>
 #include <iostream>
 #include <limits>
 
@@ -21,22 +21,30 @@ namespace gnssray::app {
 namespace {
 
 const std::vector<ExtraBytesField>& featureFields() {
-  static const std::vector<ExtraBytesField> fields{
-      {"delta", "spherical level u - s"},       {"u", "unstructuredness l1/l3"},
-      {"s", "structuredness"},                  {"linearity", "(l3 - l2) / l3"},
-      {"planarity", "(l2 - l1) / l3"},          {"scattering", "l1 / l3"},
-      {"verticality", "1 - |normal z|"},        {"normal_x", "unit normal, local east"},
-      {"normal_y", "unit normal, local north"}, {"normal_z", "unit normal, local up"},
-      {"l1", "smallest eigenvalue (m^2)"},      {"l2", "middle eigenvalue (m^2)"},
-      {"l3", "largest eigenvalue (m^2)"},       {"nn_offset", "to the neighbours' mean (m)"},
-      {"height_above_ground", "above the terrain (m)"}};
+  static const std::vector<ExtraBytesField> fields{{"delta", "spherical level u - s"},
+                                                   {"u", "unstructuredness l1/l3"},
+                                                   {"s", "structuredness"},
+                                                   {"linearity", "(l3 - l2) / l3"},
+                                                   {"planarity", "(l2 - l1) / l3"},
+                                                   {"scattering", "l1 / l3"},
+                                                   {"verticality", "1 - |normal z|"},
+                                                   {"normal_x", "unit normal, local east"},
+                                                   {"normal_y", "unit normal, local north"},
+                                                   {"normal_z", "unit normal, local up"},
+                                                   {"l1", "smallest eigenvalue (m^2)"},
+                                                   {"l2", "middle eigenvalue (m^2)"},
+                                                   {"l3", "largest eigenvalue (m^2)"},
+                                                   {"nn_offset", "to the neighbours' mean (m)"},
+                                                   {"height_above_ground", "above the terrain (m)"}};
   return fields;
 }
 
 class ClassifyCommand : public Command {
 public:
   std::string name() const override { return "classify"; }
-  std::string summary() const override { return "classify a point cloud from its geometry (ground, building, vegetation)"; }
+  std::string summary() const override {
+    return "classify a point cloud from its geometry (ground, building, vegetation)";
+  }
   std::string usage() const override {
     return "INPUT... -o OUT.las [--crs CRS] [--keep-existing] [--evaluate] [--knn 50] [--voxel-filter 0.1] ...";
   }
@@ -48,7 +56,8 @@ public:
            "the CRS and units of the first input, with the features as float extra bytes (delta, u, s,\n"
            "linearity, planarity, scattering, verticality, normal_x/y/z in local ENU, l1, l2, l3 in m^2,\n"
            "nn_offset and height_above_ground in m; NaN where the\n"
-           "neighbours have no spread; outliers by d_nn are those with nn_offset > --outlier). Inputs must share one CRS.\n";
+           "neighbours have no spread; outliers by d_nn are those with nn_offset > --outlier). Inputs must share one "
+           "CRS.\n";
   }
   std::vector<OptionSpec> options() const override {
     std::vector<OptionSpec> o{
@@ -186,8 +195,8 @@ public:
       const std::pair<const char*, const GroupAgreement*> rows[] = {
           {"ground", &a.ground}, {"building", &a.building}, {"vegetation", &a.vegetation}};
       for (const auto& [label, g] : rows) {
-        std::cout << "  " << label << ": truth " << g->truthVoxels << ", predicted " << g->predictedVoxels
-                  << ", both " << g->bothVoxels << ", precision " << formatFixed(g->precision, 3) << ", recall "
+        std::cout << "  " << label << ": truth " << g->truthVoxels << ", predicted " << g->predictedVoxels << ", both "
+                  << g->bothVoxels << ", precision " << formatFixed(g->precision, 3) << ", recall "
                   << formatFixed(g->recall, 3) << ", F1 " << formatFixed(g->f1, 3) << "\n";
       }
     }
@@ -217,8 +226,9 @@ private:
     for (std::size_t n = 0; n < files.points.size(); ++n) {
       LidarPoint p = files.points[n];
       const PointFeatures& f = result.features.features[result.features.representative[n]];
-      const float v[] = {f.delta,      f.u,          f.s,          f.linearity, f.planarity, f.scattering, f.verticality,
-                         f.normal.x(), f.normal.y(), f.normal.z(), f.l1,        f.l2,        f.l3};
+      const float v[] = {f.delta,      f.u,           f.s,          f.linearity,  f.planarity,
+                         f.scattering, f.verticality, f.normal.x(), f.normal.y(), f.normal.z(),
+                         f.l1,         f.l2,          f.l3};
       for (std::size_t m = 0; m < 13; ++m) {
         extras[m] = f.shaped ? v[m] : nan;
       }

@@ -10,9 +10,9 @@
 
 #include <algorithm>
 #include <cctype>
-#include <memory>
 #include <filesystem>
 #include <iostream>
+#include <memory>
 
 namespace gnssray::app {
 

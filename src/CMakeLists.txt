@@ -58,7 +58,7 @@ endforeach()
 # too (never installed, so third-party types may appear in them). Each is linked into
 # module_include/<module>/internal/<module>/ and reached as "<module>/<file>"; every other
 # private header stays private.
-set(GNSSRAY_INTERNAL_HEADERS core/json.hpp)
+set(GNSSRAY_INTERNAL_HEADERS core/json.hpp core/le_bytes.hpp)
 foreach(header IN LISTS GNSSRAY_INTERNAL_HEADERS)
   string(REGEX MATCH "^[^/]+" module ${header})
   gnssray_link_tree(${GNSSRAY_MODULE_TREES}/${module}/internal/${header} ${CMAKE_CURRENT_SOURCE_DIR}/${header})

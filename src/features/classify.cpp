@@ -144,7 +144,9 @@ Grid lowestGrid(const FeatureCloud& fc, double cell, Take take) {
 void dropRaisedRegions(const Grid& g, const std::vector<float>& z, double maxStep, std::vector<bool>& reached) {
   std::vector<int> region(z.size(), -1);
   std::vector<long> stack, members;
-  const auto stepOf = [&](long dr, long dc) { return maxStep * g.cell * ((dr != 0 && dc != 0) ? std::sqrt(2.0) : 1.0); };
+  const auto stepOf = [&](long dr, long dc) {
+    return maxStep * g.cell * ((dr != 0 && dc != 0) ? std::sqrt(2.0) : 1.0);
+  };
   for (long start = 0; start < g.nx * g.ny; ++start) {
     if (!reached[static_cast<std::size_t>(start)] || region[static_cast<std::size_t>(start)] >= 0) {
       continue;
@@ -209,9 +211,10 @@ Grid terrainSurface(const FeatureCloud& fc, const ClassifyOptions& o) {
     Grid opened = g;
     squareFilter(opened, half, true);
     squareFilter(opened, half, false);
-    const double dh = previous == 1
-                          ? o.initialHeightM
-                          : std::min(o.maxHeightM, o.initialHeightM + o.terrainSlope * static_cast<double>(w - previous) * g.cell);
+    const double dh =
+        previous == 1
+            ? o.initialHeightM
+            : std::min(o.maxHeightM, o.initialHeightM + o.terrainSlope * static_cast<double>(w - previous) * g.cell);
     for (std::size_t n = 0; n < g.v.size(); ++n) {
       if (g.v[n] - opened.v[n] > dh) {
         flagged[n] = true;
@@ -322,7 +325,8 @@ struct ValidCloud {
 };
 
 template <class Kind>
-void adoptNearest(const FeatureCloud& fc, const std::vector<Kind>& kind, double radiusM, std::vector<std::uint8_t>& cls) {
+void adoptNearest(const FeatureCloud& fc, const std::vector<Kind>& kind, double radiusM,
+                  std::vector<std::uint8_t>& cls) {
   ValidCloud valid{&fc, {}};
   for (std::size_t n = 0; n < fc.points.size(); ++n) {
     if (fc.features[n].shaped) {
@@ -332,7 +336,8 @@ void adoptNearest(const FeatureCloud& fc, const std::vector<Kind>& kind, double 
   if (valid.members.empty() || !(radiusM > 0.0)) {
     return;
   }
-  using Tree = nanoflann::KDTreeSingleIndexAdaptor<nanoflann::L2_Simple_Adaptor<double, ValidCloud>, ValidCloud, 3, std::uint32_t>;
+  using Tree = nanoflann::KDTreeSingleIndexAdaptor<nanoflann::L2_Simple_Adaptor<double, ValidCloud>, ValidCloud, 3,
+                                                   std::uint32_t>;
   Tree tree(3, valid, nanoflann::KDTreeSingleIndexAdaptorParams(16));
   tree.buildIndex();
   for (std::size_t n = 0; n < fc.points.size(); ++n) {
@@ -436,7 +441,8 @@ Classification classifyCloud(std::span<const Eigen::Vector3d> points, const Clas
         }
       }
     }
-    componentIsBuilding.push_back(static_cast<int>(members.size()) >= o.minBuildingCells && top >= o.minBuildingHeightM);
+    componentIsBuilding.push_back(static_cast<int>(members.size()) >= o.minBuildingCells &&
+                                  top >= o.minBuildingHeightM);
   }
 
   // A building's cells and their 26 neighbours: the edges between its planes (walls meeting the

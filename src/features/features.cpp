@@ -23,7 +23,8 @@ namespace {
 
 void checkOptions(const FeatureOptions& o) {
   if (!(o.voxelFilterM >= 0.0) || !std::isfinite(o.voxelFilterM)) {
-    throw ConfigurationError("features: voxel filter cell (d_box) must be >= 0 m, got " + std::to_string(o.voxelFilterM));
+    throw ConfigurationError("features: voxel filter cell (d_box) must be >= 0 m, got " +
+                             std::to_string(o.voxelFilterM));
   }
   if (o.neighbours < 3 || o.neighbours > 10000) {
     throw ConfigurationError("features: neighbours (k_nn) must be 3 to 10000, got " + std::to_string(o.neighbours));
@@ -86,7 +87,8 @@ struct TileCloud {
     return false;
   }
 };
-using Tree = nanoflann::KDTreeSingleIndexAdaptor<nanoflann::L2_Simple_Adaptor<float, TileCloud>, TileCloud, 3, std::uint32_t>;
+using Tree =
+    nanoflann::KDTreeSingleIndexAdaptor<nanoflann::L2_Simple_Adaptor<float, TileCloud>, TileCloud, 3, std::uint32_t>;
 
 std::array<float, 3> single(const Eigen::Vector3d& p) {
   return {static_cast<float>(p.x()), static_cast<float>(p.y()), static_cast<float>(p.z())};
@@ -141,8 +143,8 @@ struct Neighbour {
 // features of those whose neighbourhood provably lies inside the gathered box and returns the
 // others.
 std::vector<std::uint32_t> searchTile(const std::vector<Eigen::Vector3d>& pts, const Tiling& tiling, long tile,
-                                      std::span<const std::uint32_t> queries, double margin,
-                                      const FeatureOptions& o, std::vector<PointFeatures>& features) {
+                                      std::span<const std::uint32_t> queries, double margin, const FeatureOptions& o,
+                                      std::vector<PointFeatures>& features) {
   const Box2 core = tiling.box(tile);
   const Box2 g{core.x0 - margin, core.y0 - margin, core.x1 + margin, core.y1 + margin};
   TileCloud cloud;
@@ -200,8 +202,8 @@ std::vector<std::uint32_t> searchTile(const std::vector<Eigen::Vector3d>& pts, c
     }
     // Single-precision distances err by far less than 1e-4 relative; the margin covers it.
     const double reach = std::sqrt(static_cast<double>(kth)) * (1.0 + 1e-4) + 1e-6;
-    const double room = std::min({openX0 ? inf : p.x() - g.x0, openX1 ? inf : g.x1 - p.x(),
-                                  openY0 ? inf : p.y() - g.y0, openY1 ? inf : g.y1 - p.y()});
+    const double room = std::min({openX0 ? inf : p.x() - g.x0, openX1 ? inf : g.x1 - p.x(), openY0 ? inf : p.y() - g.y0,
+                                  openY1 ? inf : g.y1 - p.y()});
     if (!(reach < room)) {
       again.push_back(q);
       continue;
@@ -317,8 +319,9 @@ FeatureCloud computeFeatures(std::span<const Eigen::Vector3d> points, const Feat
     // First margin: the option, or 1.5 times the radius that holds k points at the tile's mean
     // areal density, whichever is larger (sparse airborne clouds need metres).
     const double area = tiling.size * tiling.size;
-    double margin = std::max(options.tileOverlapM,
-                             1.5 * std::sqrt(static_cast<double>(k) * area / (std::acos(-1.0) * static_cast<double>(own.size()))));
+    double margin =
+        std::max(options.tileOverlapM,
+                 1.5 * std::sqrt(static_cast<double>(k) * area / (std::acos(-1.0) * static_cast<double>(own.size()))));
     const double whole = std::max(tiling.bounds.x1 - tiling.bounds.x0, tiling.bounds.y1 - tiling.bounds.y0) + 1.0;
     while (!pending.empty()) {
       pending = searchTile(out.points, tiling, t, pending, margin, options, out.features);

@@ -1,5 +1,6 @@
 #include "gnssray/features/las14_writer.hpp"
 
+#include "core/le_bytes.hpp"
 #include "gnssray/core/error.hpp"
 #include "gnssray/core/io.hpp"
 
@@ -19,41 +20,7 @@ constexpr std::uint16_t kHeaderSize = 375; // LAS 1.4 public header block
 constexpr std::uint16_t kPointSize = 30;   // point data record format 6
 constexpr std::size_t kDescriptorSize = 192;
 
-class Bytes {
-public:
-  void u8(std::uint8_t v) { m_b.push_back(v); }
-  void u16(std::uint16_t v) { put(v, 2); }
-  void u32(std::uint32_t v) { put(v, 4); }
-  void u64(std::uint64_t v) { put(v, 8); }
-  void i32(std::int32_t v) { put(static_cast<std::uint32_t>(v), 4); }
-  void f32(float v) {
-    std::uint32_t bits;
-    std::memcpy(&bits, &v, 4);
-    put(bits, 4);
-  }
-  void f64(double v) {
-    std::uint64_t bits;
-    std::memcpy(&bits, &v, 8);
-    put(bits, 8);
-  }
-  void text(const std::string& s, std::size_t size) {
-    for (std::size_t n = 0; n < size; ++n) {
-      m_b.push_back(n < s.size() ? static_cast<std::uint8_t>(s[n]) : 0);
-    }
-  }
-  void zeros(std::size_t n) { m_b.insert(m_b.end(), n, 0); }
-  void raw(const std::vector<std::uint8_t>& b) { m_b.insert(m_b.end(), b.begin(), b.end()); }
-  std::vector<std::uint8_t>& data() { return m_b; }
-  const std::vector<std::uint8_t>& data() const { return m_b; }
-
-private:
-  void put(std::uint64_t v, int n) {
-    for (int k = 0; k < n; ++k) {
-      m_b.push_back(static_cast<std::uint8_t>(v >> (8 * k)));
-    }
-  }
-  std::vector<std::uint8_t> m_b;
-};
+using Bytes = LeBytes;
 
 void vlrHeader(Bytes& b, const std::string& userId, std::uint16_t record, std::size_t length, const std::string& what) {
   b.u16(0);
@@ -102,9 +69,9 @@ struct Las14Writer::Impl {
   Bytes header() const {
     Bytes h;
     h.text("LASF", 4);
-    h.u16(0);                                  // file source id
-    h.u16(o.crsWkt.empty() ? 0 : (1U << 4));   // global encoding: WKT CRS
-    h.zeros(16);                               // project GUID
+    h.u16(0);                                // file source id
+    h.u16(o.crsWkt.empty() ? 0 : (1U << 4)); // global encoding: WKT CRS
+    h.zeros(16);                             // project GUID
     h.u8(1);
     h.u8(4);
     h.text(o.systemIdentifier, 32);
@@ -152,7 +119,8 @@ Las14Writer::Las14Writer(const std::filesystem::path& path, const Las14WriterOpt
   }
   for (const auto& f : options.extraFloats) {
     if (f.name.empty() || f.name.size() > 32 || f.description.size() > 32) {
-      throw ConfigurationError("LAS 1.4 writer: extra field '" + f.name + "': names 1-32 characters, descriptions <= 32");
+      throw ConfigurationError("LAS 1.4 writer: extra field '" + f.name +
+                               "': names 1-32 characters, descriptions <= 32");
     }
   }
   m_impl = std::make_unique<Impl>(path, options);
@@ -191,11 +159,11 @@ std::uint64_t Las14Writer::pointCount() const { return m_impl->count; }
 void Las14Writer::add(const LidarPoint& p, std::span<const float> extras) {
   Impl& m = *m_impl;
   if (extras.size() != m.o.extraFloats.size()) {
-    throw ConfigurationError("LAS 1.4 writer: " + std::to_string(m.o.extraFloats.size()) + " extra values per point, got " +
-                             std::to_string(extras.size()));
+    throw ConfigurationError("LAS 1.4 writer: " + std::to_string(m.o.extraFloats.size()) +
+                             " extra values per point, got " + std::to_string(extras.size()));
   }
   Bytes& b = m.buffer;
-  b.data().clear();
+  b.clear();
   const double xyz[3] = {p.x, p.y, p.z};
   for (int a = 0; a < 3; ++a) {
     const double q = std::round((xyz[a] - m.o.offset[a]) / m.o.scale[a]);

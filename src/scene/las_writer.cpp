@@ -1,5 +1,6 @@
 #include "gnssray/scene/las_writer.hpp"
 
+#include "core/le_bytes.hpp"
 #include "gnssray/core/error.hpp"
 #include "gnssray/core/io.hpp"
 
@@ -17,36 +18,7 @@ namespace {
 constexpr std::uint16_t kHeaderSize = 227; // LAS 1.2 public header block
 constexpr std::size_t kVlrHeaderSize = 54;
 
-// Little-endian encoding, independent of the host.
-class Bytes {
-public:
-  void u8(std::uint8_t v) { m_b.push_back(v); }
-  void u16(std::uint16_t v) { put(v, 2); }
-  void u32(std::uint32_t v) { put(v, 4); }
-  void i32(std::int32_t v) { put(static_cast<std::uint32_t>(v), 4); }
-  void f64(double v) {
-    std::uint64_t bits;
-    std::memcpy(&bits, &v, 8);
-    put(bits, 8);
-  }
-  /// A fixed-size character field, NUL-padded (truncated if longer).
-  void text(const std::string& s, std::size_t size) {
-    for (std::size_t n = 0; n < size; ++n) {
-      m_b.push_back(n < s.size() ? static_cast<std::uint8_t>(s[n]) : 0);
-    }
-  }
-  void raw(const std::string& s) { m_b.insert(m_b.end(), s.begin(), s.end()); }
-  const std::vector<std::uint8_t>& data() const { return m_b; }
-  void clear() { m_b.clear(); }
-
-private:
-  void put(std::uint64_t v, int n) {
-    for (int k = 0; k < n; ++k) {
-      m_b.push_back(static_cast<std::uint8_t>(v >> (8 * k)));
-    }
-  }
-  std::vector<std::uint8_t> m_b;
-};
+using Bytes = LeBytes;
 
 std::array<std::uint16_t, 3> colourOf(std::uint8_t cls) {
   switch (cls) {

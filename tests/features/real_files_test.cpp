@@ -19,7 +19,8 @@ VoxelAgreement agreementOf(const ClassifiedFiles& f) {
   }
   // These surveys label no low or medium vegetation (their class 1 holds it): compare 3 and 4 as 1.
   std::vector<std::uint8_t> predicted = f.result.classes;
-  std::replace_if(predicted.begin(), predicted.end(), [](std::uint8_t c) { return c == 3 || c == 4; }, std::uint8_t{1});
+  std::replace_if(
+      predicted.begin(), predicted.end(), [](std::uint8_t c) { return c == 3 || c == 4; }, std::uint8_t{1});
   return voxelAgreement(f.enu, truth, predicted, 0.5);
 }
 

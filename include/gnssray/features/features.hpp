@@ -50,19 +50,19 @@ struct PointFeatures {
   float scattering = 0.0F;
   float verticality = 0.0F;
   Eigen::Vector3f normal = Eigen::Vector3f::UnitZ(); ///< unit, n_z >= 0
-  float offsetM = 0.0F; ///< distance from the point to the mean of its neighbours (m)
-  bool shaped = false;  ///< the neighbourhood has a spread (l3 > 0): the values above are defined
-  bool valid = false;   ///< shaped and not an outlier (offsetM <= d_nn): the paper's kept points
+  float offsetM = 0.0F;                              ///< distance from the point to the mean of its neighbours (m)
+  bool shaped = false; ///< the neighbourhood has a spread (l3 > 0): the values above are defined
+  bool valid = false;  ///< shaped and not an outlier (offsetM <= d_nn): the paper's kept points
 };
 
 struct FeatureCloud {
-  std::vector<Eigen::Vector3d> points;          ///< the kept points (same frame as the input)
-  std::vector<std::uint32_t> keptInput;         ///< for each kept point, its index in the input
-  std::vector<std::uint32_t> representative;    ///< for each input point, the kept point of its cell
-  std::vector<PointFeatures> features;          ///< one per kept point
-  std::size_t outliers = 0;                     ///< kept points over d_nn
-  std::size_t tiles = 0;                        ///< tiles searched
-  std::size_t researched = 0;                   ///< points searched again with a larger overlap
+  std::vector<Eigen::Vector3d> points;       ///< the kept points (same frame as the input)
+  std::vector<std::uint32_t> keptInput;      ///< for each kept point, its index in the input
+  std::vector<std::uint32_t> representative; ///< for each input point, the kept point of its cell
+  std::vector<PointFeatures> features;       ///< one per kept point
+  std::size_t outliers = 0;                  ///< kept points over d_nn
+  std::size_t tiles = 0;                     ///< tiles searched
+  std::size_t researched = 0;                ///< points searched again with a larger overlap
 };
 
 /// Throws ConfigurationError for an option out of range, InputError naming the point index for a

@@ -1,0 +1,50 @@
+#pragma once
+// Little-endian encoding into a byte buffer, independent of the host: the binary writers' common
+// helper (the LAS writers of scene and features). Internal header, never installed.
+
+#include <cstdint>
+#include <cstring>
+#include <string>
+#include <vector>
+
+namespace gnssray {
+
+class LeBytes {
+public:
+  void u8(std::uint8_t v) { m_b.push_back(v); }
+  void u16(std::uint16_t v) { put(v, 2); }
+  void u32(std::uint32_t v) { put(v, 4); }
+  void u64(std::uint64_t v) { put(v, 8); }
+  void i32(std::int32_t v) { put(static_cast<std::uint32_t>(v), 4); }
+  void f32(float v) {
+    std::uint32_t bits;
+    std::memcpy(&bits, &v, 4);
+    put(bits, 4);
+  }
+  void f64(double v) {
+    std::uint64_t bits;
+    std::memcpy(&bits, &v, 8);
+    put(bits, 8);
+  }
+  /// A fixed-size character field, NUL-padded (truncated if longer).
+  void text(const std::string& s, std::size_t size) {
+    for (std::size_t n = 0; n < size; ++n) {
+      m_b.push_back(n < s.size() ? static_cast<std::uint8_t>(s[n]) : 0);
+    }
+  }
+  void zeros(std::size_t n) { m_b.insert(m_b.end(), n, 0); }
+  void raw(const std::string& s) { m_b.insert(m_b.end(), s.begin(), s.end()); }
+  void raw(const std::vector<std::uint8_t>& b) { m_b.insert(m_b.end(), b.begin(), b.end()); }
+  const std::vector<std::uint8_t>& data() const { return m_b; }
+  void clear() { m_b.clear(); }
+
+private:
+  void put(std::uint64_t v, int n) {
+    for (int k = 0; k < n; ++k) {
+      m_b.push_back(static_cast<std::uint8_t>(v >> (8 * k)));
+    }
+  }
+  std::vector<std::uint8_t> m_b;
+};
+
+} // namespace gnssray
