@@ -12,6 +12,8 @@
 #include <cctype>
 #include <filesystem>
 #include <iostream>
+#include <limits>
+#include <map>
 #include <memory>
 
 namespace gnssray::app {
@@ -137,15 +139,19 @@ public:
       throw UsageError("no input point clouds (give INPUT files, or --buildings and --foliage files)");
     }
     std::vector<MapSource> sources;
+    std::vector<std::shared_ptr<ClassifiedFiles>> classified;
     for (const auto& [file, role] : inputs) {
       sources.push_back(openLidarSource(file, role, crs));
       if (role == SourceRole::Classified && (args.has("classify") || args.has("classify-all"))) {
-        classifySource(sources.back(), file, crs, args.has("classify-all"));
+        classified.push_back(classifySource(sources.back(), file, crs, args.has("classify-all")));
       }
     }
     ProgressBar bar("voxelize", "points", !args.has("quiet"));
     opt.progress = bar.callback();
     BuildResult result = buildMap(std::move(sources), opt);
+    if (!classified.empty()) {
+      addDeltaChannels(result.map, classified);
+    }
     saveMap(result.map, output);
     bar.finish();
     print(result, output);
@@ -155,7 +161,8 @@ public:
 private:
   // Replaces the source's reader by the file's points with classes from their geometry: every
   // point with `all`, else only those in class 0 or 1.
-  static void classifySource(MapSource& source, const std::string& file, const CrsOptions& crs, bool all) {
+  static std::shared_ptr<ClassifiedFiles> classifySource(MapSource& source, const std::string& file,
+                                                         const CrsOptions& crs, bool all) {
     auto files = std::make_shared<ClassifiedFiles>(classifyFiles({file}, crs));
     const std::size_t count = files->points.size();
     if (!all && files->alreadyClassified * 2 > count) {
@@ -174,6 +181,38 @@ private:
       return take;
     };
     source.rewind = [next] { *next = 0; };
+    return files;
+  }
+
+  // Channel "delta" on every layer: per occupied voxel, the median delta of the classified
+  // points with features that fall in it (any class), NaN when none does.
+  static void addDeltaChannels(VoxelMap& map, const std::vector<std::shared_ptr<ClassifiedFiles>>& classified) {
+    std::map<VoxelIndex, std::vector<float>> deltas;
+    for (const auto& files : classified) {
+      const FeatureCloud& fc = files->result.features;
+      for (std::size_t n = 0; n < files->enu.size(); ++n) {
+        const PointFeatures& f = fc.features[fc.representative[n]];
+        if (f.shaped) {
+          deltas[map.frame.indexOf(files->frame.toEcef(files->enu[n]))].push_back(f.delta);
+        }
+      }
+    }
+    for (MapLayer& layer : map.layers) {
+      std::vector<float> values;
+      layer.voxels.forEach([&](const VoxelIndex& v, std::uint16_t) {
+        const auto it = deltas.find(v);
+        if (it == deltas.end()) {
+          values.push_back(std::numeric_limits<float>::quiet_NaN());
+          return;
+        }
+        auto& d = it->second;
+        std::nth_element(d.begin(), d.begin() + static_cast<std::ptrdiff_t>(d.size() / 2), d.end());
+        values.push_back(d[d.size() / 2]);
+      });
+      layer.channels.push_back(VoxelChannel::of<float>(
+          "delta", 1, values,
+          "median delta (seed file 000) of the classified points in the voxel, unitless; NaN: none"));
+    }
   }
 
   static void print(const BuildResult& r, const std::string& output) {

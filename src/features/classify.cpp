@@ -512,10 +512,10 @@ ClassifiedFiles classifyFiles(const std::vector<std::filesystem::path>& paths, c
   for (const auto& p : ecef) {
     centre += p / static_cast<double>(ecef.size());
   }
-  const EnuFrame frame(ecefToGeodetic(centre));
+  out.frame = EnuFrame(ecefToGeodetic(centre));
   out.enu.resize(ecef.size());
   for (std::size_t n = 0; n < ecef.size(); ++n) {
-    out.enu[n] = frame.toEnu(ecef[n]);
+    out.enu[n] = out.frame.toEnu(ecef[n]);
   }
   for (const auto& p : out.points) {
     out.alreadyClassified += p.classification > 1 ? 1 : 0;

@@ -27,4 +27,8 @@ if(EXISTS ${CLS_MEGA} AND GNSSRAY_WITH_LAZ)
     -o ${CLS_DIR}/mega0.gvx --quiet)
   gnssray_cli_test(voxelize_megaplot_classify 0 "voxels: +building [0-9]+, foliage [1-9][0-9][0-9][0-9]+ " voxelize
     ${CLS_MEGA} -o ${CLS_DIR}/mega.gvx --classify --quiet)
+  set_tests_properties(cli_voxelize_megaplot_classify PROPERTIES FIXTURES_SETUP megaplot_classified)
+  gnssray_cli_test(info_megaplot_delta_channel 0 "layer foliage: [0-9]+ voxels[^\n]*\n  channel delta: 1 x f32" info
+    ${CLS_DIR}/mega.gvx)
+  set_tests_properties(cli_info_megaplot_delta_channel PROPERTIES FIXTURES_REQUIRED megaplot_classified)
 endif()

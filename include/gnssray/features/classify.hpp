@@ -22,6 +22,7 @@
 // Frame: metres, z up (local ENU), as for computeFeatures.
 
 #include "gnssray/features/features.hpp"
+#include "gnssray/geodesy/geodesy.hpp"
 #include "gnssray/lidar/point_cloud.hpp"
 
 #include <cstdint>
@@ -80,6 +81,7 @@ struct ClassifiedFiles {
   std::vector<std::size_t> firstPoint; ///< per file, the index of its first point below
   std::vector<LidarPoint> points;      ///< every point as read (the input's own classes)
   std::vector<Eigen::Vector3d> enu;    ///< the same points in the local ENU frame (m)
+  EnuFrame frame;                      ///< that frame (origin: the points' centroid)
   Classification result;               ///< classes from the geometry alone
   std::size_t alreadyClassified = 0;   ///< points whose input class is neither 0 nor 1
 };
