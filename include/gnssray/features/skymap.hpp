@@ -1,0 +1,56 @@
+#pragma once
+// The sky-map reduction of seed file 000 (/work/shared/SPEC.md), in the receiver's own frame:
+// a hemisphere grid of cells (elevation bands of cellElevationDeg from the horizon up, azimuth
+// sectors of cellAzimuthDeg from north, clockwise). Each satellite spreads a Gaussian of
+// sigmaDeg (in the angle between its direction and a cell's centre) over the cells whose centre
+// is above maskDeg, normalised so that its weights sum to 1: S sums to the satellite count v.
+// Each map point falls in the cell of its direction from the receiver; per cell, m points with
+// median delta delta_med give
+//   p = sigmoid(alpha (delta_med - beta)) exp(-gamma m)   (p = 1 for an empty cell),
+//   b = 1 when m < m_occ, else 0,
+// and v_hat = sum over cells of S max(p, b) <= v. The binary baseline (Maier and Kleiner) keeps
+// only the cells with m = 0. Not yet wired as a SignalModel (docs/classify.md).
+
+#include <Eigen/Core>
+
+#include <span>
+#include <vector>
+
+namespace gnssray {
+
+struct SkyMapParams {
+  double cellElevationDeg = 7.5; ///< height of an elevation band (deg)
+  double cellAzimuthDeg = 9.0;   ///< width of an azimuth sector (deg)
+  double sigmaDeg = 12.5;        ///< spread of a satellite on the grid (deg)
+  double alpha = 4.0;            ///< sigmoid slope
+  double beta = 0.25;            ///< sigmoid centre (delta)
+  double gamma = 1e-10;          ///< decay per point in a cell
+  int mOcc = 5;                  ///< fewer points than this leave the cell unmasked (b = 1)
+  double maskDeg = 0.0;          ///< cells whose centre is below this elevation get no weight (deg)
+  bool binary = false;           ///< the binary baseline: any point in a cell masks it
+};
+
+/// A direction in the receiver's frame: azimuth from north, clockwise, and elevation (deg).
+struct SkyDirection {
+  double azimuthDeg = 0.0;
+  double elevationDeg = 0.0;
+};
+
+struct SkyMapResult {
+  double vHat = 0.0;             ///< predicted count of received satellites
+  double v = 0.0;                ///< satellites given (the sum of S)
+  int bands = 0;                 ///< elevation bands
+  int sectors = 0;               ///< azimuth sectors; cell index = band * sectors + sector
+  std::vector<double> weight;    ///< S per cell
+  std::vector<double> reduction; ///< max(p, b) per cell (1 - it for binary masks)
+  std::vector<int> points;       ///< m per cell
+};
+
+/// The cell of a direction (elevation clamped to [0, 90), azimuth wrapped to [0, 360)).
+int skyCellOf(const SkyDirection& d, const SkyMapParams& params);
+
+/// Throws ConfigurationError for a bad parameter. `deltas[n]` is the delta of `points[n]`.
+SkyMapResult skyMapVisibility(std::span<const SkyDirection> satellites, std::span<const SkyDirection> points,
+                              std::span<const float> deltas, const SkyMapParams& params = {});
+
+} // namespace gnssray
