@@ -1,0 +1,56 @@
+// gnssray observed: what a receiver reported, per epoch, satellite and signal, as CSV.
+#include "command.hpp"
+
+#include "gnssray/core/io.hpp"
+#include "gnssray/obs/observations.hpp"
+
+#include <iostream>
+
+namespace gnssray::app {
+
+namespace {
+
+class ObservedCommand : public Command {
+public:
+  std::string name() const override { return "observed"; }
+  std::string summary() const override { return "tracked satellites and C/N0 per epoch from RINEX or NMEA"; }
+  std::string usage() const override { return "FILE [-o OUT.csv]"; }
+  std::string details() const override {
+    return "FILE is a RINEX observation file (2.10/2.11, 3.00-3.05; plain, .gz or .Z) or an NMEA log, told\n"
+           "apart by content. CSV columns: time_utc,sat,signal,cn0_dbhz,el_deg,az_deg (signal is the RINEX\n"
+           "S code, e.g. S1C; el/az only when the file gives them; a row with an empty signal is a satellite\n"
+           "listed in view but not tracked). A summary of what was read and skipped goes to stderr.\n"
+           "See docs/observations.md.\n";
+  }
+  std::vector<OptionSpec> options() const override {
+    return {{"output", "FILE", "CSV file to write (default: standard output)", false, 'o'}};
+  }
+  bool takesPositional() const override { return true; }
+  int run(const Args& args) override {
+    if (args.positional().size() != 1) {
+      throw UsageError("expected one observation file, got " + std::to_string(args.positional().size()));
+    }
+    const ObservationSet set = readObservations(args.positional().front());
+    const std::string csv = formatObservationsCsv(set);
+    if (args.has("output")) {
+      writeFileAtomic(args.get("output"), csv);
+    } else {
+      std::cout << csv;
+    }
+    const auto& c = set.counts;
+    std::cerr << set.source << ": " << set.format << ", " << set.epochs.size() << " epochs";
+    if (set.format == "NMEA") {
+      std::cerr << ", " << c.sentences << " sentences used, " << c.checksumFailures << " checksum failures, "
+                << c.garbageLines << " garbage lines, " << c.binaryLines << " binary lines, " << c.malformedSentences
+                << " malformed, " << c.unknownSentences << " other sentences, " << c.epochsWithoutDate
+                << " epochs without a date";
+    }
+    std::cerr << "\n";
+    return 0;
+  }
+};
+
+const Registrar<ObservedCommand> kRegister;
+
+} // namespace
+} // namespace gnssray::app

@@ -1,0 +1,379 @@
+// RINEX observation files, versions 2.10/2.11 and 3.00-3.05: the header (observation types per
+// system, approximate position, time system) and every epoch's signal strengths (S** types).
+// Column positions follow the RINEX 2.11 and 3.04 format descriptions (IGS/RTCM).
+#include "gnssray/core/error.hpp"
+#include "gnssray/core/io.hpp"
+#include "gnssray/core/text.hpp"
+#include "gnssray/obs/observations.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+
+namespace gnssray {
+
+namespace {
+
+std::string_view field(std::string_view line, std::size_t col, std::size_t width) {
+  if (col >= line.size()) {
+    return {};
+  }
+  return line.substr(col, std::min(width, line.size() - col));
+}
+
+std::string_view label(std::string_view line) { return trim(field(line, 60, 20)); }
+
+class Lines {
+public:
+  Lines(std::string_view text, std::string source) : m_text(text), m_source(std::move(source)) {}
+  bool next(std::string_view& line) {
+    if (m_pos >= m_text.size()) {
+      return false;
+    }
+    const auto end = m_text.find('\n', m_pos);
+    line = m_text.substr(m_pos, end == std::string_view::npos ? std::string_view::npos : end - m_pos);
+    m_pos = end == std::string_view::npos ? m_text.size() : end + 1;
+    if (!line.empty() && line.back() == '\r') {
+      line.remove_suffix(1);
+    }
+    ++m_number;
+    return true;
+  }
+  std::uint64_t number() const { return m_number; }
+  [[noreturn]] void fail(const std::string& what) const { throw InputError(m_source, m_number, what); }
+  /// The next line, or an error naming what was expected there.
+  std::string_view require(const std::string& what) {
+    std::string_view line;
+    if (!next(line)) {
+      throw InputError(m_source, m_number + 1, "file ends where " + what + " was expected");
+    }
+    return line;
+  }
+
+private:
+  std::string_view m_text;
+  std::string m_source;
+  std::size_t m_pos = 0;
+  std::uint64_t m_number = 0;
+};
+
+int intField(Lines& lines, std::string_view line, std::size_t col, std::size_t width, const char* what) {
+  const auto t = trim(field(line, col, width));
+  if (t.empty()) {
+    return 0;
+  }
+  const auto v = parseInt(t);
+  if (!v) {
+    lines.fail(std::string("expected ") + what + " in columns " + std::to_string(col + 1) + "-" +
+               std::to_string(col + width) + ", got '" + printable(t) + "'");
+  }
+  return static_cast<int>(*v);
+}
+
+double doubleField(Lines& lines, std::string_view line, std::size_t col, std::size_t width, const char* what) {
+  const auto t = trim(field(line, col, width));
+  const auto v = parseDouble(t);
+  if (!v) {
+    lines.fail(std::string("expected ") + what + " in columns " + std::to_string(col + 1) + "-" +
+               std::to_string(col + width) + ", got '" + printable(t) + "'");
+  }
+  return *v;
+}
+
+std::optional<double> observationValue(std::string_view line, std::size_t col) {
+  const auto t = trim(field(line, col, 14));
+  if (t.empty()) {
+    return std::nullopt;
+  }
+  return parseDouble(t);
+}
+
+SatId satelliteField(Lines& lines, std::string_view text) {
+  std::string s(text);
+  if (!s.empty() && s[0] == ' ') {
+    s[0] = 'G'; // RINEX 2: a blank system letter means GPS
+  }
+  const auto sat = SatId::parse(trim(s));
+  if (!sat || sat->prn <= 0) {
+    lines.fail("expected a satellite such as G05 or R12, got '" + printable(text) + "'");
+  }
+  return *sat;
+}
+
+struct Header {
+  double version = 0.0;
+  char fileSystem = 'M';
+  std::map<char, std::vector<std::string>> types; // RINEX 3: per system; RINEX 2: key ' '
+  std::optional<Eigen::Vector3d> position;
+  TimeScale scale = TimeScale::GPST;
+  std::string marker;
+  std::string receiver;
+};
+
+Header readHeader(Lines& lines, const std::string& source) {
+  Header h;
+  std::string_view line;
+  if (!lines.next(line)) {
+    throw InputError(source, 1, "empty file, expected a RINEX observation header");
+  }
+  const auto first = label(line);
+  if (first == "CRINEX VERS   / TYPE") {
+    lines.fail("Hatanaka-compressed RINEX (CRINEX) is not supported: decompress it with CRX2RNX first");
+  }
+  if (first != "RINEX VERSION / TYPE") {
+    lines.fail("expected 'RINEX VERSION / TYPE' in columns 61-80 of the first line");
+  }
+  h.version = doubleField(lines, line, 0, 9, "the RINEX version");
+  if (field(line, 20, 1) != "O") {
+    lines.fail("expected file type 'O' (observation data) in column 21, got '" + printable(field(line, 20, 1)) + "'");
+  }
+  if (h.version < 2.0 || h.version >= 4.0) {
+    lines.fail("RINEX version " + formatFixed(h.version, 2) + " is not supported (expected 2.10-2.11 or 3.00-3.05)");
+  }
+  const auto sys = field(line, 40, 1);
+  h.fileSystem = sys.empty() || sys == " " ? 'G' : sys[0];
+  bool timeScaleGiven = false;
+  char pendingSystem = 0; // RINEX 3 continuation of SYS / # / OBS TYPES
+  std::size_t pendingCount = 0;
+  while (true) {
+    line = lines.require("END OF HEADER");
+    const auto lab = label(line);
+    if (lab == "END OF HEADER") {
+      break;
+    }
+    if (lab == "MARKER NAME") {
+      h.marker = std::string(trim(field(line, 0, 60)));
+    } else if (lab == "REC # / TYPE / VERS") {
+      h.receiver = std::string(trim(field(line, 20, 20)));
+    } else if (lab == "APPROX POSITION XYZ") {
+      const Eigen::Vector3d p(doubleField(lines, line, 0, 14, "X (m)"), doubleField(lines, line, 14, 14, "Y (m)"),
+                              doubleField(lines, line, 28, 14, "Z (m)"));
+      if (p.norm() > 1.0) {
+        h.position = p;
+      }
+    } else if (lab == "# / TYPES OF OBSERV") {
+      auto& types = h.types[' '];
+      if (!trim(field(line, 0, 6)).empty()) {
+        pendingCount = static_cast<std::size_t>(intField(lines, line, 0, 6, "the number of observation types"));
+        types.clear();
+      }
+      for (std::size_t k = 0; k < 9 && types.size() < pendingCount; ++k) {
+        const auto t = trim(field(line, 6 + 6 * k, 6));
+        if (t.empty()) {
+          lines.fail("expected " + std::to_string(pendingCount) + " observation types, found " +
+                     std::to_string(types.size()));
+        }
+        types.emplace_back(t);
+      }
+    } else if (lab == "SYS / # / OBS TYPES") {
+      if (field(line, 0, 1) != " " && !field(line, 0, 1).empty()) {
+        pendingSystem = line[0];
+        pendingCount = static_cast<std::size_t>(intField(lines, line, 3, 3, "the number of observation types"));
+        h.types[pendingSystem].clear();
+      } else if (pendingSystem == 0) {
+        lines.fail("continuation of SYS / # / OBS TYPES without a system letter before it");
+      }
+      auto& types = h.types[pendingSystem];
+      for (std::size_t k = 0; k < 13 && types.size() < pendingCount; ++k) {
+        const auto t = trim(field(line, 7 + 4 * k, 3));
+        if (t.empty()) {
+          lines.fail("expected " + std::to_string(pendingCount) + " observation types for system " +
+                     std::string(1, pendingSystem) + ", found " + std::to_string(types.size()));
+        }
+        types.emplace_back(t);
+      }
+    } else if (lab == "TIME OF FIRST OBS") {
+      const auto ts = trim(field(line, 48, 3));
+      if (!ts.empty()) {
+        try {
+          h.scale = parseTimeScale(ts);
+        } catch (const ConfigurationError&) {
+          lines.fail("unknown time system '" + printable(ts) +
+                     "' in TIME OF FIRST OBS (expected GPS, GLO, GAL, BDT...)");
+        }
+        timeScaleGiven = true;
+      }
+    }
+  }
+  if (h.types.empty()) {
+    lines.fail("header ends without observation types (# / TYPES OF OBSERV or SYS / # / OBS TYPES)");
+  }
+  if (!timeScaleGiven) {
+    h.scale = h.fileSystem == 'R' ? TimeScale::GLONASST : h.fileSystem == 'C' ? TimeScale::BDT : TimeScale::GPST;
+  }
+  return h;
+}
+
+GpsTime epochTime(Lines& lines, std::string_view line, bool v3, TimeScale scale) {
+  CalendarTime c;
+  if (v3) {
+    c.year = intField(lines, line, 2, 4, "the year");
+    c.month = intField(lines, line, 7, 2, "the month");
+    c.day = intField(lines, line, 10, 2, "the day");
+    c.hour = intField(lines, line, 13, 2, "the hour");
+    c.minute = intField(lines, line, 16, 2, "the minute");
+    c.second = doubleField(lines, line, 18, 11, "the seconds");
+  } else {
+    const int yy = intField(lines, line, 1, 2, "the two-digit year");
+    c.year = yy >= 80 ? 1900 + yy : 2000 + yy;
+    c.month = intField(lines, line, 4, 2, "the month");
+    c.day = intField(lines, line, 7, 2, "the day");
+    c.hour = intField(lines, line, 10, 2, "the hour");
+    c.minute = intField(lines, line, 13, 2, "the minute");
+    c.second = doubleField(lines, line, 15, 11, "the seconds");
+  }
+  try {
+    return fromCalendar(c, scale);
+  } catch (const ConfigurationError& e) {
+    lines.fail(std::string("bad epoch date: ") + e.what());
+  }
+}
+
+void addSignals(SatelliteObservation& obs, const std::vector<std::string>& types, std::size_t k,
+                std::optional<double> value) {
+  if (!value || !(*value > 0.0) || types[k].size() < 2 || types[k][0] != 'S') {
+    return;
+  }
+  obs.signals.push_back({types[k].substr(1), *value});
+}
+
+void finishEpoch(ObservationSet& set, ObservationEpoch&& epoch, bool keep) {
+  if (!keep) {
+    return;
+  }
+  std::sort(epoch.satellites.begin(), epoch.satellites.end(),
+            [](const SatelliteObservation& a, const SatelliteObservation& b) { return a.sat < b.sat; });
+  set.epochs.push_back(std::move(epoch));
+}
+
+void readV2Epochs(Lines& lines, const Header& h, ObservationSet& set) {
+  const auto& types = h.types.at(' ');
+  const std::size_t linesPerSat = (types.size() + 4) / 5;
+  std::string_view line;
+  while (lines.next(line)) {
+    if (trim(line).empty()) {
+      continue;
+    }
+    const int flag = intField(lines, line, 28, 1, "the epoch flag (0-6)");
+    const int count = intField(lines, line, 29, 3, "the number of satellites");
+    if (flag >= 2 && flag <= 5) {
+      for (int k = 0; k < count; ++k) {
+        lines.require("a special record of an event epoch");
+      }
+      continue;
+    }
+    ObservationEpoch epoch;
+    epoch.time = epochTime(lines, line, false, h.scale);
+    epoch.flag = flag;
+    std::vector<SatId> sats;
+    std::string_view satLine = line;
+    for (int k = 0; k < count; ++k) {
+      if (k > 0 && k % 12 == 0) {
+        satLine = lines.require("a continuation line of the epoch's satellite list");
+      }
+      sats.push_back(satelliteField(lines, field(satLine, 32 + 3 * static_cast<std::size_t>(k % 12), 3)));
+    }
+    for (const SatId& sat : sats) {
+      SatelliteObservation obs;
+      obs.sat = sat;
+      for (std::size_t l = 0; l < linesPerSat; ++l) {
+        const auto obsLine = lines.require("observations of " + sat.str());
+        for (std::size_t j = 0; j < 5 && l * 5 + j < types.size(); ++j) {
+          addSignals(obs, types, l * 5 + j, observationValue(obsLine, 16 * j));
+        }
+      }
+      if (!obs.signals.empty()) {
+        epoch.satellites.push_back(std::move(obs));
+      }
+    }
+    finishEpoch(set, std::move(epoch), flag <= 1);
+  }
+}
+
+void readV3Epochs(Lines& lines, const Header& h, ObservationSet& set) {
+  std::string_view line;
+  while (lines.next(line)) {
+    if (trim(line).empty()) {
+      continue;
+    }
+    if (line[0] != '>') {
+      lines.fail("expected an epoch record starting with '>', got '" + printable(line, 40) + "'");
+    }
+    const int flag = intField(lines, line, 31, 1, "the epoch flag (0-6)");
+    const int count = intField(lines, line, 32, 3, "the number of satellites");
+    if (flag >= 2 && flag <= 5) {
+      for (int k = 0; k < count; ++k) {
+        lines.require("a special record of an event epoch");
+      }
+      continue;
+    }
+    ObservationEpoch epoch;
+    epoch.time = epochTime(lines, line, true, h.scale);
+    epoch.flag = flag;
+    for (int k = 0; k < count; ++k) {
+      const auto obsLine = lines.require("an observation record");
+      const SatId sat = satelliteField(lines, field(obsLine, 0, 3));
+      const auto it = h.types.find(sat.system);
+      if (it == h.types.end()) {
+        lines.fail("satellite " + sat.str() + " of a system without SYS / # / OBS TYPES in the header");
+      }
+      SatelliteObservation obs;
+      obs.sat = sat;
+      for (std::size_t j = 0; j < it->second.size(); ++j) {
+        addSignals(obs, it->second, j, observationValue(obsLine, 3 + 16 * j));
+      }
+      if (!obs.signals.empty()) {
+        epoch.satellites.push_back(std::move(obs));
+      }
+    }
+    finishEpoch(set, std::move(epoch), flag <= 1);
+  }
+}
+
+} // namespace
+
+ObservationSet parseRinexObservations(std::string_view text, const std::string& source) {
+  Lines lines(text, source);
+  const Header h = readHeader(lines, source);
+  ObservationSet set;
+  set.source = source;
+  set.format = "RINEX " + formatFixed(h.version, 2);
+  set.marker = h.marker;
+  set.receiver = h.receiver;
+  set.positionEcef = h.position;
+  if (h.version < 3.0) {
+    readV2Epochs(lines, h, set);
+  } else {
+    readV3Epochs(lines, h, set);
+  }
+  set.counts.lines = lines.number();
+  return set;
+}
+
+namespace {
+
+std::string readMaybeCompressed(const std::filesystem::path& path) {
+  std::string data = readTextFile(path); // inflates gzip
+  if (data.size() >= 2 && static_cast<unsigned char>(data[0]) == 0x1f && static_cast<unsigned char>(data[1]) == 0x9d) {
+    return uncompressLzw(data, path.string());
+  }
+  return data;
+}
+
+} // namespace
+
+ObservationSet readRinexObservations(const std::filesystem::path& path) {
+  return parseRinexObservations(readMaybeCompressed(path), path.string());
+}
+
+ObservationSet readObservations(const std::filesystem::path& path) {
+  const std::string data = readMaybeCompressed(path);
+  const auto firstLine = std::string_view(data).substr(0, data.find('\n'));
+  if (firstLine.find("RINEX VERSION / TYPE") != std::string_view::npos ||
+      firstLine.find("CRINEX VERS") != std::string_view::npos) {
+    return parseRinexObservations(data, path.string());
+  }
+  return parseNmea(data, path.string());
+}
+
+} // namespace gnssray

@@ -1,0 +1,307 @@
+// Observation readers against values read by hand from the shared files (each test quotes the
+// line), and against small inputs built here for the cases the files lack (checksum failures,
+// midnight, Hatanaka, malformed records).
+#include "gnssray/core/error.hpp"
+#include "gnssray/obs/observations.hpp"
+
+#include "test_config.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <memory>
+#include <string>
+
+using namespace gnssray;
+
+namespace {
+
+const SatelliteObservation& sat(const ObservationEpoch& e, const char* id) {
+  const auto* s = e.find(*SatId::parse(id));
+  if (!s) {
+    throw std::runtime_error(std::string("satellite ") + id + " not in the epoch");
+  }
+  return *s;
+}
+
+// The signal strengths are printed with three decimals in RINEX (F14.3): exact in binary to
+// better than 1e-9.
+constexpr double kExact = 1e-9;
+
+std::string shell(const std::string& cmd) {
+  std::unique_ptr<FILE, int (*)(FILE*)> p(popen(cmd.c_str(), "r"), pclose);
+  std::string out;
+  char buf[4096];
+  std::size_t n = 0;
+  while (p && (n = fread(buf, 1, sizeof buf, p.get())) > 0) {
+    out.append(buf, n);
+  }
+  return out;
+}
+
+} // namespace
+
+TEST(RinexObs, Rinex304Twtf) {
+  GNSSRAY_REQUIRE_SHARED("obs/TWTF00TWN_R_20232490000_01D_30S_MO.rnx");
+  const auto set = readRinexObservations(test::sharedData() / "obs/TWTF00TWN_R_20232490000_01D_30S_MO.rnx");
+  EXPECT_EQ(set.format, "RINEX 3.04");
+  EXPECT_EQ(set.marker, "TWTF");
+  ASSERT_TRUE(set.positionEcef);
+  // "-2994429.2553  4951309.7911  2674497.7430                  APPROX POSITION XYZ"
+  EXPECT_NEAR(set.positionEcef->x(), -2994429.2553, 1e-6);
+  EXPECT_NEAR(set.positionEcef->z(), 2674497.7430, 1e-6);
+  ASSERT_EQ(set.epochs.size(), 5u); // five "> 2023 09 06 00 0x" records
+  const auto& e0 = set.epochs[0];
+  EXPECT_EQ(formatIso8601Utc(e0.time), "2023-09-05T23:59:42Z"); // 2023-09-06 00:00:00 GPST - 18 s
+  // "> 2023 09 06 00 00  0.0000000  0 45": 45 satellites, each with an S value
+  EXPECT_EQ(e0.satellites.size(), 45u);
+  // "C01  36675141.169 7 190977074.18307        35.617 7        45.500    ... 46.250" (C: C2I L2I D2I S2I C7I ...)
+  const auto& c01 = sat(e0, "C01");
+  ASSERT_EQ(c01.signals.size(), 2u);
+  EXPECT_EQ(c01.signals[0].code, "2I");
+  EXPECT_NEAR(c01.signals[0].cn0DbHz, 45.5, kExact);
+  EXPECT_EQ(c01.signals[1].code, "7I");
+  EXPECT_NEAR(c01.signals[1].cn0DbHz, 46.25, kExact);
+  EXPECT_NEAR(*c01.strongestCn0(), 46.25, kExact);
+  EXPECT_NEAR(*c01.cn0("7"), 46.25, kExact);
+}
+
+TEST(RinexObs, Rinex303PhoneWithFractionalEpochs) {
+  GNSSRAY_REQUIRE_SHARED("obs/pixel6.23o");
+  const auto set = readRinexObservations(test::sharedData() / "obs/pixel6.23o");
+  EXPECT_EQ(set.format, "RINEX 3.03");
+  EXPECT_FALSE(set.positionEcef); // no APPROX POSITION XYZ in the header
+  ASSERT_EQ(set.epochs.size(), 48u);
+  // "> 2023 11 07 23 43 15.0002755  0 19"
+  EXPECT_EQ(formatIso8601Utc(set.epochs[0].time, 7), "2023-11-07T23:42:57.0002755Z");
+  // "G04  23440243.75725    150559.52625     -3537.65625        29.97225" (S1C 29.972, LLI 2, SSI 5)
+  EXPECT_NEAR(*sat(set.epochs[0], "G04").cn0("1C"), 29.972, kExact);
+  // "G08 ... 43.95227  21968977.79325 ... 31.83125": S1C 43.952, S5Q 31.831
+  EXPECT_NEAR(*sat(set.epochs[0], "G08").cn0("5Q"), 31.831, kExact);
+}
+
+TEST(RinexObs, Rinex211UnixCompressed) {
+  GNSSRAY_REQUIRE_SHARED("obs/orekit_2016-02-13/badg0440.16o.Z");
+  const auto set = readRinexObservations(test::sharedData() / "obs/orekit_2016-02-13/badg0440.16o.Z");
+  EXPECT_EQ(set.format, "RINEX 2.11");
+  EXPECT_EQ(set.marker, "BADG");
+  // " 16  2 13  0  0 30.0000000  0 21G02G13R20..." with the continuation line of 9 more
+  ASSERT_FALSE(set.epochs.empty());
+  const auto& e0 = set.epochs[0];
+  EXPECT_EQ(formatGpst(e0.time), "2016-02-13T00:00:30 GPST");
+  EXPECT_EQ(e0.satellites.size(), 21u);
+  // G02, types C1 P1 P2 L1 L2 / S1 S2: second line "        44.000          31.750"
+  EXPECT_NEAR(*sat(e0, "G02").cn0("1"), 44.0, kExact);
+  EXPECT_NEAR(*sat(e0, "G02").cn0("2"), 31.75, kExact);
+  // R04 is the 21st satellite, on the continuation line
+  EXPECT_TRUE(e0.find(*SatId::parse("R04")));
+  // The file runs 00:00:30 to 05:00 h at 30 s (bounds from the header and the station's span).
+  EXPECT_GT(set.epochs.size(), 500u);
+  // Independent inflation: the system's uncompress (gzip -dc reads .Z) gives the same text.
+  const std::string text =
+      shell("gzip -dc '" + (test::sharedData() / "obs/orekit_2016-02-13/badg0440.16o.Z").string() + "' 2>/dev/null");
+  if (!text.empty()) {
+    const auto again = parseRinexObservations(text, "badg");
+    EXPECT_EQ(again.epochs.size(), set.epochs.size());
+    EXPECT_EQ(formatObservationsCsv(again), formatObservationsCsv(set));
+  }
+}
+
+TEST(RinexObs, EverySharedObservationFileReads) {
+  GNSSRAY_REQUIRE_SHARED("obs");
+  int files = 0;
+  for (const auto& entry : std::filesystem::recursive_directory_iterator(test::sharedData() / "obs")) {
+    if (!entry.is_regular_file()) {
+      continue;
+    }
+    SCOPED_TRACE(entry.path().string());
+    const auto set = readObservations(entry.path());
+    EXPECT_FALSE(set.epochs.empty());
+    std::size_t signals = 0;
+    for (const auto& e : set.epochs) {
+      for (const auto& s : e.satellites) {
+        signals += s.signals.size();
+        for (const auto& g : s.signals) {
+          EXPECT_GT(g.cn0DbHz, 0.0);
+          EXPECT_LT(g.cn0DbHz, 70.0); // no real receiver reports more
+        }
+      }
+    }
+    EXPECT_GT(signals, 0u);
+    ++files;
+  }
+  EXPECT_EQ(files, 7);
+}
+
+TEST(RinexObs, LzwMatchesGzipOnEveryCompressedFile) {
+  GNSSRAY_REQUIRE_SHARED("obs/orekit_2016-02-13");
+  for (const auto& entry : std::filesystem::directory_iterator(test::sharedData() / "obs/orekit_2016-02-13")) {
+    SCOPED_TRACE(entry.path().string());
+    const std::string expected = shell("gzip -dc '" + entry.path().string() + "' 2>/dev/null");
+    if (expected.empty()) {
+      GTEST_SKIP() << "gzip -dc cannot inflate .Z here";
+    }
+    std::string data = shell("cat '" + entry.path().string() + "'");
+    EXPECT_EQ(uncompressLzw(data, entry.path().string()), expected);
+  }
+}
+
+TEST(RinexObs, ClearErrors) {
+  EXPECT_THROW(parseRinexObservations("", "empty.rnx"), InputError);
+  try {
+    parseRinexObservations("1.0                 COMPACT RINEX FORMAT                    CRINEX VERS   / TYPE\n",
+                           "a.crx");
+    FAIL() << "a Hatanaka file must be refused";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("CRX2RNX"), std::string::npos) << e.what();
+  }
+  const std::string header = "     3.04           OBSERVATION DATA    M                   RINEX VERSION / TYPE\n"
+                             "G    2 C1C S1C                                              SYS / # / OBS TYPES\n"
+                             "                                                            END OF HEADER\n";
+  const auto ok = parseRinexObservations(header + "> 2023 09 06 00 00  0.0000000  0  1\n"
+                                                  "G05  20000000.000 7        41.250 7\n",
+                                         "ok.rnx");
+  ASSERT_EQ(ok.epochs.size(), 1u);
+  EXPECT_NEAR(*ok.epochs[0].satellites[0].cn0("1C"), 41.25, kExact);
+  try {
+    parseRinexObservations(header + "> 2023 09 06 00 00  0.0000000  0  2\nG05  20000000.000 7        41.250 7\n",
+                           "short.rnx");
+    FAIL() << "a truncated epoch must be refused";
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.line(), 6u);
+    EXPECT_NE(std::string(e.what()).find("short.rnx"), std::string::npos);
+  }
+  EXPECT_THROW(parseRinexObservations(header + "> 2023 09 06 00 00  0.0000000  0  1\nE05  1.0 7\n", "sys.rnx"),
+               InputError); // Galileo without observation types
+  EXPECT_THROW(parseRinexObservations(header + "> 2023 13 06 00 00  0.0000000  0  1\nG05\n", "date.rnx"), InputError);
+  EXPECT_THROW(uncompressLzw(std::string("\x1f\x9d\x90\xff\xff\xff", 6), "bad.Z"), InputError);
+}
+
+TEST(Nmea, UbloxF9pGsvEveryTalkerAndSignal) {
+  GNSSRAY_REQUIRE_SHARED("nmea/ublox-zed-f9p-nmea.log");
+  const auto set = readNmea(test::sharedData() / "nmea/ublox-zed-f9p-nmea.log");
+  ASSERT_EQ(set.epochs.size(), 29u); // 29 RMC/GGA/ZDA times 00:39:56 - 00:40:24
+  EXPECT_EQ(set.counts.checksumFailures, 0u);
+  const auto& e0 = set.epochs[0];
+  // "$GNRMC,003956.00,A,...,120419,..." and "$GNZDA" give the date
+  EXPECT_EQ(formatIso8601Utc(e0.time), "2019-04-12T00:39:56Z");
+  ASSERT_TRUE(e0.fix);
+  // "$GNGGA,003956.00,4552.65403,S,17030.00668,E,1,12,0.64,14.2,M,1.8,M,,*56": h = 14.2 + 1.8
+  EXPECT_NEAR(e0.fix->latDeg, -(45.0 + 52.65403 / 60.0), 1e-12);
+  EXPECT_NEAR(e0.fix->lonDeg, 170.0 + 30.00668 / 60.0, 1e-12);
+  EXPECT_NEAR(e0.fix->heightM, 16.0, 1e-12);
+  // "$GPGSV,3,1,12,05,06,110,19,10,24,284,34,..." signal 1 (L1 C/A)
+  const auto& g10 = sat(e0, "G10");
+  EXPECT_EQ(*g10.elevationDeg, 24.0);
+  EXPECT_EQ(*g10.azimuthDeg, 284.0);
+  EXPECT_EQ(*g10.cn0("1C"), 34.0);
+  // "$GPGSV,3,3,12,26,04,276,,27,15,218,29,...,6*65": G27 L2C-L 29, L1 C/A 31
+  EXPECT_EQ(*sat(e0, "G27").cn0("2L"), 29.0);
+  EXPECT_EQ(*sat(e0, "G27").cn0("1C"), 31.0);
+  // "$GLGSV,3,1,10,65,53,144,,66,58,305,32,...,1*7A": id 66 = R02
+  EXPECT_EQ(*sat(e0, "R02").cn0("1C"), 32.0);
+  // "$GLGSV,3,2,10,...,82,13,214,34,3*7A": R18 on G2 C/A (signal 3)
+  EXPECT_EQ(*sat(e0, "R18").cn0("2C"), 34.0);
+  // "$GAGSV,3,2,09,12,61,237,31,...,7*7B" and "...12,61,237,35,...,2*79": E12 E1 31, E5b 35
+  EXPECT_EQ(*sat(e0, "E12").cn0("1X"), 31.0);
+  EXPECT_EQ(*sat(e0, "E12").cn0("7X"), 35.0);
+  // "$GBGSV,3,3,10,21,41,301,35,22,82,135,17,1*7E": C21 B1I 35
+  EXPECT_EQ(*sat(e0, "C21").cn0("2I"), 35.0);
+  // "$GPGSV,...,24,07,045,,1*64": in view, no signal tracked
+  EXPECT_TRUE(sat(e0, "G24").signals.empty());
+  // "$GNGSA,A,3,13,16,21,15,10,29,27,20,,,,,1.05,0.64,0.83,1*03": G13 used, G24 not
+  EXPECT_TRUE(sat(e0, "G13").usedInFix);
+  EXPECT_FALSE(sat(e0, "G24").usedInFix);
+  ASSERT_TRUE(set.positionEcef);
+}
+
+TEST(Nmea, BinaryLineInsideUblox8Log) {
+  GNSSRAY_REQUIRE_SHARED("nmea/ublox-8.log");
+  const auto set = readNmea(test::sharedData() / "nmea/ublox-8.log");
+  EXPECT_EQ(set.counts.binaryLines, 1u); // line 10, a UBX block
+  ASSERT_FALSE(set.epochs.empty());
+  // "$GNZDA,000941.00,10,01,2017,00,00*70"
+  EXPECT_EQ(formatIso8601Utc(set.epochs[0].time), "2017-01-10T00:09:41Z");
+  // "$GPGSV,4,1,16,02,05,307,,03,21,174,29,..." (NMEA 4.0: no signal id, so L1 C/A)
+  EXPECT_EQ(*sat(set.epochs[0], "G03").cn0("1C"), 29.0);
+}
+
+TEST(Nmea, SkytraqBeidouAndSbasNumbers) {
+  GNSSRAY_REQUIRE_SHARED("nmea/skytraq-dgps.log");
+  const auto set = readNmea(test::sharedData() / "nmea/skytraq-dgps.log");
+  ASSERT_GE(set.epochs.size(), 3u);
+  // 21:31:21 and 21:31:22 have GGA/RMC/ZDA but no GSV (it comes every third second)
+  EXPECT_TRUE(set.epochs[0].satellites.empty());
+  ASSERT_TRUE(set.epochs[0].fix);
+  const auto& e = set.epochs[2];
+  EXPECT_EQ(formatIso8601Utc(e.time), "2016-04-07T21:31:23Z");
+  // "$GPGSV,4,2,13,28,39,225,27,51,37,160,31,..." id 51 = SBAS PRN 138 = S38
+  EXPECT_EQ(*sat(e, "S38").cn0("1C"), 31.0);
+  // "$GPGSV,4,3,13,...,193,08,299,,..." id 193 = QZSS J01, in view
+  EXPECT_TRUE(e.find(*SatId::parse("J01")));
+  // "$BDGSA,A,3,214,,,..." BeiDou 214 = C14, used in the fix
+  EXPECT_TRUE(sat(e, "C14").usedInFix);
+}
+
+TEST(Nmea, EverySharedLogReads) {
+  GNSSRAY_REQUIRE_SHARED("nmea");
+  int files = 0;
+  for (const auto& entry : std::filesystem::directory_iterator(test::sharedData() / "nmea")) {
+    SCOPED_TRACE(entry.path().string());
+    const auto set = readObservations(entry.path());
+    EXPECT_EQ(set.format, "NMEA");
+    EXPECT_FALSE(set.epochs.empty());
+    ++files;
+  }
+  EXPECT_EQ(files, 6);
+}
+
+namespace {
+std::string withChecksum(const std::string& body) {
+  unsigned sum = 0;
+  for (char c : body) {
+    sum ^= static_cast<unsigned char>(c);
+  }
+  char tail[8];
+  std::snprintf(tail, sizeof tail, "*%02X", sum);
+  return "$" + body + tail + "\r\n";
+}
+} // namespace
+
+TEST(Nmea, MidnightChecksumsAndGarbage) {
+  std::string log;
+  log += withChecksum("GPRMC,235959.00,A,4552.65403,S,17030.00668,E,0.0,,311223,,,A");
+  log += withChecksum("GPGSV,1,1,01,05,40,100,41");
+  log += "random text that is no sentence\n";
+  log += withChecksum("GPGGA,000000.00,4552.65403,S,17030.00668,E,1,12,0.64,14.2,M,1.8,M,,");
+  log += withChecksum("GPGSV,1,1,01,05,40,100,42");
+  std::string bad = withChecksum("GPGSV,1,1,01,05,40,100,99");
+  bad[bad.size() - 3] = bad[bad.size() - 3] == '0' ? '1' : '0';
+  log += bad;
+  log += std::string("\xb5\x62\x01\x07\x5c\x00", 6) + "\n";
+  log += "NMEA," + withChecksum("GPGGA,000001.00,4552.65403,S,17030.00668,E,1,12,0.64,14.2,M,1.8,M,,").substr(0, 71) +
+         ",1699400577561\n"; // wrapped in a CSV line: "$" + 67 characters + "*hh", then more CSV
+  const auto set = parseNmea(log, "synthetic.nmea");
+  ASSERT_EQ(set.epochs.size(), 3u);
+  EXPECT_EQ(formatIso8601Utc(set.epochs[0].time), "2023-12-31T23:59:59Z");
+  EXPECT_EQ(formatIso8601Utc(set.epochs[1].time), "2024-01-01T00:00:00Z"); // rolled past midnight and New Year
+  EXPECT_EQ(formatIso8601Utc(set.epochs[2].time), "2024-01-01T00:00:01Z");
+  EXPECT_EQ(*set.epochs[1].satellites[0].cn0("1C"), 42.0); // the bad-checksum 99 was not taken
+  EXPECT_EQ(set.counts.checksumFailures, 1u);
+  EXPECT_EQ(set.counts.garbageLines, 1u);
+  EXPECT_EQ(set.counts.binaryLines, 1u);
+  EXPECT_THROW(parseNmea("nothing here\n", "empty.nmea"), InputError);
+}
+
+TEST(Nmea, SatelliteNumbersAndSignalIds) {
+  EXPECT_EQ(nmeaSatellite("GL", 88)->str(), "R24");
+  EXPECT_EQ(nmeaSatellite("GN", 301)->str(), "E01");
+  EXPECT_EQ(nmeaSatellite("BD", 214)->str(), "C14");
+  EXPECT_EQ(nmeaSatellite("GP", 33)->str(), "S20"); // PRN 120
+  EXPECT_FALSE(nmeaSatellite("GP", 500));
+  EXPECT_EQ(nmeaSignalCode('G', 6), "2L");
+  EXPECT_EQ(nmeaSignalCode('C', 11), "7I");
+  EXPECT_EQ(nmeaSignalCode('E', 0), "1X");
+  EXPECT_EQ(nmeaSignalCode('G', 15), "");
+}
