@@ -1,0 +1,63 @@
+// gnssray validate: predicted usable satellites against those a receiver tracked strongly.
+#include "command.hpp"
+#include "obs_options.hpp"
+
+#include "gnssray/core/io.hpp"
+#include "gnssray/core/text.hpp"
+
+#include <filesystem>
+#include <iostream>
+
+namespace gnssray::app {
+
+namespace {
+
+class ValidateCommand : public Command {
+public:
+  std::string name() const override { return "validate"; }
+  std::string summary() const override { return "predictions against a receiver's RINEX or NMEA observations"; }
+  std::string usage() const override {
+    return "--orbits F... (--rinex F [--lla LAT,LON,H] | --nmea F) [--map MAP.gvx] [--model SPEC] "
+           "[--preset seed000] [--mask DEG] [--threshold DBHZ] [--signal CODE] -o OUTDIR";
+  }
+  std::string details() const override {
+    return "Per epoch, satellites above the receiver mask that the model calls usable (without --map: all of\n"
+           "them, open sky) against those the receiver tracked with C/N0 >= the threshold. Writes to OUTDIR:\n"
+           "validate_epochs.csv (time_utc,predicted,observed,difference), validate_satellites.csv (per epoch\n"
+           "and satellite), validate_summary.csv (key,value: count agreement, confusion, residuals) and\n"
+           "validate.html (self-contained report). See docs/validation.md.\n";
+  }
+  std::vector<OptionSpec> options() const override {
+    auto o = observationOptions();
+    o.push_back({"output", "OUTDIR", "output folder", false, 'o'});
+    return o;
+  }
+  int run(const Args& args) override {
+    const std::filesystem::path outDir = args.required("output");
+    const ValidationOptions opts = validationOptions(args);
+    const auto model = makeSignalModel(args.get("model", "itu-p833"));
+    const auto eph = orbitsOption(args);
+    const ObservationSet obs = observationsOption(args);
+    const auto map = mapOption(args);
+    const ValidationResult r = validateObservations(obs, *eph, model.get(), map ? map->caster.get() : nullptr, opts);
+    std::filesystem::create_directories(outDir);
+    writeFileAtomic(outDir / "validate_epochs.csv", formatValidationEpochsCsv(r));
+    writeFileAtomic(outDir / "validate_satellites.csv", formatValidationSatellitesCsv(r));
+    writeFileAtomic(outDir / "validate_summary.csv", formatValidationSummaryCsv(r));
+    const auto* itu = dynamic_cast<const ItuP833Model*>(model.get());
+    writeFileAtomic(outDir / "validate.html", renderValidationHtml(r, itu ? &itu->params().openSky : nullptr));
+    const auto pct = [](double v) { return formatFixed(100.0 * v, 1) + " %"; };
+    std::cout << r.source << ": " << r.epochs.size() << " epochs, systems " << r.systems << ", model " << r.model
+              << "\ncount agreement: exact " << pct(r.agreement[0]) << ", within 1 " << pct(r.agreement[1])
+              << ", within 2 " << pct(r.agreement[2]) << ", within 4 " << pct(r.agreement[3])
+              << " (NASA study: 60 % exact, 95 % within 4)\n"
+              << "tracked below the horizon: " << r.trackedBelowHorizon << ", not in the orbits "
+              << r.trackedNotInOrbits << "\nopen " << (outDir / "validate.html").string() << "\n";
+    return 0;
+  }
+};
+
+const Registrar<ValidateCommand> kRegister;
+
+} // namespace
+} // namespace gnssray::app

@@ -1,0 +1,165 @@
+#pragma once
+// Predictions against what a receiver saw: per epoch the satellites a signal model calls usable
+// against those the receiver tracked strongly (C/N0 at or above a threshold, above a receiver
+// mask), the count agreement of the NASA study, a per-satellite confusion matrix and C/N0
+// residuals; and the calibration of the open-sky C/N0 curve and the ITU-R P.833 constants from
+// such observations (docs/validation.md).
+
+#include "gnssray/obs/observations.hpp"
+#include "gnssray/orbits/ephemeris.hpp"
+#include "gnssray/raycast/raycaster.hpp"
+#include "gnssray/reception/signal_model.hpp"
+
+#include <array>
+#include <limits>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace gnssray {
+
+struct ValidationOptions {
+  double maskDeg = 15.0;       ///< receiver mask: satellites below it (predicted elevation, deg) are left out
+  double thresholdDbHz = 35.0; ///< observed strong when the chosen C/N0 is at or above it (dB-Hz)
+  /// Which signal's C/N0 counts: "" the strongest of the satellite, a band digit ("1") the
+  /// first signal on that band, or a code ("1C").
+  std::string signal;
+  std::string systems = "GRECJ"; ///< systems compared (further limited to those the file observes)
+  /// Receiver position used when the observations give none per epoch (RINEX header, --lla).
+  std::optional<Eigen::Vector3d> receiverEcef;
+};
+
+/// Seed file 000's preset: 15 deg mask, 35 dB-Hz.
+ValidationOptions validationPreset(std::string_view name);
+
+/// One satellite above the mask at one epoch.
+struct SatelliteComparison {
+  SatId sat;
+  double elevationDeg = 0.0; ///< predicted from the orbits (deg)
+  double azimuthDeg = 0.0;   ///< predicted (deg from north, clockwise)
+  bool predictedUsable = false;
+  SignalStatus status = SignalStatus::Clear;
+  double attenuation = 0.0;                                       ///< in the model's unit (0 open sky)
+  double predictedCn0 = std::numeric_limits<double>::quiet_NaN(); ///< dB-Hz, NaN when the model has none
+  std::optional<double> observedCn0;                              ///< dB-Hz, nullopt when not tracked
+  bool observedStrong = false;
+};
+
+struct EpochComparison {
+  GpsTime time;
+  Eigen::Vector3d receiverEcef = Eigen::Vector3d::Zero();
+  int predicted = 0; ///< satellites predicted usable
+  int observed = 0;  ///< satellites observed strong
+  std::vector<SatelliteComparison> satellites;
+};
+
+/// Confusion of predicted usable (rows) against observed strong (columns), counted over
+/// every satellite and epoch.
+struct Confusion {
+  long long usableStrong = 0;  ///< predicted usable, observed strong
+  long long usableWeak = 0;    ///< predicted usable, observed weak or not tracked
+  long long blockedStrong = 0; ///< predicted not usable, observed strong
+  long long blockedWeak = 0;   ///< predicted not usable, observed weak or not tracked
+};
+
+struct ValidationResult {
+  std::string source;  ///< the observation file
+  std::string model;   ///< model spec, or "open-sky" without a map
+  std::string systems; ///< systems compared
+  ValidationOptions options;
+  std::vector<EpochComparison> epochs;
+  Confusion confusion;
+  /// Share of epochs whose count difference |observed - predicted| is 0, <= 1, <= 2, <= 4.
+  std::array<double, 4> agreement{};
+  double meanDifference = 0.0; ///< mean of observed - predicted counts
+  /// Tracked satellites the orbits put below the horizon (el < 0) at their epoch: each one is a
+  /// disagreement between orbits, time tags and receiver.
+  long long trackedBelowHorizon = 0;
+  long long trackedNotInOrbits = 0; ///< tracked satellites the orbit source has no state for
+  long long trackedBelowMask = 0;   ///< tracked at 0 <= el < mask (left out of the counts)
+  long long epochsWithoutPosition = 0;
+  long long epochsWithoutSatellites = 0; ///< epochs with no satellite report (NMEA fixes without GSV), left out
+  /// C/N0 residuals observed - predicted (dB) where both exist: count, mean, RMS.
+  long long residualCount = 0;
+  double residualMeanDb = 0.0;
+  double residualRmsDb = 0.0;
+};
+
+/// Compares observations with predictions. Without a raycaster every satellite above the mask
+/// is predicted clear (open sky); its predicted C/N0 then comes from `model` when that is
+/// itu-p833 (its open-sky curve), else stays NaN. With one, each ray is cast through the map
+/// and `model` decides. Epochs outside the orbit coverage are an error (ProcessingError).
+ValidationResult validateObservations(const ObservationSet& obs, const Ephemeris& eph, const SignalModel* model,
+                                      const VoxelRaycaster* caster, const ValidationOptions& options);
+
+/// Per-epoch CSV: time_utc,predicted,observed,difference
+std::string formatValidationEpochsCsv(const ValidationResult& r);
+/// Per-satellite CSV: time_utc,sat,el_deg,az_deg,predicted_usable,status,attenuation,predicted_cn0_dbhz,
+/// observed_cn0_dbhz,observed_strong
+std::string formatValidationSatellitesCsv(const ValidationResult& r);
+/// Summary CSV (key,value): epochs, exact, within_1, within_2, within_4, confusion counts, residuals.
+std::string formatValidationSummaryCsv(const ValidationResult& r);
+/// A self-contained HTML page (inline SVG and script, no network): summary, confusion matrix,
+/// counts over time, C/N0 against elevation with the predicted curve.
+std::string renderValidationHtml(const ValidationResult& r, const OpenSkyCn0* curve);
+
+// ---- calibration -----------------------------------------------------------------------------
+
+/// A fitted parameter with its standard error (from the covariance s^2 (J^T J)^-1).
+struct Estimate {
+  double value = 0.0;
+  double stdError = 0.0;
+};
+
+/// c(el) = zenith - drop * (1 - sin el)^power (dB-Hz), the curve of OpenSkyCn0::curve.
+struct OpenSkyFit {
+  char system = 'G';
+  std::string signal; ///< RINEX code, e.g. "1C"
+  Estimate zenith;    ///< dB-Hz
+  Estimate drop;      ///< dB
+  Estimate power;     ///< dimensionless
+  std::size_t samples = 0;
+  double rmsDb = 0.0;
+  OpenSkyCn0 curve() const { return OpenSkyCn0::curve(zenith.value, drop.value, power.value); }
+};
+
+/// One observed C/N0 with what its ray crossed, for the foliage fit.
+struct FoliageSample {
+  double elevationDeg = 0.0;
+  double foliageDepthM = 0.0;
+  double cn0DbHz = 0.0;
+};
+
+struct FoliageFit {
+  Estimate maxAttenuationDb; ///< A_m (dB)
+  Estimate gammaDbPerM;      ///< gamma (dB/m)
+  std::size_t samples = 0;
+  double rmsDb = 0.0;
+};
+
+/// Least-squares open-sky curve from (elevation deg, C/N0 dB-Hz) samples (Levenberg-Marquardt,
+/// power bounded to [0.2, 5]). Throws ProcessingError with fewer than 10 samples or no
+/// elevation spread (less than 20 deg).
+OpenSkyFit fitOpenSky(const std::vector<std::pair<double, double>>& samples, char system, const std::string& signal);
+
+/// Per system and signal, the open-sky curve from every tracked satellite above `minElevationDeg`
+/// (elevation from the orbits at the receiver). Pairs with too few samples are left out.
+std::vector<OpenSkyFit> fitOpenSkyCurves(const ObservationSet& obs, const Ephemeris& eph,
+                                         const ValidationOptions& options, double minElevationDeg);
+
+/// A_m and gamma of C/N0 = openSky(el) - A_m (1 - exp(-D gamma / A_m)) from samples of rays
+/// that cross foliage and no building (Levenberg-Marquardt). Throws ProcessingError with fewer
+/// than 10 samples.
+FoliageFit fitFoliage(const std::vector<FoliageSample>& samples, const OpenSkyCn0& openSky);
+
+/// The samples for fitFoliage: tracked satellites of `system`/`signal` whose ray from the
+/// receiver crosses foliage and no building.
+std::vector<FoliageSample> foliageSamples(const ObservationSet& obs, const Ephemeris& eph, const VoxelRaycaster& caster,
+                                          const ValidationOptions& options, char system, const std::string& signal);
+
+/// The parameter file: JSON with every fit, its standard errors, and the itu-p833 model spec
+/// built from the first open-sky fit and the foliage fit (when given).
+std::string formatCalibrationJson(const std::vector<OpenSkyFit>& openSky, const std::optional<FoliageFit>& foliage,
+                                  const std::string& source, double thresholdDbHz);
+
+} // namespace gnssray

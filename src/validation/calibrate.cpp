@@ -1,0 +1,264 @@
+// Calibration from observations: the open-sky C/N0 curve against elevation and the ITU-R P.833
+// foliage constants, by nonlinear least squares (Levenberg-Marquardt) with standard errors from
+// the covariance s^2 (J^T J)^-1, s^2 = RSS / (n - p).
+#include "core/json.hpp"
+#include "gnssray/core/error.hpp"
+#include "gnssray/core/text.hpp"
+#include "gnssray/nav/sky.hpp"
+#include "gnssray/reception/sky_rays.hpp"
+#include "gnssray/validation/validation.hpp"
+
+#include <Eigen/Dense>
+
+#include <algorithm>
+#include <cmath>
+#include <functional>
+#include <map>
+#include <numbers>
+
+namespace gnssray {
+
+namespace {
+
+struct LmFit {
+  Eigen::VectorXd x;
+  Eigen::VectorXd stdError;
+  double rss = 0.0;
+};
+
+using Residuals = std::function<Eigen::VectorXd(const Eigen::VectorXd&)>;
+
+Eigen::MatrixXd jacobian(const Residuals& f, const Eigen::VectorXd& x, const Eigen::VectorXd& r0) {
+  Eigen::MatrixXd j(r0.size(), x.size());
+  for (Eigen::Index k = 0; k < x.size(); ++k) {
+    Eigen::VectorXd xh = x;
+    const double h = 1e-7 * std::max(1.0, std::abs(x[k]));
+    xh[k] += h;
+    j.col(k) = (f(xh) - r0) / h;
+  }
+  return j;
+}
+
+/// Minimises |f(x)|^2 within [lo, hi] (box bounds by clamping each step).
+LmFit levenbergMarquardt(const Residuals& f, Eigen::VectorXd x, const Eigen::VectorXd& lo, const Eigen::VectorXd& hi) {
+  Eigen::VectorXd r = f(x);
+  double rss = r.squaredNorm();
+  double lambda = 1e-3;
+  for (int iter = 0; iter < 300; ++iter) {
+    const Eigen::MatrixXd j = jacobian(f, x, r);
+    const Eigen::MatrixXd jtj = j.transpose() * j;
+    const Eigen::VectorXd g = j.transpose() * r;
+    bool improved = false;
+    for (int tries = 0; tries < 30 && !improved; ++tries) {
+      Eigen::MatrixXd a = jtj;
+      a.diagonal() += lambda * jtj.diagonal().cwiseMax(1e-12);
+      const Eigen::VectorXd step = a.ldlt().solve(-g);
+      const Eigen::VectorXd xn = (x + step).cwiseMax(lo).cwiseMin(hi);
+      const Eigen::VectorXd rn = f(xn);
+      const double rssN = rn.squaredNorm();
+      if (rssN < rss) {
+        const double gain = rss - rssN;
+        x = xn;
+        r = rn;
+        rss = rssN;
+        lambda = std::max(lambda / 10.0, 1e-12);
+        improved = true;
+        if (gain < 1e-14 * std::max(1.0, rss)) {
+          iter = 1000; // converged
+        }
+      } else {
+        lambda *= 10.0;
+      }
+    }
+    if (!improved) {
+      break; // no step lowers the sum: a minimum (within the bounds)
+    }
+  }
+  LmFit out;
+  out.x = x;
+  out.rss = rss;
+  const auto n = static_cast<double>(r.size());
+  const auto p = static_cast<double>(x.size());
+  const Eigen::MatrixXd j = jacobian(f, x, r);
+  const Eigen::MatrixXd cov = (j.transpose() * j).inverse() * (rss / std::max(n - p, 1.0));
+  out.stdError = cov.diagonal().cwiseMax(0.0).cwiseSqrt();
+  return out;
+}
+
+double openSkyValue(double elevationDeg, double zenith, double drop, double power) {
+  const double s = std::sin(std::clamp(elevationDeg, 0.0, 90.0) * std::numbers::pi / 180.0);
+  return zenith - drop * std::pow(1.0 - s, power);
+}
+
+} // namespace
+
+OpenSkyFit fitOpenSky(const std::vector<std::pair<double, double>>& samples, char system, const std::string& signal) {
+  const std::string what = std::string("open-sky fit of ") + system + " S" + signal;
+  if (samples.size() < 10) {
+    throw ProcessingError(what + ": " + std::to_string(samples.size()) + " samples, at least 10 needed");
+  }
+  double lo = 90.0;
+  double hi = -90.0;
+  for (const auto& [el, c] : samples) {
+    lo = std::min(lo, el);
+    hi = std::max(hi, el);
+  }
+  if (hi - lo < 20.0) {
+    throw ProcessingError(what + ": elevations span " + formatFixed(hi - lo, 1) + " deg, at least 20 needed");
+  }
+  const Residuals f = [&](const Eigen::VectorXd& x) {
+    Eigen::VectorXd r(static_cast<Eigen::Index>(samples.size()));
+    for (std::size_t k = 0; k < samples.size(); ++k) {
+      r[static_cast<Eigen::Index>(k)] = openSkyValue(samples[k].first, x[0], x[1], x[2]) - samples[k].second;
+    }
+    return r;
+  };
+  const Eigen::Vector3d lower(0.0, 0.0, 0.2);
+  const Eigen::Vector3d upper(100.0, 80.0, 5.0);
+  const LmFit fit = levenbergMarquardt(f, Eigen::Vector3d(48.0, 12.0, 1.0), lower, upper);
+  OpenSkyFit out;
+  out.system = system;
+  out.signal = signal;
+  out.zenith = {fit.x[0], fit.stdError[0]};
+  out.drop = {fit.x[1], fit.stdError[1]};
+  out.power = {fit.x[2], fit.stdError[2]};
+  out.samples = samples.size();
+  out.rmsDb = std::sqrt(fit.rss / static_cast<double>(samples.size()));
+  return out;
+}
+
+std::vector<OpenSkyFit> fitOpenSkyCurves(const ObservationSet& obs, const Ephemeris& eph,
+                                         const ValidationOptions& options, double minElevationDeg) {
+  std::map<std::pair<char, std::string>, std::vector<std::pair<double, double>>> samples;
+  SkyOptions sky;
+  sky.elevationMaskDeg = minElevationDeg;
+  sky.systems = options.systems;
+  for (const auto& e : obs.epochs) {
+    const std::optional<Eigen::Vector3d> rx = e.fix ? std::optional<Eigen::Vector3d>(geodeticToEcef(*e.fix))
+                                              : options.receiverEcef ? options.receiverEcef
+                                                                     : obs.positionEcef;
+    if (!rx) {
+      continue;
+    }
+    for (const auto& v : visibleSatellites(eph, *rx, e.time, sky)) {
+      if (const auto* o = e.find(v.sat)) {
+        for (const auto& s : o->signals) {
+          if (options.signal.empty() || s.code == options.signal ||
+              (options.signal.size() == 1 && s.code[0] == options.signal[0])) {
+            samples[{v.sat.system, s.code}].push_back({v.look.elevationDeg, s.cn0DbHz});
+          }
+        }
+      }
+    }
+  }
+  std::vector<OpenSkyFit> fits;
+  for (const auto& [key, pts] : samples) {
+    try {
+      fits.push_back(fitOpenSky(pts, key.first, key.second));
+    } catch (const ProcessingError&) {
+      // too few samples or too little spread for this signal: no curve rather than a bad one
+    }
+  }
+  return fits;
+}
+
+FoliageFit fitFoliage(const std::vector<FoliageSample>& samples, const OpenSkyCn0& openSky) {
+  if (samples.size() < 10) {
+    throw ProcessingError("foliage fit: " + std::to_string(samples.size()) +
+                          " samples through foliage, at least 10 needed");
+  }
+  const Residuals f = [&](const Eigen::VectorXd& x) {
+    Eigen::VectorXd r(static_cast<Eigen::Index>(samples.size()));
+    for (std::size_t k = 0; k < samples.size(); ++k) {
+      const auto& s = samples[k];
+      const double loss = x[0] * (1.0 - std::exp(-s.foliageDepthM * x[1] / x[0]));
+      r[static_cast<Eigen::Index>(k)] = openSky(s.elevationDeg) - loss - s.cn0DbHz;
+    }
+    return r;
+  };
+  const LmFit fit =
+      levenbergMarquardt(f, Eigen::Vector2d(20.0, 1.0), Eigen::Vector2d(0.1, 1e-4), Eigen::Vector2d(100.0, 50.0));
+  FoliageFit out;
+  out.maxAttenuationDb = {fit.x[0], fit.stdError[0]};
+  out.gammaDbPerM = {fit.x[1], fit.stdError[1]};
+  out.samples = samples.size();
+  out.rmsDb = std::sqrt(fit.rss / static_cast<double>(samples.size()));
+  return out;
+}
+
+std::vector<FoliageSample> foliageSamples(const ObservationSet& obs, const Ephemeris& eph, const VoxelRaycaster& caster,
+                                          const ValidationOptions& options, char system, const std::string& signal) {
+  std::vector<FoliageSample> out;
+  SkyOptions sky;
+  sky.elevationMaskDeg = options.maskDeg;
+  sky.systems = std::string(1, system);
+  const VoxelSumModel model; // any model: castSatelliteRays keeps full ray statistics
+  for (const auto& e : obs.epochs) {
+    const std::optional<Eigen::Vector3d> rx = e.fix ? std::optional<Eigen::Vector3d>(geodeticToEcef(*e.fix))
+                                              : options.receiverEcef ? options.receiverEcef
+                                                                     : obs.positionEcef;
+    if (!rx) {
+      continue;
+    }
+    const auto views = visibleSatellites(eph, *rx, e.time, sky);
+    for (const auto& ray : castSatelliteRays(caster, model, *rx, views)) {
+      const auto* o = e.find(ray.view.sat);
+      const auto cn0 = o ? o->cn0(signal) : std::nullopt;
+      if (cn0 && ray.ray[Layer::Building].voxels == 0 && ray.ray[Layer::Foliage].lengthM > 0.0) {
+        out.push_back({ray.view.look.elevationDeg, ray.ray[Layer::Foliage].lengthM, *cn0});
+      }
+    }
+  }
+  return out;
+}
+
+std::string formatCalibrationJson(const std::vector<OpenSkyFit>& openSky, const std::optional<FoliageFit>& foliage,
+                                  const std::string& source, double thresholdDbHz) {
+  const auto est = [](const Estimate& e, int decimals) {
+    Json j = Json::object();
+    j["value"] = jsonFixed(e.value, decimals);
+    j["std_error"] = jsonFixed(e.stdError, decimals);
+    return j;
+  };
+  Json doc = Json::object();
+  doc["source"] = source;
+  doc["open_sky_form"] = "cn0(el) = zenith - drop * (1 - sin el)^power  [dB-Hz]";
+  Json curves = Json::array();
+  for (const auto& f : openSky) {
+    Json c = Json::object();
+    c["system"] = std::string(1, f.system);
+    c["signal"] = "S" + f.signal;
+    c["zenith_dbhz"] = est(f.zenith, 3);
+    c["drop_db"] = est(f.drop, 3);
+    c["power"] = est(f.power, 4);
+    c["samples"] = f.samples;
+    c["rms_db"] = jsonFixed(f.rmsDb, 3);
+    curves.push_back(c);
+  }
+  doc["open_sky"] = curves;
+  std::string spec = "itu-p833:";
+  if (foliage) {
+    Json j = Json::object();
+    j["am_db"] = est(foliage->maxAttenuationDb, 4);
+    j["gamma_db_per_m"] = est(foliage->gammaDbPerM, 4);
+    j["samples"] = foliage->samples;
+    j["rms_db"] = jsonFixed(foliage->rmsDb, 3);
+    doc["itu_p833"] = j;
+    spec += "am=" + formatFixed(foliage->maxAttenuationDb.value, 4) +
+            ",gamma=" + formatFixed(foliage->gammaDbPerM.value, 4) + ",";
+  }
+  spec += "threshold=" + formatFixed(thresholdDbHz, 1);
+  if (!openSky.empty()) {
+    // The curve of the spec: GPS on band 1 when fitted, else the first.
+    const auto gps = std::find_if(openSky.begin(), openSky.end(),
+                                  [](const OpenSkyFit& f) { return f.system == 'G' && f.signal.starts_with("1"); });
+    const OpenSkyFit& c = gps != openSky.end() ? *gps : openSky.front();
+    spec += ",cn0-zenith=" + formatFixed(c.zenith.value, 3) + ",cn0-drop=" + formatFixed(c.drop.value, 3) +
+            ",cn0-power=" + formatFixed(c.power.value, 4);
+    doc["model_spec_curve"] = std::string(1, c.system) + " S" + c.signal;
+  }
+  doc["model_spec"] = spec;
+  return dumpJson(doc, JsonLayout::Indented);
+}
+
+} // namespace gnssray

@@ -1,0 +1,36 @@
+# Observations, validation and calibration from the command line; the real pairs need the shared
+# data (the Orekit stations BADG and HNPT of 2016-02-13 with the ESA final orbit of that day).
+find_package(Python3 COMPONENTS Interpreter)
+set(OBS_BADG ${GNSSRAY_SHARED}/obs/orekit_2016-02-13/badg0440.16o.Z)
+set(OBS_HNPT ${GNSSRAY_SHARED}/obs/orekit_2016-02-13/hnpt0440.16o.Z)
+set(OBS_ESA ${GNSSRAY_SHARED}/orbits/esa18836.sp3)
+set(OBS_F9P ${GNSSRAY_SHARED}/nmea/ublox-zed-f9p-nmea.log)
+set(OBS_DIR ${CMAKE_CURRENT_BINARY_DIR}/obs_e2e)
+
+gnssray_cli_test(observed_missing_file 1 "cannot|no such" observed ${CMAKE_CURRENT_BINARY_DIR}/no_such.rnx)
+gnssray_cli_test(validate_needs_one_source 2 "exactly one of --rinex FILE and --nmea FILE" validate --orbits nominal
+  -o ${CMAKE_CURRENT_BINARY_DIR}/val_never)
+gnssray_cli_test(validate_bad_threshold 2 "--threshold" validate --orbits nominal --rinex x.rnx --threshold 90
+  -o ${CMAKE_CURRENT_BINARY_DIR}/val_never)
+gnssray_cli_test(validate_bad_preset 2 "unknown validation preset" validate --orbits nominal --rinex x.rnx
+  --preset nope -o ${CMAKE_CURRENT_BINARY_DIR}/val_never)
+
+if(EXISTS ${OBS_F9P})
+  gnssray_cli_test(observed_f9p 0 "2019-04-12T00:39:56.000Z,G10,S1C,34.000,24.0,284.0" observed ${OBS_F9P})
+endif()
+if(EXISTS ${OBS_BADG} AND EXISTS ${OBS_ESA})
+  gnssray_cli_test(observed_badg 0 "2016-02-13T00:00:13.000Z,G02,S1,44.000" observed ${OBS_BADG})
+  file(MAKE_DIRECTORY ${OBS_DIR})
+  add_test(NAME e2e_validate_hnpt COMMAND $<TARGET_FILE:gnssray_cli> validate --orbits ${OBS_ESA} --rinex ${OBS_HNPT}
+    --preset seed000 -o ${OBS_DIR}/hnpt)
+  set_tests_properties(e2e_validate_hnpt PROPERTIES FIXTURES_SETUP e2e_validate LABELS "e2e"
+    PASS_REGULAR_EXPRESSION "tracked below the horizon: 0")
+  gnssray_cli_test(calibrate_badg 0 "G S1: zenith" calibrate --orbits ${OBS_ESA} --rinex ${OBS_BADG} --systems G
+    -o ${CMAKE_CURRENT_BINARY_DIR}/badg_params.json)
+  if(Python3_FOUND)
+    add_test(NAME e2e_validate_html_chromium COMMAND ${Python3_EXECUTABLE}
+      ${CMAKE_CURRENT_SOURCE_DIR}/validation/html_chromium_test.py ${OBS_DIR}/hnpt)
+    set_tests_properties(e2e_validate_html_chromium PROPERTIES FIXTURES_REQUIRED e2e_validate SKIP_RETURN_CODE 77
+      LABELS "e2e;browser")
+  endif()
+endif()

@@ -1,0 +1,195 @@
+// Validation and calibration: counts against a brute-force recount, the fits against synthetic
+// observations from a known model plus noise, and the open-sky comparison on a real station.
+#include "gnssray/core/error.hpp"
+#include "gnssray/nav/sky.hpp"
+#include "gnssray/orbits/orbits.hpp"
+#include "gnssray/validation/validation.hpp"
+
+#include "test_config.hpp"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <random>
+
+using namespace gnssray;
+
+namespace {
+
+const char* kBadg = "obs/orekit_2016-02-13/badg0440.16o.Z";
+const char* kEsa = "orbits/esa18836.sp3";
+
+double median(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  const std::size_t n = v.size();
+  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+
+} // namespace
+
+TEST(Calibrate, FoliageFitRecoversAmAndGammaWithinTwoSigma) {
+  // Truth: A_m 30 dB, gamma 2.5 dB/m over the default open-sky curve, noise 2 dB (receivers'
+  // C/N0 scatter at one elevation is 1-3 dB). Over 100 independent data sets the 2-sigma
+  // interval must hold the truth about 95 % of the time; at least 88 of 100 is asked (the
+  // binomial 1st percentile for p = 0.95), and in the first data set for both constants.
+  const OpenSkyCn0 open;
+  const double am = 30.0;
+  const double gamma = 2.5;
+  int covered[2] = {0, 0};
+  for (int seed = 0; seed < 100; ++seed) {
+    std::mt19937 rng(static_cast<unsigned>(seed));
+    std::uniform_real_distribution<double> depth(0.0, 25.0);
+    std::uniform_real_distribution<double> el(15.0, 85.0);
+    std::normal_distribution<double> noise(0.0, 2.0);
+    std::vector<FoliageSample> samples;
+    for (int k = 0; k < 300; ++k) {
+      FoliageSample s;
+      s.elevationDeg = el(rng);
+      s.foliageDepthM = depth(rng);
+      s.cn0DbHz = open(s.elevationDeg) - am * (1.0 - std::exp(-s.foliageDepthM * gamma / am)) + noise(rng);
+      samples.push_back(s);
+    }
+    const FoliageFit fit = fitFoliage(samples, open);
+    const bool amIn = std::abs(fit.maxAttenuationDb.value - am) <= 2.0 * fit.maxAttenuationDb.stdError;
+    const bool gIn = std::abs(fit.gammaDbPerM.value - gamma) <= 2.0 * fit.gammaDbPerM.stdError;
+    if (seed == 0) {
+      EXPECT_TRUE(amIn) << fit.maxAttenuationDb.value << " +/- " << fit.maxAttenuationDb.stdError;
+      EXPECT_TRUE(gIn) << fit.gammaDbPerM.value << " +/- " << fit.gammaDbPerM.stdError;
+      EXPECT_NEAR(fit.rmsDb, 2.0, 0.3); // the noise put in
+    }
+    covered[0] += amIn;
+    covered[1] += gIn;
+  }
+  EXPECT_GE(covered[0], 88);
+  EXPECT_GE(covered[1], 88);
+}
+
+TEST(Calibrate, OpenSkyFitRecoversTheCurve) {
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> el(5.0, 89.0);
+  std::normal_distribution<double> noise(0.0, 1.5);
+  const OpenSkyCn0 truth = OpenSkyCn0::curve(47.0, 15.0, 1.3);
+  std::vector<std::pair<double, double>> samples;
+  for (int k = 0; k < 2000; ++k) {
+    const double e = el(rng);
+    samples.push_back({e, truth(e) + noise(rng)});
+  }
+  const OpenSkyFit fit = fitOpenSky(samples, 'G', "1C");
+  EXPECT_LE(std::abs(fit.zenith.value - 47.0), 2.0 * fit.zenith.stdError) << fit.zenith.value;
+  EXPECT_LE(std::abs(fit.drop.value - 15.0), 2.0 * fit.drop.stdError) << fit.drop.value;
+  EXPECT_LE(std::abs(fit.power.value - 1.3), 2.0 * fit.power.stdError) << fit.power.value;
+  EXPECT_LT(fit.zenith.stdError, 0.5); // 2000 samples pin it down
+  EXPECT_THROW(fitOpenSky({{10, 40}, {11, 41}}, 'G', "1C"), ProcessingError);
+}
+
+TEST(Validate, CountsEqualABruteForceRecount) {
+  // Nominal GPS orbits; the "receiver" tracks every satellite above 15 deg except two, one of
+  // them weak: predicted counts are all satellites above the mask, observed two fewer.
+  const auto eph = loadOrbits({"nominal:G"});
+  const Geodetic rx{45.0, 7.0, 300.0};
+  const Eigen::Vector3d ecef = geodeticToEcef(rx);
+  ObservationSet obs;
+  obs.source = "synthetic";
+  obs.positionEcef = ecef;
+  const GpsTime t0 = parseIso8601("2026-01-01T00:00:00Z");
+  SkyOptions sky;
+  sky.elevationMaskDeg = 15.0;
+  sky.systems = "G";
+  std::vector<int> expectPredicted;
+  for (int k = 0; k < 10; ++k) {
+    ObservationEpoch e;
+    e.time = t0 + 600.0 * k;
+    const auto views = visibleSatellites(*eph, ecef, e.time, sky);
+    expectPredicted.push_back(static_cast<int>(views.size()));
+    for (std::size_t j = 0; j < views.size(); ++j) {
+      if (j == 0) {
+        continue; // not tracked
+      }
+      SatelliteObservation s;
+      s.sat = views[j].sat;
+      s.signals.push_back({"1C", j == 1 ? 30.0 : 45.0}); // j == 1 weak
+      e.satellites.push_back(s);
+    }
+    obs.epochs.push_back(e);
+  }
+  ValidationOptions o = validationPreset("seed000");
+  o.systems = "G";
+  const auto r = validateObservations(obs, *eph, nullptr, nullptr, o);
+  ASSERT_EQ(r.epochs.size(), 10u);
+  long long pairs = 0;
+  for (std::size_t k = 0; k < 10; ++k) {
+    EXPECT_EQ(r.epochs[k].predicted, expectPredicted[k]);
+    EXPECT_EQ(r.epochs[k].observed, expectPredicted[k] - 2);
+    pairs += expectPredicted[k];
+  }
+  EXPECT_EQ(r.agreement[0], 0.0);
+  EXPECT_EQ(r.agreement[1], 0.0);
+  EXPECT_EQ(r.agreement[2], 1.0);
+  EXPECT_EQ(r.confusion.usableStrong, pairs - 20);
+  EXPECT_EQ(r.confusion.usableWeak, 20);
+  EXPECT_EQ(r.confusion.blockedStrong + r.confusion.blockedWeak, 0);
+  EXPECT_EQ(r.trackedBelowHorizon, 0);
+  EXPECT_THROW(validationPreset("nope"), ConfigurationError);
+}
+
+TEST(Validate, OpenSkyStationsTrackSatellitesTheOrbitsPutAboveTheHorizon) {
+  // The five IGS stations of 2016-02-13 against the ESA final orbit of that day. HNPT, IRKM and
+  // USN7 track nothing the orbits put below the horizon. BRMU tracks two satellites at -0.17 and
+  // -0.10 deg (refraction lifts a ray by about 0.5 deg at the horizon); BADG's receiver reports
+  // G03, G23 and R17 at -4 to -70 deg in 22 observations (wrong identities: R17 shares its
+  // frequency channel with R21, its antipode, which it tracks at the same time) and G04, which
+  // the orbit file does not carry. Bound: below the horizon in under 0.5 % of observations.
+  GNSSRAY_REQUIRE_SHARED(kBadg);
+  GNSSRAY_REQUIRE_SHARED(kEsa);
+  const auto eph = loadOrbits({(test::sharedData() / kEsa).string()});
+  for (const char* station : {"badg", "brmu", "hnpt", "irkm", "usn7"}) {
+    SCOPED_TRACE(station);
+    const auto obs =
+        readRinexObservations(test::sharedData() / "obs/orekit_2016-02-13" / (std::string(station) + "0440.16o.Z"));
+    const auto r = validateObservations(obs, *eph, nullptr, nullptr, validationPreset("seed000"));
+    EXPECT_EQ(r.systems, std::string(station) == "irkm" || std::string(station) == "usn7" ? "G" : "GR");
+    EXPECT_EQ(r.epochs.size(), obs.epochs.size());
+    long long tracked = 0;
+    for (const auto& e : obs.epochs) {
+      tracked += static_cast<long long>(e.satellites.size());
+    }
+    EXPECT_LT(static_cast<double>(r.trackedBelowHorizon), 0.005 * static_cast<double>(tracked));
+    if (std::string(station) == "hnpt" || std::string(station) == "irkm" || std::string(station) == "usn7") {
+      EXPECT_EQ(r.trackedBelowHorizon, 0);
+      EXPECT_EQ(r.trackedNotInOrbits, 0);
+    }
+    // Open sky above 15 deg: the counts agree within 4 in nearly every epoch.
+    EXPECT_GT(r.agreement[3], 0.9) << r.agreement[0] << " " << r.agreement[1] << " " << r.agreement[2];
+  }
+}
+
+TEST(Calibrate, OpenSkyFitReproducesARealStationsMedianAt30To60Degrees) {
+  GNSSRAY_REQUIRE_SHARED(kBadg);
+  GNSSRAY_REQUIRE_SHARED(kEsa);
+  const auto eph = loadOrbits({(test::sharedData() / kEsa).string()});
+  const auto obs = readRinexObservations(test::sharedData() / kBadg);
+  ValidationOptions o;
+  o.systems = "G";
+  const auto fits = fitOpenSkyCurves(obs, *eph, o, 5.0);
+  const auto it = std::find_if(fits.begin(), fits.end(), [](const OpenSkyFit& f) { return f.signal == "1"; });
+  ASSERT_NE(it, fits.end());
+  // The station's own median C/N0 between 30 and 60 deg against the fitted curve's median there.
+  SkyOptions sky;
+  sky.elevationMaskDeg = 30.0;
+  sky.systems = "G";
+  std::vector<double> observed;
+  std::vector<double> fitted;
+  const OpenSkyCn0 curve = it->curve();
+  for (const auto& e : obs.epochs) {
+    for (const auto& v : visibleSatellites(*eph, *obs.positionEcef, e.time, sky)) {
+      const auto* s = e.find(v.sat);
+      if (v.look.elevationDeg <= 60.0 && s && s->cn0("1")) {
+        observed.push_back(*s->cn0("1"));
+        fitted.push_back(curve(v.look.elevationDeg));
+      }
+    }
+  }
+  ASSERT_GT(observed.size(), 1000u);
+  EXPECT_NEAR(median(fitted), median(observed), 2.0);
+}
