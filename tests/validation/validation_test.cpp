@@ -3,6 +3,8 @@
 #include "gnssray/core/error.hpp"
 #include "gnssray/nav/sky.hpp"
 #include "gnssray/orbits/orbits.hpp"
+#include "gnssray/reception/sky_rays.hpp"
+#include "gnssray/scene/scene.hpp"
 #include "gnssray/validation/validation.hpp"
 
 #include "test_config.hpp"
@@ -192,4 +194,97 @@ TEST(Calibrate, OpenSkyFitReproducesARealStationsMedianAt30To60Degrees) {
   }
   ASSERT_GT(observed.size(), 1000u);
   EXPECT_NEAR(median(fitted), median(observed), 2.0);
+}
+
+namespace {
+
+// A foliage slab 5 m thick, its underside 5 m above a receiver 1 m above the ground, and a
+// receiver that saw C/N0 = open sky(el) - A_m (1 - exp(-D gamma / A_m)) + noise, D being the
+// foliage depth of its ray through the voxelized slab (the quantity calibration fits, as in seed
+// file 001), over 6 h of nominal GPS+GLONASS orbits.
+struct SlabFixture {
+  SceneLayers scene = voxelizeScene(SceneRequest{"slab", {}, 0.25, 0.5, false, 1}, defaultSceneOrigin(), 0.5);
+  VoxelRaycaster caster{scene.frame, scene.layer(Layer::Building), scene.layer(Layer::Foliage)};
+  Eigen::Vector3d rx = scene.enu.toEcef({0.0, 0.0, 1.0});
+  std::unique_ptr<Ephemeris> eph = loadOrbits({"nominal:GR"});
+  ObservationSet obs;
+  OpenSkyCn0 open;
+  double am = 35.0;
+  double gamma = 3.0;
+  double noiseDb = 1.5;
+
+  SlabFixture() {
+    obs.source = "slab";
+    obs.positionEcef = rx;
+    std::mt19937 rng(11);
+    std::normal_distribution<double> noise(0.0, noiseDb);
+    SkyOptions sky;
+    sky.elevationMaskDeg = 15.0;
+    sky.systems = "GR";
+    const VoxelSumModel any;
+    const GpsTime t0 = parseIso8601("2026-03-01T00:00:00Z");
+    for (int k = 0; k < 72; ++k) {
+      ObservationEpoch e;
+      e.time = t0 + 300.0 * k;
+      for (const auto& ray : castSatelliteRays(caster, any, rx, visibleSatellites(*eph, rx, e.time, sky))) {
+        const double d = ray.ray[Layer::Foliage].lengthM;
+        SatelliteObservation s;
+        s.sat = ray.view.sat;
+        s.signals.push_back(
+            {"1C", open(ray.view.look.elevationDeg) - am * (1.0 - std::exp(-d * gamma / am)) + noise(rng)});
+        e.satellites.push_back(s);
+      }
+      obs.epochs.push_back(e);
+    }
+  }
+};
+
+} // namespace
+
+TEST(Calibrate, FoliageFitThroughAMapRecoversAmAndGamma) {
+  const SlabFixture f;
+  ValidationOptions o;
+  const auto samples = foliageSamples(f.obs, *f.eph, f.caster, o, 'G', "1C");
+  ASSERT_GT(samples.size(), 200u);
+  double dMin = 1e9;
+  double dMax = 0.0;
+  for (const auto& s : samples) {
+    dMin = std::min(dMin, s.foliageDepthM);
+    dMax = std::max(dMax, s.foliageDepthM);
+  }
+  EXPECT_GT(dMax - dMin, 8.0); // 5 m / sin(el): from about 5 m overhead to 19 m at 15 deg
+  const FoliageFit fit = fitFoliage(samples, f.open);
+  EXPECT_LE(std::abs(fit.maxAttenuationDb.value - f.am), 2.0 * fit.maxAttenuationDb.stdError)
+      << fit.maxAttenuationDb.value << " +/- " << fit.maxAttenuationDb.stdError;
+  EXPECT_LE(std::abs(fit.gammaDbPerM.value - f.gamma), 2.0 * fit.gammaDbPerM.stdError)
+      << fit.gammaDbPerM.value << " +/- " << fit.gammaDbPerM.stdError;
+}
+
+TEST(Validate, WithAMapTheModelsPredictionLeavesOnlyTheNoise) {
+  const SlabFixture f;
+  ItuP833Params p;
+  p.maxAttenuationDb = f.am;
+  p.gammaDbPerM = f.gamma;
+  p.thresholdDbHz = 25.0;
+  const ItuP833Model model(p);
+  ValidationOptions o;
+  o.thresholdDbHz = 25.0;
+  const auto r = validateObservations(f.obs, *f.eph, &model, &f.caster, o);
+  ASSERT_GT(r.residualCount, 200);
+  // Residuals are the noise put in: mean within 4 standard errors of 0, RMS near 1.5 dB.
+  EXPECT_LT(std::abs(r.residualMeanDb), 4.0 * f.noiseDb / std::sqrt(static_cast<double>(r.residualCount)));
+  EXPECT_NEAR(r.residualRmsDb, f.noiseDb, 0.2);
+  // Every ray crosses foliage: all attenuated, and the model's usable verdict is its C/N0 >= 25.
+  for (const auto& e : r.epochs) {
+    for (const auto& s : e.satellites) {
+      EXPECT_EQ(s.status, SignalStatus::Attenuated);
+      EXPECT_EQ(s.predictedUsable, s.predictedCn0 >= 25.0);
+    }
+  }
+  // Disagreements come only from satellites whose predicted C/N0 is within a few noise sigma of
+  // the threshold, so most epochs agree within 2.
+  EXPECT_GT(r.agreement[2], 0.8);
+  // Open sky (no map) on the same observations: every satellite predicted usable.
+  const auto openSky = validateObservations(f.obs, *f.eph, &model, nullptr, o);
+  EXPECT_EQ(openSky.confusion.blockedStrong + openSky.confusion.blockedWeak, 0);
 }
