@@ -58,7 +58,8 @@ public:
     for (const auto& f : fits) {
       std::cout << f.system << " S" << f.signal << ": zenith " << withError(f.zenith, 2) << " dB-Hz, drop "
                 << withError(f.drop, 2) << " dB, power " << withError(f.power, 3) << ", " << f.samples
-                << " samples, rms " << formatFixed(f.rmsDb, 2) << " dB\n";
+                << " samples, rms " << formatFixed(f.rmsDb, 2) << " dB" << (f.note.empty() ? "" : "; " + f.note)
+                << "\n";
     }
     std::optional<FoliageFit> foliage;
     if (map) {

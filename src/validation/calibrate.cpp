@@ -13,6 +13,7 @@
 #include <algorithm>
 #include <cmath>
 #include <functional>
+#include <limits>
 #include <map>
 #include <numbers>
 
@@ -115,10 +116,25 @@ OpenSkyFit fitOpenSky(const std::vector<std::pair<double, double>>& samples, cha
   };
   const Eigen::Vector3d lower(0.0, 0.0, 0.2);
   const Eigen::Vector3d upper(100.0, 80.0, 5.0);
-  const LmFit fit = levenbergMarquardt(f, Eigen::Vector3d(48.0, 12.0, 1.0), lower, upper);
+  LmFit fit = levenbergMarquardt(f, Eigen::Vector3d(48.0, 12.0, 1.0), lower, upper);
+  const auto atBound = [](double v, double lo, double hi) { return v <= lo + 1e-6 || v >= hi - 1e-6; };
   OpenSkyFit out;
   out.system = system;
   out.signal = signal;
+  if (atBound(fit.x[2], 0.2, 5.0) || !fit.stdError.allFinite()) {
+    // The shape is not determined by the data: fit zenith and drop with the power fixed at 1.
+    const Residuals f2 = [&](const Eigen::VectorXd& x) { return f(Eigen::Vector3d(x[0], x[1], 1.0)); };
+    const LmFit two = levenbergMarquardt(f2, Eigen::Vector2d(48.0, 12.0), Eigen::Vector2d(0.0, 0.0),
+                                         Eigen::Vector2d(100.0, 80.0));
+    fit.x = Eigen::Vector3d(two.x[0], two.x[1], 1.0);
+    fit.stdError = Eigen::Vector3d(two.stdError[0], two.stdError[1], 0.0);
+    fit.rss = two.rss;
+    out.note = "power fixed at 1 (the data do not determine it)";
+    if (atBound(two.x[1], 0.0, 80.0)) {
+      out.note += "; drop at its bound 0 (C/N0 does not fall toward the horizon)";
+      fit.stdError[1] = std::numeric_limits<double>::quiet_NaN();
+    }
+  }
   out.zenith = {fit.x[0], fit.stdError[0]};
   out.drop = {fit.x[1], fit.stdError[1]};
   out.power = {fit.x[2], fit.stdError[2]};
@@ -233,6 +249,9 @@ std::string formatCalibrationJson(const std::vector<OpenSkyFit>& openSky, const 
     c["power"] = est(f.power, 4);
     c["samples"] = f.samples;
     c["rms_db"] = jsonFixed(f.rmsDb, 3);
+    if (!f.note.empty()) {
+      c["note"] = f.note;
+    }
     curves.push_back(c);
   }
   doc["open_sky"] = curves;

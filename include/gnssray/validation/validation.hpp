@@ -117,7 +117,8 @@ struct OpenSkyFit {
   std::string signal; ///< RINEX code, e.g. "1C"
   Estimate zenith;    ///< dB-Hz
   Estimate drop;      ///< dB
-  Estimate power;     ///< dimensionless
+  Estimate power;     ///< dimensionless; standard error 0 when fixed (see note)
+  std::string note;   ///< "" or why a parameter was fixed or sits at a bound
   std::size_t samples = 0;
   double rmsDb = 0.0;
   OpenSkyCn0 curve() const { return OpenSkyCn0::curve(zenith.value, drop.value, power.value); }
@@ -138,7 +139,8 @@ struct FoliageFit {
 };
 
 /// Least-squares open-sky curve from (elevation deg, C/N0 dB-Hz) samples (Levenberg-Marquardt,
-/// power bounded to [0.2, 5]). Throws ProcessingError with fewer than 10 samples or no
+/// power bounded to [0.2, 5]; when it ends at a bound or its covariance is singular, the power is
+/// fixed at 1 and only zenith and drop are fitted, which `note` says). Throws ProcessingError with fewer than 10 samples or no
 /// elevation spread (less than 20 deg).
 OpenSkyFit fitOpenSky(const std::vector<std::pair<double, double>>& samples, char system, const std::string& signal);
 
