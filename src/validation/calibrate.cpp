@@ -124,8 +124,8 @@ OpenSkyFit fitOpenSky(const std::vector<std::pair<double, double>>& samples, cha
   if (atBound(fit.x[2], 0.2, 5.0) || !fit.stdError.allFinite()) {
     // The shape is not determined by the data: fit zenith and drop with the power fixed at 1.
     const Residuals f2 = [&](const Eigen::VectorXd& x) { return f(Eigen::Vector3d(x[0], x[1], 1.0)); };
-    const LmFit two = levenbergMarquardt(f2, Eigen::Vector2d(48.0, 12.0), Eigen::Vector2d(0.0, 0.0),
-                                         Eigen::Vector2d(100.0, 80.0));
+    const LmFit two =
+        levenbergMarquardt(f2, Eigen::Vector2d(48.0, 12.0), Eigen::Vector2d(0.0, 0.0), Eigen::Vector2d(100.0, 80.0));
     fit.x = Eigen::Vector3d(two.x[0], two.x[1], 1.0);
     fit.stdError = Eigen::Vector3d(two.stdError[0], two.stdError[1], 0.0);
     fit.rss = two.rss;
@@ -150,9 +150,7 @@ std::vector<OpenSkyFit> fitOpenSkyCurves(const ObservationSet& obs, const Epheme
   sky.elevationMaskDeg = minElevationDeg;
   sky.systems = options.systems;
   for (const auto& e : obs.epochs) {
-    const std::optional<Eigen::Vector3d> rx = e.fix ? std::optional<Eigen::Vector3d>(geodeticToEcef(*e.fix))
-                                              : options.receiverEcef ? options.receiverEcef
-                                                                     : obs.positionEcef;
+    const auto rx = receiverPosition(obs, e, options);
     if (!rx) {
       continue;
     }
@@ -210,9 +208,7 @@ std::vector<FoliageSample> foliageSamples(const ObservationSet& obs, const Ephem
   sky.systems = std::string(1, system);
   const VoxelSumModel model; // any model: castSatelliteRays keeps full ray statistics
   for (const auto& e : obs.epochs) {
-    const std::optional<Eigen::Vector3d> rx = e.fix ? std::optional<Eigen::Vector3d>(geodeticToEcef(*e.fix))
-                                              : options.receiverEcef ? options.receiverEcef
-                                                                     : obs.positionEcef;
+    const auto rx = receiverPosition(obs, e, options);
     if (!rx) {
       continue;
     }

@@ -48,8 +48,10 @@ std::optional<double> chosenCn0(const SatelliteObservation& s, const std::string
   return signal.empty() ? s.strongestCn0() : s.cn0(signal);
 }
 
-std::optional<Eigen::Vector3d> receiverAt(const ObservationSet& obs, const ObservationEpoch& e,
-                                          const ValidationOptions& o) {
+} // namespace
+
+std::optional<Eigen::Vector3d> receiverPosition(const ObservationSet& obs, const ObservationEpoch& e,
+                                                const ValidationOptions& o) {
   if (e.fix) {
     return geodeticToEcef(*e.fix);
   }
@@ -58,8 +60,6 @@ std::optional<Eigen::Vector3d> receiverAt(const ObservationSet& obs, const Obser
   }
   return obs.positionEcef;
 }
-
-} // namespace
 
 ValidationResult validateObservations(const ObservationSet& obs, const Ephemeris& eph, const SignalModel* model,
                                       const VoxelRaycaster* caster, const ValidationOptions& options) {
@@ -87,7 +87,7 @@ ValidationResult validateObservations(const ObservationSet& obs, const Ephemeris
       ++r.epochsWithoutSatellites; // an NMEA fix without GSV: nothing observed to compare
       continue;
     }
-    const auto rx = receiverAt(obs, e, options);
+    const auto rx = receiverPosition(obs, e, options);
     if (!rx) {
       ++r.epochsWithoutPosition;
       continue;

@@ -29,6 +29,11 @@ struct ValidationOptions {
   std::optional<Eigen::Vector3d> receiverEcef;
 };
 
+/// The receiver at epoch `e`: its NMEA fix, else options.receiverEcef (--lla), else the file's
+/// header position; nullopt when none is known.
+std::optional<Eigen::Vector3d> receiverPosition(const ObservationSet& obs, const ObservationEpoch& e,
+                                                const ValidationOptions& options);
+
 /// Seed file 000's preset: 15 deg mask, 35 dB-Hz.
 ValidationOptions validationPreset(std::string_view name);
 
@@ -140,8 +145,8 @@ struct FoliageFit {
 
 /// Least-squares open-sky curve from (elevation deg, C/N0 dB-Hz) samples (Levenberg-Marquardt,
 /// power bounded to [0.2, 5]; when it ends at a bound or its covariance is singular, the power is
-/// fixed at 1 and only zenith and drop are fitted, which `note` says). Throws ProcessingError with fewer than 10 samples or no
-/// elevation spread (less than 20 deg).
+/// fixed at 1 and only zenith and drop are fitted, which `note` says). Throws ProcessingError with fewer than 10
+/// samples or no elevation spread (less than 20 deg).
 OpenSkyFit fitOpenSky(const std::vector<std::pair<double, double>>& samples, char system, const std::string& signal);
 
 /// Per system and signal, the open-sky curve from every tracked satellite above `minElevationDeg`
