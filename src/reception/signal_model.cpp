@@ -1,5 +1,8 @@
 #include "gnssray/reception/signal_model.hpp"
 
+#include "core/json.hpp"
+#include "gnssray/core/io.hpp"
+
 #include "gnssray/core/error.hpp"
 #include "gnssray/core/text.hpp"
 #include "gnssray/geodesy/geodesy.hpp"
@@ -50,6 +53,8 @@ public:
     }
   }
   bool has(const std::string& key) const { return m_values.count(key) != 0; }
+  /// Takes every value of `other` whose key this one lacks (explicit values win over a file's).
+  void inherit(const SpecParams& other) { m_values.insert(other.m_values.begin(), other.m_values.end()); }
   std::string text(const std::string& key) const { return m_values.at(key); }
   /// The number under key, or `fallback`; `lo` is an exclusive (open) or inclusive lower bound.
   double number(const std::string& key, double fallback, double lo, bool openLo) const {
@@ -291,8 +296,23 @@ std::unique_ptr<SignalModel> makeSignalModel(std::string_view spec) {
     return std::make_unique<VoxelSumModel>(v);
   }
   if (name == "itu-p833") {
-    const SpecParams p(name, rest,
-                       {"preset", "am", "gamma", "threshold", "cn0-zenith", "cn0-drop", "cn0-power", "cn0-table"});
+    const std::vector<std::string> keys = {"preset",     "am",       "gamma",     "threshold",
+                                           "cn0-zenith", "cn0-drop", "cn0-power", "cn0-table"};
+    std::vector<std::string> keysAndFile = keys;
+    keysAndFile.push_back("params");
+    SpecParams p(name, rest, keysAndFile);
+    if (p.has("params")) {
+      // A parameter file from gnssray calibrate: its "model_spec" gives the values not given here.
+      const std::string path = p.text("params");
+      const Json doc = parseJson(readTextFile(path), path);
+      const std::string fileSpec = doc.contains("model_spec") && doc["model_spec"].is_string()
+                                       ? doc["model_spec"].get<std::string>()
+                                       : std::string();
+      if (fileSpec.rfind("itu-p833:", 0) != 0) {
+        throw InputError(path, 0, "expected a gnssray calibrate parameter file with an itu-p833 \"model_spec\"");
+      }
+      p.inherit(SpecParams(name + " (params file " + path + ")", fileSpec.substr(9), keys));
+    }
     ItuP833Params v;
     if (p.has("preset")) {
       v.preset = p.text("preset");

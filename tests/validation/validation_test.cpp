@@ -13,6 +13,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <filesystem>
+#include <fstream>
 #include <random>
 
 using namespace gnssray;
@@ -287,4 +289,35 @@ TEST(Validate, WithAMapTheModelsPredictionLeavesOnlyTheNoise) {
   // Open sky (no map) on the same observations: every satellite predicted usable.
   const auto openSky = validateObservations(f.obs, *f.eph, &model, nullptr, o);
   EXPECT_EQ(openSky.confusion.blockedStrong + openSky.confusion.blockedWeak, 0);
+}
+
+TEST(Calibrate, ParameterFileFeedsTheItuModel) {
+  // The file calibrate writes, read back by --model itu-p833:params=FILE; keys given in the spec
+  // win over the file's.
+  OpenSkyFit c;
+  c.system = 'G';
+  c.signal = "1C";
+  c.zenith = {50.5, 0.1};
+  c.drop = {14.25, 0.2};
+  c.power = {1.5, 0.01};
+  FoliageFit f;
+  f.maxAttenuationDb = {28.0, 1.0};
+  f.gammaDbPerM = {1.75, 0.1};
+  const auto path = std::filesystem::temp_directory_path() / "gnssray_calibrate_params_test.json";
+  {
+    std::ofstream out(path);
+    out << formatCalibrationJson({c}, f, "synthetic", 33.0);
+  }
+  const auto model = makeSignalModel("itu-p833:params=" + path.string());
+  const auto* itu = dynamic_cast<const ItuP833Model*>(model.get());
+  ASSERT_NE(itu, nullptr);
+  EXPECT_EQ(itu->params().maxAttenuationDb, 28.0);
+  EXPECT_EQ(itu->params().gammaDbPerM, 1.75);
+  EXPECT_EQ(itu->params().thresholdDbHz, 33.0);
+  EXPECT_EQ(itu->params().openSky(90.0), 50.5);
+  EXPECT_EQ(itu->params().openSky(0.0), 50.5 - 14.25);
+  const auto over = makeSignalModel("itu-p833:params=" + path.string() + ",am=20");
+  EXPECT_EQ(dynamic_cast<const ItuP833Model*>(over.get())->params().maxAttenuationDb, 20.0);
+  std::filesystem::remove(path);
+  EXPECT_THROW(makeSignalModel("itu-p833:params=/no/such/file.json"), InputError);
 }
