@@ -321,3 +321,32 @@ TEST(Calibrate, ParameterFileFeedsTheItuModel) {
   std::filesystem::remove(path);
   EXPECT_THROW(makeSignalModel("itu-p833:params=/no/such/file.json"), InputError);
 }
+
+TEST(Validate, NmeaTrajectoryFromGgaAgreesWithTheReportedSky) {
+  // The F9P log against the Wuhan orbit of the same day, the receiver at each epoch's GGA fix:
+  // nothing tracked below the horizon, and the elevation the receiver reported in GSV (integer
+  // degrees, from broadcast orbits) within 1.5 deg of the one validate predicts (0.5 deg of
+  // rounding plus the receiver's own orbit and position).
+  const char* log = "nmea/ublox-zed-f9p-nmea.log";
+  const char* orbit = "orbits/WUM0MGXFIN_20191020000_01D_15M_ORB.SP3";
+  GNSSRAY_REQUIRE_SHARED(log);
+  GNSSRAY_REQUIRE_SHARED(orbit);
+  const auto eph = loadOrbits({(test::sharedData() / orbit).string()});
+  const auto obs = readNmea(test::sharedData() / log);
+  ValidationOptions o = validationPreset("seed000");
+  const auto r = validateObservations(obs, *eph, nullptr, nullptr, o);
+  EXPECT_EQ(r.systems, "GREC");
+  EXPECT_EQ(r.epochs.size(), 29u);
+  EXPECT_EQ(r.trackedBelowHorizon, 0);
+  std::size_t compared = 0;
+  for (std::size_t k = 0; k < r.epochs.size(); ++k) {
+    for (const auto& s : r.epochs[k].satellites) {
+      const auto* seen = obs.epochs[k].find(s.sat);
+      if (seen && seen->elevationDeg) {
+        EXPECT_NEAR(*seen->elevationDeg, s.elevationDeg, 1.5) << s.sat.str();
+        ++compared;
+      }
+    }
+  }
+  EXPECT_GT(compared, 400u);
+}
