@@ -117,9 +117,6 @@ Header readHeader(Lines& lines, const std::string& source) {
     throw InputError(source, 1, "empty file, expected a RINEX observation header");
   }
   const auto first = label(line);
-  if (first == "CRINEX VERS   / TYPE") {
-    lines.fail("Hatanaka-compressed RINEX (CRINEX) is not supported: decompress it with CRX2RNX first");
-  }
   if (first != "RINEX VERSION / TYPE") {
     lines.fail("expected 'RINEX VERSION / TYPE' in columns 61-80 of the first line");
   }
@@ -333,6 +330,9 @@ void readV3Epochs(Lines& lines, const Header& h, ObservationSet& set) {
 } // namespace
 
 ObservationSet parseRinexObservations(std::string_view text, const std::string& source) {
+  if (text.substr(0, std::min<std::size_t>(text.find('\n'), 200)).find("CRINEX VERS") != std::string_view::npos) {
+    return parseRinexObservations(decompressHatanaka(text, source), source);
+  }
   Lines lines(text, source);
   const Header h = readHeader(lines, source);
   ObservationSet set;

@@ -149,13 +149,11 @@ TEST(RinexObs, LzwMatchesGzipOnEveryCompressedFile) {
 
 TEST(RinexObs, ClearErrors) {
   EXPECT_THROW(parseRinexObservations("", "empty.rnx"), InputError);
-  try {
-    parseRinexObservations("1.0                 COMPACT RINEX FORMAT                    CRINEX VERS   / TYPE\n",
-                           "a.crx");
-    FAIL() << "a Hatanaka file must be refused";
-  } catch (const InputError& e) {
-    EXPECT_NE(std::string(e.what()).find("CRX2RNX"), std::string::npos) << e.what();
-  }
+  EXPECT_THROW(
+      parseRinexObservations("2.0                 COMPACT RINEX FORMAT                    CRINEX VERS   / TYPE\n"
+                             "x\nx\n",
+                             "a.crx"),
+      InputError); // CRINEX 2 was never released
   const std::string header = "     3.04           OBSERVATION DATA    M                   RINEX VERSION / TYPE\n"
                              "G    2 C1C S1C                                              SYS / # / OBS TYPES\n"
                              "                                                            END OF HEADER\n";
@@ -304,4 +302,85 @@ TEST(Nmea, SatelliteNumbersAndSignalIds) {
   EXPECT_EQ(nmeaSignalCode('C', 11), "7I");
   EXPECT_EQ(nmeaSignalCode('E', 0), "1X");
   EXPECT_EQ(nmeaSignalCode('G', 15), "");
+}
+
+// Hatanaka decoding. The rules (text differences of epoch lines and flags, arcs "M&v" of
+// differences whose order grows 1, 2, ... up to M) were checked by hand on a real pair, ACOR
+// 2021-12-21 as .crx and .rnx: G01 S1C "3&38300", then "3350", "-5700" gives 38.300, 41.650,
+// 39.300, as the .rnx says; C05 C7I "3&40593342420", "-63320", "180", "700" gives
+// 40593153.700 at the fourth epoch, as the .rnx says. The files below are made for the test,
+// with values worked out by hand in the comments.
+TEST(RinexObs, HatanakaCrinex3) {
+  const std::string crx =
+      "3.0                 COMPACT RINEX FORMAT                    CRINEX VERS   / TYPE\n"
+      "RNX2CRX ver.4.0.7                       28-Dec-21 01:01     CRINEX PROG / DATE\n"
+      "     3.04           OBSERVATION DATA    M                   RINEX VERSION / TYPE\n"
+      "G    3 C1C L1C S1C                                          SYS / # / OBS TYPES\n"
+      "E    2 C1C S1C                                              SYS / # / OBS TYPES\n"
+      "                                                            END OF HEADER\n"
+      "> 2021 12 21 00 00  0.0000000  0  2      G01E05\n"
+      "\n"
+      "3&24600158420 3&129274705784 3&38300 &&06&&\n" // S1C 38.300
+      "3&27688711320 3&40600\n"                       // S1C 40.600
+      "                   3\n"                        // 00:00:30
+      "\n"
+      "-20627820 -108402133 3350\n" // 38300 + 3350 = 41650
+      "-15641980 -300\n"            // 40600 - 300 = 40300
+      "                 1 &\n"      // 00:01:00
+      "\n"
+      "23060 122143 -5700\n"   // second order: 3350 - 5700 = -2350, 41650 - 2350 = 39300
+      "100\n"                  // S1C absent: E05 has no signal strength this epoch
+      "                   3\n" // 00:01:30
+      "\n"
+      "1040 5783 8350\n" // third order: -5700 + 8350 = 2650, -2350 + 2650 = 300, 39300 + 300 = 39600
+      "80 2&41250\n";    // S1C starts a new arc: 41.250
+  const auto set = parseRinexObservations(crx, "test.crx");
+  EXPECT_EQ(set.format, "RINEX 3.04");
+  ASSERT_EQ(set.epochs.size(), 4u);
+  EXPECT_EQ(formatGpst(set.epochs[0].time), "2021-12-21T00:00:00 GPST");
+  EXPECT_EQ(formatGpst(set.epochs[1].time), "2021-12-21T00:00:30 GPST");
+  EXPECT_EQ(formatGpst(set.epochs[2].time), "2021-12-21T00:01:00 GPST");
+  EXPECT_EQ(formatGpst(set.epochs[3].time), "2021-12-21T00:01:30 GPST");
+  const double g01[] = {38.3, 41.65, 39.3, 39.6};
+  for (std::size_t k = 0; k < 4; ++k) {
+    EXPECT_NEAR(*sat(set.epochs[k], "G01").cn0("1C"), g01[k], kExact) << k;
+  }
+  EXPECT_NEAR(*sat(set.epochs[0], "E05").cn0("1C"), 40.6, kExact);
+  EXPECT_NEAR(*sat(set.epochs[1], "E05").cn0("1C"), 40.3, kExact);
+  EXPECT_EQ(set.epochs[2].find(*SatId::parse("E05")), nullptr);
+  EXPECT_NEAR(*sat(set.epochs[3], "E05").cn0("1C"), 41.25, kExact);
+  // A difference with no arc open is an error naming the line.
+  std::string broken = crx;
+  broken.replace(broken.find("80 2&41250"), 10, "80 125");
+  try {
+    parseRinexObservations(broken, "broken.crx");
+    FAIL() << "a difference without an arc must be refused";
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.line(), 22u);
+  }
+}
+
+TEST(RinexObs, HatanakaCrinex1) {
+  const std::string crx = "1.0                 COMPACT RINEX FORMAT                    CRINEX VERS   / TYPE\n"
+                          "RNX2CRX ver.4.0.7                       28-Dec-21 01:01     CRINEX PROG / DATE\n"
+                          "     2.11           OBSERVATION DATA    M (MIXED)           RINEX VERSION / TYPE\n"
+                          "     3    C1    L1    S1                                    # / TYPES OF OBSERV\n"
+                          "                                                            END OF HEADER\n"
+                          "&16  2 13  0  0 30.0000000  0  2G02R20\n"
+                          "\n"
+                          "3&22826564113 3&119954427535 3&44000\n" // S1 44.000
+                          "3&23739571129 3&126946181991 3&37250\n" // S1 37.250
+                          "              1 &\n"                    // 00:01:00
+                          "\n"
+                          "1000 2000 -750\n" // 44000 - 750 = 43250
+                          "\n";              // R20: nothing
+  const auto set = parseRinexObservations(crx, "test.16d");
+  EXPECT_EQ(set.format, "RINEX 2.11");
+  ASSERT_EQ(set.epochs.size(), 2u);
+  EXPECT_EQ(formatGpst(set.epochs[0].time), "2016-02-13T00:00:30 GPST");
+  EXPECT_EQ(formatGpst(set.epochs[1].time), "2016-02-13T00:01:00 GPST");
+  EXPECT_NEAR(*sat(set.epochs[0], "G02").cn0("1"), 44.0, kExact);
+  EXPECT_NEAR(*sat(set.epochs[0], "R20").cn0("1"), 37.25, kExact);
+  EXPECT_NEAR(*sat(set.epochs[1], "G02").cn0("1"), 43.25, kExact);
+  EXPECT_EQ(set.epochs[1].find(*SatId::parse("R20")), nullptr);
 }

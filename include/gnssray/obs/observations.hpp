@@ -75,9 +75,9 @@ struct ObservationSet {
 };
 
 /// Reads a RINEX observation file, version 2.10/2.11 or 3.00-3.05; gzip and Unix compress (.Z)
-/// are inflated by their magic bytes. Only the signal-strength observables (S**) are kept.
-/// Throws InputError naming the file and line for a file that is no RINEX observation file, a
-/// Hatanaka-compressed file (not supported: decompress with CRX2RNX first) or a malformed record.
+/// are inflated by their magic bytes, and Hatanaka-compressed text (CRINEX 1.0/3.0) decoded.
+/// Only the signal-strength observables (S**) are kept. Throws InputError naming the file and
+/// line for a file that is no RINEX observation file or a malformed record.
 ObservationSet readRinexObservations(const std::filesystem::path& path);
 ObservationSet parseRinexObservations(std::string_view text, const std::string& source);
 
@@ -91,6 +91,10 @@ ObservationSet parseNmea(std::string_view text, const std::string& source);
 
 /// Reads either kind, telling them apart by content (a RINEX header line "RINEX VERSION / TYPE").
 ObservationSet readObservations(const std::filesystem::path& path);
+
+/// Plain RINEX text from Hatanaka-compressed RINEX (Compact RINEX 1.0 or 3.0, .crx / .??d).
+/// Throws InputError naming `source` and the line for what it cannot decode.
+std::string decompressHatanaka(std::string_view text, const std::string& source);
 
 /// Inflates a Unix compress (.Z, LZW) stream. Throws InputError naming `source` when corrupt.
 std::string uncompressLzw(std::string_view data, const std::string& source);

@@ -1,0 +1,246 @@
+// Hatanaka-compressed RINEX (Compact RINEX 1.0 for RINEX 2, 3.0 for RINEX 3; Hatanaka 2008,
+// Bulletin of the GSI 55): written back as plain RINEX so the ordinary reader parses it.
+//
+// The format, as decoded here:
+// - two CRINEX header lines, then the RINEX header unchanged up to END OF HEADER;
+// - per epoch an epoch line as a text difference against the previous one (a space keeps the old
+//   character, '&' puts a space, anything else replaces it); a line starting with '>' (3.0) or
+//   '&' (1.0) is given in full. The satellites are listed on that line without continuation
+//   lines, from column 42 (3.0) or 33 (1.0), three characters each;
+// - then one line for the receiver clock offset (ignored here), then one data line per
+//   satellite: the observation fields separated by single spaces, each empty (no value),
+//   "M&v" (start of an arc with difference order M and value v), or the M-th order difference
+//   of the value, all integers in units of 0.001; after them the LLI/SSI flags of every field as
+//   a text difference against that satellite's previous flags.
+#include "gnssray/core/error.hpp"
+#include "gnssray/core/text.hpp"
+#include "gnssray/obs/observations.hpp"
+
+#include <cstdlib>
+#include <map>
+#include <vector>
+
+namespace gnssray {
+
+namespace {
+
+struct Arc {
+  bool active = false;
+  int order = 0;
+  int count = 0;                // differences taken so far (up to order)
+  std::vector<long long> terms; // terms[0] the value, terms[k] its k-th difference
+};
+
+struct CrxSatellite {
+  std::vector<Arc> arcs;
+  std::string flags;
+};
+
+void applyTextDiff(std::string& old, std::string_view diff) {
+  if (old.size() < diff.size()) {
+    old.resize(diff.size(), ' ');
+  }
+  for (std::size_t k = 0; k < diff.size(); ++k) {
+    if (diff[k] == '&') {
+      old[k] = ' ';
+    } else if (diff[k] != ' ') {
+      old[k] = diff[k];
+    }
+  }
+}
+
+std::string fixed3(long long v) {
+  const bool neg = v < 0;
+  const unsigned long long a = neg ? static_cast<unsigned long long>(-(v + 1)) + 1 : static_cast<unsigned long long>(v);
+  std::string frac = std::to_string(a % 1000);
+  frac.insert(0, 3 - frac.size(), '0');
+  return (neg ? "-" : "") + std::to_string(a / 1000) + "." + frac;
+}
+
+std::string padLeft(const std::string& s, std::size_t width) {
+  return s.size() >= width ? s : std::string(width - s.size(), ' ') + s;
+}
+
+} // namespace
+
+std::string decompressHatanaka(std::string_view text, const std::string& source) {
+  std::vector<std::string_view> lines;
+  for (std::size_t pos = 0; pos < text.size();) {
+    const auto end = text.find('\n', pos);
+    auto line = text.substr(pos, end == std::string_view::npos ? std::string_view::npos : end - pos);
+    if (!line.empty() && line.back() == '\r') {
+      line.remove_suffix(1);
+    }
+    lines.push_back(line);
+    pos = end == std::string_view::npos ? text.size() : end + 1;
+  }
+  const auto fail = [&](std::size_t k, const std::string& what) { throw InputError(source, k + 1, what); };
+  if (lines.size() < 3 || lines[0].find("CRINEX VERS") == std::string_view::npos) {
+    fail(0, "expected 'CRINEX VERS   / TYPE' on the first line of a Hatanaka-compressed file");
+  }
+  const auto crxVersion = parseDouble(lines[0].substr(0, std::min<std::size_t>(9, lines[0].size())));
+  if (!crxVersion || (*crxVersion != 1.0 && *crxVersion != 3.0)) {
+    fail(0, "CRINEX version '" + printable(lines[0].substr(0, 9)) + "' is not supported (expected 1.0 or 3.0)");
+  }
+  const bool v3 = *crxVersion == 3.0;
+  std::string out;
+  std::map<char, std::size_t> typeCount; // RINEX 3: per system; RINEX 2: key ' '
+  std::size_t k = 2;
+  for (; k < lines.size(); ++k) {
+    const auto line = lines[k];
+    out.append(line).push_back('\n');
+    const std::string_view label = line.size() > 60 ? trim(line.substr(60)) : std::string_view{};
+    if (label == "END OF HEADER") {
+      ++k;
+      break;
+    }
+    if (label == "SYS / # / OBS TYPES" && line[0] != ' ') {
+      typeCount[line[0]] = static_cast<std::size_t>(parseInt(line.substr(3, 3)).value_or(0));
+    } else if (label == "# / TYPES OF OBSERV" && !trim(line.substr(0, 6)).empty()) {
+      typeCount[' '] = static_cast<std::size_t>(parseInt(line.substr(0, 6)).value_or(0));
+    }
+  }
+  const std::size_t satColumn = v3 ? 41 : 32;
+  std::string epochLine;
+  std::map<std::string, CrxSatellite> state;
+  while (k < lines.size()) {
+    const auto diff = lines[k];
+    if (diff.empty() && epochLine.empty()) {
+      ++k;
+      continue;
+    }
+    const char init = v3 ? '>' : '&';
+    if (!diff.empty() && diff[0] == init) {
+      epochLine.assign(diff);
+      if (!v3) {
+        epochLine[0] = ' ';
+      }
+    } else if (epochLine.empty()) {
+      fail(k, std::string("expected an epoch line starting with '") + init + "'");
+    } else {
+      applyTextDiff(epochLine, diff);
+    }
+    const std::size_t flagCol = v3 ? 31 : 28;
+    const int flag = epochLine.size() > flagCol ? epochLine[flagCol] - '0' : 0;
+    const auto count = parseInt(epochLine.substr(flagCol + 1, 3));
+    if (!count || *count < 0) {
+      fail(k, "expected the number of satellites in the epoch line, got '" + printable(epochLine) + "'");
+    }
+    ++k;
+    if (flag >= 2 && flag <= 5) { // event: the special records follow unchanged
+      out.append(trim(epochLine.substr(0, flagCol + 4)).empty() ? "" : epochLine.substr(0, flagCol + 4))
+          .push_back('\n');
+      for (long long j = 0; j < *count && k < lines.size(); ++j, ++k) {
+        out.append(lines[k]).push_back('\n');
+      }
+      continue;
+    }
+    if (k >= lines.size()) {
+      fail(k, "file ends where the receiver clock line was expected");
+    }
+    ++k; // receiver clock offset: not used
+    std::vector<std::string> sats;
+    for (long long j = 0; j < *count; ++j) {
+      const std::size_t col = satColumn + 3 * static_cast<std::size_t>(j);
+      if (col + 3 > epochLine.size()) {
+        fail(k - 2, "epoch line lists fewer satellites than its count " + std::to_string(*count));
+      }
+      std::string id = epochLine.substr(col, 3);
+      if (id[0] == ' ') {
+        id[0] = 'G';
+      }
+      sats.push_back(id);
+    }
+    // The epoch line in plain RINEX.
+    if (v3) {
+      out.append(epochLine.substr(0, 35)).push_back('\n');
+    } else {
+      std::string head = epochLine.substr(0, 32);
+      for (std::size_t j = 0; j < sats.size(); ++j) {
+        if (j > 0 && j % 12 == 0) {
+          out.append(head).push_back('\n');
+          head = std::string(32, ' ');
+        }
+        head += epochLine.substr(satColumn + 3 * j, 3);
+      }
+      out.append(head).push_back('\n');
+    }
+    std::map<std::string, CrxSatellite> next;
+    for (const auto& id : sats) {
+      if (k >= lines.size()) {
+        fail(k, "file ends where the data line of " + id + " was expected");
+      }
+      const auto data = lines[k];
+      const auto it = typeCount.find(v3 ? id[0] : ' ');
+      if (it == typeCount.end()) {
+        fail(k, "satellite " + id + " of a system without observation types in the header");
+      }
+      const std::size_t n = it->second;
+      CrxSatellite s = state.count(id) ? state[id] : CrxSatellite{};
+      s.arcs.resize(n);
+      std::size_t pos = 0;
+      std::vector<std::optional<long long>> values(n);
+      for (std::size_t f = 0; f < n; ++f) {
+        if (pos > data.size()) {
+          s.arcs[f].active = false;
+          continue;
+        }
+        const auto sp = data.find(' ', pos);
+        const auto field = data.substr(pos, sp == std::string_view::npos ? std::string_view::npos : sp - pos);
+        pos = sp == std::string_view::npos ? data.size() + 1 : sp + 1;
+        Arc& arc = s.arcs[f];
+        if (field.empty()) {
+          arc.active = false;
+          continue;
+        }
+        const auto amp = field.find('&');
+        if (amp != std::string_view::npos) {
+          const auto order = parseInt(field.substr(0, amp));
+          const auto v = parseInt(field.substr(amp + 1));
+          if (!order || !v || *order < 0 || *order > 9) {
+            fail(k, "expected M&VALUE to start an arc of " + id + ", got '" + printable(field) + "'");
+          }
+          arc.active = true;
+          arc.order = static_cast<int>(*order);
+          arc.count = 0;
+          arc.terms.assign(static_cast<std::size_t>(arc.order) + 1, 0);
+          arc.terms[0] = *v;
+        } else {
+          const auto d = parseInt(field);
+          if (!d || !arc.active) {
+            fail(k, "expected a difference of an open arc of " + id + ", got '" + printable(field) + "'");
+          }
+          if (arc.count < arc.order) {
+            ++arc.count;
+          }
+          const auto c = static_cast<std::size_t>(arc.count);
+          arc.terms[c] = *d;
+          for (std::size_t j = c; j-- > 0;) {
+            arc.terms[j] += arc.terms[j + 1];
+          }
+        }
+        values[f] = arc.terms[0];
+      }
+      if (pos <= data.size()) {
+        applyTextDiff(s.flags, data.substr(pos));
+      }
+      s.flags.resize(std::max(s.flags.size(), 2 * n), ' ');
+      // The data record in plain RINEX (F14.3, LLI, SSI per field).
+      std::string rec = v3 ? id : "";
+      for (std::size_t f = 0; f < n; ++f) {
+        if (!v3 && f > 0 && f % 5 == 0) {
+          out.append(rec).push_back('\n');
+          rec.clear();
+        }
+        rec += values[f] ? padLeft(fixed3(*values[f]), 14) + s.flags.substr(2 * f, 2) : std::string(16, ' ');
+      }
+      out.append(rec).push_back('\n');
+      next[id] = std::move(s);
+      ++k;
+    }
+    state = std::move(next);
+  }
+  return out;
+}
+
+} // namespace gnssray
