@@ -16,8 +16,8 @@ public:
   std::string summary() const override { return "tracked satellites and C/N0 per epoch from RINEX or NMEA"; }
   std::string usage() const override { return "FILE [-o OUT.csv]"; }
   std::string details() const override {
-    return "FILE is a RINEX observation file (2.10/2.11, 3.00-3.05; plain, .gz, .Z or Hatanaka .crx) or an NMEA log, told\n"
-           "apart by content. CSV columns: time_utc,sat,signal,cn0_dbhz,el_deg,az_deg (signal is the RINEX\n"
+    return "FILE is a RINEX observation file (2.10/2.11, 3.00-3.05; plain, .gz, .Z or Hatanaka .crx) or an NMEA\n"
+           "log, told apart by content. CSV columns: time_utc,sat,signal,cn0_dbhz,el_deg,az_deg (signal is the RINEX\n"
            "S code, e.g. S1C; el/az only when the file gives them; a row with an empty signal is a satellite\n"
            "listed in view but not tracked). A summary of what was read and skipped goes to stderr.\n"
            "See docs/observations.md.\n";
