@@ -31,6 +31,8 @@ public:
            "squares over every tracked satellite above --min-elevation (default 5 deg), with standard errors.\n"
            "With --map: A_m and gamma of loss = A_m (1 - exp(-D gamma / A_m)) over rays through foliage (depth\n"
            "D, m) and no building, on the signal of --fit-signal (e.g. G:1C), with its fitted open-sky curve.\n"
+           "With --map also the voxel-sum foliage weight: a logistic fit of observed strong against the foliage\n"
+           "voxels of rays without building voxels; alpha_f = usable threshold / the 50 % voxel count.\n"
            "The JSON parameter file also holds model_spec, an itu-p833 spec with the fitted values.\n";
   }
   std::vector<OptionSpec> options() const override {
@@ -74,7 +76,18 @@ public:
       std::cout << "ITU-R P.833: A_m " << withError(foliage->maxAttenuationDb, 3) << " dB, gamma "
                 << withError(foliage->gammaDbPerM, 4) << " dB/m, " << foliage->samples << " samples\n";
     }
-    writeFileAtomic(out, formatCalibrationJson(fits, foliage, obs.source, opts.thresholdDbHz));
+    std::optional<VoxelSumFit> voxelSum;
+    if (map) {
+      try {
+        voxelSum = fitVoxelSum(voxelSumSamples(obs, *eph, *map->caster, opts), VoxelSumParams{}.usableBelow);
+        std::cout << "voxel-sum: half the signals strong at " << withError(voxelSum->n50, 2)
+                  << " foliage voxels, alpha_f " << withError(voxelSum->alphaFoliage, 4) << " (usable below "
+                  << formatFixed(voxelSum->usableBelow, 2) << "), " << voxelSum->samples << " samples\n";
+      } catch (const ProcessingError& e) {
+        std::cout << "voxel-sum: not fitted: " << e.what() << "\n";
+      }
+    }
+    writeFileAtomic(out, formatCalibrationJson(fits, foliage, obs.source, opts.thresholdDbHz, voxelSum));
     std::cout << "wrote " << out << "\n";
     return 0;
   }

@@ -224,8 +224,83 @@ std::vector<FoliageSample> foliageSamples(const ObservationSet& obs, const Ephem
   return out;
 }
 
+VoxelSumFit fitVoxelSum(const std::vector<std::pair<double, bool>>& samples, double usableBelow) {
+  if (samples.size() < 20) {
+    throw ProcessingError("voxel-sum fit: " + std::to_string(samples.size()) + " samples, at least 20 needed");
+  }
+  double strongMax = -1.0;
+  double weakMin = 1e300;
+  for (const auto& [n, strong] : samples) {
+    if (strong) {
+      strongMax = std::max(strongMax, n);
+    } else {
+      weakMin = std::min(weakMin, n);
+    }
+  }
+  if (!(strongMax > weakMin)) {
+    throw ProcessingError("voxel-sum fit: strong and weak signals are separated by the foliage voxel count (no "
+                          "overlap), so the 50 % point is not determined");
+  }
+  Eigen::Vector2d beta(0.0, 0.0);
+  Eigen::Matrix2d info = Eigen::Matrix2d::Identity();
+  for (int iter = 0; iter < 100; ++iter) {
+    Eigen::Vector2d grad = Eigen::Vector2d::Zero();
+    info.setZero();
+    for (const auto& [n, strong] : samples) {
+      const Eigen::Vector2d x(1.0, n);
+      const double p = 1.0 / (1.0 + std::exp(-beta.dot(x)));
+      grad += (static_cast<double>(strong) - p) * x;
+      info += p * (1.0 - p) * x * x.transpose();
+    }
+    const Eigen::Vector2d step = info.ldlt().solve(grad);
+    beta += step;
+    if (step.norm() < 1e-10 * (1.0 + beta.norm())) {
+      break;
+    }
+  }
+  const Eigen::Matrix2d cov = info.inverse();
+  VoxelSumFit out;
+  out.usableBelow = usableBelow;
+  out.samples = samples.size();
+  const double a = beta[0];
+  const double b = beta[1];
+  out.slope = {b, std::sqrt(cov(1, 1))};
+  const double n50 = -a / b;
+  // Delta method: gradient of -a/b is (-1/b, a/b^2).
+  const Eigen::Vector2d g(-1.0 / b, a / (b * b));
+  const double seN = std::sqrt(g.dot(cov * g));
+  out.n50 = {n50, seN};
+  out.alphaFoliage = {usableBelow / n50, usableBelow * seN / (n50 * n50)};
+  return out;
+}
+
+std::vector<std::pair<double, bool>> voxelSumSamples(const ObservationSet& obs, const Ephemeris& eph,
+                                                     const VoxelRaycaster& caster, const ValidationOptions& options) {
+  const VoxelSumModel model;
+  std::vector<std::pair<double, bool>> out;
+  const auto r = validateObservations(obs, eph, &model, &caster, options);
+  SkyOptions sky;
+  sky.elevationMaskDeg = options.maskDeg;
+  sky.systems = r.systems;
+  for (const auto& e : r.epochs) {
+    const auto all = visibleSatellites(eph, e.receiverEcef, e.time, sky);
+    for (const auto& ray : castSatelliteRays(caster, model, e.receiverEcef, all)) {
+      if (ray.ray[Layer::Building].voxels != 0) {
+        continue;
+      }
+      const auto it = std::find_if(e.satellites.begin(), e.satellites.end(),
+                                   [&](const SatelliteComparison& c) { return c.sat == ray.view.sat; });
+      if (it != e.satellites.end()) {
+        out.push_back({static_cast<double>(ray.ray[Layer::Foliage].voxels), it->observedStrong});
+      }
+    }
+  }
+  return out;
+}
+
 std::string formatCalibrationJson(const std::vector<OpenSkyFit>& openSky, const std::optional<FoliageFit>& foliage,
-                                  const std::string& source, double thresholdDbHz) {
+                                  const std::string& source, double thresholdDbHz,
+                                  const std::optional<VoxelSumFit>& voxelSum) {
   const auto est = [](const Estimate& e, int decimals) {
     Json j = Json::object();
     j["value"] = jsonFixed(e.value, decimals);
@@ -273,6 +348,17 @@ std::string formatCalibrationJson(const std::vector<OpenSkyFit>& openSky, const 
     doc["model_spec_curve"] = std::string(1, c.system) + " S" + c.signal;
   }
   doc["model_spec"] = spec;
+  if (voxelSum) {
+    Json v = Json::object();
+    v["n50_foliage_voxels"] = est(voxelSum->n50, 3);
+    v["slope_per_voxel"] = est(voxelSum->slope, 4);
+    v["alpha_foliage"] = est(voxelSum->alphaFoliage, 5);
+    v["usable_below"] = jsonFixed(voxelSum->usableBelow, 3);
+    v["samples"] = voxelSum->samples;
+    doc["voxel_sum"] = v;
+    doc["voxel_sum_spec"] = "voxel-sum:af=" + formatFixed(voxelSum->alphaFoliage.value, 5) +
+                            ",usable=" + formatFixed(voxelSum->usableBelow, 3);
+  }
   return dumpJson(doc, JsonLayout::Indented);
 }
 

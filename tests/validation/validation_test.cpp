@@ -350,3 +350,47 @@ TEST(Validate, NmeaTrajectoryFromGgaAgreesWithTheReportedSky) {
   }
   EXPECT_GT(compared, 400u);
 }
+
+TEST(Calibrate, VoxelSumLogisticFitRecoversTheFiftyPercentPoint) {
+  // Truth: half the signals strong at 12 foliage voxels, slope -0.8 per voxel; 2000 rays with
+  // 0-30 voxels. Over 100 data sets the 2-sigma interval of n50 must hold 12 at least 88 times.
+  int covered = 0;
+  for (int seed = 0; seed < 100; ++seed) {
+    std::mt19937 rng(static_cast<unsigned>(1000 + seed));
+    std::uniform_int_distribution<int> voxels(0, 30);
+    std::uniform_real_distribution<double> u(0.0, 1.0);
+    std::vector<std::pair<double, bool>> samples;
+    for (int k = 0; k < 2000; ++k) {
+      const double n = voxels(rng);
+      const double p = 1.0 / (1.0 + std::exp(0.8 * (n - 12.0)));
+      samples.push_back({n, u(rng) < p});
+    }
+    const VoxelSumFit fit = fitVoxelSum(samples, 0.1);
+    covered += std::abs(fit.n50.value - 12.0) <= 2.0 * fit.n50.stdError;
+    if (seed == 0) {
+      EXPECT_LE(std::abs(fit.slope.value + 0.8), 2.0 * fit.slope.stdError) << fit.slope.value;
+      EXPECT_NEAR(fit.alphaFoliage.value, 0.1 / fit.n50.value, 1e-12);
+    }
+  }
+  EXPECT_GE(covered, 88);
+  // Perfectly separated data determine no 50 % point.
+  std::vector<std::pair<double, bool>> separated;
+  for (int n = 0; n < 30; ++n) {
+    separated.push_back({static_cast<double>(n), n < 10});
+  }
+  EXPECT_THROW(fitVoxelSum(separated, 0.1), ProcessingError);
+}
+
+TEST(Calibrate, VoxelSumSamplesThroughAMap) {
+  // The foliage slab: every ray crosses foliage and no building; strong as the threshold says.
+  const SlabFixture f;
+  ValidationOptions o;
+  o.thresholdDbHz = 25.0;
+  const auto samples = voxelSumSamples(f.obs, *f.eph, f.caster, o);
+  ASSERT_GT(samples.size(), 200u);
+  for (const auto& [n, strong] : samples) {
+    EXPECT_GT(n, 0.0);
+  }
+  const VoxelSumFit fit = fitVoxelSum(samples, 0.1);
+  EXPECT_LT(fit.slope.value, 0.0); // more foliage, fewer strong signals
+}

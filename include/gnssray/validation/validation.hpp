@@ -164,9 +164,32 @@ FoliageFit fitFoliage(const std::vector<FoliageSample>& samples, const OpenSkyCn
 std::vector<FoliageSample> foliageSamples(const ObservationSet& obs, const Ephemeris& eph, const VoxelRaycaster& caster,
                                           const ValidationOptions& options, char system, const std::string& signal);
 
+/// The voxel-sum foliage weight from whether signals through foliage were strong: a logistic
+/// regression P(strong) = 1 / (1 + exp(-(a + b n))) on the number n of foliage voxels a ray
+/// crosses (rays without building voxels), whose 50 % point n50 = -a / b is where alpha_f n
+/// reaches the usable threshold, so alpha_f = usableBelow / n50.
+struct VoxelSumFit {
+  Estimate n50;          ///< foliage voxels at which half the signals are strong
+  Estimate slope;        ///< b (per voxel; negative when more foliage means weaker)
+  Estimate alphaFoliage; ///< usableBelow / n50 (delta method for its standard error)
+  double usableBelow = 0.1;
+  std::size_t samples = 0;
+};
+
+/// Fits VoxelSumFit by Newton-Raphson on the log-likelihood; standard errors from the inverse
+/// Fisher information. Throws ProcessingError with fewer than 20 samples, or when strong and
+/// weak signals do not overlap in n (the 50 % point is then not determined).
+VoxelSumFit fitVoxelSum(const std::vector<std::pair<double, bool>>& foliageVoxelsAndStrong, double usableBelow);
+
+/// The samples for fitVoxelSum: (foliage voxels, observed strong) of every satellite above the
+/// mask whose ray crosses no building voxel, strong as in ValidationOptions.
+std::vector<std::pair<double, bool>> voxelSumSamples(const ObservationSet& obs, const Ephemeris& eph,
+                                                     const VoxelRaycaster& caster, const ValidationOptions& options);
+
 /// The parameter file: JSON with every fit, its standard errors, and the itu-p833 model spec
 /// built from the first open-sky fit and the foliage fit (when given).
 std::string formatCalibrationJson(const std::vector<OpenSkyFit>& openSky, const std::optional<FoliageFit>& foliage,
-                                  const std::string& source, double thresholdDbHz);
+                                  const std::string& source, double thresholdDbHz,
+                                  const std::optional<VoxelSumFit>& voxelSum = std::nullopt);
 
 } // namespace gnssray
