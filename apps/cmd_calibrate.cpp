@@ -74,7 +74,8 @@ public:
       }
       foliage = fitFoliage(foliageSamples(obs, *eph, *map->caster, opts, system, code), it->curve());
       std::cout << "ITU-R P.833: A_m " << withError(foliage->maxAttenuationDb, 3) << " dB, gamma "
-                << withError(foliage->gammaDbPerM, 4) << " dB/m, " << foliage->samples << " samples\n";
+                << withError(foliage->gammaDbPerM, 4) << " dB/m, " << foliage->samples << " samples"
+                << (foliage->note.empty() ? "" : "; " + foliage->note) << "\n";
     }
     std::optional<VoxelSumFit> voxelSum;
     if (map) {

@@ -195,6 +195,14 @@ FoliageFit fitFoliage(const std::vector<FoliageSample>& samples, const OpenSkyCn
   FoliageFit out;
   out.maxAttenuationDb = {fit.x[0], fit.stdError[0]};
   out.gammaDbPerM = {fit.x[1], fit.stdError[1]};
+  if (fit.x[0] >= 100.0 - 1e-6 || fit.x[0] <= 0.1 + 1e-6) {
+    out.note = "A_m at its bound (" + formatFixed(fit.x[0], 1) +
+               " dB): the data do not determine it (the losses do not level off over the depths seen)";
+  }
+  if (fit.x[1] >= 50.0 - 1e-6 || fit.x[1] <= 1e-4 + 1e-9) {
+    out.note += std::string(out.note.empty() ? "" : "; ") + "gamma at its bound (" + formatFixed(fit.x[1], 4) +
+                " dB/m): the data do not determine it";
+  }
   out.samples = samples.size();
   out.rmsDb = std::sqrt(fit.rss / static_cast<double>(samples.size()));
   return out;
@@ -333,6 +341,9 @@ std::string formatCalibrationJson(const std::vector<OpenSkyFit>& openSky, const 
     j["gamma_db_per_m"] = est(foliage->gammaDbPerM, 4);
     j["samples"] = foliage->samples;
     j["rms_db"] = jsonFixed(foliage->rmsDb, 3);
+    if (!foliage->note.empty()) {
+      j["note"] = foliage->note;
+    }
     doc["itu_p833"] = j;
     spec += "am=" + formatFixed(foliage->maxAttenuationDb.value, 4) +
             ",gamma=" + formatFixed(foliage->gammaDbPerM.value, 4) + ",";

@@ -139,6 +139,7 @@ struct FoliageSample {
 struct FoliageFit {
   Estimate maxAttenuationDb; ///< A_m (dB)
   Estimate gammaDbPerM;      ///< gamma (dB/m)
+  std::string note;          ///< "" or which parameter ended at its bound (not determined by the data)
   std::size_t samples = 0;
   double rmsDb = 0.0;
 };
