@@ -1,14 +1,18 @@
 // gnssray rays and gnssray skyplot: rays from one receiver to every satellite through the map.
 #include "command.hpp"
+#include "mesh_options.hpp"
 
 #include "gnssray/core/error.hpp"
 #include "gnssray/core/io.hpp"
 #include "gnssray/core/text.hpp"
 #include "gnssray/orbits/orbits.hpp"
+#include "gnssray/reception/mesh_rays.hpp"
 #include "gnssray/reception/sky_rays.hpp"
 #include "gnssray/voxel/voxel_map.hpp"
 
+#include <algorithm>
 #include <iostream>
+#include <optional>
 
 namespace gnssray::app {
 
@@ -16,17 +20,29 @@ namespace {
 
 std::vector<OptionSpec> rayOptions() {
   auto o = orbitOptions();
-  o.push_back({"map", "MAP.gvx", "voxel map from gnssray voxelize"});
+  o.push_back({"map", "MAP.gvx", "voxel map from gnssray voxelize (optional with --mesh)"});
   add(o, receiverOptions(true));
   add(o, skyOptionSpecs("all: GRECJIS"));
   o.push_back({"model", "SPEC", "signal model: voxel-sum (default), itu-p833[:...], binary"});
+  o.push_back({"mesh", "FILE", "city model (CityJSON or OBJ) blocking rays, alone or with --map"});
+  add(o, meshOptionSpecs("mesh-"));
+  o.push_back({"reflections", "",
+               "with --mesh: single-bounce specular reflections off walls (LOS+multipath, "
+               "NLOS-reflected)"});
+  o.push_back({"integrity", "",
+               "with --mesh: satellites with a reflected path are unusable (file 003); implies "
+               "--reflections"});
   return o;
 }
 
 // Everything rays and skyplot share: the map, its raycaster, the satellites above the mask, the
 // model, the rays. Filled in place: the raycaster points into the map's layers.
 struct RayJob {
-  VoxelMap map;
+  std::optional<VoxelMap> map;
+  std::optional<CityMesh> mesh;
+  std::unique_ptr<MeshScene> scene;
+  std::unique_ptr<ReflectionFinder> reflections;
+  std::vector<MeshSatellite> meshSats;
   std::unique_ptr<VoxelRaycaster> caster;
   std::unique_ptr<Ephemeris> eph;
   std::unique_ptr<SignalModel> model;
@@ -41,12 +57,47 @@ void runRays(const Args& args, RayJob& job) {
   job.rx = receiverOption(args);
   job.sky = skyOptions(args, std::string(kKnownSystems));
   job.model = makeSignalModel(args.get("model", "voxel-sum"));
-  job.map = loadMap(args.required("map"));
+  if (!args.has("mesh") && (args.has("reflections") || args.has("integrity"))) {
+    throw UsageError("--reflections and --integrity need --mesh FILE (a city model)");
+  }
+  if (!args.has("mesh") || args.has("map")) job.map = loadMap(args.required("map"));
+  if (args.has("mesh")) {
+    job.mesh = loadMesh(args.get("mesh"), meshOptions(args, "mesh-"));
+    job.scene = std::make_unique<MeshScene>(*job.mesh);
+    if (args.has("reflections") || args.has("integrity")) {
+      job.reflections = std::make_unique<ReflectionFinder>(*job.scene);
+    }
+  }
   job.eph = orbitsOption(args);
   const Eigen::Vector3d rxEcef = geodeticToEcef(job.rx);
   const auto views = visibleSatellites(*job.eph, rxEcef, job.t, job.sky);
-  job.caster = std::make_unique<VoxelRaycaster>(job.map);
-  job.rays = castSatelliteRays(*job.caster, *job.model, rxEcef, views);
+  if (job.map) {
+    job.caster = std::make_unique<VoxelRaycaster>(*job.map);
+    job.rays = castSatelliteRays(*job.caster, *job.model, rxEcef, views);
+  } else {
+    job.rays = unobstructedSatelliteRays(*job.model, views);
+  }
+  if (job.scene) job.meshSats = applyMesh(job.rays, *job.scene, job.reflections.get(), rxEcef, args.has("integrity"));
+}
+
+/// The mesh part of the table: per satellite what blocked it and the path verdict, then the DOP.
+std::string meshTable(const RayJob& job) {
+  std::string out = "\nmesh " + job.mesh->path.string() + " (" + std::to_string(job.mesh->triangles.size()) +
+                    " triangles)\n  sat   blocked_by  path            extra_m   facet\n";
+  for (std::size_t i = 0; i < job.rays.size(); ++i) {
+    const auto& m = job.meshSats[i];
+    std::string by = blockedBy(job.rays[i], m);
+    if (by.empty()) by = "-";
+    std::string verdict = pathVerdictName(m.path.verdict);
+    by.resize(std::max<std::size_t>(by.size(), 11), ' ');
+    verdict.resize(std::max<std::size_t>(verdict.size(), 15), ' ');
+    out += "  " + job.rays[i].view.sat.str() + "   " + by + " " + verdict + " " +
+           (m.path.reflected ? formatFixed(m.path.extraPathM, 3) + "  " + std::to_string(m.path.facet) : "-") + "\n";
+  }
+  const Dop dop = usableDop(job.rays);
+  out += "usable satellites " + std::to_string(dop.satellites) + ", HDOP " +
+         (dop.available ? formatFixed(dop.hdop, 2) : std::string("n/a")) + "\n";
+  return out;
 }
 
 class RaysCommand : public Command {
@@ -54,13 +105,15 @@ public:
   std::string name() const override { return "rays"; }
   std::string summary() const override { return "what each satellite's ray crosses in the map, and its signal"; }
   std::string usage() const override {
-    return "--map MAP.gvx --orbits F...|nominal --at TIME --lla LAT,LON,H [--mask 5] [--model SPEC] "
-           "[--format table|csv|json]";
+    return "--map MAP.gvx|--mesh FILE --orbits F...|nominal --at TIME --lla LAT,LON,H [--mask 5] [--model SPEC] "
+           "[--reflections|--integrity] [--format table|csv|json]";
   }
   std::string details() const override {
     return "CSV columns: sat,az_deg,el_deg,building_voxels,foliage_voxels,building_depth_m,foliage_depth_m,alpha,\n"
            "atten_db,status,usable. Depths are path lengths (m) through occupied voxels; alpha is the voxel-sum\n"
-           "sum; atten_db the model's loss in dB (empty for models without one). See docs/raycast.md.\n";
+           "sum; atten_db the model's loss in dB (empty for models without one). See docs/raycast.md.\n"
+           "With --mesh the CSV adds blocked_by (mesh, building, foliage), path (LOS, NLOS, LOS+multipath,\n"
+           "NLOS-reflected), extra_path_m, facet and the reflection point (ENU of the receiver, m). docs/mesh.md.\n";
   }
   std::vector<OptionSpec> options() const override {
     auto o = rayOptions();
@@ -69,14 +122,19 @@ public:
   }
   int run(const Args& args) override {
     const auto format = formatOption(args, {"table", "csv", "json"});
+    if (format == "json" && args.has("mesh")) {
+      throw UsageError("--format json does not carry the mesh columns; use --format csv or table with --mesh");
+    }
     RayJob job;
     runRays(args, job);
     if (format == "csv") {
-      std::cout << formatRaysCsv(job.rays, *job.model);
+      std::cout << (job.mesh ? formatMeshRaysCsv(job.rays, job.meshSats, *job.model, *job.mesh, job.rx)
+                             : formatRaysCsv(job.rays, *job.model));
     } else if (format == "json") {
       std::cout << formatRaysJson(job.rays, *job.model, job.t, job.rx, job.eph->description(), job.eph->approximate());
     } else {
       std::cout << formatRaysTable(job.rays, *job.model, job.t, job.rx, job.eph->description(), job.eph->approximate());
+      if (job.mesh) std::cout << meshTable(job);
     }
     return 0;
   }
@@ -87,7 +145,8 @@ public:
   std::string name() const override { return "skyplot"; }
   std::string summary() const override { return "polar sky plot of satellites and map obstruction (SVG, PNG or PDF)"; }
   std::string usage() const override {
-    return "--map MAP.gvx --orbits F...|nominal --at TIME --lla LAT,LON,H [--model SPEC] -o sky.svg|sky.png|sky.pdf";
+    return "--map MAP.gvx|--mesh FILE --orbits F...|nominal --at TIME --lla LAT,LON,H [--model SPEC] "
+           "-o sky.svg|sky.png|sky.pdf";
   }
   std::string details() const override {
     return "North up, east right, elevation rings every 15 deg, the mask dashed. The obstruction of each layer\n"
@@ -115,7 +174,13 @@ public:
     RayJob job;
     runRays(args, job);
     SkyPlotInput in;
-    in.raster = skyRaster(*job.caster, EnuFrame(job.rx));
+    if (job.caster) {
+      in.raster = skyRaster(*job.caster, EnuFrame(job.rx));
+    } else {
+      in.raster.buildingDepthM.assign(SkyRaster::kAzCells * SkyRaster::kElCells, 0.0F);
+      in.raster.foliageDepthM.assign(SkyRaster::kAzCells * SkyRaster::kElCells, 0.0F);
+    }
+    if (job.scene) addMeshToSkyRaster(in.raster, *job.scene, geodeticToEcef(job.rx));
     in.satellites = job.rays;
     in.maskDeg = job.sky.elevationMaskDeg;
     in.title = formatIso8601Utc(job.t) + "  " + formatFixed(job.rx.latDeg, 6) + ", " + formatFixed(job.rx.lonDeg, 6) +

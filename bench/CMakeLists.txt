@@ -1,7 +1,7 @@
 # Benchmarks (Google Benchmark): measured with `cmake --build build --target bench` and recorded in
 # docs/benchmarks.md. Never run as tests.
 find_package(benchmark REQUIRED)
-# Embree 3 is a benchmark peer only (bench_raycast): the library neither links nor installs it.
+# Embree 3: the mesh module links it; bench_raycast also uses it directly as a peer.
 gnssray_use_dependency(embree)
 file(GLOB GNSSRAY_BENCH_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/bench_*.cpp)
 foreach(src IN LISTS GNSSRAY_BENCH_SOURCES)

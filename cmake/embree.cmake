@@ -1,4 +1,5 @@
 include_guard(GLOBAL)
+# Embree 3 (Debian libembree-dev): the mesh module's ray tracer (city models, src/mesh).
 find_package(embree 3 REQUIRED)
 if(NOT TARGET Dep::embree)
   add_library(Dep::embree INTERFACE IMPORTED)

@@ -1,7 +1,7 @@
 # cmake -DPACKAGE_DIR=<prefix>/lib/cmake/gnssray -P check_package.cmake
 # The installed package looks for exactly what the installed library links: the dependencies
 # its config finds (GNSSRAY_DEPENDENCIES) are the Dep:: targets its exported link interface
-# names, each found through find_dependency, and nothing mentions Embree (a benchmark peer).
+# names, each found through find_dependency, and Embree (linked by the mesh module) is among them.
 file(READ ${PACKAGE_DIR}/gnssrayConfig.cmake config)
 if(NOT config MATCHES "set\\(GNSSRAY_DEPENDENCIES ([^)]*)\\)")
   message(FATAL_ERROR "${PACKAGE_DIR}/gnssrayConfig.cmake: no set(GNSSRAY_DEPENDENCIES ...) line")
@@ -23,13 +23,14 @@ if(NOT found STREQUAL linked)
   message(FATAL_ERROR "the config finds [${found}] but the exported library links [${linked}]")
 endif()
 
+list(FIND found embree embree_index)
+if(embree_index EQUAL -1)
+  message(FATAL_ERROR "the config does not find Embree, which the mesh module links (found: [${found}])")
+endif()
+
 file(GLOB package_files ${PACKAGE_DIR}/*.cmake)
 foreach(file IN LISTS package_files)
   file(READ ${file} text)
-  string(TOLOWER "${text}" lower)
-  if(lower MATCHES "embree")
-    message(FATAL_ERROR "${file} mentions Embree, which the library does not link")
-  endif()
   # Code lines only: the version file names find_package() in a comment.
   string(REGEX REPLACE "(^|\n)[ \t]*#[^\n]*" "" code "${text}")
   if(code MATCHES "find_package\\(")

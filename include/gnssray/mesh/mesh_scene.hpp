@@ -1,0 +1,112 @@
+#pragma once
+// A city model as an Embree 3 scene (occlusion and first hit) and the single-bounce specular
+// reflection test of file 003. Everything is in the model's local ENU frame (CityMesh::frame, m).
+
+#include "gnssray/mesh/mesh.hpp"
+
+#include <Eigen/Core>
+
+#include <memory>
+#include <optional>
+#include <vector>
+
+namespace gnssray {
+
+/// The triangles of a CityMesh in an Embree BVH. Thread-safe for queries after construction.
+class MeshScene {
+public:
+  /// Builds the BVH (the mesh must outlive the scene). Throws ProcessingError when Embree fails.
+  explicit MeshScene(const CityMesh& mesh);
+  ~MeshScene();
+  MeshScene(const MeshScene&) = delete;
+  MeshScene& operator=(const MeshScene&) = delete;
+
+  const CityMesh& mesh() const { return *m_mesh; }
+
+  /// Whether the segment origin + t dir, tNear < t < tFar (m, dir a unit vector in the local
+  /// frame), meets any triangle.
+  bool occluded(const Eigen::Vector3d& origin, const Eigen::Vector3d& dir, double tFar = 1e30,
+                double tNear = 0.0) const;
+
+  struct Hit {
+    double distanceM = 0.0;     ///< along the ray (m)
+    std::uint32_t triangle = 0; ///< index into CityMesh::triangles
+    std::uint32_t facet = 0;    ///< index into CityMesh::facets
+  };
+  /// The nearest triangle along the ray, if any.
+  std::optional<Hit> firstHit(const Eigen::Vector3d& origin, const Eigen::Vector3d& dir, double tFar = 1e30,
+                              double tNear = 0.0) const;
+
+  /// Occlusion of many rays from one origin (dirs unit vectors, unbounded): blocked[i] is 1 when
+  /// dirs[i] meets a triangle, else 0.
+  void occludedMany(const Eigen::Vector3d& origin, const std::vector<Eigen::Vector3f>& dirs,
+                    std::vector<std::uint8_t>& blocked) const;
+
+private:
+  struct Impl;
+  std::unique_ptr<Impl> m_impl;
+  const CityMesh* m_mesh;
+};
+
+/// How a satellite's signal reaches the receiver, one bounce considered.
+enum class PathVerdict : std::uint8_t {
+  Los,           ///< direct path clear, no specular reflection reaches the receiver
+  Nlos,          ///< direct path blocked, no reflection
+  LosMultipath,  ///< direct path clear and a reflected path too
+  NlosReflected, ///< direct path blocked, a reflected path arrives
+};
+const char* pathVerdictName(PathVerdict verdict);
+
+struct ReflectionOptions {
+  /// Facets whose reflection point is farther than this from the receiver are not candidates (m).
+  double maxDistanceM = 300.0;
+  /// Only facets within this angle of vertical (deg) reflect: walls, not roofs or ground.
+  double maxWallTiltDeg = 30.0;
+  /// Cell size of the horizontal grid indexing facets (m).
+  double gridCellM = 25.0;
+};
+
+struct PathResult {
+  PathVerdict verdict = PathVerdict::Los;
+  bool directBlocked = false;
+  /// Best (shortest extra path) reflection, when one exists.
+  bool reflected = false;
+  std::uint32_t facet = 0;                         ///< reflecting facet (CityMesh::facets)
+  Eigen::Vector3d point = Eigen::Vector3d::Zero(); ///< reflection point, local ENU (m)
+  double extraPathM = 0.0;                         ///< reflected minus direct path length (m)
+  int reflections = 0;                             ///< how many facets give a valid reflection
+};
+
+/// Single-bounce specular reflections (file 003): for each candidate facet the receiver is
+/// mirrored across the facet's plane; the reflection point is where the line from the mirrored
+/// receiver toward the satellite meets the plane; it counts when it lies inside the facet and
+/// both legs (receiver -> point, point -> satellite) are unobstructed. The satellite is taken as
+/// infinitely far (parallel incoming rays; the error is below 1e-6 of the extra path at GNSS
+/// ranges). Candidate facets come from a horizontal grid, gathered once per receiver.
+class ReflectionFinder {
+public:
+  ReflectionFinder(const MeshScene& scene, const ReflectionOptions& options = {});
+
+  /// Facets that may reflect toward a receiver at `receiver` (local ENU, m).
+  std::vector<std::uint32_t> candidates(const Eigen::Vector3d& receiver) const;
+
+  /// The verdict for a satellite in unit direction `toSatellite` (local ENU) from `receiver`.
+  PathResult classify(const Eigen::Vector3d& receiver, const Eigen::Vector3d& toSatellite,
+                      const std::vector<std::uint32_t>& candidates) const;
+
+  /// Facets indexed (walls within the tilt limit).
+  std::size_t facetCount() const { return m_facets.size(); }
+
+private:
+  const MeshScene& m_scene;
+  ReflectionOptions m_options;
+  std::vector<std::uint32_t> m_facets;
+  Eigen::Vector2d m_gridMin = Eigen::Vector2d::Zero();
+  int m_nx = 0;
+  int m_ny = 0;
+  std::vector<std::vector<std::uint32_t>> m_cells;
+  std::vector<Eigen::Vector3d> m_boxMin;
+  std::vector<Eigen::Vector3d> m_boxMax;
+};
+
+} // namespace gnssray

@@ -1,0 +1,57 @@
+#pragma once
+// A city model as an occluder beside (or instead of) the voxel map: per satellite, whether the
+// mesh blocks the direct path, what blocked it (mesh, building or foliage voxels), and with
+// reflections the file-003 verdict (LOS, NLOS, LOS+multipath, NLOS-reflected). The integrity
+// mode of file 003 excludes every satellite that is blocked or has a reflected path, and DOP is
+// computed on the rest.
+
+#include "gnssray/mesh/mesh_scene.hpp"
+#include "gnssray/nav/dop.hpp"
+#include "gnssray/reception/sky_rays.hpp"
+
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace gnssray {
+
+/// One satellite seen through the mesh.
+struct MeshSatellite {
+  bool meshBlocked = false; ///< the mesh blocks the direct path
+  /// With reflections: the path verdict, reflection point and extra path. Without, only the
+  /// direct-path part (Los / Nlos) is meaningful.
+  PathResult path;
+  bool excluded = false; ///< integrity mode: left out of the DOP (blocked, or reflected)
+};
+
+/// Rays with a satellite each and no voxel statistics: for a mesh without a map (the model sees
+/// an empty ray).
+std::vector<SatelliteRay> unobstructedSatelliteRays(const SignalModel& model, const std::vector<SatelliteView>& views);
+
+/// Applies the mesh to rays from castSatelliteRays (or unobstructedSatelliteRays): a satellite
+/// the mesh blocks becomes blocked and unusable. With `reflections`, each satellite also gets the
+/// single-bounce verdict; with `integrity`, satellites with a reflected path become unusable too.
+/// `receiverEcef` in m.
+std::vector<MeshSatellite> applyMesh(std::vector<SatelliteRay>& rays, const MeshScene& scene,
+                                     const ReflectionFinder* reflections, const Eigen::Vector3d& receiverEcef,
+                                     bool integrity);
+
+/// What blocked a satellite: "mesh" (the city model), "building" or "foliage" (voxels, first
+/// along the ray when both), or "" when nothing blocked it.
+std::string blockedBy(const SatelliteRay& ray, const MeshSatellite& mesh);
+
+/// Adds the mesh to a sky raster's building depth: per cell, the length (m) of the ray inside
+/// closed solids (entry and exit hits paired along the ray); a ray that meets an unpaired
+/// surface (an open wall) counts at least kOpenSurfaceDepthM, so a blocking wall shows.
+inline constexpr float kOpenSurfaceDepthM = 1.0F;
+void addMeshToSkyRaster(SkyRaster& raster, const MeshScene& scene, const Eigen::Vector3d& receiverEcef);
+
+/// DOP of the usable satellites (after applyMesh).
+Dop usableDop(const std::vector<SatelliteRay>& rays);
+
+/// formatRaysCsv with the columns blocked_by,path,extra_path_m,facet,reflect_e_m,reflect_n_m,
+/// reflect_u_m added (reflection point in the ENU frame of the receiver, m; empty without one).
+std::string formatMeshRaysCsv(const std::vector<SatelliteRay>& rays, const std::vector<MeshSatellite>& mesh,
+                              const SignalModel& model, const CityMesh& city, const Geodetic& receiver);
+
+} // namespace gnssray

@@ -1,0 +1,122 @@
+#include "gnssray/reception/mesh_rays.hpp"
+
+#include "gnssray/core/text.hpp"
+
+#include <algorithm>
+#include <sstream>
+
+namespace gnssray {
+
+std::vector<SatelliteRay> unobstructedSatelliteRays(const SignalModel& model, const std::vector<SatelliteView>& views) {
+  std::vector<SatelliteRay> out;
+  out.reserve(views.size());
+  for (const auto& v : views) {
+    SatelliteRay r;
+    r.view = v;
+    r.signal = model.evaluate(r.ray, v.look.elevationDeg);
+    r.alpha = 0.0;
+    out.push_back(r);
+  }
+  return out;
+}
+
+std::vector<MeshSatellite> applyMesh(std::vector<SatelliteRay>& rays, const MeshScene& scene,
+                                     const ReflectionFinder* reflections, const Eigen::Vector3d& receiverEcef,
+                                     bool integrity) {
+  const CityMesh& mesh = scene.mesh();
+  const Eigen::Vector3d rx = mesh.toLocal(receiverEcef);
+  std::vector<std::uint32_t> candidates;
+  if (reflections) candidates = reflections->candidates(rx);
+  std::vector<MeshSatellite> out(rays.size());
+  for (std::size_t i = 0; i < rays.size(); ++i) {
+    SatelliteRay& r = rays[i];
+    const Eigen::Vector3d dir = mesh.frame.directionToEnu(r.view.apparentEcef - receiverEcef).normalized();
+    MeshSatellite& m = out[i];
+    if (reflections) {
+      m.path = reflections->classify(rx, dir, candidates);
+    } else {
+      m.path.directBlocked = scene.occluded(rx, dir);
+      m.path.verdict = m.path.directBlocked ? PathVerdict::Nlos : PathVerdict::Los;
+    }
+    m.meshBlocked = m.path.directBlocked;
+    if (m.meshBlocked) {
+      r.signal.status = SignalStatus::Blocked;
+      r.signal.usable = false;
+    }
+    m.excluded = !r.signal.usable || (integrity && m.path.reflected);
+    if (integrity && m.path.reflected) r.signal.usable = false;
+  }
+  return out;
+}
+
+std::string blockedBy(const SatelliteRay& ray, const MeshSatellite& mesh) {
+  if (mesh.meshBlocked) return "mesh";
+  if (ray.signal.status != SignalStatus::Blocked) return "";
+  const auto& b = ray.ray[Layer::Building];
+  const auto& f = ray.ray[Layer::Foliage];
+  if (b.voxels > 0 && (f.voxels == 0 || b.firstM <= f.firstM)) return "building";
+  return f.voxels > 0 ? "foliage" : "building";
+}
+
+void addMeshToSkyRaster(SkyRaster& raster, const MeshScene& scene, const Eigen::Vector3d& receiverEcef) {
+  const CityMesh& mesh = scene.mesh();
+  const EnuFrame rx(ecefToGeodetic(receiverEcef));
+  const Eigen::Vector3d origin = mesh.toLocal(receiverEcef);
+  constexpr int kMaxHits = 64;
+  for (int el = 0; el < SkyRaster::kElCells; ++el) {
+    for (int az = 0; az < SkyRaster::kAzCells; ++az) {
+      const Eigen::Vector3d dir =
+          mesh.frame.directionToEnu(rx.directionToEcef(enuUnitVector(az + 0.5, el + 0.5))).normalized();
+      double depth = 0.0;
+      double enter = 0.0;
+      bool inside = false;
+      bool any = false;
+      double t = 0.0;
+      for (int k = 0; k < kMaxHits; ++k) {
+        const auto hit = scene.firstHit(origin, dir, 1e30, t);
+        if (!hit) break;
+        any = true;
+        if (inside) depth += hit->distanceM - enter;
+        enter = hit->distanceM;
+        inside = !inside;
+        t = hit->distanceM + 1e-3;
+      }
+      if (!any) continue;
+      float& cell = raster.buildingDepthM[static_cast<std::size_t>(el * SkyRaster::kAzCells + az)];
+      cell += std::max(static_cast<float>(depth), kOpenSurfaceDepthM);
+    }
+  }
+}
+
+Dop usableDop(const std::vector<SatelliteRay>& rays) {
+  std::vector<LineOfSight> los;
+  for (const auto& r : rays) {
+    if (r.signal.usable) los.push_back({r.view.sat.system, r.view.look.azimuthDeg, r.view.look.elevationDeg});
+  }
+  return computeDop(los);
+}
+
+std::string formatMeshRaysCsv(const std::vector<SatelliteRay>& rays, const std::vector<MeshSatellite>& mesh,
+                              const SignalModel& model, const CityMesh& city, const Geodetic& receiver) {
+  const std::string base = formatRaysCsv(rays, model);
+  std::istringstream lines(base);
+  std::string line;
+  std::getline(lines, line);
+  std::string out = line + ",blocked_by,path,extra_path_m,facet,reflect_e_m,reflect_n_m,reflect_u_m\n";
+  const EnuFrame enu(receiver);
+  for (std::size_t i = 0; std::getline(lines, line) && i < rays.size(); ++i) {
+    const MeshSatellite& m = mesh[i];
+    out += line + "," + blockedBy(rays[i], m) + "," + pathVerdictName(m.path.verdict) + ",";
+    if (m.path.reflected) {
+      const Eigen::Vector3d p = enu.toEnu(city.toEcef(m.path.point));
+      out += formatFixed(m.path.extraPathM, 3) + "," + std::to_string(m.path.facet) + "," + formatFixed(p.x(), 3) +
+             "," + formatFixed(p.y(), 3) + "," + formatFixed(p.z(), 3);
+    } else {
+      out += ",,,,";
+    }
+    out += "\n";
+  }
+  return out;
+}
+
+} // namespace gnssray
