@@ -22,3 +22,12 @@ if(EXISTS ${MESH_DIR}/DH_01_subs.city.json)
     --mesh ${MESH_DIR}/zurich_subset_lod2.json --orbits nominal --at 2024-03-01T12:00:00Z --lla 47.377,8.54,460
     --format json)
 endif()
+if(EXISTS ${MESH_DIR}/zurich_subset_lod2.json)
+  # Beside the west wall of a 20 m building part: the east is blocked by the mesh.
+  gnssray_cli_test(rays_mesh_zurich_wall 0 "mesh +NLOS.*usable satellites [0-9]+, HDOP [0-9.]+"
+    rays --mesh ${MESH_DIR}/zurich_subset_lod2.json --orbits nominal --at 2024-03-01T12:00:00Z
+    --lla 47.3814171,8.5339540,454 --integrity)
+  gnssray_cli_test(skyplot_mesh_only 0 "wrote .*sky_mesh.png: [0-9]+ satellites above the mask"
+    skyplot --mesh ${MESH_DIR}/zurich_subset_lod2.json --orbits nominal --at 2024-03-01T12:00:00Z
+    --lla 47.3814171,8.5339540,454 -o ${CMAKE_CURRENT_BINARY_DIR}/sky_mesh.png --size 300)
+endif()
