@@ -31,3 +31,25 @@ if(EXISTS ${MESH_DIR}/zurich_subset_lod2.json)
     skyplot --mesh ${MESH_DIR}/zurich_subset_lod2.json --orbits nominal --at 2024-03-01T12:00:00Z
     --lla 47.3814171,8.5339540,454 -o ${CMAKE_CURRENT_BINARY_DIR}/sky_mesh.png --size 300)
 endif()
+
+# gnssray availability: usage errors, then a small real run whose GeoTIFF must equal its CSV.
+gnssray_cli_test(availability_no_bbox 2 "missing required option --bbox" availability --mesh m.json --orbits nominal
+  --start 2024-03-01T00:00:00Z -o x)
+gnssray_cli_test(availability_bad_grid 2 "--grid: expected ROWSxCOLS" availability --mesh m.json --orbits nominal
+  --start 2024-03-01T00:00:00Z --bbox 47,8,47.1,8.1 --grid 10by10 -o x)
+gnssray_cli_test(availability_bad_compare 2 "--compare: expected two system sets" availability --mesh m.json
+  --orbits nominal --start 2024-03-01T00:00:00Z --bbox 47,8,47.1,8.1 --compare GREC -o x)
+find_program(GDALINFO gdalinfo)
+find_program(GDAL_TRANSLATE gdal_translate)
+find_package(Python3 COMPONENTS Interpreter)
+if(EXISTS ${MESH_DIR}/zurich_subset_lod2.json AND GDALINFO AND GDAL_TRANSLATE AND Python3_Interpreter_FOUND)
+  set(avail_prefix ${CMAKE_CURRENT_BINARY_DIR}/avail_zurich)
+  gnssray_cli_test(availability_zurich 0 "wrote .*avail_zurich.tif, .csv, .png: 10 x 12 points, 30 epochs, bands G G_integrity GREC GREC_integrity GREC_minus_G GREC_minus_G_integrity"
+    availability --mesh ${MESH_DIR}/zurich_subset_lod2.json --orbits nominal --start 2024-03-01T00:00:00Z
+    --bbox 47.3809,8.5333,47.3819,8.5348 --grid 10x12 --duration 1h --compare G,GREC -o ${avail_prefix})
+  set_tests_properties(cli_availability_zurich PROPERTIES FIXTURES_SETUP availability_zurich)
+  add_test(NAME cli_availability_geotiff_equals_csv
+    COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/cli/check_availability.py ${avail_prefix})
+  set_tests_properties(cli_availability_geotiff_equals_csv PROPERTIES FIXTURES_REQUIRED availability_zurich
+    LABELS "cli" PASS_REGULAR_EXPRESSION "GeoTIFF equals CSV: 6 bands, 720 values")
+endif()

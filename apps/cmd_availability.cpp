@@ -1,0 +1,134 @@
+// gnssray availability: maps of the share of a window with HDOP < --hdop-max over a grid beside
+// a city model, without and with the integrity exclusion of reflected satellites (file 003).
+#include "command.hpp"
+#include "mesh_options.hpp"
+
+#include "gnssray/availability/availability.hpp"
+#include "gnssray/core/io.hpp"
+#include "gnssray/core/text.hpp"
+#include "gnssray/time/time.hpp"
+
+#include <algorithm>
+#include <iostream>
+
+namespace gnssray::app {
+
+namespace {
+
+std::vector<double> numbers(const std::string& option, const std::string& text, std::size_t count) {
+  std::vector<double> out;
+  for (auto part : split(text, ',')) {
+    const auto v = parseDouble(part);
+    if (!v || !std::isfinite(*v)) break;
+    out.push_back(*v);
+  }
+  if (out.size() != count) {
+    throw UsageError("--" + option + ": expected " + std::to_string(count) + " comma-separated numbers, got '" + text +
+                     "'");
+  }
+  return out;
+}
+
+class AvailabilityCommand : public Command {
+public:
+  std::string name() const override { return "availability"; }
+  std::string summary() const override { return "maps of HDOP availability beside a city model, with integrity"; }
+  std::string usage() const override {
+    return "--mesh FILE --orbits F...|nominal --start TIME --bbox S,W,N,E [--grid 100x100] [--duration 24h] "
+           "[--step 2min] [--hdop-max 10] [--min-usable 4] [--compare G,GREC | --systems GREC] -o PREFIX";
+  }
+  std::string details() const override {
+    return "Per grid point (lat/lon, --height-agl above the ground surface of the mesh below it; points under a\n"
+           "roof are NaN) and epoch: satellites above the mask, blocked by the mesh or not, reflected or not\n"
+           "(single bounce off walls); an epoch is available when the usable satellites number at least\n"
+           "--min-usable and give HDOP < --hdop-max. Bands per system set: SET (blocked satellites excluded) and\n"
+           "SET_integrity (reflected ones excluded too); with --compare A,B also B_minus_A[_integrity].\n"
+           "Writes PREFIX.tif (GeoTIFF, EPSG:4326, one Float32 band each), PREFIX.csv and PREFIX.png (the last\n"
+           "set's integrity band with a colour scale). docs/mesh.md.\n";
+  }
+  std::vector<OptionSpec> options() const override {
+    auto o = orbitOptions();
+    o.push_back({"mesh", "FILE", "city model (CityJSON or OBJ)"});
+    add(o, meshOptionSpecs("mesh-"));
+    o.push_back({"start", "TIME", "first epoch (ISO 8601; read in --time-scale)"});
+    o.push_back({"duration", "DURATION", "window length, e.g. 24h (default), 1h"});
+    o.push_back({"step", "DURATION", "epoch spacing, e.g. 2min (default)"});
+    o.push_back({"bbox", "S,W,N,E", "grid extent: south, west, north, east (degrees, WGS84)"});
+    o.push_back({"grid", "ROWSxCOLS", "grid points, e.g. 100x100 (default 20x20)"});
+    o.push_back({"height-agl", "M", "receiver height above the ground (m, default 1.5)"});
+    o.push_back({"hdop-max", "X", "available when HDOP is below this (default 10)"});
+    o.push_back({"min-usable", "N", "and at least this many usable satellites (default 4)"});
+    o.push_back({"mask", "DEG", "elevation mask (degrees, default 5)"});
+    o.push_back({"systems", "LETTERS", "one system set (default GREC)"});
+    o.push_back({"compare", "A,B", "two system sets computed in one run, e.g. G,GREC, with their difference"});
+    o.push_back({"reflect-range", "M", "walls farther than this from the receiver do not reflect (m, default 300)"});
+    o.push_back({"output", "PREFIX", "writes PREFIX.tif, PREFIX.csv, PREFIX.png", false, 'o'});
+    o.push_back(threadsSpec());
+    return o;
+  }
+  int run(const Args& args) override {
+    const std::string prefix = args.required("output");
+    AvailabilityGrid grid;
+    const auto box = numbers("bbox", args.required("bbox"), 4);
+    grid.southDeg = box[0];
+    grid.westDeg = box[1];
+    grid.northDeg = box[2];
+    grid.eastDeg = box[3];
+    if (!(grid.southDeg <= grid.northDeg && grid.westDeg <= grid.eastDeg && grid.southDeg >= -90 &&
+          grid.northDeg <= 90 && grid.westDeg >= -180 && grid.eastDeg <= 180)) {
+      throw UsageError("--bbox: expected S,W,N,E with S <= N, W <= E, within -90..90 and -180..180 degrees");
+    }
+    const std::string gridText = args.get("grid", "20x20");
+    const auto x = gridText.find('x');
+    const auto rows = x == std::string::npos ? std::nullopt : parseInt(gridText.substr(0, x));
+    const auto cols = x == std::string::npos ? std::nullopt : parseInt(gridText.substr(x + 1));
+    if (!rows || !cols || *rows < 1 || *cols < 1 || *rows > 10000 || *cols > 10000) {
+      throw UsageError("--grid: expected ROWSxCOLS with 1 to 10000 each, e.g. 100x100, got '" + gridText + "'");
+    }
+    grid.rows = static_cast<int>(*rows);
+    grid.cols = static_cast<int>(*cols);
+    grid.heightAboveGroundM = args.number("height-agl", {0.0, 1000.0, "m"}, 1.5);
+    AvailabilityOptions opt;
+    opt.durationS = args.duration("duration", {0.0, 30 * 86400.0, "s"}, "24h");
+    opt.stepS = args.duration("step", {0.0, 86400.0, "s", true}, "2min");
+    opt.hdopMax = args.number("hdop-max", {0.0, 1000.0, "", true}, 10.0);
+    opt.minUsable = static_cast<int>(args.integer("min-usable", 1, 100, 4));
+    opt.maskDeg = args.number("mask", {-5.0, 90.0, "degrees"}, 5.0);
+    opt.threads = threadsOption(args);
+    if (args.has("compare") && args.has("systems")) throw UsageError("--compare and --systems exclude each other");
+    if (args.has("compare")) {
+      opt.systemSets.clear();
+      for (auto part : split(args.get("compare"), ','))
+        opt.systemSets.emplace_back(trim(part));
+      if (opt.systemSets.size() != 2) throw UsageError("--compare: expected two system sets such as G,GREC");
+    } else {
+      opt.systemSets = {args.get("systems", "GREC")};
+    }
+    opt.start = parseIso8601(args.required("start"), timeScaleOption(args));
+    ReflectionOptions refl;
+    refl.maxDistanceM = args.number("reflect-range", {1.0, 5000.0, "m"}, 300.0);
+    const CityMesh mesh = loadMesh(args.required("mesh"), meshOptions(args, "mesh-"));
+    const auto eph = orbitsOption(args);
+    const MeshScene scene(mesh);
+    const ReflectionFinder finder(scene, refl);
+    const AvailabilityResult result = computeAvailability(*eph, scene, finder, grid, opt);
+    const std::string csv = availabilityCsv(result);
+    const int cellPx = std::clamp(600 / std::max(grid.rows, grid.cols), 1, 32); // about 600 px across
+    const std::string png = availabilityPng(result, opt.systemSets.size() == 2 ? 3 : 1, cellPx);
+    writeAvailabilityGeoTiff(prefix + ".tif", result);
+    writeFileAtomic(prefix + ".csv", csv);
+    writeFileAtomic(prefix + ".png", png);
+    std::cout << "wrote " << prefix << ".tif, .csv, .png: " << grid.rows << " x " << grid.cols << " points, "
+              << result.epochs << " epochs, bands";
+    for (const auto& b : result.bands)
+      std::cout << " " << b.name;
+    std::cout << "\n";
+    return 0;
+  }
+};
+
+const Registrar<AvailabilityCommand> registrar;
+
+} // namespace
+
+} // namespace gnssray::app

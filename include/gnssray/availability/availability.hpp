@@ -1,0 +1,69 @@
+#pragma once
+// Availability maps (file 003): over a grid of receivers beside a city model, the fraction of
+// epochs of a window (default 24 h every 2 min) at which the usable satellites of a system set
+// give HDOP below a threshold with at least a minimum count, with and without the integrity
+// exclusion of satellites that have a reflected path. Several system sets in one run
+// (--compare G,GREC), with their difference.
+
+#include "gnssray/mesh/mesh_scene.hpp"
+#include "gnssray/orbits/ephemeris.hpp"
+#include "gnssray/time/time.hpp"
+
+#include <filesystem>
+#include <string>
+#include <vector>
+
+namespace gnssray {
+
+/// A regular latitude/longitude grid: cell centres from (south, west) to (north, east)
+/// inclusive, `rows` x `cols` points (row 0 is the northern edge, as in an image).
+struct AvailabilityGrid {
+  double southDeg = 0.0, westDeg = 0.0, northDeg = 0.0, eastDeg = 0.0;
+  int rows = 1;
+  int cols = 1;
+  /// Receiver height above the ground under it (m); the ground is the first mesh surface
+  /// straight down (a ground facet), else the mesh's lowest vertex.
+  double heightAboveGroundM = 1.5;
+  double lat(int row) const { return rows == 1 ? northDeg : northDeg - (northDeg - southDeg) * row / (rows - 1); }
+  double lon(int col) const { return cols == 1 ? westDeg : westDeg + (eastDeg - westDeg) * col / (cols - 1); }
+};
+
+struct AvailabilityOptions {
+  std::vector<std::string> systemSets{"GREC"}; ///< e.g. {"G", "GREC"}: letters of each set
+  GpsTime start;
+  double durationS = 86400.0;
+  double stepS = 120.0;
+  double hdopMax = 10.0; ///< an epoch is available when HDOP < hdopMax ...
+  int minUsable = 4;     ///< ... with at least this many usable satellites
+  double maskDeg = 5.0;  ///< elevation mask (deg)
+  unsigned threads = 0;  ///< 0: every core
+};
+
+/// One output band: a fraction (0..1) per grid point, NaN where the point lies inside a
+/// building (the mesh straight down meets a roof or wall, not a ground surface, or nothing).
+struct AvailabilityBand {
+  std::string name;          ///< e.g. "GREC", "GREC_integrity", "GREC_minus_G_integrity"
+  std::vector<float> values; ///< [row * cols + col]
+};
+
+struct AvailabilityResult {
+  AvailabilityGrid grid;
+  int epochs = 0;
+  std::vector<AvailabilityBand> bands;
+};
+
+/// Computes the bands: per set its availability and its integrity availability; with two sets
+/// also the difference (second minus first) of both. Satellite directions come from the
+/// ephemeris with light time at the grid centre (1 km off-centre changes them by < 1e-6 rad).
+AvailabilityResult computeAvailability(const Ephemeris& eph, const MeshScene& scene, const ReflectionFinder& finder,
+                                       const AvailabilityGrid& grid, const AvailabilityOptions& options);
+
+/// CSV: row,col,lat_deg,lon_deg then one column per band (fractions, 6 decimals; empty for NaN).
+std::string availabilityCsv(const AvailabilityResult& result);
+/// GeoTIFF (EPSG:4326, one Float32 band per result band, NaN nodata, band descriptions set), via GDAL.
+/// Throws ProcessingError when GDAL cannot write the file.
+void writeAvailabilityGeoTiff(const std::filesystem::path& path, const AvailabilityResult& result);
+/// PNG of one band with a colour scale (0 % red, 50 % yellow, 100 % green; grey for NaN).
+std::string availabilityPng(const AvailabilityResult& result, std::size_t band, int cellPx = 4);
+
+} // namespace gnssray

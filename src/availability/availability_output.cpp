@@ -1,0 +1,133 @@
+// Availability outputs: GeoTIFF through GDAL (EPSG:4326, a Float32 band per result band, pixel
+// centres on the grid points) and a PNG with a colour scale through cairo.
+#include "gnssray/availability/availability.hpp"
+
+#include "gnssray/core/error.hpp"
+
+#include <cairo.h>
+#include <cpl_conv.h>
+#include <cpl_error.h>
+#include <gdal.h>
+#include <ogr_srs_api.h>
+
+#include <algorithm>
+#include <cmath>
+#include <memory>
+#include <string>
+
+namespace gnssray {
+
+void writeAvailabilityGeoTiff(const std::filesystem::path& path, const AvailabilityResult& result) {
+  const auto& g = result.grid;
+  GDALAllRegister();
+  GDALDriverH driver = GDALGetDriverByName("GTiff");
+  if (!driver) throw ProcessingError("GDAL has no GTiff driver");
+  const std::filesystem::path tmp = path.string() + ".tmp";
+  GDALDatasetH ds = GDALCreate(driver, tmp.string().c_str(), g.cols, g.rows, static_cast<int>(result.bands.size()),
+                               GDT_Float32, nullptr);
+  if (!ds) throw ProcessingError(path.string() + ": GDAL cannot create the GeoTIFF");
+  constexpr double kSinglePointDeg = 1e-5; // pixel size when the grid has one row or column
+  const double dlon = g.cols > 1 ? (g.eastDeg - g.westDeg) / (g.cols - 1) : kSinglePointDeg;
+  const double dlat = g.rows > 1 ? (g.northDeg - g.southDeg) / (g.rows - 1) : kSinglePointDeg;
+  double transform[6] = {g.westDeg - 0.5 * dlon, dlon, 0.0, g.northDeg + 0.5 * dlat, 0.0, -dlat};
+  bool ok = GDALSetGeoTransform(ds, transform) == CE_None;
+  OGRSpatialReferenceH srs = OSRNewSpatialReference(nullptr);
+  char* wkt = nullptr;
+  ok = ok && OSRImportFromEPSG(srs, 4326) == OGRERR_NONE && OSRExportToWkt(srs, &wkt) == OGRERR_NONE &&
+       GDALSetProjection(ds, wkt) == CE_None;
+  CPLFree(wkt);
+  OSRDestroySpatialReference(srs);
+  for (std::size_t b = 0; b < result.bands.size() && ok; ++b) {
+    GDALRasterBandH band = GDALGetRasterBand(ds, static_cast<int>(b) + 1);
+    GDALSetDescription(band, result.bands[b].name.c_str());
+    ok = GDALSetRasterNoDataValue(band, std::nan("")) == CE_None &&
+         GDALRasterIO(band, GF_Write, 0, 0, g.cols, g.rows, const_cast<float*>(result.bands[b].values.data()), g.cols,
+                      g.rows, GDT_Float32, 0, 0) == CE_None;
+  }
+  GDALClose(ds);
+  std::error_code ec;
+  if (!ok) {
+    std::filesystem::remove(tmp, ec);
+    throw ProcessingError(path.string() + ": GDAL failed writing the GeoTIFF: " + CPLGetLastErrorMsg());
+  }
+  std::filesystem::rename(tmp, path, ec);
+  if (ec) throw ProcessingError(path.string() + ": cannot move the GeoTIFF into place: " + ec.message());
+}
+
+namespace {
+
+/// Red (0) - yellow (0.5) - green (1).
+void colourOf(double f, double& r, double& g, double& b) {
+  f = std::clamp(f, 0.0, 1.0);
+  r = f < 0.5 ? 0.84 : 0.84 * (1.0 - f) * 2.0 + 0.17 * (f - 0.5) * 2.0;
+  g = f < 0.5 ? 0.15 + (0.75 - 0.15) * f * 2.0 : 0.75 - (0.75 - 0.63) * (f - 0.5) * 2.0;
+  b = f < 0.5 ? 0.16 : 0.16 + (0.17 - 0.16) * (f - 0.5) * 2.0;
+}
+
+cairo_status_t appendBytes(void* closure, const unsigned char* data, unsigned int length) {
+  static_cast<std::string*>(closure)->append(reinterpret_cast<const char*>(data), length);
+  return CAIRO_STATUS_SUCCESS;
+}
+
+} // namespace
+
+std::string availabilityPng(const AvailabilityResult& result, std::size_t bandIndex, int cellPx) {
+  if (bandIndex >= result.bands.size()) throw ConfigurationError("availability PNG: no such band");
+  if (cellPx < 1 || cellPx > 64) throw ConfigurationError("availability PNG: cell size must be 1 to 64 px");
+  const auto& g = result.grid;
+  const AvailabilityBand& band = result.bands[bandIndex];
+  const bool difference = band.name.find("_minus_") != std::string::npos; // -1..1 instead of 0..1
+  constexpr int kBarW = 90;
+  constexpr int kTitleH = 24;
+  const int w = std::max(g.cols * cellPx + kBarW, 380); // room for the title
+  const int h = std::max(g.rows * cellPx, 140) + kTitleH;
+  std::unique_ptr<cairo_surface_t, decltype(&cairo_surface_destroy)> surface(
+      cairo_image_surface_create(CAIRO_FORMAT_RGB24, w, h), &cairo_surface_destroy);
+  std::unique_ptr<cairo_t, decltype(&cairo_destroy)> cr(cairo_create(surface.get()), &cairo_destroy);
+  cairo_t* c = cr.get();
+  cairo_set_source_rgb(c, 1, 1, 1);
+  cairo_paint(c);
+  double r = 0, gg = 0, b = 0;
+  for (int row = 0; row < g.rows; ++row) {
+    for (int col = 0; col < g.cols; ++col) {
+      const float v =
+          band.values[static_cast<std::size_t>(row) * static_cast<std::size_t>(g.cols) + static_cast<std::size_t>(col)];
+      if (std::isnan(v)) {
+        cairo_set_source_rgb(c, 0.6, 0.6, 0.6);
+      } else {
+        colourOf(difference ? 0.5 + 0.5 * v : v, r, gg, b);
+        cairo_set_source_rgb(c, r, gg, b);
+      }
+      cairo_rectangle(c, col * cellPx, kTitleH + row * cellPx, cellPx, cellPx);
+      cairo_fill(c);
+    }
+  }
+  // Colour scale: a vertical bar, top = maximum.
+  const double x0 = g.cols * cellPx + 12;
+  const double barH = 110;
+  for (int k = 0; k < 100; ++k) {
+    colourOf(1.0 - k / 99.0, r, gg, b);
+    cairo_set_source_rgb(c, r, gg, b);
+    cairo_rectangle(c, x0, kTitleH + k * barH / 100.0, 16, barH / 100.0 + 0.5);
+    cairo_fill(c);
+  }
+  cairo_set_source_rgb(c, 0, 0, 0);
+  cairo_select_font_face(c, "DejaVu Sans", CAIRO_FONT_SLANT_NORMAL, CAIRO_FONT_WEIGHT_NORMAL);
+  cairo_set_font_size(c, 11);
+  const char* labels[3] = {difference ? "+100 %" : "100 %", difference ? "0" : "50 %", difference ? "-100 %" : "0 %"};
+  for (int k = 0; k < 3; ++k) {
+    cairo_move_to(c, x0 + 22, kTitleH + 4 + k * barH / 2.0);
+    cairo_show_text(c, labels[k]);
+  }
+  cairo_set_font_size(c, 13);
+  cairo_move_to(c, 4, 16);
+  cairo_show_text(c, ("availability " + band.name + " (" + std::to_string(result.epochs) + " epochs)").c_str());
+  cairo_surface_flush(surface.get());
+  std::string out;
+  if (cairo_surface_write_to_png_stream(surface.get(), appendBytes, &out) != CAIRO_STATUS_SUCCESS) {
+    throw ProcessingError("availability PNG: encoding failed");
+  }
+  return out;
+}
+
+} // namespace gnssray
