@@ -94,7 +94,7 @@ void reflections30(benchmark::State& state) {
     const auto cands = f.finder->candidates(rx);
     for (int s = 0; s < 30; ++s) {
       const auto res =
-          f.finder->classify(rx, f.dirs[(static_cast<std::size_t>(s) * 37 + r) % f.dirs.size()].cast<double>(), cands);
+          f.finder->classify(cands, f.dirs[(static_cast<std::size_t>(s) * 37 + r) % f.dirs.size()].cast<double>());
       reflected += res.reflected ? 1 : 0;
     }
   }

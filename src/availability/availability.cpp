@@ -106,7 +106,7 @@ AvailabilityResult computeAvailability(const Ephemeris& eph, const MeshScene& sc
         const LookAngles look = lookAngles(rxFrame, sat.apparentEcef);
         if (look.elevationDeg < options.maskDeg) continue;
         const Eigen::Vector3d dir = mesh.frame.directionToEnu(sat.apparentEcef - rxEcef).normalized();
-        const PathResult r = finder.classify(local, dir, candidates);
+        const PathResult r = finder.classify(candidates, dir, ReflectionFinder::Search::Exclusion);
         if (r.directBlocked) continue;
         los.push_back({sat.system, look.azimuthDeg, look.elevationDeg});
         reflected.push_back(r.reflected ? 1 : 0);

@@ -35,6 +35,8 @@ struct MeshScene::Impl {
 
 namespace {
 
+constexpr double kLegMarginM = 1e-3; // keeps the reflection legs off the reflecting facet itself (m)
+
 RTCRay makeRay(const Eigen::Vector3d& o, const Eigen::Vector3d& d, double tNear, double tFar) {
   RTCRay ray{};
   ray.org_x = static_cast<float>(o.x());
@@ -161,8 +163,9 @@ ReflectionFinder::ReflectionFinder(const MeshScene& scene, const ReflectionOptio
   }
 }
 
-std::vector<std::uint32_t> ReflectionFinder::candidates(const Eigen::Vector3d& receiver) const {
-  std::vector<std::uint32_t> out;
+ReflectionCandidates ReflectionFinder::candidates(const Eigen::Vector3d& receiver) const {
+  ReflectionCandidates out;
+  out.receiver = receiver;
   if (m_cells.empty()) return out;
   const double r = m_options.maxDistanceM;
   const double cell = m_options.gridCellM;
@@ -170,6 +173,7 @@ std::vector<std::uint32_t> ReflectionFinder::candidates(const Eigen::Vector3d& r
   const int x1 = std::clamp(static_cast<int>(std::floor((receiver.x() + r - m_gridMin.x()) / cell)), 0, m_nx - 1);
   const int y0 = std::clamp(static_cast<int>(std::floor((receiver.y() - r - m_gridMin.y()) / cell)), 0, m_ny - 1);
   const int y1 = std::clamp(static_cast<int>(std::floor((receiver.y() + r - m_gridMin.y()) / cell)), 0, m_ny - 1);
+  std::vector<std::uint32_t> found;
   for (int y = y0; y <= y1; ++y) {
     for (int x = x0; x <= x1; ++x) {
       for (auto f :
@@ -177,12 +181,27 @@ std::vector<std::uint32_t> ReflectionFinder::candidates(const Eigen::Vector3d& r
         // Horizontal distance from the receiver to the facet's box.
         const Eigen::Vector2d p = receiver.head<2>();
         const Eigen::Vector2d q = p.cwiseMax(m_boxMin[f].head<2>()).cwiseMin(m_boxMax[f].head<2>());
-        if ((p - q).norm() <= r) out.push_back(f);
+        if ((p - q).norm() <= r) found.push_back(f);
       }
     }
   }
-  std::sort(out.begin(), out.end());
-  out.erase(std::unique(out.begin(), out.end()), out.end());
+  std::sort(found.begin(), found.end());
+  found.erase(std::unique(found.begin(), found.end()), found.end());
+  const CityMesh& mesh = m_scene.mesh();
+  for (auto f : found) {
+    ReflectionCandidates::Facet c;
+    c.index = f;
+    c.normal = mesh.facets[f].normal;
+    c.distanceM = c.normal.dot(receiver - mesh.facets[f].point);
+    if (c.distanceM < 0.0) {
+      c.normal = -c.normal; // facets reflect on both sides; the receiver's side counts
+      c.distanceM = -c.distanceM;
+    }
+    if (c.distanceM <= kLegMarginM) continue; // the receiver is on the plane: no mirror image
+    c.boxMin = m_boxMin[f];
+    c.boxMax = m_boxMax[f];
+    out.facets.push_back(c);
+  }
   return out;
 }
 
@@ -210,25 +229,31 @@ bool insideTriangle(const Eigen::Vector3d& p, const Eigen::Vector3d& a, const Ei
 
 } // namespace
 
-PathResult ReflectionFinder::classify(const Eigen::Vector3d& receiver, const Eigen::Vector3d& toSatellite,
-                                      const std::vector<std::uint32_t>& candidates) const {
+PathResult ReflectionFinder::classify(const ReflectionCandidates& candidates, const Eigen::Vector3d& toSatellite,
+                                      Search search) const {
   const CityMesh& mesh = m_scene.mesh();
+  const Eigen::Vector3d& receiver = candidates.receiver;
   PathResult result;
   result.directBlocked = m_scene.occluded(receiver, toSatellite);
-  constexpr double kLegMarginM = 1e-3; // keeps the legs off the reflecting facet itself
-  for (auto f : candidates) {
-    const MeshFacet& facet = mesh.facets[f];
-    Eigen::Vector3d n = facet.normal;
-    double d = n.dot(receiver - facet.point); // receiver's distance to the plane (m)
-    if (d < 0.0) {
-      n = -n; // facets reflect on both sides; the receiver's side counts
-      d = -d;
-    }
+  if (search == Search::Exclusion && result.directBlocked) {
+    result.verdict = PathVerdict::Nlos; // reflections not searched: see Search::Exclusion
+    return result;
+  }
+  const double maxDistance2 = m_options.maxDistanceM * m_options.maxDistanceM;
+  for (const auto& c : candidates.facets) {
+    const Eigen::Vector3d& n = c.normal;
+    const double d = c.distanceM;
     const double ns = n.dot(toSatellite);
-    if (d <= kLegMarginM || ns <= 0.0) continue; // satellite behind the plane: no specular path
+    if (ns <= 0.0) continue; // satellite behind the plane: no specular path
     const Eigen::Vector3d mirrored = receiver - 2.0 * d * n;
     const Eigen::Vector3d point = mirrored + (d / ns) * toSatellite; // on the plane
-    if ((point - receiver).norm() > m_options.maxDistanceM) continue;
+    if ((point - receiver).squaredNorm() > maxDistance2) continue;
+    constexpr double kBoxMarginM = 1e-3; // the box test only rejects; the triangles decide
+    if ((point.array() < c.boxMin.array() - kBoxMarginM).any() ||
+        (point.array() > c.boxMax.array() + kBoxMarginM).any()) {
+      continue;
+    }
+    const MeshFacet& facet = mesh.facets[c.index];
     bool inside = false;
     for (std::uint32_t t = facet.firstTriangle; t < facet.firstTriangle + facet.triangleCount && !inside; ++t) {
       const auto& tri = mesh.triangles[t];
@@ -244,10 +269,11 @@ PathResult ReflectionFinder::classify(const Eigen::Vector3d& receiver, const Eig
     ++result.reflections;
     if (!result.reflected || extra < result.extraPathM) {
       result.reflected = true;
-      result.facet = f;
+      result.facet = c.index;
       result.point = point;
       result.extraPathM = extra;
     }
+    if (search == Search::Exclusion) break;
   }
   if (result.directBlocked) {
     result.verdict = result.reflected ? PathVerdict::NlosReflected : PathVerdict::Nlos;

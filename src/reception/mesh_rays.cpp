@@ -25,7 +25,7 @@ std::vector<MeshSatellite> applyMesh(std::vector<SatelliteRay>& rays, const Mesh
                                      bool integrity) {
   const CityMesh& mesh = scene.mesh();
   const Eigen::Vector3d rx = mesh.toLocal(receiverEcef);
-  std::vector<std::uint32_t> candidates;
+  ReflectionCandidates candidates;
   if (reflections) candidates = reflections->candidates(rx);
   std::vector<MeshSatellite> out(rays.size());
   for (std::size_t i = 0; i < rays.size(); ++i) {
@@ -33,7 +33,7 @@ std::vector<MeshSatellite> applyMesh(std::vector<SatelliteRay>& rays, const Mesh
     const Eigen::Vector3d dir = mesh.frame.directionToEnu(r.view.apparentEcef - receiverEcef).normalized();
     MeshSatellite& m = out[i];
     if (reflections) {
-      m.path = reflections->classify(rx, dir, candidates);
+      m.path = reflections->classify(candidates, dir);
     } else {
       m.path.directBlocked = scene.occluded(rx, dir);
       m.path.verdict = m.path.directBlocked ? PathVerdict::Nlos : PathVerdict::Los;

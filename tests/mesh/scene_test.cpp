@@ -119,7 +119,7 @@ TEST(Reflection, StreetCanyonMatchesHandComputation) {
     SCOPED_TRACE(c.elevationDeg);
     const double e = c.elevationDeg * M_PI / 180.0;
     const Eigen::Vector3d s(-std::cos(e), 0.0, std::sin(e));
-    const PathResult r = finder.classify(receiver, fr.dirToMesh(s), cands);
+    const PathResult r = finder.classify(cands, fr.dirToMesh(s));
     EXPECT_EQ(r.verdict, c.verdict) << pathVerdictName(r.verdict);
     if (!r.reflected) continue;
     EXPECT_EQ(mesh.objects[mesh.facets[r.facet].object], "east_wall");
@@ -130,14 +130,22 @@ TEST(Reflection, StreetCanyonMatchesHandComputation) {
     EXPECT_NEAR(p.z(), 1.5 + 7.0 * std::tan(e), 1e-3);
     EXPECT_NEAR(r.extraPathM, 14.0 * std::cos(e), 1e-3);
   }
+  // The exclusion search: no reflection search behind a blocked direct path, the first one otherwise.
+  for (double el : {35.0, 60.0}) {
+    const double e = el * M_PI / 180.0;
+    const auto r =
+        finder.classify(cands, fr.dirToMesh({-std::cos(e), 0.0, std::sin(e)}), ReflectionFinder::Search::Exclusion);
+    EXPECT_EQ(r.verdict, el < 40 ? PathVerdict::Nlos : PathVerdict::LosMultipath);
+    EXPECT_EQ(r.reflected, el > 40);
+  }
   // Along the street (due north, 10 deg): no wall faces the satellite, the ends are open.
-  const PathResult north = finder.classify(receiver, fr.dirToMesh({0.0, std::cos(0.17), std::sin(0.17)}), cands);
+  const PathResult north = finder.classify(cands, fr.dirToMesh({0.0, std::cos(0.17), std::sin(0.17)}));
   EXPECT_EQ(north.verdict, PathVerdict::Los);
   // North-west at 40 deg: reflection off the east wall at y = 7 * tan(az - 270) ... unfolded.
   const double az = 300.0 * M_PI / 180.0;
   const double e = 40.0 * M_PI / 180.0;
   const Eigen::Vector3d s(std::sin(az) * std::cos(e), std::cos(az) * std::cos(e), std::sin(e));
-  const PathResult nw = finder.classify(receiver, fr.dirToMesh(s), cands);
+  const PathResult nw = finder.classify(cands, fr.dirToMesh(s));
   ASSERT_TRUE(nw.reflected);
   // The image receiver (17, 0, 1.5) sees the satellite through the wall at x = 10: 7 m of
   // x-travel, i.e. a ray parameter 7 / (-s.x).

@@ -77,6 +77,20 @@ struct PathResult {
   int reflections = 0;                             ///< how many facets give a valid reflection
 };
 
+/// The facets that may reflect toward one receiver (ReflectionFinder::candidates).
+struct ReflectionCandidates {
+  Eigen::Vector3d receiver = Eigen::Vector3d::Zero(); ///< local ENU (m)
+  struct Facet {
+    std::uint32_t index = 0;                           ///< CityMesh::facets
+    Eigen::Vector3d normal = Eigen::Vector3d::UnitZ(); ///< unit normal turned toward the receiver
+    double distanceM = 0.0;                            ///< receiver's distance to the facet's plane (m)
+    Eigen::Vector3d boxMin = Eigen::Vector3d::Zero();  ///< the facet's bounding box (m)
+    Eigen::Vector3d boxMax = Eigen::Vector3d::Zero();
+  };
+  std::vector<Facet> facets;
+  std::size_t size() const { return facets.size(); }
+};
+
 /// Single-bounce specular reflections (file 003): for each candidate facet the receiver is
 /// mirrored across the facet's plane; the reflection point is where the line from the mirrored
 /// receiver toward the satellite meets the plane; it counts when it lies inside the facet and
@@ -87,12 +101,20 @@ class ReflectionFinder {
 public:
   ReflectionFinder(const MeshScene& scene, const ReflectionOptions& options = {});
 
-  /// Facets that may reflect toward a receiver at `receiver` (local ENU, m).
-  std::vector<std::uint32_t> candidates(const Eigen::Vector3d& receiver) const;
+  /// Facets that may reflect toward a receiver at `receiver` (local ENU, m), gathered once per
+  /// receiver with their planes turned toward it.
+  ReflectionCandidates candidates(const Eigen::Vector3d& receiver) const;
 
-  /// The verdict for a satellite in unit direction `toSatellite` (local ENU) from `receiver`.
-  PathResult classify(const Eigen::Vector3d& receiver, const Eigen::Vector3d& toSatellite,
-                      const std::vector<std::uint32_t>& candidates) const;
+  /// How much classify() searches.
+  enum class Search {
+    Best,      ///< every candidate: the shortest reflection and the count of valid ones
+    Exclusion, ///< only what integrity exclusion needs: no search when the direct path is blocked
+               ///< (the satellite is out anyway), else stop at the first valid reflection
+  };
+  /// The verdict for a satellite in unit direction `toSatellite` (local ENU) from the receiver
+  /// the candidates were gathered for.
+  PathResult classify(const ReflectionCandidates& candidates, const Eigen::Vector3d& toSatellite,
+                      Search search = Search::Best) const;
 
   /// Facets indexed (walls within the tilt limit).
   std::size_t facetCount() const { return m_facets.size(); }
