@@ -171,6 +171,18 @@ TEST(Obj, GroupsMaterialsAndNegativeIndices) {
   EXPECT_EQ(m.surfaceTriangles[static_cast<int>(SurfaceKind::Roof)], 2u);
 }
 
+TEST(Obj, NonPlanarFaceIsCountedAndStillTriangulated) {
+  // A 10 x 5 m wall quad with one corner pushed 0.4 m out of plane: 0.1 m from the best-fit plane, over the 0.05 m
+  // tolerance.
+  TempDir dir;
+  const CityMesh m =
+      loadMesh(dir.write("warp.obj", "v 0 0 0\nv 10 0 0\nv 10 0.4 5\nv 0 0 5\nf 1 2 3 4\n"), enuOptions());
+  EXPECT_EQ(m.repairs.nonPlanarFaces, 1u);
+  EXPECT_EQ(m.triangles.size(), 2u);
+  ASSERT_EQ(m.facets.size(), 1u);
+  EXPECT_NEAR(m.facets[0].nonPlanarityM, 0.1, 0.01); // the Newell plane through the centroid splits the warp four ways
+}
+
 TEST(Obj, BadIndicesAndNumbersNameTheLine) {
   TempDir dir;
   auto msg = inputErrorOf([&] { loadMesh(dir.write("a.obj", "v 0 0 0\nv 1 0 0\nv 1 1 0\nf 1 2 4\n"), enuOptions()); });
@@ -191,6 +203,22 @@ TEST(Mesh, MemoryIsEstimatedBeforeParsing) {
   o.maxMemoryBytes = 1000; // the file is ~1 kB: its estimate (4.5x) is over
   EXPECT_GT(estimateMeshMemory(path), 1000u);
   EXPECT_THROW(loadMesh(path, o), ProcessingError);
+}
+
+TEST(Mesh, TwoGigabyteFileIsRefusedBeforeReading) {
+  // A sparse 2 GiB file: its estimate (9 GiB) is over the default 4 GiB limit, so loading stops
+  // on the file size alone, naming both figures (a read would take seconds and fail on NULs).
+  TempDir dir;
+  const auto path = dir.write("huge.json", "{");
+  std::filesystem::resize_file(path, 2ull << 30);
+  try {
+    loadMesh(path, enuOptions());
+    FAIL() << "no exception";
+  } catch (const ProcessingError& e) {
+    EXPECT_NE(std::string(e.what()).find("needs about 9216 MiB (4.5 times its size), more than the limit of 4096 MiB"),
+              std::string::npos)
+        << e.what();
+  }
 }
 
 // Every shared model loads; the Dutch ones (no CRS in the file) in the Netherlands.
