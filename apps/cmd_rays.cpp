@@ -122,16 +122,16 @@ public:
   }
   int run(const Args& args) override {
     const auto format = formatOption(args, {"table", "csv", "json"});
-    if (format == "json" && args.has("mesh")) {
-      throw UsageError("--format json does not carry the mesh columns; use --format csv or table with --mesh");
-    }
     RayJob job;
     runRays(args, job);
     if (format == "csv") {
       std::cout << (job.mesh ? formatMeshRaysCsv(job.rays, job.meshSats, *job.model, *job.mesh, job.rx)
                              : formatRaysCsv(job.rays, *job.model));
     } else if (format == "json") {
-      std::cout << formatRaysJson(job.rays, *job.model, job.t, job.rx, job.eph->description(), job.eph->approximate());
+      std::cout << (job.mesh ? formatMeshRaysJson(job.rays, job.meshSats, *job.model, *job.mesh, job.t, job.rx,
+                                                  job.eph->description(), job.eph->approximate())
+                             : formatRaysJson(job.rays, *job.model, job.t, job.rx, job.eph->description(),
+                                              job.eph->approximate()));
     } else {
       std::cout << formatRaysTable(job.rays, *job.model, job.t, job.rx, job.eph->description(), job.eph->approximate());
       if (job.mesh) std::cout << meshTable(job);

@@ -2,7 +2,10 @@
 
 #include "gnssray/core/text.hpp"
 
+#include "reception/rays_json.hpp"
+
 #include <algorithm>
+#include <cmath>
 #include <sstream>
 
 namespace gnssray {
@@ -117,6 +120,30 @@ std::string formatMeshRaysCsv(const std::vector<SatelliteRay>& rays, const std::
     out += "\n";
   }
   return out;
+}
+
+std::string formatMeshRaysJson(const std::vector<SatelliteRay>& rays, const std::vector<MeshSatellite>& mesh,
+                               const SignalModel& model, const CityMesh& city, GpsTime t, const Geodetic& receiver,
+                               const std::string& orbitDescription, bool approximate) {
+  Json doc = raysJsonDocument(rays, model, t, receiver, orbitDescription, approximate);
+  const EnuFrame enu(receiver);
+  Json& sats = doc["satellites"];
+  for (std::size_t i = 0; i < rays.size() && i < sats.size(); ++i) {
+    const MeshSatellite& m = mesh[i];
+    sats[i]["blocked_by"] = blockedBy(rays[i], m);
+    sats[i]["path"] = pathVerdictName(m.path.verdict);
+    if (m.path.reflected) {
+      const Eigen::Vector3d p = enu.toEnu(city.toEcef(m.path.point));
+      sats[i]["reflection"] = {
+          {"extra_path_m", jsonFixed(m.path.extraPathM, 3)},
+          {"facet", m.path.facet},
+          {"point_enu_m", Json::array({jsonFixed(p.x(), 3), jsonFixed(p.y(), 3), jsonFixed(p.z(), 3)})}};
+    }
+  }
+  doc["mesh"] = city.path.string();
+  const Dop dop = usableDop(rays);
+  doc["usable_hdop"] = jsonFixed(dop.available ? dop.hdop : std::nan(""), 3);
+  return dumpJson(doc, JsonLayout::Indented);
 }
 
 } // namespace gnssray

@@ -3,6 +3,7 @@
 #include "gnssray/core/text.hpp"
 
 #include "core/json.hpp"
+#include "reception/rays_json.hpp"
 
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
@@ -76,8 +77,8 @@ std::string formatRaysCsv(const std::vector<SatelliteRay>& rays, const SignalMod
   return out;
 }
 
-std::string formatRaysJson(const std::vector<SatelliteRay>& rays, const SignalModel& model, GpsTime t,
-                           const Geodetic& rx, const std::string& orbitDescription, bool approximate) {
+Json raysJsonDocument(const std::vector<SatelliteRay>& rays, const SignalModel& model, GpsTime t, const Geodetic& rx,
+                      const std::string& orbitDescription, bool approximate) {
   Json sats = Json::array();
   for (const auto& r : rays) {
     Json o = {{"sat", r.view.sat.str()},
@@ -105,7 +106,12 @@ std::string formatRaysJson(const std::vector<SatelliteRay>& rays, const SignalMo
       {"model", model.spec()},
       {"attenuation_unit", model.attenuationUnit()},
       {"satellites", std::move(sats)}};
-  return dumpJson(doc, JsonLayout::Indented);
+  return doc;
+}
+
+std::string formatRaysJson(const std::vector<SatelliteRay>& rays, const SignalModel& model, GpsTime t,
+                           const Geodetic& rx, const std::string& orbitDescription, bool approximate) {
+  return dumpJson(raysJsonDocument(rays, model, t, rx, orbitDescription, approximate), JsonLayout::Indented);
 }
 
 std::string formatRaysTable(const std::vector<SatelliteRay>& rays, const SignalModel& model, GpsTime t,

@@ -18,9 +18,9 @@ if(EXISTS ${MESH_DIR}/DH_01_subs.city.json)
   gnssray_cli_test(rays_mesh_zurich 0 "blocked_by,path,extra_path_m,facet,reflect_e_m,reflect_n_m,reflect_u_m\n"
     rays --mesh ${MESH_DIR}/zurich_subset_lod2.json --orbits nominal --at 2024-03-01T12:00:00Z
     --lla 47.3770,8.5400,460 --reflections --format csv)
-  gnssray_cli_test(rays_mesh_json_refused 2 "--format json does not carry the mesh columns" rays
-    --mesh ${MESH_DIR}/zurich_subset_lod2.json --orbits nominal --at 2024-03-01T12:00:00Z --lla 47.377,8.54,460
-    --format json)
+  gnssray_cli_test(rays_mesh_json 0 "\"blocked_by\": \"mesh\",\n +\"path\": \"NLOS\".*\"usable_hdop\": [0-9.]+" rays
+    --mesh ${MESH_DIR}/zurich_subset_lod2.json --orbits nominal --at 2024-03-01T12:00:00Z --lla 47.3814171,8.5339540,454
+    --integrity --format json)
 endif()
 if(EXISTS ${MESH_DIR}/zurich_subset_lod2.json)
   # Beside the west wall of a 20 m building part: the east is blocked by the mesh.

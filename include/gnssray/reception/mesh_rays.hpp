@@ -54,4 +54,11 @@ Dop usableDop(const std::vector<SatelliteRay>& rays);
 std::string formatMeshRaysCsv(const std::vector<SatelliteRay>& rays, const std::vector<MeshSatellite>& mesh,
                               const SignalModel& model, const CityMesh& city, const Geodetic& receiver);
 
+/// formatRaysJson (the same document) with, per satellite, "blocked_by", "path" and, when reflected,
+/// "reflection": {"extra_path_m", "facet", "point_enu_m": [e, n, u]} (ENU of the receiver), and
+/// at the top "mesh" (the file) and "usable_hdop" (null when unavailable).
+std::string formatMeshRaysJson(const std::vector<SatelliteRay>& rays, const std::vector<MeshSatellite>& mesh,
+                               const SignalModel& model, const CityMesh& city, GpsTime t, const Geodetic& receiver,
+                               const std::string& orbitDescription, bool approximate);
+
 } // namespace gnssray
