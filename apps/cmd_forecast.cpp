@@ -1,11 +1,13 @@
 // gnssray forecast: waypoints x altitudes x times against a map and the orbits, written as
 // CSV, GeoJSON, KML and a self-contained HTML page.
 #include "command.hpp"
+#include "mesh_options.hpp"
 #include "progress.hpp"
 
 #include "gnssray/core/error.hpp"
 #include "gnssray/core/text.hpp"
 #include "gnssray/forecast/output.hpp"
+#include "gnssray/mesh/mesh_scene.hpp"
 #include "gnssray/orbits/orbits.hpp"
 #include "gnssray/reception/signal_model.hpp"
 #include "gnssray/reception/tree_crossing.hpp"
@@ -13,6 +15,8 @@
 
 #include <chrono>
 #include <iostream>
+#include <memory>
+#include <optional>
 
 namespace gnssray::app {
 
@@ -51,7 +55,11 @@ public:
     add(o, timeWindowOptions("10min"));
     o.push_back({"times", "LIST", "explicit epochs instead of --start/--end/--step, read as --start", true});
     add(o, skyOptionSpecs("GR, as in the NASA study"));
-    o.push_back({"model", "SPEC", "signal model: voxel-sum (default), itu-p833[:...], binary"});
+    o.push_back({"model", "SPEC", "signal model: voxel-sum (default), itu-p833[:...], binary, probabilistic[:...]"});
+    o.push_back({"mesh", "FILE", "city model (CityJSON or OBJ) blocking rays, alone or with --map (docs/mesh.md)"});
+    add(o, meshOptionSpecs("mesh-"));
+    o.push_back({"integrity", "",
+                 "with --mesh: satellites with a single-bounce reflected path off a wall are unusable (file 003)"});
     o.push_back({"classes", "R,Y,G", "class thresholds on the usable count, increasing (default 5,8,11)"});
     o.push_back({"min-usable", "N", "satellites needed for a fix, 1 to 100 (default 4)"});
     o.push_back({"hdop-max", "H", "availability threshold: HDOP below H, above 0 and at most 1000 (default 10)"});
@@ -126,6 +134,17 @@ public:
     if (args.has("map")) {
       map = loadMap(args.get("map"));
       segmentTreesIfNeeded(*model, *map); // probabilistic model: trees from the foliage layer
+    }
+    if (args.has("integrity") && !args.has("mesh")) {
+      throw UsageError("--integrity needs --mesh FILE (a city model)");
+    }
+    std::optional<CityMesh> mesh;
+    std::unique_ptr<MeshScene> scene;
+    if (args.has("mesh")) {
+      mesh = loadMesh(args.get("mesh"), meshOptions(args, "mesh-"));
+      scene = std::make_unique<MeshScene>(*mesh);
+      req.mesh = scene.get();
+      req.integrity = args.has("integrity");
     }
     const bool quiet = args.has("quiet");
     ForecastResult result;

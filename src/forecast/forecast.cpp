@@ -3,6 +3,7 @@
 #include "gnssray/core/error.hpp"
 #include "gnssray/core/text.hpp"
 #include "gnssray/geodesy/geoid.hpp"
+#include "gnssray/mesh/mesh_scene.hpp"
 #include "gnssray/nav/dop_distribution.hpp"
 #include "gnssray/orbits/ephemeris.hpp"
 #include "gnssray/raycast/raycaster.hpp"
@@ -102,6 +103,44 @@ std::vector<std::pair<double, double>> mapFootprint(const VoxelMap& map) {
   return {{minLat, minLon}, {maxLat, minLon}, {maxLat, maxLon}, {minLat, maxLon}};
 }
 
+// The city model over the voxel verdicts: a satellite whose direct path meets the mesh is
+// blocked (probability 0 under a probabilistic model); with a reflection finder (integrity mode),
+// one with a single-bounce reflected path is unusable too.
+void applyMeshToSignals(const MeshScene& scene, const ReflectionFinder* finder, const Eigen::Vector3d& receiverEcef,
+                        std::span<const Eigen::Vector3d> satellitesEcef, std::vector<SatelliteSignal>& signals) {
+  const CityMesh& mesh = scene.mesh();
+  const Eigen::Vector3d rx = mesh.toLocal(receiverEcef);
+  ReflectionCandidates candidates;
+  if (finder) {
+    candidates = finder->candidates(rx);
+  }
+  for (std::size_t n = 0; n < signals.size(); ++n) {
+    const Eigen::Vector3d dir = mesh.frame.directionToEnu(satellitesEcef[n] - receiverEcef).normalized();
+    bool blocked = false;
+    bool reflected = false;
+    if (finder) {
+      const PathResult path = finder->classify(candidates, dir, ReflectionFinder::Search::Exclusion);
+      blocked = path.directBlocked;
+      reflected = path.reflected;
+    } else {
+      blocked = scene.occluded(rx, dir);
+    }
+    SignalResult& s = signals[n].signal;
+    if (blocked) {
+      s.status = SignalStatus::Blocked;
+      s.usable = false;
+      if (!std::isnan(s.probability)) {
+        s.probability = 0.0;
+      }
+    } else if (reflected) {
+      s.usable = false;
+      if (!std::isnan(s.probability)) {
+        s.probability = 0.0;
+      }
+    }
+  }
+}
+
 ProbabilisticEstimate distributionOf(const ProbabilisticModel& model, const TreeCrossings* trees,
                                      const Eigen::Vector3d& receiver, const std::vector<SatelliteView>& views,
                                      const std::vector<SatelliteSignal>& signals, const DopDistributionOptions& opts) {
@@ -197,6 +236,15 @@ ForecastResult runForecast(const ForecastRequest& req, const VoxelMap* map, cons
   if (prob && map && prob->params().source == SurvivalSource::Trees) {
     trees.emplace(*map, caster);
   }
+  std::optional<ReflectionFinder> finder;
+  if (req.mesh) {
+    r.mapDescription += "; city model " + req.mesh->mesh().path.filename().string() + " (" +
+                        std::to_string(req.mesh->mesh().triangles.size()) + " triangles" +
+                        (req.integrity ? ", integrity: reflected satellites excluded)" : ")");
+    if (req.integrity) {
+      finder.emplace(*req.mesh);
+    }
+  }
   DopDistributionOptions distOpts;
   distOpts.dop = req.dop;
   distOpts.minUsable = req.availability.minUsable;
@@ -227,7 +275,10 @@ ForecastResult runForecast(const ForecastRequest& req, const VoxelMap* map, cons
           for (const auto& v : views) {
             targets.push_back(v.apparentEcef);
           }
-          const auto signals = predictSignals(caster, model, receivers[p], targets);
+          auto signals = predictSignals(caster, model, receivers[p], targets);
+          if (req.mesh) {
+            applyMeshToSignals(*req.mesh, finder ? &*finder : nullptr, receivers[p], targets, signals);
+          }
           Estimate e;
           e.aboveMask = static_cast<std::uint16_t>(views.size());
           usable.clear();

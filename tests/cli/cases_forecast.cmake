@@ -51,3 +51,6 @@ gnssray_cli_test(forecast_probabilistic_columns 0 "wrote .*forecast.csv" forecas
 gnssray_cli_test(forecast_probabilistic_bad_option 2 "p_thin, p_dense and ratio must lie in \\[0, 1\\]" forecast
   --orbits nominal --grid 37,-76,37.0005,-75.9995,40 --ellipsoidal --altitudes 10 --times 2026-01-01T00:00:00Z
   --model probabilistic:ratio=1.5 -o ${CMAKE_CURRENT_BINARY_DIR}/never)
+gnssray_cli_test(forecast_integrity_without_mesh 2 "--integrity needs --mesh" forecast --orbits nominal
+  --grid 37,-76,37.001,-75.999,50 --ellipsoidal --integrity --start 2026-01-01T00:00:00Z --end 2026-01-01T01:00:00Z
+  -o ${CMAKE_CURRENT_BINARY_DIR}/fc_bad)

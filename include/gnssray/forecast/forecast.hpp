@@ -120,6 +120,7 @@ struct ForecastResult {
 };
 
 class Ephemeris;
+class MeshScene;
 class SignalModel;
 struct VoxelMap;
 
@@ -137,6 +138,12 @@ struct ForecastRequest {
   /// many estimates.
   std::size_t keepSkiesUpTo = 50'000;
   unsigned threads = 0; ///< 0: every core
+  /// A city model blocking rays beside (or instead of) the voxel map: a satellite whose direct
+  /// path meets a triangle is blocked and unusable. Must outlive the call; nullptr for none.
+  const MeshScene* mesh = nullptr;
+  /// With a mesh: the integrity mode of file 003, a satellite with a single-bounce specular
+  /// reflection off a wall of the mesh is unusable too (its DOP contribution is dropped).
+  bool integrity = false;
 };
 
 /// Times start, start + step, ... up to end inclusive. Throws ConfigurationError for a non-positive step,
