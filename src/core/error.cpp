@@ -1,5 +1,7 @@
 #include "gnssray/core/error.hpp"
 
+#include "gnssray/core/text.hpp"
+
 namespace gnssray {
 
 namespace {
@@ -16,6 +18,8 @@ std::string formatInputError(const std::string& file, std::uint64_t line, const 
   return out;
 }
 } // namespace
+
+Error::Error(const std::string& message) : std::runtime_error(printableMessage(message)) {}
 
 InputError::InputError(std::string file, std::uint64_t line, const std::string& what)
     : Error(formatInputError(file, line, what)), m_file(std::move(file)), m_line(line) {}

@@ -106,29 +106,101 @@ std::string toLower(std::string_view s) {
   return out;
 }
 
+namespace {
+
+constexpr char kHex[] = "0123456789abcdef";
+
+void appendEscaped(std::string& out, unsigned char u) {
+  out += "\\x";
+  out += kHex[u >> 4];
+  out += kHex[u & 0xf];
+}
+
+// Length of the well-formed UTF-8 sequence at the start of `s` whose code point is printable
+// (U+00A0 and above: no C1 control, no surrogate, no overlong form); 0 when there is none.
+std::size_t printableUtf8(std::string_view s) {
+  const auto b0 = static_cast<unsigned char>(s[0]);
+  std::size_t len = 0;
+  char32_t cp = 0;
+  if (b0 >= 0xc2 && b0 <= 0xdf) {
+    len = 2;
+    cp = b0 & 0x1fu;
+  } else if (b0 >= 0xe0 && b0 <= 0xef) {
+    len = 3;
+    cp = b0 & 0x0fu;
+  } else if (b0 >= 0xf0 && b0 <= 0xf4) {
+    len = 4;
+    cp = b0 & 0x07u;
+  } else {
+    return 0;
+  }
+  if (s.size() < len) {
+    return 0;
+  }
+  for (std::size_t k = 1; k < len; ++k) {
+    const auto b = static_cast<unsigned char>(s[k]);
+    if ((b & 0xc0u) != 0x80u) {
+      return 0;
+    }
+    cp = (cp << 6) | (b & 0x3fu);
+  }
+  const char32_t minimum = len == 2 ? 0xa0 : len == 3 ? 0x800 : 0x10000;
+  if (cp < minimum || cp > 0x10ffff || (cp >= 0xd800 && cp <= 0xdfff)) {
+    return 0;
+  }
+  return len;
+}
+
+// Appends `s` with printable ASCII and printable UTF-8 kept, every other byte as \xhh; bytes in
+// `keep` (e.g. "\n") are kept as they are. Stops before input byte `maxChars` (never inside a
+// UTF-8 sequence) and returns whether it stopped early.
+bool appendPrintable(std::string& out, std::string_view s, std::size_t maxChars, std::string_view keep) {
+  std::size_t i = 0;
+  while (i < s.size()) {
+    const auto u = static_cast<unsigned char>(s[i]);
+    std::size_t len = 1;
+    if (u >= 0x80) {
+      len = std::max<std::size_t>(1, printableUtf8(s.substr(i)));
+    }
+    if (i + len > maxChars) {
+      return true;
+    }
+    if ((u >= 0x20 && u < 0x7f) || len > 1 || keep.find(static_cast<char>(u)) != std::string_view::npos) {
+      out.append(s.substr(i, len));
+    } else {
+      appendEscaped(out, u);
+    }
+    i += len;
+  }
+  return false;
+}
+
+} // namespace
+
 std::string printable(std::string_view s, std::size_t maxChars) {
   std::string out;
-  for (const char c : s.substr(0, std::min(s.size(), maxChars))) {
-    const auto u = static_cast<unsigned char>(c);
-    out += (u < 0x20 || u == 0x7f) ? '?' : c;
-  }
-  if (s.size() > maxChars) {
+  if (appendPrintable(out, s, maxChars, {})) {
     out += "...";
   }
   return out;
 }
 
+std::string printableMessage(std::string_view message) {
+  std::string out;
+  if (appendPrintable(out, message, kMaxMessageBytes, "\n")) {
+    out += "... (message cut at " + std::to_string(kMaxMessageBytes) + " bytes)";
+  }
+  return out;
+}
+
 std::string escapeBytes(std::string_view bytes) {
-  static constexpr char kHex[] = "0123456789abcdef";
   std::string out;
   for (const char c : bytes) {
     const auto u = static_cast<unsigned char>(c);
     if (u >= 0x20 && u < 0x7f) {
       out += c;
     } else {
-      out += "\\x";
-      out += kHex[u >> 4];
-      out += kHex[u & 0xf];
+      appendEscaped(out, u);
     }
   }
   return out;

@@ -119,7 +119,7 @@ private:
     }
     if (m_columns[kX] < 0 || m_columns[kY] < 0 || m_columns[kZ] < 0) {
       throw InputError(m_name, m_lineNo,
-                       "header line does not name the columns x, y and z (found '" + m_line +
+                       "header line does not name the columns x, y and z (found '" + printable(m_line) +
                            "'); expected e.g. 'x,y,z,class'");
     }
     m_needed = 1 + *std::max_element(m_columns.begin(), m_columns.end());
@@ -145,7 +145,7 @@ private:
     const auto v = parseDouble(f[static_cast<std::size_t>(m_columns[c])]);
     if (!v) {
       throw InputError(m_name, m_lineNo,
-                       std::string(what) + " '" + std::string(f[static_cast<std::size_t>(m_columns[c])]) +
+                       std::string(what) + " '" + printable(f[static_cast<std::size_t>(m_columns[c])]) +
                            "' is not a number");
     }
     if (!std::isfinite(*v)) {
@@ -159,7 +159,7 @@ private:
     const auto v = parseInt(text);
     if (!v || *v < 0 || *v > max) {
       throw InputError(m_name, m_lineNo,
-                       std::string(what) + " '" + std::string(text) + "' is not an integer from 0 to " +
+                       std::string(what) + " '" + printable(text) + "' is not an integer from 0 to " +
                            std::to_string(max));
     }
     return *v;

@@ -77,12 +77,37 @@ TEST(Text, ToLowerIsAsciiOnly) {
   }
 }
 
-TEST(Text, PrintableMasksControlBytesAndCuts) {
-  EXPECT_EQ(printable(std::string{'a', '\0', 'b', '\t', 'c', '\x7f', 'd'}), "a?b?c?d");
-  EXPECT_EQ(printable("\xC3\x84"), "\xC3\x84"); // bytes >= 0x80 kept
+TEST(Text, PrintableEscapesControlBytesAndCuts) {
+  EXPECT_EQ(printable(std::string{'a', '\0', 'b', '\t', 'c', '\x7f', 'd', '\x1b'}), "a\\x00b\\x09c\\x7fd\\x1b");
+  EXPECT_EQ(printable("\xC3\x84"), "\xC3\x84");           // U+00C4: well-formed UTF-8 kept
+  EXPECT_EQ(printable("\xE2\x82\xAC!"), "\xE2\x82\xAC!"); // U+20AC, 3 bytes
+  EXPECT_EQ(printable("\xC2\x9B"
+                      "2J"),
+            "\\xc2\\x9b2J"); // U+009B is the C1 CSI control
+  EXPECT_EQ(printable("\xC3"
+                      "A"),
+            "\\xc3A");                                     // lead byte without continuation
+  EXPECT_EQ(printable("\xC0\x81"), "\\xc0\\x81");          // overlong form of U+0001
+  EXPECT_EQ(printable("\xED\xA0\x80"), "\\xed\\xa0\\x80"); // a UTF-16 surrogate
+  EXPECT_EQ(printable("\xff\xfe"), "\\xff\\xfe");
   EXPECT_EQ(printable("abcdef", 4), "abcd...");
   EXPECT_EQ(printable("abcd", 4), "abcd");
+  EXPECT_EQ(printable("ab\xC3\x84", 3), "ab..."); // never cut inside a character
   EXPECT_EQ(printable(std::string(81, 'x')), std::string(80, 'x') + "...");
+}
+
+TEST(Text, PrintableMessageKeepsLinesAndCutsLongMessages) {
+  EXPECT_EQ(printableMessage("line 1\nline\r 2\0"), "line 1\nline\\x0d 2");
+  EXPECT_EQ(printableMessage(std::string("a\0b", 3)), "a\\x00b");
+  const std::string cut = printableMessage(std::string(kMaxMessageBytes + 1, 'x'));
+  EXPECT_EQ(cut, std::string(kMaxMessageBytes, 'x') + "... (message cut at 2000 bytes)");
+}
+
+TEST(Text, EveryErrorMessageIsPrintable) {
+  // The escaping is in the Error constructor, so a reader that quotes raw bytes cannot leak them.
+  const InputError e("f.sp3", 3, std::string("got '\x1b[2J\0'", 11));
+  EXPECT_STREQ(e.what(), "f.sp3:3: got '\\x1b[2J\\x00'");
+  EXPECT_STREQ(ConfigurationError("bad \x07").what(), "bad \\x07");
 }
 
 TEST(Text, EscapeBytesShowsHex) {

@@ -165,7 +165,7 @@ TEST(Sp3Reader, NulBytesInEsaCommentsAreTolerated) {
   bool sawMasked = false;
   for (const auto& c : f.header.comments) {
     EXPECT_EQ(c.find('\0'), std::string::npos);
-    sawMasked = sawMasked || c.find("PCV:??????????") != std::string::npos;
+    sawMasked = sawMasked || c.find("PCV:\\x00\\x00") != std::string::npos; // escaped, as in messages
   }
   EXPECT_TRUE(sawMasked);
 }
@@ -471,7 +471,7 @@ TEST(Sp3Corrupt, NulBytes) {
   withNul[c] += std::string("\0\0\0 comment", 11);
   const auto f = parseSp3(joinLines(withNul), "n.sp3");
   EXPECT_EQ(f.epochs.size(), 4u);
-  EXPECT_NE(f.header.comments.back().find("??? comment"), std::string::npos);
+  EXPECT_NE(f.header.comments.back().find("\\x00\\x00\\x00 comment"), std::string::npos) << f.header.comments.back();
   // A NUL inside a number is an error, reported without the NUL.
   std::size_t p = c;
   while (ls[p][0] != 'P') {

@@ -9,10 +9,12 @@
 
 namespace gnssray {
 
-/// Root of every exception gnssray throws.
+/// Root of every exception gnssray throws. The message is stored through printableMessage()
+/// (core/text.hpp): bytes quoted from a file that are not printable appear as \xhh, and the
+/// message is cut at kMaxMessageBytes, whatever the reader that threw.
 class Error : public std::runtime_error {
 public:
-  explicit Error(const std::string& message) : std::runtime_error(message) {}
+  explicit Error(const std::string& message);
 };
 
 /// Bad input data: a file that cannot be read or does not follow its format. The message

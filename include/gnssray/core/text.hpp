@@ -31,9 +31,19 @@ std::string formatFixed(double value, int decimals);
 /// `s` with ASCII 'A'-'Z' lowered; every other byte (UTF-8 included) unchanged, whatever the locale.
 std::string toLower(std::string_view s);
 
-/// Text quoted in a message: control bytes (0x00-0x1f, 0x7f) become '?', and text longer than
-/// `maxChars` bytes is cut there with "..." appended.
+/// Text from a file quoted in a message: printable ASCII (0x20-0x7e) and well-formed UTF-8 of
+/// printable characters (U+00A0 and above) kept; every other byte (control bytes, DEL, C1
+/// controls, stray or malformed UTF-8) as \xhh. Text longer than `maxChars` input bytes is cut
+/// there (never inside a UTF-8 character) with "..." appended.
 std::string printable(std::string_view s, std::size_t maxChars = 80);
+
+/// Longest message printableMessage() keeps, in bytes of the original message.
+inline constexpr std::size_t kMaxMessageBytes = 2000;
+
+/// A whole error message made safe to print: as printable(), but line feeds kept (messages may
+/// have several lines) and the cut at kMaxMessageBytes says so. Every gnssray::Error applies it
+/// to its message, so no reader can echo raw bytes from a file to a terminal.
+std::string printableMessage(std::string_view message);
 
 /// Raw bytes quoted in a message: printable ASCII (0x20-0x7e) kept, every other byte as \xhh.
 std::string escapeBytes(std::string_view bytes);
