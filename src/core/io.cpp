@@ -46,6 +46,12 @@ std::string readTextFile(const fs::path& path) {
     zs.next_out = reinterpret_cast<Bytef*>(buf.data());
     zs.avail_out = static_cast<uInt>(buf.size());
     rc = inflate(&zs, Z_NO_FLUSH);
+    if (out.size() + (buf.size() - zs.avail_out) > kMaxInflatedBytes) {
+      inflateEnd(&zs);
+      throw InputError(path.string(), 0,
+                       "gzip data inflates to more than " + std::to_string(kMaxInflatedBytes >> 20) +
+                           " MiB (the limit for a compressed text file; a corrupt or hostile file?)");
+    }
     out.append(buf.data(), buf.size() - zs.avail_out);
     if (rc == Z_STREAM_END) {
       if (zs.avail_in == 0) {

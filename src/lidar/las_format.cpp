@@ -60,7 +60,9 @@ std::size_t MemoryByteSource::readAt(std::uint64_t offset, std::span<std::byte> 
     return 0;
   }
   const std::size_t n = std::min<std::size_t>(out.size(), m_data.size() - static_cast<std::size_t>(offset));
-  std::memcpy(out.data(), m_data.data() + offset, n);
+  if (n > 0) { // an empty span may have a null data(), which memcpy must not get
+    std::memcpy(out.data(), m_data.data() + offset, n);
+  }
   return n;
 }
 
@@ -315,8 +317,9 @@ void checkPointRoom(const LasHeader& h, std::uint64_t fileSize, const std::strin
   const std::uint64_t room = (end - h.offsetToPointData) / h.recordLength;
   if (h.pointCount > room) {
     throw InputError(file, 0,
-                     "the header declares " + std::to_string(h.pointCount) + " points of " +
-                         std::to_string(h.recordLength) + " bytes, but the file holds only " + std::to_string(room) +
+                     "the header's number of point records (" + std::to_string(h.pointCount) + ") of " +
+                         std::to_string(h.recordLength) +
+                         " bytes each is more than the file holds: " + std::to_string(room) +
                          " complete point records after byte " + std::to_string(h.offsetToPointData) +
                          " (truncated file, or a wrong point count or record length)");
   }

@@ -75,9 +75,30 @@ double valueAt(const std::uint8_t* p, std::uint8_t type) {
   }
 }
 
+// What the data after a header can hold at most, so that a header's point count is refused
+// before PCL allocates for it: binary data holds its records, ASCII needs at least two bytes per
+// value ("0 ", the last one alone), and LZF (binary_compressed) data is taken to expand at most
+// kMaxLzfRatio times (LZF's own limit is about 100: a back reference of 264 bytes costs 2-3).
+constexpr std::uint64_t kMaxLzfRatio = 256;
+void checkPointRoom(const std::string& file, const std::string& field, std::uint64_t points,
+                    std::uint64_t bytesPerPoint, std::uint64_t dataBytes, const std::string& encoding) {
+  const std::uint64_t perPoint = std::max<std::uint64_t>(1, bytesPerPoint);
+  // ASCII: the last value needs no separator after it.
+  const std::uint64_t room = encoding == "binary_compressed" ? dataBytes * kMaxLzfRatio / perPoint
+                             : encoding == "ascii"           ? (dataBytes + 1) / perPoint
+                                                             : dataBytes / perPoint;
+  if (points > room) {
+    throw InputError(file, 0,
+                     "the header's " + field + " (" + std::to_string(points) + ") is more than the " +
+                         std::to_string(dataBytes) + " bytes of " + encoding +
+                         " data after the header can hold (at most " + std::to_string(room) + " points of " +
+                         std::to_string(perPoint) + " bytes)");
+  }
+}
+
 // PCL 1.13's PCD reader crashes on some malformed headers (no FIELDS line, for one), so the header
 // is checked here first: every line known, FIELDS/SIZE/TYPE/COUNT of one length, WIDTH x HEIGHT
-// = POINTS, and a DATA line.
+// = POINTS, a DATA line, and POINTS within what the data can hold.
 void checkPcdHeader(const std::filesystem::path& path) {
   const std::string file = path.string();
   std::ifstream in(path, std::ios::binary);
@@ -88,6 +109,7 @@ void checkPcdHeader(const std::filesystem::path& path) {
   std::uint64_t lineNo = 0;
   std::size_t fields = 0;
   std::optional<std::size_t> sizes, types, counts;
+  std::vector<std::uint64_t> sizeValues, countValues;
   std::uint64_t width = 0, height = 1, points = 0;
   bool haveWidth = false, havePoints = false;
   auto fail = [&](const std::string& what) { throw InputError(file, lineNo, what); };
@@ -98,7 +120,11 @@ void checkPcdHeader(const std::filesystem::path& path) {
     }
     std::istringstream ls(line);
     std::string key;
-    if (!(ls >> key) || key[0] == '#') {
+    if (!(ls >> key)) {
+      // PCL 1.13 crashes on a blank header line (found by fuzz_cloud_pcd).
+      fail("blank line in the PCD header");
+    }
+    if (key[0] == '#') {
       continue;
     }
     std::vector<std::string> values;
@@ -118,9 +144,11 @@ void checkPcdHeader(const std::filesystem::path& path) {
     if (key == "FIELDS") {
       fields = values.size();
     } else if (key == "SIZE") {
+      sizeValues.clear();
       for (const auto& v : values) {
         const auto n = number(v);
         if (n != 1 && n != 2 && n != 4 && n != 8) fail("SIZE " + v + " is not 1, 2, 4 or 8");
+        sizeValues.push_back(n);
       }
       sizes = values.size();
     } else if (key == "TYPE") {
@@ -129,8 +157,11 @@ void checkPcdHeader(const std::filesystem::path& path) {
       }
       types = values.size();
     } else if (key == "COUNT") {
+      countValues.clear();
       for (const auto& v : values) {
-        if (number(v) == 0) fail("COUNT 0");
+        const auto n = number(v);
+        if (n == 0 || n > 65536) fail("COUNT " + v + " is not 1 to 65536");
+        countValues.push_back(n);
       }
       counts = values.size();
     } else if (key == "WIDTH" && values.size() == 1) {
@@ -148,15 +179,109 @@ void checkPcdHeader(const std::filesystem::path& path) {
       if (fields == 0 || sizes != fields || types != fields || (counts && *counts != fields)) {
         fail("PCD header needs FIELDS, SIZE, TYPE (and COUNT) lines with one entry per field");
       }
-      if (!haveWidth || !havePoints || width * height != points) {
+      if (!haveWidth || !havePoints || (height != 0 && width > points / height) || width * height != points) {
         fail("PCD header needs WIDTH x HEIGHT = POINTS");
+      }
+      std::uint64_t pointBytes = 0;
+      for (std::size_t f = 0; f < fields; ++f) {
+        const std::uint64_t count = counts ? countValues[f] : 1;
+        pointBytes += values[0] == "ascii" ? 2 * count : sizeValues[f] * count;
+      }
+      const std::uint64_t fileSize = std::filesystem::file_size(path);
+      // A DATA line without a line feed ends the file: tellg() fails at the end of the stream.
+      const std::uint64_t dataStart = in.eof() ? fileSize : static_cast<std::uint64_t>(in.tellg());
+      checkPointRoom(file, "POINTS", points, pointBytes, fileSize - std::min(fileSize, dataStart), values[0]);
+      if (values[0] == "ascii") {
+        // PCL 1.13 goes on reading header keywords in ASCII data, and an empty FIELDS line there
+        // followed by HEIGHT makes it allocate without bound (found by fuzz_cloud_pcd). Data
+        // lines hold numbers, so a line starting with a keyword is refused.
+        while (std::getline(in, line)) {
+          ++lineNo;
+          std::istringstream ds(line);
+          std::string first;
+          ds >> first;
+          for (const char* k :
+               {"VERSION", "FIELDS", "SIZE", "TYPE", "COUNT", "WIDTH", "HEIGHT", "VIEWPOINT", "POINTS", "DATA"}) {
+            if (first == k) {
+              fail("header keyword " + first + " after the DATA line; ASCII PCD data lines hold numbers");
+            }
+          }
+        }
       }
       return;
     } else {
-      fail("unexpected PCD header line '" + line + "'");
+      fail("unexpected PCD header line '" + printable(line) + "'");
     }
   }
   fail("PCD header ends without a DATA line");
+}
+
+// PCL's PLY reader sizes the cloud from the header's element counts before reading any data, so
+// each count is checked here against the bytes after end_header: a binary element needs its
+// fixed properties (a list at least its count), an ASCII one two bytes per property.
+void checkPlyHeader(const std::filesystem::path& path) {
+  const std::string file = path.string();
+  std::ifstream in(path, std::ios::binary);
+  if (!in) {
+    throw InputError(file, 0, "cannot open");
+  }
+  const auto typeBytes = [](const std::string& t) -> std::uint64_t {
+    if (t == "short" || t == "ushort" || t == "int16" || t == "uint16") return 2;
+    if (t == "int" || t == "uint" || t == "float" || t == "int32" || t == "uint32" || t == "float32") return 4;
+    if (t == "double" || t == "float64") return 8;
+    return 1; // char, uchar, int8, uint8 (and names PCL will refuse)
+  };
+  struct Element {
+    std::string name;
+    std::uint64_t count = 0;
+    std::uint64_t binaryBytes = 0;
+    std::uint64_t properties = 0;
+  };
+  std::vector<Element> elements;
+  std::string format = "ascii", line;
+  std::uint64_t lineNo = 0;
+  while (std::getline(in, line)) {
+    ++lineNo;
+    if (lineNo > 1000) {
+      throw InputError(file, lineNo, "no end_header in the first 1000 lines: not a PLY header");
+    }
+    std::istringstream ls(line);
+    std::string key;
+    ls >> key;
+    if (key == "format") {
+      ls >> format;
+    } else if (key == "element") {
+      Element e;
+      std::string count;
+      ls >> e.name >> count;
+      const auto n = parseInt(count);
+      if (!n || *n < 0) {
+        throw InputError(file, lineNo,
+                         "element '" + printable(e.name) + "': count '" + printable(count) +
+                             "' is not a non-negative integer");
+      }
+      e.count = static_cast<std::uint64_t>(*n);
+      elements.push_back(e);
+    } else if (key == "property" && !elements.empty()) {
+      std::string type;
+      ls >> type;
+      if (type == "list") {
+        ls >> type; // the count's type: the list's least size is its count
+      }
+      elements.back().binaryBytes += typeBytes(type);
+      ++elements.back().properties;
+    } else if (key == "end_header") {
+      const std::uint64_t fileSize = std::filesystem::file_size(path);
+      const std::uint64_t dataStart = in.eof() ? fileSize : static_cast<std::uint64_t>(in.tellg());
+      const std::uint64_t dataBytes = fileSize - std::min(fileSize, dataStart);
+      for (const auto& e : elements) {
+        const std::uint64_t perItem = format == "ascii" ? 2 * e.properties : e.binaryBytes;
+        checkPointRoom(file, "element '" + printable(e.name) + "' count", e.count, perItem, dataBytes, format);
+      }
+      return;
+    }
+  }
+  // No end_header: PCL refuses the file with its own error.
 }
 
 // PCL prints its parse errors to the console; the library never prints, so it is silenced for
@@ -179,6 +304,7 @@ public:
     {
       QuietPcl quiet;
       if (ply) {
+        checkPlyHeader(path);
         pcl::PLYReader reader;
         rc = reader.read(m_name, m_cloud);
       } else {

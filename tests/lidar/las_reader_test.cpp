@@ -203,7 +203,8 @@ TEST(LasReader, BadInputGivesClearErrors) {
   writeBytes(dir / "truncated.las", std::vector<char>(good.begin(), good.end() - 50));
   auto msg = openError(dir / "truncated.las");
   EXPECT_NE(msg.find("truncated.las"), std::string::npos) << msg;
-  EXPECT_NE(msg.find("holds only 18 complete point records"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("number of point records (20)"), std::string::npos) << msg; // names the header field
+  EXPECT_NE(msg.find("the file holds: 18 complete point records"), std::string::npos) << msg;
 
   // Truncated inside the header.
   writeBytes(dir / "short.las", std::vector<char>(good.begin(), good.begin() + 100));
@@ -222,7 +223,7 @@ TEST(LasReader, BadInputGivesClearErrors) {
   tooMany.legacyCountOverride = 1000;
   writeBytes(dir / "count.las", buildLas(tooMany, pts));
   msg = openError(dir / "count.las");
-  EXPECT_NE(msg.find("declares 1000 points"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("number of point records (1000)"), std::string::npos) << msg;
 
   // Point record length smaller than the format needs.
   LasSpec shortRecord = spec;

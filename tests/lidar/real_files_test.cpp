@@ -177,7 +177,8 @@ TEST(RealLidarFile, TruncatedLazIsAnInputError) {
     msg = e.what();
   }
   EXPECT_NE(msg.find("describes 28-byte point records but the header says 30"), std::string::npos) << msg;
-  // More points declared than the compressed data holds: the decoder runs out and says where.
+  // More points declared than the chunk table holds (2 chunks of 50000 points): refused before
+  // any decoding, naming the header field.
   auto count = bytes;
   const std::uint32_t tooMany = 10 * 57084;
   std::memcpy(count.data() + 107, &tooMany, 4);
@@ -189,7 +190,10 @@ TEST(RealLidarFile, TruncatedLazIsAnInputError) {
   } catch (const InputError& e) {
     msg = e.what();
   }
-  EXPECT_NE(msg.find("LAZ point records"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("the header's number of point records (570840) is more than the file's chunk table holds "
+                     "(2 chunks of 50000 points)"),
+            std::string::npos)
+      << msg;
   EXPECT_THROW(
       {
         auto r = openPointCloud(dir / "vlr.laz");

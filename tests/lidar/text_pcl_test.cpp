@@ -150,8 +150,56 @@ TEST(PclReader, BadInput) {
   writeText(dir / "nofields.pcd", "VERSION 0.7\nWIDTH 1\nPOINTS 1\nDATA ascii\n1 2 3\n");
   EXPECT_NE(errorOf(dir / "nofields.pcd").find("FIELDS, SIZE, TYPE"), std::string::npos);
   writeText(dir / "short.pcd", "FIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nWIDTH 3\nPOINTS 3\nDATA ascii\n1 2 3\n4 5\n");
-  EXPECT_NE(errorOf(dir / "short.pcd").find("cannot read as PCD"), std::string::npos);
+  // 3 points of 3 ASCII values need at least 17 bytes ("0 " per value); the 10 there are refused
+  // by the header check before PCL reads anything.
+  EXPECT_NE(errorOf(dir / "short.pcd").find("the header's POINTS (3) is more than the 10 bytes"), std::string::npos)
+      << errorOf(dir / "short.pcd");
   writeText(dir / "noz.ply", "ply\nformat ascii 1.0\nelement vertex 1\nproperty float x\nproperty float y\n"
                              "end_header\n1 2\n");
   EXPECT_NE(errorOf(dir / "noz.ply").find("no x, y and z"), std::string::npos);
+}
+
+// Point counts a header claims are checked against the bytes after it before PCL allocates for
+// them (PCL sizes its blob from the header): 10^12 points in a file of a few hundred bytes are
+// refused at once, naming the header field. Before the check PCL tried to allocate 12 TB.
+TEST(PclReader, HugeHeaderCountsAreRefusedBeforeAllocation) {
+  gnssray::test::TempDir scratch;
+  const auto& dir = scratch.path();
+  const std::string pcd = "FIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nWIDTH 1000000000000\nHEIGHT 1\nPOINTS 1000000000000\n";
+  writeText(dir / "huge_binary.pcd", pcd + "DATA binary\n" + std::string(24, '\0'));
+  auto msg = errorOf(dir / "huge_binary.pcd");
+  EXPECT_NE(msg.find("the header's POINTS (1000000000000) is more than the 24 bytes of binary data"), std::string::npos)
+      << msg;
+  EXPECT_NE(msg.find("at most 2 points of 12 bytes"), std::string::npos) << msg;
+  writeText(dir / "huge_lzf.pcd", pcd + "DATA binary_compressed\n" + std::string(24, '\0'));
+  msg = errorOf(dir / "huge_lzf.pcd");
+  EXPECT_NE(msg.find("POINTS (1000000000000) is more than the 24 bytes of binary_compressed"), std::string::npos)
+      << msg;
+  writeText(dir / "overflow.pcd", "FIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nWIDTH 4294967296\nHEIGHT 4294967296\n"
+                                  "POINTS 0\nDATA ascii\n");
+  EXPECT_NE(errorOf(dir / "overflow.pcd").find("WIDTH x HEIGHT = POINTS"), std::string::npos); // 2^64 wraps to 0
+  writeText(dir / "huge.ply", "ply\nformat binary_little_endian 1.0\nelement vertex 1000000000000\nproperty float x\n"
+                              "property float y\nproperty float z\nend_header\n" +
+                                  std::string(36, '\0'));
+  msg = errorOf(dir / "huge.ply");
+  EXPECT_NE(msg.find("the header's element 'vertex' count (1000000000000) is more than the 36 bytes"),
+            std::string::npos)
+      << msg;
+  writeText(dir / "huge_faces.ply", "ply\nformat ascii 1.0\nelement vertex 1\nproperty float x\nproperty float y\n"
+                                    "property float z\nelement face 99999999\nproperty list uchar int vertex_indices\n"
+                                    "end_header\n1 2 3\n");
+  // PCD inputs that crashed PCL 1.13 (found by fuzz_cloud_pcd) are refused by the header check.
+  writeText(dir / "blank.pcd",
+            "\t\t\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nWIDTH 2\nPOINTS 2\nDATA binary\n" + std::string(24, '\0'));
+  EXPECT_NE(errorOf(dir / "blank.pcd").find("blank.pcd:1: blank line in the PCD header"), std::string::npos);
+  writeText(dir / "eof.pcd", "FIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nWIDTH 2\nPOINTS 2\nDATA binary");
+  EXPECT_NE(errorOf(dir / "eof.pcd").find("POINTS (2) is more than the 0 bytes"), std::string::npos)
+      << errorOf(dir / "eof.pcd");
+  writeText(dir / "keyword.pcd", "FIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nWIDTH 1\nPOINTS 1\nDATA ascii\nFIELDS\n"
+                                 "4 4 4\nHEIGHT 1\n");
+  EXPECT_NE(errorOf(dir / "keyword.pcd").find("keyword.pcd:7: header keyword FIELDS after the DATA line"),
+            std::string::npos)
+      << errorOf(dir / "keyword.pcd");
+  msg = errorOf(dir / "huge_faces.ply");
+  EXPECT_NE(msg.find("element 'face' count (99999999)"), std::string::npos) << msg;
 }

@@ -10,9 +10,13 @@
 
 namespace gnssray {
 
+/// Largest text readTextFile() inflates from a gzip file (bytes): a week of 30 s SP3 orbits is
+/// about 0.2 GiB; more is refused rather than letting a small file fill the memory.
+inline constexpr std::size_t kMaxInflatedBytes = std::size_t{1} << 30;
+
 /// Reads a whole file into memory, inflating it when it is gzip-compressed (detected by its
 /// magic bytes, not its name). Throws InputError naming the file when it cannot be opened, is
-/// a directory, or is a corrupt gzip stream.
+/// a directory, is a corrupt gzip stream or inflates to more than kMaxInflatedBytes.
 std::string readTextFile(const std::filesystem::path& path);
 
 /// Writes a file atomically: the content goes to a temporary file in the same folder, which is

@@ -117,8 +117,10 @@ fn read_exact_at(src: &mut CallbackSource, offset: u64, buf: &mut [u8]) -> Resul
 }
 
 /// Checks the chunk table header before the crate reads it: the crate reserves memory for the
-/// declared number of chunks, so a corrupt count must not reach it.
-fn check_chunk_table(src: &mut CallbackSource, data_start: u64, point_count: u64) -> Result<(), String> {
+/// declared number of chunks, so a corrupt count must not reach it. With fixed-size chunks
+/// (`chunk_size` points each, from the LASzip VLR) the table also bounds the number of points
+/// the file can hold, so a header that claims more is refused here, before any decoding.
+fn check_chunk_table(src: &mut CallbackSource, data_start: u64, point_count: u64, chunk_size: Option<u32>) -> Result<(), String> {
     let mut word = [0u8; 8];
     read_exact_at(src, data_start, &mut word).map_err(|e| format!("no chunk table offset: {e}"))?;
     let mut table = i64::from_le_bytes(word);
@@ -138,11 +140,21 @@ fn check_chunk_table(src: &mut CallbackSource, data_start: u64, point_count: u64
     read_exact_at(src, table, &mut head)
         .map_err(|_| format!("chunk table offset {table} lies beyond the end of the file ({} bytes; truncated file?)", src.size))?;
     let chunks = u64::from(u32::from_le_bytes([head[4], head[5], head[6], head[7]]));
+    // Each chunk takes at least one byte of compressed data and holds at least one point.
     let limit = point_count.max(1).min(src.size);
     if chunks > limit {
         return Err(format!(
             "chunk table declares {chunks} chunks, more than the {point_count} points of the file"
         ));
+    }
+    if let Some(size) = chunk_size {
+        let room = chunks.saturating_mul(u64::from(size));
+        if point_count > room {
+            return Err(format!(
+                "the header's number of point records ({point_count}) is more than the file's chunk table holds \
+                 ({chunks} chunks of {size} points): a wrong point count or a truncated file"
+            ));
+        }
     }
     Ok(())
 }
@@ -170,13 +182,28 @@ pub unsafe extern "C" fn gnssray_laz_open(
     }
     let vlr_bytes = std::slice::from_raw_parts(vlr, vlr_len).to_vec();
     let opened = guarded(move || -> Result<Decoder, String> {
+        // The VLR's first field (u16) is the compressor: 1 = one pointwise stream without
+        // chunks, 2 and 3 = chunked (the only kinds with a chunk table).
+        let chunked = vlr_bytes.len() >= 2 && u16::from_le_bytes([vlr_bytes[0], vlr_bytes[1]]) != 1;
         let vlr = LazVlr::from_buffer(&vlr_bytes).map_err(|e| format!("bad LASzip VLR: {e}"))?;
         let record_size = vlr.items_size() as usize;
         if record_size == 0 {
             return Err("LASzip VLR describes an empty point record".to_string());
         }
+        // LAS point records are at most 65535 bytes (a u16 in the header); the decoders allocate
+        // per item, so a VLR claiming more must be refused before they are made.
+        if record_size > usize::from(u16::MAX) {
+            return Err(format!("LASzip VLR items add up to {record_size}-byte point records; LAS allows at most 65535"));
+        }
+        let chunk_size = if !chunked || vlr.uses_variable_size_chunks() {
+            None
+        } else if vlr.chunk_size() == 0 {
+            return Err("LASzip VLR declares chunks of 0 points".to_string());
+        } else {
+            Some(vlr.chunk_size())
+        };
         let mut src = CallbackSource { user, read, size: file_size, pos: 0 };
-        check_chunk_table(&mut src, point_data_offset, point_count)?;
+        check_chunk_table(&mut src, point_data_offset, point_count, chunk_size)?;
         src.seek(SeekFrom::Start(point_data_offset)).map_err(|e| e.to_string())?;
         let reader = BufReader::with_capacity(1 << 16, src);
         let inner = LasZipDecompressor::new(reader, vlr).map_err(|e| format!("cannot start LAZ decoding: {e}"))?;
