@@ -26,6 +26,15 @@ include(GNUInstallDirs)
 include(gnssray_dependencies)
 include(${CMAKE_CURRENT_SOURCE_DIR}/src/modules.cmake)
 
+if(GNSSRAY_BUILD_FUZZ AND CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+  # Every source carries libFuzzer's coverage instrumentation and the sanitizers, so the fuzz
+  # targets (tests/fuzz) see inside the whole library; FUZZING_BUILD_MODE_UNSAFE_FOR_PRODUCTION
+  # lets a reader skip checksums the fuzzer cannot forge (the .gvx section CRCs).
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer
+    -fno-sanitize-recover=undefined -DFUZZING_BUILD_MODE_UNSAFE_FOR_PRODUCTION
+    -Wno-error=unused-const-variable) # clang-only warning in code gcc builds clean
+  add_link_options(-fsanitize=address,undefined)
+endif()
 if(GNSSRAY_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
@@ -54,7 +63,9 @@ if(GNSSRAY_BUILD_BENCH)
   add_subdirectory(bench)
 endif()
 
-if(GNSSRAY_BUILD_FUZZ)
+# The fuzz targets (tests/fuzz): replayed by the tests in every build; with GNSSRAY_BUILD_FUZZ
+# and clang also built as libFuzzer binaries (scripts/fuzz.sh).
+if(GNSSRAY_BUILD_TESTS OR GNSSRAY_BUILD_FUZZ)
   add_subdirectory(tests/fuzz)
 endif()
 

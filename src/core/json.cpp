@@ -273,6 +273,13 @@ Json parseJson(std::string_view text, const std::string& sourceName, JsonLines* 
     const auto [line, column] = LineCounter(text).at(e.byte > 0 ? e.byte - 1 : 0);
     throw InputError(sourceName, line,
                      "invalid JSON at column " + std::to_string(column) + ": " + parseErrorReason(e.what()));
+  } catch (const nlohmann::json::out_of_range& e) {
+    // A number beyond double's range (2e308): nlohmann reports it as out_of_range 406, not as a
+    // parse error. Found by fuzz_plan_geojson.
+    const auto [line, column] = LineCounter(text).at(offset() > 0 ? offset() - 1 : 0);
+    throw InputError(sourceName, line,
+                     "invalid JSON near column " + std::to_string(column) + ": a number out of range (" + e.what() +
+                         ")");
   }
 }
 

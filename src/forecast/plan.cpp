@@ -57,7 +57,7 @@ Plan loadCsv(const std::filesystem::path& path) {
       }
       if (latCol < 0 || lonCol < 0) {
         throw InputError(file, lineNo,
-                         "CSV header must name the columns lat and lon (found '" + std::string(line) + "')");
+                         "CSV header must name the columns lat and lon (found '" + printable(line) + "')");
       }
       continue;
     }
@@ -69,7 +69,7 @@ Plan loadCsv(const std::filesystem::path& path) {
     const auto lon = parseDouble(field(lonCol));
     if (!lat || !lon) {
       throw InputError(file, lineNo,
-                       "expected lat,lon[,alt][,name] with numeric latitude and longitude, got '" + std::string(line) +
+                       "expected lat,lon[,alt][,name] with numeric latitude and longitude, got '" + printable(line) +
                            "'");
     }
     checkLatLon(*lat, *lon, file, lineNo);
@@ -80,7 +80,7 @@ Plan loadCsv(const std::filesystem::path& path) {
       if (altCol >= 0 && !field(altCol).empty()) {
         const auto alt = parseDouble(field(altCol));
         if (!alt) {
-          throw InputError(file, lineNo, "altitude '" + std::string(field(altCol)) + "' is not a number");
+          throw InputError(file, lineNo, "altitude '" + printable(field(altCol)) + "' is not a number");
         }
         wp.altM = *alt;
       }
@@ -295,7 +295,7 @@ Plan loadKml(const std::filesystem::path& path) {
       const auto lat = parts.size() >= 2 ? parseDouble(parts[1]) : std::nullopt;
       if (!lon || !lat) {
         throw InputError(file, 0,
-                         "Placemark " + std::to_string(placemarks) + ": coordinates tuple '" + tuple +
+                         "Placemark " + std::to_string(placemarks) + ": coordinates tuple '" + printable(tuple) +
                              "', expected lon,lat[,alt]");
       }
       Waypoint wp;
@@ -455,9 +455,11 @@ std::vector<double> parseAltitudes(std::string_view text) {
     const auto parts = split(text, ':');
     if (parts.size() != 3) bad();
     const auto a = parseDouble(parts[0]), b = parseDouble(parts[1]), s = parseDouble(parts[2]);
-    if (!a || !b || !s || !(*s > 0) || *b < *a) bad();
-    const auto n = static_cast<std::size_t>(std::floor((*b - *a) / *s + 1e-9)) + 1;
-    if (n > 10000) bad();
+    if (!a || !b || !s || !std::isfinite(*a) || !std::isfinite(*b) || !std::isfinite(*s) || !(*s > 0) || *b < *a) bad();
+    // Compared before the cast: a tiny step over a long range would overflow std::size_t.
+    const double steps = std::floor((*b - *a) / *s + 1e-9);
+    if (!(steps < 10000.0)) bad();
+    const auto n = static_cast<std::size_t>(steps) + 1;
     for (std::size_t i = 0; i < n; ++i) {
       out.push_back(*a + static_cast<double>(i) * *s);
     }
@@ -466,7 +468,7 @@ std::vector<double> parseAltitudes(std::string_view text) {
   for (auto p : split(text, ',')) {
     const auto v = parseDouble(p);
     if (!v) bad();
-    out.push_back(*v);
+    out.push_back(*v); // non-finite values are the caller's to range-check (the command does)
   }
   if (out.empty()) bad();
   return out;

@@ -76,7 +76,17 @@ std::string calendarText(const CalendarTime& c) {
   return buf;
 }
 
+// GpsTime holds int64 nanoseconds since 1980-01-06: about +/-292 years. Calendar input is kept
+// to years whose every instant fits, with room for the scale offsets.
+constexpr int kMinCalendarYear = 1700;
+constexpr int kMaxCalendarYear = 2261;
+
 void validate(const CalendarTime& c) {
+  if (c.year < kMinCalendarYear || c.year > kMaxCalendarYear) {
+    throw ConfigurationError("year " + std::to_string(c.year) + " is outside " + std::to_string(kMinCalendarYear) +
+                             "-" + std::to_string(kMaxCalendarYear) +
+                             " (the span of GPS time in nanoseconds): invalid date " + calendarText(c));
+  }
   if (c.month < 1 || c.month > 12 || c.day < 1 || c.day > daysInMonth(c.year, c.month) || c.hour < 0 || c.hour > 23 ||
       c.minute < 0 || c.minute > 59 || !(c.second >= 0.0) || !(c.second < 61.0)) {
     throw ConfigurationError("invalid date or time " + calendarText(c));
@@ -421,6 +431,9 @@ double parseDuration(std::string_view text) {
     }
     total += *value * scale;
     pos = uend;
+  }
+  if (!std::isfinite(total)) {
+    throw ConfigurationError("duration '" + printable(text) + "' is too long to represent in seconds");
   }
   return total;
 }

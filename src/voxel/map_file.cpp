@@ -72,6 +72,16 @@ std::uint32_t crc(const void* data, std::size_t size) {
   return static_cast<std::uint32_t>(crc32_z(crc32_z(0L, Z_NULL, 0), static_cast<const Bytef*>(data), size));
 }
 
+// Whether a stored CRC matches. Fuzz builds (tests/fuzz, FUZZING_BUILD_MODE_UNSAFE_FOR_PRODUCTION)
+// accept any value so that mutations reach the decoders behind the checksums.
+bool crcMatches([[maybe_unused]] std::uint32_t computed, [[maybe_unused]] std::uint32_t stored) {
+#ifdef FUZZING_BUILD_MODE_UNSAFE_FOR_PRODUCTION
+  return true;
+#else
+  return computed == stored;
+#endif
+}
+
 template <typename T>
 void put(std::string& out, T value) {
   static_assert(std::is_trivially_copyable_v<T>);
@@ -335,7 +345,7 @@ public:
     }
     out.resize(e.size / sizeof(T));
     m_reader.read(e.offset, out.data(), e.size, "section " + tagName(e.tag));
-    if (crc(out.data(), e.size) != e.crc) {
+    if (!crcMatches(crc(out.data(), e.size), e.crc)) {
       m_reader.fail("section " + tagName(e.tag) + " checksum mismatch (corrupted file)");
     }
   }
@@ -368,7 +378,7 @@ Header readHeader(Reader& r, GridFrame& frame) {
     r.fail("map format version " + std::to_string(version) + ", this gnssray reads versions 1 to " +
            std::to_string(kMapFormatVersion) + (version > kMapFormatVersion ? " (written by a newer gnssray?)" : ""));
   }
-  if (crc(h.data(), kHeaderSize - 4) != get<std::uint32_t>(h.data() + kHeaderSize - 4)) {
+  if (!crcMatches(crc(h.data(), kHeaderSize - 4), get<std::uint32_t>(h.data() + kHeaderSize - 4))) {
     r.fail("header checksum mismatch (corrupted file)");
   }
   if (get<std::uint32_t>(h.data() + 12) != kHeaderSize) {
@@ -385,7 +395,7 @@ Header readHeader(Reader& r, GridFrame& frame) {
   }
   std::vector<unsigned char> table(count * kEntrySize);
   r.read(kHeaderSize, table.data(), table.size(), "section table");
-  if (crc(table.data(), table.size()) != get<std::uint32_t>(h.data() + 28)) {
+  if (!crcMatches(crc(table.data(), table.size()), get<std::uint32_t>(h.data() + 28))) {
     r.fail("section table checksum mismatch (corrupted file)");
   }
   frame.anchorEcef = {get<double>(h.data() + 32), get<double>(h.data() + 40), get<double>(h.data() + 48)};

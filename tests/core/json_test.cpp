@@ -115,6 +115,15 @@ TEST(JsonRead, ErrorsNameFileLineColumnAndExpectation) {
   }
 }
 
+// A number beyond double's range is an InputError naming the line, not nlohmann's out_of_range
+// escaping the reader (found by fuzz_plan_geojson: "2e308" in a coordinate ended in terminate).
+TEST(JsonRead, NumberOutOfRangeIsAnInputError) {
+  const InputError e = parseError("{\"type\": \"Point\",\n \"coordinates\": [2e308, 1]}");
+  EXPECT_EQ(e.line(), 2U) << e.what();
+  EXPECT_NE(std::string(e.what()).find("a number out of range"), std::string::npos) << e.what();
+  EXPECT_NE(std::string(e.what()).find("2e308"), std::string::npos) << e.what();
+}
+
 TEST(JsonRead, ColumnCountsFromOneOnTheFailingLine) {
   // Line 2 is "  [1, 2 3]": the unexpected "3" is its 9th byte.
   const InputError e = parseError("{\"a\":\n  [1, 2 3]}");

@@ -128,4 +128,10 @@ TEST(Plan, Altitudes) {
   for (const char* bad : {"", "a", "0:10", "10:0:5", "0:10:0", "1,,2"}) {
     EXPECT_THROW(parseAltitudes(bad), ConfigurationError) << bad;
   }
+  // A range with non-finite ends or step, or whose step count overflows std::size_t (UB in the
+  // cast before the fix; found while writing the fuzz_time target), is refused too.
+  for (const char* bad : {"0:inf:1", "0:1e308:1e-300", "-1e308:1e308:1e-10", "0:10:nan"}) {
+    EXPECT_THROW(parseAltitudes(bad), ConfigurationError) << bad;
+  }
+  EXPECT_EQ(parseAltitudes("0:9999:1").size(), 10000u); // the limit itself is allowed
 }

@@ -1,37 +1,109 @@
-# libFuzzer targets (GNSSRAY_BUILD_FUZZ=ON with clang). The parser sources are compiled again here
-# with coverage instrumentation so that libFuzzer sees inside them; the seed corpus is made at
-# build time from the shared real files, by path (nothing is copied into the repository).
-if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
-  message(WARNING "GNSSRAY_BUILD_FUZZ needs clang (libFuzzer); the fuzz targets are not built")
-  return()
+# Fuzz targets for every reader and parser (docs/robustness.md). Each target is one source file
+# defining LLVMFuzzerTestOneInput, declared here with gnssray_fuzz_target(). It is built twice:
+#  - replay_<name> (every build with tests): a plain executable that feeds the files it is given
+#    to the target, and the ctest fuzz_replay_<name> that replays the committed inputs
+#    (regressions/<name>/ = crashes found, seeds/<name>/ = tiny synthetic seeds) under whatever
+#    sanitizers the build has. An input must end in success or a gnssray::Error, never a crash.
+#  - fuzz_<name> (GNSSRAY_BUILD_FUZZ=ON with clang; scripts/fuzz.sh): the libFuzzer binary, with
+#    the whole library instrumented (top-level CMakeLists.txt). Its seed corpus is copied at
+#    configure time from the shared real files into <build>/fuzz/corpus/<name>/ (never into the
+#    repository); scripts/fuzz.sh reads <build>/fuzz/targets.txt to know what to run.
+#
+# Adding a reader (RINEX, NMEA, CityJSON, OBJ, ...) is: write fuzz_<name>.cpp (fuzz_support.hpp
+# has the helpers), then one line here, e.g.
+#   gnssray_fuzz_target(rinex SOURCE fuzz_rinex.cpp SEEDS obs/*.rnx obs/*.??o DICT dict/rinex.dict)
+# SEEDS are globs relative to ../shared/data (or absolute paths); MAX_LEN caps the input length in bytes (default
+# 65536); DEFINES are compile definitions for the source (one source can serve several targets).
+get_filename_component(GNSSRAY_FUZZ_SHARED ${PROJECT_SOURCE_DIR}/../shared/data ABSOLUTE)
+set(GNSSRAY_FUZZ_LIST ${CMAKE_BINARY_DIR}/fuzz/targets.txt)
+file(WRITE ${GNSSRAY_FUZZ_LIST} "# name|binary|corpus|dictionary|max_len (written by tests/fuzz/CMakeLists.txt)\n")
+set(GNSSRAY_FUZZ_LIBFUZZER OFF)
+if(GNSSRAY_BUILD_FUZZ AND CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+  set(GNSSRAY_FUZZ_LIBFUZZER ON)
+elseif(GNSSRAY_BUILD_FUZZ)
+  message(WARNING "GNSSRAY_BUILD_FUZZ needs clang (libFuzzer); only the replay executables are built")
 endif()
 
-set(fuzz_flags -fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer -g)
-file(GLOB fuzz_lib_sources CONFIGURE_DEPENDS
-  ${PROJECT_SOURCE_DIR}/src/core/error.cpp ${PROJECT_SOURCE_DIR}/src/core/io.cpp ${PROJECT_SOURCE_DIR}/src/core/text.cpp
-  ${PROJECT_SOURCE_DIR}/src/time/*.cpp ${PROJECT_SOURCE_DIR}/src/geodesy/*.cpp ${PROJECT_SOURCE_DIR}/src/orbits/*.cpp)
-add_library(gnssray_fuzz_orbits STATIC ${fuzz_lib_sources})
-target_include_directories(gnssray_fuzz_orbits PUBLIC ${PROJECT_SOURCE_DIR}/include PRIVATE ${PROJECT_SOURCE_DIR}/src)
-target_compile_options(gnssray_fuzz_orbits PRIVATE ${fuzz_flags} ${GNSSRAY_WARNINGS})
-target_link_libraries(gnssray_fuzz_orbits PUBLIC Dep::eigen PRIVATE Dep::geographiclib Dep::zlib)
+function(gnssray_fuzz_target name)
+  cmake_parse_arguments(F "" "SOURCE;DICT;MAX_LEN" "SEEDS;DEFINES" ${ARGN})
+  if(NOT F_MAX_LEN)
+    set(F_MAX_LEN 65536)
+  endif()
+  set(src ${CMAKE_CURRENT_SOURCE_DIR}/${F_SOURCE})
+  if(GNSSRAY_BUILD_TESTS)
+    add_executable(replay_${name} ${src} ${CMAKE_CURRENT_SOURCE_DIR}/replay_main.cpp)
+    set(targets replay_${name})
+    set(inputs)
+    foreach(dir IN ITEMS regressions seeds)
+      if(IS_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/${name})
+        list(APPEND inputs ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/${name})
+      endif()
+    endforeach()
+    if(inputs)
+      add_test(NAME fuzz_replay_${name} COMMAND replay_${name} ${inputs})
+      set_tests_properties(fuzz_replay_${name} PROPERTIES LABELS "fuzz" TIMEOUT 120)
+    endif()
+  endif()
+  if(GNSSRAY_FUZZ_LIBFUZZER)
+    add_executable(fuzz_${name} ${src})
+    target_link_options(fuzz_${name} PRIVATE -fsanitize=fuzzer)
+    list(APPEND targets fuzz_${name})
+    set(corpus ${CMAKE_BINARY_DIR}/fuzz/corpus/${name})
+    file(MAKE_DIRECTORY ${corpus})
+    set(globs)
+    foreach(g IN LISTS F_SEEDS)
+      if(IS_ABSOLUTE ${g})
+        list(APPEND globs ${g})
+      else()
+        list(APPEND globs ${GNSSRAY_FUZZ_SHARED}/${g})
+      endif()
+    endforeach()
+    list(APPEND globs ${CMAKE_CURRENT_SOURCE_DIR}/seeds/${name}/* ${CMAKE_CURRENT_SOURCE_DIR}/regressions/${name}/*)
+    file(GLOB seeds LIST_DIRECTORIES false ${globs})
+    foreach(f IN LISTS seeds)
+      get_filename_component(base ${f} NAME)
+      file(COPY_FILE ${f} ${corpus}/${base} ONLY_IF_DIFFERENT)
+    endforeach()
+    set(dict "")
+    if(F_DICT)
+      set(dict ${CMAKE_CURRENT_SOURCE_DIR}/${F_DICT})
+    endif()
+    file(APPEND ${GNSSRAY_FUZZ_LIST} "${name}|${CMAKE_CURRENT_BINARY_DIR}/fuzz_${name}|${corpus}|${dict}|${F_MAX_LEN}\n")
+  endif()
+  foreach(t IN LISTS targets)
+    target_compile_definitions(${t} PRIVATE ${F_DEFINES})
+    target_compile_options(${t} PRIVATE ${GNSSRAY_WARNINGS})
+    target_include_directories(${t} PRIVATE ${PROJECT_SOURCE_DIR}/src ${CMAKE_CURRENT_SOURCE_DIR})
+    target_link_libraries(${t} PRIVATE gnssray::gnssray)
+  endforeach()
+endfunction()
 
-add_executable(fuzz_sp3 fuzz_sp3.cpp)
-target_compile_options(fuzz_sp3 PRIVATE -fsanitize=fuzzer,address,undefined -fno-omit-frame-pointer -g ${GNSSRAY_WARNINGS})
-target_link_options(fuzz_sp3 PRIVATE -fsanitize=fuzzer,address,undefined)
-target_link_libraries(fuzz_sp3 PRIVATE gnssray_fuzz_orbits)
+# Orbits and time.
+gnssray_fuzz_target(sp3 SOURCE fuzz_sp3.cpp SEEDS orbits/*.sp3 orbits/*.SP3 orbits/edge_cases/* DICT dict/sp3.dict
+  MAX_LEN 24000)
+gnssray_fuzz_target(time SOURCE fuzz_time.cpp DICT dict/time.dict MAX_LEN 256)
+# Point clouds: the LAS header parser in memory, then each format through openPointCloud.
+gnssray_fuzz_target(las SOURCE fuzz_las.cpp SEEDS lidar/*.las MAX_LEN 65536)
+gnssray_fuzz_target(cloud_las SOURCE fuzz_cloud.cpp DEFINES GNSSRAY_FUZZ_EXT=".las" SEEDS lidar/*.las)
+gnssray_fuzz_target(cloud_laz SOURCE fuzz_cloud.cpp DEFINES GNSSRAY_FUZZ_EXT=".laz" SEEDS lidar/*.laz)
+gnssray_fuzz_target(cloud_pcd SOURCE fuzz_cloud.cpp DEFINES GNSSRAY_FUZZ_EXT=".pcd" DICT dict/pcd.dict)
+gnssray_fuzz_target(cloud_ply SOURCE fuzz_cloud.cpp DEFINES GNSSRAY_FUZZ_EXT=".ply" DICT dict/ply.dict)
+gnssray_fuzz_target(cloud_xyz SOURCE fuzz_cloud.cpp DEFINES GNSSRAY_FUZZ_EXT=".xyz")
+# Maps and the voxelize/forecast options.
+gnssray_fuzz_target(gvx SOURCE fuzz_gvx.cpp SEEDS ${PROJECT_SOURCE_DIR}/tests/data/map_v1/*.gvx DICT dict/gvx.dict MAX_LEN 65536)
+gnssray_fuzz_target(class_map SOURCE fuzz_class_map.cpp DICT dict/class_map.dict MAX_LEN 512)
+gnssray_fuzz_target(signal_model SOURCE fuzz_signal_model.cpp DICT dict/signal_model.dict MAX_LEN 512)
+# Forecast plans.
+gnssray_fuzz_target(plan_csv SOURCE fuzz_plan.cpp DEFINES GNSSRAY_FUZZ_EXT=".csv" SEEDS ${PROJECT_SOURCE_DIR}/data/*.csv)
+gnssray_fuzz_target(plan_geojson SOURCE fuzz_plan.cpp DEFINES GNSSRAY_FUZZ_EXT=".geojson" DICT dict/geojson.dict)
+gnssray_fuzz_target(plan_kml SOURCE fuzz_plan.cpp DEFINES GNSSRAY_FUZZ_EXT=".kml" DICT dict/kml.dict)
 
-# Seed corpus: the plain SP3 files of ../shared/data/orbits and its edge cases, copied into the
-# build tree when fuzz_sp3 is built. Run: fuzz_sp3 -max_len=24000 -max_total_time=60 <corpus>.
-set(corpus_dir ${CMAKE_CURRENT_BINARY_DIR}/corpus_sp3)
-get_filename_component(shared_orbits ${PROJECT_SOURCE_DIR}/../shared/data/orbits ABSOLUTE)
-add_custom_target(fuzz_sp3_corpus
-  COMMAND ${CMAKE_COMMAND} -DSRC=${shared_orbits} -DDST=${corpus_dir} -P ${CMAKE_CURRENT_SOURCE_DIR}/make_corpus.cmake
-  COMMENT "fuzz_sp3 seed corpus from ${shared_orbits}")
-add_dependencies(fuzz_sp3 fuzz_sp3_corpus)
-
-if(GNSSRAY_BUILD_TESTS)
-  # Replays the seeds (no mutation): a quick regression check that every seed still passes.
-  add_test(NAME fuzz_sp3_seeds COMMAND fuzz_sp3 -runs=0 ${corpus_dir})
-  set_tests_properties(fuzz_sp3_seeds PROPERTIES LABELS "fuzz")
+# Hostile files through the gnssray command: huge header claims refused fast and small, and no
+# raw bytes from a file in its output (hostile_files.py says what and why).
+find_package(Python3 COMPONENTS Interpreter)
+if(GNSSRAY_BUILD_TESTS AND TARGET gnssray_cli AND Python3_FOUND)
+  add_test(NAME fuzz_hostile_files COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/hostile_files.py
+    $<TARGET_FILE:gnssray_cli> ${CMAKE_CURRENT_BINARY_DIR}/hostile ${CMAKE_CURRENT_SOURCE_DIR}/seeds ${GNSSRAY_FUZZ_SHARED}
+    $<IF:$<BOOL:${GNSSRAY_SANITIZE}>,sanitized,plain>)
+  set_tests_properties(fuzz_hostile_files PROPERTIES LABELS "fuzz" TIMEOUT 120)
 endif()
-include(${CMAKE_CURRENT_SOURCE_DIR}/las.cmake)

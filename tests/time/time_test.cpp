@@ -100,6 +100,13 @@ TEST(Time, IsoForms) {
                           "2021-04-28T19:00:00Q", "2021-04-28T19:00:00+2", "28/04/2021", "2021-04-28T19:0a"}) {
     EXPECT_THROW(parseIso8601(bad), ConfigurationError) << bad;
   }
+  // Years whose nanoseconds since 1980 overflow int64 (found by fuzz_time: 9023-02-19 was signed
+  // overflow in the nanosecond count) are refused; the limits themselves are accepted.
+  for (const char* bad : {"9023-02-19T12:00", "2262-01-01", "1699-12-31T23:59:59Z", "0000-01-01"}) {
+    EXPECT_THROW(parseIso8601(bad), ConfigurationError) << bad;
+  }
+  EXPECT_EQ(formatIso8601Utc(parseIso8601("2261-12-31T23:59:59Z")), "2261-12-31T23:59:59Z");
+  EXPECT_EQ(formatIso8601Utc(parseIso8601("1700-01-01T00:00:00Z")), "1700-01-01T00:00:00Z");
 }
 
 TEST(Time, Durations) {
@@ -113,5 +120,6 @@ TEST(Time, Durations) {
   EXPECT_DOUBLE_EQ(parseDuration("1d"), 86400.0);
   for (const char* bad : {"", "abc", "10 parsecs", "1.2.3s", "h"}) {
     EXPECT_THROW(parseDuration(bad), ConfigurationError) << bad;
-  }
+  } // 10^308 days is a finite number but not a finite number of seconds: refused, not infinity.
+  EXPECT_THROW(parseDuration("1" + std::string(308, '0') + "d"), ConfigurationError);
 }

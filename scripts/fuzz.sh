@@ -1,0 +1,63 @@
+#!/usr/bin/env bash
+# Builds every libFuzzer target (tests/fuzz) with clang, AddressSanitizer and UBSan in build-fuzz/
+# and runs each in turn for SECONDS (default 60) on its seed corpus. A crash, sanitizer report,
+# timeout (> 10 s on one input) or allocation over 512 MB is a finding: the input is copied to
+# tests/fuzz/regressions/<target>/ (replayed by ctest from then on) and the script exits 1.
+#   bash scripts/fuzz.sh [SECONDS] [TARGET...]       (GNSSRAY_FUZZ_BUILD_DIR overrides build-fuzz)
+set -euo pipefail
+cd "$(dirname "$0")/.."
+export PATH="$HOME/.cargo/bin:$PATH"
+seconds=${1:-60}
+shift || true
+build=${GNSSRAY_FUZZ_BUILD_DIR:-build-fuzz}
+jobs=$(nproc 2>/dev/null || echo 2)
+# -O1 with line tables only (as the CI sanitizer build): reports keep file:line, the build stays short.
+cmake -S . -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=Debug "-DCMAKE_CXX_FLAGS_DEBUG=-O1 -g1" "-DCMAKE_C_FLAGS_DEBUG=-O1 -g1" \
+  -DCMAKE_C_COMPILER=clang -DCMAKE_CXX_COMPILER=clang++ \
+  -DGNSSRAY_BUILD_FUZZ=ON -DGNSSRAY_BUILD_TESTS=OFF -DGNSSRAY_BUILD_APPS=OFF -DGNSSRAY_BUILD_BENCH=OFF \
+  ${CMAKE_CXX_COMPILER_LAUNCHER:+-DCMAKE_CXX_COMPILER_LAUNCHER=$CMAKE_CXX_COMPILER_LAUNCHER} >/dev/null
+list="$build/fuzz/targets.txt"
+wanted=("$@")
+targets=()
+while IFS='|' read -r name binary corpus dict maxlen; do
+  [[ $name == \#* || -z $name ]] && continue
+  if ((${#wanted[@]} == 0)) || [[ " ${wanted[*]} " == *" $name "* ]]; then
+    targets+=("$name|$binary|$corpus|$dict|$maxlen")
+  fi
+done <"$list"
+cmake --build "$build" -j "$jobs" --target $(for t in "${targets[@]}"; do printf 'fuzz_%s ' "${t%%|*}"; done)
+
+findings=0
+summary=()
+for t in "${targets[@]}"; do
+  IFS='|' read -r name binary corpus dict maxlen <<<"$t"
+  work="$build/fuzz/work/$name"
+  artifacts="$build/fuzz/findings/$name"
+  rm -rf "$artifacts"
+  mkdir -p "$work" "$artifacts"
+  args=(-max_total_time="$seconds" -max_len="$maxlen" -timeout=10 -rss_limit_mb=2048 -malloc_limit_mb=512
+    -print_final_stats=1 -artifact_prefix="$artifacts/")
+  [[ -n $dict ]] && args+=(-dict="$dict")
+  echo "== fuzz_$name: $seconds s (max_len $maxlen)"
+  log="$build/fuzz/$name.log"
+  set +e
+  ASAN_OPTIONS=detect_leaks=1:allocator_may_return_null=0 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
+    "$binary" "${args[@]}" "$work" "$corpus" >"$log" 2>&1
+  rc=$?
+  set -e
+  runs=$(grep -o 'stat::number_of_executed_units: *[0-9]*' "$log" | grep -o '[0-9]*$' || echo "?")
+  shopt -s nullglob
+  found=("$artifacts"/*)
+  shopt -u nullglob
+  if ((rc != 0 || ${#found[@]} > 0)); then
+    findings=$((findings + 1))
+    mkdir -p "tests/fuzz/regressions/$name"
+    for f in "${found[@]}"; do cp "$f" "tests/fuzz/regressions/$name/"; done
+    grep -m3 -E 'ERROR: |runtime error|SUMMARY' "$log" || true
+    summary+=("fuzz_$name: FINDING (exit $rc, ${#found[@]} inputs -> tests/fuzz/regressions/$name/, log $log)")
+  else
+    summary+=("fuzz_$name: clean, $runs runs in $seconds s")
+  fi
+done
+printf '%s\n' "${summary[@]}"
+exit $((findings > 0))
