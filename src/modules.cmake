@@ -14,6 +14,6 @@ gnssray_module(voxel     MODULES lidar LINK octomap tbb zlib COMPILE nlohmann_js
 gnssray_module(raycast   MODULES voxel LINK tbb)
 gnssray_module(scene     MODULES voxel)
 gnssray_module(reception MODULES raycast nav LINK tbb zlib cairo COMPILE nlohmann_json)
-gnssray_module(forecast  MODULES reception LINK geographiclib tbb COMPILE nlohmann_json)
+gnssray_module(forecast  MODULES reception LINK geographiclib tbb cairo COMPILE nlohmann_json)
 gnssray_module(features  MODULES lidar LINK tbb proj COMPILE nanoflann)
 gnssray_module(validation MODULES obs reception COMPILE nlohmann_json)

@@ -184,6 +184,7 @@ ForecastResult runForecast(const ForecastRequest& req, const VoxelMap* map, cons
                        std::to_string(map->voxelCount(Layer::Foliage)) + " foliage voxels of " +
                        formatFixed(map->frame.voxelSizeM, 2) + " m";
     r.footprintLatLon = mapFootprint(*map);
+    r.mapImage = renderMapImage(rasterizeMap(*map, req.mapImage));
   } else {
     r.mapDescription = "no map (open sky)";
   }

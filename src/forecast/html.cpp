@@ -57,6 +57,32 @@ std::string forecastHtml(const ForecastResult& r) {
   for (const auto& [lat, lon] : r.footprintLatLon) {
     footprint.push_back(Json::array({jsonFixed(lat, 8), jsonFixed(lon, 8)}));
   }
+  if (r.mapImage && !r.mapImage->png.empty()) {
+    const MapImage& m = *r.mapImage;
+    Json corners = Json::array();
+    for (const auto& [lat, lon] : m.cornersLatLon) {
+      corners.push_back(Json::array({jsonFixed(lat, 9), jsonFixed(lon, 9)}));
+    }
+    const auto ramp = [](const ColourRamp& c) {
+      Json stops = Json::array();
+      for (const auto& [f, hex] : c.stops) {
+        stops.push_back(Json::array({jsonFixed(f, 3), hex}));
+      }
+      return Json{{"max_m", jsonFixed(c.maxM, 2)}, {"stops", stops}};
+    };
+    doc["map_image"] = {{"png", "data:image/png;base64," + base64(m.png)},
+                        {"width", m.width},
+                        {"height", m.height},
+                        {"pixel_m", jsonFixed(m.pixelSizeM, 4)},
+                        {"origin", Json::array({jsonFixed(m.origin.latDeg, 9), jsonFixed(m.origin.lonDeg, 9),
+                                                jsonFixed(m.origin.heightM, 3)})},
+                        {"west_m", jsonFixed(m.westM, 3)},
+                        {"north_m", jsonFixed(m.northM, 3)},
+                        {"corners", corners},
+                        {"building", ramp(m.building)},
+                        {"canopy", ramp(m.canopy)}};
+  }
+  doc["grid"] = Json::array({r.plan.gridColumns, r.plan.gridRows});
   Json& usable = doc["usable"] = Json::array();
   for (const auto& e : r.estimates) {
     usable.push_back(static_cast<int>(e.usable));

@@ -51,3 +51,12 @@ gnssray_cli_test(forecast_probabilistic_columns 0 "wrote .*forecast.csv" forecas
 gnssray_cli_test(forecast_probabilistic_bad_option 2 "p_thin, p_dense and ratio must lie in \\[0, 1\\]" forecast
   --orbits nominal --grid 37,-76,37.0005,-75.9995,40 --ellipsoidal --altitudes 10 --times 2026-01-01T00:00:00Z
   --model probabilistic:ratio=1.5 -o ${CMAKE_CURRENT_BINARY_DIR}/never)
+
+# The map under the forecast: a headless-Chromium screenshot of the demo's page shows canopy
+# under the waypoints in the trees and none under those in the clearing (synthetic data only).
+if(Python3_FOUND)
+  add_test(NAME forecast_map_chromium COMMAND ${Python3_EXECUTABLE}
+    ${CMAKE_CURRENT_SOURCE_DIR}/forecast/map_chromium_test.py $<TARGET_FILE:gnssray_cli>
+    ${PROJECT_SOURCE_DIR}/data/demo_corridor_plan.csv ${CMAKE_CURRENT_BINARY_DIR}/forecast_map)
+  set_tests_properties(forecast_map_chromium PROPERTIES SKIP_RETURN_CODE 77 LABELS "browser")
+endif()

@@ -3,6 +3,7 @@
 // the orbits, with per-estimate counts, DOP and class, and summaries over the window.
 
 #include "gnssray/core/io.hpp"
+#include "gnssray/forecast/map_image.hpp"
 #include "gnssray/forecast/plan.hpp"
 #include "gnssray/nav/dop.hpp"
 #include "gnssray/nav/sky.hpp"
@@ -107,6 +108,9 @@ struct ForecastResult {
   std::vector<std::vector<SatOutcome>> skies;
   /// Outline of the map's footprint (latitude, longitude in degrees), for plan views.
   std::vector<std::pair<double, double>> footprintLatLon;
+  /// Top-down picture of the map (building and canopy heights over hill-shaded terrain) for the
+  /// page's plan view; nullopt without a map.
+  std::optional<MapImage> mapImage;
 
   std::size_t pointIndex(std::size_t waypoint, std::size_t altitude) const {
     return waypoint * altitudesM.size() + altitude;
@@ -136,6 +140,8 @@ struct ForecastRequest {
   /// Keep each estimate's satellites (sky plots in the HTML) when the forecast has at most this
   /// many estimates.
   std::size_t keepSkiesUpTo = 50'000;
+  /// The map picture of the page (pixel size and its cap on the long side).
+  MapRasterOptions mapImage;
   unsigned threads = 0; ///< 0: every core
 };
 

@@ -1,0 +1,275 @@
+#include "gnssray/forecast/map_image.hpp"
+
+#include "gnssray/core/error.hpp"
+#include "gnssray/voxel/voxel_map.hpp"
+
+#include <cairo.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <memory>
+#include <numbers>
+
+namespace gnssray {
+
+namespace {
+
+constexpr float kNaN = std::numeric_limits<float>::quiet_NaN();
+constexpr double kEarthRadiusM = 6371000.0; // mean radius, for the curvature term only
+
+EnuFrame rasterFrame(const VoxelMap& map) {
+  return map.terrain.empty() ? EnuFrame(map.anchorGeodetic()) : map.terrain.frame();
+}
+
+// East, north and top (m, up with the curvature added back) of a voxel of the map.
+struct VoxelProjector {
+  const VoxelMap& map;
+  EnuFrame enu;
+  double halfHeightM; // half the vertical extent of an ECEF-aligned cube
+
+  explicit VoxelProjector(const VoxelMap& m)
+      : map(m), enu(rasterFrame(m)),
+        halfHeightM(enu.ecefToEnuRotation().row(2).cwiseAbs().sum() * m.frame.voxelSizeM / 2) {}
+  Eigen::Vector3d operator()(const VoxelIndex& v) const {
+    Eigen::Vector3d p = enu.toEnu(map.frame.centerEcef(v));
+    p.z() += halfHeightM + (p.x() * p.x() + p.y() * p.y()) / (2 * kEarthRadiusM);
+    return p;
+  }
+};
+
+std::array<std::uint8_t, 3> hexColour(const std::string& hex) {
+  const auto byte = [&](std::size_t at) { return static_cast<std::uint8_t>(std::stoi(hex.substr(at, 2), nullptr, 16)); };
+  return {byte(1), byte(3), byte(5)};
+}
+
+// Ramps end at a round height at or above the highest value (at least 5 m).
+double rampTop(const std::vector<float>& heights) {
+  float top = 0;
+  for (float h : heights) {
+    if (h > top) {
+      top = h;
+    }
+  }
+  return std::max(5.0, std::ceil(static_cast<double>(top) / 5.0) * 5.0);
+}
+
+cairo_status_t appendPng(void* closure, const unsigned char* data, unsigned int length) {
+  static_cast<std::string*>(closure)->append(reinterpret_cast<const char*>(data), length);
+  return CAIRO_STATUS_SUCCESS;
+}
+
+} // namespace
+
+std::pair<long, long> MapRaster::pixelOf(double eastM, double northM) const {
+  const double c = std::floor((eastM - westM) / pixelSizeM);
+  const double r = std::floor((this->northM - northM) / pixelSizeM);
+  if (!(c >= 0 && r >= 0 && c < width && r < height)) {
+    return {-1, -1};
+  }
+  return {static_cast<long>(c), static_cast<long>(r)};
+}
+
+MapRaster rasterizeMap(const VoxelMap& map, const MapRasterOptions& options) {
+  if (!(options.pixelSizeM > 0) || !std::isfinite(options.pixelSizeM)) {
+    throw ConfigurationError("map raster: pixel size must be a positive number of metres, got " +
+                             std::to_string(options.pixelSizeM));
+  }
+  if (options.maxSidePixels < 16) {
+    throw ConfigurationError("map raster: at least 16 pixels on the long side are needed, got " +
+                             std::to_string(options.maxSidePixels));
+  }
+  const VoxelProjector project(map);
+  MapRaster r;
+  r.origin = project.enu.originGeodetic();
+  // Extent: the voxels' centres and the terrain's cells.
+  double west = std::numeric_limits<double>::infinity(), south = west, east = -west, north = -west;
+  for (const auto& layer : map.layers) {
+    layer.voxels.forEach([&](const VoxelIndex& v, std::uint16_t) {
+      const Eigen::Vector3d p = project(v);
+      west = std::min(west, p.x());
+      east = std::max(east, p.x());
+      south = std::min(south, p.y());
+      north = std::max(north, p.y());
+    });
+  }
+  const TerrainModel& terrain = map.terrain;
+  if (!terrain.empty()) {
+    const double cell = terrain.cellSizeM();
+    west = std::min(west, terrain.firstCellEast() * cell);
+    south = std::min(south, terrain.firstCellNorth() * cell);
+    east = std::max(east, (terrain.firstCellEast() + static_cast<double>(terrain.columns())) * cell);
+    north = std::max(north, (terrain.firstCellNorth() + static_cast<double>(terrain.rows())) * cell);
+  }
+  if (!(west <= east)) {
+    return r;
+  }
+  const double longSide = std::max(east - west, north - south);
+  r.pixelSizeM = std::max(options.pixelSizeM, longSide / options.maxSidePixels);
+  // Whole pixels from the origin, so that the grid does not depend on the extent's rounding.
+  const double px = r.pixelSizeM;
+  r.westM = std::floor(west / px) * px;
+  r.northM = std::ceil(north / px) * px;
+  r.width = static_cast<std::uint32_t>(std::max(1.0, std::ceil((east - r.westM) / px)));
+  r.height = static_cast<std::uint32_t>(std::max(1.0, std::ceil((r.northM - south) / px)));
+  if (std::max(r.width, r.height) > options.maxSidePixels) { // the floor/ceil above added a pixel
+    r.pixelSizeM = longSide / (options.maxSidePixels - 2);
+    return rasterizeMap(map, {r.pixelSizeM, options.maxSidePixels});
+  }
+  const std::size_t n = std::size_t{r.width} * r.height;
+  r.terrainM.assign(n, kNaN);
+  float lowest = 0;
+  if (!terrain.empty()) {
+    lowest = terrain.heightRange()[0];
+    for (std::uint32_t row = 0; row < r.height; ++row) {
+      for (std::uint32_t col = 0; col < r.width; ++col) {
+        const auto g = terrain.heightAtEnu(r.westM + (col + 0.5) * px, r.northM - (row + 0.5) * px);
+        if (g) {
+          r.terrainM[r.index(col, row)] = static_cast<float>(g->heightM - r.origin.heightM);
+        }
+      }
+    }
+  }
+  r.buildingM.assign(n, kNaN);
+  r.canopyM.assign(n, kNaN);
+  for (const auto& layer : map.layers) {
+    auto& top = layer.role == Layer::Building ? r.buildingM : r.canopyM;
+    layer.voxels.forEach([&](const VoxelIndex& v, std::uint16_t) {
+      const Eigen::Vector3d p = project(v);
+      const auto [c, row] = r.pixelOf(p.x(), p.y());
+      if (c < 0) {
+        return;
+      }
+      const std::size_t i = r.index(static_cast<std::uint32_t>(c), static_cast<std::uint32_t>(row));
+      const float ground = std::isnan(r.terrainM[i]) ? lowest : r.terrainM[i];
+      const float h = std::max(0.0f, static_cast<float>(p.z()) - ground);
+      if (!(top[i] >= h)) {
+        top[i] = h;
+      }
+    });
+  }
+  return r;
+}
+
+std::array<std::uint8_t, 3> ColourRamp::at(double heightM) const {
+  const double f = maxM > 0 ? std::clamp(heightM / maxM, 0.0, 1.0) : 0.0;
+  std::size_t k = 1;
+  while (k + 1 < stops.size() && stops[k].first < f) {
+    ++k;
+  }
+  const auto a = hexColour(stops[k - 1].second), b = hexColour(stops[k].second);
+  const double span = stops[k].first - stops[k - 1].first;
+  const double t = span > 0 ? std::clamp((f - stops[k - 1].first) / span, 0.0, 1.0) : 0.0;
+  std::array<std::uint8_t, 3> out{};
+  for (int c = 0; c < 3; ++c) {
+    out[c] = static_cast<std::uint8_t>(std::lround(a[c] + (b[c] - a[c]) * t));
+  }
+  return out;
+}
+
+MapImage renderMapImage(const MapRaster& raster) {
+  MapImage img;
+  img.width = raster.width;
+  img.height = raster.height;
+  img.pixelSizeM = raster.pixelSizeM;
+  img.origin = raster.origin;
+  img.westM = raster.westM;
+  img.northM = raster.northM;
+  // Buildings in blues, canopy in yellow-greens: apart from each other, from the hill shade's
+  // greys and from the markers' red, yellow and green (which carry a dark outline).
+  img.building = {rampTop(raster.buildingM), {{0.0, "#c6dbef"}, {0.5, "#4292c6"}, {1.0, "#08306b"}}};
+  img.canopy = {rampTop(raster.canopyM), {{0.0, "#d9f0a3"}, {0.5, "#41ab5d"}, {1.0, "#004529"}}};
+  const EnuFrame enu(raster.origin);
+  const double east = raster.westM + raster.width * raster.pixelSizeM;
+  const double south = raster.northM - raster.height * raster.pixelSizeM;
+  const auto corner = [&](double e, double n) {
+    const Geodetic g = ecefToGeodetic(enu.toEcef({e, n, 0.0}));
+    return std::pair{g.latDeg, g.lonDeg};
+  };
+  img.cornersLatLon = {corner(raster.westM, raster.northM), corner(east, raster.northM), corner(east, south),
+                       corner(raster.westM, south)};
+  if (raster.width == 0 || raster.height == 0) {
+    return img;
+  }
+  std::unique_ptr<cairo_surface_t, decltype(&cairo_surface_destroy)> surface(
+      cairo_image_surface_create(CAIRO_FORMAT_ARGB32, static_cast<int>(raster.width), static_cast<int>(raster.height)),
+      &cairo_surface_destroy);
+  if (cairo_surface_status(surface.get()) != CAIRO_STATUS_SUCCESS) {
+    throw ProcessingError("map image: cannot allocate a " + std::to_string(raster.width) + " x " +
+                          std::to_string(raster.height) + " px image");
+  }
+  cairo_surface_flush(surface.get());
+  unsigned char* data = cairo_image_surface_get_data(surface.get());
+  const int stride = cairo_image_surface_get_stride(surface.get());
+  // Hill shade: Lambert reflectance of the terrain's central-difference normal under a sun at
+  // azimuth 315 degrees, 45 degrees up; neighbours outside the terrain reuse the pixel itself.
+  const double sunAz = 315.0 * std::numbers::pi / 180, sunEl = 45.0 * std::numbers::pi / 180;
+  const Eigen::Vector3d sun(std::sin(sunAz) * std::cos(sunEl), std::cos(sunAz) * std::cos(sunEl), std::sin(sunEl));
+  const auto ground = [&](long c, long r, float fallback) {
+    if (c < 0 || r < 0 || c >= static_cast<long>(raster.width) || r >= static_cast<long>(raster.height)) {
+      return fallback;
+    }
+    const float g = raster.terrainM[raster.index(static_cast<std::uint32_t>(c), static_cast<std::uint32_t>(r))];
+    return std::isnan(g) ? fallback : g;
+  };
+  for (std::uint32_t row = 0; row < raster.height; ++row) {
+    auto* out = reinterpret_cast<std::uint32_t*>(data + static_cast<std::ptrdiff_t>(row) * stride);
+    for (std::uint32_t col = 0; col < raster.width; ++col) {
+      const std::size_t i = raster.index(col, row);
+      std::array<std::uint8_t, 3> rgb{};
+      bool opaque = true;
+      if (!std::isnan(raster.buildingM[i])) {
+        rgb = img.building.at(raster.buildingM[i]);
+      } else if (!std::isnan(raster.canopyM[i])) {
+        rgb = img.canopy.at(raster.canopyM[i]);
+      } else if (!std::isnan(raster.terrainM[i])) {
+        const float g = raster.terrainM[i];
+        const long c = col, r = row;
+        const double dzde = (ground(c + 1, r, g) - ground(c - 1, r, g)) / (2 * raster.pixelSizeM);
+        const double dzdn = (ground(c, r - 1, g) - ground(c, r + 1, g)) / (2 * raster.pixelSizeM);
+        const Eigen::Vector3d normal = Eigen::Vector3d(-dzde, -dzdn, 1.0).normalized();
+        const double light = 0.35 + 0.65 * std::max(0.0, normal.dot(sun)) / sun.z(); // 1 on flat ground
+        const std::array<double, 3> base{222, 214, 196};                             // bare ground, light tan
+        for (int k = 0; k < 3; ++k) {
+          rgb[k] = static_cast<std::uint8_t>(std::clamp(std::lround(base[k] * std::min(light, 1.15)), 0L, 255L));
+        }
+      } else {
+        opaque = false;
+      }
+      // Cairo's ARGB32 is premultiplied, native-endian 0xAARRGGBB.
+      out[col] = opaque ? 0xFF000000u | (std::uint32_t{rgb[0]} << 16) | (std::uint32_t{rgb[1]} << 8) | rgb[2] : 0u;
+    }
+  }
+  cairo_surface_mark_dirty(surface.get());
+  if (cairo_surface_write_to_png_stream(surface.get(), appendPng, &img.png) != CAIRO_STATUS_SUCCESS) {
+    throw ProcessingError("map image: PNG encoding failed");
+  }
+  return img;
+}
+
+std::string base64(const std::string& bytes) {
+  static constexpr char kDigits[] = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+  std::string out;
+  out.reserve((bytes.size() + 2) / 3 * 4);
+  std::size_t i = 0;
+  for (; i + 2 < bytes.size(); i += 3) {
+    const std::uint32_t v = (std::uint32_t{static_cast<unsigned char>(bytes[i])} << 16) |
+                            (std::uint32_t{static_cast<unsigned char>(bytes[i + 1])} << 8) |
+                            static_cast<unsigned char>(bytes[i + 2]);
+    for (int s = 18; s >= 0; s -= 6) {
+      out += kDigits[(v >> s) & 63];
+    }
+  }
+  if (i < bytes.size()) {
+    const bool two = i + 1 < bytes.size();
+    const std::uint32_t v = (std::uint32_t{static_cast<unsigned char>(bytes[i])} << 16) |
+                            (two ? std::uint32_t{static_cast<unsigned char>(bytes[i + 1])} << 8 : 0u);
+    out += kDigits[(v >> 18) & 63];
+    out += kDigits[(v >> 12) & 63];
+    out += two ? kDigits[(v >> 6) & 63] : '=';
+    out += '=';
+  }
+  return out;
+}
+
+} // namespace gnssray
