@@ -39,7 +39,9 @@ struct VoxelProjector {
 };
 
 std::array<std::uint8_t, 3> hexColour(const std::string& hex) {
-  const auto byte = [&](std::size_t at) { return static_cast<std::uint8_t>(std::stoi(hex.substr(at, 2), nullptr, 16)); };
+  const auto byte = [&](std::size_t at) {
+    return static_cast<std::uint8_t>(std::stoi(hex.substr(at, 2), nullptr, 16));
+  };
   return {byte(1), byte(3), byte(5)};
 }
 
@@ -136,15 +138,33 @@ MapRaster rasterizeMap(const VoxelMap& map, const MapRasterOptions& options) {
     auto& top = layer.role == Layer::Building ? r.buildingM : r.canopyM;
     layer.voxels.forEach([&](const VoxelIndex& v, std::uint16_t) {
       const Eigen::Vector3d p = project(v);
-      const auto [c, row] = r.pixelOf(p.x(), p.y());
-      if (c < 0) {
-        return;
+      // The pixels whose centres the voxel covers: a cube of edge s holds the ball of radius
+      // s / 2 about its centre, so its shadow holds that disc whatever its tilt; the pixel of
+      // the centre itself always counts (pixels larger than voxels).
+      const auto mark = [&](long c, long row) {
+        const std::size_t i = r.index(static_cast<std::uint32_t>(c), static_cast<std::uint32_t>(row));
+        const float ground = std::isnan(r.terrainM[i]) ? lowest : r.terrainM[i];
+        const float h = std::max(0.0f, static_cast<float>(p.z()) - ground);
+        if (!(top[i] >= h)) {
+          top[i] = h;
+        }
+      };
+      const auto [c0, r0] = r.pixelOf(p.x(), p.y());
+      if (c0 >= 0) {
+        mark(c0, r0);
       }
-      const std::size_t i = r.index(static_cast<std::uint32_t>(c), static_cast<std::uint32_t>(row));
-      const float ground = std::isnan(r.terrainM[i]) ? lowest : r.terrainM[i];
-      const float h = std::max(0.0f, static_cast<float>(p.z()) - ground);
-      if (!(top[i] >= h)) {
-        top[i] = h;
+      const double radius = map.frame.voxelSizeM / 2;
+      const long cLo = std::lround(std::floor((p.x() - radius - r.westM) / px));
+      const long cHi = std::lround(std::floor((p.x() + radius - r.westM) / px));
+      const long rLo = std::lround(std::floor((r.northM - p.y() - radius) / px));
+      const long rHi = std::lround(std::floor((r.northM - p.y() + radius) / px));
+      for (long row = std::max(0L, rLo); row <= std::min<long>(rHi, r.height - 1L); ++row) {
+        for (long c = std::max(0L, cLo); c <= std::min<long>(cHi, r.width - 1L); ++c) {
+          const double de = r.westM + (c + 0.5) * px - p.x(), dn = r.northM - (row + 0.5) * px - p.y();
+          if (de * de + dn * dn <= radius * radius && !(c == c0 && row == r0)) {
+            mark(c, row);
+          }
+        }
       }
     });
   }

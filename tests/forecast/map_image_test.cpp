@@ -3,6 +3,7 @@
 
 #include "gnssray/core/error.hpp"
 #include "gnssray/forecast/map_image.hpp"
+#include "gnssray/forecast/output.hpp"
 #include "gnssray/voxel/voxel_map.hpp"
 
 #include <gtest/gtest.h>
@@ -20,8 +21,7 @@ struct Box {
   double e0, e1, n0, n1, up0, up1; // ENU (m) above the terrain plane: up is height above ground
   bool contains(const Eigen::Vector3d& p) const {
     const double ground = kSlope * p.x();
-    return p.x() >= e0 && p.x() <= e1 && p.y() >= n0 && p.y() <= n1 && p.z() - ground >= up0 &&
-           p.z() - ground <= up1;
+    return p.x() >= e0 && p.x() <= e1 && p.y() >= n0 && p.y() <= n1 && p.z() - ground >= up0 && p.z() - ground <= up1;
   }
 };
 
@@ -52,8 +52,8 @@ VoxelLayer fill(const GridFrame& frame, const EnuFrame& enu, const Box& box) {
 
 struct Scene {
   VoxelMap map;
-  Box building{5, 15, -5, 5, 0, 12};  // a 10 m x 10 m building 12 m tall
-  Box crown{-15, -7, -4, 4, 4, 20};   // a tree crown from 4 m to 20 m above the ground
+  Box building{5, 15, -5, 5, 0, 12}; // a 10 m x 10 m building 12 m tall
+  Box crown{-15, -7, -4, 4, 4, 20};  // a tree crown from 4 m to 20 m above the ground
 };
 
 Scene scene() {
@@ -74,7 +74,7 @@ Scene scene() {
   return s;
 }
 
-// Pixels wholly inside the box shrunk by `inset`, and pixels wholly outside it.
+// Pixels wholly inside the box shrunk by `inset`, and pixels wholly outside it grown by 0.25 m.
 void forPixels(const MapRaster& r, const Box& b, double inset,
                const std::function<void(std::size_t, bool inside, bool outside)>& fn) {
   for (std::uint32_t row = 0; row < r.height; ++row) {
@@ -82,7 +82,8 @@ void forPixels(const MapRaster& r, const Box& b, double inset,
       const double w = r.westM + col * r.pixelSizeM, e = w + r.pixelSizeM;
       const double nn = r.northM - row * r.pixelSizeM, s = nn - r.pixelSizeM;
       const bool inside = w >= b.e0 + inset && e <= b.e1 - inset && s >= b.n0 + inset && nn <= b.n1 - inset;
-      const bool outside = e < b.e0 || w > b.e1 || nn < b.n0 || s > b.n1;
+      // A voxel also marks pixel centres within half its edge (0.25 m) of its centre.
+      const bool outside = e < b.e0 - 0.25 || w > b.e1 + 0.25 || nn < b.n0 - 0.25 || s > b.n1 + 0.25;
       fn(r.index(col, row), inside, outside);
     }
   }
@@ -155,7 +156,8 @@ TEST(MapImage, PngWithRampColoursAndCorners) {
   EXPECT_EQ(mid, (std::array<std::uint8_t, 3>{0x41, 0xab, 0x5d}));
   // The north-west corner is the raster's west/north edge in the ENU frame.
   const EnuFrame enu(r.origin);
-  const Eigen::Vector3d nw = enu.toEnu(geodeticToEcef({img.cornersLatLon[0].first, img.cornersLatLon[0].second, r.origin.heightM}));
+  const Eigen::Vector3d nw =
+      enu.toEnu(geodeticToEcef({img.cornersLatLon[0].first, img.cornersLatLon[0].second, r.origin.heightM}));
   EXPECT_NEAR(nw.x(), r.westM, 1e-3);
   EXPECT_NEAR(nw.y(), r.northM, 1e-3);
 }
@@ -169,4 +171,19 @@ TEST(Base64, Rfc4648Vectors) {
   EXPECT_EQ(base64("fooba"), "Zm9vYmE=");
   EXPECT_EQ(base64("foobar"), "Zm9vYmFy");
   EXPECT_EQ(base64(std::string("\xff\x00\x10", 3)), "/wAQ");
+}
+
+TEST(MapImage, EmbeddedInThePageWithItsGeoreferencing) {
+  const Scene s = scene();
+  ForecastResult r;
+  r.plan.waypoints = {{"A", 37.0, -76.6, std::nullopt}};
+  r.altitudesM = {0};
+  r.heightsM = {0};
+  r.mapImage = renderMapImage(rasterizeMap(s.map));
+  const std::string page = forecastHtml(r);
+  EXPECT_NE(page.find("\"png\":\"data:image/png;base64," + base64(r.mapImage->png) + "\""), std::string::npos);
+  EXPECT_NE(page.find("\"pixel_m\":0.5"), std::string::npos);
+  EXPECT_NE(page.find("\"corners\":[["), std::string::npos);
+  r.mapImage.reset();
+  EXPECT_EQ(forecastHtml(r).find("\"map_image\":{"), std::string::npos); // open sky: no picture
 }

@@ -6,7 +6,9 @@
 // Frame: the map's local ENU frame (the terrain model's frame, at the map anchor; the anchor's
 // EnuFrame when the map has no terrain). Pixel (column c, row r) spans east
 // westM + [c, c + 1) * pixelSizeM and north northM - [r, r + 1) * pixelSizeM: row 0 is the
-// northmost, as in images. A voxel falls in the pixel holding its centre's east and north.
+// northmost, as in images. A voxel counts in the pixel holding its centre's east and north and
+// in every pixel whose centre lies within half a voxel edge of it horizontally (under the voxel
+// whatever its tilt), so one-voxel-thick roofs show without gaps.
 
 #include "gnssray/geodesy/geodesy.hpp"
 
@@ -21,7 +23,7 @@ namespace gnssray {
 struct VoxelMap;
 
 struct MapRasterOptions {
-  double pixelSizeM = 0.5; ///< wanted pixel edge (m, > 0); grown when the map would exceed maxSidePixels
+  double pixelSizeM = 0.5;            ///< wanted pixel edge (m, > 0); grown when the map would exceed maxSidePixels
   std::uint32_t maxSidePixels = 2048; ///< most pixels on the long side (>= 16)
 };
 
@@ -29,10 +31,10 @@ struct MapRasterOptions {
 /// lowest terrain cell where the pixel lies outside the terrain model, above the ENU origin when
 /// the map has no terrain); NaN where the pixel holds no voxel of that role.
 struct MapRaster {
-  Geodetic origin;        ///< geodetic origin of the ENU frame (the map anchor)
-  double pixelSizeM = 0;  ///< pixel edge (m)
-  double westM = 0;       ///< east (m) of the raster's west edge
-  double northM = 0;      ///< north (m) of the raster's north edge
+  Geodetic origin;       ///< geodetic origin of the ENU frame (the map anchor)
+  double pixelSizeM = 0; ///< pixel edge (m)
+  double westM = 0;      ///< east (m) of the raster's west edge
+  double northM = 0;     ///< north (m) of the raster's north edge
   std::uint32_t width = 0, height = 0;
   std::vector<float> buildingM; ///< top of the highest building voxel above the terrain (m), row-major
   std::vector<float> canopyM;   ///< top of the highest foliage voxel above the terrain (m)
