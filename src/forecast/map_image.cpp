@@ -153,7 +153,11 @@ MapRaster rasterizeMap(const VoxelMap& map, const MapRasterOptions& options) {
       if (c0 >= 0) {
         mark(c0, r0);
       }
+      // A disc of radius half a pixel or less reaches no other pixel's centre.
       const double radius = map.frame.voxelSizeM / 2;
+      if (radius <= px / 2) {
+        return;
+      }
       const long cLo = std::lround(std::floor((p.x() - radius - r.westM) / px));
       const long cHi = std::lround(std::floor((p.x() + radius - r.westM) / px));
       const long rLo = std::lround(std::floor((r.northM - p.y() - radius) / px));

@@ -89,17 +89,7 @@ void forPixels(const MapRaster& r, const Box& b, double inset,
   }
 }
 
-} // namespace
-
-TEST(MapRaster, BuildingAndCanopyHeightsAboveTheTerrainAtTheirPixels) {
-  const Scene s = scene();
-  const MapRaster r = rasterizeMap(s.map, {0.5, 2048});
-  ASSERT_GT(r.width, 100U); // the 60 m terrain at 0.5 m
-  EXPECT_DOUBLE_EQ(r.pixelSizeM, 0.5);
-  // The highest voxel centre in a column lies within one voxel's vertical extent (0.5 m times
-  // the sum of |up| components, at most 0.87 m) below the box top, and its top half that above
-  // the centre: so the raster is within 0.9 m of the true height.
-  const double tol = 0.9;
+void checkHeights(const Scene& s, const MapRaster& r, double tol) {
   std::size_t inB = 0, inC = 0;
   forPixels(r, s.building, 0.5, [&](std::size_t i, bool inside, bool outside) {
     if (inside) {
@@ -117,13 +107,40 @@ TEST(MapRaster, BuildingAndCanopyHeightsAboveTheTerrainAtTheirPixels) {
       EXPECT_TRUE(std::isnan(r.canopyM[i])) << "canopy outside the crown at pixel " << i;
     }
   });
-  EXPECT_EQ(inB, 18U * 18U); // (10 m - 2 x 0.5 m) / 0.5 m pixels each way
-  EXPECT_EQ(inC, 14U * 14U);
+  const auto across = [&](double m) { return static_cast<std::size_t>(std::lround(m / r.pixelSizeM)); };
+  EXPECT_EQ(inB, across(9) * across(9)); // (10 m - 2 x 0.5 m) each way
+  EXPECT_EQ(inC, across(7) * across(7));
+}
+
+} // namespace
+
+TEST(MapRaster, BuildingAndCanopyHeightsAboveTheTerrainAtTheirPixels) {
+  const Scene s = scene();
+  const MapRaster r = rasterizeMap(s.map, {0.5, 2048});
+  ASSERT_GT(r.width, 100U); // the 60 m terrain at 0.5 m
+  EXPECT_DOUBLE_EQ(r.pixelSizeM, 0.5);
+  // The highest voxel centre in a pixel lies within one voxel's vertical extent (0.5 m times
+  // the sum of |up| components, at most 0.87 m) below the box top, and its top half that above
+  // the centre: so the raster is within 0.9 m of the true height.
+  checkHeights(s, r, 0.9);
   // The terrain under a pixel centre is the plane (bilinear interpolation reproduces it).
   const auto [c, row] = r.pixelOf(-20.2, 10.3);
   ASSERT_GE(c, 0);
   const double east = r.westM + (c + 0.5) * r.pixelSizeM;
   EXPECT_NEAR(r.terrainM[r.index(c, row)], kSlope * east, 1e-4);
+}
+
+// Pixels smaller than the voxels: a voxel marks every pixel centre under it, so the building
+// and the crown still show without gaps (a voxel's centre alone would leave three pixels in four
+// empty at 0.25 m).
+TEST(MapRaster, PixelsSmallerThanVoxelsLeaveNoGaps) {
+  const Scene s = scene();
+  const MapRaster r = rasterizeMap(s.map, {0.25, 2048});
+  EXPECT_DOUBLE_EQ(r.pixelSizeM, 0.25);
+  // The voxel covering a small pixel need not be the top of the column (only voxels whose centres
+  // lie within 0.25 m of the pixel centre count): two voxel diagonals, 1.75 m, bound it here (the
+  // worst pixel measured 1.38 m low). The point of this test is coverage: every inside pixel set.
+  checkHeights(s, r, 1.75);
 }
 
 TEST(MapRaster, CapsTheLongSideByGrowingThePixel) {
