@@ -106,6 +106,21 @@ def ramp_distance(rgb, stops):
     return best
 
 
+def render(browser, page, fragment, shot):
+    """The page's DOM and its screenshot (decoded) at one fragment, in the same window."""
+    with tempfile.TemporaryDirectory() as profile:
+        base = [browser, "--headless", "--no-sandbox", "--disable-gpu", "--no-first-run", "--hide-scrollbars",
+                "--disable-background-networking", "--disable-component-update", "--disable-sync",
+                "--force-device-scale-factor=1", "--window-size=1400,1000", "--user-data-dir=" + profile,
+                "--virtual-time-budget=3000"]
+        url = "file://" + os.path.abspath(page) + "#" + fragment
+        dom = subprocess.run(base + ["--dump-dom", url], stdout=subprocess.PIPE, stderr=subprocess.DEVNULL,
+                             timeout=120, check=True).stdout.decode("utf-8", "replace")
+        subprocess.run(base + ["--screenshot=" + shot, url], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
+                       timeout=120, check=True)
+    return dom, read_png(shot)
+
+
 def main():
     exe, plan, work = sys.argv[1:4]
     browser = chromium()
@@ -167,38 +182,37 @@ def main():
         return 1
     canopy, building = data["map_image"]["canopy"]["stops"], data["map_image"]["building"]["stops"]
 
-    with tempfile.TemporaryDirectory() as profile:
-        base = [browser, "--headless", "--no-sandbox", "--disable-gpu", "--no-first-run", "--hide-scrollbars",
-                "--disable-background-networking", "--disable-component-update", "--disable-sync",
-                "--force-device-scale-factor=1", "--window-size=1400,1000", "--user-data-dir=" + profile,
-                "--virtual-time-budget=3000"]
-        url = "file://" + os.path.abspath(page) + "#markers=0"
-        dom = subprocess.run(base + ["--dump-dom", url], stdout=subprocess.PIPE, stderr=subprocess.DEVNULL,
-                             timeout=120, check=True).stdout.decode("utf-8", "replace")
-        shot = os.path.join(work, "map_screenshot.png")
-        subprocess.run(base + ["--screenshot=" + shot, url], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
-                       timeout=120, check=True)
-    w, h, bpp, rows = read_png(shot)
-    print("screenshot %s: %d x %d" % (shot, w, h))
     names = [wp[0] for wp in data["waypoints"]]
     checked = {"tree": 0, "clearing": 0}
-    for m in re.findall(r'<circle[^>]*class="marker[^"]*"[^>]*>', dom):
-        wp = int(re.search(r'data-wp="(\d+)"', m).group(1))
-        sx, sy = (float(re.search(r'data-s%s="([-0-9.]+)"' % a, m).group(1)) for a in "xy")
-        x, y = int(sx), int(sy)
-        if not (0 <= x < w and 0 <= y < h):
-            print("FAIL: %s at page pixel (%d, %d) outside the screenshot" % (names[wp], x, y))
-            failures += 1
-            continue
-        rgb = tuple(rows[y][x * bpp:x * bpp + 3])
-        dc, db = ramp_distance(rgb, canopy), ramp_distance(rgb, building)
-        kind = truth[names[wp]]
-        ok = {"tree": dc <= 14 and dc < db, "clearing": dc > 14, "edge": True}[kind]
-        print("%-5s %-8s pixel (%4d, %4d) rgb %s: %.1f from the canopy ramp%s" %
-              (names[wp], kind, x, y, rgb, dc, "" if ok else "  FAIL"))
-        if kind in checked:
-            checked[kind] += 1
-        failures += 0 if ok else 1
+    spans = {}
+    # The full view, and zoomed 3 times about the centre (the wheel's own zoom function): the
+    # markers must stay over the same ground, and spread 3 times further apart on the screen.
+    for zoom in (1, 3):
+        dom, (w, h, bpp, rows) = render(browser, page, "markers=0&zoom=%d" % zoom,
+                                        os.path.join(work, "map_screenshot_zoom%d.png" % zoom))
+        pos = {}
+        for m in re.findall(r'<circle[^>]*class="marker[^"]*"[^>]*>', dom):
+            wp = int(re.search(r'data-wp="(\d+)"', m).group(1))
+            pos[wp] = tuple(float(re.search(r'data-s%s="([-0-9.]+)"' % a, m).group(1)) for a in "xy")
+        spans[zoom] = math.dist(pos[0], pos[len(names) - 1])
+        for wp, (sx, sy) in sorted(pos.items()):
+            x, y = int(sx), int(sy)
+            if not (0 <= x < w and 0 <= y < h):
+                continue  # zoomed out of the window
+            rgb = tuple(rows[y][x * bpp:x * bpp + 3])
+            dc, db = ramp_distance(rgb, canopy), ramp_distance(rgb, building)
+            kind = truth[names[wp]]
+            ok = {"tree": dc <= 14 and dc < db, "clearing": dc > 14, "edge": True}[kind]
+            print("zoom %d %-5s %-8s pixel (%4d, %4d) rgb %s: %.1f from the canopy ramp%s" %
+                  (zoom, names[wp], kind, x, y, rgb, dc, "" if ok else "  FAIL"))
+            if kind in checked:
+                checked[kind] += 1
+            failures += 0 if ok else 1
+    ratio = spans[3] / spans[1]
+    print("first-to-last waypoint on screen: %.1f px, zoomed x3: %.1f px (ratio %.3f)" % (spans[1], spans[3], ratio))
+    if abs(ratio - 3) > 0.01:  # positions are printed to 0.1 px over ~250 px
+        print("FAIL: zoom 3 should spread the markers 3 times")
+        failures += 1
     if checked["tree"] == 0 or checked["clearing"] == 0:
         print("FAIL: the demo should have waypoints both in the trees and in the clearing: %s" % checked)
         failures += 1
