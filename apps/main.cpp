@@ -7,6 +7,7 @@
 #include "gnssray/core/error.hpp"
 #include "gnssray/core/version.hpp"
 
+#include <algorithm>
 #include <iostream>
 #include <string>
 #include <vector>
@@ -17,9 +18,13 @@ void printHelp(std::ostream& out) {
   out << "gnssray " << gnssray::versionString()
       << ": GNSS reception forecasts from lidar surveys and satellite orbits\n\n"
          "usage: gnssray COMMAND [options]     gnssray COMMAND --help for a command's options\n\ncommands:\n";
+  std::size_t width = 0; // the longest command name sets the column of the summaries
+  for (const auto& entry : gnssray::app::registry()) {
+    width = std::max(width, entry.first.size());
+  }
   for (const auto& [name, cmd] : gnssray::app::registry()) {
     std::string left = "  " + name;
-    left.resize(16, ' ');
+    left.resize(width + 4, ' ');
     out << left << cmd->summary() << "\n";
   }
   out << "\nexit codes: 0 success, 1 input or processing error (unreadable file, time outside the orbits),\n"
