@@ -46,12 +46,6 @@ if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
   # GCC 12 reports -Wrestrict false positives inside libstdc++'s string operator+ at -O3
   # (GCC bug 105329); the warning says nothing about our code.
   list(APPEND GNSSRAY_WARNINGS -Wno-restrict)
-  if(GNSSRAY_SANITIZE)
-    # With -fsanitize at -O1, GCC 12 reports -Wmaybe-uninitialized inside libstdc++'s <regex>
-    # (std::function moved in _NFA::_M_insert_subexpr_*), a known false positive of the
-    # sanitizer instrumentation; the Release build keeps the warning as an error.
-    list(APPEND GNSSRAY_WARNINGS -Wno-maybe-uninitialized)
-  endif()
 endif()
 if(GNSSRAY_BUILD_FUZZ)
   # The fuzz build (clang, scripts/fuzz.sh) reports warnings without failing on them: clang

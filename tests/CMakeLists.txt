@@ -22,6 +22,12 @@ foreach(module IN LISTS GNSSRAY_TEST_MODULES)
   endif()
   add_executable(test_${module} ${test_sources})
   target_compile_options(test_${module} PRIVATE ${GNSSRAY_WARNINGS})
+  if(GNSSRAY_SANITIZE AND CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+    # With -fsanitize at -O1, GCC 12 reports -Wmaybe-uninitialized inside libstdc++'s <regex>
+    # (std::function moved in _NFA::_M_insert_subexpr_*, used by the tests' output checks), a
+    # false positive of the instrumentation; the Release build keeps the warning as an error.
+    target_compile_options(test_${module} PRIVATE -Wno-maybe-uninitialized)
+  endif()
   target_link_libraries(test_${module} PRIVATE gnssray::gnssray gnssray_testsupport GTest::gtest GTest::gtest_main
     Dep::nlohmann_json) # tests read JSON back through src/core/json.hpp
   target_include_directories(test_${module} PRIVATE ${PROJECT_SOURCE_DIR}/src)
