@@ -98,7 +98,8 @@ public:
     if (args.has("compare") && args.has("systems")) throw UsageError("--compare and --systems exclude each other");
     if (args.has("compare")) {
       opt.systemSets.clear();
-      for (auto part : split(args.get("compare"), ','))
+      const std::string compare = args.get("compare"); // split() views into it: keep it alive
+      for (auto part : split(compare, ','))
         opt.systemSets.emplace_back(trim(part));
       if (opt.systemSets.size() != 2) throw UsageError("--compare: expected two system sets such as G,GREC");
     } else {
