@@ -2,6 +2,7 @@
 // Little-endian encoding into a byte buffer, independent of the host: the binary writers' common
 // helper (the LAS writers of scene and features). Internal header, never installed.
 
+#include <chrono>
 #include <cstdint>
 #include <cstring>
 #include <string>
@@ -33,6 +34,14 @@ public:
     }
   }
   void zeros(std::size_t n) { m_b.insert(m_b.end(), n, 0); }
+  /// The LAS header's file creation date: day of the year (1 = January 1) then year, both u16, today (UTC).
+  void lasCreationDate() {
+    const auto now = std::chrono::floor<std::chrono::days>(std::chrono::system_clock::now());
+    const std::chrono::year_month_day ymd(now);
+    const auto jan1 = std::chrono::sys_days(ymd.year() / std::chrono::January / 1);
+    u16(static_cast<std::uint16_t>((now - jan1).count() + 1));
+    u16(static_cast<std::uint16_t>(static_cast<int>(ymd.year())));
+  }
   void raw(const std::string& s) { m_b.insert(m_b.end(), s.begin(), s.end()); }
   void raw(const std::vector<std::uint8_t>& b) { m_b.insert(m_b.end(), b.begin(), b.end()); }
   const std::vector<std::uint8_t>& data() const { return m_b; }

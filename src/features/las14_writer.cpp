@@ -76,11 +76,7 @@ struct Las14Writer::Impl {
     h.u8(4);
     h.text(o.systemIdentifier, 32);
     h.text(o.generatingSoftware, 32);
-    const auto now = std::chrono::floor<std::chrono::days>(std::chrono::system_clock::now());
-    const std::chrono::year_month_day ymd(now);
-    const auto jan1 = std::chrono::sys_days(ymd.year() / std::chrono::January / 1);
-    h.u16(static_cast<std::uint16_t>((now - jan1).count() + 1));
-    h.u16(static_cast<std::uint16_t>(static_cast<int>(ymd.year())));
+    h.lasCreationDate();
     h.u16(kHeaderSize);
     h.u32(static_cast<std::uint32_t>(kHeaderSize + vlrs.data().size()));
     h.u32(vlrCount);
