@@ -28,10 +28,11 @@ include(${CMAKE_CURRENT_SOURCE_DIR}/src/modules.cmake)
 
 if(GNSSRAY_BUILD_FUZZ AND CMAKE_CXX_COMPILER_ID MATCHES "Clang")
   # Every source carries libFuzzer's coverage instrumentation and the sanitizers, so the fuzz
-  # targets (tests/fuzz) see inside the whole library; FUZZING_BUILD_MODE_UNSAFE_FOR_PRODUCTION
-  # lets a reader skip checksums the fuzzer cannot forge (the .gvx section CRCs).
+  # targets (tests/fuzz) see inside the whole library. The tests, apps and library built this way
+  # are otherwise the normal ones (the sanitizer runtime provides the coverage callbacks), so one
+  # clang build serves both the sanitizer test run and the fuzz targets (.ci/run).
   add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer
-    -fno-sanitize-recover=undefined -DFUZZING_BUILD_MODE_UNSAFE_FOR_PRODUCTION
+    -fno-sanitize-recover=undefined
     -Wno-error=unused-const-variable) # clang-only warning in code gcc builds clean
   add_link_options(-fsanitize=address,undefined)
 endif()

@@ -3,7 +3,12 @@
 # and runs each in turn for SECONDS (default 60) on its seed corpus. A crash, sanitizer report,
 # timeout (> 10 s on one input) or allocation over 512 MB is a finding: the input is copied to
 # tests/fuzz/regressions/<target>/ (replayed by ctest from then on) and the script exits 1.
-#   bash scripts/fuzz.sh [SECONDS] [TARGET...]       (GNSSRAY_FUZZ_BUILD_DIR overrides build-fuzz)
+#   bash scripts/fuzz.sh [SECONDS] [TARGET...]
+# Environment: GNSSRAY_FUZZ_BUILD_DIR (default build-fuzz); GNSSRAY_FUZZ_CONFIGURED=1 uses that
+# directory as it is already configured (CI configures one clang build with the tests, apps and
+# fuzz targets); GNSSRAY_FUZZ_SEED fixes libFuzzer's random seed, so that a short run is the
+# first part of the same sequence of inputs as any longer run with that seed (CI uses 1: a finding
+# there is reproducible, never luck of the draw). Without it every run explores afresh.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 export PATH="$HOME/.cargo/bin:$PATH"
@@ -12,10 +17,12 @@ shift || true
 build=${GNSSRAY_FUZZ_BUILD_DIR:-build-fuzz}
 jobs=$(nproc 2>/dev/null || echo 2)
 # -O1 with line tables only (as the CI sanitizer build): reports keep file:line, the build stays short.
+if [[ ${GNSSRAY_FUZZ_CONFIGURED:-0} != 1 ]]; then
 cmake -S . -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=Debug "-DCMAKE_CXX_FLAGS_DEBUG=-O1 -g1" "-DCMAKE_C_FLAGS_DEBUG=-O1 -g1" \
   -DCMAKE_C_COMPILER=clang -DCMAKE_CXX_COMPILER=clang++ \
   -DGNSSRAY_BUILD_FUZZ=ON -DGNSSRAY_BUILD_TESTS=OFF -DGNSSRAY_BUILD_APPS=OFF -DGNSSRAY_BUILD_BENCH=OFF \
   ${CMAKE_CXX_COMPILER_LAUNCHER:+-DCMAKE_CXX_COMPILER_LAUNCHER=$CMAKE_CXX_COMPILER_LAUNCHER} >/dev/null
+fi
 list="$build/fuzz/targets.txt"
 wanted=("$@")
 targets=()
@@ -34,10 +41,13 @@ for t in "${targets[@]}"; do
   work="$build/fuzz/work/$name"
   artifacts="$build/fuzz/findings/$name"
   rm -rf "$artifacts"
+  # A seeded run starts from the seed corpus alone, as on a fresh clone, so that it reproduces.
+  [[ -n ${GNSSRAY_FUZZ_SEED:-} ]] && rm -rf "$work"
   mkdir -p "$work" "$artifacts"
   args=(-max_total_time="$seconds" -max_len="$maxlen" -timeout=10 -rss_limit_mb=2048 -malloc_limit_mb=512
     -print_final_stats=1 -artifact_prefix="$artifacts/")
   [[ -n $dict ]] && args+=(-dict="$dict")
+  [[ -n ${GNSSRAY_FUZZ_SEED:-} ]] && args+=(-seed="$GNSSRAY_FUZZ_SEED")
   echo "== fuzz_$name: $seconds s (max_len $maxlen)"
   log="$build/fuzz/$name.log"
   set +e

@@ -4,10 +4,12 @@
 #include "gnssray/core/error.hpp"
 #include "gnssray/core/io.hpp"
 #include "gnssray/voxel/voxel_map.hpp"
+#include "voxel/map_file_fuzzing.hpp"
 
 #include <zlib.h>
 
 #include <algorithm>
+#include <atomic>
 #include <bit>
 #include <cerrno>
 #include <cmath>
@@ -72,14 +74,12 @@ std::uint32_t crc(const void* data, std::size_t size) {
   return static_cast<std::uint32_t>(crc32_z(crc32_z(0L, Z_NULL, 0), static_cast<const Bytef*>(data), size));
 }
 
-// Whether a stored CRC matches. Fuzz builds (tests/fuzz, FUZZING_BUILD_MODE_UNSAFE_FOR_PRODUCTION)
-// accept any value so that mutations reach the decoders behind the checksums.
-bool crcMatches([[maybe_unused]] std::uint32_t computed, [[maybe_unused]] std::uint32_t stored) {
-#ifdef FUZZING_BUILD_MODE_UNSAFE_FOR_PRODUCTION
-  return true;
-#else
-  return computed == stored;
-#endif
+std::atomic<bool> g_checksumsVerified{true};
+
+// Whether a stored CRC matches; any value does while the fuzz target has switched checks off
+// (map_file_fuzzing.hpp).
+bool crcMatches(std::uint32_t computed, std::uint32_t stored) {
+  return computed == stored || !g_checksumsVerified.load(std::memory_order_relaxed);
 }
 
 template <typename T>
@@ -631,5 +631,11 @@ VoxelMap loadMap(const std::filesystem::path& path) {
   map.terrain = readTerrain(sections);
   return map;
 }
+
+namespace detail {
+
+void setMapChecksumsVerified(bool verified) { g_checksumsVerified.store(verified, std::memory_order_relaxed); }
+
+} // namespace detail
 
 } // namespace gnssray

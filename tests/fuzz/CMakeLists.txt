@@ -98,6 +98,15 @@ gnssray_fuzz_target(plan_csv SOURCE fuzz_plan.cpp DEFINES GNSSRAY_FUZZ_EXT=".csv
 gnssray_fuzz_target(plan_geojson SOURCE fuzz_plan.cpp DEFINES GNSSRAY_FUZZ_EXT=".geojson" DICT dict/geojson.dict)
 gnssray_fuzz_target(plan_kml SOURCE fuzz_plan.cpp DEFINES GNSSRAY_FUZZ_EXT=".kml" DICT dict/kml.dict)
 
+# Receiver observations: RINEX (and Hatanaka) text, NMEA text, and files through the
+# decompressors (gzip, Unix compress) and the content dispatch.
+gnssray_fuzz_target(obs_rinex SOURCE fuzz_obs.cpp DEFINES GNSSRAY_FUZZ_MODE=1 SEEDS obs/*.rnx obs/*.??o DICT dict/rinex.dict)
+gnssray_fuzz_target(obs_nmea SOURCE fuzz_obs.cpp DEFINES GNSSRAY_FUZZ_MODE=2 SEEDS nmea/* DICT dict/nmea.dict)
+gnssray_fuzz_target(obs_file SOURCE fuzz_obs.cpp DEFINES GNSSRAY_FUZZ_MODE=3 SEEDS obs/orekit_2016-02-13/*.Z obs/*.rnx nmea/pixel6.nmea DICT dict/rinex.dict)
+# City models.
+gnssray_fuzz_target(mesh_cityjson SOURCE fuzz_mesh.cpp DEFINES GNSSRAY_FUZZ_EXT=".json" SEEDS mesh/*.json DICT dict/cityjson.dict)
+gnssray_fuzz_target(mesh_obj SOURCE fuzz_mesh.cpp DEFINES GNSSRAY_FUZZ_EXT=".obj" DICT dict/obj.dict)
+
 # Hostile files through the gnssray command: huge header claims refused fast and small, and no
 # raw bytes from a file in its output (hostile_files.py says what and why).
 find_package(Python3 COMPONENTS Interpreter)

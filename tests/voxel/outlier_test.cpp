@@ -117,8 +117,10 @@ std::uint64_t mibOf(const std::string& text, const std::string& label) {
 // Under AddressSanitizer a process's resident memory includes the shadow and the quarantine of
 // freed blocks (a file read twice keeps its first pass there), so memory figures are compared in
 // the normal build only; the other assertions hold in both.
-#if defined(__SANITIZE_ADDRESS__)
+#if defined(__SANITIZE_ADDRESS__) // GCC
 constexpr bool kSanitized = true;
+#elif defined(__has_feature)      // clang
+constexpr bool kSanitized = __has_feature(address_sanitizer);
 #else
 constexpr bool kSanitized = false;
 #endif
