@@ -119,7 +119,7 @@ std::uint64_t mibOf(const std::string& text, const std::string& label) {
 // the normal build only; the other assertions hold in both.
 #if defined(__SANITIZE_ADDRESS__) // GCC
 constexpr bool kSanitized = true;
-#elif defined(__has_feature)      // clang
+#elif defined(__has_feature) // clang
 constexpr bool kSanitized = __has_feature(address_sanitizer);
 #else
 constexpr bool kSanitized = false;
