@@ -36,7 +36,8 @@ public:
            "Altitudes are above the map's terrain (--agl, default), the WGS84 ellipsoid (--ellipsoidal) or the\n"
            "EGM96 geoid (--msl). Classes by usable count: red 0-5, yellow 6-8, green 9-11, grey 12+\n"
            "(--classes 5,8,11). Writes OUTDIR/forecast.csv, summary.csv, forecast.geojson, forecast.kml and\n"
-           "forecast.html; see docs/forecast.md. Models: voxel-sum, itu-p833[:preset=gnss-l1,...], binary\n"
+           "forecast.html; see docs/forecast.md. Models: voxel-sum, itu-p833[:preset=gnss-l1,...], binary,\n"
+           "probabilistic[:...], skymap[:sigma=12.5,alpha=4,beta=0.25,gamma=1e-10,m_occ=5,radius=50,...]\n"
            "(docs/signal-models.md).\n";
   }
   std::vector<OptionSpec> options() const override {
@@ -55,7 +56,8 @@ public:
     add(o, timeWindowOptions("10min"));
     o.push_back({"times", "LIST", "explicit epochs instead of --start/--end/--step, read as --start", true});
     add(o, skyOptionSpecs("GR, as in the NASA study"));
-    o.push_back({"model", "SPEC", "signal model: voxel-sum (default), itu-p833[:...], binary, probabilistic[:...]"});
+    o.push_back({"model", "SPEC",
+                 "signal model: voxel-sum (default), itu-p833[:...], binary, probabilistic[:...], skymap[:...]"});
     o.push_back({"mesh", "FILE", "city model (CityJSON or OBJ) blocking rays, alone or with --map (docs/mesh.md)"});
     add(o, meshOptionSpecs("mesh-"));
     o.push_back({"integrity", "",
@@ -135,6 +137,7 @@ public:
       map = loadMap(args.get("map"));
       segmentTreesIfNeeded(*model, *map); // probabilistic model: trees from the foliage layer
     }
+    model->attachMap(map ? &*map : nullptr); // skymap: the voxels around each receiver
     if (args.has("integrity") && !args.has("mesh")) {
       throw UsageError("--integrity needs --mesh FILE (a city model)");
     }

@@ -24,7 +24,8 @@ std::vector<OptionSpec> rayOptions() {
   o.push_back({"map", "MAP.gvx", "voxel map from gnssray voxelize (optional with --mesh)"});
   add(o, receiverOptions(true));
   add(o, skyOptionSpecs("all: GRECJIS"));
-  o.push_back({"model", "SPEC", "signal model: voxel-sum (default), itu-p833[:...], binary, probabilistic[:...]"});
+  o.push_back({"model", "SPEC",
+               "signal model: voxel-sum (default), itu-p833[:...], binary, probabilistic[:...], skymap[:...]"});
   o.push_back({"mesh", "FILE", "city model (CityJSON or OBJ) blocking rays, alone or with --map"});
   add(o, meshOptionSpecs("mesh-"));
   o.push_back({"reflections", "",
@@ -74,6 +75,7 @@ void runRays(const Args& args, RayJob& job) {
   const auto views = visibleSatellites(*job.eph, rxEcef, job.t, job.sky);
   if (job.map) {
     segmentTreesIfNeeded(*job.model, *job.map); // probabilistic model: trees from the foliage layer
+    job.model->attachMap(&*job.map);            // skymap: the voxels around the receiver
     job.caster = std::make_unique<VoxelRaycaster>(*job.map);
     job.rays = castSatelliteRays(*job.caster, *job.model, rxEcef, views);
     if (const auto* pm = dynamic_cast<const ProbabilisticModel*>(job.model.get());

@@ -99,6 +99,7 @@ int main(int argc, char** argv) {
     ForecastResult r;
     const int repeats = req.plan.waypoints.size() * req.times.size() > 100000 ? 1 : 5;
     for (int rep = 0; rep < repeats; ++rep) {
+      model->attachMap(&map); // skymap: its per-receiver cache starts empty in every repeat
       const auto start = std::chrono::steady_clock::now();
       r = runForecast(req, &map, *eph, *model);
       best = std::min(best, seconds(start));

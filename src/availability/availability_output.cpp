@@ -78,31 +78,27 @@ const Gdal& gdal() {
 
 } // namespace
 
-void writeAvailabilityGeoTiff(const std::filesystem::path& path, const AvailabilityResult& result) {
-  const auto& g = result.grid;
+void writeGeoTiff(const std::filesystem::path& path, const GeoRaster& g) {
   const Gdal& api = gdal();
   GDALDriverH driver = api.driverByName("GTiff");
   if (!driver) throw ProcessingError("GDAL has no GTiff driver");
   const std::filesystem::path tmp = path.string() + ".tmp";
-  GDALDatasetH ds = api.create(driver, tmp.string().c_str(), g.cols, g.rows, static_cast<int>(result.bands.size()),
-                               GDT_Float32, nullptr);
+  GDALDatasetH ds =
+      api.create(driver, tmp.string().c_str(), g.cols, g.rows, static_cast<int>(g.bands.size()), GDT_Float32, nullptr);
   if (!ds) throw ProcessingError(path.string() + ": GDAL cannot create the GeoTIFF: " + api.lastError());
-  constexpr double kSinglePointDeg = 1e-5; // pixel size when the grid has one row or column
-  const double dlon = g.cols > 1 ? (g.eastDeg - g.westDeg) / (g.cols - 1) : kSinglePointDeg;
-  const double dlat = g.rows > 1 ? (g.northDeg - g.southDeg) / (g.rows - 1) : kSinglePointDeg;
-  double transform[6] = {g.westDeg - 0.5 * dlon, dlon, 0.0, g.northDeg + 0.5 * dlat, 0.0, -dlat};
+  double transform[6] = {g.originX, g.pixelX, 0.0, g.originY, 0.0, -g.pixelY};
   bool ok = api.setGeoTransform(ds, transform) == CE_None;
   OGRSpatialReferenceH srs = api.newSrs(nullptr);
   char* wkt = nullptr;
-  ok = ok && api.importEpsg(srs, 4326) == OGRERR_NONE && api.exportWkt(srs, &wkt) == OGRERR_NONE &&
+  ok = ok && api.importEpsg(srs, g.epsg) == OGRERR_NONE && api.exportWkt(srs, &wkt) == OGRERR_NONE &&
        api.setProjection(ds, wkt) == CE_None;
   api.free(wkt);
   api.destroySrs(srs);
-  for (std::size_t b = 0; b < result.bands.size() && ok; ++b) {
+  for (std::size_t b = 0; b < g.bands.size() && ok; ++b) {
     GDALRasterBandH band = api.rasterBand(ds, static_cast<int>(b) + 1);
-    api.setDescription(band, result.bands[b].name.c_str());
+    api.setDescription(band, g.bands[b].name.c_str());
     ok = api.setNoData(band, std::nan("")) == CE_None &&
-         api.rasterIo(band, GF_Write, 0, 0, g.cols, g.rows, const_cast<float*>(result.bands[b].values.data()), g.cols,
+         api.rasterIo(band, GF_Write, 0, 0, g.cols, g.rows, const_cast<float*>(g.bands[b].values.data()), g.cols,
                       g.rows, GDT_Float32, 0, 0) == CE_None;
   }
   const std::string error = ok ? "" : api.lastError();
@@ -114,6 +110,21 @@ void writeAvailabilityGeoTiff(const std::filesystem::path& path, const Availabil
   }
   std::filesystem::rename(tmp, path, ec);
   if (ec) throw ProcessingError(path.string() + ": cannot move the GeoTIFF into place: " + ec.message());
+}
+
+void writeAvailabilityGeoTiff(const std::filesystem::path& path, const AvailabilityResult& result) {
+  const auto& g = result.grid;
+  constexpr double kSinglePointDeg = 1e-5; // pixel size when the grid has one row or column
+  GeoRaster raster;
+  raster.rows = g.rows;
+  raster.cols = g.cols;
+  raster.pixelX = g.cols > 1 ? (g.eastDeg - g.westDeg) / (g.cols - 1) : kSinglePointDeg;
+  raster.pixelY = g.rows > 1 ? (g.northDeg - g.southDeg) / (g.rows - 1) : kSinglePointDeg;
+  raster.originX = g.westDeg - 0.5 * raster.pixelX;
+  raster.originY = g.northDeg + 0.5 * raster.pixelY;
+  raster.epsg = 4326;
+  raster.bands = result.bands;
+  writeGeoTiff(path, raster);
 }
 
 namespace {
@@ -133,16 +144,17 @@ cairo_status_t appendBytes(void* closure, const unsigned char* data, unsigned in
 
 } // namespace
 
-std::string availabilityPng(const AvailabilityResult& result, std::size_t bandIndex, int cellPx) {
-  if (bandIndex >= result.bands.size()) throw ConfigurationError("availability PNG: no such band");
-  if (cellPx < 1 || cellPx > 64) throw ConfigurationError("availability PNG: cell size must be 1 to 64 px");
-  const auto& g = result.grid;
-  const AvailabilityBand& band = result.bands[bandIndex];
-  const bool difference = band.name.find("_minus_") != std::string::npos; // -1..1 instead of 0..1
+std::string rasterPng(const std::vector<float>& values, int rows, int cols, const PngScale& scale,
+                      const std::string& title, int cellPx) {
+  if (cellPx < 1 || cellPx > 64) throw ConfigurationError("raster PNG: cell size must be 1 to 64 px");
+  if (rows < 1 || cols < 1 || values.size() != static_cast<std::size_t>(rows) * static_cast<std::size_t>(cols) ||
+      !(scale.max > scale.min)) {
+    throw ConfigurationError("raster PNG: expected rows x cols values and a scale with max > min");
+  }
   constexpr int kBarW = 90;
   constexpr int kTitleH = 24;
-  const int w = std::max(g.cols * cellPx + kBarW, 380); // room for the title
-  const int h = std::max(g.rows * cellPx, 140) + kTitleH;
+  const int w = std::max(cols * cellPx + kBarW, 380); // room for the title
+  const int h = std::max(rows * cellPx, 140) + kTitleH;
   std::unique_ptr<cairo_surface_t, decltype(&cairo_surface_destroy)> surface(
       cairo_image_surface_create(CAIRO_FORMAT_RGB24, w, h), &cairo_surface_destroy);
   std::unique_ptr<cairo_t, decltype(&cairo_destroy)> cr(cairo_create(surface.get()), &cairo_destroy);
@@ -150,14 +162,14 @@ std::string availabilityPng(const AvailabilityResult& result, std::size_t bandIn
   cairo_set_source_rgb(c, 1, 1, 1);
   cairo_paint(c);
   double r = 0, gg = 0, b = 0;
-  for (int row = 0; row < g.rows; ++row) {
-    for (int col = 0; col < g.cols; ++col) {
+  for (int row = 0; row < rows; ++row) {
+    for (int col = 0; col < cols; ++col) {
       const float v =
-          band.values[static_cast<std::size_t>(row) * static_cast<std::size_t>(g.cols) + static_cast<std::size_t>(col)];
+          values[static_cast<std::size_t>(row) * static_cast<std::size_t>(cols) + static_cast<std::size_t>(col)];
       if (std::isnan(v)) {
         cairo_set_source_rgb(c, 0.6, 0.6, 0.6);
       } else {
-        colourOf(difference ? 0.5 + 0.5 * v : v, r, gg, b);
+        colourOf(scale.min == 0.0 && scale.max == 1.0 ? v : (v - scale.min) / (scale.max - scale.min), r, gg, b);
         cairo_set_source_rgb(c, r, gg, b);
       }
       cairo_rectangle(c, col * cellPx, kTitleH + row * cellPx, cellPx, cellPx);
@@ -165,7 +177,7 @@ std::string availabilityPng(const AvailabilityResult& result, std::size_t bandIn
     }
   }
   // Colour scale: a vertical bar, top = maximum.
-  const double x0 = g.cols * cellPx + 12;
+  const double x0 = cols * cellPx + 12;
   const double barH = 110;
   for (int k = 0; k < 100; ++k) {
     colourOf(1.0 - k / 99.0, r, gg, b);
@@ -176,20 +188,33 @@ std::string availabilityPng(const AvailabilityResult& result, std::size_t bandIn
   cairo_set_source_rgb(c, 0, 0, 0);
   cairo_select_font_face(c, "DejaVu Sans", CAIRO_FONT_SLANT_NORMAL, CAIRO_FONT_WEIGHT_NORMAL);
   cairo_set_font_size(c, 11);
-  const char* labels[3] = {difference ? "+100 %" : "100 %", difference ? "0" : "50 %", difference ? "-100 %" : "0 %"};
+  const std::string* labels[3] = {&scale.top, &scale.middle, &scale.bottom};
   for (int k = 0; k < 3; ++k) {
     cairo_move_to(c, x0 + 22, kTitleH + 4 + k * barH / 2.0);
-    cairo_show_text(c, labels[k]);
+    cairo_show_text(c, labels[k]->c_str());
   }
   cairo_set_font_size(c, 13);
   cairo_move_to(c, 4, 16);
-  cairo_show_text(c, ("availability " + band.name + " (" + std::to_string(result.epochs) + " epochs)").c_str());
+  cairo_show_text(c, title.c_str());
   cairo_surface_flush(surface.get());
   std::string out;
   if (cairo_surface_write_to_png_stream(surface.get(), appendBytes, &out) != CAIRO_STATUS_SUCCESS) {
-    throw ProcessingError("availability PNG: encoding failed");
+    throw ProcessingError("raster PNG: encoding failed");
   }
   return out;
+}
+
+std::string availabilityPng(const AvailabilityResult& result, std::size_t bandIndex, int cellPx) {
+  if (bandIndex >= result.bands.size()) throw ConfigurationError("availability PNG: no such band");
+  if (cellPx < 1 || cellPx > 64) throw ConfigurationError("availability PNG: cell size must be 1 to 64 px");
+  const AvailabilityBand& band = result.bands[bandIndex];
+  const bool difference = band.name.find("_minus_") != std::string::npos; // -1..1 instead of 0..1
+  PngScale scale;
+  if (difference) {
+    scale = {-1.0, 1.0, "+100 %", "0", "-100 %"};
+  }
+  return rasterPng(band.values, result.grid.rows, result.grid.cols, scale,
+                   "availability " + band.name + " (" + std::to_string(result.epochs) + " epochs)", cellPx);
 }
 
 } // namespace gnssray

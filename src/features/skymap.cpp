@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <string>
 
 namespace gnssray {
@@ -19,84 +20,141 @@ Eigen::Vector3d unit(double azDeg, double elDeg) {
 
 } // namespace
 
-int skyCellOf(const SkyDirection& d, const SkyMapParams& p) {
-  const int bands = static_cast<int>(std::ceil(90.0 / p.cellElevationDeg - 1e-9));
-  const int sectors = static_cast<int>(std::ceil(360.0 / p.cellAzimuthDeg - 1e-9));
-  const int band = std::clamp(static_cast<int>(std::floor(d.elevationDeg / p.cellElevationDeg)), 0, bands - 1);
-  const double az = std::fmod(std::fmod(d.azimuthDeg, 360.0) + 360.0, 360.0);
-  const int sector = std::clamp(static_cast<int>(std::floor(az / p.cellAzimuthDeg)), 0, sectors - 1);
-  return band * sectors + sector;
+SkyGrid::SkyGrid(const SkyMapParams& p) : m_p(p) {
+  if (!(p.cellElevationDeg > 0 && p.cellElevationDeg <= 90) || !(p.cellAzimuthDeg > 0 && p.cellAzimuthDeg <= 360) ||
+      !(p.sigmaDeg > 0) || !std::isfinite(p.sigmaDeg) || !std::isfinite(p.alpha) || !std::isfinite(p.beta) ||
+      !(p.gamma >= 0) || !std::isfinite(p.gamma) || p.mOcc < 0 || !(p.maskDeg >= -90 && p.maskDeg <= 90)) {
+    throw ConfigurationError(
+        "skymap: cells must be 0-90 deg by 0-360 deg, sigma > 0, gamma >= 0, m_occ >= 0, mask in [-90, 90] deg");
+  }
+  m_bands = static_cast<int>(std::ceil(90.0 / p.cellElevationDeg - 1e-9));
+  m_sectors = static_cast<int>(std::ceil(360.0 / p.cellAzimuthDeg - 1e-9));
+  const auto n = static_cast<std::size_t>(m_bands * m_sectors);
+  m_centre.resize(n);
+  m_open.resize(n);
+  for (int b = 0; b < m_bands; ++b) {
+    for (int s = 0; s < m_sectors; ++s) {
+      const double el = std::min(90.0, (b + 0.5) * p.cellElevationDeg);
+      const auto c = static_cast<std::size_t>(b * m_sectors + s);
+      m_centre[c] = unit((s + 0.5) * p.cellAzimuthDeg, el);
+      m_open[c] = el >= p.maskDeg;
+    }
+  }
 }
+
+int SkyGrid::cellOf(const SkyDirection& d) const {
+  const int band = std::clamp(static_cast<int>(std::floor(d.elevationDeg / m_p.cellElevationDeg)), 0, m_bands - 1);
+  const double az = std::fmod(std::fmod(d.azimuthDeg, 360.0) + 360.0, 360.0);
+  const int sector = std::clamp(static_cast<int>(std::floor(az / m_p.cellAzimuthDeg)), 0, m_sectors - 1);
+  return band * m_sectors + sector;
+}
+
+int SkyGrid::cellOf(const Eigen::Vector3d& u) const {
+  const double el = std::atan2(u.z(), std::hypot(u.x(), u.y())) / kDeg;
+  double az = std::atan2(u.x(), u.y()) / kDeg;
+  if (az < 0) {
+    az += 360.0;
+  }
+  return cellOf(SkyDirection{az, el});
+}
+
+double SkyGrid::gaussian(const SkyDirection& sat, std::span<double> w) const {
+  const Eigen::Vector3d u = unit(sat.azimuthDeg, sat.elevationDeg);
+  double total = 0.0;
+  for (std::size_t c = 0; c < m_centre.size(); ++c) {
+    const double angle = std::acos(std::clamp(u.dot(m_centre[c]), -1.0, 1.0)) / kDeg;
+    w[c] = m_open[c] ? std::exp(-0.5 * (angle / m_p.sigmaDeg) * (angle / m_p.sigmaDeg)) : 0.0;
+    total += w[c];
+  }
+  return total;
+}
+
+bool SkyGrid::addSatellite(const SkyDirection& sat, std::span<double> weights) const {
+  std::vector<double> w(m_centre.size());
+  const double total = gaussian(sat, w);
+  if (!(total > 0.0)) {
+    return false;
+  }
+  for (std::size_t c = 0; c < w.size(); ++c) {
+    weights[c] += w[c] / total;
+  }
+  return true;
+}
+
+double SkyGrid::received(const SkyDirection& sat, std::span<const double> reduction) const {
+  if (std::all_of(reduction.begin(), reduction.end(), [](double r) { return r == 1.0; })) {
+    return 1.0; // nothing reduced: the weights sum to 1 whatever the satellite
+  }
+  thread_local std::vector<double> w;
+  w.resize(m_centre.size());
+  const double total = gaussian(sat, w);
+  if (!(total > 0.0)) {
+    return 1.0;
+  }
+  double kept = 0.0;
+  for (std::size_t c = 0; c < w.size(); ++c) {
+    kept += w[c] * reduction[c];
+  }
+  return kept / total;
+}
+
+double SkyGrid::reduction(int m, double medianDelta) const {
+  if (m <= 0) {
+    return 1.0;
+  }
+  if (m_p.binary) {
+    return 0.0;
+  }
+  const double pc =
+      1.0 / (1.0 + std::exp(-m_p.alpha * (medianDelta - m_p.beta))) * std::exp(-m_p.gamma * static_cast<double>(m));
+  const double bc = m < m_p.mOcc ? 1.0 : 0.0;
+  return std::max(pc, bc);
+}
+
+double medianOf(std::span<float> d) {
+  if (d.empty()) {
+    return std::numeric_limits<double>::quiet_NaN();
+  }
+  const auto mid = d.begin() + static_cast<std::ptrdiff_t>(d.size() / 2);
+  std::nth_element(d.begin(), mid, d.end());
+  if (d.size() % 2) {
+    return *mid;
+  }
+  const float below = *std::max_element(d.begin(), mid);
+  return 0.5 * (static_cast<double>(below) + static_cast<double>(*mid));
+}
+
+int skyCellOf(const SkyDirection& d, const SkyMapParams& p) { return SkyGrid(p).cellOf(d); }
 
 SkyMapResult skyMapVisibility(std::span<const SkyDirection> satellites, std::span<const SkyDirection> points,
                               std::span<const float> deltas, const SkyMapParams& p) {
-  if (!(p.cellElevationDeg > 0 && p.cellElevationDeg <= 90) || !(p.cellAzimuthDeg > 0 && p.cellAzimuthDeg <= 360) ||
-      !(p.sigmaDeg > 0) || !std::isfinite(p.alpha) || !std::isfinite(p.beta) || !(p.gamma >= 0) || p.mOcc < 0) {
-    throw ConfigurationError("skymap: cells must be 0-90 deg by 0-360 deg, sigma > 0, gamma >= 0, m_occ >= 0");
-  }
+  const SkyGrid grid(p);
   if (deltas.size() != points.size()) {
     throw ConfigurationError("skymap: one delta per point, got " + std::to_string(deltas.size()) + " for " +
                              std::to_string(points.size()));
   }
   SkyMapResult r;
-  r.bands = static_cast<int>(std::ceil(90.0 / p.cellElevationDeg - 1e-9));
-  r.sectors = static_cast<int>(std::ceil(360.0 / p.cellAzimuthDeg - 1e-9));
-  const auto cells = static_cast<std::size_t>(r.bands * r.sectors);
+  r.bands = grid.bands();
+  r.sectors = grid.sectors();
+  const std::size_t cells = grid.cells();
   r.weight.assign(cells, 0.0);
   r.reduction.assign(cells, 1.0);
   r.points.assign(cells, 0);
-
-  // S: a Gaussian per satellite over the cells above the mask, normalised to 1.
-  std::vector<Eigen::Vector3d> centre(cells);
-  std::vector<bool> open(cells);
-  for (int b = 0; b < r.bands; ++b) {
-    for (int s = 0; s < r.sectors; ++s) {
-      const double el = std::min(90.0, (b + 0.5) * p.cellElevationDeg);
-      const auto c = static_cast<std::size_t>(b * r.sectors + s);
-      centre[c] = unit((s + 0.5) * p.cellAzimuthDeg, el);
-      open[c] = el >= p.maskDeg;
-    }
-  }
-  std::vector<double> w(cells);
   for (const auto& sat : satellites) {
-    const Eigen::Vector3d u = unit(sat.azimuthDeg, sat.elevationDeg);
-    double total = 0.0;
-    for (std::size_t c = 0; c < cells; ++c) {
-      const double angle = std::acos(std::clamp(u.dot(centre[c]), -1.0, 1.0)) / kDeg;
-      w[c] = open[c] ? std::exp(-0.5 * (angle / p.sigmaDeg) * (angle / p.sigmaDeg)) : 0.0;
-      total += w[c];
-    }
-    if (total > 0.0) {
-      for (std::size_t c = 0; c < cells; ++c) {
-        r.weight[c] += w[c] / total;
-      }
+    if (grid.addSatellite(sat, r.weight)) {
       r.v += 1.0;
     }
   }
-
   // P: per cell, the count and median delta of the points in it.
   std::vector<std::vector<float>> byCell(cells);
   for (std::size_t n = 0; n < points.size(); ++n) {
     if (points[n].elevationDeg >= 0.0 && std::isfinite(deltas[n])) {
-      byCell[static_cast<std::size_t>(skyCellOf(points[n], p))].push_back(deltas[n]);
+      byCell[static_cast<std::size_t>(grid.cellOf(points[n]))].push_back(deltas[n]);
     }
   }
   for (std::size_t c = 0; c < cells; ++c) {
-    auto& d = byCell[c];
-    r.points[c] = static_cast<int>(d.size());
-    if (d.empty()) {
-      continue;
-    }
-    if (p.binary) {
-      r.reduction[c] = 0.0;
-      continue;
-    }
-    std::sort(d.begin(), d.end());
-    const double median = d.size() % 2 ? d[d.size() / 2] : 0.5 * (d[d.size() / 2 - 1] + d[d.size() / 2]);
-    const double pc =
-        1.0 / (1.0 + std::exp(-p.alpha * (median - p.beta))) * std::exp(-p.gamma * static_cast<double>(d.size()));
-    const double bc = static_cast<int>(d.size()) < p.mOcc ? 1.0 : 0.0;
-    r.reduction[c] = std::max(pc, bc);
+    r.points[c] = static_cast<int>(byCell[c].size());
+    r.reduction[c] = byCell[c].empty() ? 1.0 : grid.reduction(r.points[c], medianOf(byCell[c]));
   }
   for (std::size_t c = 0; c < cells; ++c) {
     r.vHat += r.weight[c] * r.reduction[c];

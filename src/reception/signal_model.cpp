@@ -7,6 +7,7 @@
 #include "gnssray/core/text.hpp"
 #include "gnssray/geodesy/geodesy.hpp"
 #include "gnssray/reception/probabilistic_model.hpp"
+#include "gnssray/reception/skymap_model.hpp"
 
 #include <algorithm>
 #include <charconv>
@@ -134,6 +135,10 @@ std::string_view alphaColourName(AlphaColour colour) {
 
 SignalResult SignalModel::evaluateHit(bool, double) const {
   throw ProcessingError("signal model " + std::string(name()) + " needs full ray statistics, not a first hit");
+}
+
+std::vector<SignalResult> SignalModel::evaluateSky(const Eigen::Vector3d&, std::span<const Eigen::Vector3d>) const {
+  throw ProcessingError("signal model " + std::string(name()) + " judges one ray at a time, not a whole sky");
 }
 
 // ---- voxel-sum
@@ -311,7 +316,7 @@ SignalResult BinaryModel::evaluateHit(bool hit, double) const {
 
 // ---- selection
 
-std::vector<std::string> signalModelNames() { return {"voxel-sum", "itu-p833", "binary", "probabilistic"}; }
+std::vector<std::string> signalModelNames() { return {"voxel-sum", "itu-p833", "binary", "probabilistic", "skymap"}; }
 
 std::unique_ptr<SignalModel> makeSignalModel(std::string_view spec) {
   spec = trim(spec);
@@ -380,8 +385,43 @@ std::unique_ptr<SignalModel> makeSignalModel(std::string_view spec) {
     const SpecParams p(name, rest, {});
     return std::make_unique<BinaryModel>();
   }
+  if (name == "skymap") {
+    const SpecParams p(name, rest,
+                       {"sigma", "alpha", "beta", "gamma", "m_occ", "cell_el", "cell_az", "mask", "radius", "frame",
+                        "binary", "usable"});
+    SkyMapModelParams v;
+    SkyMapParams& s = v.sky;
+    s.sigmaDeg = p.number("sigma", s.sigmaDeg, 0.0, true);
+    s.alpha = p.number("alpha", s.alpha, -kInf, true);
+    s.beta = p.number("beta", s.beta, -kInf, true);
+    s.gamma = p.number("gamma", s.gamma, 0.0, false);
+    const double mOcc = p.number("m_occ", s.mOcc, 0.0, false);
+    if (mOcc != std::floor(mOcc) || mOcc > 1e9) {
+      throw ConfigurationError("signal model skymap: m_occ: expected a whole number of voxels, got '" +
+                               p.text("m_occ") + "'");
+    }
+    s.mOcc = static_cast<int>(mOcc);
+    s.cellElevationDeg = p.number("cell_el", s.cellElevationDeg, 0.0, true);
+    s.cellAzimuthDeg = p.number("cell_az", s.cellAzimuthDeg, 0.0, true);
+    s.maskDeg = p.number("mask", s.maskDeg, -90.0, false);
+    v.radiusM = p.number("radius", v.radiusM, 0.0, true);
+    v.usable = p.number("usable", v.usable, 0.0, true);
+    const auto choice = [&](const std::string& key, const std::string& yes, const std::string& no, bool fallback) {
+      if (!p.has(key)) {
+        return fallback;
+      }
+      if (p.text(key) != yes && p.text(key) != no) {
+        throw ConfigurationError("signal model skymap: " + key + ": expected " + yes + " or " + no + ", got '" +
+                                 p.text(key) + "'");
+      }
+      return p.text(key) == yes;
+    };
+    v.alignToGround = choice("frame", "normal", "vertical", v.alignToGround);
+    s.binary = choice("binary", "1", "0", s.binary);
+    return std::make_unique<SkyMapModel>(v);
+  }
   throw ConfigurationError("unknown signal model '" + name +
-                           "' (expected one of: voxel-sum, itu-p833, binary, probabilistic)");
+                           "' (expected one of: voxel-sum, itu-p833, binary, probabilistic, skymap)");
 }
 
 std::vector<SatelliteSignal> predictSignals(const VoxelRaycaster& raycaster, const SignalModel& model,
@@ -391,6 +431,10 @@ std::vector<SatelliteSignal> predictSignals(const VoxelRaycaster& raycaster, con
   std::vector<SatelliteSignal> out;
   out.reserve(satellitesEcef.size());
   const LayerMask hitMask = model.firstHitMask();
+  std::vector<SignalResult> sky;
+  if (model.judgesSky()) {
+    sky = model.evaluateSky(receiverEcef, satellitesEcef); // no ray is cast: the model reads the map itself
+  }
   for (const auto& sat : satellitesEcef) {
     const LookAngles look = lookAngles(enu, sat);
     SatelliteSignal s;
@@ -398,7 +442,9 @@ std::vector<SatelliteSignal> predictSignals(const VoxelRaycaster& raycaster, con
     s.elevationDeg = look.elevationDeg;
     const Eigen::Vector3d d = sat - receiverEcef;
     const Ray ray{receiverEcef, d, d.norm()};
-    if (hitMask != 0) {
+    if (!sky.empty()) {
+      s.signal = sky[out.size()];
+    } else if (hitMask != 0) {
       s.signal = model.evaluateHit(raycaster.firstHit(ray, hitMask).hit, look.elevationDeg);
     } else {
       s.ray = raycaster.cast(ray, {kAllLayers, false}); // no model reads point counts

@@ -51,13 +51,22 @@ std::vector<SatelliteRay> castSatelliteRays(const VoxelRaycaster& caster, const 
   }
   std::vector<RayStats> stats(rays.size());
   caster.cast(rays, stats, 1);
+  std::vector<SignalResult> sky;
+  if (model.judgesSky()) { // skymap: the rays are reported, the verdicts come from the whole sky
+    std::vector<Eigen::Vector3d> targets;
+    targets.reserve(views.size());
+    for (const auto& v : views) {
+      targets.push_back(v.apparentEcef);
+    }
+    sky = model.evaluateSky(receiverEcef, targets);
+  }
   std::vector<SatelliteRay> out;
   out.reserve(views.size());
   for (std::size_t n = 0; n < views.size(); ++n) {
     SatelliteRay r;
     r.view = views[n];
     r.ray = stats[n];
-    r.signal = model.evaluate(stats[n], views[n].look.elevationDeg);
+    r.signal = sky.empty() ? model.evaluate(stats[n], views[n].look.elevationDeg) : sky[n];
     r.alpha = voxelSumAlpha(model, stats[n]);
     out.push_back(r);
   }
@@ -65,8 +74,8 @@ std::vector<SatelliteRay> castSatelliteRays(const VoxelRaycaster& caster, const 
 }
 
 std::string formatRaysCsv(const std::vector<SatelliteRay>& rays, const SignalModel& model) {
-  // The probabilistic model adds the probability that the satellite is received (column p).
-  const bool prob = model.name() == "probabilistic";
+  // The probabilistic and skymap models add the probability (fraction) received (column p).
+  const bool prob = model.name() == "probabilistic" || model.name() == "skymap";
   std::string out = "sat,az_deg,el_deg,building_voxels,foliage_voxels,building_depth_m,foliage_depth_m,alpha,atten_db,"
                     "status,usable";
   out += prob ? ",p\n" : "\n";
@@ -100,7 +109,7 @@ Json raysJsonDocument(const std::vector<SatelliteRay>& rays, const SignalModel& 
     o["cn0_dbhz"] = jsonFixed(r.signal.cn0DbHz, 2);
     o["status"] = signalStatusName(r.signal.status);
     o["usable"] = r.signal.usable;
-    if (model.name() == "probabilistic") {
+    if (model.name() == "probabilistic" || model.name() == "skymap") {
       o["p"] = jsonFixed(r.signal.probability, 4);
     }
     sats.push_back(std::move(o));
@@ -126,10 +135,14 @@ std::string formatRaysTable(const std::vector<SatelliteRay>& rays, const SignalM
   std::ostringstream out;
   header(out, t, rx, orbitDescription, approximate, model);
   int usable = 0;
+  double vHat = 0.0;
   for (const auto& r : rays) {
     usable += r.signal.usable ? 1 : 0;
+    vHat += r.signal.probability;
   }
-  out << rays.size() << " satellites above the mask, " << usable << " usable\n\n";
+  out << rays.size() << " satellites above the mask, " << usable << " usable";
+  // The sky-map model's predicted count: the sum of the fractions received.
+  out << (model.name() == "skymap" ? ", v_hat " + formatFixed(vHat, 3) : std::string()) << "\n\n";
   out << "sat     az_deg  el_deg  bld_vox  fol_vox  bld_m   fol_m   alpha  atten   status      usable\n";
   for (const auto& r : rays) {
     char buf[160];

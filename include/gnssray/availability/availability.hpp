@@ -66,4 +66,32 @@ void writeAvailabilityGeoTiff(const std::filesystem::path& path, const Availabil
 /// PNG of one band with a colour scale (0 % red, 50 % yellow, 100 % green; grey for NaN).
 std::string availabilityPng(const AvailabilityResult& result, std::size_t band, int cellPx = 4);
 
+/// A north-up raster of Float32 bands in a CRS given by its EPSG code: pixel (row, col) spans
+/// x from originX + col * pixelX and y from originY - row * pixelY (CRS units; row 0 north).
+struct GeoRaster {
+  int rows = 1;
+  int cols = 1;
+  double originX = 0.0; ///< x of the top-left corner of pixel (0, 0) (CRS units)
+  double originY = 0.0; ///< y of that corner
+  double pixelX = 1.0;  ///< pixel width (CRS units, > 0)
+  double pixelY = 1.0;  ///< pixel height (CRS units, > 0; rows go south)
+  int epsg = 4326;
+  std::vector<AvailabilityBand> bands; ///< rows x cols values each, NaN = nodata
+};
+/// Writes the raster as a GeoTIFF (one Float32 band per band, descriptions set, NaN nodata),
+/// atomically, via GDAL loaded on first use. Throws ProcessingError when GDAL cannot write it.
+void writeGeoTiff(const std::filesystem::path& path, const GeoRaster& raster);
+
+/// The colour scale of rasterPng: values from `min` (red) through the middle (yellow) to `max`
+/// (green), clamped; labels at the top, middle and bottom of the bar.
+struct PngScale {
+  double min = 0.0;
+  double max = 1.0;
+  std::string top = "100 %", middle = "50 %", bottom = "0 %";
+};
+/// A PNG of rows x cols values (row 0 at the top), `cellPx` pixels per value, NaN grey, with the
+/// colour bar and a title line. Throws ConfigurationError for cellPx outside 1..64.
+std::string rasterPng(const std::vector<float>& values, int rows, int cols, const PngScale& scale,
+                      const std::string& title, int cellPx = 4);
+
 } // namespace gnssray

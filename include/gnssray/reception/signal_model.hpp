@@ -9,11 +9,14 @@
 //   binary     any occupied voxel blocks (the point-cloud baseline of Maier and Kleiner)
 //   probabilistic  buildings block, foliage keeps a satellite with a probability (translucent
 //              trees, Lohani and Kumar; probabilistic_model.hpp)
+//   skymap     the sky-map reduction of seed file 000 over the map voxels around the receiver,
+//              judged for the whole sky at once (skymap_model.hpp)
 
 #include "gnssray/raycast/raycaster.hpp"
 
 #include <limits>
 #include <memory>
+#include <span>
 #include <string>
 #include <string_view>
 #include <utility>
@@ -51,12 +54,22 @@ public:
   virtual LayerMask firstHitMask() const { return 0; }
   /// Evaluates from a first hit (only meaningful when firstHitMask() != 0).
   virtual SignalResult evaluateHit(bool hit, double elevationDeg) const;
+  /// True for a model that judges a receiver's whole sky from the map around it (skymap): then
+  /// predictSignals and castSatelliteRays take each satellite's verdict from evaluateSky.
+  virtual bool judgesSky() const { return false; }
+  /// The verdicts of all satellites (ECEF, m) seen from one receiver (ECEF, m), in their order
+  /// (only meaningful when judgesSky()).
+  virtual std::vector<SignalResult> evaluateSky(const Eigen::Vector3d& receiverEcef,
+                                                std::span<const Eigen::Vector3d> satellitesEcef) const;
+  /// Gives a model the map it will judge (skymap reads its voxels, delta channels and terrain;
+  /// the others ignore it). nullptr: no map, an open sky. The map must outlive the model's use.
+  virtual void attachMap(const VoxelMap* map) { (void)map; }
 };
 
 /// Builds a model from "name" or "name:key=value,...". Throws ConfigurationError naming the model and
 /// what was expected for an unknown name, an unknown or repeated key, or a bad value.
 std::unique_ptr<SignalModel> makeSignalModel(std::string_view spec);
-/// "voxel-sum", "itu-p833", "binary".
+/// "voxel-sum", "itu-p833", "binary", "probabilistic", "skymap".
 std::vector<std::string> signalModelNames();
 
 // ---- voxel-sum -------------------------------------------------------------------------------

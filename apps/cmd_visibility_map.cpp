@@ -1,0 +1,91 @@
+// gnssray visibility-map: per terrain cell of a map, at a receiver height, the satellites the
+// signal model keeps (v_hat and the usable count) at a time or averaged over a window, as a
+// GeoTIFF in the UTM zone of the map's centre, a PNG with a colour scale, and CSV.
+#include "command.hpp"
+
+#include "gnssray/core/io.hpp"
+#include "gnssray/core/text.hpp"
+#include "gnssray/forecast/forecast.hpp"
+#include "gnssray/orbits/orbits.hpp"
+#include "gnssray/reception/signal_model.hpp"
+#include "gnssray/reception/tree_crossing.hpp"
+#include "gnssray/visibility/visibility_map.hpp"
+#include "gnssray/voxel/voxel_map.hpp"
+
+#include <algorithm>
+#include <iostream>
+
+namespace gnssray::app {
+
+namespace {
+
+class VisibilityMapCommand : public Command {
+public:
+  std::string name() const override { return "visibility-map"; }
+  std::string summary() const override { return "per-position visibility over a map: GeoTIFF, PNG and CSV"; }
+  std::string usage() const override {
+    return "--map MAP.gvx --orbits F...|nominal (--at TIME | --start TIME --end TIME [--step 10min]) "
+           "[--model skymap] [--height-agl 1.5] [--cell M] -o PREFIX";
+  }
+  std::string details() const override {
+    return "A north-up grid in the UTM zone of the map's centre (WGS 84, EPSG 326zz/327zz), cells of --cell m\n"
+           "(default: the terrain's cell size) over the terrain's extent; a receiver --height-agl m above the\n"
+           "terrain at each cell centre; cells outside the terrain are nodata. Per cell the mean over the epochs\n"
+           "of v_hat (the expected count received: sum of each satellite's probability for skymap and\n"
+           "probabilistic, the usable count otherwise), the usable count and the satellites above the mask.\n"
+           "Writes PREFIX.tif (GeoTIFF, Float32 bands v_hat, usable, above_mask, NaN nodata), PREFIX.csv (the\n"
+           "same values) and PREFIX.png (v_hat with a colour scale). docs/visibility-map.md.\n";
+  }
+  std::vector<OptionSpec> options() const override {
+    auto o = orbitOptions();
+    o.push_back({"map", "MAP.gvx", "voxel map with a terrain model (gnssray voxelize)"});
+    o.push_back({"at", "TIME", "one epoch (ISO 8601; read in --time-scale)"});
+    add(o, timeWindowOptions("10min"));
+    add(o, skyOptionSpecs("all: GRECJIS"));
+    o.push_back({"model", "SPEC", "signal model (default skymap; any of docs/signal-models.md)"});
+    o.push_back({"height-agl", "M", "receiver height above the terrain (m, default 1.5)"});
+    o.push_back({"cell", "M", "grid cell edge in UTM (m; default the terrain's cell size)"});
+    o.push_back({"output", "PREFIX", "writes PREFIX.tif, PREFIX.csv, PREFIX.png", false, 'o'});
+    o.push_back(threadsSpec());
+    return o;
+  }
+  int run(const Args& args) override {
+    const std::string prefix = args.required("output");
+    VisibilityMapOptions opt;
+    opt.heightAboveGroundM = args.number("height-agl", {-100.0, 10000.0, "m"}, 1.5);
+    opt.cellM = args.number("cell", {0.01, 10000.0, "m"}, 0.0);
+    opt.sky = skyOptions(args, std::string(kKnownSystems));
+    opt.threads = threadsOption(args);
+    if (args.has("at") == (args.has("start") || args.has("end"))) {
+      throw UsageError("give either --at TIME or --start TIME --end TIME");
+    }
+    if (args.has("at")) {
+      opt.times = {instantOption(args)};
+    } else {
+      const TimeWindow w = timeWindowOption(args, "10min");
+      opt.times = timeSeries(w.start, w.end, w.stepS, 100'000);
+    }
+    auto model = makeSignalModel(args.get("model", "skymap"));
+    VoxelMap map = loadMap(args.required("map"));
+    segmentTreesIfNeeded(*model, map); // probabilistic model: trees from the foliage layer
+    model->attachMap(&map);            // skymap: the voxels around each receiver
+    const auto eph = orbitsOption(args);
+    const VisibilityMap result = computeVisibilityMap(map, *eph, *model, opt);
+    const auto& r = result.raster;
+    const std::string csv = visibilityMapCsv(result);
+    const std::string png = visibilityMapPng(result, std::clamp(600 / std::max(r.rows, r.cols), 1, 32));
+    writeGeoTiff(prefix + ".tif", r);
+    writeFileAtomic(prefix + ".csv", csv);
+    writeFileAtomic(prefix + ".png", png);
+    std::cout << "wrote " << prefix << ".tif, .csv, .png: " << r.cols << " x " << r.rows << " cells of "
+              << formatFixed(r.pixelX, 2) << " m (EPSG:" << r.epsg << "), " << result.cellsInside << " on the terrain, "
+              << result.epochs << " epoch" << (result.epochs == 1 ? "" : "s") << ", model " << result.modelSpec << "\n";
+    return 0;
+  }
+};
+
+const Registrar<VisibilityMapCommand> registrar;
+
+} // namespace
+
+} // namespace gnssray::app

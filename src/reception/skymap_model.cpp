@@ -1,0 +1,222 @@
+#include "gnssray/reception/skymap_model.hpp"
+
+#include "gnssray/core/error.hpp"
+#include "gnssray/core/text.hpp"
+#include "gnssray/geodesy/geodesy.hpp"
+#include "gnssray/voxel/voxel_map.hpp"
+
+#include <Eigen/Geometry>
+
+#include <algorithm>
+#include <bit>
+#include <charconv>
+#include <cmath>
+#include <cstring>
+
+namespace gnssray {
+
+namespace {
+
+constexpr double kDeg = 3.14159265358979323846 / 180.0;
+constexpr std::size_t kCacheLimit = 4096;
+
+std::string shortestText(double v) {
+  char buf[64];
+  const auto r = std::to_chars(buf, buf + sizeof(buf), v);
+  return {buf, r.ptr};
+}
+
+SkyDirection directionOf(const Eigen::Vector3d& local) {
+  const double el = std::atan2(local.z(), std::hypot(local.x(), local.y())) / kDeg;
+  double az = std::atan2(local.x(), local.y()) / kDeg;
+  return {az < 0 ? az + 360.0 : az, el};
+}
+
+// Rotation from the receiver's ENU frame to the frame whose z axis is the unit normal n (ENU):
+// y' is north projected on the plane normal to n, x' = y' x z'.
+Eigen::Matrix3d tiltTo(const Eigen::Vector3d& n) {
+  Eigen::Vector3d y = Eigen::Vector3d::UnitY() - n.y() * n;
+  y.normalize();
+  const Eigen::Vector3d x = y.cross(n);
+  Eigen::Matrix3d t;
+  t.row(0) = x;
+  t.row(1) = y;
+  t.row(2) = n;
+  return t;
+}
+
+// The terrain's unit normal at a receiver, in the receiver's ENU frame; nullopt outside.
+std::optional<Eigen::Vector3d> groundNormal(const TerrainModel& terrain, const Geodetic& rx, const EnuFrame& enu) {
+  if (terrain.empty()) {
+    return std::nullopt;
+  }
+  const Eigen::Vector2d foot = terrain.footEnu(rx.latDeg, rx.lonDeg);
+  const double h = terrain.cellSizeM();
+  const auto e1 = terrain.heightAtEnu(foot.x() + h, foot.y()), e0 = terrain.heightAtEnu(foot.x() - h, foot.y());
+  const auto n1 = terrain.heightAtEnu(foot.x(), foot.y() + h), n0 = terrain.heightAtEnu(foot.x(), foot.y() - h);
+  if (!e1 || !e0 || !n1 || !n0) {
+    return std::nullopt;
+  }
+  const Eigen::Vector3d normal(-(e1->heightM - e0->heightM) / (2 * h), -(n1->heightM - n0->heightM) / (2 * h), 1.0);
+  // From the terrain's frame (the map anchor's ENU) to the receiver's.
+  return enu.directionToEnu(terrain.frame().directionToEcef(normal.normalized())).normalized();
+}
+
+} // namespace
+
+std::size_t SkyMapModel::KeyHash::operator()(const std::array<double, 3>& k) const {
+  std::size_t h = 1469598103934665603ULL;
+  for (double v : k) {
+    std::uint64_t bits = 0;
+    std::memcpy(&bits, &v, sizeof bits);
+    h = (h ^ bits) * 1099511628211ULL;
+  }
+  return h;
+}
+
+SkyMapModel::SkyMapModel(const SkyMapModelParams& p) : m_p(p), m_grid(p.sky) {
+  if (!(p.radiusM > 0) || !std::isfinite(p.radiusM) || !(p.usable > 0 && p.usable <= 1)) {
+    throw ConfigurationError("signal model skymap: expected radius > 0 m and usable in (0, 1]");
+  }
+}
+
+std::string SkyMapModel::spec() const {
+  const SkyMapParams& s = m_p.sky;
+  return "skymap:sigma=" + shortestText(s.sigmaDeg) + ",alpha=" + shortestText(s.alpha) +
+         ",beta=" + shortestText(s.beta) + ",gamma=" + shortestText(s.gamma) + ",m_occ=" + std::to_string(s.mOcc) +
+         ",cell_el=" + shortestText(s.cellElevationDeg) + ",cell_az=" + shortestText(s.cellAzimuthDeg) +
+         ",mask=" + shortestText(s.maskDeg) + ",radius=" + shortestText(m_p.radiusM) +
+         ",frame=" + (m_p.alignToGround ? "normal" : "vertical") + ",binary=" + (s.binary ? "1" : "0") +
+         ",usable=" + shortestText(m_p.usable);
+}
+
+SignalResult SkyMapModel::verdict(double q) const {
+  SignalResult r;
+  r.probability = q;
+  r.attenuation = 1.0 - q;
+  r.usable = q >= m_p.usable;
+  r.status = !r.usable ? SignalStatus::Blocked : q >= 0.999 ? SignalStatus::Clear : SignalStatus::Attenuated;
+  return r;
+}
+
+SignalResult SkyMapModel::evaluate(const RayStats& ray, double) const {
+  if (ray[Layer::Building].voxels + ray[Layer::Foliage].voxels > 0) {
+    throw ProcessingError("signal model skymap judges the whole sky around a receiver, not one ray: use it through "
+                          "predictSignals or castSatelliteRays (rays, skyplot, forecast, visibility-map)");
+  }
+  return verdict(1.0);
+}
+
+void SkyMapModel::attachMap(const VoxelMap* map) {
+  const std::lock_guard lock(m_mutex);
+  m_map = map;
+  m_attached = true;
+  m_cache.clear();
+}
+
+SkyReduction SkyMapModel::computeReduction(const Eigen::Vector3d& rx) const {
+  SkyReduction out;
+  const std::size_t cells = m_grid.cells();
+  out.reduction.assign(cells, 1.0);
+  out.voxels.assign(cells, 0);
+  const EnuFrame enu(ecefToGeodetic(rx));
+  Eigen::Matrix3d tilt = Eigen::Matrix3d::Identity();
+  if (m_map && m_p.alignToGround) {
+    if (const auto n = groundNormal(m_map->terrain, enu.originGeodetic(), enu)) {
+      tilt = tiltTo(*n);
+    }
+  }
+  out.ecefToFrame = tilt * enu.ecefToEnuRotation();
+  if (!m_map) {
+    return out;
+  }
+  const GridFrame& f = m_map->frame;
+  const Eigen::Vector3d g = f.toGrid(rx);
+  const double rVox = m_p.radiusM / f.voxelSizeM;
+  const double r2 = m_p.radiusM * m_p.radiusM;
+  std::array<std::int32_t, 3> lo{}, hi{};
+  for (int a = 0; a < 3; ++a) {
+    lo[static_cast<std::size_t>(a)] = static_cast<std::int32_t>(std::floor((g[a] - rVox) / kBrickSize));
+    hi[static_cast<std::size_t>(a)] = static_cast<std::int32_t>(std::floor((g[a] + rVox) / kBrickSize));
+  }
+  std::vector<std::vector<float>> byCell(cells);
+  for (const MapLayer& layer : m_map->layers) {
+    const VoxelChannel* ch = layer.channel("delta");
+    std::span<const float> deltas;
+    if (ch && ch->type == ChannelType::F32 && ch->components == 1) {
+      deltas = ch->values<float>();
+    }
+    const float nominal = layer.role == Layer::Building ? -1.0F : 1.0F;
+    const auto bricks = layer.voxels.bricks();
+    const auto key = [](const VoxelBrick& b) { return std::array<std::int32_t, 3>{b.bz, b.by, b.bx}; };
+    for (std::int32_t bz = lo[2]; bz <= hi[2]; ++bz) {
+      for (std::int32_t by = lo[1]; by <= hi[1]; ++by) {
+        // Bricks are sorted by (bz, by, bx): one search per row of bricks.
+        auto it =
+            std::lower_bound(bricks.begin(), bricks.end(), std::array<std::int32_t, 3>{bz, by, lo[0]},
+                             [&](const VoxelBrick& b, const std::array<std::int32_t, 3>& k) { return key(b) < k; });
+        for (; it != bricks.end() && it->bz == bz && it->by == by && it->bx <= hi[0]; ++it) {
+          std::uint32_t rank = it->firstCount;
+          for (unsigned word = 0; word < 8; ++word) {
+            for (std::uint64_t bits = it->mask[word]; bits != 0; bits &= bits - 1, ++rank) {
+              const unsigned l = word * 64 + static_cast<unsigned>(std::countr_zero(bits));
+              const Eigen::Vector3d c(it->bx * kBrickSize + static_cast<int>(l & 7U) + 0.5,
+                                      it->by * kBrickSize + static_cast<int>((l >> 3) & 7U) + 0.5,
+                                      it->bz * kBrickSize + static_cast<int>(l >> 6) + 0.5);
+              const Eigen::Vector3d d = (c - g) * f.voxelSizeM; // ECEF axes, m
+              if (d.squaredNorm() > r2) {
+                continue;
+              }
+              const Eigen::Vector3d local = out.ecefToFrame * d;
+              if (!(local.z() > 0.0)) {
+                continue;
+              }
+              const float delta = deltas.empty() ? nominal : deltas[rank];
+              byCell[static_cast<std::size_t>(m_grid.cellOf(local))].push_back(std::isfinite(delta) ? delta : nominal);
+            }
+          }
+        }
+      }
+    }
+  }
+  for (std::size_t c = 0; c < cells; ++c) {
+    out.voxels[c] = static_cast<int>(byCell[c].size());
+    if (!byCell[c].empty()) {
+      out.reduction[c] = m_grid.reduction(out.voxels[c], medianOf(byCell[c]));
+    }
+  }
+  return out;
+}
+
+std::shared_ptr<const SkyReduction> SkyMapModel::reductionAt(const Eigen::Vector3d& rx) const {
+  const std::array<double, 3> key{rx.x(), rx.y(), rx.z()};
+  {
+    const std::lock_guard lock(m_mutex);
+    if (!m_attached) {
+      throw ProcessingError("signal model skymap needs the voxel map around the receiver (SignalModel::attachMap)");
+    }
+    if (const auto it = m_cache.find(key); it != m_cache.end()) {
+      return it->second;
+    }
+  }
+  auto made = std::make_shared<const SkyReduction>(computeReduction(rx));
+  const std::lock_guard lock(m_mutex);
+  if (m_cache.size() >= kCacheLimit) {
+    m_cache.clear();
+  }
+  return m_cache.emplace(key, std::move(made)).first->second;
+}
+
+std::vector<SignalResult> SkyMapModel::evaluateSky(const Eigen::Vector3d& rx,
+                                                   std::span<const Eigen::Vector3d> sats) const {
+  const auto red = reductionAt(rx);
+  std::vector<SignalResult> out;
+  out.reserve(sats.size());
+  for (const auto& s : sats) {
+    const Eigen::Vector3d local = red->ecefToFrame * (s - rx).normalized();
+    out.push_back(verdict(m_grid.received(directionOf(local), red->reduction)));
+  }
+  return out;
+}
+
+} // namespace gnssray

@@ -1,0 +1,125 @@
+// Visibility maps: an open sky gives v_hat = usable = the satellites above the mask at each cell
+// (counted independently by visibleSatellites), a wall takes satellites away only on its side,
+// cells outside the terrain are nodata, and the raster is a UTM grid of the asked cell size.
+#include "gnssray/core/error.hpp"
+#include "gnssray/geodesy/geodesy.hpp"
+#include "gnssray/nav/sky.hpp"
+#include "gnssray/orbits/nominal.hpp"
+#include "gnssray/reception/signal_model.hpp"
+#include "gnssray/time/time.hpp"
+#include "gnssray/visibility/visibility_map.hpp"
+#include "gnssray/voxel/voxel_map.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+using namespace gnssray;
+
+namespace {
+
+const Geodetic kOrigin{47.0, 8.0, 400.0};
+
+// 40 m x 40 m of flat terrain at the origin's height (1 m cells), a 0.5 m grid.
+VoxelMap flatMap() {
+  VoxelMap m;
+  m.frame.voxelSizeM = 0.5;
+  m.frame.anchorEcef = geodeticToEcef(kOrigin);
+  m.layers = VoxelMap::standardLayers();
+  std::vector<TerrainCell> cells;
+  for (std::uint32_t r = 0; r < 40; ++r) {
+    for (std::uint32_t c = 0; c < 40; ++c) {
+      cells.push_back({c, r, 0.0});
+    }
+  }
+  m.terrain = TerrainModel(m.anchorGeodetic(), 1.0, 0, 0, 40, 40, std::move(cells));
+  return m;
+}
+
+VisibilityMapOptions options() {
+  VisibilityMapOptions o;
+  o.cellM = 4.0;
+  o.times = {parseIso8601("2026-01-01T00:00:00Z", TimeScale::UTC)};
+  o.sky.elevationMaskDeg = 10.0;
+  o.threads = 2;
+  return o;
+}
+
+} // namespace
+
+TEST(VisibilityMap, OpenSkyKeepsEverySatelliteAboveTheMask) {
+  const VoxelMap map = flatMap();
+  const NominalConstellation eph("GE");
+  auto model = makeSignalModel("skymap");
+  model->attachMap(&map);
+  const VisibilityMapOptions o = options();
+  const VisibilityMap v = computeVisibilityMap(map, eph, *model, o);
+  EXPECT_EQ(v.utmZone, 32);
+  EXPECT_EQ(v.raster.epsg, 32632);
+  EXPECT_DOUBLE_EQ(v.raster.pixelX, 4.0);
+  EXPECT_GE(v.raster.cols, 10); // 40 m at 4 m, plus the snapping and the grid's rotation
+  EXPECT_LE(v.raster.cols, 12);
+  ASSERT_EQ(v.raster.bands.size(), 3U);
+  std::size_t inside = 0, outside = 0;
+  for (std::size_t k = 0; k < v.latDeg.size(); ++k) {
+    const bool onTerrain = map.terrain.heightAt(v.latDeg[k], v.lonDeg[k]).has_value();
+    ASSERT_EQ(onTerrain, !std::isnan(v.raster.bands[0].values[k])) << k;
+    if (!onTerrain) {
+      ++outside;
+      continue;
+    }
+    ++inside;
+    const Geodetic rx{v.latDeg[k], v.lonDeg[k], kOrigin.heightM + o.heightAboveGroundM};
+    const auto views = visibleSatellites(eph, geodeticToEcef(rx), o.times[0], o.sky);
+    EXPECT_EQ(v.raster.bands[2].values[k], static_cast<float>(views.size())) << k;
+    EXPECT_EQ(v.raster.bands[1].values[k], v.raster.bands[2].values[k]) << k; // nothing blocks
+    EXPECT_NEAR(v.raster.bands[0].values[k], v.raster.bands[2].values[k], 1e-5) << k;
+  }
+  EXPECT_EQ(inside, v.cellsInside);
+  EXPECT_GT(inside, 60U);
+  EXPECT_GT(outside, 0U); // the UTM box of the terrain has corners off it
+}
+
+TEST(VisibilityMap, AWallReducesTheSkyBesideIt) {
+  VoxelMap map = flatMap();
+  // A wall 10 m high along the north edge (north 36-37 m, east 0-40 m).
+  const EnuFrame enu(kOrigin);
+  VoxelLayerBuilder b;
+  for (double e = 0.25; e < 40; e += 0.5) {
+    for (double z = 0.25; z < 10; z += 0.5) {
+      b.add(map.frame.indexOf(enu.toEcef({e, 36.25, z})));
+      b.add(map.frame.indexOf(enu.toEcef({e, 36.75, z})));
+    }
+  }
+  map.layers[0].voxels = b.build();
+  const NominalConstellation eph("GE");
+  auto model = makeSignalModel("skymap");
+  model->attachMap(&map);
+  const VisibilityMap v = computeVisibilityMap(map, eph, *model, options());
+  double nearWall = 0, farWall = 0;
+  int nNear = 0, nFar = 0;
+  for (std::size_t k = 0; k < v.latDeg.size(); ++k) {
+    if (std::isnan(v.heightM[k])) {
+      continue;
+    }
+    const double north = enu.toEnu(geodeticToEcef({v.latDeg[k], v.lonDeg[k], kOrigin.heightM})).y();
+    const double lost = v.raster.bands[2].values[k] - v.raster.bands[0].values[k];
+    EXPECT_GE(lost, -1e-5);
+    (north > 28 && north < 35 ? nearWall : farWall) += lost;
+    (north > 28 && north < 35 ? nNear : nFar) += 1;
+  }
+  ASSERT_GT(nNear, 0);
+  EXPECT_GT(nearWall / nNear, 0.3);                // the wall hides part of the northern sky
+  EXPECT_GT(nearWall / nNear, 2 * farWall / nFar); // and less so farther away
+}
+
+TEST(VisibilityMap, RefusesAMapWithoutTerrain) {
+  VoxelMap map = flatMap();
+  map.terrain = TerrainModel();
+  const NominalConstellation eph("G");
+  auto model = makeSignalModel("voxel-sum");
+  EXPECT_THROW(computeVisibilityMap(map, eph, *model, options()), InputError);
+  VisibilityMapOptions none = options();
+  none.times.clear();
+  EXPECT_THROW(computeVisibilityMap(flatMap(), eph, *model, none), ConfigurationError);
+}
