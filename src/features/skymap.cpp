@@ -58,6 +58,59 @@ int SkyGrid::cellOf(const Eigen::Vector3d& u) const {
   return cellOf(SkyDirection{az, el});
 }
 
+namespace {
+
+// atan2(y, x) in degrees, error below 1e-8 rad: the ratio a = min/max in [0, 1] is reduced to
+// [0, tan(pi/8)] (a > tan(pi/8): pi/4 + atan((a - 1) / (a + 1))), where a degree-9 odd
+// polynomial (the Cephes single-precision coefficients) gives atan, then the octant.
+double fastAtan2Deg(double y, double x) {
+  const double ax = std::abs(x), ay = std::abs(y);
+  const double hi = std::max(ax, ay);
+  if (hi == 0.0) {
+    return 0.0;
+  }
+  double a = std::min(ax, ay) / hi, offset = 0.0;
+  if (a > 0.41421356237309505) {
+    a = (a - 1.0) / (a + 1.0);
+    offset = 0.78539816339744831;
+  }
+  const double q = a * a;
+  double r = offset + (((8.05374449538e-2 * q - 1.38776856032e-1) * q + 1.99777106478e-1) * q - 3.33329491539e-1) *
+                          q * a +
+             a;
+  if (ay > ax) {
+    r = 1.57079632679489662 - r;
+  }
+  if (x < 0) {
+    r = 3.14159265358979324 - r;
+  }
+  return (y < 0 ? -r : r) / kDeg;
+}
+
+// True when x / step lies within margin / step of a whole number.
+bool nearEdge(double x, double step, double margin) {
+  const double f = x / step;
+  return std::abs(f - std::round(f)) * step < margin;
+}
+
+} // namespace
+
+int SkyGrid::cellOfFast(const Eigen::Vector3d& v) const {
+  constexpr double kMarginDeg = 0.002; // > 4000 x the polynomial's error (5e-7 deg)
+  const double el = fastAtan2Deg(v.z(), std::sqrt(v.x() * v.x() + v.y() * v.y()));
+  double az = fastAtan2Deg(v.x(), v.y());
+  if (az < 0) {
+    az += 360.0;
+  }
+  if (nearEdge(el, m_p.cellElevationDeg, kMarginDeg) || nearEdge(az, m_p.cellAzimuthDeg, kMarginDeg) ||
+      az > 360.0 - kMarginDeg || el > 90.0 - kMarginDeg || el < 0.0) {
+    return cellOf(v);
+  }
+  const int band = std::min(static_cast<int>(el / m_p.cellElevationDeg), m_bands - 1);
+  const int sector = std::min(static_cast<int>(az / m_p.cellAzimuthDeg), m_sectors - 1);
+  return band * m_sectors + sector;
+}
+
 double SkyGrid::gaussian(const SkyDirection& sat, std::span<double> w) const {
   const Eigen::Vector3d u = unit(sat.azimuthDeg, sat.elevationDeg);
   double total = 0.0;

@@ -139,6 +139,9 @@ SkyReduction SkyMapModel::computeReduction(const Eigen::Vector3d& rx) const {
     lo[static_cast<std::size_t>(a)] = static_cast<std::int32_t>(std::floor((g[a] - rVox) / kBrickSize));
     hi[static_cast<std::size_t>(a)] = static_cast<std::int32_t>(std::floor((g[a] + rVox) / kBrickSize));
   }
+  // Per cell: the voxels of the nominal deltas (-1 building, +1 foliage) as counts, the channel
+  // values as a list; the median is taken over both.
+  std::vector<std::array<int, 2>> nominal(cells, {0, 0});
   std::vector<std::vector<float>> byCell(cells);
   for (const MapLayer& layer : m_map->layers) {
     const VoxelChannel* ch = layer.channel("delta");
@@ -146,24 +149,27 @@ SkyReduction SkyMapModel::computeReduction(const Eigen::Vector3d& rx) const {
     if (ch && ch->type == ChannelType::F32 && ch->components == 1) {
       deltas = ch->values<float>();
     }
-    const float nominal = layer.role == Layer::Building ? -1.0F : 1.0F;
+    const std::size_t nominalSlot = layer.role == Layer::Building ? 0 : 1;
     const auto bricks = layer.voxels.bricks();
     const auto key = [](const VoxelBrick& b) { return std::array<std::int32_t, 3>{b.bz, b.by, b.bx}; };
     for (std::int32_t bz = lo[2]; bz <= hi[2]; ++bz) {
       for (std::int32_t by = lo[1]; by <= hi[1]; ++by) {
         // Bricks are sorted by (bz, by, bx): one search per row of bricks.
-        auto it =
-            std::lower_bound(bricks.begin(), bricks.end(), std::array<std::int32_t, 3>{bz, by, lo[0]},
-                             [&](const VoxelBrick& b, const std::array<std::int32_t, 3>& k) { return key(b) < k; });
+        auto it = std::lower_bound(bricks.begin(), bricks.end(), std::array<std::int32_t, 3>{bz, by, lo[0]},
+                                   [&](const VoxelBrick& b, const std::array<std::int32_t, 3>& k) { return key(b) < k; });
         for (; it != bricks.end() && it->bz == bz && it->by == by && it->bx <= hi[0]; ++it) {
+          const Eigen::Vector3d base = (Eigen::Vector3d(it->bx * kBrickSize, it->by * kBrickSize, it->bz * kBrickSize) +
+                                        Eigen::Vector3d::Constant(0.5) - g) *
+                                       f.voxelSizeM;
           std::uint32_t rank = it->firstCount;
           for (unsigned word = 0; word < 8; ++word) {
             for (std::uint64_t bits = it->mask[word]; bits != 0; bits &= bits - 1, ++rank) {
               const unsigned l = word * 64 + static_cast<unsigned>(std::countr_zero(bits));
-              const Eigen::Vector3d c(it->bx * kBrickSize + static_cast<int>(l & 7U) + 0.5,
-                                      it->by * kBrickSize + static_cast<int>((l >> 3) & 7U) + 0.5,
-                                      it->bz * kBrickSize + static_cast<int>(l >> 6) + 0.5);
-              const Eigen::Vector3d d = (c - g) * f.voxelSizeM; // ECEF axes, m
+              // The voxel centre from the receiver (ECEF axes, m).
+              const Eigen::Vector3d d = base + Eigen::Vector3d(static_cast<double>(l & 7U),
+                                                               static_cast<double>((l >> 3) & 7U),
+                                                               static_cast<double>(l >> 6)) *
+                                                   f.voxelSizeM;
               if (d.squaredNorm() > r2) {
                 continue;
               }
@@ -171,8 +177,12 @@ SkyReduction SkyMapModel::computeReduction(const Eigen::Vector3d& rx) const {
               if (!(local.z() > 0.0)) {
                 continue;
               }
-              const float delta = deltas.empty() ? nominal : deltas[rank];
-              byCell[static_cast<std::size_t>(m_grid.cellOf(local))].push_back(std::isfinite(delta) ? delta : nominal);
+              const auto c = static_cast<std::size_t>(m_grid.cellOfFast(local));
+              if (!deltas.empty() && std::isfinite(deltas[rank])) {
+                byCell[c].push_back(deltas[rank]);
+              } else {
+                ++nominal[c][nominalSlot];
+              }
             }
           }
         }
@@ -180,10 +190,23 @@ SkyReduction SkyMapModel::computeReduction(const Eigen::Vector3d& rx) const {
     }
   }
   for (std::size_t c = 0; c < cells; ++c) {
-    out.voxels[c] = static_cast<int>(byCell[c].size());
-    if (!byCell[c].empty()) {
-      out.reduction[c] = m_grid.reduction(out.voxels[c], medianOf(byCell[c]));
+    const auto [low, high] = nominal[c];
+    auto& values = byCell[c];
+    out.voxels[c] = low + high + static_cast<int>(values.size());
+    const int m = out.voxels[c];
+    if (m == 0) {
+      continue;
     }
+    double median = 0.0;
+    if (values.empty()) { // low copies of -1, then high copies of +1
+      const auto at = [&](int i) { return i < low ? -1.0 : 1.0; };
+      median = m % 2 ? at(m / 2) : 0.5 * (at(m / 2 - 1) + at(m / 2));
+    } else {
+      values.insert(values.end(), static_cast<std::size_t>(low), -1.0F);
+      values.insert(values.end(), static_cast<std::size_t>(high), 1.0F);
+      median = medianOf(values);
+    }
+    out.reduction[c] = m_grid.reduction(m, median);
   }
   return out;
 }

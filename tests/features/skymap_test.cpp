@@ -4,7 +4,9 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <algorithm>
 #include <numeric>
+#include <random>
 #include <vector>
 
 namespace gnssray {
@@ -47,6 +49,33 @@ TEST(SkyMap, ACellFullOfPlanarPointsRemovesItsWeight) {
   // Foliage (delta +1) lets most through: p = sigmoid(3) ~ 0.95.
   const double pf = 1.0 / (1.0 + std::exp(-3.0)) * std::exp(-2e-8);
   EXPECT_NEAR(skyMapVisibility(sats, pts, std::vector<float>(200, 1.0F), p).vHat, 1.0 - w * (1.0 - pf), 1e-12);
+}
+
+TEST(SkyMap, FastCellsEqualTheExactOnes) {
+  // Random directions over the upper hemisphere, plus directions 1e-4 deg either side of every
+  // cell edge: cellOfFast must give cellOf's cell for each (exact equality, no tolerance).
+  const SkyGrid grid;
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> u(-1.0, 1.0), up(0.0, 1.0);
+  for (int n = 0; n < 200000; ++n) {
+    const Eigen::Vector3d v(u(rng), u(rng), up(rng));
+    ASSERT_EQ(grid.cellOfFast(v), grid.cellOf(v)) << v.transpose();
+  }
+  const double kDeg = std::acos(-1.0) / 180.0;
+  for (double az = 0; az < 360; az += 9) {
+    for (double el = 0; el <= 90; el += 7.5) {
+      for (double da : {-1e-4, 1e-4}) {
+        for (double de : {-1e-4, 1e-4}) {
+          const double a = (az + da + 0.3) * kDeg, e = std::clamp(el + de, 1e-6, 90.0) * kDeg;
+          const Eigen::Vector3d v(std::cos(e) * std::sin(a), std::cos(e) * std::cos(a), std::sin(e));
+          ASSERT_EQ(grid.cellOfFast(v), grid.cellOf(v)) << az << " " << el;
+          const double a2 = (az + da) * kDeg, e2 = std::clamp(el + de + 0.3, 1e-6, 90.0) * kDeg;
+          const Eigen::Vector3d w(std::cos(e2) * std::sin(a2), std::cos(e2) * std::cos(a2), std::sin(e2));
+          ASSERT_EQ(grid.cellOfFast(w), grid.cellOf(w)) << az << " " << el;
+        }
+      }
+    }
+  }
 }
 
 TEST(SkyMap, BadParametersAreRefused) {

@@ -59,8 +59,11 @@ public:
   std::size_t cells() const { return m_centre.size(); }
   /// The cell of a direction (elevation clamped to [0, 90), azimuth wrapped to [0, 360)).
   int cellOf(const SkyDirection& d) const;
-  /// The cell of a unit vector in the receiver's frame (x east, y north, z up; z >= 0).
-  int cellOf(const Eigen::Vector3d& unit) const;
+  /// The cell of a vector in the receiver's frame (x east, y north, z up; z >= 0; any length).
+  int cellOf(const Eigen::Vector3d& v) const;
+  /// The same cell as cellOf(v), faster: a polynomial arctangent (error below 1e-8 rad), and
+  /// cellOf itself wherever a direction lies within 0.002 deg of a cell edge.
+  int cellOfFast(const Eigen::Vector3d& v) const;
   /// Adds one satellite's normalised weights to `weights` (cells() values); false (nothing added)
   /// when no cell is above the mask.
   bool addSatellite(const SkyDirection& satellite, std::span<double> weights) const;
