@@ -139,6 +139,8 @@ SkyReduction SkyMapModel::computeReduction(const Eigen::Vector3d& rx) const {
     lo[static_cast<std::size_t>(a)] = static_cast<std::int32_t>(std::floor((g[a] - rVox) / kBrickSize));
     hi[static_cast<std::size_t>(a)] = static_cast<std::int32_t>(std::floor((g[a] + rVox) / kBrickSize));
   }
+  const Eigen::Vector3d up = out.ecefToFrame.row(2).transpose(); // the frame's z axis in ECEF
+  const double halfDiagonal = 3.5 * std::sqrt(3.0) * f.voxelSizeM + 1e-9;
   // Per cell: the voxels of the nominal deltas (-1 building, +1 foliage) as counts, the channel
   // values as a list; the median is taken over both.
   std::vector<std::array<int, 2>> nominal(cells, {0, 0});
@@ -161,6 +163,12 @@ SkyReduction SkyMapModel::computeReduction(const Eigen::Vector3d& rx) const {
           const Eigen::Vector3d base = (Eigen::Vector3d(it->bx * kBrickSize, it->by * kBrickSize, it->bz * kBrickSize) +
                                         Eigen::Vector3d::Constant(0.5) - g) *
                                        f.voxelSizeM;
+          // A brick wholly beyond the radius or below the horizon holds no voxel that counts (its
+          // voxel centres lie within halfDiagonal of the brick's centre).
+          const Eigen::Vector3d mid = base + Eigen::Vector3d::Constant(3.5 * f.voxelSizeM);
+          if (mid.norm() - halfDiagonal > m_p.radiusM || up.dot(mid) + halfDiagonal <= 0.0) {
+            continue;
+          }
           std::uint32_t rank = it->firstCount;
           for (unsigned word = 0; word < 8; ++word) {
             for (std::uint64_t bits = it->mask[word]; bits != 0; bits &= bits - 1, ++rank) {
@@ -170,7 +178,7 @@ SkyReduction SkyMapModel::computeReduction(const Eigen::Vector3d& rx) const {
                                                                static_cast<double>((l >> 3) & 7U),
                                                                static_cast<double>(l >> 6)) *
                                                    f.voxelSizeM;
-              if (d.squaredNorm() > r2) {
+              if (!(up.dot(d) > 0.0) || d.squaredNorm() > r2) {
                 continue;
               }
               const Eigen::Vector3d local = out.ecefToFrame * d;
