@@ -75,9 +75,8 @@ double fastAtan2Deg(double y, double x) {
     offset = 0.78539816339744831;
   }
   const double q = a * a;
-  double r = offset + (((8.05374449538e-2 * q - 1.38776856032e-1) * q + 1.99777106478e-1) * q - 3.33329491539e-1) *
-                          q * a +
-             a;
+  double r =
+      offset + (((8.05374449538e-2 * q - 1.38776856032e-1) * q + 1.99777106478e-1) * q - 3.33329491539e-1) * q * a + a;
   if (ay > ax) {
     r = 1.57079632679489662 - r;
   }

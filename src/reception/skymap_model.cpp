@@ -157,8 +157,9 @@ SkyReduction SkyMapModel::computeReduction(const Eigen::Vector3d& rx) const {
     for (std::int32_t bz = lo[2]; bz <= hi[2]; ++bz) {
       for (std::int32_t by = lo[1]; by <= hi[1]; ++by) {
         // Bricks are sorted by (bz, by, bx): one search per row of bricks.
-        auto it = std::lower_bound(bricks.begin(), bricks.end(), std::array<std::int32_t, 3>{bz, by, lo[0]},
-                                   [&](const VoxelBrick& b, const std::array<std::int32_t, 3>& k) { return key(b) < k; });
+        auto it =
+            std::lower_bound(bricks.begin(), bricks.end(), std::array<std::int32_t, 3>{bz, by, lo[0]},
+                             [&](const VoxelBrick& b, const std::array<std::int32_t, 3>& k) { return key(b) < k; });
         for (; it != bricks.end() && it->bz == bz && it->by == by && it->bx <= hi[0]; ++it) {
           const Eigen::Vector3d base = (Eigen::Vector3d(it->bx * kBrickSize, it->by * kBrickSize, it->bz * kBrickSize) +
                                         Eigen::Vector3d::Constant(0.5) - g) *
@@ -174,10 +175,10 @@ SkyReduction SkyMapModel::computeReduction(const Eigen::Vector3d& rx) const {
             for (std::uint64_t bits = it->mask[word]; bits != 0; bits &= bits - 1, ++rank) {
               const unsigned l = word * 64 + static_cast<unsigned>(std::countr_zero(bits));
               // The voxel centre from the receiver (ECEF axes, m).
-              const Eigen::Vector3d d = base + Eigen::Vector3d(static_cast<double>(l & 7U),
-                                                               static_cast<double>((l >> 3) & 7U),
-                                                               static_cast<double>(l >> 6)) *
-                                                   f.voxelSizeM;
+              const Eigen::Vector3d d =
+                  base + Eigen::Vector3d(static_cast<double>(l & 7U), static_cast<double>((l >> 3) & 7U),
+                                         static_cast<double>(l >> 6)) *
+                             f.voxelSizeM;
               if (!(up.dot(d) > 0.0) || d.squaredNorm() > r2) {
                 continue;
               }
