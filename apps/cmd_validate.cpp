@@ -1,12 +1,16 @@
 // gnssray validate: predicted usable satellites against those a receiver tracked strongly.
 #include "command.hpp"
+#include "mesh_options.hpp"
 #include "obs_options.hpp"
 
 #include "gnssray/core/io.hpp"
 #include "gnssray/core/text.hpp"
+#include "gnssray/mesh/mesh_scene.hpp"
 
 #include <filesystem>
 #include <iostream>
+#include <memory>
+#include <optional>
 
 namespace gnssray::app {
 
@@ -18,17 +22,20 @@ public:
   std::string summary() const override { return "predictions against a receiver's RINEX or NMEA observations"; }
   std::string usage() const override {
     return "--orbits F... (--rinex F [--lla LAT,LON,H] | --nmea F) [--map MAP.gvx] [--model SPEC] "
-           "[--preset seed000] [--mask DEG] [--threshold DBHZ] [--signal CODE] -o OUTDIR";
+           "[--mesh CITY.json|.obj] [--preset seed000] [--mask DEG] [--threshold DBHZ] [--signal CODE] -o OUTDIR";
   }
   std::string details() const override {
     return "Per epoch, satellites above the receiver mask that the model calls usable (without --map: all of\n"
-           "them, open sky) against those the receiver tracked with C/N0 >= the threshold. Writes to OUTDIR:\n"
+           "them, open sky; with --mesh a satellite whose direct path meets the city model is blocked) against\n"
+           "those the receiver tracked with C/N0 >= the threshold. Writes to OUTDIR:\n"
            "validate_epochs.csv (time_utc,predicted,observed,difference), validate_satellites.csv (per epoch\n"
            "and satellite), validate_summary.csv (key,value: count agreement, confusion, residuals) and\n"
            "validate.html (self-contained report). See docs/validation.md.\n";
   }
   std::vector<OptionSpec> options() const override {
     auto o = observationOptions();
+    o.push_back({"mesh", "FILE", "city model (CityJSON or OBJ) blocking rays, alone or with --map (docs/mesh.md)"});
+    add(o, meshOptionSpecs("mesh-"));
     o.push_back({"output", "OUTDIR", "output folder", false, 'o'});
     return o;
   }
@@ -39,7 +46,14 @@ public:
     const auto eph = orbitsOption(args);
     const ObservationSet obs = observationsOption(args);
     const auto map = mapOption(args);
-    const ValidationResult r = validateObservations(obs, *eph, model.get(), map ? map->caster.get() : nullptr, opts);
+    std::optional<CityMesh> city;
+    std::unique_ptr<MeshScene> scene;
+    if (args.has("mesh")) {
+      city = loadMesh(args.get("mesh"), meshOptions(args, "mesh-"));
+      scene = std::make_unique<MeshScene>(*city);
+    }
+    const ValidationResult r =
+        validateObservations(obs, *eph, model.get(), map ? map->caster.get() : nullptr, opts, scene.get());
     std::filesystem::create_directories(outDir);
     writeFileAtomic(outDir / "validate_epochs.csv", formatValidationEpochsCsv(r));
     writeFileAtomic(outDir / "validate_satellites.csv", formatValidationSatellitesCsv(r));

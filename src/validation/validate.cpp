@@ -3,6 +3,7 @@
 #include "gnssray/core/error.hpp"
 #include "gnssray/core/text.hpp"
 #include "gnssray/nav/sky.hpp"
+#include "gnssray/reception/mesh_rays.hpp"
 #include "gnssray/reception/sky_rays.hpp"
 #include "gnssray/validation/validation.hpp"
 
@@ -62,15 +63,19 @@ std::optional<Eigen::Vector3d> receiverPosition(const ObservationSet& obs, const
 }
 
 ValidationResult validateObservations(const ObservationSet& obs, const Ephemeris& eph, const SignalModel* model,
-                                      const VoxelRaycaster* caster, const ValidationOptions& options) {
-  if (caster && !model) {
-    throw ConfigurationError("validation with a map needs a signal model");
+                                      const VoxelRaycaster* caster, const ValidationOptions& options,
+                                      const MeshScene* mesh) {
+  if ((caster || mesh) && !model) {
+    throw ConfigurationError("validation with a map or a city model needs a signal model");
   }
   validateSystems(options.systems);
   ValidationResult r;
   r.source = obs.source;
   r.options = options;
   r.model = caster ? model->spec() : (model ? "open-sky, " + model->spec() : "open-sky");
+  if (mesh) {
+    r.model += "; city model " + mesh->mesh().path.filename().string();
+  }
   r.systems = observedSystems(obs, options.systems);
   if (r.systems.empty()) {
     throw ProcessingError(obs.source + ": no tracked satellite of the systems " + options.systems);
@@ -102,6 +107,11 @@ ValidationResult validateObservations(const ObservationSet& obs, const Ephemeris
     std::vector<SatelliteRay> rays;
     if (caster) {
       rays = castSatelliteRays(*caster, *model, *rx, above);
+    } else if (mesh) {
+      rays = unobstructedSatelliteRays(*model, above);
+    }
+    if (mesh) {
+      applyMesh(rays, *mesh, nullptr, *rx, false);
     }
     EpochComparison ec;
     ec.time = e.time;
@@ -111,7 +121,7 @@ ValidationResult validateObservations(const ObservationSet& obs, const Ephemeris
       c.sat = above[k].sat;
       c.elevationDeg = above[k].look.elevationDeg;
       c.azimuthDeg = above[k].look.azimuthDeg;
-      if (caster) {
+      if (caster || mesh) {
         c.predictedUsable = rays[k].signal.usable;
         c.status = rays[k].signal.status;
         c.attenuation = rays[k].signal.attenuation;

@@ -1,12 +1,14 @@
 // Validation and calibration: counts against a brute-force recount, the fits against synthetic
 // observations from a known model plus noise, and the open-sky comparison on a real station.
 #include "gnssray/core/error.hpp"
+#include "gnssray/mesh/mesh_scene.hpp"
 #include "gnssray/nav/sky.hpp"
 #include "gnssray/orbits/orbits.hpp"
 #include "gnssray/reception/sky_rays.hpp"
 #include "gnssray/scene/scene.hpp"
 #include "gnssray/validation/validation.hpp"
 
+#include "support/temp_dir.hpp"
 #include "test_config.hpp"
 
 #include <gtest/gtest.h>
@@ -15,6 +17,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <numbers>
 #include <random>
 
 using namespace gnssray;
@@ -393,4 +396,89 @@ TEST(Calibrate, VoxelSumSamplesThroughAMap) {
   }
   const VoxelSumFit fit = fitVoxelSum(samples, 0.1);
   EXPECT_LT(fit.slope.value, 0.0); // more foliage, fewer strong signals
+}
+
+// validate --mesh: a closed-form city of one building, an axis-aligned box east of the receiver
+// (x 5..60 m, y -40..40 m, z 0..35 m in the receiver's ENU frame), written as OBJ. Every GPS
+// satellite above the mask is tracked strongly, so observed counts are all of them, and a
+// satellite must be predicted blocked exactly when its direction from the receiver (a slab test
+// on the box, computed here from the orbits' azimuth and elevation) enters the box. Directions
+// within 0.05 deg of a box edge are skipped (the mesh is float, the slab test double).
+TEST(Validate, CityModelBlocksExactlyTheSatellitesBehindTheBuilding) {
+  const auto eph = loadOrbits({"nominal:G"});
+  const Geodetic rx{47.38, 8.53, 450.0};
+  const Eigen::Vector3d ecef = geodeticToEcef(rx);
+  const std::string obj = "g box\n"
+                          "v 5 -40 0\nv 60 -40 0\nv 60 40 0\nv 5 40 0\nv 5 -40 35\nv 60 -40 35\nv 60 40 35\nv 5 40 35\n"
+                          "f 1 4 3 2\nf 5 6 7 8\nf 1 2 6 5\nf 2 3 7 6\nf 3 4 8 7\nf 4 1 5 8\n";
+  test::TempDir dir;
+  MeshOptions mo;
+  mo.crs.crsOverride = enuFrameString(rx);
+  const CityMesh city = loadMesh(dir.write("box.obj", obj), mo);
+  const MeshScene scene(city);
+  ObservationSet obs;
+  obs.source = "synthetic";
+  obs.positionEcef = ecef;
+  const GpsTime t0 = parseIso8601("2026-01-01T00:00:00Z");
+  SkyOptions sky;
+  sky.elevationMaskDeg = 5.0;
+  sky.systems = "G";
+  for (int k = 0; k < 48; ++k) {
+    ObservationEpoch e;
+    e.time = t0 + 1800.0 * k;
+    for (const auto& v : visibleSatellites(*eph, ecef, e.time, sky)) {
+      SatelliteObservation s;
+      s.sat = v.sat;
+      s.signals.push_back({"1C", 45.0});
+      e.satellites.push_back(s);
+    }
+    obs.epochs.push_back(e);
+  }
+  ValidationOptions o;
+  o.maskDeg = 5.0;
+  o.thresholdDbHz = 35.0;
+  o.systems = "G";
+  const auto model = makeSignalModel("binary");
+  const auto r = validateObservations(obs, *eph, model.get(), nullptr, o, &scene);
+  // Slab test of the ray t * d (t > 0) against the box; a direction is near an edge when the
+  // verdict changes within 0.05 deg of it.
+  const Eigen::Vector3d lo(5, -40, 0), hi(60, 40, 35);
+  auto hits = [&](double azDeg, double elDeg) {
+    const double az = azDeg * std::numbers::pi / 180.0, el = elDeg * std::numbers::pi / 180.0;
+    const Eigen::Vector3d d(std::cos(el) * std::sin(az), std::cos(el) * std::cos(az), std::sin(el));
+    double t0s = 0.0, t1s = 1e12;
+    for (int a = 0; a < 3; ++a) {
+      if (std::abs(d[a]) < 1e-15) {
+        if (0.0 < lo[a] || 0.0 > hi[a]) return false;
+        continue;
+      }
+      double ta = lo[a] / d[a], tb = hi[a] / d[a];
+      if (ta > tb) std::swap(ta, tb);
+      t0s = std::max(t0s, ta);
+      t1s = std::min(t1s, tb);
+    }
+    return t0s <= t1s;
+  };
+  int blocked = 0, clear = 0;
+  for (const auto& ec : r.epochs) {
+    EXPECT_EQ(ec.observed, static_cast<int>(ec.satellites.size()));
+    for (const auto& c : ec.satellites) {
+      const bool h = hits(c.azimuthDeg, c.elevationDeg);
+      bool nearEdge = false;
+      for (double da : {-0.05, 0.05}) {
+        nearEdge = nearEdge || hits(c.azimuthDeg + da, c.elevationDeg) != h || hits(c.azimuthDeg, c.elevationDeg + da) != h;
+      }
+      if (nearEdge) {
+        continue;
+      }
+      EXPECT_EQ(c.predictedUsable, !h) << c.sat.str() << " az " << c.azimuthDeg << " el " << c.elevationDeg;
+      (h ? blocked : clear) += 1;
+    }
+  }
+  EXPECT_GT(blocked, 10); // the building hides part of the eastern sky below ~32 deg
+  EXPECT_GT(clear, 100);
+  EXPECT_NE(r.model.find("box.obj"), std::string::npos);
+  EXPECT_EQ(r.confusion.blockedWeak, 0);
+  EXPECT_GE(r.confusion.blockedStrong, blocked); // tracked strongly, predicted blocked
+  EXPECT_THROW(validateObservations(obs, *eph, nullptr, nullptr, o, &scene), ConfigurationError);
 }

@@ -18,6 +18,8 @@
 
 namespace gnssray {
 
+class MeshScene; // gnssray/mesh/mesh_scene.hpp
+
 struct ValidationOptions {
   double maskDeg = 15.0;       ///< receiver mask: satellites below it (predicted elevation, deg) are left out
   double thresholdDbHz = 35.0; ///< observed strong when the chosen C/N0 is at or above it (dB-Hz)
@@ -93,9 +95,13 @@ struct ValidationResult {
 /// Compares observations with predictions. Without a raycaster every satellite above the mask
 /// is predicted clear (open sky); its predicted C/N0 then comes from `model` when that is
 /// itu-p833 (its open-sky curve), else stays NaN. With one, each ray is cast through the map
-/// and `model` decides. Epochs outside the orbit coverage are an error (ProcessingError).
+/// and `model` decides. With a city model `mesh` (alone or with the map), a satellite whose direct
+/// path meets the mesh is predicted blocked, as `gnssray rays --mesh` does (applyMesh); the other
+/// satellites keep the map's (or the open sky's) verdict. Epochs outside the orbit coverage are an
+/// error (ProcessingError).
 ValidationResult validateObservations(const ObservationSet& obs, const Ephemeris& eph, const SignalModel* model,
-                                      const VoxelRaycaster* caster, const ValidationOptions& options);
+                                      const VoxelRaycaster* caster, const ValidationOptions& options,
+                                      const MeshScene* mesh = nullptr);
 
 /// Per-epoch CSV: time_utc,predicted,observed,difference
 std::string formatValidationEpochsCsv(const ValidationResult& r);
