@@ -54,6 +54,7 @@ if(GNSSRAY_BUILD_FUZZ)
 endif()
 
 add_subdirectory(src)
+include(python) # the Python module gnssray._gnssray (GNSSRAY_PYTHON, docs/python.md)
 
 if(GNSSRAY_BUILD_APPS)
   add_subdirectory(apps)

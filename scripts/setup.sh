@@ -15,7 +15,7 @@ packages=(
   libgdal-dev gdal-bin libnanoflann-dev libcli11-dev
   libgtest-dev libgmock-dev googletest libbenchmark-dev
   clang clang-format libclang-rt-14-dev
-  python3 python3-numpy
+  python3 python3-numpy python3-dev python3-venv python3-pip
   locales
   chromium
 )
@@ -66,4 +66,21 @@ else
   apt-get install -y -qq --no-install-recommends cargo-web rustc-web
   cargo_ok || { echo "setup: cargo is still older than 1.68; build with -DGNSSRAY_WITH_LAZ=OFF" >&2; exit 1; }
   echo "setup: using $(cargo --version)" >&2
+fi
+
+# The Python package (docs/python.md): Debian's pip refuses to install into the system Python
+# (PEP 668), so the PyPI packages go into a virtual environment at a fixed place, made from
+# Debian's python3. The build finds nanobind there (cmake/python.cmake) and ctest runs pytest
+# with it. A second run only checks that every package imports.
+venv=${GNSSRAY_VENV:-/opt/gnssray-venv}
+python_packages=(scikit-build-core nanobind numpy xarray "dask[distributed]" pytest)
+if [[ ! -x "$venv/bin/python" ]]; then
+  echo "setup: creating the Python environment $venv" >&2
+  /usr/bin/python3 -m venv "$venv"
+fi
+if "$venv/bin/python" -c 'import scikit_build_core, nanobind, numpy, xarray, dask.distributed, pytest' 2>/dev/null; then
+  echo "setup: Python packages present in $venv" >&2
+else
+  echo "setup: installing ${python_packages[*]} into $venv" >&2
+  "$venv/bin/python" -m pip install -q --disable-pip-version-check "${python_packages[@]}"
 fi

@@ -46,6 +46,8 @@ if(TARGET gnssray_cli)
   include(${CMAKE_CURRENT_SOURCE_DIR}/cli/cli_tests.cmake)
 endif()
 
+include(${CMAKE_CURRENT_SOURCE_DIR}/python/python_tests.cmake) # pytest, label "python" (docs/python.md)
+
 # Module boundaries (src/modules.cmake): a file compiled as part of voxel that includes a forecast
 # header must fail to build, and the control (own, lower and private headers) must build. Both
 # build targets of this build tree, so they take a lock against each other.

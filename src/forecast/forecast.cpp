@@ -215,6 +215,9 @@ ForecastResult runForecast(const ForecastRequest& req, const VoxelMap* map, cons
     }
   }
   centre /= static_cast<double>(nP);
+  if (req.skyReferenceEcef) {
+    centre = *req.skyReferenceEcef;
+  }
 
   const VoxelMap openSky;
   const VoxelRaycaster caster(map ? *map : openSky);
@@ -222,8 +225,10 @@ ForecastResult runForecast(const ForecastRequest& req, const VoxelMap* map, cons
     r.mapDescription = std::to_string(map->voxelCount(Layer::Building)) + " building and " +
                        std::to_string(map->voxelCount(Layer::Foliage)) + " foliage voxels of " +
                        formatFixed(map->frame.voxelSizeM, 2) + " m";
-    r.footprintLatLon = mapFootprint(*map);
-    r.mapImage = renderMapImage(rasterizeMap(*map, req.mapImage));
+    if (req.mapPicture) {
+      r.footprintLatLon = mapFootprint(*map);
+      r.mapImage = renderMapImage(rasterizeMap(*map, req.mapImage));
+    }
   } else {
     r.mapDescription = "no map (open sky)";
   }

@@ -150,6 +150,13 @@ struct ForecastRequest {
   /// With a mesh: the integrity mode of file 003, a satellite with a single-bounce specular
   /// reflection off a wall of the mesh is unusable too (its DOP contribution is dropped).
   bool integrity = false;
+  /// ECEF (m) of the reference receiver of each epoch's satellite snapshot (SkySnapshot); nullopt:
+  /// the centre of the plan's receivers. A caller that splits one sweep into parts (gnssray.dask)
+  /// gives every part the centre of the whole, so that the parts equal the whole bit for bit.
+  std::optional<Eigen::Vector3d> skyReferenceEcef;
+  /// Render the map's footprint and picture for the HTML page (ForecastResult::mapImage); off for
+  /// callers that only want the numbers.
+  bool mapPicture = true;
 };
 
 /// Times start, start + step, ... up to end inclusive. Throws ConfigurationError for a non-positive step,

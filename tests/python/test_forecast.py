@@ -1,0 +1,84 @@
+"""gnssray.forecast against the gnssray command's forecast.csv on the demo (scripts/demo.sh at
+the fixed window of tests/regression): every row and column must read exactly as the command
+wrote it once the Dataset's values are printed with the CSV's own formats (coordinates 8
+decimals, altitudes 2, heights 3, DOP 3 with NaN, counts as integers, class names)."""
+import csv
+import os
+
+import numpy as np
+import pytest
+
+from conftest import END, PLAN, START, STEP, run_cli
+
+
+def fixed(x, decimals):
+    s = f"{x:.{decimals}f}"
+    return s[1:] if s.startswith("-") and float(s) == 0 else s
+
+
+def dop(x):
+    return fixed(x, 3) if np.isfinite(x) else "NaN"
+
+
+def csv_rows(ds, systems):
+    """The Dataset as forecast.csv rows (waypoint, altitude, time order)."""
+    names = ds.waypoint.values
+    times = [np.datetime_as_string(t, unit="s") + "Z" for t in ds.time.values]
+    cls = ("red", "yellow", "green", "grey")
+    v = {k: ds[k].values for k in ds.data_vars}
+    for p in range(ds.sizes["point"]):
+        for a in range(ds.sizes["altitude"]):
+            for t in range(ds.sizes["time"]):
+                row = [str(names[p]), fixed(ds.lat_deg.values[p], 8), fixed(ds.lon_deg.values[p], 8),
+                       fixed(ds.alt_m.values[a], 2), fixed(v["height_m"][p, a], 3), times[t]]
+                row += [str(int(v[k][p, a, t])) for k in ("n_above_mask", "n_clear", "n_attenuated", "n_blocked",
+                                                          "n_usable")]
+                row += [dop(v[k][p, a, t]) for k in ("gdop", "pdop", "hdop", "vdop")]
+                row.append(cls[int(v["class"][p, a, t])])
+                row += [str(int(v["n_above_" + c][p, a, t])) for c in systems]
+                yield row
+
+
+def command_forecast(map_path, out, *extra):
+    run_cli("forecast", "--map", map_path, "--orbits", "nominal:GR", "--plan", PLAN, "--altitudes", "0:40:10",
+            "--agl", "--start", START, "--end", END, "--step", STEP, "--systems", "GR", "--quiet", "-o", out, *extra)
+    with open(os.path.join(out, "forecast.csv"), newline="") as f:
+        return list(csv.reader(f))
+
+
+def test_forecast_equals_forecast_csv(gnssray_module, demo_map_path, work):
+    g = gnssray_module
+    truth = command_forecast(demo_map_path, os.path.join(work, "forecast_cli"))
+    ds = g.forecast(g.Map.load(demo_map_path), g.Orbits("nominal:GR"), PLAN, [0, 10, 20, 30, 40],
+                    g.time_series(START, END, STEP), systems="GR", altitude_mode="agl")
+    assert dict(ds.sizes) == {"point": 12, "altitude": 5, "time": 13}
+    assert truth[0][:16] == ["waypoint", "lat_deg", "lon_deg", "alt_m", "height_m", "time", "n_above_mask", "n_clear",
+                             "n_attenuated", "n_blocked", "n_usable", "gdop", "pdop", "hdop", "vdop", "class"]
+    assert truth[0][16:] == ["n_above_G", "n_above_R"]
+    rows = list(csv_rows(ds, "GR"))
+    assert len(rows) == len(truth) - 1 == 12 * 5 * 13
+    for n, (mine, theirs) in enumerate(zip(rows, truth[1:])):
+        assert mine == theirs, f"forecast.csv line {n + 2}"
+    # The demo is not trivial: some estimates lose satellites to the trees.
+    assert int(ds.n_attenuated.sum()) > 0 and int(ds.n_usable.min()) < int(ds.n_usable.max())
+    assert ds.attrs["approximate"] == 1
+
+
+def test_forecast_itu_model_and_times_as_strings(gnssray_module, demo_map_path, work):
+    """Another model (itu-p833) and times given as ISO strings: still the command's numbers."""
+    g = gnssray_module
+    truth = command_forecast(demo_map_path, os.path.join(work, "forecast_cli_itu"), "--model", "itu-p833")
+    times = [np.datetime_as_string(t, unit="s") + "Z" for t in g.time_series(START, END, STEP)]
+    ds = g.forecast(g.Map.load(demo_map_path), g.Orbits("nominal:GR"), g.Plan.load(PLAN), np.arange(0, 41, 10.0),
+                    times, model="itu-p833", systems="GR")
+    assert list(csv_rows(ds, "GR")) == truth[1:]
+
+
+def test_open_sky_without_map(gnssray_module):
+    """No map: nothing is blocked; every satellite above the mask is clear and usable."""
+    g = gnssray_module
+    ds = g.forecast(None, g.Orbits("nominal:GR"), [[37.0861, -76.3799], [37.2, -76.5]], [100.0],
+                    g.time_series(START, END, "1h"), altitude_mode="ellipsoidal")
+    assert np.array_equal(ds.n_usable.values, ds.n_above_mask.values)
+    assert int(ds.n_blocked.sum()) == 0
+    assert np.array_equal(ds.n_above_mask.values, ds.n_above_G.values + ds.n_above_R.values)
