@@ -27,6 +27,7 @@ __all__ = ["forecast", "chunk_bounds"]
 _cache_lock = threading.Lock()
 _maps: dict = {}
 _orbits: dict = {}
+_loads: dict = {}  # path -> times this process opened it (tests check "once per worker")
 
 
 def _worker_map(path: Optional[str]):
@@ -35,6 +36,7 @@ def _worker_map(path: Optional[str]):
         return None
     with _cache_lock:
         if path not in _maps:
+            _loads[path] = _loads.get(path, 0) + 1
             _maps[path] = gnssray.Map.load(path)
         return _maps[path]
 
