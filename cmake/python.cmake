@@ -76,3 +76,12 @@ nanobind_add_stub(gnssray_python_stub MODULE gnssray._gnssray OUTPUT ${_gnssray_
 
 install(TARGETS gnssray_python LIBRARY DESTINATION gnssray COMPONENT python)
 install(FILES ${_gnssray_pkg}/_gnssray.pyi DESTINATION gnssray COMPONENT python)
+
+# The C++ reference of bench/python_bench.py (built on request: cmake --build build --target
+# python_bench_helper).
+if(GNSSRAY_BUILD_BENCH)
+  add_executable(python_bench_helper EXCLUDE_FROM_ALL ${PROJECT_SOURCE_DIR}/bench/python_bench_helper.cpp)
+  target_compile_options(python_bench_helper PRIVATE ${GNSSRAY_WARNINGS})
+  target_link_libraries(python_bench_helper PRIVATE gnssray::gnssray)
+  set_target_properties(python_bench_helper PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
+endif()
