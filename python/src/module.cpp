@@ -28,6 +28,7 @@
 #include <cstdint>
 #include <limits>
 #include <memory>
+#include <mutex>
 #include <string>
 #include <vector>
 
@@ -134,6 +135,8 @@ struct PyMap {
   std::vector<std::unique_ptr<VoxelRaycaster>> perLayer;  ///< one per layer, when roles repeat
   std::vector<std::array<RaycastLayer, 1>> perLayerSpans; ///< what perLayer points at
   bool rolesUnique = true;
+  /// Held while a probabilistic forecast segments trees into the foliage layer (adds a channel).
+  std::mutex treesMutex;
 
   void prepare() {
     caster = std::make_unique<VoxelRaycaster>(map);
@@ -454,6 +457,26 @@ Plan planFromState(const PlanState& s) {
   return p;
 }
 
+/// One field of every waypoint, as a numpy array.
+nb::object planColumn(const Plan& p, double Waypoint::*field) {
+  std::vector<double> v;
+  for (const auto& w : p.waypoints) {
+    v.push_back(w.*field);
+  }
+  const std::size_t n = v.size();
+  return toNumpy(std::move(v), {n});
+}
+
+/// f applied to every element of an int64 time array.
+nb::object mapTimes(const TimeArray& a, std::int64_t (*f)(std::int64_t)) {
+  std::vector<std::int64_t> v(a.shape(0));
+  for (std::size_t n = 0; n < v.size(); ++n) {
+    v[n] = f(a(n));
+  }
+  const std::size_t n = v.size();
+  return toNumpy(std::move(v), {n});
+}
+
 AltitudeMode altitudeMode(const std::string& name) {
   for (const auto m : {AltitudeMode::Agl, AltitudeMode::Ellipsoidal, AltitudeMode::Msl}) {
     if (name == altitudeModeName(m)) {
@@ -503,6 +526,7 @@ nb::dict forecast(PyMap* map, const PyOrbits& orbits, const Plan& plan, const st
     nb::gil_scoped_release release;
     const auto model = makeSignalModel(modelSpec);
     if (map != nullptr) {
+      const std::lock_guard lock(map->treesMutex);
       segmentTreesIfNeeded(*model, map->map);
     }
     r = runForecast(req, map ? &map->map : nullptr, *orbits.eph, *model);
@@ -657,25 +681,9 @@ NB_MODULE(_gnssray, m) {
           },
           "Waypoint names.")
       .def_prop_ro(
-          "lat_deg",
-          [](const Plan& p) {
-            std::vector<double> v;
-            for (const auto& w : p.waypoints)
-              v.push_back(w.latDeg);
-            const std::size_t n = v.size();
-            return toNumpy(std::move(v), {n});
-          },
-          "WGS84 latitudes (degrees).")
+          "lat_deg", [](const Plan& p) { return planColumn(p, &Waypoint::latDeg); }, "WGS84 latitudes (degrees).")
       .def_prop_ro(
-          "lon_deg",
-          [](const Plan& p) {
-            std::vector<double> v;
-            for (const auto& w : p.waypoints)
-              v.push_back(w.lonDeg);
-            const std::size_t n = v.size();
-            return toNumpy(std::move(v), {n});
-          },
-          "WGS84 longitudes (degrees).")
+          "lon_deg", [](const Plan& p) { return planColumn(p, &Waypoint::lonDeg); }, "WGS84 longitudes (degrees).")
       .def("__getstate__", &planState)
       .def("__setstate__", [](Plan& p, const PlanState& state) { new (&p) Plan(planFromState(state)); })
       .def_ro("ordered", &Plan::ordered, "True for a path (file order), False for a grid.")
@@ -690,25 +698,11 @@ NB_MODULE(_gnssray, m) {
       "_parse_time", [](const std::string& text) { return parseIso8601(text).nanoseconds(); }, "text"_a,
       "GPST ns of an ISO 8601 time (UTC unless it has an offset).");
   m.def(
-      "_unix_ns_to_gpst_ns",
-      [](const nb::ndarray<const std::int64_t, nb::ndim<1>, nb::c_contig, nb::device::cpu>& a) {
-        std::vector<std::int64_t> v(a.shape(0));
-        for (std::size_t n = 0; n < v.size(); ++n)
-          v[n] = unixNsToGpst(a(n));
-        const std::size_t n = v.size();
-        return toNumpy(std::move(v), {n});
-      },
-      "unix_ns"_a, "UTC datetime64[ns] counts to GPST ns (leap seconds applied).");
+      "_unix_ns_to_gpst_ns", [](const TimeArray& a) { return mapTimes(a, unixNsToGpst); }, "unix_ns"_a,
+      "UTC datetime64[ns] counts to GPST ns (leap seconds applied).");
   m.def(
-      "_gpst_ns_to_unix_ns",
-      [](const TimeArray& a) {
-        std::vector<std::int64_t> v(a.shape(0));
-        for (std::size_t n = 0; n < v.size(); ++n)
-          v[n] = gpstToUnixNs(a(n));
-        const std::size_t n = v.size();
-        return toNumpy(std::move(v), {n});
-      },
-      "gpst_ns"_a, "GPST ns to UTC datetime64[ns] counts (a leap second reads as the next second's start).");
+      "_gpst_ns_to_unix_ns", [](const TimeArray& a) { return mapTimes(a, gpstToUnixNs); }, "gpst_ns"_a,
+      "GPST ns to UTC datetime64[ns] counts (a leap second reads as the next second's start).");
   m.def(
       "_time_series",
       [](const std::string& start, const std::string& end, const std::string& step) {

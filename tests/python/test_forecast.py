@@ -82,3 +82,18 @@ def test_open_sky_without_map(gnssray_module):
     assert np.array_equal(ds.n_usable.values, ds.n_above_mask.values)
     assert int(ds.n_blocked.sum()) == 0
     assert np.array_equal(ds.n_above_mask.values, ds.n_above_G.values + ds.n_above_R.values)
+
+
+def test_datetime64_times_are_utc_with_leap_seconds(gnssray_module):
+    """datetime64 (UTC, no leap seconds in numpy) converts to the instant the command reads for the
+    same ISO text, both ways; across the leap second of 2016-12-31 two UTC readings one second
+    apart are two SI seconds apart in GPS Time (IERS Bulletin C 52)."""
+    g = gnssray_module
+    texts = ["1980-01-06T00:00:00", "1999-12-31T23:59:59", "2016-12-31T23:59:59", "2017-01-01T00:00:00",
+             "2026-01-01T12:00:00.250", "2026-07-01T00:00:00.000000001"]
+    stamps = np.array(texts, dtype="datetime64[ns]")
+    gpst = g._gpst_ns("times", stamps)
+    assert list(gpst) == [g._gnssray._parse_time(t + "Z") for t in texts]
+    assert np.array_equal(g._datetime64(gpst), stamps)
+    assert gpst[3] - gpst[2] == 2_000_000_000
+    assert gpst[0] == 0  # the GPS epoch
