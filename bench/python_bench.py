@@ -57,21 +57,26 @@ def bench_cast(args, gvx):
     with open(rays_bin, "wb") as f:
         f.write(np.uint64(args.rays).tobytes())
         f.write(np.column_stack([origins, dirs, np.full(args.rays, np.inf)]).astype(np.float64).tobytes())
-    cpp = subprocess.run([args.helper, "cast", gvx, rays_bin, "3"], check=True, capture_output=True, text=True).stdout
-    cpp = dict(line.split("=") for line in cpp.split())
+    # Interleaved rounds (C++ then Python, twice), best of 3 runs in each: the machine is shared,
+    # so the best wall and CPU times of each side are compared.
     m = gnssray.Map.load(gvx)
-    best = math.inf
-    for _ in range(3):
-        t0 = time.perf_counter()
-        res = m.cast(origins, dirs, threads=1)
-        best = min(best, time.perf_counter() - t0)
+    c_wall = c_cpu = py_wall = py_cpu = 0.0
+    for _ in range(2):
+        out = subprocess.run([args.helper, "cast", gvx, rays_bin, "3"], check=True, capture_output=True,
+                             text=True).stdout
+        cpp = dict(line.split("=") for line in out.split())
+        c_wall, c_cpu = max(c_wall, float(cpp["rays_per_s"])), max(c_cpu, float(cpp["cpu_rays_per_s"]))
+        for _ in range(3):
+            t0, c0 = time.perf_counter(), time.process_time()
+            res = m.cast(origins, dirs, threads=1)
+            py_cpu = max(py_cpu, args.rays / (time.process_time() - c0))
+            py_wall = max(py_wall, args.rays / (time.perf_counter() - t0))
     crossed = int(res["foliage"]["voxels"].sum() + res["building"]["voxels"].sum())
     assert crossed == int(cpp["voxels_crossed"]), (crossed, cpp["voxels_crossed"])
-    py = args.rays / best
-    c = float(cpp["rays_per_s"])
-    print(f"| Map.cast, {args.rays:,} rays, 1 thread | {py / 1e6:.3f} M rays/s | C++ VoxelRaycaster::cast: "
-          f"{c / 1e6:.3f} M rays/s | Python / C++ = {py / c:.3f} |")
-    return py / c
+    print(f"| Map.cast, {args.rays:,} rays, 1 thread | Python {py_wall / 1e6:.3f} M rays/s wall, "
+          f"{py_cpu / 1e6:.3f} M rays/s CPU | C++ VoxelRaycaster::cast {c_wall / 1e6:.3f} M rays/s wall, "
+          f"{c_cpu / 1e6:.3f} M rays/s CPU | Python / C++: {py_wall / c_wall:.3f} wall, {py_cpu / c_cpu:.3f} CPU |")
+    return py_cpu / c_cpu
 
 
 def bench_dask(args, gvx):

@@ -18,6 +18,7 @@
 #include <cstdint>
 #include <cstdio>
 #include <cstring>
+#include <ctime>
 #include <fstream>
 #include <string>
 #include <vector>
@@ -57,18 +58,22 @@ int cast(const char* mapPath, const char* raysPath, int repeat) {
     rays[r] = {{v[0], v[1], v[2]}, {v[3], v[4], v[5]}, v[6]};
   }
   std::vector<RayStats> stats(n);
-  double best = 1e300;
+  // Best of `repeat`: wall time, and the process's CPU time (the steadier measure of a
+  // single-threaded run on a shared machine).
+  double best = 1e300, bestCpu = 1e300;
   for (int k = 0; k < repeat; ++k) {
     const auto t0 = std::chrono::steady_clock::now();
+    const std::clock_t c0 = std::clock();
     caster.cast(rays, stats, 1);
+    bestCpu = std::min(bestCpu, static_cast<double>(std::clock() - c0) / CLOCKS_PER_SEC);
     best = std::min(best, std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
   }
   std::uint64_t crossed = 0;
   for (const auto& s : stats) {
     crossed += s[Layer::Foliage].voxels + s[Layer::Building].voxels;
   }
-  std::printf("rays_per_s=%.1f\nvoxels_crossed=%llu\n", static_cast<double>(n) / best,
-              static_cast<unsigned long long>(crossed));
+  std::printf("rays_per_s=%.1f\ncpu_rays_per_s=%.1f\nvoxels_crossed=%llu\n", static_cast<double>(n) / best,
+              static_cast<double>(n) / bestCpu, static_cast<unsigned long long>(crossed));
   return 0;
 }
 
