@@ -103,10 +103,14 @@ def bench_dask(args, gvx):
         with distributed.LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
                                       dashboard_address=None, silence_logs=40) as cluster, \
                 distributed.Client(cluster) as client:
+            client.wait_for_workers(workers)
+            cpu0 = client.run(time.process_time)
             t0 = time.perf_counter()
-            ds = gd.forecast(gvx, orbits, plan, alts, times, client=client, point_chunk=1000, time_chunk=36,
-                             systems="GR", altitude_mode="ellipsoidal")
-            results[workers] = (time.perf_counter() - t0, ds)
+            ds = gd.forecast(gvx, orbits, plan, alts, times, client=client, point_chunk=args.point_chunk,
+                             time_chunk=36, systems="GR", altitude_mode="ellipsoidal")
+            wall = time.perf_counter() - t0
+            cpu = {w: c - cpu0[w] for w, c in client.run(time.process_time).items()}
+            results[workers] = (wall, ds, cpu)
     n = len(plan) * len(alts) * len(times)
     t1, t2 = results[1][0], results[2][0]
     same = all(np.array_equal(results[1][1][v].values, results[2][1][v].values, equal_nan=True)
@@ -114,6 +118,13 @@ def bench_dask(args, gvx):
     print(f"| gnssray.dask.forecast, grid {len(plan):,} points x 5 altitudes x {len(times)} times = {n:,} estimates "
           f"({', '.join(os.path.basename(o) for o in orbits)}) | 1 worker: {t1:.1f} s | 2 workers: {t2:.1f} s | "
           f"speed-up {t1 / t2:.2f}x; results identical: {same} |")
+    # On a machine whose cores other processes share, the wall-time ratio says little. The
+    # workers' CPU seconds say what the split costs: with 2 workers, the whole work (sum) against
+    # the busier worker's share is the speed-up two free cores would give.
+    c1, c2 = results[1][2], results[2][2]
+    print(f"| worker CPU time | 1 worker: {sum(c1.values()):.1f} s | 2 workers: "
+          f"{' + '.join(f'{c:.1f}' for c in c2.values())} = {sum(c2.values()):.1f} s | CPU-bound speed-up "
+          f"{sum(c1.values()) / max(c2.values()):.2f}x (1-worker CPU / busier worker's CPU) |")
     return t1 / t2
 
 
@@ -124,6 +135,7 @@ def main():
     p.add_argument("--rays", type=int, default=1_000_000)
     p.add_argument("--grid-half", type=int, default=99, help="half side of the grid (m); 99 as bench_forecast")
     p.add_argument("--times", type=int, default=144, help="epochs every 10 min (144: 24 h)")
+    p.add_argument("--point-chunk", type=int, default=1000, help="waypoints per Dask task")
     p.add_argument("--no-cast", action="store_true")
     p.add_argument("--no-dask", action="store_true")
     args = p.parse_args()

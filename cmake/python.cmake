@@ -74,8 +74,11 @@ add_custom_target(gnssray_python_files ALL DEPENDS ${_gnssray_py_copies})
 nanobind_add_stub(gnssray_python_stub MODULE gnssray._gnssray OUTPUT ${_gnssray_pkg}/_gnssray.pyi
   PYTHON_PATH ${GNSSRAY_PYTHON_DIR} DEPENDS gnssray_python gnssray_python_files)
 
-install(TARGETS gnssray_python LIBRARY DESTINATION gnssray COMPONENT python)
-install(FILES ${_gnssray_pkg}/_gnssray.pyi DESTINATION gnssray COMPONENT python)
+# Installed by `pip install .` only: a CMake install (the C++ package) leaves the module out.
+if(SKBUILD)
+  install(TARGETS gnssray_python LIBRARY DESTINATION gnssray COMPONENT python)
+  install(FILES ${_gnssray_pkg}/_gnssray.pyi DESTINATION gnssray COMPONENT python)
+endif()
 
 # The C++ reference of bench/python_bench.py (built on request: cmake --build build --target
 # python_bench_helper).
