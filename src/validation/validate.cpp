@@ -9,6 +9,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <numbers>
 #include <set>
 #include <sstream>
 
@@ -50,6 +51,15 @@ std::optional<double> chosenCn0(const SatelliteObservation& s, const std::string
 }
 
 } // namespace
+
+double apparentElevationDeg(double elevationDeg) {
+  if (!(elevationDeg >= -1.0)) {
+    return elevationDeg;
+  }
+  const double h = elevationDeg;
+  const double refractionArcmin = 1.02 / std::tan((h + 10.3 / (h + 5.11)) * std::numbers::pi / 180.0);
+  return h + refractionArcmin / 60.0;
+}
 
 std::optional<Eigen::Vector3d> receiverPosition(const ObservationSet& obs, const ObservationEpoch& e,
                                                 const ValidationOptions& o) {
@@ -154,7 +164,7 @@ ValidationResult validateObservations(const ObservationSet& obs, const Ephemeris
       const auto it = std::find_if(views.begin(), views.end(), [&](const SatelliteView& v) { return v.sat == s.sat; });
       if (it == views.end()) {
         ++r.trackedNotInOrbits;
-      } else if (it->look.elevationDeg < 0.0) {
+      } else if (apparentElevationDeg(it->look.elevationDeg) < 0.0) {
         ++r.trackedBelowHorizon;
       } else if (it->look.elevationDeg < options.maskDeg) {
         ++r.trackedBelowMask;

@@ -141,9 +141,9 @@ TEST(Validate, CountsEqualABruteForceRecount) {
 }
 
 TEST(Validate, OpenSkyStationsTrackSatellitesTheOrbitsPutAboveTheHorizon) {
-  // The five IGS stations of 2016-02-13 against the ESA final orbit of that day. HNPT, IRKM and
-  // USN7 track nothing the orbits put below the horizon. BRMU tracks two satellites at -0.17 and
-  // -0.10 deg (refraction lifts a ray by about 0.5 deg at the horizon); BADG's receiver reports
+  // The five IGS stations of 2016-02-13 against the ESA final orbit of that day. BRMU, HNPT, IRKM
+  // and USN7 track nothing the orbits put below the refracted horizon (BRMU tracks two satellites
+  // at -0.17 and -0.10 deg geometric, +0.34 and +0.40 deg after refraction); BADG's receiver reports
   // G03, G23 and R17 at -4 to -70 deg in 22 observations (wrong identities: R17 shares its
   // frequency channel with R21, its antipode, which it tracks at the same time) and G04, which
   // the orbit file does not carry. Bound: below the horizon in under 0.5 % of observations.
@@ -162,13 +162,24 @@ TEST(Validate, OpenSkyStationsTrackSatellitesTheOrbitsPutAboveTheHorizon) {
       tracked += static_cast<long long>(e.satellites.size());
     }
     EXPECT_LT(static_cast<double>(r.trackedBelowHorizon), 0.005 * static_cast<double>(tracked));
-    if (std::string(station) == "hnpt" || std::string(station) == "irkm" || std::string(station) == "usn7") {
+    if (std::string(station) != "badg") {
       EXPECT_EQ(r.trackedBelowHorizon, 0);
       EXPECT_EQ(r.trackedNotInOrbits, 0);
     }
     // Open sky above 15 deg: the counts agree within 4 in nearly every epoch.
     EXPECT_GT(r.agreement[3], 0.9) << r.agreement[0] << " " << r.agreement[1] << " " << r.agreement[2];
   }
+}
+
+// Saemundsson's refraction against the published values of the standard atmosphere (e.g. the
+// Astronomical Almanac: about 29-35 arcmin at the geometric horizon, 5 arcmin at 10 deg), to
+// 0.5 arcmin (the formula's own accuracy is about 0.1 arcmin above 0 deg).
+TEST(Validate, RefractionLiftsTheHorizonByHalfADegree) {
+  EXPECT_NEAR((apparentElevationDeg(0.0) - 0.0) * 60.0, 29.0, 0.5);  // 1.02 / tan(2.016 deg)
+  EXPECT_NEAR((apparentElevationDeg(10.0) - 10.0) * 60.0, 5.3, 0.5); // 1.02 / tan(10.68 deg)
+  EXPECT_NEAR((apparentElevationDeg(90.0) - 90.0) * 60.0, 0.0, 0.01);
+  EXPECT_GT(apparentElevationDeg(-0.17), 0.3); // BRMU's lowest tracked satellite
+  EXPECT_EQ(apparentElevationDeg(-4.0), -4.0); // outside the formula's range: unchanged
 }
 
 TEST(Calibrate, OpenSkyFitReproducesARealStationsMedianAt30To60Degrees) {
@@ -466,7 +477,8 @@ TEST(Validate, CityModelBlocksExactlyTheSatellitesBehindTheBuilding) {
       const bool h = hits(c.azimuthDeg, c.elevationDeg);
       bool nearEdge = false;
       for (double da : {-0.05, 0.05}) {
-        nearEdge = nearEdge || hits(c.azimuthDeg + da, c.elevationDeg) != h || hits(c.azimuthDeg, c.elevationDeg + da) != h;
+        nearEdge =
+            nearEdge || hits(c.azimuthDeg + da, c.elevationDeg) != h || hits(c.azimuthDeg, c.elevationDeg + da) != h;
       }
       if (nearEdge) {
         continue;

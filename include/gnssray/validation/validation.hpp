@@ -79,8 +79,10 @@ struct ValidationResult {
   /// Share of epochs whose count difference |observed - predicted| is 0, <= 1, <= 2, <= 4.
   std::array<double, 4> agreement{};
   double meanDifference = 0.0; ///< mean of observed - predicted counts
-  /// Tracked satellites the orbits put below the horizon (el < 0) at their epoch: each one is a
-  /// disagreement between orbits, time tags and receiver.
+  /// Tracked satellites the orbits put below the horizon at their epoch: below 0 deg after
+  /// atmospheric refraction (apparentElevationDeg), which lifts a ray by about half a degree at
+  /// the horizon, so a receiver may rightly track a satellite slightly below the geometric one.
+  /// Each one is a disagreement between orbits, time tags and receiver.
   long long trackedBelowHorizon = 0;
   long long trackedNotInOrbits = 0; ///< tracked satellites the orbit source has no state for
   long long trackedBelowMask = 0;   ///< tracked at 0 <= el < mask (left out of the counts)
@@ -91,6 +93,13 @@ struct ValidationResult {
   double residualMeanDb = 0.0;
   double residualRmsDb = 0.0;
 };
+
+/// The elevation (deg) a ray from a satellite at geometric elevation `elevationDeg` (deg) arrives
+/// at after refraction in a standard atmosphere (10 deg C, 1010 hPa): Saemundsson's formula,
+/// R = 1.02 / tan(h + 10.3 / (h + 5.11)) arcmin for true elevation h in degrees, applied from
+/// -1 deg up (below, where it is no longer meant to hold, the elevation is returned unchanged).
+/// It is the optical refraction; the L-band refraction near the horizon is of the same size.
+double apparentElevationDeg(double elevationDeg);
 
 /// Compares observations with predictions. Without a raycaster every satellite above the mask
 /// is predicted clear (open sky); its predicted C/N0 then comes from `model` when that is
