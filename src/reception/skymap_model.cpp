@@ -199,7 +199,7 @@ SkyReduction SkyMapModel::computeReduction(const Eigen::Vector3d& rx) const {
     }
   }
   for (std::size_t c = 0; c < cells; ++c) {
-    const auto [low, high] = nominal[c];
+    const int low = nominal[c][0], high = nominal[c][1]; // not a structured binding: the lambda below uses it
     auto& values = byCell[c];
     out.voxels[c] = low + high + static_cast<int>(values.size());
     const int m = out.voxels[c];
