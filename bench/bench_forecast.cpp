@@ -2,11 +2,17 @@
 //  1. the NASA-size forecast: 10 waypoints x 5 altitudes x 13 times, GPS+GLONASS, on a map of
 //     more than 11 million occupied 0.5 m voxels (the synthetic "large" scene), after loading the
 //     map from its .gvx file;
-//  2. with --large, a 100 x 100 grid at 2 m x 5 altitudes x 144 times (24 h every 10 min).
+//  2. with --large, a 100 x 100 grid at 2 m x 5 altitudes x 144 times (24 h every 10 min);
+//  3. with --city, the city case of issue 12: a synthetic 1 km x 1 km city (the "large" scene
+//     kind at extent 1000 m: building blocks and trees, 1 m voxels), a 1 m grid x 5 altitudes x
+//     144 times, swept in 250 m x 250 m tiles (the first four make the quarter km2), each tile
+//     timed on its own, with the coherent sweep (coherent_sweep.hpp); --tiles N stops after N
+//     tiles (16: the full km2). A 50 m x 50 m sample is also run per ray (the reference, same
+//     numbers checked) and without a map (what the views and DOP alone cost).
 // Orbits: the Wuhan MGEX finals of 2019-04-11/12 from ../shared/data when present, else the
 // nominal constellations.
 //
-// usage: bench_forecast [--large] [--threads N] [--model SPEC]
+// usage: bench_forecast [--large] [--city [--tiles N]] [--threads N] [--model SPEC]
 #include "gnssray/forecast/forecast.hpp"
 #include "gnssray/orbits/orbits.hpp"
 #include "gnssray/raycast/raycaster.hpp"
@@ -20,6 +26,7 @@
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
+#include <fstream>
 #include <string>
 #include <thread>
 
@@ -31,15 +38,136 @@ double seconds(std::chrono::steady_clock::time_point a) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - a).count();
 }
 
+// The 1-minute load average (the machine is shared; every figure is printed beside it).
+std::string loadAverage() {
+  std::ifstream in("/proc/loadavg");
+  std::string one;
+  in >> one;
+  return one.empty() ? "?" : one;
+}
+
+// A grid of `side` x `side` points 1 m apart from the ENU corner (x0, y0) (m).
+Plan tileGrid(const EnuFrame& enu, double x0, double y0, int side) {
+  const Geodetic sw = ecefToGeodetic(enu.toEcef({x0, y0, 0.0}));
+  const Geodetic ne = ecefToGeodetic(enu.toEcef({x0 + side - 1, y0 + side - 1, 0.0}));
+  return gridPlan(sw.latDeg, sw.lonDeg, ne.latDeg, ne.lonDeg, 1.0);
+}
+
+bool sameBits(float a, float b) { return std::memcmp(&a, &b, sizeof a) == 0; }
+
+bool sameEstimates(const ForecastResult& a, const ForecastResult& b) {
+  if (a.estimates.size() != b.estimates.size()) return false;
+  for (std::size_t n = 0; n < a.estimates.size(); ++n) {
+    const Estimate& x = a.estimates[n];
+    const Estimate& y = b.estimates[n];
+    if (x.aboveMask != y.aboveMask || x.aboveMaskBySystem != y.aboveMaskBySystem || x.clear != y.clear ||
+        x.attenuated != y.attenuated || x.blocked != y.blocked || x.usable != y.usable || x.cls != y.cls ||
+        !sameBits(x.gdop, y.gdop) || !sameBits(x.pdop, y.pdop) || !sameBits(x.hdop, y.hdop) ||
+        !sameBits(x.vdop, y.vdop))
+      return false;
+  }
+  return true;
+}
+
+// The city case: see the file comment.
+void runCity(const Ephemeris& eph, const SignalModel& model, unsigned threads, int tiles, GpsTime start) {
+  auto t0 = std::chrono::steady_clock::now();
+  SceneRequest scene;
+  scene.kind = "large";
+  scene.params = {{"extent", 1000.0},         {"buildings", 300.0},   {"building-height", 40.0},
+                  {"tree-spacing", 15.0},     {"clearing-width", 20}, {"clearing-length", 200}};
+  scene.spacingM = 0.5;
+  scene.ground = false;
+  auto layers = voxelizeScene(scene, defaultSceneOrigin(), 1.0);
+  VoxelMap map;
+  map.frame = layers.frame;
+  map.layers = std::move(layers.layers);
+  const EnuFrame enu(defaultSceneOrigin());
+  std::printf("\ncity: synthetic scene 'large' at extent 1000 m (300 building blocks of 20 m x 30 m up to 40 m, "
+              "trees every 15 m), 1 m voxels: %zu building + %zu foliage voxels, generated in %.1f s\n",
+              map.voxelCount(Layer::Building), map.voxelCount(Layer::Foliage), seconds(t0));
+  std::printf("model %s, orbits %s, GPS + GLONASS, mask 5 deg, 5 altitudes (0-40 m) x 144 times (24 h / 10 min), "
+              "%u threads requested\n\n",
+              model.spec().c_str(), eph.description().c_str(), threads);
+  ForecastRequest base;
+  base.altitudesM = {0, 10, 20, 30, 40};
+  base.altitudeMode = AltitudeMode::Ellipsoidal;
+  base.times = timeSeries(start, start + 143 * 600.0, 600.0);
+  base.sky.systems = "GR";
+  base.threads = threads;
+
+  // A 50 m sample three ways: no map (views + DOP only), per ray (the reference), coherent.
+  {
+    ForecastRequest req = base;
+    req.plan = tileGrid(enu, -250.0, 180.0, 50);
+    std::printf("| 50 m x 50 m sample (2,500 points) | estimates | wall | estimates/s | load |\n|---|---|---|---|---|\n");
+    t0 = std::chrono::steady_clock::now();
+    const ForecastResult open = runForecast(req, nullptr, eph, model);
+    const double openS = seconds(t0);
+    std::printf("| no map (views, counts, DOP only) | %zu | %.2f s | %.0f | %s |\n", open.estimates.size(), openS,
+                open.estimates.size() / openS, loadAverage().c_str());
+    req.sweep = SweepMethod::PerRay;
+    t0 = std::chrono::steady_clock::now();
+    const ForecastResult ref = runForecast(req, &map, eph, model);
+    const double refS = seconds(t0);
+    std::printf("| per ray (reference) | %zu | %.2f s | %.0f | %s |\n", ref.estimates.size(), refS,
+                ref.estimates.size() / refS, loadAverage().c_str());
+    req.sweep = SweepMethod::Coherent;
+    t0 = std::chrono::steady_clock::now();
+    const ForecastResult coh = runForecast(req, &map, eph, model);
+    const double cohS = seconds(t0);
+    std::printf("| coherent | %zu | %.2f s | %.0f | %s |\n", coh.estimates.size(), cohS, coh.estimates.size() / cohS,
+                loadAverage().c_str());
+    std::printf("\nsample: coherent and per-ray estimates %s\n\n",
+                sameEstimates(ref, coh) ? "identical (every field, floats by their bits)" : "DIFFER");
+  }
+
+  // Tiles of 250 m: the quarter km2 (x -500..0, y 0..500) first, then the rest of the km2.
+  std::vector<std::pair<double, double>> corners;
+  for (double y : {0.0, 250.0})
+    for (double x : {-500.0, -250.0})
+      corners.push_back({x, y});
+  for (double y : {-500.0, -250.0, 0.0, 250.0})
+    for (double x : {-500.0, -250.0, 0.0, 250.0})
+      if (!(x < 0 && y >= 0)) corners.push_back({x, y});
+  std::printf("| tile | corner (m) | estimates | rays | certified clear | first-hit blocked | traced | shadow scans | "
+              "wall | cumulative km2 | cumulative wall | load |\n|---|---|---|---|---|---|---|---|---|---|---|---|\n");
+  double total = 0.0;
+  std::size_t totalEstimates = 0;
+  for (int n = 0; n < tiles && n < static_cast<int>(corners.size()); ++n) {
+    ForecastRequest req = base;
+    req.plan = tileGrid(enu, corners[n].first, corners[n].second, 250);
+    t0 = std::chrono::steady_clock::now();
+    const ForecastResult r = runForecast(req, &map, eph, model);
+    const double s = seconds(t0);
+    total += s;
+    totalEstimates += r.estimates.size();
+    const auto pct = [&](std::uint64_t k) { return 100.0 * static_cast<double>(k) / static_cast<double>(r.sweep.rays); };
+    std::printf("| %d | %.0f, %.0f | %zu | %llu | %.1f %% | %.1f %% | %.1f %% | %.1f s | %.1f s | %.4f | %.1f s | %s |\n",
+                n + 1, corners[n].first, corners[n].second, r.estimates.size(),
+                static_cast<unsigned long long>(r.sweep.rays), pct(r.sweep.certifiedClear),
+                pct(r.sweep.firstHitBlocked), pct(r.sweep.traced), r.sweep.shadowSeconds, s, (n + 1) / 16.0, total,
+                loadAverage().c_str());
+    std::fflush(stdout);
+  }
+  std::printf("\ncity: %zu estimates in %.1f s (%.0f estimates/s)\n", totalEstimates, total, totalEstimates / total);
+}
+
 } // namespace
 
 int main(int argc, char** argv) {
   bool large = false;
+  bool city = false;
+  int tiles = 4;
   unsigned threads = 0;
   std::string modelSpec = "voxel-sum";
   for (int i = 1; i < argc; ++i) {
     if (std::strcmp(argv[i], "--large") == 0)
       large = true;
+    else if (std::strcmp(argv[i], "--city") == 0)
+      city = true;
+    else if (std::strcmp(argv[i], "--tiles") == 0 && i + 1 < argc)
+      tiles = std::atoi(argv[++i]);
     else if (std::strcmp(argv[i], "--threads") == 0 && i + 1 < argc)
       threads = static_cast<unsigned>(std::atoi(argv[++i]));
     else if (std::strcmp(argv[i], "--model") == 0 && i + 1 < argc)
@@ -52,6 +180,12 @@ int main(int argc, char** argv) {
   }
   if (orbitFiles.size() != 2) orbitFiles = {"nominal:GR"};
   const auto eph = loadOrbits(orbitFiles);
+  if (city) {
+    const auto model = makeSignalModel(modelSpec);
+    runCity(*eph, *model, threads, tiles,
+            orbitFiles.size() == 2 ? parseIso8601("2019-04-11T00:10:00Z") : parseIso8601("2026-12-12T00:10:00Z"));
+    return 0;
+  }
 
   auto t0 = std::chrono::steady_clock::now();
   SceneRequest scene;

@@ -15,6 +15,8 @@
 #include <tbb/parallel_for.h>
 #include <tbb/task_arena.h>
 
+#include <atomic>
+#include <chrono>
 #include <cmath>
 #include <limits>
 #include <optional>
@@ -259,24 +261,59 @@ ForecastResult runForecast(const ForecastRequest& req, const VoxelMap* map, cons
   if (keepSkies) {
     r.skies.resize(nP * nT);
   }
+  // The coherent sweep (coherent_sweep.hpp): for grid plans, the shadow of each satellite
+  // certifies most rays clear without tracing them; the rest are traced as predictSignals does.
+  const bool coherent =
+      req.sweep != SweepMethod::PerRay && coherentSweepApplies(model, req.mesh != nullptr, map) &&
+      (req.sweep == SweepMethod::Coherent || req.plan.gridColumns > 0);
+  const EnuFrame centreFrame(ecefToGeodetic(centre));
+  std::optional<TopMap> top;
+  std::vector<Eigen::Vector3d> receiversEnu;
+  if (coherent) {
+    const double cell = req.shadowCellM > 0 ? req.shadowCellM : std::max(map->frame.voxelSizeM, 1.0);
+    top.emplace(caster, centreFrame, cell);
+    receiversEnu.reserve(nP);
+    for (const auto& rx : receivers) {
+      receiversEnu.push_back(centreFrame.toEnu(rx));
+    }
+  }
+  r.sweep.coherent = coherent;
+  std::atomic<std::uint64_t> nRays{0}, nClear{0}, nFirstHit{0}, nTraced{0};
   const std::size_t slotG = kKnownSystems.size();
   const int threads = req.threads == 0 ? tbb::task_arena::automatic : static_cast<int>(req.threads);
   tbb::task_arena arena(threads);
   std::uint64_t done = 0;
   for (std::size_t t = 0; t < nT; ++t) {
     const SkySnapshot snapshot(eph, req.times[t], centre, req.sky);
+    std::optional<EpochShadows> shadows;
+    if (coherent) {
+      const auto start = std::chrono::steady_clock::now();
+      std::vector<SatelliteView> reference;
+      snapshot.viewsFrom(centre, centreFrame, reference);
+      arena.execute([&] { shadows.emplace(*top, centre, reference, receivers, receiversEnu); });
+      r.sweep.shadowSeconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+      r.sweep.shadowCells += shadows->cells();
+    }
     arena.execute([&] {
       tbb::parallel_for(tbb::blocked_range<std::size_t>(0, nP, 16), [&](const tbb::blocked_range<std::size_t>& range) {
         std::vector<SatelliteView> views;
         std::vector<Eigen::Vector3d> targets;
         std::vector<LineOfSight> usable;
+        std::vector<SatelliteSignal> signals;
+        SweepCounters counters;
         for (std::size_t p = range.begin(); p != range.end(); ++p) {
           snapshot.viewsFrom(receivers[p], frames[p], views);
-          targets.clear();
-          for (const auto& v : views) {
-            targets.push_back(v.apparentEcef);
+          if (coherent) {
+            coherentSignals(caster, model, &*shadows, receivers[p], receiversEnu[p], views, !keepSkies, signals,
+                            counters);
+          } else {
+            targets.clear();
+            for (const auto& v : views) {
+              targets.push_back(v.apparentEcef);
+            }
+            signals = predictSignals(caster, model, receivers[p], targets);
+            counters.rays += views.size();
           }
-          auto signals = predictSignals(caster, model, receivers[p], targets);
           if (req.mesh) {
             applyMeshToSignals(*req.mesh, finder ? &*finder : nullptr, receivers[p], targets, signals);
           }
@@ -317,6 +354,10 @@ ForecastResult runForecast(const ForecastRequest& req, const VoxelMap* map, cons
           e.cls = req.thresholds.classify(e.usable);
           r.estimates[p * nT + t] = e;
         }
+        nRays += counters.rays;
+        nClear += counters.certifiedClear;
+        nFirstHit += counters.firstHitBlocked;
+        nTraced += counters.traced;
       });
     });
     done += nP;
@@ -324,6 +365,10 @@ ForecastResult runForecast(const ForecastRequest& req, const VoxelMap* map, cons
       progress(done, nP * nT);
     }
   }
+  r.sweep.rays = nRays;
+  r.sweep.certifiedClear = nClear;
+  r.sweep.firstHitBlocked = nFirstHit;
+  r.sweep.traced = nTraced;
   return r;
 }
 

@@ -3,6 +3,7 @@
 // the orbits, with per-estimate counts, DOP and class, and summaries over the window.
 
 #include "gnssray/core/io.hpp"
+#include "gnssray/forecast/coherent_sweep.hpp"
 #include "gnssray/forecast/map_image.hpp"
 #include "gnssray/forecast/plan.hpp"
 #include "gnssray/nav/dop.hpp"
@@ -106,6 +107,8 @@ struct ForecastResult {
   std::vector<ProbabilisticEstimate> probabilistic;
   /// Per-estimate satellites, same indexing as estimates; empty when sky plots were not kept.
   std::vector<std::vector<SatOutcome>> skies;
+  /// How the ray verdicts were found (the coherent sweep's counters when it ran).
+  SweepStats sweep;
   /// Outline of the map's footprint (latitude, longitude in degrees), for plan views.
   std::vector<std::pair<double, double>> footprintLatLon;
   /// Top-down picture of the map (building and canopy heights over hill-shaded terrain) for the
@@ -150,6 +153,12 @@ struct ForecastRequest {
   /// With a mesh: the integrity mode of file 003, a satellite with a single-bounce specular
   /// reflection off a wall of the mesh is unusable too (its DOP contribution is dropped).
   bool integrity = false;
+  /// Per-ray or coherent verdicts (same numbers either way; coherent_sweep.hpp). Auto uses the
+  /// coherent sweep for grid plans when coherentSweepApplies.
+  SweepMethod sweep = SweepMethod::Auto;
+  /// Cell side (m) of the coherent sweep's top map and shadow scans; 0: the voxel size, at least
+  /// 1 m. Smaller cells certify more rays and cost more per epoch.
+  double shadowCellM = 0.0;
 };
 
 /// Times start, start + step, ... up to end inclusive. Throws ConfigurationError for a non-positive step,
