@@ -25,6 +25,7 @@
 #include <chrono>
 #include <cstdio>
 #include <cstring>
+#include <ctime>
 #include <filesystem>
 #include <fstream>
 #include <string>
@@ -45,6 +46,10 @@ std::string loadAverage() {
   in >> one;
   return one.empty() ? "?" : one;
 }
+
+// Process CPU time (s), all threads: with the machine shared, the figure that does not depend on
+// what else ran.
+double cpuSeconds() { return static_cast<double>(std::clock()) / CLOCKS_PER_SEC; }
 
 // A grid of `side` x `side` points 1 m apart from the ENU corner (x0, y0) (m).
 Plan tileGrid(const EnuFrame& enu, double x0, double y0, int side) {
@@ -74,8 +79,8 @@ void runCity(const Ephemeris& eph, const SignalModel& model, unsigned threads, i
   auto t0 = std::chrono::steady_clock::now();
   SceneRequest scene;
   scene.kind = "large";
-  scene.params = {{"extent", 1000.0},         {"buildings", 300.0},   {"building-height", 40.0},
-                  {"tree-spacing", 15.0},     {"clearing-width", 20}, {"clearing-length", 200}};
+  scene.params = {{"extent", 1000.0},     {"buildings", 300.0},   {"building-height", 40.0},
+                  {"tree-spacing", 15.0}, {"clearing-width", 20}, {"clearing-length", 200}};
   scene.spacingM = 0.5;
   scene.ground = false;
   auto layers = voxelizeScene(scene, defaultSceneOrigin(), 1.0);
@@ -100,24 +105,21 @@ void runCity(const Ephemeris& eph, const SignalModel& model, unsigned threads, i
   {
     ForecastRequest req = base;
     req.plan = tileGrid(enu, -250.0, 180.0, 50);
-    std::printf("| 50 m x 50 m sample (2,500 points) | estimates | wall | estimates/s | load |\n|---|---|---|---|---|\n");
-    t0 = std::chrono::steady_clock::now();
-    const ForecastResult open = runForecast(req, nullptr, eph, model);
-    const double openS = seconds(t0);
-    std::printf("| no map (views, counts, DOP only) | %zu | %.2f s | %.0f | %s |\n", open.estimates.size(), openS,
-                open.estimates.size() / openS, loadAverage().c_str());
-    req.sweep = SweepMethod::PerRay;
-    t0 = std::chrono::steady_clock::now();
-    const ForecastResult ref = runForecast(req, &map, eph, model);
-    const double refS = seconds(t0);
-    std::printf("| per ray (reference) | %zu | %.2f s | %.0f | %s |\n", ref.estimates.size(), refS,
-                ref.estimates.size() / refS, loadAverage().c_str());
-    req.sweep = SweepMethod::Coherent;
-    t0 = std::chrono::steady_clock::now();
-    const ForecastResult coh = runForecast(req, &map, eph, model);
-    const double cohS = seconds(t0);
-    std::printf("| coherent | %zu | %.2f s | %.0f | %s |\n", coh.estimates.size(), cohS, coh.estimates.size() / cohS,
-                loadAverage().c_str());
+    std::printf("| 50 m x 50 m sample (2,500 points) | estimates | wall | CPU | us CPU per estimate | load |\n"
+                "|---|---|---|---|---|---|\n");
+    const auto timed = [&](const char* label, const VoxelMap* m, SweepMethod method) {
+      req.sweep = method;
+      const double c0 = cpuSeconds();
+      const auto w0 = std::chrono::steady_clock::now();
+      ForecastResult r = runForecast(req, m, eph, model);
+      const double wall = seconds(w0), cpu = cpuSeconds() - c0;
+      std::printf("| %s | %zu | %.2f s | %.2f s | %.2f | %s |\n", label, r.estimates.size(), wall, cpu,
+                  1e6 * cpu / static_cast<double>(r.estimates.size()), loadAverage().c_str());
+      return r;
+    };
+    timed("no map (views, counts, DOP only)", nullptr, SweepMethod::PerRay);
+    const ForecastResult ref = timed("per ray (reference)", &map, SweepMethod::PerRay);
+    const ForecastResult coh = timed("coherent", &map, SweepMethod::Coherent);
     std::printf("\nsample: coherent and per-ray estimates %s\n\n",
                 sameEstimates(ref, coh) ? "identical (every field, floats by their bits)" : "DIFFER");
   }
@@ -131,31 +133,39 @@ void runCity(const Ephemeris& eph, const SignalModel& model, unsigned threads, i
     for (double x : {-500.0, -250.0, 0.0, 250.0})
       if (!(x < 0 && y >= 0)) corners.push_back({x, y});
   std::printf("| tile | corner (m) | estimates | rays | certified clear | first-hit blocked | traced | shadow scans | "
-              "wall | cumulative km2 | cumulative wall | load |\n|---|---|---|---|---|---|---|---|---|---|---|---|\n");
-  double total = 0.0;
+              "wall | CPU | cumulative km2 | cumulative wall | cumulative CPU | load |\n"
+              "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
+  double total = 0.0, totalCpu = 0.0;
   std::size_t totalEstimates = 0;
   for (int n = 0; n < tiles && n < static_cast<int>(corners.size()); ++n) {
     ForecastRequest req = base;
     req.plan = tileGrid(enu, corners[n].first, corners[n].second, 250);
     t0 = std::chrono::steady_clock::now();
+    const double c0 = cpuSeconds();
     const ForecastResult r = runForecast(req, &map, eph, model);
-    const double s = seconds(t0);
+    const double s = seconds(t0), cpu = cpuSeconds() - c0;
     total += s;
+    totalCpu += cpu;
     totalEstimates += r.estimates.size();
-    const auto pct = [&](std::uint64_t k) { return 100.0 * static_cast<double>(k) / static_cast<double>(r.sweep.rays); };
-    std::printf("| %d | %.0f, %.0f | %zu | %llu | %.1f %% | %.1f %% | %.1f %% | %.1f s | %.1f s | %.4f | %.1f s | %s |\n",
-                n + 1, corners[n].first, corners[n].second, r.estimates.size(),
-                static_cast<unsigned long long>(r.sweep.rays), pct(r.sweep.certifiedClear),
-                pct(r.sweep.firstHitBlocked), pct(r.sweep.traced), r.sweep.shadowSeconds, s, (n + 1) / 16.0, total,
-                loadAverage().c_str());
+    const auto pct = [&](std::uint64_t k) {
+      return 100.0 * static_cast<double>(k) / static_cast<double>(r.sweep.rays);
+    };
+    std::printf(
+        "| %d | %.0f, %.0f | %zu | %llu | %.1f %% | %.1f %% | %.1f %% | %.1f s | %.1f s | %.1f s | %.4f | %.1f s | "
+        "%.1f s | %s |\n",
+        n + 1, corners[n].first, corners[n].second, r.estimates.size(), static_cast<unsigned long long>(r.sweep.rays),
+        pct(r.sweep.certifiedClear), pct(r.sweep.firstHitBlocked), pct(r.sweep.traced), r.sweep.shadowSeconds, s, cpu,
+        (n + 1) / 16.0, total, totalCpu, loadAverage().c_str());
     std::fflush(stdout);
   }
-  std::printf("\ncity: %zu estimates in %.1f s (%.0f estimates/s)\n", totalEstimates, total, totalEstimates / total);
+  std::printf("\ncity: %zu estimates in %.1f s wall, %.1f s CPU (%.0f estimates/s wall, %.0f per CPU-second)\n",
+              totalEstimates, total, totalCpu, totalEstimates / total, totalEstimates / totalCpu);
 }
 
 } // namespace
 
 int main(int argc, char** argv) {
+  std::setvbuf(stdout, nullptr, _IOLBF, 0); // rows appear as they are measured
   bool large = false;
   bool city = false;
   int tiles = 4;

@@ -279,8 +279,7 @@ void coherentSignals(const VoxelRaycaster& caster, const SignalModel& model, con
   out.reserve(views.size());
   // The elevation the model sees is predictSignals' own (the receiver's frame from its ECEF);
   // voxel-sum and binary ignore it, so it is computed only for the others.
-  const bool needsElevation =
-      !dynamic_cast<const VoxelSumModel*>(&model) && !dynamic_cast<const BinaryModel*>(&model);
+  const bool needsElevation = !dynamic_cast<const VoxelSumModel*>(&model) && !dynamic_cast<const BinaryModel*>(&model);
   std::optional<EnuFrame> enu;
   if (needsElevation) {
     enu.emplace(ecefToGeodetic(receiverEcef));

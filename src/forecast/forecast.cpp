@@ -263,9 +263,8 @@ ForecastResult runForecast(const ForecastRequest& req, const VoxelMap* map, cons
   }
   // The coherent sweep (coherent_sweep.hpp): for grid plans, the shadow of each satellite
   // certifies most rays clear without tracing them; the rest are traced as predictSignals does.
-  const bool coherent =
-      req.sweep != SweepMethod::PerRay && coherentSweepApplies(model, req.mesh != nullptr, map) &&
-      (req.sweep == SweepMethod::Coherent || req.plan.gridColumns > 0);
+  const bool coherent = req.sweep != SweepMethod::PerRay && coherentSweepApplies(model, req.mesh != nullptr, map) &&
+                        (req.sweep == SweepMethod::Coherent || req.plan.gridColumns > 0);
   const EnuFrame centreFrame(ecefToGeodetic(centre));
   std::optional<TopMap> top;
   std::vector<Eigen::Vector3d> receiversEnu;

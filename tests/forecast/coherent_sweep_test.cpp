@@ -17,8 +17,8 @@
 #include <gtest/gtest.h>
 
 #include <bit>
-#include <cstdio>
 #include <cmath>
+#include <cstdio>
 #include <numbers>
 #include <random>
 
@@ -46,10 +46,10 @@ void expectSameEstimates(const ForecastResult& ref, const ForecastResult& got, c
   for (std::size_t n = 0; n < ref.estimates.size(); ++n) {
     const Estimate& a = ref.estimates[n];
     const Estimate& b = got.estimates[n];
-    const bool same = a.aboveMask == b.aboveMask && a.aboveMaskBySystem == b.aboveMaskBySystem &&
-                      a.clear == b.clear && a.attenuated == b.attenuated && a.blocked == b.blocked &&
-                      a.usable == b.usable && sameBits(a.gdop, b.gdop) && sameBits(a.pdop, b.pdop) &&
-                      sameBits(a.hdop, b.hdop) && sameBits(a.vdop, b.vdop) && a.cls == b.cls;
+    const bool same = a.aboveMask == b.aboveMask && a.aboveMaskBySystem == b.aboveMaskBySystem && a.clear == b.clear &&
+                      a.attenuated == b.attenuated && a.blocked == b.blocked && a.usable == b.usable &&
+                      sameBits(a.gdop, b.gdop) && sameBits(a.pdop, b.pdop) && sameBits(a.hdop, b.hdop) &&
+                      sameBits(a.vdop, b.vdop) && a.cls == b.cls;
     if (!same && ++differing <= 5) {
       ADD_FAILURE() << what << ": estimate " << n << " differs: usable " << a.usable << " vs " << b.usable
                     << ", blocked " << a.blocked << " vs " << b.blocked << ", attenuated " << a.attenuated << " vs "
@@ -158,7 +158,7 @@ TEST(CoherentSweep, AutoChoosesCoherentForGridsOnly) {
   const auto prob = makeSignalModel("probabilistic:source=itu");
   EXPECT_FALSE(runForecast(req, &map, *eph, *prob).sweep.coherent); // probabilistic: per ray
   req.plan.gridColumns = 0;
-  EXPECT_FALSE(runForecast(req, &map, *eph, *voxelSum).sweep.coherent); // not a grid: per ray
+  EXPECT_FALSE(runForecast(req, &map, *eph, *voxelSum).sweep.coherent);    // not a grid: per ray
   EXPECT_FALSE(runForecast(req, nullptr, *eph, *voxelSum).sweep.coherent); // no map
 }
 
@@ -196,8 +196,8 @@ TEST(CoherentSweep, CertifiedRaysCrossNothingByBruteForce) {
           << "certified ray crosses voxels: receiver " << rx.transpose() << " az " << az << " el " << el;
       if (checked < 300 && certified % 7 == 0) {
         ++checked;
-        ASSERT_TRUE(test::bruteForceOccupied(map.frame, map.layer(Layer::Building), map.layer(Layer::Foliage), ray)
-                        .empty());
+        ASSERT_TRUE(
+            test::bruteForceOccupied(map.frame, map.layer(Layer::Building), map.layer(Layer::Foliage), ray).empty());
       }
     }
   }

@@ -36,13 +36,13 @@ enum class SweepMethod : std::uint8_t {
 
 /// What the coherent sweep did (zero for the per-ray path, except `rays`).
 struct SweepStats {
-  bool coherent = false;              ///< the coherent path ran
-  std::uint64_t rays = 0;             ///< receiver-satellite pairs evaluated
-  std::uint64_t certifiedClear = 0;   ///< answered by the shadow bound, no traversal
-  std::uint64_t firstHitBlocked = 0;  ///< a first-hit query on buildings decided the verdict
-  std::uint64_t traced = 0;           ///< full per-ray evaluation (predictSignals' way)
-  std::uint64_t shadowCells = 0;      ///< cells of the per-satellite shadow scans, summed
-  double shadowSeconds = 0.0;         ///< wall time spent building the scans
+  bool coherent = false;             ///< the coherent path ran
+  std::uint64_t rays = 0;            ///< receiver-satellite pairs evaluated
+  std::uint64_t certifiedClear = 0;  ///< answered by the shadow bound, no traversal
+  std::uint64_t firstHitBlocked = 0; ///< a first-hit query on buildings decided the verdict
+  std::uint64_t traced = 0;          ///< full per-ray evaluation (predictSignals' way)
+  std::uint64_t shadowCells = 0;     ///< cells of the per-satellite shadow scans, summed
+  double shadowSeconds = 0.0;        ///< wall time spent building the scans
 };
 
 /// The heights of the occupied space seen from above: on a horizontal grid of an ENU frame, the
@@ -85,8 +85,8 @@ public:
   /// @param spreadRad     bound on the angle between the reference and any receiver's own
   ///                      direction that certify() will accept (rad)
   SatelliteShadow() = default;
-  SatelliteShadow(const TopMap& top, const Eigen::Vector3d& directionEcef, const std::vector<Eigen::Vector3d>& receiversEnu,
-                  double spreadRad);
+  SatelliteShadow(const TopMap& top, const Eigen::Vector3d& directionEcef,
+                  const std::vector<Eigen::Vector3d>& receiversEnu, double spreadRad);
 
   /// True when the ray from `receiverEnu` (ENU m) along `directionEcef` (toward the satellite,
   /// unit length) is certain to cross no occupied voxel. False means "not known": trace it.
@@ -97,14 +97,14 @@ public:
 private:
   const TopMap* m_top = nullptr;
   Eigen::Vector3d m_dirEcef = Eigen::Vector3d::UnitZ(); ///< unit reference direction
-  Eigen::Vector2d m_u = Eigen::Vector2d::UnitY();        ///< horizontal unit direction (ENU)
-  Eigen::Vector2d m_v = Eigen::Vector2d::UnitX();        ///< perpendicular: (u.y, -u.x)
+  Eigen::Vector2d m_u = Eigen::Vector2d::UnitY();       ///< horizontal unit direction (ENU)
+  Eigen::Vector2d m_v = Eigen::Vector2d::UnitX();       ///< perpendicular: (u.y, -u.x)
   double m_spread = 0.0;
   double m_marginM = 0.0; ///< vertical margin (m) covering the spread along the scanned length
   double m_cell = 1.0;
   double m_c0 = 0.0, m_s0 = 0.0; ///< cross-track and along-track origin of line 0, sample 0
   std::int64_t m_lines = 0, m_samples = 0;
-  bool m_usable = false;   ///< false: the direction is too flat for a bound; certify nothing
+  bool m_usable = false;      ///< false: the direction is too flat for a bound; certify nothing
   std::vector<float> m_bound; ///< [line * samples + sample]: lowest-clear-height bound (m, ENU up)
   double m_topAbove = 0.0;    ///< receivers above this height (m) are clear without lookup
 };
@@ -118,8 +118,9 @@ public:
   /// @param referenceViews the satellites seen from it (SkySnapshot::viewsFrom)
   /// @param receiversEcef  every receiver served (ECEF, m)
   /// @param receiversEnu   the same in top.frame() (m)
-  EpochShadows(const TopMap& top, const Eigen::Vector3d& referenceEcef, const std::vector<SatelliteView>& referenceViews,
-               const std::vector<Eigen::Vector3d>& receiversEcef, const std::vector<Eigen::Vector3d>& receiversEnu);
+  EpochShadows(const TopMap& top, const Eigen::Vector3d& referenceEcef,
+               const std::vector<SatelliteView>& referenceViews, const std::vector<Eigen::Vector3d>& receiversEcef,
+               const std::vector<Eigen::Vector3d>& receiversEnu);
   /// The shadow of a satellite, nullptr when it was not above the mask at the reference.
   const SatelliteShadow* find(const SatId& sat) const;
   std::size_t cells() const;
