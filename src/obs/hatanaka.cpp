@@ -85,6 +85,18 @@ std::string decompressHatanaka(std::string_view text, const std::string& source)
   const bool v3 = *crxVersion == 3.0;
   std::string out;
   std::map<char, std::size_t> typeCount; // RINEX 3: per system; RINEX 2: key ' '
+  // Every satellite record allocates one arc per observation type: the count a header claims is
+  // checked against the types it lists (9 per line in RINEX 2, 13 in RINEX 3) before any record.
+  std::map<char, std::size_t> typesListed;
+  std::map<char, std::size_t> countLine;
+  char typeSystem = 0;
+  const auto listed = [](std::string_view line, std::size_t first, std::size_t step, std::size_t fields) {
+    std::size_t n = 0;
+    for (std::size_t f = 0; f < fields && first + step * f < line.size(); ++f) {
+      n += trim(line.substr(first + step * f, std::min<std::size_t>(step, 60 - (first + step * f)))).empty() ? 0 : 1;
+    }
+    return n;
+  };
   std::size_t k = 2;
   for (; k < lines.size(); ++k) {
     const auto line = lines[k];
@@ -94,10 +106,31 @@ std::string decompressHatanaka(std::string_view text, const std::string& source)
       ++k;
       break;
     }
-    if (label == "SYS / # / OBS TYPES" && line[0] != ' ') {
-      typeCount[line[0]] = static_cast<std::size_t>(parseInt(line.substr(3, 3)).value_or(0));
-    } else if (label == "# / TYPES OF OBSERV" && !trim(line.substr(0, 6)).empty()) {
-      typeCount[' '] = static_cast<std::size_t>(parseInt(line.substr(0, 6)).value_or(0));
+    const bool v3Types = label == "SYS / # / OBS TYPES";
+    if (v3Types || label == "# / TYPES OF OBSERV") {
+      const std::string_view countField = v3Types ? line.substr(3, 3) : line.substr(0, 6);
+      if (v3Types ? line[0] != ' ' : !trim(countField).empty()) {
+        typeSystem = v3Types ? line[0] : ' ';
+        const auto n = parseInt(countField);
+        if (!n || *n < 0) {
+          fail(k, std::string("expected the number of observation types (") + std::string(label) + ") in columns " +
+                      (v3Types ? "4-6" : "1-6") + ", got '" + printable(countField) + "'");
+        }
+        typeCount[typeSystem] = static_cast<std::size_t>(*n);
+        typesListed[typeSystem] = 0;
+        countLine[typeSystem] = k;
+      } else if (typeSystem == 0) {
+        fail(k, "continuation of " + std::string(label) + " without a count line before it");
+      }
+      typesListed[typeSystem] += v3Types ? listed(line, 7, 4, 13) : listed(line, 6, 6, 9);
+    }
+  }
+  for (const auto& [sys, n] : typeCount) {
+    if (n > typesListed[sys]) {
+      fail(countLine[sys], "the header claims " + std::to_string(n) + " observation types" +
+                               (sys == ' ' ? std::string() : " for system " + std::string(1, sys)) + " (" +
+                               (sys == ' ' ? "# / TYPES OF OBSERV" : "SYS / # / OBS TYPES") + ") but lists " +
+                               std::to_string(typesListed[sys]));
     }
   }
   const std::size_t satColumn = v3 ? 41 : 32;
@@ -122,6 +155,11 @@ std::string decompressHatanaka(std::string_view text, const std::string& source)
     }
     const std::size_t flagCol = v3 ? 31 : 28;
     const int flag = epochLine.size() > flagCol ? epochLine[flagCol] - '0' : 0;
+    if (epochLine.size() < flagCol + 4) {
+      fail(k, "epoch line too short: expected the epoch flag and the number of satellites in columns " +
+                  std::to_string(flagCol + 1) + "-" + std::to_string(flagCol + 4) + ", got '" + printable(epochLine) +
+                  "'");
+    }
     const auto count = parseInt(epochLine.substr(flagCol + 1, 3));
     if (!count || *count < 0) {
       fail(k, "expected the number of satellites in the epoch line, got '" + printable(epochLine) + "'");
@@ -143,7 +181,8 @@ std::string decompressHatanaka(std::string_view text, const std::string& source)
     for (long long j = 0; j < *count; ++j) {
       const std::size_t col = satColumn + 3 * static_cast<std::size_t>(j);
       if (col + 3 > epochLine.size()) {
-        fail(k - 2, "epoch line lists fewer satellites than its count " + std::to_string(*count));
+        fail(k - 2,
+             "epoch line lists fewer satellites than its number of satellites claims (" + std::to_string(*count) + ")");
       }
       std::string id = epochLine.substr(col, 3);
       if (id[0] == ' ') {
@@ -168,7 +207,8 @@ std::string decompressHatanaka(std::string_view text, const std::string& source)
     std::map<std::string, CrxSatellite> next;
     for (const auto& id : sats) {
       if (k >= lines.size()) {
-        fail(k, "file ends where the data line of " + id + " was expected");
+        fail(k, "file ends where the data line of " + id +
+                    " was expected (the epoch line's number of satellites claims " + std::to_string(sats.size()) + ")");
       }
       const auto data = lines[k];
       const auto it = typeCount.find(v3 ? id[0] : ' ');

@@ -3,6 +3,7 @@
 // (256, block mode) resets the table, the rest of the current group is padding. That padding
 // rule is what makes a hand-written decoder go wrong, so it is spelled out below.
 #include "gnssray/core/error.hpp"
+#include "gnssray/core/io.hpp"
 #include "gnssray/obs/observations.hpp"
 
 #include <cstdint>
@@ -99,6 +100,12 @@ std::string uncompressLzw(std::string_view data, const std::string& source) {
     finChar = suffix[code];
     stack.push_back(static_cast<char>(finChar));
     out.append(stack.rbegin(), stack.rend());
+    if (out.size() > kMaxInflatedBytes) {
+      // One code can stand for a string of up to 65,536 bytes: a small stream could fill memory.
+      throw InputError(source, 0,
+                       "Unix compress data inflates to more than " + std::to_string(kMaxInflatedBytes >> 20) +
+                           " MiB (the cap of compressed input)");
+    }
     if (freeEnt < maxMaxCode) {
       prefix[freeEnt] = static_cast<std::uint16_t>(oldCode);
       suffix[freeEnt] = finChar;

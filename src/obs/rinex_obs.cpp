@@ -70,6 +70,23 @@ int intField(Lines& lines, std::string_view line, std::size_t col, std::size_t w
   return static_cast<int>(*v);
 }
 
+/// A count field: a non-negative integer (blank is 0).
+std::size_t countField(Lines& lines, std::string_view line, std::size_t col, std::size_t width, const char* what) {
+  const int v = intField(lines, line, col, width, what);
+  if (v < 0) {
+    lines.fail(std::string("expected ") + what + " in columns " + std::to_string(col + 1) + "-" +
+               std::to_string(col + width) + ", got the negative " + std::to_string(v));
+  }
+  return static_cast<std::size_t>(v);
+}
+
+/// What `lines.require` expects for the k-th (0-based) of the `count` records an epoch line's
+/// number of satellites claims.
+std::string claimedRecord(const char* what, std::size_t k, std::size_t count) {
+  return std::string(what) + " " + std::to_string(k + 1) + " of the " + std::to_string(count) +
+         " claimed by the epoch line's number of satellites";
+}
+
 double doubleField(Lines& lines, std::string_view line, std::size_t col, std::size_t width, const char* what) {
   const auto t = trim(field(line, col, width));
   const auto v = parseDouble(t);
@@ -132,6 +149,7 @@ Header readHeader(Lines& lines, const std::string& source) {
   bool timeScaleGiven = false;
   char pendingSystem = 0; // RINEX 3 continuation of SYS / # / OBS TYPES
   std::size_t pendingCount = 0;
+  std::map<char, std::pair<std::size_t, std::uint64_t>> claimed; // per system: count, its line
   while (true) {
     line = lines.require("END OF HEADER");
     const auto lab = label(line);
@@ -151,13 +169,14 @@ Header readHeader(Lines& lines, const std::string& source) {
     } else if (lab == "# / TYPES OF OBSERV") {
       auto& types = h.types[' '];
       if (!trim(field(line, 0, 6)).empty()) {
-        pendingCount = static_cast<std::size_t>(intField(lines, line, 0, 6, "the number of observation types"));
+        pendingCount = countField(lines, line, 0, 6, "the number of observation types");
+        claimed[' '] = {pendingCount, lines.number()};
         types.clear();
       }
       for (std::size_t k = 0; k < 9 && types.size() < pendingCount; ++k) {
         const auto t = trim(field(line, 6 + 6 * k, 6));
         if (t.empty()) {
-          lines.fail("expected " + std::to_string(pendingCount) + " observation types, found " +
+          lines.fail("expected " + std::to_string(pendingCount) + " observation types (# / TYPES OF OBSERV), found " +
                      std::to_string(types.size()));
         }
         types.emplace_back(t);
@@ -165,7 +184,8 @@ Header readHeader(Lines& lines, const std::string& source) {
     } else if (lab == "SYS / # / OBS TYPES") {
       if (field(line, 0, 1) != " " && !field(line, 0, 1).empty()) {
         pendingSystem = line[0];
-        pendingCount = static_cast<std::size_t>(intField(lines, line, 3, 3, "the number of observation types"));
+        pendingCount = countField(lines, line, 3, 3, "the number of observation types");
+        claimed[pendingSystem] = {pendingCount, lines.number()};
         h.types[pendingSystem].clear();
       } else if (pendingSystem == 0) {
         lines.fail("continuation of SYS / # / OBS TYPES without a system letter before it");
@@ -175,7 +195,7 @@ Header readHeader(Lines& lines, const std::string& source) {
         const auto t = trim(field(line, 7 + 4 * k, 3));
         if (t.empty()) {
           lines.fail("expected " + std::to_string(pendingCount) + " observation types for system " +
-                     std::string(1, pendingSystem) + ", found " + std::to_string(types.size()));
+                     std::string(1, pendingSystem) + " (SYS / # / OBS TYPES), found " + std::to_string(types.size()));
         }
         types.emplace_back(t);
       }
@@ -190,6 +210,15 @@ Header readHeader(Lines& lines, const std::string& source) {
         }
         timeScaleGiven = true;
       }
+    }
+  }
+  for (const auto& [sys, c] : claimed) {
+    if (h.types[sys].size() < c.first) {
+      throw InputError(source, c.second,
+                       "the header claims " + std::to_string(c.first) + " observation types" +
+                           (sys == ' ' ? std::string(" (# / TYPES OF OBSERV)")
+                                       : " for system " + std::string(1, sys) + " (SYS / # / OBS TYPES)") +
+                           " but lists " + std::to_string(h.types[sys].size()));
     }
   }
   if (h.types.empty()) {
@@ -252,10 +281,10 @@ void readV2Epochs(Lines& lines, const Header& h, ObservationSet& set) {
       continue;
     }
     const int flag = intField(lines, line, 28, 1, "the epoch flag (0-6)");
-    const int count = intField(lines, line, 29, 3, "the number of satellites");
+    const std::size_t count = countField(lines, line, 29, 3, "the number of satellites");
     if (flag >= 2 && flag <= 5) {
-      for (int k = 0; k < count; ++k) {
-        lines.require("a special record of an event epoch");
+      for (std::size_t k = 0; k < count; ++k) {
+        lines.require(claimedRecord("special record", k, count));
       }
       continue;
     }
@@ -264,11 +293,11 @@ void readV2Epochs(Lines& lines, const Header& h, ObservationSet& set) {
     epoch.flag = flag;
     std::vector<SatId> sats;
     std::string_view satLine = line;
-    for (int k = 0; k < count; ++k) {
+    for (std::size_t k = 0; k < count; ++k) {
       if (k > 0 && k % 12 == 0) {
-        satLine = lines.require("a continuation line of the epoch's satellite list");
+        satLine = lines.require(claimedRecord("the continuation line for satellite", k, count));
       }
-      sats.push_back(satelliteField(lines, field(satLine, 32 + 3 * static_cast<std::size_t>(k % 12), 3)));
+      sats.push_back(satelliteField(lines, field(satLine, 32 + 3 * (k % 12), 3)));
     }
     for (const SatId& sat : sats) {
       SatelliteObservation obs;
@@ -297,18 +326,18 @@ void readV3Epochs(Lines& lines, const Header& h, ObservationSet& set) {
       lines.fail("expected an epoch record starting with '>', got '" + printable(line, 40) + "'");
     }
     const int flag = intField(lines, line, 31, 1, "the epoch flag (0-6)");
-    const int count = intField(lines, line, 32, 3, "the number of satellites");
+    const std::size_t count = countField(lines, line, 32, 3, "the number of satellites");
     if (flag >= 2 && flag <= 5) {
-      for (int k = 0; k < count; ++k) {
-        lines.require("a special record of an event epoch");
+      for (std::size_t k = 0; k < count; ++k) {
+        lines.require(claimedRecord("special record", k, count));
       }
       continue;
     }
     ObservationEpoch epoch;
     epoch.time = epochTime(lines, line, true, h.scale);
     epoch.flag = flag;
-    for (int k = 0; k < count; ++k) {
-      const auto obsLine = lines.require("an observation record");
+    for (std::size_t k = 0; k < count; ++k) {
+      const auto obsLine = lines.require(claimedRecord("observation record", k, count));
       const SatId sat = satelliteField(lines, field(obsLine, 0, 3));
       const auto it = h.types.find(sat.system);
       if (it == h.types.end()) {

@@ -4,8 +4,9 @@ its own peak resident memory and wall time are measured (os.wait4 rusage of that
 
   hostile_files.py GNSSRAY WORK_DIR SEED_DIR SHARED_DATA_DIR
 
-1. Headers that claim 10^12 points (LAS 1.4, LAZ 1.4), 2^32-1 points (LAS 1.2) or 99999
-   satellites (SP3) are refused: exit code 1 within 1 s, peak RSS under 100 MB, and the message
+1. Headers that claim 10^12 points (LAS 1.4, LAZ 1.4), 2^32-1 points (LAS 1.2), 99999
+   satellites (SP3), or the most observation types and satellites per epoch that RINEX 2/3 and
+   Hatanaka (CRINEX 1.0/3.0) count fields can hold (plain text written here) are refused: exit code 1 within 1 s, peak RSS under 100 MB, and the message
    names the header field. The 1 s and 100 MB are the issue's limits; a correct refusal takes a
    few milliseconds and the RSS of a started gnssray (about 30-60 MB of shared libraries).
 2. Random bytes (fixed seeds) given to orbits-info and voxelize: whatever the outcome, stdout and
@@ -101,6 +102,57 @@ with open(sp3, "w") as f:
             "PG01  -2000.000000  15000.000000  21000.000000      0.000000\n"
             "EOF\n")
 expect_refused("SP3 claiming 99999 satellites", ["orbits-info", sp3], "number of satellites")
+
+# RINEX observation files (the observed command). RINEX has no header field counting epochs and
+# its count fields are fixed-width: the largest claims a file can make are 999999 observation
+# types (RINEX 2, I6), 999 types per system (RINEX 3, I3) and 999 satellites per epoch (I3).
+# Each is refused, naming the field, before anything is sized from it (the Hatanaka decoder
+# would otherwise allocate an arc per claimed type for every satellite record).
+def write(name, text):
+    path = os.path.join(WORK, name)
+    with open(path, "w") as f:
+        f.write(text)
+    return path
+
+
+def hl(text, label):
+    return f"{text:<60}{label}\n"
+
+
+V2_HEAD = hl("     2.11           OBSERVATION DATA    G (GPS)", "RINEX VERSION / TYPE")
+V3_HEAD = hl("     3.04           OBSERVATION DATA    M", "RINEX VERSION / TYPE")
+END = hl("", "END OF HEADER")
+expect_refused("RINEX 2 claiming 999999 observation types",
+               ["observed", write("types2.rnx", V2_HEAD + hl("999999    C1    L1    S1", "# / TYPES OF OBSERV") + END +
+                                  " 16  2 13  0  0  0.0000000  0  1G05\n  20000000.000\n")],
+               "999999 observation types (# / TYPES OF OBSERV)")
+expect_refused("RINEX 2 claiming 999999 observation types, a full line of 9 listed",
+               ["observed", write("types2full.rnx", V2_HEAD + hl("999999" + "    S1" * 9, "# / TYPES OF OBSERV") + END)],
+               "the header claims 999999 observation types (# / TYPES OF OBSERV) but lists 9")
+expect_refused("RINEX 3 claiming 999 observation types",
+               ["observed", write("types3.rnx", V3_HEAD + hl("G  999 C1C L1C S1C", "SYS / # / OBS TYPES") + END)],
+               "999 observation types for system G (SYS / # / OBS TYPES)")
+expect_refused("RINEX 3 epoch claiming 999 satellites",
+               ["observed", write("sats3.rnx", V3_HEAD + hl("G    1 S1C", "SYS / # / OBS TYPES") + END +
+                                  "> 2021 12 21 00 00  0.0000000  0999\nG01        41.250\n")],
+               "number of satellites")
+expect_refused("RINEX 2 epoch claiming 999 satellites",
+               ["observed", write("sats2.rnx", V2_HEAD + hl("     1    S1", "# / TYPES OF OBSERV") + END +
+                                  " 16  2 13  0  0  0.0000000  0999" + "G01" * 12 + "\n")],
+               "number of satellites")
+CRX1 = (hl("1.0                 COMPACT RINEX FORMAT", "CRINEX VERS   / TYPE") +
+        hl("RNX2CRX ver.4.0.7                       28-Dec-21 01:01", "CRINEX PROG / DATE"))
+CRX3 = (hl("3.0                 COMPACT RINEX FORMAT", "CRINEX VERS   / TYPE") +
+        hl("RNX2CRX ver.4.0.7                       28-Dec-21 01:01", "CRINEX PROG / DATE"))
+expect_refused("Hatanaka 1.0 claiming 999999 observation types",
+               ["observed", write("types1.crx", CRX1 + V2_HEAD + hl("999999    S1", "# / TYPES OF OBSERV") + END +
+                                  "&16  2 13  0  0  0.0000000  0 20G01G02G03G04G05G06G07G08G09G10G11G12G13G14G15G16G17G18G19G20\n\n" +
+                                  "3&41250\n" * 20)],
+               "999999 observation types (# / TYPES OF OBSERV)")
+expect_refused("Hatanaka 3.0 epoch claiming 999 satellites",
+               ["observed", write("sats3.crx", CRX3 + V3_HEAD + hl("G    1 S1C", "SYS / # / OBS TYPES") + END +
+                                  "> 2021 12 21 00 00  0.0000000  0999      G01\n\n3&41250\n")],
+               "number of satellites")
 
 # Random bytes: nothing unprintable reaches the terminal.
 BAD = re.compile(rb"[\x00-\x09\x0b-\x1f\x7f]")
