@@ -215,6 +215,9 @@ ForecastResult runForecast(const ForecastRequest& req, const VoxelMap* map, cons
     }
   }
   centre /= static_cast<double>(nP);
+  if (req.snapshotReferenceEcef) {
+    centre = *req.snapshotReferenceEcef; // a block of a streamed sweep (stream.cpp)
+  }
 
   const VoxelMap openSky;
   const VoxelRaycaster caster(map ? *map : openSky);
@@ -223,7 +226,9 @@ ForecastResult runForecast(const ForecastRequest& req, const VoxelMap* map, cons
                        std::to_string(map->voxelCount(Layer::Foliage)) + " foliage voxels of " +
                        formatFixed(map->frame.voxelSizeM, 2) + " m";
     r.footprintLatLon = mapFootprint(*map);
-    r.mapImage = renderMapImage(rasterizeMap(*map, req.mapImage));
+    if (req.mapPicture) {
+      r.mapImage = renderMapImage(rasterizeMap(*map, req.mapImage));
+    }
   } else {
     r.mapDescription = "no map (open sky)";
   }

@@ -1,5 +1,7 @@
 #include "gnssray/forecast/output.hpp"
 
+#include "forecast/output_parts.hpp"
+
 #include "core/json.hpp"
 
 #include "gnssray/core/error.hpp"
@@ -42,7 +44,7 @@ std::size_t systemSlot(char c) { return kKnownSystems.find(c); }
 
 } // namespace
 
-std::string forecastCsv(const ForecastResult& r) {
+std::string forecastCsvHeader(const ForecastResult& r) {
   const auto systems = requestedSystems(r);
   std::string out = "waypoint,lat_deg,lon_deg,alt_m,height_m,time,n_above_mask,n_clear,n_attenuated,n_blocked,n_usable,"
                     "gdop,pdop,hdop,vdop,class";
@@ -55,6 +57,13 @@ std::string forecastCsv(const ForecastResult& r) {
            "p_gdop_6_7,p_gdop_7_8,p_gdop_gt8";
   }
   out += "\n";
+  return out;
+}
+
+std::string forecastCsvRows(const ForecastResult& r) {
+  const auto systems = requestedSystems(r);
+  const bool prob = !r.probabilistic.empty();
+  std::string out;
   std::vector<std::string> timeText;
   for (const auto& t : r.times) {
     timeText.push_back(formatIso8601Utc(t));
@@ -90,12 +99,18 @@ std::string forecastCsv(const ForecastResult& r) {
   return out;
 }
 
-std::string summaryCsv(const ForecastResult& r) {
-  const auto sums = summarize(r);
+std::string forecastCsv(const ForecastResult& r) { return forecastCsvHeader(r) + forecastCsvRows(r); }
+
+std::string summaryCsvHeader(const ForecastResult& r) {
   const auto n = std::to_string(r.availability.minUsable);
   const auto h = formatFixed(r.availability.hdopMax, 1);
-  std::string out = "waypoint,lat_deg,lon_deg,alt_m,height_m,min_usable,mean_usable,frac_usable_ge_" + n +
-                    ",frac_hdop_lt_" + h + ",worst_time\n";
+  return "waypoint,lat_deg,lon_deg,alt_m,height_m,min_usable,mean_usable,frac_usable_ge_" + n + ",frac_hdop_lt_" + h +
+         ",worst_time\n";
+}
+
+std::string summaryCsvRows(const ForecastResult& r) {
+  const auto sums = summarize(r);
+  std::string out;
   for (std::size_t w = 0; w < r.plan.waypoints.size(); ++w) {
     const auto& wp = r.plan.waypoints[w];
     for (std::size_t a = 0; a < r.altitudesM.size(); ++a) {
@@ -110,12 +125,12 @@ std::string summaryCsv(const ForecastResult& r) {
   return out;
 }
 
-std::string forecastGeoJson(const ForecastResult& r) {
+std::string summaryCsv(const ForecastResult& r) { return summaryCsvHeader(r) + summaryCsvRows(r); }
+
+namespace {
+
+Json geoJsonFeatures(const ForecastResult& r) {
   const auto sums = summarize(r);
-  Json times = Json::array();
-  for (const auto& t : r.times) {
-    times.push_back(formatIso8601Utc(t));
-  }
   Json features = Json::array();
   for (std::size_t i = 0; i < r.plan.waypoints.size(); ++i) {
     const auto& wp = r.plan.waypoints[i];
@@ -144,19 +159,53 @@ std::string forecastGeoJson(const ForecastResult& r) {
                           {"properties", std::move(props)}});
     }
   }
-  const Json doc = {{"type", "FeatureCollection"},
-                    {"properties",
-                     {{"orbits", r.orbitDescription},
-                      {"approximate", r.approximate},
-                      {"model", r.modelDescription},
-                      {"map", r.mapDescription},
-                      {"altitude_mode", altitudeModeName(r.altitudeMode)},
-                      {"times", std::move(times)}}},
-                    {"features", std::move(features)}};
-  return dumpJson(doc, JsonLayout::Compact);
+  return features;
 }
 
-std::string forecastKml(const ForecastResult& r) {
+Json geoJsonDocument(const ForecastResult& r, Json features) {
+  Json times = Json::array();
+  for (const auto& t : r.times) {
+    times.push_back(formatIso8601Utc(t));
+  }
+  return {{"type", "FeatureCollection"},
+          {"properties",
+           {{"orbits", r.orbitDescription},
+            {"approximate", r.approximate},
+            {"model", r.modelDescription},
+            {"map", r.mapDescription},
+            {"altitude_mode", altitudeModeName(r.altitudeMode)},
+            {"times", std::move(times)}}},
+          {"features", std::move(features)}};
+}
+
+} // namespace
+
+std::string forecastGeoJson(const ForecastResult& r) {
+  return dumpJson(geoJsonDocument(r, geoJsonFeatures(r)), JsonLayout::Compact);
+}
+
+std::pair<std::string, std::string> forecastGeoJsonEnvelope(const ForecastResult& r) {
+  // The document ends with its (last) member "features"; an empty array there splits it.
+  std::string doc = dumpJson(geoJsonDocument(r, Json::array()), JsonLayout::Compact);
+  const std::string tail = "[]}";
+  if (doc.size() < tail.size() || doc.compare(doc.size() - tail.size(), tail.size(), tail) != 0) {
+    throw ProcessingError("the GeoJSON envelope does not end with its feature array");
+  }
+  return {doc.substr(0, doc.size() - 2), doc.substr(doc.size() - 2)};
+}
+
+std::string forecastGeoJsonFeatures(const ForecastResult& r) {
+  std::string out;
+  for (const auto& f : geoJsonFeatures(r)) {
+    if (!out.empty()) {
+      out += ',';
+    }
+    out += dumpJson(f, JsonLayout::Compact);
+  }
+  return out;
+}
+
+std::string forecastKmlHeader(const ForecastResult& r) {
   std::string out = "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n<kml xmlns=\"http://www.opengis.net/kml/2.2\">\n"
                     "<Document>\n<name>gnssray forecast</name>\n";
   out += "<description>" + xmlEscape(r.orbitDescription + "; " + r.modelDescription) +
@@ -170,6 +219,11 @@ std::string forecastKml(const ForecastResult& r) {
            "</Icon></IconStyle><LineStyle><color>" +
            colour + "</color><width>2</width></LineStyle></Style>\n";
   }
+  return out;
+}
+
+std::string forecastKmlFolders(const ForecastResult& r) {
+  std::string out;
   const double step = r.times.size() > 1 ? r.times[1] - r.times[0] : 0.0;
   for (std::size_t w = 0; w < r.plan.waypoints.size(); ++w) {
     const auto& wp = r.plan.waypoints[w];
@@ -203,8 +257,13 @@ std::string forecastKml(const ForecastResult& r) {
       out += "</Folder>\n";
     }
   }
-  out += "</Document>\n</kml>\n";
   return out;
+}
+
+std::string forecastKmlFooter() { return "</Document>\n</kml>\n"; }
+
+std::string forecastKml(const ForecastResult& r) {
+  return forecastKmlHeader(r) + forecastKmlFolders(r) + forecastKmlFooter();
 }
 
 void writeForecastOutputs(const ForecastResult& r, const std::filesystem::path& outDir) {

@@ -9,6 +9,8 @@
 #include "gnssray/nav/sky.hpp"
 #include "gnssray/time/time.hpp"
 
+#include <Eigen/Core>
+
 #include <array>
 #include <cstdint>
 #include <limits>
@@ -150,6 +152,12 @@ struct ForecastRequest {
   /// With a mesh: the integrity mode of file 003, a satellite with a single-bounce specular
   /// reflection off a wall of the mesh is unusable too (its DOP contribution is dropped).
   bool integrity = false;
+  /// The receiver the epochs' sky snapshots are taken from (ECEF, m); nullopt: the mean of the
+  /// plan's receivers. A streamed sweep (stream.hpp) gives every block the whole plan's mean, so
+  /// that its blocks reproduce the whole sweep exactly.
+  std::optional<Eigen::Vector3d> snapshotReferenceEcef;
+  /// Draw the map picture of the page (result.mapImage); false leaves it empty.
+  bool mapPicture = true;
 };
 
 /// Times start, start + step, ... up to end inclusive. Throws ConfigurationError for a non-positive step,

@@ -1,0 +1,48 @@
+#pragma once
+// A forecast too large to hold in memory (a grid x altitudes x times of 10^8 estimates holds
+// about 4 GB of Estimate records): the sweep runs a block of waypoints at a time and appends each
+// block's rows to the output files as soon as it is done, so memory stays bounded by the block
+// whatever the size of the forecast.
+
+#include "gnssray/core/io.hpp"
+#include "gnssray/forecast/forecast.hpp"
+
+#include <cstdint>
+#include <filesystem>
+
+namespace gnssray {
+
+class Ephemeris;
+class SignalModel;
+struct VoxelMap;
+
+struct StreamOptions {
+  /// Estimates (waypoints x altitudes x times) computed and held at once; rounded down to whole
+  /// waypoints, at least one waypoint.
+  std::size_t blockEstimates = 1'000'000;
+  bool csv = true;     ///< forecast.csv (one row per estimate, about 150 bytes each)
+  bool summary = true; ///< summary.csv (one row per waypoint and altitude)
+  bool geojson = true; ///< forecast.geojson (one feature per waypoint and altitude)
+  bool kml = true;     ///< forecast.kml (one placemark per estimate, about 500 bytes each)
+};
+
+struct StreamStats {
+  std::uint64_t estimates = 0;
+  std::size_t blocks = 0;
+  std::size_t waypointsPerBlock = 0;
+  std::uint64_t bytesWritten = 0; ///< over every file written
+};
+
+/// Runs the forecast of `request` block by block and writes the chosen files of
+/// writeForecastOutputs() into `outDir` (created when missing), byte-identical to what
+/// writeForecastOutputs(runForecast(request, ...), outDir) writes. forecast.html is not written:
+/// the page holds every estimate in one document (use runForecast for forecasts small enough to
+/// view). Each file is written to a temporary file in `outDir` and renamed into place once the
+/// last block is done: a failure (an error, a full disk) leaves no new file behind. Progress is
+/// reported in estimates. Throws what runForecast throws, and Error when a file cannot be
+/// written.
+StreamStats streamForecast(const ForecastRequest& request, const VoxelMap* map, const Ephemeris& eph,
+                           const SignalModel& model, const std::filesystem::path& outDir,
+                           const StreamOptions& options = {}, const ProgressFn& progress = {});
+
+} // namespace gnssray

@@ -1,0 +1,118 @@
+// The streamed forecast against the in-memory one: the same request written by
+// writeForecastOutputs(runForecast(...)) and by streamForecast() with blocks of one, two and
+// three waypoints (the last block short) must give byte-identical files; the truth is the
+// in-memory writer, whose formats output_test.cpp checks independently. Tolerance: none (bytes).
+#include "gnssray/core/io.hpp"
+#include "gnssray/forecast/output.hpp"
+#include "gnssray/forecast/stream.hpp"
+#include "gnssray/reception/signal_model.hpp"
+#include "gnssray/scene/scene.hpp"
+#include "gnssray/voxel/voxel_map.hpp"
+
+#include "support/analytic_ephemeris.hpp"
+#include "support/temp_dir.hpp"
+
+#include <gtest/gtest.h>
+
+#include <fstream>
+#include <sstream>
+
+using namespace gnssray;
+
+namespace {
+
+std::string slurp(const std::filesystem::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+} // namespace
+
+TEST(ForecastStream, EqualsInMemoryOutputsWhateverTheBlock) {
+  SceneRequest scene;
+  scene.kind = "wall";
+  auto layers = voxelizeScene(scene, defaultSceneOrigin(), 0.5);
+  VoxelMap map;
+  map.frame = layers.frame;
+  map.layers = std::move(layers.layers);
+  test::AnalyticEphemeris eph;
+  int prn = 1;
+  for (double az = 0; az < 360; az += 30) {
+    for (double el : {8.0, 20.0, 45.0, 75.0}) {
+      eph.inertial[{prn % 2 ? 'G' : 'R', prn}] = layers.enu.toEcef(20200e3 * enuUnitVector(az + el, el));
+      ++prn;
+    }
+  }
+  ForecastRequest req;
+  // Waypoints spread over 160 m, so that a block's own mean receiver differs from the plan's:
+  // the blocks must use the whole plan's snapshot reference to match.
+  for (const auto& [name, e, n] : {std::tuple{"near", 0.0, 3.0},
+                                   {"mid, quoted", 0.0, 15.0},
+                                   {"far", 80.0, 80.0},
+                                   {"behind", 0.0, -4.0},
+                                   {"west", -80.0, -60.0}}) {
+    const Geodetic g = ecefToGeodetic(layers.enu.toEcef({e, n, 0.0}));
+    req.plan.waypoints.push_back({name, g.latDeg, g.lonDeg, std::nullopt});
+  }
+  req.altitudesM = {1.5, 6.0, 30.0};
+  req.altitudeMode = AltitudeMode::Ellipsoidal;
+  req.times = {GpsTime::fromSeconds(100.0), GpsTime::fromSeconds(3700.0), GpsTime::fromSeconds(9000.0)};
+  req.sky.systems = "GR";
+
+  for (const char* spec : {"voxel-sum", "itu-p833"}) {
+    const auto model = makeSignalModel(spec);
+    model->attachMap(&map);
+    test::TempDir dir;
+    writeForecastOutputs(runForecast(req, &map, eph, *model), dir.path() / "memory");
+    for (const std::size_t block : {9u, 18u, 27u, 1000u}) {
+      const auto out = dir.path() / ("stream" + std::to_string(block));
+      StreamOptions opts;
+      opts.blockEstimates = block;
+      std::uint64_t lastDone = 0;
+      const StreamStats stats =
+          streamForecast(req, &map, eph, *model, out, opts, [&](std::uint64_t d, std::uint64_t t) {
+            EXPECT_EQ(t, 45u);
+            EXPECT_GE(d, lastDone);
+            lastDone = d;
+          });
+      EXPECT_EQ(lastDone, 45u);
+      EXPECT_EQ(stats.estimates, 45u);
+      EXPECT_EQ(stats.waypointsPerBlock, std::min<std::size_t>(5, block / 9));
+      for (const char* file : {"forecast.csv", "summary.csv", "forecast.geojson", "forecast.kml"}) {
+        EXPECT_EQ(slurp(out / file), slurp(dir.path() / "memory" / file)) << spec << " block " << block << " " << file;
+      }
+      // No page, and no temporary file left behind.
+      std::size_t files = 0;
+      for (const auto& entry : std::filesystem::directory_iterator(out)) {
+        (void)entry;
+        ++files;
+      }
+      EXPECT_EQ(files, 4u);
+    }
+  }
+}
+
+TEST(ForecastStream, ChosenFilesOnlyAndNothingOnError) {
+  test::AnalyticEphemeris eph;
+  eph.inertial[{'G', 1}] = Eigen::Vector3d(0, 0, 26000e3);
+  ForecastRequest req;
+  req.plan.waypoints = {{"A", 45.0, 7.0, std::nullopt}, {"B", 45.001, 7.0, std::nullopt}};
+  req.altitudesM = {0.0};
+  req.altitudeMode = AltitudeMode::Agl; // no map: refused by the first block, before any row
+  req.times = {GpsTime::fromSeconds(100.0)};
+  const auto model = makeSignalModel("binary");
+  test::TempDir dir;
+  EXPECT_THROW(streamForecast(req, nullptr, eph, *model, dir.path() / "out"), InputError);
+  EXPECT_TRUE(std::filesystem::is_empty(dir.path() / "out"));
+  req.altitudeMode = AltitudeMode::Ellipsoidal;
+  StreamOptions opts;
+  opts.kml = false;
+  opts.geojson = false;
+  streamForecast(req, nullptr, eph, *model, dir.path() / "out", opts);
+  EXPECT_TRUE(std::filesystem::exists(dir.path() / "out" / "forecast.csv"));
+  EXPECT_TRUE(std::filesystem::exists(dir.path() / "out" / "summary.csv"));
+  EXPECT_FALSE(std::filesystem::exists(dir.path() / "out" / "forecast.kml"));
+  EXPECT_FALSE(std::filesystem::exists(dir.path() / "out" / "forecast.geojson"));
+}
