@@ -185,13 +185,14 @@ std::string forecastGeoJson(const ForecastResult& r) {
 }
 
 std::pair<std::string, std::string> forecastGeoJsonEnvelope(const ForecastResult& r) {
-  // The document ends with its (last) member "features"; an empty array there splits it.
-  std::string doc = dumpJson(geoJsonDocument(r, Json::array()), JsonLayout::Compact);
-  const std::string tail = "[]}";
-  if (doc.size() < tail.size() || doc.compare(doc.size() - tail.size(), tail.size(), tail) != 0) {
+  // The document ends with its (last) member "features" and a line feed; an empty array there
+  // splits it.
+  const std::string doc = dumpJson(geoJsonDocument(r, Json::array()), JsonLayout::Compact);
+  const std::string tail = "]}\n";
+  if (doc.size() < tail.size() + 1 || doc.compare(doc.size() - tail.size() - 1, tail.size() + 1, "[" + tail) != 0) {
     throw ProcessingError("the GeoJSON envelope does not end with its feature array");
   }
-  return {doc.substr(0, doc.size() - 2), doc.substr(doc.size() - 2)};
+  return {doc.substr(0, doc.size() - tail.size()), tail};
 }
 
 std::string forecastGeoJsonFeatures(const ForecastResult& r) {
@@ -200,7 +201,9 @@ std::string forecastGeoJsonFeatures(const ForecastResult& r) {
     if (!out.empty()) {
       out += ',';
     }
-    out += dumpJson(f, JsonLayout::Compact);
+    std::string one = dumpJson(f, JsonLayout::Compact);
+    one.pop_back(); // dumpJson ends every document with a line feed
+    out += one;
   }
   return out;
 }

@@ -46,13 +46,16 @@ TEST(ForecastStream, EqualsInMemoryOutputsWhateverTheBlock) {
     }
   }
   ForecastRequest req;
-  // Waypoints spread over 160 m, so that a block's own mean receiver differs from the plan's:
-  // the blocks must use the whole plan's snapshot reference to match.
+  // Waypoints spread over 60 km, near the wall and far outside the map. (The blocks get the whole
+  // plan's snapshot reference; a block's own mean receiver was tried too and gave the same
+  // printed digits here, so this test does not prove that part, only the files' equality.)
   for (const auto& [name, e, n] : {std::tuple{"near", 0.0, 3.0},
                                    {"mid, quoted", 0.0, 15.0},
                                    {"far", 80.0, 80.0},
                                    {"behind", 0.0, -4.0},
-                                   {"west", -80.0, -60.0}}) {
+                                   {"west", -80.0, -60.0},
+                                   {"far east", 30000.0, 20000.0},
+                                   {"far west", -30000.0, -25000.0}}) {
     const Geodetic g = ecefToGeodetic(layers.enu.toEcef({e, n, 0.0}));
     req.plan.waypoints.push_back({name, g.latDeg, g.lonDeg, std::nullopt});
   }
@@ -73,13 +76,13 @@ TEST(ForecastStream, EqualsInMemoryOutputsWhateverTheBlock) {
       std::uint64_t lastDone = 0;
       const StreamStats stats =
           streamForecast(req, &map, eph, *model, out, opts, [&](std::uint64_t d, std::uint64_t t) {
-            EXPECT_EQ(t, 45u);
+            EXPECT_EQ(t, 63u);
             EXPECT_GE(d, lastDone);
             lastDone = d;
           });
-      EXPECT_EQ(lastDone, 45u);
-      EXPECT_EQ(stats.estimates, 45u);
-      EXPECT_EQ(stats.waypointsPerBlock, std::min<std::size_t>(5, block / 9));
+      EXPECT_EQ(lastDone, 63u);
+      EXPECT_EQ(stats.estimates, 63u);
+      EXPECT_EQ(stats.waypointsPerBlock, std::min<std::size_t>(7, block / 9));
       for (const char* file : {"forecast.csv", "summary.csv", "forecast.geojson", "forecast.kml"}) {
         EXPECT_EQ(slurp(out / file), slurp(dir.path() / "memory" / file)) << spec << " block " << block << " " << file;
       }
