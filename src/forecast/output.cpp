@@ -129,9 +129,11 @@ std::string summaryCsv(const ForecastResult& r) { return summaryCsvHeader(r) + s
 
 namespace {
 
-Json geoJsonFeatures(const ForecastResult& r) {
+/// Calls `each` with the feature of every (waypoint, altitude) in order, one at a time (a feature
+/// holds its whole time series: a block's features together would hold every estimate again).
+template <class Each>
+void forEachGeoJsonFeature(const ForecastResult& r, Each each) {
   const auto sums = summarize(r);
-  Json features = Json::array();
   for (std::size_t i = 0; i < r.plan.waypoints.size(); ++i) {
     const auto& wp = r.plan.waypoints[i];
     for (std::size_t a = 0; a < r.altitudesM.size(); ++a) {
@@ -154,11 +156,16 @@ Json geoJsonFeatures(const ForecastResult& r) {
       series("hdop", [](const Estimate& e) { return jsonFixed(static_cast<double>(e.hdop), 3); });
       series("class", [](const Estimate& e) { return forecastClassName(e.cls); });
       Json coords = {jsonFixed(wp.lonDeg, 8), jsonFixed(wp.latDeg, 8), jsonFixed(r.heightsM[p], 3)};
-      features.push_back({{"type", "Feature"},
-                          {"geometry", {{"type", "Point"}, {"coordinates", std::move(coords)}}},
-                          {"properties", std::move(props)}});
+      each(Json{{"type", "Feature"},
+                {"geometry", {{"type", "Point"}, {"coordinates", std::move(coords)}}},
+                {"properties", std::move(props)}});
     }
   }
+}
+
+Json geoJsonFeatures(const ForecastResult& r) {
+  Json features = Json::array();
+  forEachGeoJsonFeature(r, [&](Json&& f) { features.push_back(std::move(f)); });
   return features;
 }
 
@@ -197,14 +204,14 @@ std::pair<std::string, std::string> forecastGeoJsonEnvelope(const ForecastResult
 
 std::string forecastGeoJsonFeatures(const ForecastResult& r) {
   std::string out;
-  for (const auto& f : geoJsonFeatures(r)) {
+  forEachGeoJsonFeature(r, [&](Json&& f) {
     if (!out.empty()) {
       out += ',';
     }
     std::string one = dumpJson(f, JsonLayout::Compact);
     one.pop_back(); // dumpJson ends every document with a line feed
     out += one;
-  }
+  });
   return out;
 }
 
