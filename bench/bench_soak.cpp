@@ -1,7 +1,7 @@
 // Soak: a streamed forecast of many estimates (default 10^8: a square grid x 5 altitudes x 288
 // times, 24 h every 5 min) over the synthetic street canyon, with the resident memory sampled
-// from /proc/self/status every 2 s. Prints VmRSS at one minute and at the end, the peak after
-// the first minute and its growth over the RSS at one minute (issue 16: below 5 %).
+// from /proc/self/status every 2 s. Prints VmRSS at one minute and at the end, and the growth of
+// the peak (VmHWM) from one minute to the end (issue 16: below 5 %).
 //
 // usage: bench_soak [--estimates N] [--threads N] [--block N] [--out DIR] [--csv] [--kml] [--keep]
 //   --estimates  target size; the grid side is rounded so that the total is at least N
@@ -165,10 +165,13 @@ int main(int argc, char** argv) {
   sampler.join();
   const double wall = samples.back().seconds;
 
-  long rssAt60 = -1, peakAfter60 = -1;
+  long rssAt60 = -1, hwmAt60 = -1, peakAfter60 = -1;
   for (const auto& s : samples) {
     if (s.seconds >= 60.0) {
-      if (rssAt60 < 0) rssAt60 = s.rssKb;
+      if (rssAt60 < 0) {
+        rssAt60 = s.rssKb;
+        hwmAt60 = s.hwmKb;
+      }
       peakAfter60 = std::max(peakAfter60, s.rssKb);
     }
   }
@@ -178,9 +181,12 @@ int main(int argc, char** argv) {
   std::printf("VmRSS at the end %ld kB, VmHWM (peak of the whole run) %ld kB\n", samples.back().rssKb,
               samples.back().hwmKb);
   if (rssAt60 > 0) {
-    std::printf("VmRSS at 1 min %ld kB; peak VmRSS sampled after 1 min %ld kB: growth %.2f %% (target < 5 %%)\n",
-                rssAt60, peakAfter60,
-                100.0 * static_cast<double>(peakAfter60 - rssAt60) / static_cast<double>(rssAt60));
+    // The RSS swings with each block (computed, written, freed): the flatness criterion compares
+    // peaks, the peak of the first minute (VmHWM then) with the peak of the whole run.
+    std::printf("VmRSS at 1 min %ld kB, highest sampled after 1 min %ld kB; VmHWM at 1 min %ld kB, at the end %ld kB: "
+                "peak growth after the first minute %.2f %% (target < 5 %%)\n",
+                rssAt60, peakAfter60, hwmAt60, samples.back().hwmKb,
+                100.0 * static_cast<double>(samples.back().hwmKb - hwmAt60) / static_cast<double>(hwmAt60));
   } else {
     std::printf("the run took less than a minute: no figure after the first minute\n");
   }
