@@ -218,7 +218,7 @@ ForecastResult runForecast(const ForecastRequest& req, const VoxelMap* map, cons
   }
   centre /= static_cast<double>(nP);
   if (req.skyReferenceEcef) {
-    centre = *req.skyReferenceEcef;
+    centre = *req.skyReferenceEcef; // a part of a split sweep (stream.cpp, gnssray.dask)
   }
 
   const VoxelMap openSky;
@@ -227,8 +227,8 @@ ForecastResult runForecast(const ForecastRequest& req, const VoxelMap* map, cons
     r.mapDescription = std::to_string(map->voxelCount(Layer::Building)) + " building and " +
                        std::to_string(map->voxelCount(Layer::Foliage)) + " foliage voxels of " +
                        formatFixed(map->frame.voxelSizeM, 2) + " m";
+    r.footprintLatLon = mapFootprint(*map);
     if (req.mapPicture) {
-      r.footprintLatLon = mapFootprint(*map);
       r.mapImage = renderMapImage(rasterizeMap(*map, req.mapImage));
     }
   } else {

@@ -1,5 +1,7 @@
 #include "gnssray/forecast/output.hpp"
 
+#include "forecast/output_parts.hpp"
+
 #include "core/json.hpp"
 
 #include "gnssray/core/error.hpp"
@@ -42,7 +44,7 @@ std::size_t systemSlot(char c) { return kKnownSystems.find(c); }
 
 } // namespace
 
-std::string forecastCsv(const ForecastResult& r) {
+std::string forecastCsvHeader(const ForecastResult& r) {
   const auto systems = requestedSystems(r);
   std::string out = "waypoint,lat_deg,lon_deg,alt_m,height_m,time,n_above_mask,n_clear,n_attenuated,n_blocked,n_usable,"
                     "gdop,pdop,hdop,vdop,class";
@@ -55,6 +57,13 @@ std::string forecastCsv(const ForecastResult& r) {
            "p_gdop_6_7,p_gdop_7_8,p_gdop_gt8";
   }
   out += "\n";
+  return out;
+}
+
+std::string forecastCsvRows(const ForecastResult& r) {
+  const auto systems = requestedSystems(r);
+  const bool prob = !r.probabilistic.empty();
+  std::string out;
   std::vector<std::string> timeText;
   for (const auto& t : r.times) {
     timeText.push_back(formatIso8601Utc(t));
@@ -90,12 +99,18 @@ std::string forecastCsv(const ForecastResult& r) {
   return out;
 }
 
-std::string summaryCsv(const ForecastResult& r) {
-  const auto sums = summarize(r);
+std::string forecastCsv(const ForecastResult& r) { return forecastCsvHeader(r) + forecastCsvRows(r); }
+
+std::string summaryCsvHeader(const ForecastResult& r) {
   const auto n = std::to_string(r.availability.minUsable);
   const auto h = formatFixed(r.availability.hdopMax, 1);
-  std::string out = "waypoint,lat_deg,lon_deg,alt_m,height_m,min_usable,mean_usable,frac_usable_ge_" + n +
-                    ",frac_hdop_lt_" + h + ",worst_time\n";
+  return "waypoint,lat_deg,lon_deg,alt_m,height_m,min_usable,mean_usable,frac_usable_ge_" + n + ",frac_hdop_lt_" + h +
+         ",worst_time\n";
+}
+
+std::string summaryCsvRows(const ForecastResult& r) {
+  const auto sums = summarize(r);
+  std::string out;
   for (std::size_t w = 0; w < r.plan.waypoints.size(); ++w) {
     const auto& wp = r.plan.waypoints[w];
     for (std::size_t a = 0; a < r.altitudesM.size(); ++a) {
@@ -110,13 +125,15 @@ std::string summaryCsv(const ForecastResult& r) {
   return out;
 }
 
-std::string forecastGeoJson(const ForecastResult& r) {
+std::string summaryCsv(const ForecastResult& r) { return summaryCsvHeader(r) + summaryCsvRows(r); }
+
+namespace {
+
+/// Calls `each` with the feature of every (waypoint, altitude) in order, one at a time (a feature
+/// holds its whole time series: a block's features together would hold every estimate again).
+template <class Each>
+void forEachGeoJsonFeature(const ForecastResult& r, Each each) {
   const auto sums = summarize(r);
-  Json times = Json::array();
-  for (const auto& t : r.times) {
-    times.push_back(formatIso8601Utc(t));
-  }
-  Json features = Json::array();
   for (std::size_t i = 0; i < r.plan.waypoints.size(); ++i) {
     const auto& wp = r.plan.waypoints[i];
     for (std::size_t a = 0; a < r.altitudesM.size(); ++a) {
@@ -139,24 +156,66 @@ std::string forecastGeoJson(const ForecastResult& r) {
       series("hdop", [](const Estimate& e) { return jsonFixed(static_cast<double>(e.hdop), 3); });
       series("class", [](const Estimate& e) { return forecastClassName(e.cls); });
       Json coords = {jsonFixed(wp.lonDeg, 8), jsonFixed(wp.latDeg, 8), jsonFixed(r.heightsM[p], 3)};
-      features.push_back({{"type", "Feature"},
-                          {"geometry", {{"type", "Point"}, {"coordinates", std::move(coords)}}},
-                          {"properties", std::move(props)}});
+      each(Json{{"type", "Feature"},
+                {"geometry", {{"type", "Point"}, {"coordinates", std::move(coords)}}},
+                {"properties", std::move(props)}});
     }
   }
-  const Json doc = {{"type", "FeatureCollection"},
-                    {"properties",
-                     {{"orbits", r.orbitDescription},
-                      {"approximate", r.approximate},
-                      {"model", r.modelDescription},
-                      {"map", r.mapDescription},
-                      {"altitude_mode", altitudeModeName(r.altitudeMode)},
-                      {"times", std::move(times)}}},
-                    {"features", std::move(features)}};
-  return dumpJson(doc, JsonLayout::Compact);
 }
 
-std::string forecastKml(const ForecastResult& r) {
+Json geoJsonFeatures(const ForecastResult& r) {
+  Json features = Json::array();
+  forEachGeoJsonFeature(r, [&](Json&& f) { features.push_back(std::move(f)); });
+  return features;
+}
+
+Json geoJsonDocument(const ForecastResult& r, Json features) {
+  Json times = Json::array();
+  for (const auto& t : r.times) {
+    times.push_back(formatIso8601Utc(t));
+  }
+  return {{"type", "FeatureCollection"},
+          {"properties",
+           {{"orbits", r.orbitDescription},
+            {"approximate", r.approximate},
+            {"model", r.modelDescription},
+            {"map", r.mapDescription},
+            {"altitude_mode", altitudeModeName(r.altitudeMode)},
+            {"times", std::move(times)}}},
+          {"features", std::move(features)}};
+}
+
+} // namespace
+
+std::string forecastGeoJson(const ForecastResult& r) {
+  return dumpJson(geoJsonDocument(r, geoJsonFeatures(r)), JsonLayout::Compact);
+}
+
+std::pair<std::string, std::string> forecastGeoJsonEnvelope(const ForecastResult& r) {
+  // The document ends with its (last) member "features" and a line feed; an empty array there
+  // splits it.
+  const std::string doc = dumpJson(geoJsonDocument(r, Json::array()), JsonLayout::Compact);
+  const std::string tail = "]}\n";
+  if (doc.size() < tail.size() + 1 || doc.compare(doc.size() - tail.size() - 1, tail.size() + 1, "[" + tail) != 0) {
+    throw ProcessingError("the GeoJSON envelope does not end with its feature array");
+  }
+  return {doc.substr(0, doc.size() - tail.size()), tail};
+}
+
+std::string forecastGeoJsonFeatures(const ForecastResult& r) {
+  std::string out;
+  forEachGeoJsonFeature(r, [&](Json&& f) {
+    if (!out.empty()) {
+      out += ',';
+    }
+    std::string one = dumpJson(f, JsonLayout::Compact);
+    one.pop_back(); // dumpJson ends every document with a line feed
+    out += one;
+  });
+  return out;
+}
+
+std::string forecastKmlHeader(const ForecastResult& r) {
   std::string out = "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n<kml xmlns=\"http://www.opengis.net/kml/2.2\">\n"
                     "<Document>\n<name>gnssray forecast</name>\n";
   out += "<description>" + xmlEscape(r.orbitDescription + "; " + r.modelDescription) +
@@ -170,6 +229,11 @@ std::string forecastKml(const ForecastResult& r) {
            "</Icon></IconStyle><LineStyle><color>" +
            colour + "</color><width>2</width></LineStyle></Style>\n";
   }
+  return out;
+}
+
+std::string forecastKmlFolders(const ForecastResult& r) {
+  std::string out;
   const double step = r.times.size() > 1 ? r.times[1] - r.times[0] : 0.0;
   for (std::size_t w = 0; w < r.plan.waypoints.size(); ++w) {
     const auto& wp = r.plan.waypoints[w];
@@ -203,8 +267,13 @@ std::string forecastKml(const ForecastResult& r) {
       out += "</Folder>\n";
     }
   }
-  out += "</Document>\n</kml>\n";
   return out;
+}
+
+std::string forecastKmlFooter() { return "</Document>\n</kml>\n"; }
+
+std::string forecastKml(const ForecastResult& r) {
+  return forecastKmlHeader(r) + forecastKmlFolders(r) + forecastKmlFooter();
 }
 
 void writeForecastOutputs(const ForecastResult& r, const std::filesystem::path& outDir) {

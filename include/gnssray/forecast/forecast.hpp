@@ -10,6 +10,8 @@
 #include "gnssray/nav/sky.hpp"
 #include "gnssray/time/time.hpp"
 
+#include <Eigen/Core>
+
 #include <array>
 #include <cstdint>
 #include <limits>
@@ -154,11 +156,12 @@ struct ForecastRequest {
   /// reflection off a wall of the mesh is unusable too (its DOP contribution is dropped).
   bool integrity = false;
   /// ECEF (m) of the reference receiver of each epoch's satellite snapshot (SkySnapshot); nullopt:
-  /// the centre of the plan's receivers. A caller that splits one sweep into parts (gnssray.dask)
-  /// gives every part the centre of the whole, so that the parts equal the whole bit for bit.
+  /// the centre of the plan's receivers. A caller that splits one sweep into parts (gnssray.dask,
+  /// streamForecast's blocks) gives every part the centre of the whole, so that the parts equal
+  /// the whole bit for bit.
   std::optional<Eigen::Vector3d> skyReferenceEcef;
-  /// Render the map's footprint and picture for the HTML page (ForecastResult::mapImage); off for
-  /// callers that only want the numbers.
+  /// Render the map's picture for the HTML page (ForecastResult::mapImage); off for callers that
+  /// only want the numbers.
   bool mapPicture = true;
   /// Per-ray or coherent verdicts (same numbers either way; coherent_sweep.hpp). Auto uses the
   /// coherent sweep for grid plans when coherentSweepApplies.
