@@ -108,7 +108,9 @@ public:
     SceneRequest req;
     req.kind = args.positional().front();
     const SceneKind* kind = &sceneKind(req.kind);
-    for (const auto& [option, values] : args.m_values) {
+    for (const auto& entry : args.m_values) {
+      const std::string& option = entry.first; // not a structured binding: the lambda below uses it
+      const auto& values = entry.second;
       if (generalOptions().count(option)) {
         continue;
       }

@@ -184,7 +184,8 @@ TEST(SkyPlot, PngShowsSatellitesAndRasterWhereTheProjectionSays) {
     // A marker is a disc of radius 8/720 S (4.4 px at 400): the pixel holding its centre is
     // inside the solid fill, so its colour is exact (no anti-aliasing tolerance needed).
     const std::pair<SatId, Pixel> expected[] = {{{'G', 1}, kBlocked}, {{'R', 2}, kClear}, {{'E', 3}, kAttenuated}};
-    for (const auto& [sat, colour] : expected) {
+    for (const auto& [wanted, colour] : expected) {
+      const SatId sat = wanted; // a copy: clang 14 cannot capture a structured binding
       const auto it = std::find_if(in.satellites.begin(), in.satellites.end(),
                                    [&](const SatelliteRay& r) { return r.view.sat == sat; });
       ASSERT_NE(it, in.satellites.end());
