@@ -69,8 +69,7 @@ StreamStats streamForecast(const ForecastRequest& request, const VoxelMap* map, 
   stats.estimates = static_cast<std::uint64_t>(nW) * perWaypoint;
 
   ForecastRequest block = request;
-  block.skyReferenceEcef =
-      request.skyReferenceEcef ? *request.skyReferenceEcef : snapshotReference(request, map);
+  block.skyReferenceEcef = request.skyReferenceEcef ? *request.skyReferenceEcef : snapshotReference(request, map);
   block.mapPicture = false; // only the page shows it, and the page is not written here
   block.keepSkiesUpTo = 0;  // likewise the sky plots
   block.plan.waypoints.clear();
