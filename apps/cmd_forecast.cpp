@@ -7,6 +7,7 @@
 #include "gnssray/core/error.hpp"
 #include "gnssray/core/text.hpp"
 #include "gnssray/forecast/output.hpp"
+#include "gnssray/forecast/stream.hpp"
 #include "gnssray/mesh/mesh_scene.hpp"
 #include "gnssray/orbits/orbits.hpp"
 #include "gnssray/reception/signal_model.hpp"
@@ -66,6 +67,9 @@ public:
     o.push_back({"min-usable", "N", "satellites needed for a fix, 1 to 100 (default 4)"});
     o.push_back({"hdop-max", "H", "availability threshold: HDOP below H, above 0 and at most 1000 (default 10)"});
     o.push_back({"weighted", "", "elevation-weighted DOP"});
+    o.push_back({"stream-above", "N",
+                 "above N estimates the sweep runs in blocks and streams its rows to the files, memory bounded; "
+                 "no forecast.html then (default 5000000, 0: always stream)"});
     o.push_back(threadsSpec());
     o.push_back({"output", "OUTDIR", "output folder", false, 'o'});
     o.push_back(quietSpec());
@@ -150,6 +154,25 @@ public:
       req.integrity = args.has("integrity");
     }
     const bool quiet = args.has("quiet");
+    const auto streamAbove = static_cast<std::uint64_t>(args.integer("stream-above", 0, 1'000'000'000'000, 5'000'000));
+    const std::uint64_t total = std::uint64_t{req.plan.waypoints.size()} * req.altitudesM.size() * req.times.size();
+    if (total > streamAbove) {
+      // Too many estimates to hold (about 40 bytes each, more with skies) and to show in one page:
+      // the same rows, streamed block by block (docs/forecast.md).
+      StreamStats stats;
+      {
+        ProgressBar bar("forecast", "estimates", !quiet);
+        stats = streamForecast(req, map ? &*map : nullptr, *eph, *model, outDir, {}, bar.callback());
+        bar.finish();
+      }
+      const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+      std::cout << "forecast: " << stats.estimates << " estimates in " << stats.blocks << " blocks of "
+                << stats.waypointsPerBlock << " waypoints, streamed in " << formatFixed(seconds, 2) << " s\n"
+                << "wrote " << outDir << "/forecast.csv, summary.csv, forecast.geojson, forecast.kml ("
+                << stats.bytesWritten << " bytes); no forecast.html above --stream-above " << streamAbove
+                << " estimates\n";
+      return 0;
+    }
     ForecastResult result;
     {
       ProgressBar bar("forecast", "estimates", !quiet);

@@ -110,7 +110,6 @@ public:
     const SceneKind* kind = &sceneKind(req.kind);
     for (const auto& entry : args.m_values) {
       const std::string& option = entry.first; // not a structured binding: the lambda below uses it
-      const auto& values = entry.second;
       if (generalOptions().count(option)) {
         continue;
       }
