@@ -287,10 +287,13 @@ private:
       return f.size() >= 10;
     }
     const auto d = trim(f[9]);
+    if (d.size() != 6) { // ddmmyy; found by fuzz_obs_nmea (a shorter field made substr throw)
+      return false;
+    }
     const auto dd = parseInt(d.substr(0, 2));
     const auto mm = parseInt(d.substr(2, 2));
     const auto yy = parseInt(d.substr(4));
-    if (d.size() != 6 || !dd || !mm || !yy) {
+    if (!dd || !mm || !yy) {
       return false;
     }
     m_current->date =

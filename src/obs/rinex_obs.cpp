@@ -5,6 +5,7 @@
 #include "gnssray/core/io.hpp"
 #include "gnssray/core/text.hpp"
 #include "gnssray/obs/observations.hpp"
+#include "gnssray/time/time.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -263,9 +264,14 @@ void addSignals(SatelliteObservation& obs, const std::vector<std::string>& types
   obs.signals.push_back({types[k].substr(1), *value});
 }
 
-void finishEpoch(ObservationSet& set, ObservationEpoch&& epoch, bool keep) {
+void finishEpoch(const Lines& lines, ObservationSet& set, ObservationEpoch&& epoch, bool keep) {
   if (!keep) {
     return;
+  }
+  if (!set.epochs.empty() && epoch.time < set.epochs.back().time) {
+    // RINEX epochs follow each other in time; found by fuzz_obs_rinex (ObservationSet promises order)
+    lines.fail("epoch " + formatIso8601Utc(epoch.time) + " is earlier than the epoch before it (" +
+               formatIso8601Utc(set.epochs.back().time) + "): RINEX epochs must be in time order");
   }
   std::sort(epoch.satellites.begin(), epoch.satellites.end(),
             [](const SatelliteObservation& a, const SatelliteObservation& b) { return a.sat < b.sat; });
@@ -273,7 +279,12 @@ void finishEpoch(ObservationSet& set, ObservationEpoch&& epoch, bool keep) {
 }
 
 void readV2Epochs(Lines& lines, const Header& h, ObservationSet& set) {
-  const auto& types = h.types.at(' ');
+  const auto it = h.types.find(' ');
+  if (it == h.types.end()) {
+    // found by fuzz_obs_rinex: a RINEX 2 header without the line
+    lines.fail("RINEX 2 header without # / TYPES OF OBSERV: the observation types are needed to read epochs");
+  }
+  const auto& types = it->second;
   const std::size_t linesPerSat = (types.size() + 4) / 5;
   std::string_view line;
   while (lines.next(line)) {
@@ -312,7 +323,7 @@ void readV2Epochs(Lines& lines, const Header& h, ObservationSet& set) {
         epoch.satellites.push_back(std::move(obs));
       }
     }
-    finishEpoch(set, std::move(epoch), flag <= 1);
+    finishEpoch(lines, set, std::move(epoch), flag <= 1);
   }
 }
 
@@ -352,7 +363,7 @@ void readV3Epochs(Lines& lines, const Header& h, ObservationSet& set) {
         epoch.satellites.push_back(std::move(obs));
       }
     }
-    finishEpoch(set, std::move(epoch), flag <= 1);
+    finishEpoch(lines, set, std::move(epoch), flag <= 1);
   }
 }
 
