@@ -305,12 +305,23 @@ public:
       QuietPcl quiet;
       if (ply) {
         checkPlyHeader(path);
-        pcl::PLYReader reader;
-        rc = reader.read(m_name, m_cloud);
       } else {
         checkPcdHeader(path);
-        pcl::PCDReader reader;
-        rc = reader.read(m_name, m_cloud);
+      }
+      // PCL's readers throw standard exceptions on some malformed files (std::out_of_range from
+      // a COUNT line in PCL 1.13's PCD header parser, found by fuzz_cloud_pcd): they are the
+      // file's fault, so they become InputError like every other reader's.
+      try {
+        if (ply) {
+          pcl::PLYReader reader;
+          rc = reader.read(m_name, m_cloud);
+        } else {
+          pcl::PCDReader reader;
+          rc = reader.read(m_name, m_cloud);
+        }
+      } catch (const std::exception& e) {
+        throw InputError(m_name, 0,
+                         "cannot read as " + m_info.format + " (PCL's reader failed: " + printable(e.what()) + ")");
       }
     }
     if (rc < 0) {

@@ -80,6 +80,18 @@ void MeshBuilder::finish(CityMesh& mesh, const std::string& crsDef, const std::s
   }
   std::vector<Eigen::Vector3d> ecef(pts.size());
   crs.toEcef(pts, ecef);
+  // A vertex the CRS puts nowhere near the Earth (a huge or wrongly scaled coordinate, found by
+  // fuzz_mesh_obj) would make the local frame and its float vertices meaningless: refuse it.
+  constexpr double kEarthRadiusM = 6371000.0, kMaxOffEarthM = 1.0e6;
+  for (std::size_t i = 0; i < ecef.size(); ++i) {
+    if (!ecef[i].allFinite() || std::abs(ecef[i].norm() - kEarthRadiusM) > kMaxOffEarthM) {
+      throw InputError(mesh.path.string(), 0,
+                       "vertex " + std::to_string(i + 1) + " (" + formatFixed(fileVertices[i].x(), 3) + ", " +
+                           formatFixed(fileVertices[i].y(), 3) + ", " + formatFixed(fileVertices[i].z(), 3) +
+                           ") is not within 1000 km of the Earth's surface in " + crs.description() +
+                           " (a wrong CRS or unit, or a corrupt coordinate)");
+    }
+  }
   Eigen::Vector3d lo = ecef.front();
   Eigen::Vector3d hi = ecef.front();
   for (const auto& e : ecef) {
