@@ -11,11 +11,13 @@
 #include <pcl/io/ply_io.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstring>
 #include <fstream>
 #include <optional>
 #include <sstream>
+#include <string_view>
 
 namespace gnssray::lidar {
 
@@ -191,21 +193,36 @@ void checkPcdHeader(const std::filesystem::path& path) {
       // A DATA line without a line feed ends the file: tellg() fails at the end of the stream.
       const std::uint64_t dataStart = in.eof() ? fileSize : static_cast<std::uint64_t>(in.tellg());
       checkPointRoom(file, "POINTS", points, pointBytes, fileSize - std::min(fileSize, dataStart), values[0]);
+      // PCL 1.13 goes on reading header keywords after the DATA line (it compares line prefixes),
+      // and an empty FIELDS line there followed by HEIGHT makes it allocate without bound, in
+      // ASCII and binary data alike (found by fuzz_cloud_pcd). ASCII data lines hold numbers, so
+      // a line starting with a keyword is refused; binary data starting with one is refused too
+      // (PCL would take it for a header line).
+      constexpr std::array<std::string_view, 10> kKeywords = {"VERSION", "FIELDS", "SIZE",      "TYPE",   "COUNT",
+                                                              "WIDTH",   "HEIGHT", "VIEWPOINT", "POINTS", "DATA"};
+      const auto keywordAt = [&](std::string_view text) -> std::string_view {
+        for (const auto k : kKeywords) {
+          if (text.substr(0, k.size()) == k) {
+            return k;
+          }
+        }
+        return {};
+      };
       if (values[0] == "ascii") {
-        // PCL 1.13 goes on reading header keywords in ASCII data, and an empty FIELDS line there
-        // followed by HEIGHT makes it allocate without bound (found by fuzz_cloud_pcd). Data
-        // lines hold numbers, so a line starting with a keyword is refused.
         while (std::getline(in, line)) {
           ++lineNo;
-          std::istringstream ds(line);
-          std::string first;
-          ds >> first;
-          for (const char* k :
-               {"VERSION", "FIELDS", "SIZE", "TYPE", "COUNT", "WIDTH", "HEIGHT", "VIEWPOINT", "POINTS", "DATA"}) {
-            if (first == k) {
-              fail("header keyword " + first + " after the DATA line; ASCII PCD data lines hold numbers");
-            }
+          const auto start = line.find_first_not_of(" \t");
+          if (const auto k =
+                  keywordAt(start == std::string::npos ? std::string_view{} : std::string_view(line).substr(start));
+              !k.empty()) {
+            fail("header keyword " + std::string(k) + " after the DATA line; ASCII PCD data lines hold numbers");
           }
+        }
+      } else if (std::getline(in, line); in || !line.empty()) {
+        ++lineNo;
+        if (const auto k = keywordAt(line); !k.empty()) {
+          fail("binary data after the DATA line begins with the header keyword " + std::string(k) +
+               " (PCL would read it as a header line)");
         }
       }
       return;
