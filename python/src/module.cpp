@@ -489,14 +489,7 @@ AltitudeMode altitudeMode(const std::string& name) {
 /// The centre of a sweep's receivers (ECEF m), as runForecast computes it when it is not given.
 std::tuple<double, double, double> referenceEcef(const PyMap* map, const Plan& plan, const std::vector<double>& alts,
                                                  const std::string& mode) {
-  const AltitudeMode am = altitudeMode(mode);
-  Eigen::Vector3d centre = Eigen::Vector3d::Zero();
-  for (const auto& wp : plan.waypoints) {
-    for (const double a : alts) {
-      centre += EnuFrame({wp.latDeg, wp.lonDeg, resolveHeight(wp, a, am, map ? &map->map : nullptr)}).originEcef();
-    }
-  }
-  centre /= static_cast<double>(plan.waypoints.size() * alts.size());
+  const Eigen::Vector3d centre = forecastSkyReference(plan, alts, altitudeMode(mode), map ? &map->map : nullptr);
   return {centre.x(), centre.y(), centre.z()};
 }
 

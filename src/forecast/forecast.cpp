@@ -65,6 +65,17 @@ double resolveHeight(const Waypoint& wp, double altitudeM, AltitudeMode mode, co
   return ground->heightM + altitudeM;
 }
 
+Eigen::Vector3d forecastSkyReference(const Plan& plan, const std::vector<double>& altitudesM, AltitudeMode mode,
+                                     const VoxelMap* map) {
+  Eigen::Vector3d centre = Eigen::Vector3d::Zero();
+  for (const auto& wp : plan.waypoints) {
+    for (const double alt : altitudesM) {
+      centre += EnuFrame({wp.latDeg, wp.lonDeg, resolveHeight(wp, alt, mode, map)}).originEcef();
+    }
+  }
+  return centre / static_cast<double>(plan.waypoints.size() * altitudesM.size());
+}
+
 namespace {
 
 // The map's outline for plan views: the terrain's extent when there is one, else the box of the
@@ -205,7 +216,6 @@ ForecastResult runForecast(const ForecastRequest& req, const VoxelMap* map, cons
   r.heightsM.resize(nP);
   std::vector<Eigen::Vector3d> receivers(nP);
   std::vector<EnuFrame> frames(nP);
-  Eigen::Vector3d centre = Eigen::Vector3d::Zero();
   for (std::size_t w = 0; w < nW; ++w) {
     const auto& wp = req.plan.waypoints[w];
     for (std::size_t a = 0; a < nA; ++a) {
@@ -213,13 +223,12 @@ ForecastResult runForecast(const ForecastRequest& req, const VoxelMap* map, cons
       r.heightsM[p] = resolveHeight(wp, req.altitudesM[a], req.altitudeMode, map);
       frames[p] = EnuFrame({wp.latDeg, wp.lonDeg, r.heightsM[p]});
       receivers[p] = frames[p].originEcef();
-      centre += receivers[p];
     }
   }
-  centre /= static_cast<double>(nP);
-  if (req.skyReferenceEcef) {
-    centre = *req.skyReferenceEcef; // a part of a split sweep (stream.cpp, gnssray.dask)
-  }
+  // A part of a split sweep (stream.cpp, gnssray.dask) is given the whole sweep's reference.
+  const Eigen::Vector3d centre = req.skyReferenceEcef
+                                     ? *req.skyReferenceEcef
+                                     : forecastSkyReference(req.plan, req.altitudesM, req.altitudeMode, map);
 
   const VoxelMap openSky;
   const VoxelRaycaster caster(map ? *map : openSky);

@@ -3,7 +3,6 @@
 #include "forecast/output_parts.hpp"
 
 #include "gnssray/core/error.hpp"
-#include "gnssray/geodesy/geodesy.hpp"
 
 #include <algorithm>
 #include <memory>
@@ -12,19 +11,6 @@
 namespace gnssray {
 
 namespace {
-
-/// The receiver runForecast takes the sky snapshots from: the mean of every (waypoint,
-/// altitude)'s receiver, summed in the same order so that blocks reproduce it bit for bit.
-Eigen::Vector3d snapshotReference(const ForecastRequest& req, const VoxelMap* map) {
-  Eigen::Vector3d centre = Eigen::Vector3d::Zero();
-  for (const auto& wp : req.plan.waypoints) {
-    for (const double alt : req.altitudesM) {
-      const double h = resolveHeight(wp, alt, req.altitudeMode, map);
-      centre += EnuFrame({wp.latDeg, wp.lonDeg, h}).originEcef();
-    }
-  }
-  return centre / static_cast<double>(req.plan.waypoints.size() * req.altitudesM.size());
-}
 
 /// One output file being streamed: the temporary file, and the bytes written so far.
 struct StreamedFile {
@@ -69,7 +55,9 @@ StreamStats streamForecast(const ForecastRequest& request, const VoxelMap* map, 
   stats.estimates = static_cast<std::uint64_t>(nW) * perWaypoint;
 
   ForecastRequest block = request;
-  block.skyReferenceEcef = request.skyReferenceEcef ? *request.skyReferenceEcef : snapshotReference(request, map);
+  block.skyReferenceEcef = request.skyReferenceEcef
+                               ? *request.skyReferenceEcef
+                               : forecastSkyReference(request.plan, request.altitudesM, request.altitudeMode, map);
   block.mapPicture = false; // only the page shows it, and the page is not written here
   block.keepSkiesUpTo = 0;  // likewise the sky plots
   block.plan.waypoints.clear();

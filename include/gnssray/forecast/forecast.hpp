@@ -180,6 +180,13 @@ std::vector<GpsTime> timeSeries(GpsTime start, GpsTime end, double stepS, std::s
 /// terrain), MSL adds the EGM96 undulation, ellipsoidal is the altitude itself.
 double resolveHeight(const Waypoint& wp, double altitudeM, AltitudeMode mode, const VoxelMap* map);
 
+/// The receiver a forecast takes each epoch's satellite snapshot from when
+/// ForecastRequest::skyReferenceEcef is not given: the mean ECEF (m) of the receivers of every
+/// waypoint and altitude (waypoint by waypoint, altitudes in order, so that the callers that split
+/// a sweep and runForecast sum it the same way). Throws what resolveHeight throws.
+Eigen::Vector3d forecastSkyReference(const Plan& plan, const std::vector<double>& altitudesM, AltitudeMode mode,
+                                     const VoxelMap* map);
+
 /// Runs the sweep. `map` may be null (open sky: nothing blocks). Deterministic whatever the
 /// thread count. Orbit coverage is checked for the whole window before any work. Progress is
 /// reported in estimates.
