@@ -11,7 +11,7 @@ packages=(
   liboctomap-dev
   libembree-dev libtbb-dev
   zlib1g-dev
-  libcairo2-dev fonts-dejavu-core nlohmann-json3-dev libsimdjson-dev
+  libcairo2-dev libpng-dev fonts-dejavu-core nlohmann-json3-dev libsimdjson-dev
   libgdal-dev gdal-bin libnanoflann-dev libcli11-dev
   libgtest-dev libgmock-dev googletest libbenchmark-dev
   clang clang-format libclang-rt-14-dev

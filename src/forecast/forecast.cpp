@@ -232,13 +232,15 @@ ForecastResult runForecast(const ForecastRequest& req, const VoxelMap* map, cons
 
   const VoxelMap openSky;
   const VoxelRaycaster caster(map ? *map : openSky);
+  const int threads = req.threads == 0 ? tbb::task_arena::automatic : static_cast<int>(req.threads);
+  tbb::task_arena arena(threads);
   if (map) {
     r.mapDescription = std::to_string(map->voxelCount(Layer::Building)) + " building and " +
                        std::to_string(map->voxelCount(Layer::Foliage)) + " foliage voxels of " +
                        formatFixed(map->frame.voxelSizeM, 2) + " m";
     r.footprintLatLon = mapFootprint(*map);
     if (req.mapPicture) {
-      r.mapImage = renderMapImage(rasterizeMap(*map, req.mapImage));
+      arena.execute([&] { r.mapImage = renderMapImage(rasterizeMap(*map, req.mapImage)); });
     }
   } else {
     r.mapDescription = "no map (open sky)";
@@ -293,8 +295,6 @@ ForecastResult runForecast(const ForecastRequest& req, const VoxelMap* map, cons
   r.sweep.coherent = coherent;
   std::atomic<std::uint64_t> nRays{0}, nClear{0}, nFirstHit{0}, nTraced{0};
   const std::size_t slotG = kKnownSystems.size();
-  const int threads = req.threads == 0 ? tbb::task_arena::automatic : static_cast<int>(req.threads);
-  tbb::task_arena arena(threads);
   std::uint64_t done = 0;
   for (std::size_t t = 0; t < nT; ++t) {
     const SkySnapshot snapshot(eph, req.times[t], centre, req.sky);

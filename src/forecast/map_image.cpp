@@ -3,13 +3,22 @@
 #include "gnssray/core/error.hpp"
 #include "gnssray/voxel/voxel_map.hpp"
 
-#include <cairo.h>
+#include <png.h>
+#include <tbb/blocked_range.h>
+#include <tbb/combinable.h>
+#include <tbb/parallel_for.h>
+#include <tbb/parallel_reduce.h>
 
 #include <algorithm>
 #include <cmath>
+#include <csetjmp>
+#include <cstdio>
+#include <exception>
 #include <limits>
 #include <memory>
 #include <numbers>
+#include <string>
+#include <vector>
 
 namespace gnssray {
 
@@ -22,25 +31,38 @@ EnuFrame rasterFrame(const VoxelMap& map) {
   return map.terrain.empty() ? EnuFrame(map.anchorGeodetic()) : map.terrain.frame();
 }
 
-// East, north and top (m, up with the curvature added back) of a voxel of the map.
+// East, north and top (m, up with the curvature added back) of a voxel of the map. The ENU
+// position of a voxel centre is affine in its index: p = A (i, j, k) + b.
 struct VoxelProjector {
-  const VoxelMap& map;
   EnuFrame enu;
-  double halfHeightM; // half the vertical extent of an ECEF-aligned cube
+  double halfHeightM;   // half the vertical extent of an ECEF-aligned cube
+  Eigen::Matrix3d step; // ENU offset (m) of one voxel along i, j and k (columns)
+  Eigen::Vector3d base; // ENU (m) of the centre of voxel (0, 0, 0)
 
   explicit VoxelProjector(const VoxelMap& m)
-      : map(m), enu(rasterFrame(m)),
-        halfHeightM(enu.ecefToEnuRotation().row(2).cwiseAbs().sum() * m.frame.voxelSizeM / 2) {}
+      : enu(rasterFrame(m)), halfHeightM(enu.ecefToEnuRotation().row(2).cwiseAbs().sum() * m.frame.voxelSizeM / 2),
+        step(enu.ecefToEnuRotation() * m.frame.voxelSizeM), base(enu.toEnu(m.frame.centerEcef({0, 0, 0}))) {}
   Eigen::Vector3d operator()(const VoxelIndex& v) const {
-    Eigen::Vector3d p = enu.toEnu(map.frame.centerEcef(v));
+    Eigen::Vector3d p = base + step * Eigen::Vector3d(v.i, v.j, v.k);
     p.z() += halfHeightM + (p.x() * p.x() + p.y() * p.y()) / (2 * kEarthRadiusM);
     return p;
   }
 };
 
+int hexDigit(char c) {
+  if (c >= '0' && c <= '9') return c - '0';
+  if (c >= 'a' && c <= 'f') return c - 'a' + 10;
+  if (c >= 'A' && c <= 'F') return c - 'A' + 10;
+  throw ConfigurationError(std::string("colour ramp: '") + c + "' is not a hexadecimal digit");
+}
+
+// "#rrggbb" to its three bytes (parsed without allocating: the map picture calls it per pixel).
 std::array<std::uint8_t, 3> hexColour(const std::string& hex) {
+  if (hex.size() != 7 || hex[0] != '#') {
+    throw ConfigurationError("colour ramp: expected a colour #rrggbb, got '" + hex + "'");
+  }
   const auto byte = [&](std::size_t at) {
-    return static_cast<std::uint8_t>(std::stoi(hex.substr(at, 2), nullptr, 16));
+    return static_cast<std::uint8_t>(hexDigit(hex[at]) * 16 + hexDigit(hex[at + 1]));
   };
   return {byte(1), byte(3), byte(5)};
 }
@@ -56,9 +78,125 @@ double rampTop(const std::vector<float>& heights) {
   return std::max(5.0, std::ceil(static_cast<double>(top) / 5.0) * 5.0);
 }
 
-cairo_status_t appendPng(void* closure, const unsigned char* data, unsigned int length) {
-  static_cast<std::string*>(closure)->append(reinterpret_cast<const char*>(data), length);
-  return CAIRO_STATUS_SUCCESS;
+// Calls fn(voxel) for the occupied voxels of bricks [first, last) of a layer.
+template <class Fn>
+void forEachVoxelOfBricks(const VoxelLayer& layer, std::size_t first, std::size_t last, Fn&& fn) {
+  const auto bricks = layer.bricks();
+  for (std::size_t b = first; b < last; ++b) {
+    const VoxelBrick& brick = bricks[b];
+    for (unsigned w = 0; w < 8; ++w) {
+      std::uint64_t bits = brick.mask[w];
+      while (bits) {
+        const unsigned local = w * 64 + static_cast<unsigned>(std::countr_zero(bits));
+        bits &= bits - 1;
+        fn(VoxelIndex{brick.bx * kBrickSize + static_cast<std::int32_t>(local & 7),
+                      brick.by * kBrickSize + static_cast<std::int32_t>((local >> 3) & 7),
+                      brick.bz * kBrickSize + static_cast<std::int32_t>(local >> 6)});
+      }
+    }
+  }
+}
+
+// West, south, east and north (m) of the projected voxel centres of a layer.
+struct Extent {
+  double west = std::numeric_limits<double>::infinity(), south = west, east = -west, north = -west;
+  void extend(const Eigen::Vector3d& p) {
+    west = std::min(west, p.x());
+    east = std::max(east, p.x());
+    south = std::min(south, p.y());
+    north = std::max(north, p.y());
+  }
+  void extend(const Extent& o) {
+    west = std::min(west, o.west);
+    east = std::max(east, o.east);
+    south = std::min(south, o.south);
+    north = std::max(north, o.north);
+  }
+};
+
+void appendPng(png_structp png, png_bytep data, png_size_t length) {
+  auto* out = static_cast<std::string*>(png_get_io_ptr(png));
+  try {
+    out->append(reinterpret_cast<const char*>(data), length);
+  } catch (const std::exception&) {
+    png_error(png, "out of memory");
+  }
+}
+
+// Encodes 8-bit RGBA rows (width * 4 bytes each) as PNG into out. zlib level 1 with the Sub
+// filter: the map picture is up to 2048 x 2048 px and is made for every forecast, where cairo's
+// fixed default level cost 0.45 s for 812 x 812 px. Returns libpng's message on failure.
+// No object with a destructor is created after setjmp, so libpng's longjmp skips none.
+std::string encodeRgbaPng(const std::vector<png_bytep>& rows, std::uint32_t width, std::uint32_t height,
+                          std::string& out) {
+  static thread_local char message[256];
+  message[0] = '\0';
+  png_structp png = png_create_write_struct(
+      PNG_LIBPNG_VER_STRING, nullptr,
+      [](png_structp p, png_const_charp text) {
+        std::snprintf(message, sizeof message, "%s", text);
+        png_longjmp(p, 1);
+      },
+      nullptr);
+  if (!png) {
+    return "cannot create a PNG writer";
+  }
+  png_infop info = png_create_info_struct(png);
+  if (!info || setjmp(png_jmpbuf(png))) {
+    png_destroy_write_struct(&png, info ? &info : nullptr);
+    return message[0] ? message : "cannot create a PNG writer";
+  }
+  png_set_write_fn(png, &out, appendPng, nullptr);
+  png_set_compression_level(png, 1);
+  png_set_filter(png, PNG_FILTER_TYPE_BASE, PNG_FILTER_SUB);
+  png_set_IHDR(png, info, width, height, 8, PNG_COLOR_TYPE_RGB_ALPHA, PNG_INTERLACE_NONE, PNG_COMPRESSION_TYPE_DEFAULT,
+               PNG_FILTER_TYPE_DEFAULT);
+  png_write_info(png, info);
+  png_write_image(png, const_cast<png_bytepp>(rows.data()));
+  png_write_end(png, nullptr);
+  png_destroy_write_struct(&png, &info);
+  return {};
+}
+
+} // namespace
+
+namespace {
+
+// Raises top over the pixels whose centres a voxel centred at p (east, north, top, m) covers: a
+// cube of edge s holds the ball of radius s / 2 about its centre, so its shadow holds that disc
+// whatever its tilt; the pixel of the centre itself always counts (pixels larger than voxels).
+void markVoxel(const MapRaster& r, float lowest, const Eigen::Vector3d& p, double voxelSizeM, std::vector<float>& top) {
+  const double px = r.pixelSizeM;
+  const auto mark = [&](long c, long row) {
+    const std::size_t i = r.index(static_cast<std::uint32_t>(c), static_cast<std::uint32_t>(row));
+    const float ground = std::isnan(r.terrainM[i]) ? lowest : r.terrainM[i];
+    const float h = std::max(0.0f, static_cast<float>(p.z()) - ground);
+    if (!(top[i] >= h)) {
+      top[i] = h;
+    }
+  };
+  const auto c0r0 = r.pixelOf(p.x(), p.y());
+  const long c0 = c0r0.first, r0 = c0r0.second;
+  if (c0 >= 0) {
+    mark(c0, r0);
+  }
+  // A disc of radius half a pixel or less reaches no other pixel's centre.
+  const double radius = voxelSizeM / 2;
+  if (radius <= px / 2) {
+    return;
+  }
+  const long cLo = std::lround(std::floor((p.x() - radius - r.westM) / px));
+  const long cHi = std::lround(std::floor((p.x() + radius - r.westM) / px));
+  const long rLo = std::lround(std::floor((r.northM - p.y() - radius) / px));
+  const long rHi = std::lround(std::floor((r.northM - p.y() + radius) / px));
+  for (long row = std::max(0L, rLo); row <= std::min<long>(rHi, r.height - 1L); ++row) {
+    for (long c = std::max(0L, cLo); c <= std::min<long>(cHi, r.width - 1L); ++c) {
+      const double de = r.westM + (c + 0.5) * px - p.x(), dn = r.northM - (row + 0.5) * px - p.y();
+      if (de * de + dn * dn <= radius * radius && !(c == c0 && row == r0)) {
+        mark(c, row);
+      }
+    }
+  }
 }
 
 } // namespace
@@ -84,17 +222,23 @@ MapRaster rasterizeMap(const VoxelMap& map, const MapRasterOptions& options) {
   const VoxelProjector project(map);
   MapRaster r;
   r.origin = project.enu.originGeodetic();
-  // Extent: the voxels' centres and the terrain's cells.
-  double west = std::numeric_limits<double>::infinity(), south = west, east = -west, north = -west;
-  for (const auto& layer : map.layers) {
-    layer.voxels.forEach([&](const VoxelIndex& v, std::uint16_t) {
-      const Eigen::Vector3d p = project(v);
-      west = std::min(west, p.x());
-      east = std::max(east, p.x());
-      south = std::min(south, p.y());
-      north = std::max(north, p.y());
-    });
+  // Extent: the voxels' centres and the terrain's cells. Minimum and maximum do not depend on the
+  // order, so the parallel reduction gives the sequential result exactly.
+  Extent extent;
+  for (const auto& mapLayer : map.layers) {
+    const VoxelLayer& layer = mapLayer.voxels;
+    extent.extend(tbb::parallel_reduce(
+        tbb::blocked_range<std::size_t>(0, layer.bricks().size(), 64), Extent{},
+        [&](const tbb::blocked_range<std::size_t>& range, Extent e) {
+          forEachVoxelOfBricks(layer, range.begin(), range.end(), [&](const VoxelIndex& v) { e.extend(project(v)); });
+          return e;
+        },
+        [](Extent a, const Extent& b) {
+          a.extend(b);
+          return a;
+        }));
   }
+  double west = extent.west, south = extent.south, east = extent.east, north = extent.north;
   const TerrainModel& terrain = map.terrain;
   if (!terrain.empty()) {
     const double cell = terrain.cellSizeM();
@@ -134,40 +278,23 @@ MapRaster rasterizeMap(const VoxelMap& map, const MapRasterOptions& options) {
   }
   r.buildingM.assign(n, kNaN);
   r.canopyM.assign(n, kNaN);
-  for (const auto& layer : map.layers) {
-    auto& top = layer.role == Layer::Building ? r.buildingM : r.canopyM;
-    layer.voxels.forEach([&](const VoxelIndex& v, std::uint16_t) {
-      const Eigen::Vector3d p = project(v);
-      // The pixels whose centres the voxel covers: a cube of edge s holds the ball of radius
-      // s / 2 about its centre, so its shadow holds that disc whatever its tilt; the pixel of
-      // the centre itself always counts (pixels larger than voxels).
-      const auto mark = [&](long c, long row) {
-        const std::size_t i = r.index(static_cast<std::uint32_t>(c), static_cast<std::uint32_t>(row));
-        const float ground = std::isnan(r.terrainM[i]) ? lowest : r.terrainM[i];
-        const float h = std::max(0.0f, static_cast<float>(p.z()) - ground);
-        if (!(top[i] >= h)) {
-          top[i] = h;
-        }
-      };
-      const auto [c0, r0] = r.pixelOf(p.x(), p.y());
-      if (c0 >= 0) {
-        mark(c0, r0);
-      }
-      // A disc of radius half a pixel or less reaches no other pixel's centre.
-      const double radius = map.frame.voxelSizeM / 2;
-      if (radius <= px / 2) {
-        return;
-      }
-      const long cLo = std::lround(std::floor((p.x() - radius - r.westM) / px));
-      const long cHi = std::lround(std::floor((p.x() + radius - r.westM) / px));
-      const long rLo = std::lround(std::floor((r.northM - p.y() - radius) / px));
-      const long rHi = std::lround(std::floor((r.northM - p.y() + radius) / px));
-      for (long row = std::max(0L, rLo); row <= std::min<long>(rHi, r.height - 1L); ++row) {
-        for (long c = std::max(0L, cLo); c <= std::min<long>(cHi, r.width - 1L); ++c) {
-          const double de = r.westM + (c + 0.5) * px - p.x(), dn = r.northM - (row + 0.5) * px - p.y();
-          if (de * de + dn * dn <= radius * radius && !(c == c0 && row == r0)) {
-            mark(c, row);
-          }
+  for (const auto& mapLayer : map.layers) {
+    const VoxelLayer& layer = mapLayer.voxels;
+    auto& top = mapLayer.role == Layer::Building ? r.buildingM : r.canopyM;
+    // Each task raises the tops of its own copy of the raster; the copies are merged by maximum,
+    // which, like the sequential pass, does not depend on the order of the voxels.
+    tbb::combinable<std::vector<float>> tops([&] { return std::vector<float>(n, kNaN); });
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, layer.bricks().size(), 64),
+                      [&](const tbb::blocked_range<std::size_t>& range) {
+                        std::vector<float>& local = tops.local();
+                        forEachVoxelOfBricks(layer, range.begin(), range.end(), [&](const VoxelIndex& v) {
+                          markVoxel(r, lowest, project(v), map.frame.voxelSizeM, local);
+                        });
+                      });
+    tops.combine_each([&](const std::vector<float>& local) {
+      for (std::size_t i = 0; i < n; ++i) {
+        if (!std::isnan(local[i]) && !(top[i] >= local[i])) {
+          top[i] = local[i];
         }
       }
     });
@@ -215,16 +342,8 @@ MapImage renderMapImage(const MapRaster& raster) {
   if (raster.width == 0 || raster.height == 0) {
     return img;
   }
-  std::unique_ptr<cairo_surface_t, decltype(&cairo_surface_destroy)> surface(
-      cairo_image_surface_create(CAIRO_FORMAT_ARGB32, static_cast<int>(raster.width), static_cast<int>(raster.height)),
-      &cairo_surface_destroy);
-  if (cairo_surface_status(surface.get()) != CAIRO_STATUS_SUCCESS) {
-    throw ProcessingError("map image: cannot allocate a " + std::to_string(raster.width) + " x " +
-                          std::to_string(raster.height) + " px image");
-  }
-  cairo_surface_flush(surface.get());
-  unsigned char* data = cairo_image_surface_get_data(surface.get());
-  const int stride = cairo_image_surface_get_stride(surface.get());
+  const std::size_t rowBytes = std::size_t{raster.width} * 4;
+  std::vector<std::uint8_t> rgba(rowBytes * raster.height);
   // Hill shade: Lambert reflectance of the terrain's central-difference normal under a sun at
   // azimuth 315 degrees, 45 degrees up; neighbours outside the terrain reuse the pixel itself.
   const double sunAz = 315.0 * std::numbers::pi / 180, sunEl = 45.0 * std::numbers::pi / 180;
@@ -237,7 +356,7 @@ MapImage renderMapImage(const MapRaster& raster) {
     return std::isnan(g) ? fallback : g;
   };
   for (std::uint32_t row = 0; row < raster.height; ++row) {
-    auto* out = reinterpret_cast<std::uint32_t*>(data + static_cast<std::ptrdiff_t>(row) * stride);
+    std::uint8_t* out = rgba.data() + row * rowBytes;
     for (std::uint32_t col = 0; col < raster.width; ++col) {
       const std::size_t i = raster.index(col, row);
       std::array<std::uint8_t, 3> rgb{};
@@ -260,13 +379,20 @@ MapImage renderMapImage(const MapRaster& raster) {
       } else {
         opaque = false;
       }
-      // Cairo's ARGB32 is premultiplied, native-endian 0xAARRGGBB.
-      out[col] = opaque ? 0xFF000000u | (std::uint32_t{rgb[0]} << 16) | (std::uint32_t{rgb[1]} << 8) | rgb[2] : 0u;
+      // Opaque colours, or fully transparent black where the map has nothing.
+      std::uint8_t* px = out + std::size_t{col} * 4;
+      px[0] = opaque ? rgb[0] : 0;
+      px[1] = opaque ? rgb[1] : 0;
+      px[2] = opaque ? rgb[2] : 0;
+      px[3] = opaque ? 255 : 0;
     }
   }
-  cairo_surface_mark_dirty(surface.get());
-  if (cairo_surface_write_to_png_stream(surface.get(), appendPng, &img.png) != CAIRO_STATUS_SUCCESS) {
-    throw ProcessingError("map image: PNG encoding failed");
+  std::vector<png_bytep> rows(raster.height);
+  for (std::uint32_t row = 0; row < raster.height; ++row) {
+    rows[row] = rgba.data() + row * rowBytes;
+  }
+  if (const std::string failure = encodeRgbaPng(rows, raster.width, raster.height, img.png); !failure.empty()) {
+    throw ProcessingError("map image: PNG encoding failed: " + failure);
   }
   return img;
 }
