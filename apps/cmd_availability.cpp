@@ -2,6 +2,7 @@
 // a city model, without and with the integrity exclusion of reflected satellites (file 003).
 #include "command.hpp"
 #include "mesh_options.hpp"
+#include "progress.hpp"
 
 #include "gnssray/availability/availability.hpp"
 #include "gnssray/core/io.hpp"
@@ -64,6 +65,7 @@ public:
     o.push_back({"reflect-range", "M", "walls farther than this from the receiver do not reflect (m, default 300)"});
     o.push_back({"output", "PREFIX", "writes PREFIX.tif, PREFIX.csv, PREFIX.png", false, 'o'});
     o.push_back(threadsSpec());
+    o.push_back(quietSpec());
     return o;
   }
   int run(const Args& args) override {
@@ -112,7 +114,9 @@ public:
     const auto eph = orbitsOption(args);
     const MeshScene scene(mesh);
     const ReflectionFinder finder(scene, refl);
-    const AvailabilityResult result = computeAvailability(*eph, scene, finder, grid, opt);
+    ProgressBar bar("availability", "points", !args.has("quiet"));
+    const AvailabilityResult result = computeAvailability(*eph, scene, finder, grid, opt, bar.callback());
+    bar.finish();
     const std::string csv = availabilityCsv(result);
     const int cellPx = std::clamp(600 / std::max(grid.rows, grid.cols), 1, 32); // about 600 px across
     const std::string png = availabilityPng(result, opt.systemSets.size() == 2 ? 3 : 1, cellPx);

@@ -2,6 +2,7 @@
 // signal model keeps (v_hat and the usable count) at a time or averaged over a window, as a
 // GeoTIFF in the UTM zone of the map's centre, a PNG with a colour scale, and CSV.
 #include "command.hpp"
+#include "progress.hpp"
 
 #include "gnssray/core/io.hpp"
 #include "gnssray/core/text.hpp"
@@ -47,6 +48,7 @@ public:
     o.push_back({"cell", "M", "grid cell edge in UTM (m; default the terrain's cell size)"});
     o.push_back({"output", "PREFIX", "writes PREFIX.tif, PREFIX.csv, PREFIX.png", false, 'o'});
     o.push_back(threadsSpec());
+    o.push_back(quietSpec());
     return o;
   }
   int run(const Args& args) override {
@@ -70,7 +72,9 @@ public:
     segmentTreesIfNeeded(*model, map); // probabilistic model: trees from the foliage layer
     model->attachMap(&map);            // skymap: the voxels around each receiver
     const auto eph = orbitsOption(args);
-    const VisibilityMap result = computeVisibilityMap(map, *eph, *model, opt);
+    ProgressBar bar("visibility-map", "epochs", !args.has("quiet"));
+    const VisibilityMap result = computeVisibilityMap(map, *eph, *model, opt, bar.callback());
+    bar.finish();
     const auto& r = result.raster;
     const std::string csv = visibilityMapCsv(result);
     const std::string png = visibilityMapPng(result, std::clamp(600 / std::max(r.rows, r.cols), 1, 32));

@@ -13,8 +13,10 @@
 #include <tbb/task_arena.h>
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <limits>
+#include <mutex>
 
 namespace gnssray {
 
@@ -44,7 +46,8 @@ void validate(const AvailabilityGrid& grid, const AvailabilityOptions& o) {
 } // namespace
 
 AvailabilityResult computeAvailability(const Ephemeris& eph, const MeshScene& scene, const ReflectionFinder& finder,
-                                       const AvailabilityGrid& grid, const AvailabilityOptions& options) {
+                                       const AvailabilityGrid& grid, const AvailabilityOptions& options,
+                                       const ProgressFn& progress) {
   validate(grid, options);
   const CityMesh& mesh = scene.mesh();
   AvailabilityResult result;
@@ -131,10 +134,18 @@ AvailabilityResult computeAvailability(const Ephemeris& eph, const MeshScene& sc
     }
   };
   tbb::task_arena arena(options.threads == 0 ? tbb::task_arena::automatic : static_cast<int>(options.threads));
+  std::atomic<std::uint64_t> done{0};
+  std::mutex reporting; // the callback is called by one thread at a time; the others go on
   arena.execute([&] {
     tbb::parallel_for(tbb::blocked_range<std::size_t>(0, points, 1), [&](const tbb::blocked_range<std::size_t>& r) {
-      for (std::size_t p = r.begin(); p != r.end(); ++p)
+      for (std::size_t p = r.begin(); p != r.end(); ++p) {
         evaluate(p);
+        const std::uint64_t n = ++done;
+        if (progress && reporting.try_lock()) {
+          progress(n, points);
+          reporting.unlock();
+        }
+      }
     });
   });
   for (std::size_t s = 0; s < sets; ++s) {

@@ -34,7 +34,7 @@ std::string exact(float v) {
 } // namespace
 
 VisibilityMap computeVisibilityMap(const VoxelMap& map, const Ephemeris& eph, const SignalModel& model,
-                                   const VisibilityMapOptions& o) {
+                                   const VisibilityMapOptions& o, const ProgressFn& progress) {
   if (map.terrain.empty()) {
     throw InputError("", 0, "a visibility map needs a map with a terrain model (ground points, class 2)");
   }
@@ -113,8 +113,8 @@ VisibilityMap computeVisibilityMap(const VoxelMap& map, const Ephemeris& eph, co
   const VoxelRaycaster caster(map);
   std::vector<double> vHat(n, 0.0), usable(n, 0.0), above(n, 0.0);
   tbb::task_arena arena(o.threads == 0 ? tbb::task_arena::automatic : static_cast<int>(o.threads));
-  for (const GpsTime t : o.times) {
-    const SkySnapshot snapshot(eph, t, centre, o.sky);
+  for (std::size_t e = 0; e < o.times.size(); ++e) {
+    const SkySnapshot snapshot(eph, o.times[e], centre, o.sky);
     arena.execute([&] {
       tbb::parallel_for(tbb::blocked_range<std::size_t>(0, inside.size(), 16), [&](const auto& range) {
         std::vector<SatelliteView> views;
@@ -134,6 +134,9 @@ VisibilityMap computeVisibilityMap(const VoxelMap& map, const Ephemeris& eph, co
         }
       });
     });
+    if (progress) {
+      progress(e + 1, o.times.size());
+    }
   }
   const double epochs = static_cast<double>(o.times.size());
   for (const std::size_t k : inside) {

@@ -46,7 +46,7 @@ if(EXISTS ${MESH_DIR}/zurich_subset_lod2.json AND GDALINFO AND GDAL_TRANSLATE AN
   set(avail_prefix ${CMAKE_CURRENT_BINARY_DIR}/avail_zurich)
   gnssray_cli_test(availability_zurich 0 "wrote .*avail_zurich.tif, .csv, .png: 10 x 12 points, 30 epochs, bands G G_integrity GREC GREC_integrity GREC_minus_G GREC_minus_G_integrity"
     availability --mesh ${MESH_DIR}/zurich_subset_lod2.json --orbits nominal --start 2024-03-01T00:00:00Z
-    --bbox 47.3809,8.5333,47.3819,8.5348 --grid 10x12 --duration 1h --compare G,GREC -o ${avail_prefix})
+    --bbox 47.3809,8.5333,47.3819,8.5348 --grid 10x12 --duration 1h --compare G,GREC -o ${avail_prefix} --quiet)
   set_tests_properties(cli_availability_zurich PROPERTIES FIXTURES_SETUP availability_zurich)
   add_test(NAME cli_availability_geotiff_equals_csv
     COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/cli/check_availability.py ${avail_prefix})

@@ -40,7 +40,7 @@ find_program(GDALTRANSFORM gdaltransform)
 find_package(Python3 COMPONENTS Interpreter)
 gnssray_cli_test(visibility_map_wall 0
   "wrote .*vis_wall.tif, .csv, .png: 23 x 28 cells of 1.00 m \\(EPSG:32618\\), 566 on the terrain, 1 epoch, model skymap:"
-  visibility-map --map ${synth_dir}/wall.gvx ${skymap_at} --cell 1 -o ${SKYMAP_DIR}/vis_wall)
+  visibility-map --map ${synth_dir}/wall.gvx ${skymap_at} --cell 1 -o ${SKYMAP_DIR}/vis_wall --quiet)
 set_tests_properties(cli_visibility_map_wall PROPERTIES FIXTURES_REQUIRED synth_wall_gvx FIXTURES_SETUP vis_wall)
 gnssray_cli_test(visibility_map_window 0 "wrote .*vis_window.tif, .csv, .png: 12 x 14 cells of 2.00 m \\(EPSG:32618\\), [0-9]+ on the terrain, 4 epochs, model voxel-sum"
   visibility-map --map ${synth_dir}/wall.gvx --orbits nominal --start 2026-01-01T00:00:00Z --end 2026-01-01T00:30:00Z

@@ -5,6 +5,7 @@
 // exclusion of satellites that have a reflected path. Several system sets in one run
 // (--compare G,GREC), with their difference.
 
+#include "gnssray/core/io.hpp"
 #include "gnssray/mesh/mesh_scene.hpp"
 #include "gnssray/orbits/ephemeris.hpp"
 #include "gnssray/time/time.hpp"
@@ -55,8 +56,11 @@ struct AvailabilityResult {
 /// Computes the bands: per set its availability and its integrity availability; with two sets
 /// also the difference (second minus first) of both. Satellite directions come from the
 /// ephemeris with light time at the grid centre (1 km off-centre changes them by < 1e-6 rad).
+/// progress, when given, is called with (grid points done, grid points) from the worker threads,
+/// one call at a time.
 AvailabilityResult computeAvailability(const Ephemeris& eph, const MeshScene& scene, const ReflectionFinder& finder,
-                                       const AvailabilityGrid& grid, const AvailabilityOptions& options);
+                                       const AvailabilityGrid& grid, const AvailabilityOptions& options,
+                                       const ProgressFn& progress = {});
 
 /// CSV: row,col,lat_deg,lon_deg then one column per band (fractions, 6 decimals; empty for NaN).
 std::string availabilityCsv(const AvailabilityResult& result);

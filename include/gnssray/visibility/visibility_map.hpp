@@ -8,6 +8,7 @@
 // module's GDAL writer), CSV and PNG (docs/visibility-map.md).
 
 #include "gnssray/availability/availability.hpp"
+#include "gnssray/core/io.hpp"
 #include "gnssray/nav/sky.hpp"
 #include "gnssray/time/time.hpp"
 
@@ -43,9 +44,10 @@ struct VisibilityMap {
 
 /// Computes the map. The model must have been given the map (SignalModel::attachMap) when it
 /// reads it (skymap). Throws ConfigurationError for a bad option, InputError when the map has no
-/// terrain model, ProcessingError when the orbits do not cover the times.
+/// terrain model, ProcessingError when the orbits do not cover the times. progress, when given,
+/// is called with (epochs done, epochs) after each epoch.
 VisibilityMap computeVisibilityMap(const VoxelMap& map, const Ephemeris& eph, const SignalModel& model,
-                                   const VisibilityMapOptions& options);
+                                   const VisibilityMapOptions& options, const ProgressFn& progress = {});
 
 /// CSV, one row per cell: row,col,easting_m,northing_m,lat_deg,lon_deg,height_m,v_hat,usable,above_mask;
 /// the band values are the GeoTIFF's float32 values written exactly (shortest round trip), empty
