@@ -70,6 +70,9 @@ public:
     o.push_back({"stream-above", "N",
                  "above N estimates the sweep runs in blocks and streams its rows to the files, memory bounded; "
                  "no forecast.html then (default 5000000, 0: always stream)"});
+    o.push_back({"stream-block", "N",
+                 "estimates per streamed block, rounded down to whole waypoints, at least one "
+                 "(default 1000000: about 40 MB held)"});
     o.push_back(threadsSpec());
     o.push_back({"output", "OUTDIR", "output folder", false, 'o'});
     o.push_back(quietSpec());
@@ -162,15 +165,20 @@ public:
       StreamStats stats;
       {
         ProgressBar bar("forecast", "estimates", !quiet);
-        stats = streamForecast(req, map ? &*map : nullptr, *eph, *model, outDir, {}, bar.callback());
+        StreamOptions streamOptions;
+        streamOptions.blockEstimates = static_cast<std::size_t>(
+            args.integer("stream-block", 1, 1'000'000'000, static_cast<long long>(streamOptions.blockEstimates)));
+        stats = streamForecast(req, map ? &*map : nullptr, *eph, *model, outDir, streamOptions, bar.callback());
         bar.finish();
       }
       const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
       std::cout << "forecast: " << stats.estimates << " estimates in " << stats.blocks << " blocks of "
                 << stats.waypointsPerBlock << " waypoints, streamed in " << formatFixed(seconds, 2) << " s\n"
-                << "wrote " << outDir << "/forecast.csv, summary.csv, forecast.geojson, forecast.kml ("
-                << stats.bytesWritten << " bytes); no forecast.html above --stream-above " << streamAbove
-                << " estimates\n";
+                << "orbits: " << stats.orbitDescription << (stats.approximate ? "  [APPROXIMATE]" : "") << "\n"
+                << "map: " << stats.mapDescription << "\nmodel: " << stats.modelDescription << "\n"
+                << (stats.removedStalePage ? "removed the older forecast.html of another forecast\n" : "") << "wrote "
+                << outDir << "/forecast.csv, summary.csv, forecast.geojson, forecast.kml (" << stats.bytesWritten
+                << " bytes); no forecast.html above --stream-above " << streamAbove << " estimates\n";
       return 0;
     }
     ForecastResult result;

@@ -78,6 +78,10 @@ StreamStats streamForecast(const ForecastRequest& request, const VoxelMap* map, 
     }
     const ForecastResult r = runForecast(block, map, eph, model, blockProgress);
     if (first == 0) {
+      stats.orbitDescription = r.orbitDescription;
+      stats.approximate = r.approximate;
+      stats.mapDescription = r.mapDescription;
+      stats.modelDescription = r.modelDescription;
       csv.write(forecastCsvHeader(r));
       summary.write(summaryCsvHeader(r));
       auto [head, tail] = forecastGeoJsonEnvelope(r);
@@ -101,6 +105,12 @@ StreamStats streamForecast(const ForecastRequest& request, const VoxelMap* map, 
       f->file->commit();
       stats.bytesWritten += f->bytes;
     }
+  }
+  std::error_code removeError;
+  stats.removedStalePage = std::filesystem::remove(outDir / "forecast.html", removeError);
+  if (removeError) {
+    throw Error((outDir / "forecast.html").string() +
+                ": an older page of another forecast cannot be removed: " + removeError.message());
   }
   return stats;
 }

@@ -12,14 +12,14 @@ if(EXISTS ${AUTZEN} AND EXISTS ${WUM2} AND Python3_FOUND)
     --orbits ${WUM2} --grid 44.0501,-123.0730,44.0513,-123.0692,25 --altitudes 0:30:15 --agl
     --start 2019-04-12T18:00:00Z --end 2019-04-12T19:00:00Z --step 15min --systems GRE --quiet -o ${FC_DIR}/out)
   set_tests_properties(e2e_forecast_autzen PROPERTIES FIXTURES_REQUIRED e2e_map FIXTURES_SETUP e2e_forecast LABELS "e2e")
-  # The same forecast streamed block by block (--stream-above 0): every file byte-identical to the
-  # one the in-memory sweep wrote, and no forecast.html.
+  # The same forecast streamed block by block (--stream-above 0), one waypoint per block: every
+  # file byte-identical to the one the in-memory sweep wrote, and no forecast.html.
   add_test(NAME e2e_forecast_autzen_streamed COMMAND $<TARGET_FILE:gnssray_cli> forecast --map ${FC_DIR}/autzen.gvx
     --orbits ${WUM2} --grid 44.0501,-123.0730,44.0513,-123.0692,25 --altitudes 0:30:15 --agl
     --start 2019-04-12T18:00:00Z --end 2019-04-12T19:00:00Z --step 15min --systems GRE --quiet --stream-above 0
-    -o ${FC_DIR}/out_streamed)
+    --stream-block 1 -o ${FC_DIR}/out_streamed)
   set_tests_properties(e2e_forecast_autzen_streamed PROPERTIES FIXTURES_REQUIRED e2e_map FIXTURES_SETUP e2e_streamed
-    LABELS "e2e" PASS_REGULAR_EXPRESSION "streamed in .*no forecast.html above --stream-above 0")
+    LABELS "e2e" PASS_REGULAR_EXPRESSION "in [0-9]+ blocks of 1 waypoints, streamed in .*orbits: SP3 file WUM.*no forecast.html above --stream-above 0")
   foreach(f forecast.csv summary.csv forecast.geojson forecast.kml)
     add_test(NAME e2e_forecast_streamed_equals_${f} COMMAND ${CMAKE_COMMAND} -E compare_files ${FC_DIR}/out/${f}
       ${FC_DIR}/out_streamed/${f})

@@ -68,9 +68,16 @@ TEST(ForecastStream, EqualsInMemoryOutputsWhateverTheBlock) {
     const auto model = makeSignalModel(spec);
     model->attachMap(&map);
     test::TempDir dir;
-    writeForecastOutputs(runForecast(req, &map, eph, *model), dir.path() / "memory");
+    const ForecastResult inMemory = runForecast(req, &map, eph, *model);
+    writeForecastOutputs(inMemory, dir.path() / "memory");
     for (const std::size_t block : {9u, 18u, 27u, 1000u}) {
       const auto out = dir.path() / ("stream" + std::to_string(block));
+      // An older run's page in the folder would show another forecast beside the new files.
+      const bool stalePage = block == 18u;
+      if (stalePage) {
+        std::filesystem::create_directories(out);
+        writeFileAtomic(out / "forecast.html", "<html>an older forecast</html>");
+      }
       StreamOptions opts;
       opts.blockEstimates = block;
       std::uint64_t lastDone = 0;
@@ -83,6 +90,11 @@ TEST(ForecastStream, EqualsInMemoryOutputsWhateverTheBlock) {
       EXPECT_EQ(lastDone, 63u);
       EXPECT_EQ(stats.estimates, 63u);
       EXPECT_EQ(stats.waypointsPerBlock, std::min<std::size_t>(7, block / 9));
+      EXPECT_EQ(stats.removedStalePage, stalePage);
+      EXPECT_EQ(stats.orbitDescription, inMemory.orbitDescription);
+      EXPECT_EQ(stats.approximate, inMemory.approximate);
+      EXPECT_EQ(stats.mapDescription, inMemory.mapDescription);
+      EXPECT_EQ(stats.modelDescription, inMemory.modelDescription);
       for (const char* file : {"forecast.csv", "summary.csv", "forecast.geojson", "forecast.kml"}) {
         EXPECT_EQ(slurp(out / file), slurp(dir.path() / "memory" / file)) << spec << " block " << block << " " << file;
       }

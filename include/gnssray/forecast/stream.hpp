@@ -9,6 +9,7 @@
 
 #include <cstdint>
 #include <filesystem>
+#include <string>
 
 namespace gnssray {
 
@@ -31,14 +32,20 @@ struct StreamStats {
   std::size_t blocks = 0;
   std::size_t waypointsPerBlock = 0;
   std::uint64_t bytesWritten = 0; ///< over every file written
+  std::string orbitDescription;   ///< as ForecastResult's
+  bool approximate = false;       ///< the orbits are nominal (approximate) ones
+  std::string mapDescription;     ///< as ForecastResult's
+  std::string modelDescription;   ///< as ForecastResult's
+  bool removedStalePage = false;  ///< an older forecast.html in outDir was removed
 };
 
 /// Runs the forecast of `request` block by block and writes the chosen files of
 /// writeForecastOutputs() into `outDir` (created when missing), byte-identical to what
 /// writeForecastOutputs(runForecast(request, ...), outDir) writes. forecast.html is not written:
 /// the page holds every estimate in one document (use runForecast for forecasts small enough to
-/// view). Each file is written to a temporary file in `outDir` and renamed into place once the
-/// last block is done: a failure (an error, a full disk) leaves no new file behind. Progress is
+/// view); an older forecast.html in outDir, which would show another forecast beside these
+/// files, is removed once the new files are in place. Each file is written to a temporary file in `outDir` and renamed
+/// into place once the last block is done: a failure (an error, a full disk) leaves no new file behind. Progress is
 /// reported in estimates. Throws what runForecast throws, and Error when a file cannot be
 /// written.
 StreamStats streamForecast(const ForecastRequest& request, const VoxelMap* map, const Ephemeris& eph,
