@@ -1,5 +1,5 @@
 // gnssray forecast: waypoints x altitudes x times against a map and the orbits, written as
-// CSV, GeoJSON, KML and a self-contained HTML page.
+// CSV, GeoJSON, KML, a self-contained HTML page and, for grids, GeoTIFF rasters.
 #include "command.hpp"
 #include "mesh_options.hpp"
 #include "progress.hpp"
@@ -10,6 +10,7 @@
 #include "gnssray/forecast/stream.hpp"
 #include "gnssray/mesh/mesh_scene.hpp"
 #include "gnssray/orbits/orbits.hpp"
+#include "gnssray/raster/geotiff.hpp"
 #include "gnssray/reception/signal_model.hpp"
 #include "gnssray/reception/tree_crossing.hpp"
 #include "gnssray/voxel/voxel_map.hpp"
@@ -30,14 +31,18 @@ public:
   std::string usage() const override {
     return "--map MAP.gvx --orbits F...|nominal[:GREC] (--plan PLAN | --grid MINLAT,MINLON,MAXLAT,MAXLON,SPACING_M)\n"
            "       --altitudes 0:40:10 [--agl|--ellipsoidal|--msl] (--start T --end T --step 10min | --times T,T...)\n"
-           "       [--systems GR] [--mask 5] [--model voxel-sum] [--densify M] -o OUTDIR";
+           "       [--systems GR] [--mask 5] [--model voxel-sum] [--densify M]\n"
+           "       [--raster-crs EPSG:N] [--raster-epochs] -o OUTDIR";
   }
   std::string details() const override {
     return "PLAN: CSV (lat,lon[,alt][,name]), GeoJSON (Point/LineString) or KML (Placemark Point/LineString).\n"
            "Altitudes are above the map's terrain (--agl, default), the WGS84 ellipsoid (--ellipsoidal) or the\n"
            "EGM96 geoid (--msl). Classes by usable count: red 0-5, yellow 6-8, green 9-11, grey 12+\n"
            "(--classes 5,8,11). Writes OUTDIR/forecast.csv, summary.csv, forecast.geojson, forecast.kml and\n"
-           "forecast.html; see docs/forecast.md. Models: voxel-sum, itu-p833[:preset=gnss-l1,...], binary,\n"
+           "forecast.html; see docs/forecast.md. A grid also writes GeoTIFFs, per altitude ALT: summary_ALTm.tif\n"
+           "(bands min_usable, mean_usable, frac_usable_ge_N, frac_hdop_lt_H, as in summary.csv) and with\n"
+           "--raster-epochs usable_ALTm.tif (one band per epoch); one pixel per grid point, NaN nodata outside\n"
+           "the map's footprint. Models: voxel-sum, itu-p833[:preset=gnss-l1,...], binary,\n"
            "probabilistic[:...], skymap[:sigma=12.5,alpha=4,beta=0.25,gamma=1e-10,m_occ=5,radius=50,...]\n"
            "(docs/signal-models.md).\n";
   }
@@ -70,6 +75,9 @@ public:
     o.push_back({"stream-above", "N",
                  "above N estimates the sweep runs in blocks and streams its rows to the files, memory bounded; "
                  "no forecast.html then (default 5000000, 0: always stream)"});
+    o.push_back({"raster-crs", "EPSG:N",
+                 "CRS of a grid's GeoTIFFs, e.g. EPSG:32610 (default: WGS 84 / UTM zone of the grid's centre)"});
+    o.push_back({"raster-epochs", "", "with --grid: also usable_ALTm.tif, the usable count of each epoch as a band"});
     o.push_back(threadsSpec());
     o.push_back({"output", "OUTDIR", "output folder", false, 'o'});
     o.push_back(quietSpec());
@@ -134,6 +142,7 @@ public:
     if (args.has("densify")) {
       req.plan = densify(req.plan, densifyM);
     }
+    const RasterOptions rasters = rasterOptions(args, req);
     const auto model = makeSignalModel(args.get("model", "voxel-sum"));
     const auto eph = orbitsOption(args);
     std::optional<VoxelMap> map;
@@ -162,7 +171,9 @@ public:
       StreamStats stats;
       {
         ProgressBar bar("forecast", "estimates", !quiet);
-        stats = streamForecast(req, map ? &*map : nullptr, *eph, *model, outDir, {}, bar.callback());
+        StreamOptions streamOptions;
+        streamOptions.rasters = rasters;
+        stats = streamForecast(req, map ? &*map : nullptr, *eph, *model, outDir, streamOptions, bar.callback());
         bar.finish();
       }
       const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
@@ -171,6 +182,7 @@ public:
                 << "wrote " << outDir << "/forecast.csv, summary.csv, forecast.geojson, forecast.kml ("
                 << stats.bytesWritten << " bytes); no forecast.html above --stream-above " << streamAbove
                 << " estimates\n";
+      printRasters(rasters, req, outDir);
       return 0;
     }
     ForecastResult result;
@@ -179,7 +191,7 @@ public:
       result = runForecast(req, map ? &*map : nullptr, *eph, *model, bar.callback());
       bar.finish();
     }
-    writeForecastOutputs(result, outDir);
+    writeForecastOutputs(result, outDir, rasters);
     const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
     std::cout << "forecast: " << result.plan.waypoints.size() << " waypoints x " << result.altitudesM.size()
               << " altitudes (" << altitudeModeName(result.altitudeMode) << ") x " << result.times.size()
@@ -199,8 +211,46 @@ public:
       }
     }
     std::cout << "wrote " << outDir << "/forecast.csv, summary.csv, forecast.geojson, forecast.kml, forecast.html\n";
+    printRasters(rasters, req, outDir);
     std::cout << "open " << outDir << "/forecast.html in a browser\n";
     return 0;
+  }
+
+private:
+  /// The raster options, checked before any file is read: --raster-crs must name a CRS GDAL
+  /// knows, and both options need a grid.
+  static RasterOptions rasterOptions(const Args& args, const ForecastRequest& req) {
+    RasterOptions o;
+    o.epochs = args.has("raster-epochs");
+    if (req.plan.gridColumns <= 0) {
+      if (args.has("raster-crs") || o.epochs) {
+        throw UsageError("--raster-crs and --raster-epochs need --grid (rasters are written for grid plans only)");
+      }
+      return o;
+    }
+    try {
+      if (args.has("raster-crs")) {
+        o.epsg = parseEpsgCode(args.get("raster-crs"));
+      }
+      forecastRasterEpsg(req.plan, o);
+      forecastRasterNames(req.altitudesM, o.epochs);
+    } catch (const ConfigurationError& e) {
+      throw UsageError(std::string(args.has("raster-crs") ? "--raster-crs: " : "") + e.what());
+    }
+    return o;
+  }
+
+  static void printRasters(const RasterOptions& o, const ForecastRequest& req, const std::string& outDir) {
+    if (req.plan.gridColumns <= 0) {
+      return;
+    }
+    const int epsg = forecastRasterEpsg(req.plan, o);
+    std::cout << "rasters (" << req.plan.gridColumns << " x " << req.plan.gridRows << " px, EPSG:" << epsg << " "
+              << crsName(epsg) << "):";
+    for (const auto& name : forecastRasterNames(req.altitudesM, o.epochs)) {
+      std::cout << " " << outDir << "/" << name;
+    }
+    std::cout << "\n";
   }
 };
 

@@ -1,116 +1,17 @@
-// Availability outputs: GeoTIFF through GDAL (EPSG:4326, a Float32 band per result band, pixel
-// centres on the grid points; GDAL loaded with dlopen on first use) and a PNG with a colour scale
-// through cairo.
+// Availability outputs: GeoTIFF through the raster module's GDAL writer (EPSG:4326, a Float32 band
+// per result band, pixel centres on the grid points) and a PNG with a colour scale through cairo.
 #include "gnssray/availability/availability.hpp"
 
 #include "gnssray/core/error.hpp"
 
 #include <cairo.h>
-#include <cpl_conv.h>
-#include <cpl_error.h>
-#include <dlfcn.h>
-#include <gdal.h>
-#include <ogr_srs_api.h>
 
 #include <algorithm>
 #include <cmath>
 #include <memory>
 #include <string>
-#include <type_traits>
 
 namespace gnssray {
-
-namespace {
-
-/// GDAL's C API, loaded on first use (cmake/gdal.cmake says why it is not linked).
-struct Gdal {
-  decltype(&GDALAllRegister) allRegister = nullptr;
-  decltype(&GDALGetDriverByName) driverByName = nullptr;
-  decltype(&GDALCreate) create = nullptr;
-  decltype(&GDALSetGeoTransform) setGeoTransform = nullptr;
-  decltype(&GDALSetProjection) setProjection = nullptr;
-  decltype(&GDALGetRasterBand) rasterBand = nullptr;
-  decltype(&GDALSetDescription) setDescription = nullptr;
-  decltype(&GDALSetRasterNoDataValue) setNoData = nullptr;
-  decltype(&GDALRasterIO) rasterIo = nullptr;
-  decltype(&GDALClose) close = nullptr;
-  decltype(&OSRNewSpatialReference) newSrs = nullptr;
-  decltype(&OSRImportFromEPSG) importEpsg = nullptr;
-  decltype(&OSRExportToWkt) exportWkt = nullptr;
-  decltype(&OSRDestroySpatialReference) destroySrs = nullptr;
-  decltype(&VSIFree) free = nullptr;
-  decltype(&CPLGetLastErrorMsg) lastError = nullptr;
-};
-
-const Gdal& gdal() {
-  static const Gdal api = [] {
-    void* lib = dlopen(GNSSRAY_GDAL_SONAME, RTLD_NOW | RTLD_LOCAL);
-    if (!lib) {
-      throw ProcessingError(std::string("GeoTIFF output needs GDAL (") + GNSSRAY_GDAL_SONAME +
-                            "), which cannot be loaded: " + dlerror());
-    }
-    Gdal g;
-    const auto bind = [&](auto& fn, const char* name) {
-      fn = reinterpret_cast<std::remove_reference_t<decltype(fn)>>(dlsym(lib, name));
-      if (!fn) throw ProcessingError(std::string("GDAL (") + GNSSRAY_GDAL_SONAME + ") has no " + name);
-    };
-    bind(g.allRegister, "GDALAllRegister");
-    bind(g.driverByName, "GDALGetDriverByName");
-    bind(g.create, "GDALCreate");
-    bind(g.setGeoTransform, "GDALSetGeoTransform");
-    bind(g.setProjection, "GDALSetProjection");
-    bind(g.rasterBand, "GDALGetRasterBand");
-    bind(g.setDescription, "GDALSetDescription");
-    bind(g.setNoData, "GDALSetRasterNoDataValue");
-    bind(g.rasterIo, "GDALRasterIO");
-    bind(g.close, "GDALClose");
-    bind(g.newSrs, "OSRNewSpatialReference");
-    bind(g.importEpsg, "OSRImportFromEPSG");
-    bind(g.exportWkt, "OSRExportToWkt");
-    bind(g.destroySrs, "OSRDestroySpatialReference");
-    bind(g.free, "VSIFree");
-    bind(g.lastError, "CPLGetLastErrorMsg");
-    g.allRegister();
-    return g;
-  }();
-  return api;
-}
-
-} // namespace
-
-void writeGeoTiff(const std::filesystem::path& path, const GeoRaster& g) {
-  const Gdal& api = gdal();
-  GDALDriverH driver = api.driverByName("GTiff");
-  if (!driver) throw ProcessingError("GDAL has no GTiff driver");
-  const std::filesystem::path tmp = path.string() + ".tmp";
-  GDALDatasetH ds =
-      api.create(driver, tmp.string().c_str(), g.cols, g.rows, static_cast<int>(g.bands.size()), GDT_Float32, nullptr);
-  if (!ds) throw ProcessingError(path.string() + ": GDAL cannot create the GeoTIFF: " + api.lastError());
-  double transform[6] = {g.originX, g.pixelX, 0.0, g.originY, 0.0, -g.pixelY};
-  bool ok = api.setGeoTransform(ds, transform) == CE_None;
-  OGRSpatialReferenceH srs = api.newSrs(nullptr);
-  char* wkt = nullptr;
-  ok = ok && api.importEpsg(srs, g.epsg) == OGRERR_NONE && api.exportWkt(srs, &wkt) == OGRERR_NONE &&
-       api.setProjection(ds, wkt) == CE_None;
-  api.free(wkt);
-  api.destroySrs(srs);
-  for (std::size_t b = 0; b < g.bands.size() && ok; ++b) {
-    GDALRasterBandH band = api.rasterBand(ds, static_cast<int>(b) + 1);
-    api.setDescription(band, g.bands[b].name.c_str());
-    ok = api.setNoData(band, std::nan("")) == CE_None &&
-         api.rasterIo(band, GF_Write, 0, 0, g.cols, g.rows, const_cast<float*>(g.bands[b].values.data()), g.cols,
-                      g.rows, GDT_Float32, 0, 0) == CE_None;
-  }
-  const std::string error = ok ? "" : api.lastError();
-  api.close(ds);
-  std::error_code ec;
-  if (!ok) {
-    std::filesystem::remove(tmp, ec);
-    throw ProcessingError(path.string() + ": GDAL failed writing the GeoTIFF: " + error);
-  }
-  std::filesystem::rename(tmp, path, ec);
-  if (ec) throw ProcessingError(path.string() + ": cannot move the GeoTIFF into place: " + ec.message());
-}
 
 void writeAvailabilityGeoTiff(const std::filesystem::path& path, const AvailabilityResult& result) {
   const auto& g = result.grid;

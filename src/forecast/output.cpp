@@ -1,6 +1,7 @@
 #include "gnssray/forecast/output.hpp"
 
 #include "forecast/output_parts.hpp"
+#include "forecast/output_raster.hpp"
 
 #include "core/json.hpp"
 
@@ -10,6 +11,7 @@
 #include "gnssray/geodesy/geoid.hpp"
 
 #include <cmath>
+#include <optional>
 
 namespace gnssray {
 
@@ -276,7 +278,7 @@ std::string forecastKml(const ForecastResult& r) {
   return forecastKmlHeader(r) + forecastKmlFolders(r) + forecastKmlFooter();
 }
 
-void writeForecastOutputs(const ForecastResult& r, const std::filesystem::path& outDir) {
+void writeForecastOutputs(const ForecastResult& r, const std::filesystem::path& outDir, const RasterOptions& rasters) {
   std::error_code ec;
   std::filesystem::create_directories(outDir, ec);
   if (ec || !std::filesystem::is_directory(outDir)) {
@@ -288,11 +290,20 @@ void writeForecastOutputs(const ForecastResult& r, const std::filesystem::path& 
   const std::string geojson = forecastGeoJson(r);
   const std::string kml = forecastKml(r);
   const std::string html = forecastHtml(r);
+  // The rasters go to temporary files first, renamed once the documents are in place.
+  std::optional<ForecastRasterSink> sink;
+  if (rasters.write && r.plan.gridColumns > 0) {
+    sink.emplace(r.plan, r.altitudesM, rasters, outDir);
+    sink->add(r);
+  }
   writeFileAtomic(outDir / "forecast.csv", csv);
   writeFileAtomic(outDir / "summary.csv", summary);
   writeFileAtomic(outDir / "forecast.geojson", geojson);
   writeFileAtomic(outDir / "forecast.kml", kml);
   writeFileAtomic(outDir / "forecast.html", html);
+  if (sink) {
+    sink->commit();
+  }
 }
 
 } // namespace gnssray

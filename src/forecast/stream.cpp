@@ -1,6 +1,7 @@
 #include "gnssray/forecast/stream.hpp"
 
 #include "forecast/output_parts.hpp"
+#include "forecast/output_raster.hpp"
 
 #include "gnssray/core/error.hpp"
 
@@ -66,6 +67,10 @@ StreamStats streamForecast(const ForecastRequest& request, const VoxelMap* map, 
   StreamedFile summary = open(options.summary, outDir / "summary.csv");
   StreamedFile geojson = open(options.geojson, outDir / "forecast.geojson");
   StreamedFile kml = open(options.kml, outDir / "forecast.kml");
+  std::optional<ForecastRasterSink> rasters;
+  if (options.rasters.write && request.plan.gridColumns > 0) {
+    rasters.emplace(request.plan, request.altitudesM, options.rasters, outDir);
+  }
   std::string geojsonTail;
   std::uint64_t done = 0;
   for (std::size_t first = 0; first < nW; first += stats.waypointsPerBlock) {
@@ -91,11 +96,17 @@ StreamStats streamForecast(const ForecastRequest& request, const VoxelMap* map, 
     summary.write(summaryCsvRows(r));
     geojson.write(forecastGeoJsonFeatures(r));
     kml.write(forecastKmlFolders(r));
+    if (rasters) {
+      rasters->add(r);
+    }
     done += r.estimates.size();
     ++stats.blocks;
   }
   geojson.write(geojsonTail);
   kml.write(forecastKmlFooter());
+  if (rasters) {
+    rasters->commit();
+  }
   for (StreamedFile* f : {&csv, &summary, &geojson, &kml}) {
     if (f->file) {
       f->file->commit();

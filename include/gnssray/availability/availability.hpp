@@ -7,6 +7,7 @@
 
 #include "gnssray/mesh/mesh_scene.hpp"
 #include "gnssray/orbits/ephemeris.hpp"
+#include "gnssray/raster/geotiff.hpp"
 #include "gnssray/time/time.hpp"
 
 #include <filesystem>
@@ -41,10 +42,8 @@ struct AvailabilityOptions {
 
 /// One output band: a fraction (0..1) per grid point, NaN where the point lies inside a
 /// building (the mesh straight down meets a roof or wall, not a ground surface, or nothing).
-struct AvailabilityBand {
-  std::string name;          ///< e.g. "GREC", "GREC_integrity", "GREC_minus_G_integrity"
-  std::vector<float> values; ///< [row * cols + col]
-};
+/// Its name is e.g. "GREC", "GREC_integrity", "GREC_minus_G_integrity"; values [row * cols + col].
+using AvailabilityBand = RasterBand;
 
 struct AvailabilityResult {
   AvailabilityGrid grid;
@@ -66,21 +65,7 @@ void writeAvailabilityGeoTiff(const std::filesystem::path& path, const Availabil
 /// PNG of one band with a colour scale (0 % red, 50 % yellow, 100 % green; grey for NaN).
 std::string availabilityPng(const AvailabilityResult& result, std::size_t band, int cellPx = 4);
 
-/// A north-up raster of Float32 bands in a CRS given by its EPSG code: pixel (row, col) spans
-/// x from originX + col * pixelX and y from originY - row * pixelY (CRS units; row 0 north).
-struct GeoRaster {
-  int rows = 1;
-  int cols = 1;
-  double originX = 0.0; ///< x of the top-left corner of pixel (0, 0) (CRS units)
-  double originY = 0.0; ///< y of that corner
-  double pixelX = 1.0;  ///< pixel width (CRS units, > 0)
-  double pixelY = 1.0;  ///< pixel height (CRS units, > 0; rows go south)
-  int epsg = 4326;
-  std::vector<AvailabilityBand> bands; ///< rows x cols values each, NaN = nodata
-};
-/// Writes the raster as a GeoTIFF (one Float32 band per band, descriptions set, NaN nodata),
-/// atomically, via GDAL loaded on first use. Throws ProcessingError when GDAL cannot write it.
-void writeGeoTiff(const std::filesystem::path& path, const GeoRaster& raster);
+// GeoRaster and writeGeoTiff, the GeoTIFF writer the visibility maps use too: gnssray/raster/geotiff.hpp.
 
 /// The colour scale of rasterPng: values from `min` (red) through the middle (yellow) to `max`
 /// (green), clamped; labels at the top, middle and bottom of the bar.

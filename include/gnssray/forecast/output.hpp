@@ -6,6 +6,7 @@
 
 #include <filesystem>
 #include <string>
+#include <vector>
 
 namespace gnssray {
 
@@ -29,8 +30,32 @@ std::string forecastKml(const ForecastResult& r);
 /// forecast.html: one self-contained page (data and script inline, nothing fetched).
 std::string forecastHtml(const ForecastResult& r);
 
+/// The GeoTIFF rasters of a grid forecast (Plan::gridColumns > 0), one pixel per grid point:
+/// summary_<ALT>m.tif per altitude with the bands of summary.csv (min_usable, mean_usable,
+/// frac_usable_ge_N, frac_hdop_lt_H: the values of summary.csv, rounded as there) and, with
+/// `epochs`, usable_<ALT>m.tif with the usable count of each epoch, one band per epoch. NaN
+/// (the nodata) at grid points outside the map's footprint. docs/forecast.md.
+struct RasterOptions {
+  bool write = true;   ///< write them for grid plans (other plans never have rasters)
+  int epsg = 0;        ///< CRS of the rasters by EPSG code; 0: WGS 84 / UTM zone of the grid's centre
+  bool epochs = false; ///< also usable_<ALT>m.tif
+};
+
+/// The EPSG code the rasters of a grid plan are written in: options.epsg when given, else
+/// 326zz/327zz, the UTM zone (WGS 84) of the centre of the grid points' latitude/longitude box.
+/// Throws ConfigurationError for a plan that is not a grid, a polar grid (no UTM zone) without an
+/// explicit code, or a code GDAL/PROJ does not know.
+int forecastRasterEpsg(const Plan& plan, const RasterOptions& options);
+
+/// The raster file names of an altitude list: "summary_<ALT>m.tif" (and "usable_<ALT>m.tif" with
+/// `epochs`), ALT the altitude in metres with at most 2 decimals and no trailing zeros, in
+/// altitude order. Throws ConfigurationError when two altitudes give the same name.
+std::vector<std::string> forecastRasterNames(const std::vector<double>& altitudesM, bool epochs);
+
 /// Writes forecast.csv, summary.csv, forecast.geojson, forecast.kml and forecast.html into
-/// `outDir` (created when missing); each file appears complete or not at all.
-void writeForecastOutputs(const ForecastResult& r, const std::filesystem::path& outDir);
+/// `outDir` (created when missing), and for a grid plan the rasters of `rasters`; each file
+/// appears complete or not at all.
+void writeForecastOutputs(const ForecastResult& r, const std::filesystem::path& outDir,
+                          const RasterOptions& rasters = {});
 
 } // namespace gnssray

@@ -6,6 +6,7 @@
 
 #include "gnssray/core/io.hpp"
 #include "gnssray/forecast/forecast.hpp"
+#include "gnssray/forecast/output.hpp"
 
 #include <cstdint>
 #include <filesystem>
@@ -24,6 +25,9 @@ struct StreamOptions {
   bool summary = true; ///< summary.csv (one row per waypoint and altitude)
   bool geojson = true; ///< forecast.geojson (one feature per waypoint and altitude)
   bool kml = true;     ///< forecast.kml (one placemark per estimate, about 500 bytes each)
+  /// The GeoTIFF rasters of a grid plan, filled a grid row at a time (byte-identical to those of
+  /// writeForecastOutputs); their bytes are not counted in StreamStats::bytesWritten.
+  RasterOptions rasters;
 };
 
 struct StreamStats {
