@@ -119,3 +119,66 @@ TEST(ForecastStream, ChosenFilesOnlyAndNothingOnError) {
   EXPECT_FALSE(std::filesystem::exists(dir.path() / "out" / "forecast.kml"));
   EXPECT_FALSE(std::filesystem::exists(dir.path() / "out" / "forecast.geojson"));
 }
+
+// The GeoTIFFs of a grid: streamed with blocks of 1, 5 (blocks ending inside a grid row) and 7
+// waypoints (whole rows), byte-identical to the in-memory writer's; the CLI test
+// check_forecast_rasters.py checks the in-memory rasters against summary.csv. Tolerance: none.
+TEST(ForecastStream, GridRastersEqualInMemoryWhateverTheBlock) {
+  SceneRequest scene;
+  scene.kind = "wall";
+  auto layers = voxelizeScene(scene, defaultSceneOrigin(), 0.5);
+  VoxelMap map;
+  map.frame = layers.frame;
+  map.layers = std::move(layers.layers);
+  test::AnalyticEphemeris eph;
+  int prn = 1;
+  for (double az = 0; az < 360; az += 40) {
+    for (double el : {10.0, 35.0, 70.0}) {
+      eph.inertial[{'G', prn++}] = layers.enu.toEcef(20200e3 * enuUnitVector(az + el, el));
+    }
+  }
+  // 7 columns x 4 rows every 6 m around the wall, reaching beyond the map's voxels.
+  const Geodetic sw = ecefToGeodetic(layers.enu.toEcef({-18.0, -6.0, 0.0}));
+  const Geodetic ne = ecefToGeodetic(layers.enu.toEcef({18.1, 12.1, 0.0}));
+  ForecastRequest req;
+  req.plan = gridPlan(sw.latDeg, sw.lonDeg, ne.latDeg, ne.lonDeg, 6.0);
+  ASSERT_EQ(req.plan.gridColumns, 7);
+  ASSERT_EQ(req.plan.gridRows, 4);
+  req.altitudesM = {1.5, 8.0};
+  req.altitudeMode = AltitudeMode::Ellipsoidal;
+  req.times = {GpsTime::fromSeconds(100.0), GpsTime::fromSeconds(1900.0), GpsTime::fromSeconds(3700.0)};
+  req.sky.systems = "G";
+  const auto model = makeSignalModel("voxel-sum");
+  model->attachMap(&map);
+  RasterOptions rasters;
+  rasters.epochs = true;
+  test::TempDir dir;
+  writeForecastOutputs(runForecast(req, &map, eph, *model), dir.path() / "memory", rasters);
+  const auto names = forecastRasterNames(req.altitudesM, true);
+  ASSERT_EQ(names,
+            (std::vector<std::string>{"summary_1.5m.tif", "usable_1.5m.tif", "summary_8m.tif", "usable_8m.tif"}));
+  for (const std::size_t waypoints : {1u, 5u, 7u}) {
+    const auto out = dir.path() / ("stream" + std::to_string(waypoints));
+    StreamOptions opts;
+    opts.blockEstimates = waypoints * 6; // 2 altitudes x 3 times per waypoint
+    opts.rasters = rasters;
+    const StreamStats stats = streamForecast(req, &map, eph, *model, out, opts);
+    EXPECT_EQ(stats.waypointsPerBlock, waypoints);
+    for (const auto& name : names) {
+      const std::string streamed = slurp(out / name);
+      EXPECT_GT(streamed.size(), 28u * 4u) << name; // at least the Float32 pixels of one band
+      EXPECT_EQ(streamed, slurp(dir.path() / "memory" / name)) << "blocks of " << waypoints << " " << name;
+    }
+    std::size_t files = 0;
+    for (const auto& entry : std::filesystem::directory_iterator(out)) {
+      EXPECT_NE(entry.path().extension(), ".tmp") << entry.path();
+      ++files;
+    }
+    EXPECT_EQ(files, 4u + names.size());
+  }
+  // Rasters off: none written.
+  StreamOptions none;
+  none.rasters.write = false;
+  streamForecast(req, &map, eph, *model, dir.path() / "none", none);
+  EXPECT_FALSE(std::filesystem::exists(dir.path() / "none" / "summary_1.5m.tif"));
+}
