@@ -62,7 +62,7 @@ public:
                               " (" + e.what() + "); give --raster-crs");
       }
       if (n != north) {
-        out[k][1] += n ? -10'000'000.0 : 10'000'000.0;
+        out[k][1] += n ? 10'000'000.0 : -10'000'000.0; // GeographicLib adds the false northing in the south
       }
     }
     return out;

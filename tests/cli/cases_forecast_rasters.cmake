@@ -33,6 +33,17 @@ if(GDALINFO AND GDAL_TRANSLATE AND GDALTRANSFORM AND EXISTS ${fr_python})
     set_tests_properties(cli_forecast_rasters_${case}_equal_summary PROPERTIES FIXTURES_REQUIRED forecast_rasters
       LABELS "cli" PASS_REGULAR_EXPRESSION "rasters equal summary.csv.*: 2 altitudes, 14 x 10 px, 70 points with values, 210 nodata")
   endforeach()
+  # Open sky across the equator: the points' box is centred 3.2 m south of it (zone 18S), so the
+  # northern row's northings exceed 10,000 km (GeographicLib gives them without the southern false
+  # northing, which the projection adds).
+  gnssray_cli_test(forecast_rasters_equator 0 "rasters \\(4 x 4 px, EPSG:32718 WGS 84 / UTM zone 18S\\)"
+    forecast --orbits nominal --grid -0.0003,-75.0003,0.0003,-74.9997,20 --altitudes 0 --ellipsoidal
+    --times 2026-01-01T00:00:00Z --quiet -o ${fr_dir}/equator)
+  set_tests_properties(cli_forecast_rasters_equator PROPERTIES FIXTURES_SETUP forecast_rasters_equator)
+  add_test(NAME cli_forecast_rasters_equator_equal_summary COMMAND ${fr_python}
+    ${CMAKE_CURRENT_SOURCE_DIR}/cli/check_forecast_rasters.py $<TARGET_FILE:gnssray_cli> - ${fr_dir}/equator 32718)
+  set_tests_properties(cli_forecast_rasters_equator_equal_summary PROPERTIES FIXTURES_REQUIRED forecast_rasters_equator
+    LABELS "cli" PASS_REGULAR_EXPRESSION "1 altitudes, 4 x 4 px, 16 points with values, 0 nodata")
   foreach(f summary_1.5m.tif usable_1.5m.tif summary_12m.tif usable_12m.tif summary.csv)
     add_test(NAME cli_forecast_rasters_streamed_equals_${f} COMMAND ${CMAKE_COMMAND} -E compare_files
       ${fr_dir}/utm/${f} ${fr_dir}/streamed/${f})
