@@ -1,8 +1,9 @@
 include_guard(GLOBAL)
 # GDAL (Debian libgdal-dev): GeoTIFF output and EPSG coordinates (module raster, for the
 # availability, visibility and forecast rasters). Used as a COMPILE dependency: its headers, and
-# the soname of its library, which the writer loads with dlopen when it first writes a GeoTIFF. Linking it would make every gnssray process load GDAL's
-# ~65 shared libraries at start-up (+24 MB resident memory for `gnssray help`, measured).
+# the soname of its library, which the writer loads with dlopen when it first writes a GeoTIFF.
+# Linking it would make every gnssray process load GDAL's ~65 shared libraries at start-up
+# (+24 MB resident memory for `gnssray help`, measured).
 find_package(GDAL REQUIRED)
 if(NOT TARGET Dep::gdal)
   get_target_property(gnssray_gdal_includes GDAL::GDAL INTERFACE_INCLUDE_DIRECTORIES)
