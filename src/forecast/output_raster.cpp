@@ -137,7 +137,9 @@ int forecastRasterEpsg(const Plan& plan, const RasterOptions& options) {
     throw ConfigurationError("forecast rasters: the grid's centre (" + formatFixed(lat, 6) + ", " +
                              formatFixed(lon, 6) + ") is in a polar region without a UTM zone; give --raster-crs");
   }
-  return (lat >= 0 ? 32600 : 32700) + zone;
+  const int epsg = (lat >= 0 ? 32600 : 32700) + zone;
+  crsName(epsg); // loads GDAL now: a missing library shows before the sweep, not after it
+  return epsg;
 }
 
 std::vector<std::string> forecastRasterNames(const std::vector<double>& altitudesM, bool epochs) {

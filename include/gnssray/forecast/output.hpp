@@ -44,7 +44,7 @@ struct RasterOptions {
 /// The EPSG code the rasters of a grid plan are written in: options.epsg when given, else
 /// 326zz/327zz, the UTM zone (WGS 84) of the centre of the grid points' latitude/longitude box.
 /// Throws ConfigurationError for a plan that is not a grid, a polar grid (no UTM zone) without an
-/// explicit code, or a code GDAL/PROJ does not know.
+/// explicit code, or a code GDAL/PROJ does not know; ProcessingError when GDAL cannot be loaded.
 int forecastRasterEpsg(const Plan& plan, const RasterOptions& options);
 
 /// The raster file names of an altitude list: "summary_<ALT>m.tif" (and "usable_<ALT>m.tif" with
