@@ -58,3 +58,21 @@ gnssray_cli_test(forecast_raster_crs_malformed 2 "--raster-crs: expected a CRS a
 gnssray_cli_test(forecast_rasters_need_grid 2 "--raster-crs and --raster-epochs need --grid" forecast --orbits nominal
   --plan ${PROJECT_SOURCE_DIR}/data/demo_corridor_plan.csv --ellipsoidal --raster-epochs
   --start 2026-01-01T00:00:00Z --end 2026-01-01T01:00:00Z -o ${fr_dir}/never)
+
+# On real data (cases_forecast.cmake's Autzen grid, AGL altitudes over the survey's terrain, Wuhan
+# orbits): the same checks, and the streamed sweep's rasters byte-identical to the in-memory ones.
+set(fr_e2e ${CMAKE_CURRENT_BINARY_DIR}/forecast_e2e)
+if(EXISTS ${GNSSRAY_SHARED}/lidar/autzen_class.las AND EXISTS ${GNSSRAY_SHARED}/orbits/WUM0MGXFIN_20191020000_01D_15M_ORB.SP3
+   AND GDALINFO AND GDAL_TRANSLATE AND GDALTRANSFORM AND EXISTS ${fr_python})
+  add_test(NAME e2e_forecast_rasters_equal_summary COMMAND ${fr_python}
+    ${CMAKE_CURRENT_SOURCE_DIR}/cli/check_forecast_rasters.py $<TARGET_FILE:gnssray_cli> ${fr_e2e}/autzen.gvx
+    ${fr_e2e}/out 32610)
+  set_tests_properties(e2e_forecast_rasters_equal_summary PROPERTIES FIXTURES_REQUIRED "e2e_map;e2e_forecast"
+    LABELS "e2e" PASS_REGULAR_EXPRESSION "rasters equal summary.csv: 3 altitudes, 13 x 6 px, 234 points with values")
+  foreach(alt 0 15 30)
+    add_test(NAME e2e_forecast_streamed_equals_summary_${alt}m.tif COMMAND ${CMAKE_COMMAND} -E compare_files
+      ${fr_e2e}/out/summary_${alt}m.tif ${fr_e2e}/out_streamed/summary_${alt}m.tif)
+    set_tests_properties(e2e_forecast_streamed_equals_summary_${alt}m.tif PROPERTIES
+      FIXTURES_REQUIRED "e2e_forecast;e2e_streamed" LABELS "e2e")
+  endforeach()
+endif()
