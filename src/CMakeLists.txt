@@ -83,8 +83,11 @@ target_include_directories(gnssray_core PRIVATE ${CMAKE_CURRENT_BINARY_DIR})
 # The forecast viewer page is kept as a plain HTML file and embedded as a string at build time.
 set(GNSSRAY_VIEWER_HTML ${CMAKE_CURRENT_SOURCE_DIR}/forecast/viewer.html)
 set(GNSSRAY_VIEWER_CPP ${CMAKE_CURRENT_BINARY_DIR}/viewer_html.cpp)
+# three.js (third_party/three, MIT) is inlined into it for the page's 3-D view.
+set(GNSSRAY_THREE_JS ${PROJECT_SOURCE_DIR}/third_party/three/three.module.min.js)
 add_custom_command(OUTPUT ${GNSSRAY_VIEWER_CPP}
-  COMMAND ${CMAKE_COMMAND} -DIN=${GNSSRAY_VIEWER_HTML} -DOUT=${GNSSRAY_VIEWER_CPP} -P ${PROJECT_SOURCE_DIR}/cmake/embed_text.cmake
-  DEPENDS ${GNSSRAY_VIEWER_HTML} ${PROJECT_SOURCE_DIR}/cmake/embed_text.cmake
+  COMMAND ${CMAKE_COMMAND} -DIN=${GNSSRAY_VIEWER_HTML} -DTHREE=${GNSSRAY_THREE_JS} -DOUT=${GNSSRAY_VIEWER_CPP}
+    -P ${PROJECT_SOURCE_DIR}/cmake/embed_text.cmake
+  DEPENDS ${GNSSRAY_VIEWER_HTML} ${GNSSRAY_THREE_JS} ${PROJECT_SOURCE_DIR}/cmake/embed_text.cmake
   COMMENT "Embedding the forecast viewer page")
 target_sources(gnssray_forecast PRIVATE ${GNSSRAY_VIEWER_CPP})

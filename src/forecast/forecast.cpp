@@ -240,7 +240,10 @@ ForecastResult runForecast(const ForecastRequest& req, const VoxelMap* map, cons
                        formatFixed(map->frame.voxelSizeM, 2) + " m";
     r.footprintLatLon = mapFootprint(*map);
     if (req.mapPicture) {
-      arena.execute([&] { r.mapImage = renderMapImage(rasterizeMap(*map, req.mapImage)); });
+      arena.execute([&] {
+        r.mapImage = renderMapImage(rasterizeMap(*map, req.mapImage));
+        r.mapCloud = decimateMap(*map, req.mapCloud);
+      });
     }
   } else {
     r.mapDescription = "no map (open sky)";

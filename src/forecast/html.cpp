@@ -17,20 +17,51 @@ namespace {
 // would make it too heavy for a browser; the CSV and GeoJSON still hold everything.
 constexpr std::size_t kMaxEstimatesWithHdop = 2'000'000;
 constexpr std::size_t kMaxSatellitesWithSky = 400'000;
+
+// The 3-D view's cubes and height field (map_cloud.hpp), packed little-endian and base64-coded.
+Json cloudJson(const MapCloud& c) {
+  Json matrix = Json::array();
+  for (double v : c.matrix) {
+    matrix.push_back(jsonFixed(v, 6));
+  }
+  Json cloud = {{"cubes", base64(packCubes(c))},
+                {"building", c.building.size()},
+                {"foliage", c.foliage.size()},
+                {"level", c.level},
+                {"cube_m", jsonFixed(c.cubeEdgeM, 3)},
+                {"voxel_m", jsonFixed(c.voxelSizeM, 3)},
+                {"map_voxels", c.mapVoxels},
+                {"occupied", c.occupiedCubes},
+                {"max_cubes", c.maxCubes},
+                {"matrix", matrix},
+                {"origin", Json::array({jsonFixed(c.origin.latDeg, 9), jsonFixed(c.origin.lonDeg, 9),
+                                        jsonFixed(c.origin.heightM, 3)})}};
+  if (!c.terrainUpM.empty()) {
+    cloud["terrain"] = {{"columns", c.terrainColumns},
+                        {"rows", c.terrainRows},
+                        {"west_m", jsonFixed(c.terrainWestM, 3)},
+                        {"south_m", jsonFixed(c.terrainSouthM, 3)},
+                        {"step_m", jsonFixed(c.terrainStepM, 3)},
+                        {"up", base64(packTerrain(c))}};
+  }
+  return cloud;
+}
 } // namespace
 
 std::string forecastHtml(const ForecastResult& r) {
   Json doc = Json::object();
-  doc["meta"] = {{"orbits", r.orbitDescription},
-                 {"approximate", r.approximate},
-                 {"model", r.modelDescription},
-                 {"map", r.mapDescription},
-                 {"altitude_mode", altitudeModeName(r.altitudeMode)},
-                 {"systems", r.sky.systems},
-                 {"thresholds",
-                  {{"red_max", r.thresholds.redMax},
-                   {"yellow_max", r.thresholds.yellowMax},
-                   {"green_max", r.thresholds.greenMax}}}};
+  doc["meta"] = {
+      {"orbits", r.orbitDescription},
+      {"approximate", r.approximate},
+      {"model", r.modelDescription},
+      {"map", r.mapDescription},
+      {"altitude_mode", altitudeModeName(r.altitudeMode)},
+      {"systems", r.sky.systems},
+      {"thresholds",
+       {{"red_max", r.thresholds.redMax},
+        {"yellow_max", r.thresholds.yellowMax},
+        {"green_max", r.thresholds.greenMax}}},
+      {"availability", {{"min_usable", r.availability.minUsable}, {"hdop_max", jsonFixed(r.availability.hdopMax, 2)}}}};
   double latSum = 0, lonSum = 0;
   Json& waypoints = doc["waypoints"] = Json::array();
   for (const auto& wp : r.plan.waypoints) {
@@ -82,7 +113,15 @@ std::string forecastHtml(const ForecastResult& r) {
                         {"building", ramp(m.building)},
                         {"canopy", ramp(m.canopy)}};
   }
+  if (r.mapCloud) {
+    doc["cloud"] = cloudJson(*r.mapCloud);
+  }
   doc["grid"] = Json::array({r.plan.gridColumns, r.plan.gridRows});
+  // Availability per (waypoint, altitude) as summary.csv's frac_hdop_lt column.
+  Json& availability = doc["availability"] = Json::array();
+  for (const auto& s : summarize(r)) {
+    availability.push_back(jsonFixed(s.fractionHdopBelow, 4));
+  }
   Json& usable = doc["usable"] = Json::array();
   for (const auto& e : r.estimates) {
     usable.push_back(static_cast<int>(e.usable));
@@ -91,6 +130,13 @@ std::string forecastHtml(const ForecastResult& r) {
     Json& hdop = doc["hdop"] = Json::array();
     for (const auto& e : r.estimates) {
       hdop.push_back(jsonFixed(static_cast<double>(e.hdop), 2));
+    }
+  }
+  if (!r.probabilistic.empty() && r.estimates.size() <= kMaxEstimatesWithHdop) {
+    // P(fix) as forecast.csv's p_fix column.
+    Json& pFix = doc["p_fix"] = Json::array();
+    for (const auto& q : r.probabilistic) {
+      pFix.push_back(jsonFixed(static_cast<double>(q.pFix), 4));
     }
   }
   std::size_t skySats = 0;

@@ -77,3 +77,12 @@ if(Python3_FOUND)
     ${PROJECT_SOURCE_DIR}/data/demo_corridor_plan.csv ${CMAKE_CURRENT_BINARY_DIR}/forecast_map)
   set_tests_properties(forecast_map_chromium PROPERTIES SKIP_RETURN_CODE 77 LABELS "browser")
 endif()
+
+# The page's 3-D view, charts and P(fix) colours in headless Chromium (DevTools protocol): no
+# console error, no network request, charts and colours equal forecast.csv / summary.csv.
+if(Python3_FOUND)
+  add_test(NAME forecast_page_chromium COMMAND ${Python3_EXECUTABLE}
+    ${CMAKE_CURRENT_SOURCE_DIR}/forecast/page_chromium_test.py $<TARGET_FILE:gnssray_cli>
+    ${PROJECT_SOURCE_DIR}/data/demo_corridor_plan.csv ${CMAKE_CURRENT_BINARY_DIR}/forecast_page)
+  set_tests_properties(forecast_page_chromium PROPERTIES SKIP_RETURN_CODE 77 LABELS "browser" TIMEOUT 600)
+endif()

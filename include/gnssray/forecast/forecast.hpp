@@ -4,6 +4,7 @@
 
 #include "gnssray/core/io.hpp"
 #include "gnssray/forecast/coherent_sweep.hpp"
+#include "gnssray/forecast/map_cloud.hpp"
 #include "gnssray/forecast/map_image.hpp"
 #include "gnssray/forecast/plan.hpp"
 #include "gnssray/nav/dop.hpp"
@@ -116,6 +117,9 @@ struct ForecastResult {
   /// Top-down picture of the map (building and canopy heights over hill-shaded terrain) for the
   /// page's plan view; nullopt without a map.
   std::optional<MapImage> mapImage;
+  /// The map's voxels decimated for the page's 3-D view (map_cloud.hpp); nullopt without a map
+  /// or without the picture.
+  std::optional<MapCloud> mapCloud;
 
   std::size_t pointIndex(std::size_t waypoint, std::size_t altitude) const {
     return waypoint * altitudesM.size() + altitude;
@@ -148,6 +152,8 @@ struct ForecastRequest {
   std::size_t keepSkiesUpTo = 50'000;
   /// The map picture of the page (pixel size and its cap on the long side).
   MapRasterOptions mapImage;
+  /// The 3-D view's decimation (most cubes, terrain samples).
+  MapCloudOptions mapCloud;
   unsigned threads = 0; ///< 0: every core
   /// A city model blocking rays beside (or instead of) the voxel map: a satellite whose direct
   /// path meets a triangle is blocked and unusable. Must outlive the call; nullptr for none.
@@ -160,8 +166,8 @@ struct ForecastRequest {
   /// streamForecast's blocks) gives every part the centre of the whole, so that the parts equal
   /// the whole bit for bit.
   std::optional<Eigen::Vector3d> skyReferenceEcef;
-  /// Render the map's picture for the HTML page (ForecastResult::mapImage); off for callers that
-  /// only want the numbers.
+  /// Render the map's picture and 3-D cubes for the HTML page (ForecastResult::mapImage and
+  /// mapCloud); off for callers that only want the numbers.
   bool mapPicture = true;
   /// Per-ray or coherent verdicts (same numbers either way; coherent_sweep.hpp). Auto uses the
   /// coherent sweep for grid plans when coherentSweepApplies.
