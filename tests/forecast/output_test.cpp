@@ -135,9 +135,19 @@ TEST(ForecastOutput, FilesWrittenTogether) {
   EXPECT_EQ(html.find("/*GNSSRAY_DATA*/"), std::string::npos);
   EXPECT_NE(html.find("\"usable\":[0,1,2,3"), std::string::npos);
   // Nothing is fetched: no external script, style, image or request (the SVG namespace URI is
-  // an identifier, not a fetch).
-  for (const char* fetch : {"src=\"http", "href=\"http", "url(http", "fetch(", "XMLHttpRequest", "@import"}) {
+  // an identifier, not a fetch). The inlined three.js holds loaders (fetch, XMLHttpRequest) the
+  // page never calls: the page's own script is checked for requests, the whole page for
+  // external references (page_chromium_test.py watches the requests at run time).
+  const std::size_t threeBegin = html.find("const THREE = (function () {");
+  const std::size_t threeEnd = html.find("})();\n</script>", threeBegin);
+  ASSERT_NE(threeBegin, std::string::npos);
+  ASSERT_NE(threeEnd, std::string::npos);
+  const std::string ownScript = html.substr(0, threeBegin) + html.substr(threeEnd);
+  for (const char* fetch : {"src=\"http", "href=\"http", "url(http", "@import"}) {
     EXPECT_EQ(html.find(fetch), std::string::npos) << fetch;
+  }
+  for (const char* fetch : {"fetch(", "XMLHttpRequest", "import("}) {
+    EXPECT_EQ(ownScript.find(fetch), std::string::npos) << fetch;
   }
   const std::string kml = readTextFile(dir / "forecast.kml");
   EXPECT_NE(kml.find("<TimeSpan><begin>2021-04-28T19:00:00Z</begin><end>2021-04-28T19:10:00Z</end></TimeSpan>"),
