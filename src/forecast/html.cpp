@@ -22,7 +22,7 @@ constexpr std::size_t kMaxSatellitesWithSky = 400'000;
 Json cloudJson(const MapCloud& c) {
   Json matrix = Json::array();
   for (double v : c.matrix) {
-    matrix.push_back(jsonFixed(v, 6));
+    matrix.push_back(jsonFixed(v, 9)); // nm: no visible drift across 32,767 cubes
   }
   Json cloud = {{"cubes", base64(packCubes(c))},
                 {"building", c.building.size()},
