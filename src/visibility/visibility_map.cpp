@@ -61,7 +61,7 @@ VisibilityMap computeVisibilityMap(const VoxelMap& map, const Ephemeris& eph, co
       double x = 0, y = 0;
       GeographicLib::UTMUPS::Forward(lat, lon, zone, north, x, y, out.utmZone);
       if (north != out.northernHemisphere) { // a map across the equator: false northing of the centre's side
-        y += north ? -10'000'000.0 : 10'000'000.0;
+        y += north ? 10'000'000.0 : -10'000'000.0;
       }
       x0 = std::min(x0, x), x1 = std::max(x1, x), y0 = std::min(y0, y), y1 = std::max(y1, y);
     }

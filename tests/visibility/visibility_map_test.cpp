@@ -21,10 +21,10 @@ namespace {
 const Geodetic kOrigin{47.0, 8.0, 400.0};
 
 // 40 m x 40 m of flat terrain at the origin's height (1 m cells), a 0.5 m grid.
-VoxelMap flatMap() {
+VoxelMap flatMap(const Geodetic& origin = kOrigin) {
   VoxelMap m;
   m.frame.voxelSizeM = 0.5;
-  m.frame.anchorEcef = geodeticToEcef(kOrigin);
+  m.frame.anchorEcef = geodeticToEcef(origin);
   m.layers = VoxelMap::standardLayers();
   std::vector<TerrainCell> cells;
   for (std::uint32_t r = 0; r < 40; ++r) {
@@ -111,6 +111,21 @@ TEST(VisibilityMap, AWallReducesTheSkyBesideIt) {
   ASSERT_GT(nNear, 0);
   EXPECT_GT(nearWall / nNear, 0.3);                // the wall hides part of the northern sky
   EXPECT_GT(nearWall / nNear, 2 * farWall / nFar); // and less so farther away
+}
+
+// The terrain's 40 m cross the equator (its south-west corner 22 m south of it), its centre lies
+// south of it: the northern corners must take the southern zone's false northing (+10,000 km),
+// so the raster stays 40 m tall (it once took the opposite sign and spanned 20,000 km).
+TEST(VisibilityMap, AMapAcrossTheEquatorKeepsItsSize) {
+  const VoxelMap map = flatMap({-0.0002, 8.0, 0.0});
+  const NominalConstellation eph("GE");
+  auto model = makeSignalModel("voxel-sum");
+  const VisibilityMap v = computeVisibilityMap(map, eph, *model, options());
+  EXPECT_FALSE(v.northernHemisphere);
+  EXPECT_EQ(v.raster.epsg, 32732);
+  EXPECT_GE(v.raster.rows, 10);
+  EXPECT_LE(v.raster.rows, 12);
+  EXPECT_GT(v.cellsInside, 60U);
 }
 
 TEST(VisibilityMap, RefusesAMapWithoutTerrain) {
