@@ -63,6 +63,7 @@ public:
     add(o, meshOptionSpecs("mesh-"));
     o.push_back({"integrity", "",
                  "with --mesh: satellites with a single-bounce reflected path off a wall are unusable (file 003)"});
+    add(o, wallPlaneOptionSpecs());
     o.push_back({"classes", "R,Y,G", "class thresholds on the usable count, increasing (default 5,8,11)"});
     o.push_back({"min-usable", "N", "satellites needed for a fix, 1 to 100 (default 4)"});
     o.push_back({"hdop-max", "H", "availability threshold: HDOP below H, above 0 and at most 1000 (default 10)"});
@@ -142,9 +143,12 @@ public:
       segmentTreesIfNeeded(*model, *map); // probabilistic model: trees from the foliage layer
     }
     model->attachMap(map ? &*map : nullptr); // skymap: the voxels around each receiver
-    if (args.has("integrity") && !args.has("mesh")) {
-      throw UsageError("--integrity needs --mesh FILE (a city model)");
+    const bool planes = wallPlanesRequested(args);
+    if (args.has("integrity") && !args.has("mesh") && !planes) {
+      throw UsageError("--integrity needs --mesh FILE (a city model) or --map with --wall-planes");
     }
+    if (planes && !args.has("integrity"))
+      throw UsageError("--wall-planes: forecast uses reflections with --integrity only");
     std::optional<CityMesh> mesh;
     std::unique_ptr<MeshScene> scene;
     if (args.has("mesh")) {
@@ -152,6 +156,14 @@ public:
       scene = std::make_unique<MeshScene>(*mesh);
       req.mesh = scene.get();
       req.integrity = args.has("integrity");
+    }
+    std::unique_ptr<VoxelRaycaster> planeCaster; // --wall-planes: reflections off the map's building voxels
+    std::unique_ptr<WallPlaneReflections> wallPlanes;
+    if (planes) {
+      planeCaster = std::make_unique<VoxelRaycaster>(*map);
+      wallPlanes = std::make_unique<WallPlaneReflections>(*map, *planeCaster, scene.get(), wallPlaneOptions(args));
+      req.reflections = &wallPlanes->finder();
+      req.integrity = true;
     }
     const bool quiet = args.has("quiet");
     const auto streamAbove = static_cast<std::uint64_t>(args.integer("stream-above", 0, 1'000'000'000'000, 5'000'000));

@@ -9,6 +9,7 @@
 #include "gnssray/reception/mesh_rays.hpp"
 #include "gnssray/reception/sky_rays.hpp"
 #include "gnssray/reception/tree_crossing.hpp"
+#include "gnssray/reception/wall_planes.hpp"
 #include "gnssray/voxel/voxel_map.hpp"
 
 #include <algorithm>
@@ -34,6 +35,7 @@ std::vector<OptionSpec> rayOptions() {
   o.push_back({"integrity", "",
                "with --mesh: satellites with a reflected path are unusable (file 003); implies "
                "--reflections"});
+  add(o, wallPlaneOptionSpecs());
   return o;
 }
 
@@ -44,6 +46,7 @@ struct RayJob {
   std::optional<CityMesh> mesh;
   std::unique_ptr<MeshScene> scene;
   std::unique_ptr<ReflectionFinder> reflections;
+  std::unique_ptr<WallPlaneReflections> wallPlanes; ///< --wall-planes: the facets instead of the mesh's
   std::vector<MeshSatellite> meshSats;
   std::unique_ptr<VoxelRaycaster> caster;
   std::unique_ptr<Ephemeris> eph;
@@ -59,14 +62,15 @@ void runRays(const Args& args, RayJob& job) {
   job.rx = receiverOption(args);
   job.sky = skyOptions(args, std::string(kKnownSystems));
   job.model = makeSignalModel(args.get("model", "voxel-sum"));
-  if (!args.has("mesh") && (args.has("reflections") || args.has("integrity"))) {
-    throw UsageError("--reflections and --integrity need --mesh FILE (a city model)");
+  const bool planes = wallPlanesRequested(args);
+  if (!args.has("mesh") && !planes && (args.has("reflections") || args.has("integrity"))) {
+    throw UsageError("--reflections and --integrity need --mesh FILE (a city model) or --map with --wall-planes");
   }
   if (!args.has("mesh") || args.has("map")) job.map = loadMap(args.required("map"));
   if (args.has("mesh")) {
     job.mesh = loadMesh(args.get("mesh"), meshOptions(args, "mesh-"));
     job.scene = std::make_unique<MeshScene>(*job.mesh);
-    if (args.has("reflections") || args.has("integrity")) {
+    if (!planes && (args.has("reflections") || args.has("integrity"))) {
       job.reflections = std::make_unique<ReflectionFinder>(*job.scene);
     }
   }
@@ -89,13 +93,34 @@ void runRays(const Args& args, RayJob& job) {
   } else {
     job.rays = unobstructedSatelliteRays(*job.model, views);
   }
-  if (job.scene) job.meshSats = applyMesh(job.rays, *job.scene, job.reflections.get(), rxEcef, args.has("integrity"));
+  if (planes) {
+    job.wallPlanes =
+        std::make_unique<WallPlaneReflections>(*job.map, *job.caster, job.scene.get(), wallPlaneOptions(args));
+    if (job.mesh) job.wallPlanes->setPath(job.mesh->path); // the "mesh" of the JSON output
+    job.meshSats = applyReflections(job.rays, job.wallPlanes->finder(), job.scene.get(), rxEcef, args.has("integrity"));
+  } else if (job.scene) {
+    job.meshSats = applyMesh(job.rays, *job.scene, job.reflections.get(), rxEcef, args.has("integrity"));
+  }
+}
+
+/// The model whose facets reflected: the voxel planes with --wall-planes, else the mesh.
+const CityMesh* facetModel(const RayJob& job) {
+  if (job.wallPlanes) return &job.wallPlanes->planes();
+  return job.mesh ? &*job.mesh : nullptr;
 }
 
 /// The mesh part of the table: per satellite what blocked it and the path verdict, then the DOP.
 std::string meshTable(const RayJob& job) {
-  std::string out = "\nmesh " + job.mesh->path.string() + " (" + std::to_string(job.mesh->triangles.size()) +
-                    " triangles)\n  sat   blocked_by  path            extra_m   facet\n";
+  std::string out;
+  if (job.mesh)
+    out += "\nmesh " + job.mesh->path.string() + " (" + std::to_string(job.mesh->triangles.size()) + " triangles)";
+  if (job.wallPlanes) {
+    const auto& st = job.wallPlanes->stats();
+    out += std::string(job.mesh ? "; reflections" : "\nreflections") + " off " + std::to_string(st.planes) +
+           " wall planes fitted to " + std::to_string(st.buildingVoxels) + " building voxels (facet plane:N)";
+  }
+  out += "\n  sat   blocked_by  path            extra_m   facet\n";
+  const CityMesh& facets = *facetModel(job);
   for (std::size_t i = 0; i < job.rays.size(); ++i) {
     const auto& m = job.meshSats[i];
     std::string by = blockedBy(job.rays[i], m);
@@ -104,7 +129,8 @@ std::string meshTable(const RayJob& job) {
     by.resize(std::max<std::size_t>(by.size(), 11), ' ');
     verdict.resize(std::max<std::size_t>(verdict.size(), 15), ' ');
     out += "  " + job.rays[i].view.sat.str() + "   " + by + " " + verdict + " " +
-           (m.path.reflected ? formatFixed(m.path.extraPathM, 3) + "  " + std::to_string(m.path.facet) : "-") + "\n";
+           (m.path.reflected ? formatFixed(m.path.extraPathM, 3) + "  " + facetLabel(facets, m.path.facet) : "-") +
+           "\n";
   }
   const Dop dop = usableDop(job.rays);
   out += "usable satellites " + std::to_string(dop.satellites) + ", HDOP " +
@@ -118,14 +144,16 @@ public:
   std::string summary() const override { return "what each satellite's ray crosses in the map, and its signal"; }
   std::string usage() const override {
     return "--map MAP.gvx|--mesh FILE --orbits F...|nominal --at TIME --lla LAT,LON,H [--mask 5] [--model SPEC] "
-           "[--reflections|--integrity] [--format table|csv|json]";
+           "[--reflections|--integrity] [--wall-planes] [--format table|csv|json]";
   }
   std::string details() const override {
     return "CSV columns: sat,az_deg,el_deg,building_voxels,foliage_voxels,building_depth_m,foliage_depth_m,alpha,\n"
            "atten_db,status,usable. Depths are path lengths (m) through occupied voxels; alpha is the voxel-sum\n"
            "sum; atten_db the model's loss in dB (empty for models without one). See docs/raycast.md.\n"
            "With --mesh the CSV adds blocked_by (mesh, building, foliage), path (LOS, NLOS, LOS+multipath,\n"
-           "NLOS-reflected), extra_path_m, facet and the reflection point (ENU of the receiver, m). docs/mesh.md.\n";
+           "NLOS-reflected), extra_path_m, facet and the reflection point (ENU of the receiver, m). docs/mesh.md.\n"
+           "With --wall-planes the facets are planes fitted to the map's building voxels (facet plane:N),\n"
+           "instead of the mesh's; the voxels (and the mesh, if given) occlude the paths.\n";
   }
   std::vector<OptionSpec> options() const override {
     auto o = rayOptions();
@@ -137,16 +165,18 @@ public:
     RayJob job;
     runRays(args, job);
     if (format == "csv") {
-      std::cout << (job.mesh ? formatMeshRaysCsv(job.rays, job.meshSats, *job.model, *job.mesh, job.rx)
-                             : formatRaysCsv(job.rays, *job.model));
+      const CityMesh* facets = facetModel(job);
+      std::cout << (facets ? formatMeshRaysCsv(job.rays, job.meshSats, *job.model, *facets, job.rx)
+                           : formatRaysCsv(job.rays, *job.model));
     } else if (format == "json") {
-      std::cout << (job.mesh ? formatMeshRaysJson(job.rays, job.meshSats, *job.model, *job.mesh, job.t, job.rx,
-                                                  job.eph->description(), job.eph->approximate())
-                             : formatRaysJson(job.rays, *job.model, job.t, job.rx, job.eph->description(),
-                                              job.eph->approximate()));
+      const CityMesh* facets = facetModel(job);
+      std::cout << (facets ? formatMeshRaysJson(job.rays, job.meshSats, *job.model, *facets, job.t, job.rx,
+                                                job.eph->description(), job.eph->approximate())
+                           : formatRaysJson(job.rays, *job.model, job.t, job.rx, job.eph->description(),
+                                            job.eph->approximate()));
     } else {
       std::cout << formatRaysTable(job.rays, *job.model, job.t, job.rx, job.eph->description(), job.eph->approximate());
-      if (job.mesh) std::cout << meshTable(job);
+      if (facetModel(job)) std::cout << meshTable(job);
     }
     return 0;
   }

@@ -27,4 +27,39 @@ MeshOptions meshOptions(const Args& args, const std::string& prefix) {
   return opt;
 }
 
+std::vector<OptionSpec> wallPlaneOptionSpecs() {
+  return {
+      {"wall-planes", "",
+       "reflect off wall planes fitted to the map's building voxels (lidar-only maps; with --mesh instead of its "
+       "facets); implies --reflections. docs/mesh.md"},
+      {"plane-tolerance", "VOXELS",
+       "with --wall-planes: a voxel face joins a plane within this many voxel edges of it "
+       "(default 0.6)"},
+      {"plane-min-area", "M2", "with --wall-planes: smaller planes do not reflect (m^2, default 10)"},
+      {"wall-fill", "",
+       "with --wall-planes: fill the building voxels down to the ground first (airborne lidar "
+       "samples roofs, not walls); the filled buildings also occlude the reflection search"},
+  };
+}
+
+bool wallPlanesRequested(const Args& args) {
+  if (!args.has("wall-planes")) {
+    if (args.has("plane-tolerance") || args.has("plane-min-area") || args.has("wall-fill")) {
+      throw UsageError("--plane-tolerance, --plane-min-area and --wall-fill need --wall-planes");
+    }
+    return false;
+  }
+  if (!args.has("map"))
+    throw UsageError("--wall-planes needs --map MAP.gvx (planes are fitted to its building voxels)");
+  return true;
+}
+
+WallPlaneOptions wallPlaneOptions(const Args& args) {
+  WallPlaneOptions opt;
+  opt.toleranceVoxels = args.number("plane-tolerance", {0.0, 5.0, "voxels", true}, opt.toleranceVoxels);
+  opt.minAreaM2 = args.number("plane-min-area", {0.0, 1e6, "m^2"}, opt.minAreaM2);
+  opt.fillToGround = args.has("wall-fill");
+  return opt;
+}
+
 } // namespace gnssray::app

@@ -4,6 +4,7 @@
 #include "command.hpp"
 
 #include "gnssray/mesh/mesh.hpp"
+#include "gnssray/reception/wall_planes.hpp"
 
 #include <string>
 #include <vector>
@@ -14,5 +15,13 @@ namespace gnssray::app {
 /// mesh-info (plain --crs) and "mesh-" where the command also reads a lidar map.
 std::vector<OptionSpec> meshOptionSpecs(const std::string& prefix);
 MeshOptions meshOptions(const Args& args, const std::string& prefix);
+
+/// --wall-planes (reflections off planes fitted to the map's building voxels, instead of the
+/// mesh's facets), --plane-tolerance VOXELS, --plane-min-area M2 and --wall-fill.
+std::vector<OptionSpec> wallPlaneOptionSpecs();
+/// Whether --wall-planes is given; throws UsageError when it is without --map, or when the plane
+/// options are given without it.
+bool wallPlanesRequested(const Args& args);
+WallPlaneOptions wallPlaneOptions(const Args& args);
 
 } // namespace gnssray::app

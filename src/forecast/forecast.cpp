@@ -9,6 +9,7 @@
 #include "gnssray/raycast/raycaster.hpp"
 #include "gnssray/reception/signal_model.hpp"
 #include "gnssray/reception/tree_crossing.hpp"
+#include "gnssray/reception/wall_planes.hpp"
 #include "gnssray/voxel/voxel_map.hpp"
 
 #include <tbb/blocked_range.h>
@@ -119,9 +120,11 @@ std::vector<std::pair<double, double>> mapFootprint(const VoxelMap& map) {
 // The city model over the voxel verdicts: a satellite whose direct path meets the mesh is
 // blocked (probability 0 under a probabilistic model); with a reflection finder (integrity mode),
 // one with a single-bounce reflected path is unusable too.
-void applyMeshToSignals(const MeshScene& scene, const ReflectionFinder* finder, const Eigen::Vector3d& receiverEcef,
+// The finder may search facets of its own (wall planes in the voxel map's frame): it is then
+// queried in that frame, and the scene is unused.
+void applyMeshToSignals(const MeshScene* scene, const ReflectionFinder* finder, const Eigen::Vector3d& receiverEcef,
                         std::span<const Eigen::Vector3d> satellitesEcef, std::vector<SatelliteSignal>& signals) {
-  const CityMesh& mesh = scene.mesh();
+  const CityMesh& mesh = finder ? finder->facetMesh() : scene->mesh();
   const Eigen::Vector3d rx = mesh.toLocal(receiverEcef);
   ReflectionCandidates candidates;
   if (finder) {
@@ -136,7 +139,7 @@ void applyMeshToSignals(const MeshScene& scene, const ReflectionFinder* finder, 
       blocked = path.directBlocked;
       reflected = path.reflected;
     } else {
-      blocked = scene.occluded(rx, dir);
+      blocked = scene->occluded(rx, dir);
     }
     SignalResult& s = signals[n].signal;
     if (blocked) {
@@ -260,10 +263,17 @@ ForecastResult runForecast(const ForecastRequest& req, const VoxelMap* map, cons
     r.mapDescription += "; city model " + req.mesh->mesh().path.filename().string() + " (" +
                         std::to_string(req.mesh->mesh().triangles.size()) + " triangles" +
                         (req.integrity ? ", integrity: reflected satellites excluded)" : ")");
-    if (req.integrity) {
+    if (req.integrity && !req.reflections) {
       finder.emplace(*req.mesh);
     }
   }
+  if (req.reflections) {
+    r.mapDescription += "; reflections off " + std::to_string(req.reflections->facetMesh().facets.size()) +
+                        (req.reflections->facetMesh().format == kWallPlaneFormat ? " voxel wall planes" : " facets") +
+                        (req.integrity ? " (integrity: reflected satellites excluded)" : "");
+  }
+  const ReflectionFinder* reflector =
+      req.reflections && req.integrity ? req.reflections : (finder ? &*finder : nullptr);
   DopDistributionOptions distOpts;
   distOpts.dop = req.dop;
   distOpts.minUsable = req.availability.minUsable;
@@ -279,7 +289,8 @@ ForecastResult runForecast(const ForecastRequest& req, const VoxelMap* map, cons
   }
   // The coherent sweep (coherent_sweep.hpp): for grid plans, the shadow of each satellite
   // certifies most rays clear without tracing them; the rest are traced as predictSignals does.
-  const bool coherent = req.sweep != SweepMethod::PerRay && coherentSweepApplies(model, req.mesh != nullptr, map) &&
+  const bool coherent = req.sweep != SweepMethod::PerRay &&
+                        coherentSweepApplies(model, req.mesh != nullptr || reflector != nullptr, map) &&
                         (req.sweep == SweepMethod::Coherent || req.plan.gridColumns > 0);
   const EnuFrame centreFrame(ecefToGeodetic(centre));
   std::optional<TopMap> top;
@@ -327,8 +338,8 @@ ForecastResult runForecast(const ForecastRequest& req, const VoxelMap* map, cons
             signals = predictSignals(caster, model, receivers[p], targets);
             counters.rays += views.size();
           }
-          if (req.mesh) {
-            applyMeshToSignals(*req.mesh, finder ? &*finder : nullptr, receivers[p], targets, signals);
+          if (req.mesh || reflector) {
+            applyMeshToSignals(req.mesh, reflector, receivers[p], targets, signals);
           }
           Estimate e;
           e.aboveMask = static_cast<std::uint16_t>(views.size());

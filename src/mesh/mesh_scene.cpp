@@ -120,8 +120,24 @@ void MeshScene::occludedMany(const Eigen::Vector3d& origin, const std::vector<Ei
 }
 
 ReflectionFinder::ReflectionFinder(const MeshScene& scene, const ReflectionOptions& options)
-    : m_scene(scene), m_options(options) {
-  const CityMesh& mesh = scene.mesh();
+    : m_mesh(scene.mesh()), m_scene(&scene), m_options(options) {
+  indexFacets();
+}
+
+ReflectionFinder::ReflectionFinder(const CityMesh& facets, std::vector<const SegmentOccluder*> occluders,
+                                   double clearanceM, const ReflectionOptions& options)
+    : m_mesh(facets), m_occluders(std::move(occluders)), m_clearanceM(clearanceM), m_options(options) {
+  indexFacets();
+}
+
+bool ReflectionFinder::blocked(const Eigen::Vector3d& origin, const Eigen::Vector3d& dir, double tFar) const {
+  return std::any_of(m_occluders.begin(), m_occluders.end(),
+                     [&](const SegmentOccluder* o) { return o->occluded(origin, dir, tFar); });
+}
+
+void ReflectionFinder::indexFacets() {
+  const CityMesh& mesh = m_mesh;
+  const ReflectionOptions& options = m_options;
   const double maxUp = std::sin(options.maxWallTiltDeg * M_PI / 180.0);
   Eigen::Vector2d lo = Eigen::Vector2d::Constant(std::numeric_limits<double>::infinity());
   Eigen::Vector2d hi = -lo;
@@ -187,7 +203,7 @@ ReflectionCandidates ReflectionFinder::candidates(const Eigen::Vector3d& receive
   }
   std::sort(found.begin(), found.end());
   found.erase(std::unique(found.begin(), found.end()), found.end());
-  const CityMesh& mesh = m_scene.mesh();
+  const CityMesh& mesh = m_mesh;
   for (auto f : found) {
     ReflectionCandidates::Facet c;
     c.index = f;
@@ -231,10 +247,11 @@ bool insideTriangle(const Eigen::Vector3d& p, const Eigen::Vector3d& a, const Ei
 
 PathResult ReflectionFinder::classify(const ReflectionCandidates& candidates, const Eigen::Vector3d& toSatellite,
                                       Search search) const {
-  const CityMesh& mesh = m_scene.mesh();
+  const CityMesh& mesh = m_mesh;
   const Eigen::Vector3d& receiver = candidates.receiver;
   PathResult result;
-  result.directBlocked = m_scene.occluded(receiver, toSatellite);
+  result.directBlocked = m_scene ? m_scene->occluded(receiver, toSatellite)
+                                 : blocked(receiver, toSatellite, std::numeric_limits<double>::infinity());
   if (search == Search::Exclusion && result.directBlocked) {
     result.verdict = PathVerdict::Nlos; // reflections not searched: see Search::Exclusion
     return result;
@@ -261,10 +278,20 @@ PathResult ReflectionFinder::classify(const ReflectionCandidates& candidates, co
                               mesh.vertices[tri[2]].cast<double>());
     }
     if (!inside) continue;
-    const Eigen::Vector3d leg = point - receiver;
-    const double legLength = leg.norm();
-    if (m_scene.occluded(receiver, leg / legLength, legLength - kLegMarginM)) continue;
-    if (m_scene.occluded(point + kLegMarginM * n, toSatellite)) continue;
+    if (m_scene) {
+      const Eigen::Vector3d leg = point - receiver;
+      const double legLength = leg.norm();
+      if (m_scene->occluded(receiver, leg / legLength, legLength - kLegMarginM)) continue;
+      if (m_scene->occluded(point + kLegMarginM * n, toSatellite)) continue;
+    } else {
+      // Both legs meet at the point clearanceM in front of the facet; a receiver closer to the
+      // plane than that sees the point directly.
+      const Eigen::Vector3d front = point + std::min(m_clearanceM, d) * n;
+      const Eigen::Vector3d leg = front - receiver;
+      const double legLength = leg.norm();
+      if (legLength > 0.0 && blocked(receiver, leg / legLength, legLength)) continue;
+      if (blocked(front, toSatellite, std::numeric_limits<double>::infinity())) continue;
+    }
     const double extra = 2.0 * d * ns; // |P - r| - (P - r).s for a satellite at infinity
     ++result.reflections;
     if (!result.reflected || extra < result.extraPathM) {

@@ -1,6 +1,7 @@
 #include "gnssray/reception/mesh_rays.hpp"
 
 #include "gnssray/core/text.hpp"
+#include "gnssray/reception/wall_planes.hpp"
 
 #include "reception/rays_json.hpp"
 
@@ -50,6 +51,35 @@ std::vector<MeshSatellite> applyMesh(std::vector<SatelliteRay>& rays, const Mesh
     if (integrity && m.path.reflected) r.signal.usable = false;
   }
   return out;
+}
+
+std::vector<MeshSatellite> applyReflections(std::vector<SatelliteRay>& rays, const ReflectionFinder& finder,
+                                            const MeshScene* mesh, const Eigen::Vector3d& receiverEcef,
+                                            bool integrity) {
+  const CityMesh& facets = finder.facetMesh();
+  const ReflectionCandidates candidates = finder.candidates(facets.toLocal(receiverEcef));
+  std::vector<MeshSatellite> out(rays.size());
+  for (std::size_t i = 0; i < rays.size(); ++i) {
+    SatelliteRay& r = rays[i];
+    const Eigen::Vector3d toSat = r.view.apparentEcef - receiverEcef;
+    MeshSatellite& m = out[i];
+    m.path = finder.classify(candidates, facets.frame.directionToEnu(toSat).normalized());
+    if (mesh) {
+      const CityMesh& city = mesh->mesh();
+      m.meshBlocked = mesh->occluded(city.toLocal(receiverEcef), city.frame.directionToEnu(toSat).normalized());
+    }
+    if (m.meshBlocked) {
+      r.signal.status = SignalStatus::Blocked;
+      r.signal.usable = false;
+    }
+    m.excluded = !r.signal.usable || (integrity && m.path.reflected);
+    if (integrity && m.path.reflected) r.signal.usable = false;
+  }
+  return out;
+}
+
+std::string facetLabel(const CityMesh& facets, std::uint32_t facet) {
+  return facets.format == kWallPlaneFormat ? "plane:" + std::to_string(facet) : std::to_string(facet);
 }
 
 std::string blockedBy(const SatelliteRay& ray, const MeshSatellite& mesh) {
@@ -112,7 +142,7 @@ std::string formatMeshRaysCsv(const std::vector<SatelliteRay>& rays, const std::
     out += line + "," + blockedBy(rays[i], m) + "," + pathVerdictName(m.path.verdict) + ",";
     if (m.path.reflected) {
       const Eigen::Vector3d p = enu.toEnu(city.toEcef(m.path.point));
-      out += formatFixed(m.path.extraPathM, 3) + "," + std::to_string(m.path.facet) + "," + formatFixed(p.x(), 3) +
+      out += formatFixed(m.path.extraPathM, 3) + "," + facetLabel(city, m.path.facet) + "," + formatFixed(p.x(), 3) +
              "," + formatFixed(p.y(), 3) + "," + formatFixed(p.z(), 3);
     } else {
       out += ",,,,";
@@ -138,9 +168,10 @@ std::string formatMeshRaysJson(const std::vector<SatelliteRay>& rays, const std:
           {"extra_path_m", jsonFixed(m.path.extraPathM, 3)},
           {"facet", m.path.facet},
           {"point_enu_m", Json::array({jsonFixed(p.x(), 3), jsonFixed(p.y(), 3), jsonFixed(p.z(), 3)})}};
+      if (city.format == kWallPlaneFormat) sats[i]["reflection"]["facet_source"] = "voxel plane";
     }
   }
-  doc["mesh"] = city.path.string();
+  doc["mesh"] = city.path.empty() ? Json(nullptr) : Json(city.path.string()); // voxel planes without a model: null
   const Dop dop = usableDop(rays);
   doc["usable_hdop"] = jsonFixed(dop.available ? dop.hdop : std::nan(""), 3);
   return dumpJson(doc, JsonLayout::Indented);

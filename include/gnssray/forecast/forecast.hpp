@@ -130,6 +130,7 @@ struct ForecastResult {
 
 class Ephemeris;
 class MeshScene;
+class ReflectionFinder;
 class SignalModel;
 struct VoxelMap;
 
@@ -155,6 +156,11 @@ struct ForecastRequest {
   /// With a mesh: the integrity mode of file 003, a satellite with a single-bounce specular
   /// reflection off a wall of the mesh is unusable too (its DOP contribution is dropped).
   bool integrity = false;
+  /// Reflections off facets other than the mesh's own (wall planes fitted to the voxel map,
+  /// WallPlaneReflections): with `integrity`, this finder decides (its occluders: the voxel
+  /// buildings and the mesh if given) which satellites are blocked or reflected, instead of one
+  /// over the mesh. Works without a mesh. Must outlive the call; nullptr for none.
+  const ReflectionFinder* reflections = nullptr;
   /// ECEF (m) of the reference receiver of each epoch's satellite snapshot (SkySnapshot); nullopt:
   /// the centre of the plan's receivers. A caller that splits one sweep into parts (gnssray.dask,
   /// streamForecast's blocks) gives every part the centre of the whole, so that the parts equal

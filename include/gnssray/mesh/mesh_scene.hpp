@@ -91,6 +91,16 @@ struct ReflectionCandidates {
   std::size_t size() const { return facets.size(); }
 };
 
+/// Something besides a MeshScene that blocks straight segments (the building voxels of a map, or a
+/// city model in another frame), queried in the local ENU frame of the facets a ReflectionFinder
+/// searches (m).
+class SegmentOccluder {
+public:
+  virtual ~SegmentOccluder() = default;
+  /// Whether origin + t dir, 0 < t < tFar (dir a unit vector; tFar may be infinite), is blocked.
+  virtual bool occluded(const Eigen::Vector3d& origin, const Eigen::Vector3d& dir, double tFar) const = 0;
+};
+
 /// Single-bounce specular reflections (file 003): for each candidate facet the receiver is
 /// mirrored across the facet's plane; the reflection point is where the line from the mirrored
 /// receiver toward the satellite meets the plane; it counts when it lies inside the facet and
@@ -100,6 +110,17 @@ struct ReflectionCandidates {
 class ReflectionFinder {
 public:
   ReflectionFinder(const MeshScene& scene, const ReflectionOptions& options = {});
+
+  /// Facets from `facets` (planes fitted to a voxel map: fitWallPlanes in reception), which do not
+  /// occlude themselves: the direct path and both legs are tested against `occluders` only (they
+  /// must outlive the finder). The legs are tested up to and from the point `clearanceM` (m) in
+  /// front of the reflection point along the facet's normal, so that the occluder's own surface at
+  /// the facet (voxels cut by the fitted plane) does not block its reflection.
+  ReflectionFinder(const CityMesh& facets, std::vector<const SegmentOccluder*> occluders, double clearanceM,
+                   const ReflectionOptions& options = {});
+
+  /// The model whose facets are searched (CityMesh::facets indexes PathResult::facet).
+  const CityMesh& facetMesh() const { return m_mesh; }
 
   /// Facets that may reflect toward a receiver at `receiver` (local ENU, m), gathered once per
   /// receiver with their planes turned toward it.
@@ -120,7 +141,13 @@ public:
   std::size_t facetCount() const { return m_facets.size(); }
 
 private:
-  const MeshScene& m_scene;
+  void indexFacets();
+  bool blocked(const Eigen::Vector3d& origin, const Eigen::Vector3d& dir, double tFar) const;
+
+  const CityMesh& m_mesh;
+  const MeshScene* m_scene = nullptr;              ///< occludes when the facets are its own
+  std::vector<const SegmentOccluder*> m_occluders; ///< with facets from elsewhere
+  double m_clearanceM = 0.0;
   ReflectionOptions m_options;
   std::vector<std::uint32_t> m_facets;
   Eigen::Vector2d m_gridMin = Eigen::Vector2d::Zero();

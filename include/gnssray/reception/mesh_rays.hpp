@@ -36,6 +36,18 @@ std::vector<MeshSatellite> applyMesh(std::vector<SatelliteRay>& rays, const Mesh
                                      const ReflectionFinder* reflections, const Eigen::Vector3d& receiverEcef,
                                      bool integrity);
 
+/// Reflections off facets that are not a city model's own, such as planes fitted to the voxel map
+/// (WallPlaneReflections): `finder` (over the facets of finder.facetMesh(), with its own
+/// occluders) gives each satellite its verdict; `mesh`, when given, blocks satellites as in
+/// applyMesh (meshBlocked). The rays keep their voxel status (a satellite the voxels block stays
+/// blocked); with `integrity`, satellites with a reflected path become unusable too.
+std::vector<MeshSatellite> applyReflections(std::vector<SatelliteRay>& rays, const ReflectionFinder& finder,
+                                            const MeshScene* mesh, const Eigen::Vector3d& receiverEcef, bool integrity);
+
+/// The facet a reflection came from as the outputs print it: the index for a city model's facet
+/// (as before), "plane:N" for a plane fitted to voxels (CityMesh::format "voxel planes").
+std::string facetLabel(const CityMesh& facets, std::uint32_t facet);
+
 /// What blocked a satellite: "mesh" (the city model), "building" or "foliage" (voxels, first
 /// along the ray when both), or "" when nothing blocked it.
 std::string blockedBy(const SatelliteRay& ray, const MeshSatellite& mesh);
@@ -51,12 +63,15 @@ Dop usableDop(const std::vector<SatelliteRay>& rays);
 
 /// formatRaysCsv with the columns blocked_by,path,extra_path_m,facet,reflect_e_m,reflect_n_m,
 /// reflect_u_m added (reflection point in the ENU frame of the receiver, m; empty without one).
+/// `city` is the model whose facets reflected (the voxel planes with WallPlaneReflections); the
+/// facet column is facetLabel.
 std::string formatMeshRaysCsv(const std::vector<SatelliteRay>& rays, const std::vector<MeshSatellite>& mesh,
                               const SignalModel& model, const CityMesh& city, const Geodetic& receiver);
 
 /// formatRaysJson (the same document) with, per satellite, "blocked_by", "path" and, when reflected,
 /// "reflection": {"extra_path_m", "facet", "point_enu_m": [e, n, u]} (ENU of the receiver), and
-/// at the top "mesh" (the file) and "usable_hdop" (null when unavailable).
+/// at the top "mesh" (the file) and "usable_hdop" (null when unavailable). With voxel planes the
+/// reflection also has "facet_source": "voxel plane", and "mesh" is the path set on the planes.
 std::string formatMeshRaysJson(const std::vector<SatelliteRay>& rays, const std::vector<MeshSatellite>& mesh,
                                const SignalModel& model, const CityMesh& city, GpsTime t, const Geodetic& receiver,
                                const std::string& orbitDescription, bool approximate);
