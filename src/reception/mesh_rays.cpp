@@ -24,6 +24,20 @@ std::vector<SatelliteRay> unobstructedSatelliteRays(const SignalModel& model, co
   return out;
 }
 
+namespace {
+
+// A satellite the mesh blocks is blocked; with integrity, one with a reflected path is unusable.
+void settle(SatelliteRay& r, MeshSatellite& m, bool integrity) {
+  if (m.meshBlocked) {
+    r.signal.status = SignalStatus::Blocked;
+    r.signal.usable = false;
+  }
+  m.excluded = !r.signal.usable || (integrity && m.path.reflected);
+  if (integrity && m.path.reflected) r.signal.usable = false;
+}
+
+} // namespace
+
 std::vector<MeshSatellite> applyMesh(std::vector<SatelliteRay>& rays, const MeshScene& scene,
                                      const ReflectionFinder* reflections, const Eigen::Vector3d& receiverEcef,
                                      bool integrity) {
@@ -43,12 +57,7 @@ std::vector<MeshSatellite> applyMesh(std::vector<SatelliteRay>& rays, const Mesh
       m.path.verdict = m.path.directBlocked ? PathVerdict::Nlos : PathVerdict::Los;
     }
     m.meshBlocked = m.path.directBlocked;
-    if (m.meshBlocked) {
-      r.signal.status = SignalStatus::Blocked;
-      r.signal.usable = false;
-    }
-    m.excluded = !r.signal.usable || (integrity && m.path.reflected);
-    if (integrity && m.path.reflected) r.signal.usable = false;
+    settle(r, m, integrity);
   }
   return out;
 }
@@ -68,12 +77,7 @@ std::vector<MeshSatellite> applyReflections(std::vector<SatelliteRay>& rays, con
       const CityMesh& city = mesh->mesh();
       m.meshBlocked = mesh->occluded(city.toLocal(receiverEcef), city.frame.directionToEnu(toSat).normalized());
     }
-    if (m.meshBlocked) {
-      r.signal.status = SignalStatus::Blocked;
-      r.signal.usable = false;
-    }
-    m.excluded = !r.signal.usable || (integrity && m.path.reflected);
-    if (integrity && m.path.reflected) r.signal.usable = false;
+    settle(r, m, integrity);
   }
   return out;
 }

@@ -3,8 +3,8 @@
 // reflections of file 003 (docs/mesh.md, "Reflections off voxel walls"). The exposed faces of the
 // building voxels (a face whose neighbour across it is empty) get a normal from the faces around
 // them; near-vertical ones are grown into planar regions (face-adjacent, within a distance of the
-// region's least-squares plane measured in voxels, and an angle); each region becomes one facet:
-// its plane, normal out of the building, and a polygon of rectangles covering its faces. The
+// region's least-squares vertical plane measured in voxels, and an angle); each region becomes one
+// facet: its plane, normal out of the building, and a polygon of rectangles covering its faces. The
 // facets are returned as a CityMesh (one MeshFacet per plane) in the ENU frame of the map's
 // anchor, so the reflection search of the mesh module (ReflectionFinder) takes them unchanged.
 
@@ -27,7 +27,9 @@ struct WallPlaneOptions {
   double toleranceVoxels = 0.6;
   /// ... and its estimated normal within this angle of the plane's (deg).
   double maxAngleDeg = 25.0;
-  /// Faces and planes whose normal is farther than this from horizontal are not walls (deg).
+  /// Faces whose estimated normal is farther than this from horizontal are roof or floor faces,
+  /// not walls (deg). The planes themselves are vertical: a 0.25 - 1 m grid cannot resolve a
+  /// wall's lean, and a 3-D fit lets the staircase of a short wall tilt it.
   double maxTiltDeg = 30.0;
   /// Planes with a smaller area (faces projected on the plane, m^2) are dropped.
   double minAreaM2 = 10.0;
@@ -57,12 +59,12 @@ inline constexpr const char* kWallPlaneFormat = "voxel planes";
 /// Fits wall planes to the voxels of every Building-role layer of `map`. The result is a CityMesh
 /// in the ENU frame of the map's anchor (CityMesh::frame) with one facet (SurfaceKind::Wall,
 /// object 0 "building voxels") per plane: MeshFacet::normal points out of the building (toward the
-/// empty side of its faces), MeshFacet::point is the centroid of its face centres, areaM2 the area
-/// of its faces projected on the plane, nonPlanarityM the largest distance of a face centre from
-/// the plane. Its triangles cover the faces' extent along the wall in strips one voxel wide (merged
-/// where they have the same height range). The same map gives the same planes whatever the number
-/// of threads (the normal estimates are computed in parallel, one face each; the growing is
-/// sequential in a fixed order). Throws ConfigurationError for options out of range.
+/// empty side of its faces) and is horizontal in that frame, MeshFacet::point is the centroid of its face centres,
+/// areaM2 the area of its faces projected on the plane, nonPlanarityM the largest distance of a face centre from the
+/// plane. Its triangles cover the faces' extent along the wall in strips one voxel wide (merged where they have the
+/// same height range). The same map gives the same planes whatever the number of threads (the normal estimates are
+/// computed in parallel, one face each; the growing is sequential in a fixed order). Throws ConfigurationError for
+/// options out of range.
 CityMesh fitWallPlanes(const VoxelMap& map, const WallPlaneOptions& options = {}, WallPlaneStats* stats = nullptr);
 
 /// A map of one layer, "building": the map's building voxels and, below each, every voxel down to
