@@ -21,9 +21,9 @@ gnssray_cli_test(wallplanes_rays_table 0 "reflections off [0-9]+ wall planes fit
 gnssray_cli_test(wallplanes_rays_json 0 "\"facet_source\": \"voxel plane\".*\"mesh\": null"
   rays --map ${wp_dir}/canyon.gvx --orbits nominal --at 2024-03-01T12:00:00Z --lla 37.0861,-76.3798662,1.5
   --integrity --wall-planes --format json)
-gnssray_cli_test(wallplanes_forecast 0 "wrote"
+gnssray_cli_test(wallplanes_forecast 0 "reflections off [1-9][0-9]* voxel wall planes \\(integrity: reflected satellites excluded\\).*wrote"
   forecast --map ${wp_dir}/canyon.gvx --orbits nominal --grid 37.0860,-76.3800,37.0862,-76.3798,10 --altitudes 1.5
-  --start 2024-03-01T12:00:00Z --end 2024-03-01T12:10:00Z --step 10min --integrity --wall-planes --quiet
+  --ellipsoidal --start 2024-03-01T12:00:00Z --end 2024-03-01T12:10:00Z --step 10min --integrity --wall-planes
   -o ${wp_dir}/forecast)
 set_tests_properties(cli_wallplanes_rays_csv cli_wallplanes_rays_table cli_wallplanes_rays_json
   cli_wallplanes_forecast PROPERTIES FIXTURES_REQUIRED wp_canyon_gvx)
