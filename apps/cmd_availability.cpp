@@ -10,6 +10,8 @@
 
 #include <algorithm>
 #include <iostream>
+#include <memory>
+#include <optional>
 
 namespace gnssray::app {
 
@@ -35,7 +37,8 @@ public:
   std::string summary() const override { return "maps of HDOP availability beside a city model, with integrity"; }
   std::string usage() const override {
     return "--mesh FILE --orbits F...|nominal --start TIME --bbox S,W,N,E [--grid 100x100] [--duration 24h] "
-           "[--step 2min] [--hdop-max 10] [--min-usable 4] [--compare G,GREC | --systems GREC] -o PREFIX";
+           "[--step 2min] [--hdop-max 10] [--min-usable 4] [--compare G,GREC | --systems GREC] "
+           "[--map MAP.gvx --wall-planes] -o PREFIX";
   }
   std::string details() const override {
     return "Per grid point (lat/lon, --height-agl above the ground surface of the mesh below it; points under a\n"
@@ -44,7 +47,8 @@ public:
            "--min-usable and give HDOP < --hdop-max. Bands per system set: SET (blocked satellites excluded) and\n"
            "SET_integrity (reflected ones excluded too); with --compare A,B also B_minus_A[_integrity].\n"
            "Writes PREFIX.tif (GeoTIFF, EPSG:4326, one Float32 band each), PREFIX.csv and PREFIX.png (the last\n"
-           "set's integrity band with a colour scale). docs/mesh.md.\n";
+           "set's integrity band with a colour scale). With --map MAP --wall-planes the reflecting walls are planes\n"
+           "fitted to the map's building voxels instead of the mesh's facets. docs/mesh.md.\n";
   }
   std::vector<OptionSpec> options() const override {
     auto o = orbitOptions();
@@ -61,6 +65,8 @@ public:
     o.push_back({"mask", "DEG", "elevation mask (degrees, default 5)"});
     o.push_back({"systems", "LETTERS", "one system set (default GREC)"});
     o.push_back({"compare", "A,B", "two system sets computed in one run, e.g. G,GREC, with their difference"});
+    o.push_back({"map", "MAP.gvx", "with --wall-planes: voxel map whose building voxels give the reflecting walls"});
+    add(o, wallPlaneOptionSpecs());
     o.push_back({"reflect-range", "M", "walls farther than this from the receiver do not reflect (m, default 300)"});
     o.push_back({"output", "PREFIX", "writes PREFIX.tif, PREFIX.csv, PREFIX.png", false, 'o'});
     o.push_back(threadsSpec());
@@ -108,10 +114,23 @@ public:
     opt.start = parseIso8601(args.required("start"), timeScaleOption(args));
     ReflectionOptions refl;
     refl.maxDistanceM = args.number("reflect-range", {1.0, 5000.0, "m"}, 300.0);
+    const bool planes = wallPlanesRequested(args);
+    if (args.has("map") && !planes) throw UsageError("--map: availability reads a map only for --wall-planes");
     const CityMesh mesh = loadMesh(args.required("mesh"), meshOptions(args, "mesh-"));
     const auto eph = orbitsOption(args);
     const MeshScene scene(mesh);
-    const ReflectionFinder finder(scene, refl);
+    // --wall-planes: the walls come from the map's building voxels (the mesh still gives the
+    // ground and blocks, and the voxels and the mesh occlude the reflection search).
+    std::optional<VoxelMap> map;
+    std::unique_ptr<VoxelRaycaster> caster;
+    std::unique_ptr<WallPlaneReflections> wallPlanes;
+    if (planes) {
+      map = loadMap(args.get("map"));
+      caster = std::make_unique<VoxelRaycaster>(*map);
+      wallPlanes = std::make_unique<WallPlaneReflections>(*map, *caster, &scene, wallPlaneOptions(args), refl);
+    }
+    const ReflectionFinder meshFinder(scene, refl);
+    const ReflectionFinder& finder = wallPlanes ? wallPlanes->finder() : meshFinder;
     const AvailabilityResult result = computeAvailability(*eph, scene, finder, grid, opt);
     const std::string csv = availabilityCsv(result);
     const int cellPx = std::clamp(600 / std::max(grid.rows, grid.cols), 1, 32); // about 600 px across

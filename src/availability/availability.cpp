@@ -93,7 +93,10 @@ AvailabilityResult computeAvailability(const Ephemeris& eph, const MeshScene& sc
     local.z() = (down ? local.z() - down->distanceM : lowest) + grid.heightAboveGroundM;
     const Eigen::Vector3d rxEcef = mesh.toEcef(local);
     const EnuFrame rxFrame(ecefToGeodetic(rxEcef));
-    const auto candidates = finder.candidates(local);
+    // A finder over facets of its own (wall planes fitted to a voxel map) works in their frame.
+    const CityMesh& facets = finder.facetMesh();
+    const bool own = &facets == &mesh;
+    const auto candidates = finder.candidates(own ? local : facets.toLocal(rxEcef));
     std::vector<int> countPlain(sets, 0);
     std::vector<int> countIntegrity(sets, 0);
     std::vector<LineOfSight> los;
@@ -105,7 +108,7 @@ AvailabilityResult computeAvailability(const Ephemeris& eph, const MeshScene& sc
       for (const auto& sat : epoch) {
         const LookAngles look = lookAngles(rxFrame, sat.apparentEcef);
         if (look.elevationDeg < options.maskDeg) continue;
-        const Eigen::Vector3d dir = mesh.frame.directionToEnu(sat.apparentEcef - rxEcef).normalized();
+        const Eigen::Vector3d dir = facets.frame.directionToEnu(sat.apparentEcef - rxEcef).normalized();
         const PathResult r = finder.classify(candidates, dir, ReflectionFinder::Search::Exclusion);
         if (r.directBlocked) continue;
         los.push_back({sat.system, look.azimuthDeg, look.elevationDeg});

@@ -39,3 +39,17 @@ gnssray_cli_test(wallplanes_forecast_needs_integrity 2 "--wall-planes: forecast 
   --end 2024-03-01T12:10:00Z --wall-planes -o ${wp_dir}/never)
 set_tests_properties(cli_wallplanes_bad_tolerance cli_wallplanes_forecast_needs_integrity PROPERTIES
   FIXTURES_REQUIRED wp_canyon_gvx)
+
+# availability with --map --wall-planes beside the same blocks as an OBJ (ground from the mesh):
+# the integrity band exists and the run names the planes' source.
+file(WRITE ${wp_dir}/canyon.obj "g east\nv 10 -60 0\nv 25 -60 0\nv 10 60 0\nv 25 60 0\nv 10 -60 36\nv 25 -60 36\nv 10 60 36\nv 25 60 36\n"
+  "f 1 3 4 2\nf 5 6 8 7\nf 1 2 6 5\nf 3 7 8 4\nf 1 5 7 3\nf 2 4 8 6\n"
+  "g west\nv -25 -60 0\nv -10 -60 0\nv -25 60 0\nv -10 60 0\nv -25 -60 14\nv -10 -60 14\nv -25 60 14\nv -10 60 14\n"
+  "f 9 11 12 10\nf 13 14 16 15\nf 9 10 14 13\nf 11 15 16 12\nf 9 13 15 11\nf 10 12 16 14\n")
+gnssray_cli_test(wallplanes_availability 0 "wrote .*avail.tif, .csv, .png: 2 x 2 points, 5 epochs, bands GREC GREC_integrity"
+  availability --mesh ${wp_dir}/canyon.obj --mesh-crs enu:37.0861,-76.3799,0 --map ${wp_dir}/canyon.gvx --wall-planes
+  --orbits nominal --start 2024-03-01T12:00:00Z --duration 10min --step 2min --bbox 37.08605,-76.37995,37.08615,-76.37985
+  --grid 2x2 -o ${wp_dir}/avail)
+set_tests_properties(cli_wallplanes_availability PROPERTIES FIXTURES_REQUIRED wp_canyon_gvx)
+gnssray_cli_test(wallplanes_availability_map_alone 2 "--map: availability reads a map only for --wall-planes"
+  availability --mesh m.obj --map m.gvx --orbits nominal --start 2024-03-01T12:00:00Z --bbox 37,-76,37.001,-75.999 -o x)
