@@ -2,6 +2,7 @@
 
 #include "gnssray/core/angles.hpp"
 #include "gnssray/core/error.hpp"
+#include "nav/dop_distribution_detail.hpp"
 
 #include <Eigen/Dense>
 
@@ -17,8 +18,8 @@ namespace {
 constexpr int kMaxDim = 3 + 8;             // position + up to 8 system clocks
 constexpr int kHardExactLimit = 20;        // 2^20 events at most, whatever the options say
 constexpr int kRefreshEvery = 256;         // Gray steps between fresh inversions (bounds drift)
-constexpr double kConditionLimit = 1e6;    // tr(N) tr(H) above this: recompute with computeDop
-constexpr double kDenominatorFloor = 1e-8; // Sherman-Morrison step through a near-singular state
+constexpr double kConditionLimit = 1e4;    // tr(N) tr(H) above this: rebuild, or computeDop
+constexpr double kDenominatorFloor = 1e-6; // Sherman-Morrison step through a near-singular state
 
 // One row of the (weighted) geometry matrix: sqrt(w) [-cos el sin az, -cos el cos az, -sin el,
 // 1 in the system's clock column], as in computeDop.
@@ -36,202 +37,262 @@ int binOf(double gdop) {
   return gdop < 3.0 ? 0 : static_cast<int>(gdop) - 2;
 }
 
-// Normal matrix N = sum of row row^T over the satellites in use, plus a unit pseudo-observation
-// e_c e_c^T on the clock column of every system with no satellite in use (that column would
-// otherwise be empty; with the unit diagonal the inverse is block diagonal and the other block is
-// exactly the inverse for the systems present). H = N^-1 is carried by Sherman-Morrison steps
-// while the state is well conditioned and recomputed from scratch otherwise. D = 3 + systems, a
-// compile-time size so the small loops unroll.
-template <int D>
-class NormalInverse {
-  using Vec = Eigen::Matrix<double, D, 1>;
+// The exact enumeration walks the 2^n subsets in Gray-code order, so that each step adds or
+// removes one satellite: one Sherman-Morrison step on H = N^-1, N = sum of row row^T over the
+// satellites in use plus a unit pseudo-observation e_c e_c^T on the clock column of every system
+// with no satellite in use (that column would otherwise be empty; with the unit diagonal the
+// inverse is block diagonal and the other block is exactly the inverse for the systems present).
+// H is carried by the rank-one steps while the subset is well conditioned and recomputed from
+// scratch otherwise, and every kRefreshEvery steps (which bounds the drift; tests/nav compare
+// every subset with a fresh computeDop).
+//
+// The top two bits of the mask split the walk into four independent chains that take the same
+// Gray step at the same time (the toggled satellite is one of the low bits, so it is added or
+// removed in all four at once). The chains are the four lanes of a vector: H is stored packed
+// (upper triangle, D (D + 1) / 2 entries of four lanes), D = 3 + systems is a compile-time size so
+// every index is a constant, and one rank-one step is about D (D + 1) / 2 + 4 D multiply-adds on
+// four chains at once, without a branch. Only the clock column's pseudo-observation (a system
+// gaining its first or losing its last satellite) differs between the chains: a second rank-one
+// step with a per-lane sign, zero in the lanes it does not concern.
+constexpr int kLanes = 4;
+using Lanes4 = double __attribute__((vector_size(kLanes * sizeof(double))));
+using LaneMask = decltype(Lanes4{} < Lanes4{});
 
-public:
-  NormalInverse(const std::vector<Row>& certain, const std::vector<Row>& translucent, std::uint32_t mask)
-      : m_certain(certain), m_translucent(translucent) {
-    for (const auto& r : m_certain) {
-      ++m_count[static_cast<std::size_t>(r.clock - 3)];
-    }
-    for (std::size_t i = 0; i < m_translucent.size(); ++i) {
-      if ((mask >> i) & 1U) {
-        ++m_count[static_cast<std::size_t>(m_translucent[i].clock - 3)];
-      }
-    }
-    for (int c = 0; c < D - 3; ++c) {
-      m_present += m_count[static_cast<std::size_t>(c)] > 0 ? 1 : 0;
-    }
-    rebuild(mask);
-  }
-
-  void toggle(int index, bool add) {
-    const Row& r = m_translucent[static_cast<std::size_t>(index)];
-    auto& count = m_count[static_cast<std::size_t>(r.clock - 3)];
-    if (add) {
-      rankOne(r.v, 1.0);
-      if (count++ == 0) {
-        ++m_present;
-        unitRankOne(r.clock, -1.0);
-      }
-    } else {
-      if (--count == 0) {
-        --m_present;
-        unitRankOne(r.clock, 1.0);
-      }
-      rankOne(r.v, -1.0);
-    }
-  }
-
-  int systemsPresent() const { return m_present; }
-  void invalidate() { m_valid = false; }
-
-  // GDOP^2 and HDOP^2 of the current subset `mask`; false when the state is too poorly
-  // conditioned to trust (the caller then asks computeDop).
-  bool dops(std::uint32_t mask, double& gdop2, double& hdop2) {
-    if (!m_valid) {
-      rebuild(mask);
-      if (!m_valid) {
-        return false;
-      }
-    }
-    double trH = m_h(0, 0) + m_h(1, 1) + m_h(2, 2);
-    for (int c = 3; c < D; ++c) {
-      trH += m_count[static_cast<std::size_t>(c - 3)] > 0 ? m_h(c, c) : 0.0;
-    }
-    // tr(N) tr(H) bounds the condition number from above: a small product proves the subset is
-    // far from the singular threshold computeDop applies (relative eigenvalue 1e-10).
-    if (!(trH > 0.0) || trH * m_trN > kConditionLimit || !(m_h(0, 0) > 0.0) || !(m_h(1, 1) > 0.0)) {
-      m_valid = false; // leave the ill-conditioned state by a fresh inversion
-      return false;
-    }
-    gdop2 = trH;
-    hdop2 = m_h(0, 0) + m_h(1, 1);
-    return true;
-  }
-
-private:
-  void rankOne(const std::array<double, kMaxDim>& row, double sign) {
-    const Eigen::Map<const Vec> v(row.data());
-    m_trN += sign * v.squaredNorm();
-    if (!m_valid) {
-      return;
-    }
-    const Vec u = m_h * v; // H symmetric: H v is also v^T H
-    update(u, 1.0 + sign * v.dot(u), sign);
-  }
-
-  // rankOne with the unit vector of column c: H e_c is a column of H.
-  void unitRankOne(int c, double sign) {
-    m_trN += sign;
-    if (!m_valid) {
-      return;
-    }
-    const Vec u = m_h.col(c);
-    update(u, 1.0 + sign * m_h(c, c), sign);
-  }
-
-  void update(const Vec& u, double den, double sign) {
-    if (!(std::abs(den) > kDenominatorFloor)) {
-      m_valid = false;
-      return;
-    }
-    m_h.noalias() -= (sign / den) * u * u.transpose();
-  }
-
-  // N from scratch for the subset (no accumulated rounding), and H from its Cholesky factor.
-  void rebuild(std::uint32_t mask) {
-    Eigen::Matrix<double, D, D> n = Eigen::Matrix<double, D, D>::Zero();
-    auto add = [&](const Row& r) {
-      const Eigen::Map<const Eigen::Matrix<double, D, 1>> v(r.v.data());
-      n.noalias() += v * v.transpose();
-    };
-    for (const auto& r : m_certain) {
-      add(r);
-    }
-    for (std::size_t i = 0; i < m_translucent.size(); ++i) {
-      if ((mask >> i) & 1U) {
-        add(m_translucent[i]);
-      }
-    }
-    for (int c = 3; c < D; ++c) {
-      if (m_count[static_cast<std::size_t>(c - 3)] == 0) {
-        n(c, c) += 1.0;
-      }
-    }
-    m_trN = n.trace();
-    const Eigen::LLT<Eigen::Matrix<double, D, D>> llt(n);
-    m_valid = llt.info() == Eigen::Success;
-    if (!m_valid) {
-      return;
-    }
-    const Eigen::Matrix<double, D, D> h = llt.solve(Eigen::Matrix<double, D, D>::Identity());
-    m_h = h;
-    // Cholesky succeeds on some singular matrices through rounding: keep H only when the
-    // subset is well conditioned (the same bound as dops()).
-    m_valid = h.allFinite() && h.trace() * m_trN <= kConditionLimit;
-  }
-
-  const std::vector<Row>& m_certain;
-  const std::vector<Row>& m_translucent;
-  std::array<int, kMaxDim - 3> m_count{};
-  int m_present = 0;
-  double m_trN = 0.0;
-  Eigen::Matrix<double, D, D> m_h = Eigen::Matrix<double, D, D>::Zero();
-  bool m_valid = false;
+// A geometry row for the rank-one steps: its four non-zero entries and the clock column.
+struct GrayRow {
+  double x = 0, y = 0, z = 0, s = 0, norm2 = 0; // norm2 = |row|^2 (its part of tr N)
+  int clock = 3;
 };
+
+template <int D>
+constexpr int packedIndex(int i, int j) {
+  return i <= j ? i * D - i * (i - 1) / 2 + (j - i) : packedIndex<D>(j, i);
+}
+
+// packedIndex<D>(i, c) for a runtime clock column c, by table.
+template <int D>
+constexpr std::array<std::array<int, D>, D> kColumn = [] {
+  std::array<std::array<int, D>, D> t{};
+  for (int i = 0; i < D; ++i) {
+    for (int c = 0; c < D; ++c) {
+      t[static_cast<std::size_t>(c)][static_cast<std::size_t>(i)] = packedIndex<D>(i, c);
+    }
+  }
+  return t;
+}();
+
+template <int D>
+struct LaneState {
+  static constexpr int kPacked = D * (D + 1) / 2;
+  Lanes4 h[kPacked] = {}; // H, upper triangle by rows; lane = chain
+  Lanes4 trN = {};        // tr N (bounds the condition number with tr H)
+  Lanes4 present[D] = {}; // 1 where clock column c (3..D-1) has a satellite in use, else 0
+  std::array<std::uint32_t, kLanes> mask{};
+  std::array<int, kLanes> used{}, systems{};
+  std::array<std::array<int, D>, kLanes> count{}; // satellites in use per clock column
+  std::array<bool, kLanes> valid{};
+
+  double at(int i, int j, int lane) const { return h[packedIndex<D>(i, j)][lane]; }
+  void clearLane(int lane) {
+    for (auto& e : h) {
+      e[lane] = 0.0; // a zero H keeps the rank-one steps finite until the lane is rebuilt
+    }
+  }
+};
+
+// H -= k u u^T, k per lane (the upper triangle only: H stays exactly symmetric).
+template <int D>
+[[gnu::always_inline]] inline void symmetricUpdate(Lanes4* h, const Lanes4* u, const Lanes4& k) {
+#pragma GCC unroll 16
+  for (int i = 0; i < D; ++i) {
+    const Lanes4 t = k * u[i];
+#pragma GCC unroll 16
+    for (int j = i; j < D; ++j) {
+      h[packedIndex<D>(i, j)] -= t * u[j];
+    }
+  }
+}
+
+// Sherman-Morrison for N +- v v^T with v = (x, y, z, 0.., s in column c): u = H v,
+// H -= sigma u u^T / (1 + sigma v^T u). Lanes whose denominator is below the floor (a step
+// through a near-singular N) are flagged in `bad`.
+template <int D>
+[[gnu::always_inline]] inline void rowUpdate(Lanes4* h, const GrayRow& r, double sigma, LaneMask& bad) {
+  const auto& col = kColumn<D>[static_cast<std::size_t>(r.clock)];
+  Lanes4 u[D];
+#pragma GCC unroll 16
+  for (int i = 0; i < D; ++i) {
+    u[i] = (h[packedIndex<D>(i, 0)] * r.x + h[packedIndex<D>(i, 1)] * r.y) +
+           (h[packedIndex<D>(i, 2)] * r.z + h[col[static_cast<std::size_t>(i)]] * r.s);
+  }
+  // u_c again from the column (u[c] with c a runtime index would leave the registers).
+  const Lanes4 uc =
+      (h[col[0]] * r.x + h[col[1]] * r.y) + (h[col[2]] * r.z + h[col[static_cast<std::size_t>(r.clock)]] * r.s);
+  const Lanes4 den = 1.0 + sigma * ((r.x * u[0] + r.y * u[1]) + (r.z * u[2] + r.s * uc));
+  bad |= ~((den > kDenominatorFloor) | (den < -kDenominatorFloor));
+  const Lanes4 k = sigma / den;
+  symmetricUpdate<D>(h, u, k);
+}
+
+// The same for N +- e_c e_c^T with a per-lane sign (0: no change in that lane).
+template <int D>
+[[gnu::always_inline]] inline void unitUpdate(Lanes4* h, int c, const Lanes4& sigma, LaneMask& bad) {
+  const auto& col = kColumn<D>[static_cast<std::size_t>(c)];
+  Lanes4 u[D];
+#pragma GCC unroll 16
+  for (int i = 0; i < D; ++i) {
+    u[i] = h[col[static_cast<std::size_t>(i)]];
+  }
+  const Lanes4 den = 1.0 + sigma * h[col[static_cast<std::size_t>(c)]];
+  bad |= ~((den > kDenominatorFloor) | (den < -kDenominatorFloor));
+  const Lanes4 k = sigma / den;
+  symmetricUpdate<D>(h, u, k);
+}
+
+struct GrayInput {
+  std::span<const LineOfSight> certain;
+  const std::vector<TranslucentSatellite>& trans;
+  const std::vector<Row>& certainRows;
+  const std::vector<Row>& transRows;
+  const DopOptions& dop;
+  int chainBits = 0;
+};
+
+// N from scratch for lane `lane`'s subset (no accumulated rounding), and H from its Cholesky
+// factor; the lane stays invalid (and zero) when the subset is not well conditioned.
+template <int D>
+void rebuildLane(LaneState<D>& st, int lane, const GrayInput& in) {
+  Eigen::Matrix<double, D, D> n = Eigen::Matrix<double, D, D>::Zero();
+  auto add = [&](const Row& r) {
+    const Eigen::Map<const Eigen::Matrix<double, D, 1>> v(r.v.data());
+    n.noalias() += v * v.transpose();
+  };
+  for (const auto& r : in.certainRows) {
+    add(r);
+  }
+  const std::uint32_t mask = st.mask[static_cast<std::size_t>(lane)];
+  for (std::size_t i = 0; i < in.transRows.size(); ++i) {
+    if ((mask >> i) & 1U) {
+      add(in.transRows[i]);
+    }
+  }
+  for (int c = 3; c < D; ++c) {
+    if (st.count[static_cast<std::size_t>(lane)][static_cast<std::size_t>(c)] == 0) {
+      n(c, c) += 1.0;
+    }
+  }
+  st.trN[lane] = n.trace();
+  auto& valid = st.valid[static_cast<std::size_t>(lane)];
+  const Eigen::LLT<Eigen::Matrix<double, D, D>> llt(n);
+  valid = llt.info() == Eigen::Success;
+  if (valid) {
+    const Eigen::Matrix<double, D, D> h = llt.solve(Eigen::Matrix<double, D, D>::Identity());
+    // Cholesky succeeds on some singular matrices through rounding: keep H only when the
+    // subset is well conditioned (the same bound as laneDops).
+    valid = h.allFinite() && h.trace() * st.trN[lane] <= kConditionLimit;
+    for (int i = 0; valid && i < D; ++i) {
+      for (int j = i; j < D; ++j) {
+        st.h[packedIndex<D>(i, j)][lane] = h(i, j);
+      }
+    }
+  }
+  if (!valid) {
+    st.clearLane(lane);
+  }
+}
+
+// GDOP^2 and HDOP^2 of a lane from its H; false when the subset is too poorly conditioned to trust
+// (tr N tr H bounds the condition number from above: a small product proves the subset is far
+// from the singular threshold computeDop applies, relative eigenvalue 1e-10). The vector test in
+// grayKernel is the same, lane by lane.
+template <int D>
+bool laneDops(const LaneState<D>& st, int lane, double& gdop2, double& hdop2) {
+  double trH = st.at(0, 0, lane) + st.at(1, 1, lane) + st.at(2, 2, lane);
+  for (int c = 3; c < D; ++c) {
+    trH += st.present[c][lane] * st.at(c, c, lane);
+  }
+  if (!(trH > 0.0) || trH * st.trN[lane] > kConditionLimit || !(st.at(0, 0, lane) > 0.0) ||
+      !(st.at(1, 1, lane) > 0.0)) {
+    return false;
+  }
+  gdop2 = trH;
+  hdop2 = st.at(0, 0, lane) + st.at(1, 1, lane);
+  return true;
+}
+
+Dop dopOfSubset(std::span<const LineOfSight> certain, const std::vector<TranslucentSatellite>& trans,
+                std::uint32_t mask, const DopOptions& opts, std::vector<LineOfSight>& scratch) {
+  scratch.assign(certain.begin(), certain.end());
+  for (std::size_t i = 0; i < trans.size(); ++i) {
+    if ((mask >> i) & 1U) {
+      scratch.push_back(trans[i].los);
+    }
+  }
+  return computeDop(scratch, opts);
+}
 
 // Weighted quantiles: for each q the smallest value v with the weights of values <= v summing to
 // at least q * total. Infinity (no solution) sorts last. Values are bucketed as they arrive by
-// the leading bits of their IEEE pattern (which orders positive doubles); only the buckets holding
-// a quantile are sorted, so the cost is linear in the number of events and the answer exact.
+// the leading bits of their IEEE pattern (which orders positive doubles), each bucket keeping its
+// weight and a list of its events; only the buckets holding a quantile are sorted, so the cost is
+// linear in the number of events and the answer exact.
 class QuantileSketch {
 public:
-  static constexpr int kShift = 45;         // 7 mantissa bits: 128 buckets per octave
-  static constexpr int kBuckets = 32 * 128; // 2^-4 .. 2^28, then one for infinity
-  static constexpr std::uint64_t kLow = std::bit_cast<std::uint64_t>(0.0625) >> kShift;
+  static constexpr int kShift = 44;         // 8 mantissa bits: 256 buckets per octave
+  static constexpr int kBuckets = 16 * 256; // 2^-3 .. 2^13 (outside: the end buckets), then infinity
+  static constexpr std::uint64_t kLow = std::bit_cast<std::uint64_t>(0.125) >> kShift;
+  static constexpr std::uint32_t kEnd = 0xFFFFFFFFU; // end of a bucket's list
 
-  QuantileSketch() : m_sums(kBuckets + 1, 0.0) {}
-  void reserve(std::size_t n) {
-    m_value.reserve(n);
-    m_key.reserve(n);
+  struct Bucket {
+    double weight = 0.0;
+    std::uint32_t head = kEnd; // last event added, then next[event] ...
+  };
+  // Storage reused between estimates (see EventBuffers).
+  struct Storage {
+    std::vector<Bucket> buckets;
+    std::vector<std::uint32_t> next;
+  };
+
+  QuantileSketch(Storage& s, std::size_t events) : m_buckets(s.buckets), m_next(s.next) {
+    m_buckets.assign(kBuckets + 1, Bucket{});
+    m_next.resize(events);
   }
-  void add(double v, double w) {
+  static std::size_t bucketOf(double v) {
     const std::uint64_t b = std::bit_cast<std::uint64_t>(std::max(v, 0.0)) >> kShift;
-    const std::uint64_t k =
-        !(v < DopDistribution::kInf) ? kBuckets : std::min<std::uint64_t>(b < kLow ? 0 : b - kLow, kBuckets - 1);
-    m_value.push_back(v);
-    m_key.push_back(static_cast<std::uint16_t>(k));
-    m_sums[k] += w;
+    return !(v < DopDistribution::kInf) ? kBuckets : std::min<std::uint64_t>(b < kLow ? 0 : b - kLow, kBuckets - 1);
   }
-  /// The quantiles q[0] and q[1] (one pass over the events for both).
-  std::array<double, 2> quantiles(std::array<double, 2> q, double total, const std::vector<double>& weight) const {
-    std::array<double, 2> before{}, out{DopDistribution::kInf, DopDistribution::kInf};
-    std::array<std::size_t, 2> bucket{};
-    std::array<std::vector<std::pair<double, double>>, 2> inBucket;
+  // Event i with value v and weight w.
+  void add(std::size_t i, double v, double w) {
+    Bucket& b = m_buckets[bucketOf(v)];
+    b.weight += w;
+    m_next[i] = b.head;
+    b.head = static_cast<std::uint32_t>(i);
+  }
+  /// The quantiles q[0] and q[1] of the events' `value` with weights `weight`.
+  std::array<double, 2> quantiles(std::array<double, 2> q, double total, const std::vector<double>& value,
+                                  const std::vector<double>& weight) const {
+    std::array<double, 2> out{DopDistribution::kInf, DopDistribution::kInf};
     for (std::size_t n = 0; n < 2; ++n) {
-      for (; bucket[n] < kBuckets; ++bucket[n]) {
-        if (before[n] + m_sums[bucket[n]] >= q[n] * total) {
+      double before = 0.0;
+      std::size_t bucket = 0;
+      for (; bucket < kBuckets; ++bucket) {
+        if (before + m_buckets[bucket].weight >= q[n] * total) {
           break;
         }
-        before[n] += m_sums[bucket[n]];
+        before += m_buckets[bucket].weight;
       }
-    }
-    for (std::size_t i = 0; i < m_key.size(); ++i) {
-      for (std::size_t n = 0; n < 2; ++n) {
-        if (m_key[i] == bucket[n]) {
-          inBucket[n].emplace_back(m_value[i], weight[i]);
-        }
-      }
-    }
-    for (std::size_t n = 0; n < 2; ++n) {
-      if (bucket[n] == kBuckets) {
+      if (bucket == kBuckets) {
         continue; // the quantile falls on events without a solution
       }
-      auto& in = inBucket[n];
+      std::vector<std::pair<double, double>> in;
+      for (std::uint32_t i = m_buckets[bucket].head; i != kEnd; i = m_next[i]) {
+        in.emplace_back(value[i], weight[i]);
+      }
       std::sort(in.begin(), in.end());
       out[n] = in.back().first; // reached only through rounding of the running sum
       for (const auto& [v, w] : in) {
-        before[n] += w;
-        if (before[n] >= q[n] * total) {
+        before += w;
+        if (before >= q[n] * total) {
           out[n] = v;
           break;
         }
@@ -241,10 +302,218 @@ public:
   }
 
 private:
-  std::vector<double> m_value;
-  std::vector<std::uint16_t> m_key;
-  std::vector<double> m_sums;
+  std::vector<Bucket>& m_buckets;
+  std::vector<std::uint32_t>& m_next;
 };
+
+// Running sums over the events, each added in event order.
+struct EventSums {
+  double total = 0.0, fix = 0.0, noSolution = 0.0, usable = 0.0, usable2 = 0.0;
+  std::array<double, kGdopBinCount> bins{};
+};
+
+// The events of one estimate (exact or Monte Carlo): their GDOP, HDOP and probability stored for
+// the quantiles, and the sums. add() is called for i = 0, 1, ... in order, with the sums in a
+// local EventSums (so that they stay in registers: the stores to the arrays could alias members).
+struct Accumulator {
+  int minUsable = 0;
+  double hdopMax = 0.0;
+  std::vector<double>& gdop;
+  std::vector<double>& hdop;
+  std::vector<double>& weight;
+  QuantileSketch gdopSketch, hdopSketch;
+  EventSums sums;
+
+  // Event i: GDOP g and HDOP h (+infinity or NaN without a solution), probability w, usable
+  // satellites nUsable.
+  [[gnu::always_inline]] void add(EventSums& s, std::size_t i, double g, double h, double w, int nUsable) {
+    const bool solved = g < DopDistribution::kInf;
+    g = solved ? g : DopDistribution::kInf;
+    h = solved ? h : DopDistribution::kInf;
+    gdop[i] = g;
+    hdop[i] = h;
+    weight[i] = w;
+    gdopSketch.add(i, g, w);
+    hdopSketch.add(i, h, w);
+    s.total += w;
+    s.fix += (solved && nUsable >= minUsable && h < hdopMax) ? w : 0.0;
+    s.noSolution += solved ? 0.0 : w;
+    const double nu = nUsable;
+    s.usable += w * nu;
+    s.usable2 += w * nu * nu;
+    s.bins[static_cast<std::size_t>(binOf(g))] += w;
+  }
+
+  void finish(DopDistribution& out, bool exact) {
+    out.pFix = sums.fix;
+    out.pNoSolution = sums.noSolution;
+    out.expectedUsable = sums.usable;
+    out.gdopBins = sums.bins;
+    const auto g = gdopSketch.quantiles({0.5, 0.9}, sums.total, gdop, weight);
+    const auto h = hdopSketch.quantiles({0.5, 0.9}, sums.total, hdop, weight);
+    out.gdopP50 = g[0];
+    out.gdopP90 = g[1];
+    out.hdopP50 = h[0];
+    out.hdopP90 = h[1];
+    if (!exact) {
+      const double n = static_cast<double>(weight.size());
+      auto se = [n](double p) { return std::sqrt(std::max(p * (1.0 - p), 0.0) / n); };
+      out.pFixSe = se(sums.fix);
+      for (std::size_t b = 0; b < kGdopBinCount; ++b) {
+        out.gdopBinsSe[b] = se(sums.bins[b]);
+      }
+      const double var = std::max(sums.usable2 - sums.usable * sums.usable, 0.0) * n / std::max(n - 1.0, 1.0);
+      out.expectedUsableSe = std::sqrt(var / n);
+    }
+  }
+};
+
+// Per-event storage reused between estimates of one thread (no page faults and zero-filling per
+// estimate), released after estimates larger than kKeptEvents.
+struct EventBuffers {
+  static constexpr std::size_t kKeptEvents = std::size_t{1} << 18; // 8 MB per thread at most
+  std::vector<double> gdop, hdop, weight;
+  QuantileSketch::Storage gdopSketch, hdopSketch;
+
+  Accumulator accumulator(const DopDistributionOptions& opts, std::size_t events) {
+    gdop.resize(events);
+    hdop.resize(events);
+    weight.resize(events);
+    return {opts.minUsable, opts.hdopMax, gdop, hdop, weight, {gdopSketch, events}, {hdopSketch, events}, {}};
+  }
+  void release() {
+    if (gdop.capacity() > kKeptEvents) {
+      *this = {};
+    }
+  }
+};
+
+// The walk. Event i = step * chains + chain is the subset (chain << (n - chainBits)) ^
+// gray(step); sink(i, mask, used, gdop, hdop) receives it, in that order (+infinity without a
+// solution). Compiled twice on x86-64, for AVX2 (one register per four-lane vector) and the
+// baseline (two SSE2 registers), chosen at load time; both round identically (no fused
+// multiply-add). The sink is copied into the kernel (its sums then stay in registers).
+template <int D, class Sink>
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__)
+__attribute__((target_clones("avx2", "default")))
+#endif
+void grayKernel(const GrayInput& in, Sink& sinkOut) {
+  Sink sink = sinkOut;
+  const int n = static_cast<int>(in.transRows.size());
+  const int chains = 1 << in.chainBits;
+  const std::uint32_t steps = (std::uint32_t{1} << n) >> in.chainBits;
+  std::vector<GrayRow> rows;
+  for (const auto& r : in.transRows) {
+    GrayRow g{r.v[0], r.v[1], r.v[2], r.v[static_cast<std::size_t>(r.clock)], 0.0, r.clock};
+    g.norm2 = Eigen::Map<const Eigen::Matrix<double, D, 1>>(r.v.data()).squaredNorm();
+    rows.push_back(g);
+  }
+  LaneState<D> st;
+  for (int lane = 0; lane < kLanes; ++lane) {
+    const auto l = static_cast<std::size_t>(lane);
+    st.mask[l] = lane < chains ? static_cast<std::uint32_t>(lane) << (n - in.chainBits) : 0U;
+    for (const auto& r : in.certainRows) {
+      ++st.count[l][static_cast<std::size_t>(r.clock)];
+    }
+    for (int i = 0; i < n; ++i) {
+      if ((st.mask[l] >> i) & 1U) {
+        ++st.count[l][static_cast<std::size_t>(in.transRows[static_cast<std::size_t>(i)].clock)];
+        ++st.used[l];
+      }
+    }
+    st.used[l] += static_cast<int>(in.certain.size());
+    for (int c = 3; c < D; ++c) {
+      const bool present = st.count[l][static_cast<std::size_t>(c)] > 0;
+      st.present[c][lane] = present ? 1.0 : 0.0;
+      st.systems[l] += present ? 1 : 0;
+    }
+    rebuildLane(st, lane, in);
+  }
+  std::vector<LineOfSight> scratch;
+  constexpr double kInf = DopDistribution::kInf;
+  for (std::uint32_t step = 0; step < steps; ++step) {
+    LaneMask bad = {};
+    if (step > 0) {
+      const int bit = std::countr_zero(step);
+      const GrayRow& r = rows[static_cast<std::size_t>(bit)];
+      const bool added = (((step ^ (step >> 1)) >> bit) & 1U) != 0U;
+      Lanes4 unitSign = {};
+      bool transition = false;
+      for (int lane = 0; lane < kLanes; ++lane) {
+        const auto l = static_cast<std::size_t>(lane);
+        st.mask[l] ^= 1U << bit;
+        st.used[l] += added ? 1 : -1;
+        int& count = st.count[l][static_cast<std::size_t>(r.clock)];
+        if (added ? count++ == 0 : --count == 0) {
+          transition = true;
+          unitSign[lane] = added ? -1.0 : 1.0; // the pseudo-observation leaves or returns
+          st.present[r.clock][lane] = added ? 1.0 : 0.0;
+          st.systems[l] += added ? 1 : -1;
+        }
+      }
+      if (added) {
+        rowUpdate<D>(st.h, r, 1.0, bad);
+        st.trN += r.norm2;
+        if (transition) {
+          unitUpdate<D>(st.h, r.clock, unitSign, bad);
+          st.trN += unitSign;
+        }
+      } else {
+        if (transition) {
+          unitUpdate<D>(st.h, r.clock, unitSign, bad);
+          st.trN += unitSign;
+        }
+        rowUpdate<D>(st.h, r, -1.0, bad);
+        st.trN -= r.norm2;
+      }
+      if (step % kRefreshEvery == 0) {
+        st.valid = {};
+      }
+    }
+    // laneDops on four lanes at once, after every step: a state that is not well conditioned
+    // (or took a step through a near-singular one) is invalid until rebuilt from scratch, so
+    // that no rank-one step starts from an inaccurate H. With too few satellites N is singular
+    // and the state always invalid.
+    const Lanes4 h00 = st.h[packedIndex<D>(0, 0)], h11 = st.h[packedIndex<D>(1, 1)];
+    Lanes4 trH = h00 + h11 + st.h[packedIndex<D>(2, 2)];
+#pragma GCC unroll 16
+    for (int c = 3; c < D; ++c) {
+      trH += st.present[c] * st.h[packedIndex<D>(c, c)];
+    }
+    const Lanes4 horizontal = h00 + h11;
+    const LaneMask ok = (trH > 0.0) & ~(trH * st.trN > kConditionLimit) & (h00 > 0.0) & (h11 > 0.0) & ~bad;
+    for (int lane = 0; lane < kLanes; ++lane) {
+      if (ok[lane] == 0 && st.valid[static_cast<std::size_t>(lane)]) [[unlikely]] {
+        st.valid[static_cast<std::size_t>(lane)] = false;
+        st.clearLane(lane); // keeps the following steps finite
+      }
+    }
+    const std::size_t first = static_cast<std::size_t>(step) * static_cast<std::size_t>(chains);
+    for (int lane = 0; lane < chains; ++lane) {
+      const auto l = static_cast<std::size_t>(lane);
+      double g = kInf, h = kInf;
+      if (st.used[l] >= 3 + st.systems[l]) { // as many satellites as unknowns
+        double g2 = trH[lane], h2 = horizontal[lane];
+        bool have = st.valid[l];
+        if (!have) [[unlikely]] { // leave an invalid state by a fresh inversion
+          rebuildLane(st, lane, in);
+          have = st.valid[l] && laneDops(st, lane, g2, h2);
+          st.valid[l] = have;
+        }
+        if (have) [[likely]] {
+          g = std::sqrt(g2);
+          h = std::sqrt(h2);
+        } else { // poorly conditioned: the reference computation
+          const Dop full = dopOfSubset(in.certain, in.trans, st.mask[l], in.dop, scratch);
+          g = full.available ? full.gdop : kInf;
+          h = full.available ? full.hdop : kInf;
+        }
+      }
+      sink(first + l, st.mask[l], st.used[l], g, h);
+    }
+  }
+  sinkOut = sink;
+}
 
 void checkOptions(std::span<const TranslucentSatellite> translucent, const DopDistributionOptions& opts) {
   for (std::size_t i = 0; i < translucent.size(); ++i) {
@@ -267,58 +536,6 @@ void checkOptions(std::span<const TranslucentSatellite> translucent, const DopDi
   }
 }
 
-// Events accumulated the same way by the exact and the Monte Carlo paths.
-struct Accumulator {
-  const DopDistributionOptions& opts;
-  QuantileSketch gdop, hdop;
-  std::vector<double> weight;
-  double total = 0.0, fix = 0.0, noSolution = 0.0, usable = 0.0, usable2 = 0.0;
-  std::array<double, kGdopBinCount> bins{};
-
-  void reserve(std::size_t n) {
-    gdop.reserve(n);
-    hdop.reserve(n);
-    weight.reserve(n);
-  }
-
-  void add(double w, int nUsable, double g, double h) {
-    const bool solved = g < DopDistribution::kInf;
-    gdop.add(solved ? g : DopDistribution::kInf, w);
-    hdop.add(solved ? h : DopDistribution::kInf, w);
-    weight.push_back(w);
-    total += w;
-    fix += (solved && nUsable >= opts.minUsable && h < opts.hdopMax) ? w : 0.0;
-    noSolution += solved ? 0.0 : w;
-    const double nu = nUsable;
-    usable += w * nu;
-    usable2 += w * nu * nu;
-    bins[static_cast<std::size_t>(binOf(solved ? g : DopDistribution::kInf))] += w;
-  }
-
-  void finish(DopDistribution& out, bool exact) {
-    out.pFix = fix;
-    out.pNoSolution = noSolution;
-    out.expectedUsable = usable;
-    out.gdopBins = bins;
-    const auto g = gdop.quantiles({0.5, 0.9}, total, weight);
-    const auto h = hdop.quantiles({0.5, 0.9}, total, weight);
-    out.gdopP50 = g[0];
-    out.gdopP90 = g[1];
-    out.hdopP50 = h[0];
-    out.hdopP90 = h[1];
-    if (!exact) {
-      const double n = static_cast<double>(weight.size());
-      auto se = [n](double p) { return std::sqrt(std::max(p * (1.0 - p), 0.0) / n); };
-      out.pFixSe = se(fix);
-      for (std::size_t b = 0; b < kGdopBinCount; ++b) {
-        out.gdopBinsSe[b] = se(bins[b]);
-      }
-      const double var = std::max(usable2 - usable * usable, 0.0) * n / std::max(n - 1.0, 1.0);
-      out.expectedUsableSe = std::sqrt(var / n);
-    }
-  }
-};
-
 Row makeRow(const LineOfSight& s, const std::string& systems, const DopOptions& opts) {
   Row r;
   const double az = s.azimuthDeg * kRadPerDeg, el = s.elevationDeg * kRadPerDeg;
@@ -336,130 +553,111 @@ Row makeRow(const LineOfSight& s, const std::string& systems, const DopOptions& 
   return r;
 }
 
-Dop dopOfSubset(std::span<const LineOfSight> certain, const std::vector<TranslucentSatellite>& trans,
-                std::uint32_t mask, const DopOptions& opts, std::vector<LineOfSight>& scratch) {
-  scratch.assign(certain.begin(), certain.end());
-  for (std::size_t i = 0; i < trans.size(); ++i) {
-    if ((mask >> i) & 1U) {
-      scratch.push_back(trans[i].los);
-    }
-  }
-  return computeDop(scratch, opts);
+// Bits set in a 32-bit mask (std::popcount is a library call without -mpopcnt).
+int bitCount(std::uint32_t m) {
+  m = m - ((m >> 1) & 0x55555555U);
+  m = (m & 0x33333333U) + ((m >> 2) & 0x33333333U);
+  return static_cast<int>((((m + (m >> 4)) & 0x0F0F0F0FU) * 0x01010101U) >> 24);
 }
 
-struct GrayInput {
-  std::span<const LineOfSight> certain;
-  const std::vector<TranslucentSatellite>& trans;
-  const std::vector<Row>& certainRows;
-  const std::vector<Row>& transRows;
-  const std::vector<double>& low;
-  const std::vector<double>& high;
-  std::uint32_t lowMask;
-  int half;
-  std::uint32_t count;
+// The 2^n subsets of `trans` (n >= 1): the geometry rows, and the walk over them.
+struct ExactWalk {
+  std::vector<Row> certainRows, transRows;
+  int dim = 0, n = 0, chainBits = 0;
+
+  ExactWalk(std::span<const LineOfSight> certain, const std::vector<TranslucentSatellite>& trans,
+            const DopOptions& opts)
+      : n(static_cast<int>(trans.size())), chainBits(trans.size() >= 4 ? 2 : 0) {
+    std::string systems;
+    auto addSystem = [&](char s) {
+      if (systems.find(s) == std::string::npos) {
+        systems += s;
+      }
+    };
+    for (const auto& s : certain) {
+      addSystem(s.system);
+    }
+    for (const auto& t : trans) {
+      addSystem(t.los.system);
+    }
+    std::sort(systems.begin(), systems.end());
+    if (systems.size() > static_cast<std::size_t>(kMaxDim - 3)) {
+      throw ConfigurationError("DOP distribution: more than 8 satellite systems");
+    }
+    dim = 3 + static_cast<int>(systems.size());
+    for (const auto& s : certain) {
+      certainRows.push_back(makeRow(s, systems, opts));
+    }
+    for (const auto& t : trans) {
+      transRows.push_back(makeRow(t.los, systems, opts));
+    }
+  }
+  std::size_t count() const { return std::size_t{1} << n; }
+  // The subset of event i (the kernel's order).
+  std::uint32_t maskAt(std::size_t i) const {
+    const auto step = static_cast<std::uint32_t>(i >> chainBits);
+    const auto chain = static_cast<std::uint32_t>(i & ((std::size_t{1} << chainBits) - 1));
+    return (chain << (n - chainBits)) ^ (step ^ (step >> 1));
+  }
+  // Every event through sink (see grayKernel).
+  template <class Sink>
+  void run(std::span<const LineOfSight> certain, const std::vector<TranslucentSatellite>& trans, const DopOptions& opts,
+           Sink& sink) const {
+    const GrayInput in{certain, trans, certainRows, transRows, opts, chainBits};
+    switch (dim) {
+    case 4: grayKernel<4>(in, sink); break;
+    case 5: grayKernel<5>(in, sink); break;
+    case 6: grayKernel<6>(in, sink); break;
+    case 7: grayKernel<7>(in, sink); break;
+    case 8: grayKernel<8>(in, sink); break;
+    case 9: grayKernel<9>(in, sink); break;
+    case 10: grayKernel<10>(in, sink); break;
+    default: grayKernel<kMaxDim>(in, sink); break;
+    }
+  }
 };
 
-// The 2^n subsets in Gray-code order: each step adds or removes one satellite, one or two
-// Sherman-Morrison steps on H. The top two bits split the events into four independent chains
-// walked side by side (the same Gray step in each), so that the processor overlaps their
-// dependency chains (each step waits for the previous H).
-template <int D>
-void runGray(const GrayInput& in, const DopDistributionOptions& opts, Accumulator& acc, DopDistribution& out) {
-  const int n = static_cast<int>(in.transRows.size());
-  const int chainBits = n >= 4 ? 2 : 0;
-  constexpr int kChains = 4;
-  const int chains = 1 << chainBits;
-  const std::uint32_t steps = in.count >> chainBits;
-  acc.reserve(in.count);
-  std::vector<LineOfSight> scratch;
-  std::vector<NormalInverse<D>> state;
-  std::array<std::uint32_t, kChains> mask{};
-  std::array<int, kChains> used{};
-  for (int c = 0; c < chains; ++c) {
-    mask[static_cast<std::size_t>(c)] = static_cast<std::uint32_t>(c) << (n - chainBits);
-    state.emplace_back(in.certainRows, in.transRows, mask[static_cast<std::size_t>(c)]);
-    used[static_cast<std::size_t>(c)] =
-        static_cast<int>(in.certain.size()) + std::popcount(mask[static_cast<std::size_t>(c)]);
+// The kernel's events into the accumulator: P(mask) = low[mask & lowMask] * high[mask >> half],
+// one product of two exact tables per event, no running product to drift.
+struct DistributionSink {
+  Accumulator* acc;
+  const double* low;
+  const double* high;
+  std::uint32_t lowMask;
+  int half;
+  EventSums sums;
+  [[gnu::always_inline]] void operator()(std::size_t i, std::uint32_t mask, int used, double g, double h) {
+    acc->add(sums, i, g, h, low[mask & lowMask] * high[mask >> half], used);
   }
-  for (std::uint32_t step = 0; step < steps; ++step) {
-    const int bit = step > 0 ? std::countr_zero(step) : -1;
-    for (int c = 0; c < chains; ++c) {
-      auto& st = state[static_cast<std::size_t>(c)];
-      auto& m = mask[static_cast<std::size_t>(c)];
-      auto& u = used[static_cast<std::size_t>(c)];
-      if (bit >= 0) {
-        m ^= 1U << bit;
-        const bool added = ((m >> bit) & 1U) != 0U;
-        u += added ? 1 : -1;
-        st.toggle(bit, added);
-        if (step % kRefreshEvery == 0) {
-          st.invalidate();
-        }
-      }
-      const double p = in.low[m & in.lowMask] * in.high[m >> in.half];
-      double g = DopDistribution::kInf, h = DopDistribution::kInf;
-      Dop full;
-      const bool enough = u >= 3 + st.systemsPresent();
-      double g2 = 0.0, h2 = 0.0;
-      if (enough && !opts.keepEvents && st.dops(m, g2, h2)) {
-        g = std::sqrt(g2);
-        h = std::sqrt(h2);
-      } else if (enough) { // poorly conditioned (or a full Dop wanted): the reference computation
-        full = dopOfSubset(in.certain, in.trans, m, opts.dop, scratch);
-        if (full.available) {
-          g = full.gdop;
-          h = full.hdop;
-        }
-      } else {
-        full.satellites = u;
-      }
-      acc.add(p, u, g, h);
-      if (opts.keepEvents) {
-        out.events.push_back({m, p, full});
-      }
-    }
+};
+
+// The kernel's events by subset, for detail::enumerateSubsetDops.
+struct SubsetSink {
+  double* gdop;
+  double* hdop;
+  void operator()(std::size_t, std::uint32_t mask, int, double g, double h) const {
+    gdop[mask] = g;
+    hdop[mask] = h;
   }
-}
+};
 
 void enumerateExact(std::span<const LineOfSight> certain, const std::vector<TranslucentSatellite>& trans,
-                    const DopDistributionOptions& opts, Accumulator& acc, DopDistribution& out) {
+                    const DopDistributionOptions& opts, EventBuffers& buffers, DopDistribution& out) {
   const int n = static_cast<int>(trans.size());
-  const std::uint32_t count = 1U << n;
   std::vector<LineOfSight> scratch;
+  EventSums sums;
   if (n == 0) { // nothing uncertain: exactly the deterministic DOP
     const Dop d = computeDop(certain, opts.dop);
-    acc.add(1.0, static_cast<int>(certain.size()), d.available ? d.gdop : DopDistribution::kInf, d.hdop);
+    Accumulator acc = buffers.accumulator(opts, 1);
+    acc.add(sums, 0, d.available ? d.gdop : DopDistribution::kInf, d.hdop, 1.0, static_cast<int>(certain.size()));
+    acc.sums = sums;
     if (opts.keepEvents) {
       out.events.push_back({0, 1.0, d});
     }
+    acc.finish(out, true);
     return;
   }
-  std::string systems;
-  auto addSystem = [&](char s) {
-    if (systems.find(s) == std::string::npos) {
-      systems += s;
-    }
-  };
-  for (const auto& s : certain) {
-    addSystem(s.system);
-  }
-  for (const auto& t : trans) {
-    addSystem(t.los.system);
-  }
-  std::sort(systems.begin(), systems.end());
-  if (systems.size() > static_cast<std::size_t>(kMaxDim - 3)) {
-    throw ConfigurationError("DOP distribution: more than 8 satellite systems");
-  }
-  const int dim = 3 + static_cast<int>(systems.size());
-  std::vector<Row> certainRows, transRows;
-  for (const auto& s : certain) {
-    certainRows.push_back(makeRow(s, systems, opts.dop));
-  }
-  for (const auto& t : trans) {
-    transRows.push_back(makeRow(t.los, systems, opts.dop));
-  }
-  // P(mask) = low[mask & lowMask] * high[mask >> half]: every event's probability is one product
-  // of two exact tables, no running product to drift.
+  const ExactWalk walk(certain, trans, opts.dop);
   const int half = n / 2;
   auto table = [&](int from, int bits) {
     std::vector<double> t(std::size_t{1} << bits);
@@ -475,20 +673,51 @@ void enumerateExact(std::span<const LineOfSight> certain, const std::vector<Tran
   };
   const std::vector<double> low = table(0, half), high = table(half, n - half);
   const std::uint32_t lowMask = (1U << half) - 1U;
-  const GrayInput in{certain, trans, certainRows, transRows, low, high, lowMask, half, count};
-  switch (dim) {
-  case 4: runGray<4>(in, opts, acc, out); break;
-  case 5: runGray<5>(in, opts, acc, out); break;
-  case 6: runGray<6>(in, opts, acc, out); break;
-  case 7: runGray<7>(in, opts, acc, out); break;
-  case 8: runGray<8>(in, opts, acc, out); break;
-  case 9: runGray<9>(in, opts, acc, out); break;
-  case 10: runGray<10>(in, opts, acc, out); break;
-  default: runGray<kMaxDim>(in, opts, acc, out); break;
+  Accumulator acc = buffers.accumulator(opts, walk.count());
+  if (!opts.keepEvents) {
+    DistributionSink sink{&acc, low.data(), high.data(), lowMask, half, {}};
+    walk.run(certain, trans, opts.dop, sink);
+    acc.sums = sink.sums;
+    acc.finish(out, true);
+    return;
   }
+  for (std::size_t i = 0; i < walk.count(); ++i) { // every event's full Dop, from the reference
+    const std::uint32_t m = walk.maskAt(i);
+    const double p = low[m & lowMask] * high[m >> half];
+    const Dop full = dopOfSubset(certain, trans, m, opts.dop, scratch);
+    acc.add(sums, i, full.available ? full.gdop : DopDistribution::kInf, full.hdop, p,
+            static_cast<int>(certain.size()) + bitCount(m));
+    out.events.push_back({m, p, full});
+  }
+  acc.sums = sums;
+  acc.finish(out, true);
 }
 
 } // namespace
+
+namespace detail {
+
+SubsetDops enumerateSubsetDops(std::span<const LineOfSight> certain, std::span<const TranslucentSatellite> translucent,
+                               const DopOptions& opts) {
+  const std::vector<TranslucentSatellite> trans(translucent.begin(), translucent.end());
+  for (const auto& t : trans) {
+    if (!(t.probability > 0.0 && t.probability < 1.0)) {
+      throw ConfigurationError("enumerateSubsetDops: every probability must be inside (0, 1)");
+    }
+  }
+  if (trans.empty() || trans.size() > static_cast<std::size_t>(kHardExactLimit)) {
+    throw ConfigurationError("enumerateSubsetDops: 1 to 20 translucent satellites");
+  }
+  const ExactWalk walk(certain, trans, opts);
+  SubsetDops out;
+  out.gdop.resize(walk.count());
+  out.hdop.resize(walk.count());
+  SubsetSink sink{out.gdop.data(), out.hdop.data()};
+  walk.run(certain, trans, opts, sink);
+  return out;
+}
+
+} // namespace detail
 
 DopDistribution computeDopDistribution(std::span<const LineOfSight> certainIn,
                                        std::span<const TranslucentSatellite> translucentIn,
@@ -506,10 +735,10 @@ DopDistribution computeDopDistribution(std::span<const LineOfSight> certainIn,
   DopDistribution out;
   out.certain = static_cast<int>(certain.size());
   out.translucent = static_cast<int>(trans.size());
-  Accumulator acc{opts, {}, {}, {}};
+  thread_local EventBuffers buffers;
   if (out.translucent <= opts.maxExact) {
     out.exact = true;
-    enumerateExact(certain, trans, opts, acc, out);
+    enumerateExact(certain, trans, opts, buffers, out);
     out.evaluated = std::uint64_t{1} << out.translucent;
   } else {
     out.exact = false;
@@ -519,7 +748,9 @@ DopDistribution computeDopDistribution(std::span<const LineOfSight> certainIn,
     std::uniform_real_distribution<double> u(0.0, 1.0);
     std::vector<LineOfSight> subset;
     const double w = 1.0 / opts.samples;
-    for (int s = 0; s < opts.samples; ++s) {
+    Accumulator acc = buffers.accumulator(opts, static_cast<std::size_t>(opts.samples));
+    EventSums sums;
+    for (std::size_t s = 0; s < static_cast<std::size_t>(opts.samples); ++s) {
       subset = certain;
       for (const auto& t : trans) {
         if (u(rng) < t.probability) {
@@ -527,11 +758,13 @@ DopDistribution computeDopDistribution(std::span<const LineOfSight> certainIn,
         }
       }
       const Dop d = computeDop(subset, opts.dop);
-      acc.add(w, static_cast<int>(subset.size()), d.available ? d.gdop : DopDistribution::kInf, d.hdop);
+      acc.add(sums, s, d.available ? d.gdop : DopDistribution::kInf, d.hdop, w, static_cast<int>(subset.size()));
     }
+    acc.sums = sums;
+    acc.finish(out, false);
     out.evaluated = static_cast<std::uint64_t>(opts.samples);
   }
-  acc.finish(out, out.exact);
+  buffers.release();
   return out;
 }
 

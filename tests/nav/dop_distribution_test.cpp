@@ -3,11 +3,13 @@
 // Carlo against the enumeration, and the P = 1 / P = 0 limits.
 #include "gnssray/core/error.hpp"
 #include "gnssray/nav/dop_distribution.hpp"
+#include "nav/dop_distribution_detail.hpp"
 
 #include <gtest/gtest.h>
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <random>
 #include <vector>
 
@@ -259,4 +261,53 @@ TEST(DopDistribution, BadInputAndLargeN) {
   EXPECT_EQ(d.evaluated, 2000U);
   EXPECT_NE(d.note.find("Monte Carlo"), std::string::npos);
   EXPECT_GT(d.pFix, 0.0);
+}
+
+// Every subset of the fast path (rank-one updates of H, refreshed every 256 Gray steps, rebuilt
+// after any state with tr N tr H > 1e4) against a fresh computeDop: the same availability, and
+// GDOP and HDOP within relative 1e-9 (the tolerance the quantiles are held to above; each step
+// through a state of condition number kappa adds about kappa * 1e-16, and the states walked stay
+// below kappa 1e4). Stressful skies: 1 to 4 systems (frequent first/last satellite of a system),
+// elevations down to 8 deg, with and without elevation weighting. The worst error is printed
+// (4e-11 when written).
+TEST(DopDistribution, EverySubsetMatchesFreshSolve) {
+  std::mt19937 rng(21);
+  double worst = 0.0;
+  for (const std::string systems : {"G", "GE", "GER", "GECR"}) {
+    for (int trial = 0; trial < 3; ++trial) {
+      const int n = 13 + trial;
+      std::vector<TranslucentSatellite> trans;
+      randomSky(rng, n, systems, trans);
+      std::vector<TranslucentSatellite> certainT;
+      randomSky(rng, trial + 1, systems, certainT);
+      std::vector<LineOfSight> certain;
+      for (const auto& c : certainT) {
+        certain.push_back(c.los);
+      }
+      DopOptions o;
+      o.elevationWeighting = trial == 1;
+      const auto fast = detail::enumerateSubsetDops(certain, trans, o);
+      ASSERT_EQ(fast.gdop.size(), std::size_t{1} << n);
+      std::vector<LineOfSight> sats;
+      for (std::uint32_t mask = 0; mask < (1U << n); ++mask) {
+        sats = certain;
+        for (int i = 0; i < n; ++i) {
+          if ((mask >> i) & 1U) {
+            sats.push_back(trans[static_cast<std::size_t>(i)].los);
+          }
+        }
+        const Dop d = computeDop(sats, o);
+        ASSERT_EQ(d.available, std::isfinite(fast.gdop[mask])) << systems << " mask " << mask;
+        if (!d.available) {
+          EXPECT_TRUE(std::isinf(fast.hdop[mask]));
+          continue;
+        }
+        const double err =
+            std::max(std::abs(fast.gdop[mask] - d.gdop) / d.gdop, std::abs(fast.hdop[mask] - d.hdop) / d.hdop);
+        worst = std::max(worst, err);
+        ASSERT_LE(err, 1e-9) << systems << " mask " << mask;
+      }
+    }
+  }
+  std::printf("worst relative DOP error of the rank-one path: %.3g\n", worst);
 }
