@@ -9,6 +9,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <fstream>
 #include <iostream>
@@ -134,11 +136,78 @@ TEST(TreesData, MixedConiferCountWithinTwentyPercentOfTreeIds) {
   EXPECT_NEAR(static_cast<double>(s.trees.size()), static_cast<double>(reference), 0.2 * reference);
 }
 
-// fusa.laz (classified: vegetation in class 5): no reference here; the count is printed for the
-// record and must be plausible for its 200 m x 200 m extent.
-TEST(TreesData, FusaSegments) {
+namespace {
+
+// The independent count of tests/voxel/treetop_count.py (points, not voxels: treetops as local
+// maxima of a canopy height model with a window by height), with the Python of the project's
+// environment (scripts/setup.sh: /opt/gnssray-venv, or $GNSSRAY_VENV; laspy + lazrs); -1 when it
+// cannot run (the test then skips and says why).
+long treetopCount(const std::filesystem::path& file, int vegClass, std::string& why) {
+  const char* venv = std::getenv("GNSSRAY_VENV");
+  const std::filesystem::path python = std::filesystem::path(venv ? venv : "/opt/gnssray-venv") / "bin/python";
+  const std::filesystem::path script = test::testData().parent_path() / "voxel/treetop_count.py";
+  if (!std::filesystem::exists(python)) {
+    why = python.string() + " is absent (run scripts/setup.sh)";
+    return -1;
+  }
+  // The parameters that reproduce MixedConifer's treeID count (TreetopMethodOnMixedConifer).
+  const std::string cmd = python.string() + " " + script.string() + " " + file.string() + " --veg " +
+                          std::to_string(vegClass) + " --cell 0.5 --sigma 0.5 --window popescu 2>&1";
+  FILE* pipe = popen(cmd.c_str(), "r");
+  if (pipe == nullptr) {
+    why = "cannot run " + cmd;
+    return -1;
+  }
+  std::string out;
+  char buf[256];
+  while (std::fgets(buf, sizeof buf, pipe) != nullptr) {
+    out += buf;
+  }
+  const int rc = pclose(pipe);
+  char* end = nullptr;
+  const long n = std::strtol(out.c_str(), &end, 10);
+  if (rc != 0 || end == out.c_str()) {
+    why = cmd + " failed: " + out;
+    return -1;
+  }
+  return n;
+}
+
+} // namespace
+
+// The independent method itself against a labelled truth: on MixedConifer (205 non-zero treeIDs)
+// it must count within 20 % too, which is how its parameters were chosen (0.5 m CHM, Gaussian
+// 0.5 m, Popescu window: 215 when written; 1 m cells or more smoothing undercount, 101-145).
+TEST(TreesData, TreetopMethodOnMixedConifer) {
+  GNSSRAY_REQUIRE_SHARED("lidar/MixedConifer.laz");
+  const auto path = test::sharedData() / "lidar/MixedConifer.laz";
+  std::string why;
+  const long n = treetopCount(path, 1, why);
+  if (n < 0) {
+    GTEST_SKIP() << why;
+  }
+  const auto reference = distinctExtra(path, "treeID").size();
+  std::cout << "MixedConifer: " << n << " CHM treetops, reference " << reference << "\n";
+  EXPECT_NEAR(static_cast<double>(n), static_cast<double>(reference), 0.2 * reference);
+}
+
+// fusa.laz (classified: vegetation in class 5, no labels): the segmentation against the
+// independent CHM count, within 20 %. Uncertainty of that count: over CHM cells of 0.5 and 1 m,
+// smoothing of 0 to 1 m and two crown-width laws it ranges 253-1135 on fusa (the plot's
+// vegetation is low, median 4 m, and sparse, 18 % cover, with many isolated clumps that count as
+// small trees or merge depending on the grid); the segmentation follows the same trend (908 at
+// its 0.5 m default, 318 with 1 m cells). 908 against 880 when written.
+TEST(TreesData, FusaCountWithinTwentyPercentOfTreetops) {
   GNSSRAY_REQUIRE_SHARED("lidar/fusa.laz");
-  const auto s = segmentTrees(mapOf(test::sharedData() / "lidar/fusa.laz", "building=6 foliage=3-5 ground=2"));
+  const auto path = test::sharedData() / "lidar/fusa.laz";
+  const auto s = segmentTrees(mapOf(path, "building=6 foliage=3-5 ground=2"));
   std::cout << "fusa: " << s.trees.size() << " trees, " << s.unassignedVoxels << " low foliage voxels outside trees\n";
-  EXPECT_GT(s.trees.size(), 0U);
+  ASSERT_GT(s.trees.size(), 0U);
+  std::string why;
+  const long n = treetopCount(path, 5, why);
+  if (n < 0) {
+    GTEST_SKIP() << why;
+  }
+  std::cout << "fusa: " << n << " CHM treetops\n";
+  EXPECT_NEAR(static_cast<double>(s.trees.size()), static_cast<double>(n), 0.2 * static_cast<double>(n));
 }
