@@ -17,7 +17,7 @@ namespace {
 
 constexpr int kMaxDim = 3 + 8;             // position + up to 8 system clocks
 constexpr int kHardExactLimit = 20;        // 2^20 events at most, whatever the options say
-constexpr int kRefreshEvery = 256;         // Gray steps between fresh inversions (bounds drift)
+constexpr int kRefreshEvery = 1024;        // Gray steps between fresh inversions (bounds drift)
 constexpr double kConditionLimit = 1e4;    // tr(N) tr(H) above this: rebuild, or computeDop
 constexpr double kDenominatorFloor = 1e-6; // Sherman-Morrison step through a near-singular state
 

@@ -263,7 +263,7 @@ TEST(DopDistribution, BadInputAndLargeN) {
   EXPECT_GT(d.pFix, 0.0);
 }
 
-// Every subset of the fast path (rank-one updates of H, refreshed every 256 Gray steps, rebuilt
+// Every subset of the fast path (rank-one updates of H, refreshed every 1024 Gray steps, rebuilt
 // after any state with tr N tr H > 1e4) against a fresh computeDop: the same availability, and
 // GDOP and HDOP within relative 1e-9 (the tolerance the quantiles are held to above; each step
 // through a state of condition number kappa adds about kappa * 1e-16, and the states walked stay
