@@ -2,6 +2,7 @@
 // signal model keeps (v_hat and the usable count) at a time or averaged over a window, as a
 // GeoTIFF in the UTM zone of the map's centre, a PNG with a colour scale, and CSV.
 #include "command.hpp"
+#include "mesh_options.hpp"
 #include "progress.hpp"
 
 #include "gnssray/core/io.hpp"
@@ -15,6 +16,8 @@
 
 #include <algorithm>
 #include <iostream>
+#include <memory>
+#include <optional>
 
 namespace gnssray::app {
 
@@ -40,6 +43,8 @@ public:
   std::vector<OptionSpec> options() const override {
     auto o = orbitOptions();
     o.push_back({"map", "MAP.gvx", "voxel map with a terrain model (gnssray voxelize)"});
+    o.push_back({"mesh", "FILE", "city model (CityJSON or OBJ) blocking rays beside the map's voxels"});
+    add(o, meshOptionSpecs("mesh-"));
     o.push_back({"at", "TIME", "one epoch (ISO 8601; read in --time-scale)"});
     add(o, timeWindowOptions("10min"));
     add(o, skyOptionSpecs("all: GRECJIS"));
@@ -72,6 +77,13 @@ public:
     segmentTreesIfNeeded(*model, map); // probabilistic model: trees from the foliage layer
     model->attachMap(&map);            // skymap: the voxels around each receiver
     const auto eph = orbitsOption(args);
+    std::optional<CityMesh> mesh;
+    std::unique_ptr<MeshScene> scene;
+    if (args.has("mesh")) {
+      mesh = loadMesh(args.get("mesh"), meshOptions(args, "mesh-"));
+      scene = std::make_unique<MeshScene>(*mesh);
+      opt.mesh = scene.get();
+    }
     ProgressBar bar("visibility-map", "epochs", !args.has("quiet"));
     const VisibilityMap result = computeVisibilityMap(map, *eph, *model, opt, bar.callback());
     bar.finish();

@@ -7,6 +7,7 @@
 #include "gnssray/nav/dop_distribution.hpp"
 #include "gnssray/orbits/ephemeris.hpp"
 #include "gnssray/raycast/raycaster.hpp"
+#include "gnssray/reception/mesh_rays.hpp"
 #include "gnssray/reception/signal_model.hpp"
 #include "gnssray/reception/tree_crossing.hpp"
 #include "gnssray/reception/wall_planes.hpp"
@@ -115,46 +116,6 @@ std::vector<std::pair<double, double>> mapFootprint(const VoxelMap& map) {
     maxLon = ne.lonDeg;
   }
   return {{minLat, minLon}, {maxLat, minLon}, {maxLat, maxLon}, {minLat, maxLon}};
-}
-
-// The city model over the voxel verdicts: a satellite whose direct path meets the mesh is
-// blocked (probability 0 under a probabilistic model); with a reflection finder (integrity mode),
-// one with a single-bounce reflected path is unusable too.
-// The finder may search facets of its own (wall planes in the voxel map's frame): it is then
-// queried in that frame, and the scene is unused.
-void applyMeshToSignals(const MeshScene* scene, const ReflectionFinder* finder, const Eigen::Vector3d& receiverEcef,
-                        std::span<const Eigen::Vector3d> satellitesEcef, std::vector<SatelliteSignal>& signals) {
-  const CityMesh& mesh = finder ? finder->facetMesh() : scene->mesh();
-  const Eigen::Vector3d rx = mesh.toLocal(receiverEcef);
-  ReflectionCandidates candidates;
-  if (finder) {
-    candidates = finder->candidates(rx);
-  }
-  for (std::size_t n = 0; n < signals.size(); ++n) {
-    const Eigen::Vector3d dir = mesh.frame.directionToEnu(satellitesEcef[n] - receiverEcef).normalized();
-    bool blocked = false;
-    bool reflected = false;
-    if (finder) {
-      const PathResult path = finder->classify(candidates, dir, ReflectionFinder::Search::Exclusion);
-      blocked = path.directBlocked;
-      reflected = path.reflected;
-    } else {
-      blocked = scene->occluded(rx, dir);
-    }
-    SignalResult& s = signals[n].signal;
-    if (blocked) {
-      s.status = SignalStatus::Blocked;
-      s.usable = false;
-      if (!std::isnan(s.probability)) {
-        s.probability = 0.0;
-      }
-    } else if (reflected) {
-      s.usable = false;
-      if (!std::isnan(s.probability)) {
-        s.probability = 0.0;
-      }
-    }
-  }
 }
 
 ProbabilisticEstimate distributionOf(const ProbabilisticModel& model, const TreeCrossings* trees,

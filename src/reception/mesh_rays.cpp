@@ -181,4 +181,39 @@ std::string formatMeshRaysJson(const std::vector<SatelliteRay>& rays, const std:
   return dumpJson(doc, JsonLayout::Indented);
 }
 
+void applyMeshToSignals(const MeshScene* scene, const ReflectionFinder* finder, const Eigen::Vector3d& receiverEcef,
+                        std::span<const Eigen::Vector3d> satellitesEcef, std::vector<SatelliteSignal>& signals) {
+  const CityMesh& mesh = finder ? finder->facetMesh() : scene->mesh();
+  const Eigen::Vector3d rx = mesh.toLocal(receiverEcef);
+  ReflectionCandidates candidates;
+  if (finder) {
+    candidates = finder->candidates(rx);
+  }
+  for (std::size_t n = 0; n < signals.size(); ++n) {
+    const Eigen::Vector3d dir = mesh.frame.directionToEnu(satellitesEcef[n] - receiverEcef).normalized();
+    bool blocked = false;
+    bool reflected = false;
+    if (finder) {
+      const PathResult path = finder->classify(candidates, dir, ReflectionFinder::Search::Exclusion);
+      blocked = path.directBlocked;
+      reflected = path.reflected;
+    } else {
+      blocked = scene->occluded(rx, dir);
+    }
+    SignalResult& s = signals[n].signal;
+    if (blocked) {
+      s.status = SignalStatus::Blocked;
+      s.usable = false;
+      if (!std::isnan(s.probability)) {
+        s.probability = 0.0;
+      }
+    } else if (reflected) {
+      s.usable = false;
+      if (!std::isnan(s.probability)) {
+        s.probability = 0.0;
+      }
+    }
+  }
+}
+
 } // namespace gnssray

@@ -5,6 +5,7 @@
 #include "gnssray/geodesy/geodesy.hpp"
 #include "gnssray/orbits/ephemeris.hpp"
 #include "gnssray/raycast/raycaster.hpp"
+#include "gnssray/reception/mesh_rays.hpp"
 #include "gnssray/reception/signal_model.hpp"
 #include "gnssray/voxel/voxel_map.hpp"
 
@@ -126,7 +127,11 @@ VisibilityMap computeVisibilityMap(const VoxelMap& map, const Ephemeris& eph, co
           for (const auto& v : views) {
             targets.push_back(v.apparentEcef);
           }
-          for (const auto& s : predictSignals(caster, model, receivers[k], targets)) {
+          std::vector<SatelliteSignal> signals = predictSignals(caster, model, receivers[k], targets);
+          if (o.mesh) {
+            applyMeshToSignals(o.mesh, nullptr, receivers[k], targets, signals);
+          }
+          for (const auto& s : signals) {
             usable[k] += s.signal.usable ? 1.0 : 0.0;
             vHat[k] += std::isfinite(s.signal.probability) ? s.signal.probability : (s.signal.usable ? 1.0 : 0.0);
           }

@@ -46,6 +46,9 @@ gnssray_cli_test(visibility_map_window 0 "wrote .*vis_window.tif, .csv, .png: 12
   visibility-map --map ${synth_dir}/wall.gvx --orbits nominal --start 2026-01-01T00:00:00Z --end 2026-01-01T00:30:00Z
   --model voxel-sum --cell 2 -o ${SKYMAP_DIR}/vis_window)
 set_tests_properties(cli_visibility_map_window PROPERTIES FIXTURES_REQUIRED synth_wall_gvx)
+gnssray_cli_test(visibility_map_missing_mesh 1 "never.obj" visibility-map --map ${synth_dir}/wall.gvx ${skymap_at}
+  --mesh ${SKYMAP_DIR}/never.obj -o ${SKYMAP_DIR}/never)
+set_tests_properties(cli_visibility_map_missing_mesh PROPERTIES FIXTURES_REQUIRED synth_wall_gvx)
 if(GDALINFO AND GDAL_TRANSLATE AND GDALTRANSFORM AND Python3_Interpreter_FOUND)
   add_test(NAME cli_visibility_map_geotiff_equals_csv
     COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/cli/check_visibility_map.py ${SKYMAP_DIR}/vis_wall 32618 23 28)

@@ -3,12 +3,16 @@
 // cells outside the terrain are nodata, and the raster is a UTM grid of the asked cell size.
 #include "gnssray/core/error.hpp"
 #include "gnssray/geodesy/geodesy.hpp"
+#include "gnssray/mesh/mesh.hpp"
+#include "gnssray/mesh/mesh_scene.hpp"
 #include "gnssray/nav/sky.hpp"
 #include "gnssray/orbits/nominal.hpp"
 #include "gnssray/reception/signal_model.hpp"
 #include "gnssray/time/time.hpp"
 #include "gnssray/visibility/visibility_map.hpp"
 #include "gnssray/voxel/voxel_map.hpp"
+
+#include "support/temp_dir.hpp"
 
 #include <gtest/gtest.h>
 
@@ -126,6 +130,62 @@ TEST(VisibilityMap, AMapAcrossTheEquatorKeepsItsSize) {
   EXPECT_GE(v.raster.rows, 10);
   EXPECT_LE(v.raster.rows, 12);
   EXPECT_GT(v.cellsInside, 60U);
+}
+
+// A city model beside the voxels (--mesh): one wall written as OBJ across the terrain, the plane
+// north = 20 m (ENU of the origin), east -1000..1000 m, up -10..1000 m. Truth: per cell, the
+// satellites whose direction from the receiver meets the wall's rectangle (closed form) are
+// blocked, the others usable. A direction within 2 deg of east or west meets the plane more than
+// 500 m away, where the receiver's own ENU frame (up to 6e-6 rad from the origin's) could decide
+// the edge: those are counted as either. Cells within 0.5 m of the wall are skipped.
+TEST(VisibilityMap, ACityModelBlocksTheDirectionsThatMeetIt) {
+  const VoxelMap map = flatMap();
+  test::TempDir dir;
+  MeshOptions mo;
+  mo.crs.crsOverride = "enu:" + std::to_string(kOrigin.latDeg) + "," + std::to_string(kOrigin.lonDeg) + "," +
+                       std::to_string(kOrigin.heightM);
+  const CityMesh mesh = loadMesh(
+      dir.write("wall.obj", "v -1000 20 -10\nv 1000 20 -10\nv 1000 20 1000\nv -1000 20 1000\nf 1 2 3 4\n"), mo);
+  const MeshScene scene(mesh);
+  const NominalConstellation eph("GE");
+  auto model = makeSignalModel("voxel-sum");
+  VisibilityMapOptions o = options();
+  const VisibilityMap open = computeVisibilityMap(map, eph, *model, o);
+  o.mesh = &scene;
+  const VisibilityMap walled = computeVisibilityMap(map, eph, *model, o);
+  const EnuFrame enu(kOrigin);
+  std::size_t compared = 0, lost = 0;
+  for (std::size_t k = 0; k < walled.latDeg.size(); ++k) {
+    if (std::isnan(walled.raster.bands[1].values[k])) {
+      continue;
+    }
+    const Eigen::Vector3d rxEcef = geodeticToEcef({walled.latDeg[k], walled.lonDeg[k], walled.heightM[k]});
+    const Eigen::Vector3d rx = enu.toEnu(rxEcef);
+    if (std::abs(rx.y() - 20.0) < 0.5) {
+      continue;
+    }
+    int clear = 0, either = 0;
+    for (const auto& v : visibleSatellites(eph, rxEcef, o.times[0], o.sky)) {
+      const Eigen::Vector3d d = enuUnitVector(v.look.azimuthDeg, v.look.elevationDeg);
+      const double t = (20.0 - rx.y()) / d.y();
+      const Eigen::Vector3d p = rx + t * d;
+      const bool meets = t > 0.0 && std::abs(p.x()) < 1000.0 && p.z() > -10.0 && p.z() < 1000.0;
+      const double fromEastWest = std::abs(std::remainder(v.look.azimuthDeg - 90.0, 180.0));
+      if (fromEastWest < 2.0) {
+        ++either;
+      } else if (!meets) {
+        ++clear;
+      }
+    }
+    const float usable = walled.raster.bands[1].values[k];
+    EXPECT_GE(usable, static_cast<float>(clear)) << k;
+    EXPECT_LE(usable, static_cast<float>(clear + either)) << k;
+    EXPECT_EQ(walled.raster.bands[2].values[k], open.raster.bands[2].values[k]) << k; // above the mask: unchanged
+    lost += open.raster.bands[1].values[k] > usable ? 1 : 0;
+    ++compared;
+  }
+  EXPECT_GT(compared, 60U);
+  EXPECT_GT(lost, compared / 2); // the wall takes satellites from most cells
 }
 
 TEST(VisibilityMap, RefusesAMapWithoutTerrain) {

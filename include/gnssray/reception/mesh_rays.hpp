@@ -10,6 +10,7 @@
 #include "gnssray/reception/sky_rays.hpp"
 
 #include <optional>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -44,6 +45,14 @@ std::vector<MeshSatellite> applyMesh(std::vector<SatelliteRay>& rays, const Mesh
 std::vector<MeshSatellite> applyReflections(std::vector<SatelliteRay>& rays, const ReflectionFinder& finder,
                                             const MeshScene* mesh, const Eigen::Vector3d& receiverEcef, bool integrity);
 
+/// The city model over signals already predicted from the voxels (the sweeps: forecast,
+/// visibility-map): a satellite whose direct path meets the mesh becomes blocked and unusable
+/// (probability 0 where the model gives one); with a reflection finder (integrity mode), one with
+/// a single-bounce reflected path becomes unusable too. The finder may search facets of its own
+/// (wall planes in the voxel map's frame): it is then queried in that frame and `scene` is unused.
+/// `receiverEcef` and `satellitesEcef` (one per signal) in m.
+void applyMeshToSignals(const MeshScene* scene, const ReflectionFinder* finder, const Eigen::Vector3d& receiverEcef,
+                        std::span<const Eigen::Vector3d> satellitesEcef, std::vector<SatelliteSignal>& signals);
 /// The facet a reflection came from as the outputs print it: the index for a city model's facet
 /// (as before), "plane:N" for a plane fitted to voxels (CityMesh::format "voxel planes").
 std::string facetLabel(const CityMesh& facets, std::uint32_t facet);

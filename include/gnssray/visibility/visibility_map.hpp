@@ -27,6 +27,8 @@ struct VisibilityMapOptions {
   std::vector<GpsTime> times;      ///< epochs to average over (at least one)
   SkyOptions sky;                  ///< systems, elevation mask (deg), light time
   unsigned threads = 0;            ///< 0: every core
+  /// A city model blocking rays beside the voxels (applyMeshToSignals); not owned, may be null.
+  const MeshScene* mesh = nullptr;
 };
 
 struct VisibilityMap {
