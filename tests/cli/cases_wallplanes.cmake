@@ -4,7 +4,7 @@
 set(wp_dir ${CMAKE_CURRENT_BINARY_DIR}/wallplanes)
 file(MAKE_DIRECTORY ${wp_dir})
 gnssray_cli_test(wallplanes_synth_canyon 0 "wrote .*canyon.las"
-  synth canyon --length 120 --no-ground -o ${wp_dir}/canyon.las)
+  synth canyon --length 60 --no-ground -o ${wp_dir}/canyon.las) # 60 m: the receivers are in its middle
 set_tests_properties(cli_wallplanes_synth_canyon PROPERTIES FIXTURES_SETUP wp_canyon_las)
 gnssray_cli_test(wallplanes_voxelize_canyon 0 "wrote:.*canyon.gvx" voxelize ${wp_dir}/canyon.las
   -o ${wp_dir}/canyon.gvx --quiet)

@@ -3,6 +3,7 @@
 // (docs/classify.md), so a change that loses accuracy fails here.
 #include "gnssray/features/classify.hpp"
 #include "gnssray/lidar/point_cloud.hpp"
+#include "support/sanitized.hpp"
 #include "test_config.hpp"
 
 #include <gtest/gtest.h>
@@ -41,6 +42,11 @@ TEST(ClassifyRealFiles, FusaAgreesWithTheSurvey) {
   GNSSRAY_REQUIRE_SHARED("lidar/fusa.laz");
   if (!lazSupported()) {
     GTEST_SKIP() << "built without LAZ";
+  }
+  if (test::kSanitized) {
+    // The F1 figures are the Release build's to check; house.laz (below) takes the same code paths
+    // under the sanitizers in a fifth of the time.
+    GTEST_SKIP() << "fusa's F1 is checked in the Release build (support/sanitized.hpp)";
   }
   const ClassifiedFiles f = classifyFiles({test::sharedData() / "lidar/fusa.laz"}, {});
   const VoxelAgreement a = agreementOf(f);

@@ -12,6 +12,7 @@
 #include "gnssray/voxel/voxel_map.hpp"
 
 #include "support/brute_force.hpp"
+#include "support/sanitized.hpp"
 #include "test_config.hpp"
 
 #include <gtest/gtest.h>
@@ -91,7 +92,10 @@ SweepStats compareSweeps(ForecastRequest req, const VoxelMap& map, const Ephemer
   return got.sweep;
 }
 
+// Under the sanitizers the grid is twice as coarse (a quarter of the receivers, same scenes and
+// paths; support/sanitized.hpp).
 ForecastRequest gridRequest(const EnuFrame& enu, double half, double spacing, std::vector<double> altitudes) {
+  spacing = test::unlessSanitized(spacing, 2.0 * spacing);
   ForecastRequest req;
   const Geodetic sw = ecefToGeodetic(enu.toEcef({-half, -half, 0.0}));
   const Geodetic ne = ecefToGeodetic(enu.toEcef({half, half, 0.0}));
@@ -177,7 +181,8 @@ TEST(CoherentSweep, CertifiedRaysCrossNothingByBruteForce) {
     receivers.push_back({-45 + 90 * u(rng), -45 + 90 * u(rng), 25 * u(rng) * u(rng)});
   }
   int certified = 0, checked = 0;
-  for (int sat = 0; sat < 40; ++sat) {
+  const int sats = test::unlessSanitized(40, 16);
+  for (int sat = 0; sat < sats; ++sat) {
     const double el = 6.0 + 80.0 * u(rng), az = 360.0 * u(rng);
     const Eigen::Vector3d ref = enu.directionToEcef(enuUnitVector(az, el));
     const double spread = 1e-3;
@@ -201,7 +206,7 @@ TEST(CoherentSweep, CertifiedRaysCrossNothingByBruteForce) {
       }
     }
   }
-  EXPECT_GT(certified, 40 * 400 / 4);
+  EXPECT_GT(certified, sats * 400 / 4);
   EXPECT_GT(checked, 100);
 }
 
@@ -220,8 +225,9 @@ TEST(CoherentSweep, EqualsPerRayOnTheRealSurvey) {
   const auto b = map.terrain.boundsLatLon();
   const double dLat = b[2] - b[0], dLon = b[3] - b[1];
   ForecastRequest req;
-  req.plan = gridPlan(b[0] + 0.2 * dLat, b[1] + 0.2 * dLon, b[2] - 0.2 * dLat, b[3] - 0.2 * dLon, 8.0);
-  ASSERT_GT(req.plan.waypoints.size(), 200U);
+  req.plan = gridPlan(b[0] + 0.2 * dLat, b[1] + 0.2 * dLon, b[2] - 0.2 * dLat, b[3] - 0.2 * dLon,
+                      test::unlessSanitized(8.0, 16.0));
+  ASSERT_GT(req.plan.waypoints.size(), test::unlessSanitized(200U, 50U));
   req.altitudesM = {0.0, 2.0, 10.0, 25.0, 40.0};
   req.altitudeMode = AltitudeMode::Agl;
   const GpsTime start = parseIso8601("2019-04-11T02:00:00Z");

@@ -4,6 +4,7 @@
 #include "gnssray/core/error.hpp"
 #include "gnssray/nav/dop_distribution.hpp"
 #include "nav/dop_distribution_detail.hpp"
+#include "support/sanitized.hpp"
 
 #include <gtest/gtest.h>
 
@@ -275,7 +276,7 @@ TEST(DopDistribution, EverySubsetMatchesFreshSolve) {
   double worst = 0.0;
   for (const std::string systems : {"G", "GE", "GER", "GECR"}) {
     for (int trial = 0; trial < 3; ++trial) {
-      const int n = 13 + trial;
+      const int n = test::unlessSanitized(13, 10) + trial; // 2^n subsets; support/sanitized.hpp
       std::vector<TranslucentSatellite> trans;
       randomSky(rng, n, systems, trans);
       std::vector<TranslucentSatellite> certainT;

@@ -11,6 +11,7 @@
 #include "gnssray/raycast/raycaster.hpp"
 #include "gnssray/scene/scene.hpp"
 #include "support/brute_force.hpp"
+#include "support/sanitized.hpp"
 
 #include <gtest/gtest.h>
 
@@ -214,7 +215,7 @@ TEST(ClosedForm, SceneRaysMatchPlainAndBruteForce) {
     const Scene sc = makeScene(kind, params);
     const Eigen::Vector3d lo = sc.s.summary.minEnu, hi = sc.s.summary.maxEnu;
     std::vector<Ray> rays;
-    for (int n = 0; n < 2000; ++n) {
+    for (int n = 0; n < test::unlessSanitized(2000, 600); ++n) { // support/sanitized.hpp
       const Eigen::Vector3d o(lo.x() + (hi.x() - lo.x()) * u(rng), lo.y() + (hi.y() - lo.y()) * u(rng), 40.0 * u(rng));
       rays.push_back(
           sc.ray(o, 360.0 * u(rng), std::asin(std::sin(5.0 * kDeg) + (1 - std::sin(5.0 * kDeg)) * u(rng)) / kDeg));

@@ -4,6 +4,7 @@
 
 #include "gnssray/core/error.hpp"
 #include "support/brute_force.hpp"
+#include "support/sanitized.hpp"
 
 #include <gtest/gtest.h>
 
@@ -94,7 +95,7 @@ TEST(Raycaster, MatchesBruteForceAndPlainTraversal) {
     const RandomMap m = randomMap(11, frame);
     const VoxelRaycaster rc(frame, m.building, m.foliage);
     ASSERT_GT(m.building.voxelCount() + m.foliage.voxelCount(), 8000U);
-    const auto rays = randomRays(3, frame, 3000);
+    const auto rays = randomRays(3, frame, test::unlessSanitized(3000, 800)); // support/sanitized.hpp
     std::size_t hits = 0;
     for (std::size_t n = 0; n < rays.size(); ++n) {
       const Ray& ray = rays[n];

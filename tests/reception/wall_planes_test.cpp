@@ -13,6 +13,7 @@
 #include <gnssray/scene/scene.hpp>
 #include <gnssray/voxel/build_map.hpp>
 
+#include "support/sanitized.hpp"
 #include "support/temp_dir.hpp"
 #include "test_config.hpp"
 
@@ -30,8 +31,10 @@ namespace {
 
 // The canyon scene: street along north, facades at x = -10 m (west block, 14 m high) and
 // x = +10 m (east block, 36 m high), blocks 15 m deep, 120 m long (y = -60 .. 60), 2 m shells.
+// Under the sanitizers the canyon is 60 m long (y = -30 .. 30): the same facades and receivers,
+// half the voxels to fit (support/sanitized.hpp).
 constexpr double kVoxel = 0.5;
-constexpr double kLength = 120.0;
+constexpr double kLength = test::unlessSanitized(120.0, 60.0);
 
 struct Canyon {
   SceneLayers scene;
