@@ -23,6 +23,9 @@ inline constexpr bool kSanitized = false;
 #endif
 
 /// `full` in a normal build, `sanitized` under the sanitizers.
-template <class T> constexpr T unlessSanitized(T full, T sanitized) { return kSanitized ? sanitized : full; }
+template <class T>
+constexpr T unlessSanitized(T full, T sanitized) {
+  return kSanitized ? sanitized : full;
+}
 
 } // namespace gnssray::test
