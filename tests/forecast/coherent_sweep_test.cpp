@@ -31,6 +31,9 @@ VoxelMap sceneMap(const std::string& kind, const std::map<std::string, double>& 
   SceneRequest scene;
   scene.kind = kind;
   scene.params = params;
+  if (test::kSanitized && kind == "canyon" && !params.contains("length")) {
+    scene.params["length"] = 60.0; // a third of the default 200 m: fewer voxels to build (support/sanitized.hpp)
+  }
   auto layers = voxelizeScene(scene, defaultSceneOrigin(), voxelM);
   VoxelMap map;
   map.frame = layers.frame;

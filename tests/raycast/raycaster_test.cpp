@@ -138,7 +138,7 @@ TEST(Raycaster, MatchesBruteForceAndPlainTraversal) {
         EXPECT_EQ(fol.distanceM, it->enterM);
       }
     }
-    EXPECT_GT(hits, 400U); // the random rays do hit the map
+    EXPECT_GT(hits, test::unlessSanitized(400U, 100U)); // the random rays do hit the map
   }
 }
 
