@@ -17,14 +17,11 @@ target_include_directories(gnssray_testsupport INTERFACE ${CMAKE_CURRENT_BINARY_
 get_property(GNSSRAY_TEST_MODULES GLOBAL PROPERTY GNSSRAY_MODULES)
 
 # The test sources all parse GoogleTest, Eigen and the same standard headers; one precompiled
-# header serves every test executable (they share their compile flags), which takes about a
-# quarter off each test file's compile. Off under a compiler launcher such as ccache, which does
-# not cache PCH users reliably (.ci/run builds without one).
+# header, built with the first test executable, serves them all (they share their compile flags),
+# which takes about a quarter off each test file's compile. Off under a compiler launcher such as
+# ccache, which does not cache PCH users reliably (.ci/run builds without one).
 option(GNSSRAY_TEST_PCH "Precompile the third-party headers the test executables share" ON)
-set(GNSSRAY_TEST_PCH_TARGET "")
-if(GNSSRAY_TEST_PCH AND NOT CMAKE_CXX_COMPILER_LAUNCHER)
-  set(GNSSRAY_TEST_PCH_TARGET gnssray_test_pch)
-endif()
+set(GNSSRAY_TEST_PCH_OWNER "")
 function(gnssray_test_flags target)
   target_compile_options(${target} PRIVATE ${GNSSRAY_WARNINGS})
   if(GNSSRAY_SANITIZE AND CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
@@ -37,16 +34,21 @@ function(gnssray_test_flags target)
     Dep::nlohmann_json) # tests read JSON back through src/core/json.hpp
   target_include_directories(${target} PRIVATE ${PROJECT_SOURCE_DIR}/src)
   if(TARGET gnssray_cli)
+    add_dependencies(${target} gnssray_cli)
     target_compile_definitions(${target} PRIVATE GNSSRAY_CLI="$<TARGET_FILE:gnssray_cli>")
   endif()
+  if(NOT GNSSRAY_TEST_PCH OR CMAKE_CXX_COMPILER_LAUNCHER)
+    return()
+  endif()
+  if(GNSSRAY_TEST_PCH_OWNER)
+    target_precompile_headers(${target} REUSE_FROM ${GNSSRAY_TEST_PCH_OWNER})
+  else()
+    target_precompile_headers(${target} PRIVATE
+      <algorithm> <array> <cmath> <cstdint> <filesystem> <fstream> <map> <memory> <optional> <random> <set>
+      <sstream> <string> <vector> <Eigen/Geometry> <gtest/gtest.h>)
+    set(GNSSRAY_TEST_PCH_OWNER ${target} PARENT_SCOPE)
+  endif()
 endfunction()
-if(GNSSRAY_TEST_PCH_TARGET)
-  add_library(gnssray_test_pch OBJECT ${CMAKE_CURRENT_SOURCE_DIR}/support/pch.cpp)
-  gnssray_test_flags(gnssray_test_pch)
-  target_precompile_headers(gnssray_test_pch PRIVATE
-    <algorithm> <array> <cmath> <cstdint> <filesystem> <fstream> <map> <memory> <optional> <random> <set>
-    <sstream> <string> <vector> <Eigen/Geometry> <gtest/gtest.h>)
-endif()
 
 foreach(module IN LISTS GNSSRAY_TEST_MODULES)
   file(GLOB test_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${module}/*.cpp)
@@ -55,12 +57,6 @@ foreach(module IN LISTS GNSSRAY_TEST_MODULES)
   endif()
   add_executable(test_${module} ${test_sources})
   gnssray_test_flags(test_${module})
-  if(GNSSRAY_TEST_PCH_TARGET)
-    target_precompile_headers(test_${module} REUSE_FROM ${GNSSRAY_TEST_PCH_TARGET})
-  endif()
-  if(TARGET gnssray_cli)
-    add_dependencies(test_${module} gnssray_cli)
-  endif()
   gtest_discover_tests(test_${module} PROPERTIES LABELS "unit;${module}" DISCOVERY_TIMEOUT 60)
 endforeach()
 # The sky-plot tests decode PNGs with cairo's own reader.
