@@ -42,9 +42,10 @@ public:
            "forecast.html; see docs/forecast.md. A grid also writes GeoTIFFs, per altitude ALT: summary_ALTm.tif\n"
            "(bands min_usable, mean_usable, frac_usable_ge_N, frac_hdop_lt_H, as in summary.csv) and with\n"
            "--raster-epochs usable_ALTm.tif (one band per epoch); one pixel per grid point, NaN nodata outside\n"
-           "the map's footprint. Models: voxel-sum, itu-p833[:preset=gnss-l1,...], binary,\n"
-           "probabilistic[:...], skymap[:sigma=12.5,alpha=4,beta=0.25,gamma=1e-10,m_occ=5,radius=50,...]\n"
-           "(docs/signal-models.md).\n";
+           "the map's footprint. Outputs of an earlier forecast in OUTDIR that this one does not rewrite\n"
+           "(rasters of other altitudes, of a grid before a plan) are removed and listed.\n"
+           "Models: voxel-sum, itu-p833[:preset=gnss-l1,...], binary, probabilistic[:...],\n"
+           "skymap[:sigma=12.5,alpha=4,beta=0.25,gamma=1e-10,m_occ=5,radius=50,...] (docs/signal-models.md).\n";
   }
   std::vector<OptionSpec> options() const override {
     auto o = orbitOptions();
@@ -198,10 +199,11 @@ public:
                 << stats.waypointsPerBlock << " waypoints, streamed in " << formatFixed(seconds, 2) << " s\n"
                 << "orbits: " << stats.orbitDescription << (stats.approximate ? "  [APPROXIMATE]" : "") << "\n"
                 << "map: " << stats.mapDescription << "\nmodel: " << stats.modelDescription << "\n"
-                << (stats.removedStalePage ? "removed the older forecast.html of another forecast\n" : "") << "wrote "
-                << outDir << "/forecast.csv, summary.csv, forecast.geojson, forecast.kml (" << stats.bytesWritten
-                << " bytes); no forecast.html above --stream-above " << streamAbove << " estimates\n";
+                << "wrote " << outDir << "/forecast.csv, summary.csv, forecast.geojson, forecast.kml ("
+                << stats.bytesWritten << " bytes); no forecast.html above --stream-above " << streamAbove
+                << " estimates\n";
       printRasters(rasters, req, outDir);
+      printRemoved(stats.removedStale, outDir, quiet);
       return 0;
     }
     ForecastResult result;
@@ -210,7 +212,7 @@ public:
       result = runForecast(req, map ? &*map : nullptr, *eph, *model, bar.callback());
       bar.finish();
     }
-    writeForecastOutputs(result, outDir, rasters);
+    const auto removed = writeForecastOutputs(result, outDir, rasters);
     const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
     std::cout << "forecast: " << result.plan.waypoints.size() << " waypoints x " << result.altitudesM.size()
               << " altitudes (" << altitudeModeName(result.altitudeMode) << ") x " << result.times.size()
@@ -231,6 +233,7 @@ public:
     }
     std::cout << "wrote " << outDir << "/forecast.csv, summary.csv, forecast.geojson, forecast.kml, forecast.html\n";
     printRasters(rasters, req, outDir);
+    printRemoved(removed, outDir, quiet);
     std::cout << "open " << outDir << "/forecast.html in a browser\n";
     return 0;
   }
@@ -268,6 +271,19 @@ private:
               << crsName(epsg) << "):";
     for (const auto& name : forecastRasterNames(req.altitudesM, o.epochs)) {
       std::cout << " " << outDir << "/" << name;
+    }
+    std::cout << "\n";
+  }
+
+  /// The files of an earlier forecast the run removed from OUTDIR, so that none is taken for one
+  /// of its results (not with --quiet).
+  static void printRemoved(const std::vector<std::string>& removed, const std::string& outDir, bool quiet) {
+    if (quiet || removed.empty()) {
+      return;
+    }
+    std::cout << "removed from " << outDir << " the files of an earlier forecast that this one does not write:";
+    for (const auto& name : removed) {
+      std::cout << " " << name;
     }
     std::cout << "\n";
   }

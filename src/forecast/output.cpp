@@ -10,8 +10,12 @@
 #include "gnssray/core/text.hpp"
 #include "gnssray/geodesy/geoid.hpp"
 
+#include <algorithm>
+#include <array>
 #include <cmath>
 #include <optional>
+#include <regex>
+#include <set>
 
 namespace gnssray {
 
@@ -278,7 +282,48 @@ std::string forecastKml(const ForecastResult& r) {
   return forecastKmlHeader(r) + forecastKmlFolders(r) + forecastKmlFooter();
 }
 
-void writeForecastOutputs(const ForecastResult& r, const std::filesystem::path& outDir, const RasterOptions& rasters) {
+namespace {
+
+/// The documents of a forecast, in the order writeForecastOutputs writes them.
+constexpr std::array<const char*, 5> kDocuments = {"forecast.csv", "summary.csv", "forecast.geojson", "forecast.kml",
+                                                   "forecast.html"};
+
+} // namespace
+
+std::vector<std::string> removeStaleForecastOutputs(const std::filesystem::path& outDir,
+                                                    const std::vector<std::string>& written) {
+  namespace fs = std::filesystem;
+  // The names forecastRasterNames gives (an altitude with at most 2 decimals).
+  static const std::regex rasterName(R"((summary|usable)_-?[0-9]+(\.[0-9]{1,2})?m\.tif)");
+  const std::set<std::string> keep(written.begin(), written.end());
+  std::vector<std::string> stale;
+  std::error_code ec;
+  for (fs::directory_iterator it(outDir, ec), end; !ec && it != end; it.increment(ec)) {
+    const std::string name = it->path().filename().string();
+    std::error_code typeError;
+    if (keep.count(name) != 0 || !it->is_regular_file(typeError)) {
+      continue;
+    }
+    const bool document = std::find(kDocuments.begin(), kDocuments.end(), name) != kDocuments.end();
+    if (document || (std::regex_match(name, rasterName) && isForecastRaster(it->path()))) {
+      stale.push_back(name);
+    }
+  }
+  if (ec) {
+    throw Error(outDir.string() +
+                ": cannot list the output folder for the files of an earlier forecast: " + ec.message());
+  }
+  std::sort(stale.begin(), stale.end());
+  for (const auto& name : stale) {
+    if (!fs::remove(outDir / name, ec) && ec) {
+      throw Error((outDir / name).string() + ": a file of an earlier forecast cannot be removed: " + ec.message());
+    }
+  }
+  return stale;
+}
+
+std::vector<std::string> writeForecastOutputs(const ForecastResult& r, const std::filesystem::path& outDir,
+                                              const RasterOptions& rasters) {
   std::error_code ec;
   std::filesystem::create_directories(outDir, ec);
   if (ec || !std::filesystem::is_directory(outDir)) {
@@ -301,9 +346,12 @@ void writeForecastOutputs(const ForecastResult& r, const std::filesystem::path& 
   writeFileAtomic(outDir / "forecast.geojson", geojson);
   writeFileAtomic(outDir / "forecast.kml", kml);
   writeFileAtomic(outDir / "forecast.html", html);
+  std::vector<std::string> written(kDocuments.begin(), kDocuments.end());
   if (sink) {
     sink->commit();
+    written.insert(written.end(), sink->names().begin(), sink->names().end());
   }
+  return removeStaleForecastOutputs(outDir, written);
 }
 
 } // namespace gnssray

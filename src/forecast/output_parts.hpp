@@ -6,8 +6,10 @@
 
 #include "gnssray/forecast/forecast.hpp"
 
+#include <filesystem>
 #include <string>
 #include <utility>
+#include <vector>
 
 namespace gnssray {
 
@@ -23,5 +25,15 @@ std::string forecastGeoJsonFeatures(const ForecastResult& r);
 std::string forecastKmlHeader(const ForecastResult& r);
 std::string forecastKmlFolders(const ForecastResult& r);
 std::string forecastKmlFooter();
+
+/// Removes from `outDir` the outputs of an earlier forecast that the run which wrote `written`
+/// (file names in `outDir`) did not rewrite, so that the folder holds this run's results only:
+/// forecast.csv, summary.csv, forecast.geojson, forecast.kml, forecast.html, and the rasters
+/// summary_<ALT>m.tif / usable_<ALT>m.tif whose GDAL metadata says a forecast wrote them
+/// (isForecastRaster). Nothing else is touched: other files, folders, temporary files. Returns the
+/// names removed, sorted. Throws Error naming the folder or the file that cannot be listed or
+/// removed.
+std::vector<std::string> removeStaleForecastOutputs(const std::filesystem::path& outDir,
+                                                    const std::vector<std::string>& written);
 
 } // namespace gnssray

@@ -13,6 +13,11 @@
 
 namespace gnssray {
 
+/// Whether the file at `path` is a raster a forecast wrote: a TIFF whose GDAL metadata holds the
+/// GNSSRAY_CONTENT item of the summary or the usable rasters (read from the file's first image
+/// directory, without GDAL). False for any other file, and for one that cannot be read.
+bool isForecastRaster(const std::filesystem::path& path);
+
 class ForecastRasterSink {
 public:
   /// `plan`: the whole grid; `altitudesM`: the forecast's. Fits the georeferencing (no file is

@@ -111,18 +111,18 @@ StreamStats streamForecast(const ForecastRequest& request, const VoxelMap* map, 
   if (rasters) {
     rasters->commit();
   }
+  std::vector<std::string> written;
   for (StreamedFile* f : {&csv, &summary, &geojson, &kml}) {
     if (f->file) {
       f->file->commit();
       stats.bytesWritten += f->bytes;
+      written.push_back(f->file->path().filename().string());
     }
   }
-  std::error_code removeError;
-  stats.removedStalePage = std::filesystem::remove(outDir / "forecast.html", removeError);
-  if (removeError) {
-    throw Error((outDir / "forecast.html").string() +
-                ": an older page of another forecast cannot be removed: " + removeError.message());
+  if (rasters) {
+    written.insert(written.end(), rasters->names().begin(), rasters->names().end());
   }
+  stats.removedStale = removeStaleForecastOutputs(outDir, written);
   return stats;
 }
 

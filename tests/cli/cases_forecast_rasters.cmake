@@ -59,6 +59,17 @@ gnssray_cli_test(forecast_rasters_need_grid 2 "--raster-crs and --raster-epochs 
   --plan ${PROJECT_SOURCE_DIR}/data/demo_corridor_plan.csv --ellipsoidal --raster-epochs
   --start 2026-01-01T00:00:00Z --end 2026-01-01T01:00:00Z -o ${fr_dir}/never)
 
+# A later forecast into the same folder removes the outputs of an earlier one that it does not
+# rewrite, and says so: a grid's GeoTIFFs, after which a plan forecast (no rasters) writes there.
+gnssray_cli_test(forecast_stale_grid 0 "usable_12m.tif" ${fr_args} --raster-epochs -o ${fr_dir}/stale)
+set_tests_properties(cli_forecast_stale_grid PROPERTIES FIXTURES_REQUIRED synth_wall_gvx
+  FIXTURES_SETUP forecast_stale_grid)
+gnssray_cli_test(forecast_stale_rasters_removed 0
+  "removed from .*/stale the files of an earlier forecast that this one does not write: summary_1.5m.tif summary_12m.tif usable_1.5m.tif usable_12m.tif"
+  forecast --orbits nominal --plan ${PROJECT_SOURCE_DIR}/data/demo_corridor_plan.csv --altitudes 1.5 --ellipsoidal
+  --start 2026-01-01T00:00:00Z --end 2026-01-01T00:10:00Z -o ${fr_dir}/stale)
+set_tests_properties(cli_forecast_stale_rasters_removed PROPERTIES FIXTURES_REQUIRED forecast_stale_grid)
+
 # On real data (cases_forecast.cmake's Autzen grid, AGL altitudes over the survey's terrain, Wuhan
 # orbits): the same checks, and the streamed sweep's rasters byte-identical to the in-memory ones.
 set(fr_e2e ${CMAKE_CURRENT_BINARY_DIR}/forecast_e2e)

@@ -6,11 +6,15 @@
 #include "gnssray/core/io.hpp"
 #include "gnssray/core/text.hpp"
 #include "gnssray/forecast/output.hpp"
+#include "gnssray/raster/geotiff.hpp"
+
+#include "forecast/output_raster.hpp"
 
 #include "support/temp_dir.hpp"
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <fstream>
@@ -70,15 +74,11 @@ TEST(ForecastRasters, CrsIsTheUtmZoneOfTheGridCentre) {
   EXPECT_THROW(forecastRasterEpsg(path, utm), ConfigurationError);
 }
 
-TEST(ForecastRasters, PixelsEqualClosedForms) {
-  if (std::system("gdal_translate --version > /dev/null 2>&1") != 0) {
-    GTEST_SKIP() << "gdal_translate not installed";
-  }
+/// A hand-built result on a 2 x 3 grid: usable = 3 * waypoint + 4 * altitude + epoch, HDOP 20 /
+/// usable; the footprint leaves out the grid's northern row (waypoints 4 and 5).
+static ForecastResult closedFormGridResult() {
   ForecastResult r;
-  r.plan = gridAround(37.0, -76.38); // 10 m spacing over about 22 x 18 m
-  const int cols = r.plan.gridColumns, rows = r.plan.gridRows;
-  ASSERT_EQ(cols, 2);
-  ASSERT_EQ(rows, 3);
+  r.plan = gridAround(37.0, -76.38); // 10 m spacing over about 22 x 18 m: 2 columns, 3 rows
   r.altitudesM = {0.0, 20.0};
   for (int t = 0; t < 4; ++t) {
     r.times.push_back(parseIso8601("2021-04-28T19:00:00Z") + 600.0 * t);
@@ -100,6 +100,18 @@ TEST(ForecastRasters, PixelsEqualClosedForms) {
   // The footprint leaves out the grid's northern row (waypoints 4 and 5).
   const double north = 0.5 * (r.plan.waypoints[2].latDeg + r.plan.waypoints[4].latDeg);
   r.footprintLatLon = {{36.9, -76.5}, {north, -76.5}, {north, -76.2}, {36.9, -76.2}};
+  return r;
+}
+
+TEST(ForecastRasters, PixelsEqualClosedForms) {
+  if (std::system("gdal_translate --version > /dev/null 2>&1") != 0) {
+    GTEST_SKIP() << "gdal_translate not installed";
+  }
+  const ForecastResult r = closedFormGridResult();
+  const int cols = r.plan.gridColumns, rows = r.plan.gridRows;
+  ASSERT_EQ(cols, 2);
+  ASSERT_EQ(rows, 3);
+  const std::size_t nW = r.plan.waypoints.size();
   RasterOptions options;
   options.epochs = true;
   const test::TempDir dir;
@@ -134,4 +146,64 @@ TEST(ForecastRasters, PixelsEqualClosedForms) {
       EXPECT_EQ(summary[3 * px + k], static_cast<float>(hdopOk / 4.0)) << w;
     }
   }
+}
+
+// A later forecast into the same folder removes the outputs of an earlier one that it does not
+// rewrite (rasters of other altitudes, usable_*.tif without epochs, every raster after a plan that
+// is no grid), and nothing else: not a GeoTIFF of the same name that no forecast wrote (its GDAL
+// metadata lacks the forecast's GNSSRAY_CONTENT item), not a text file of such a name that holds
+// the item's text, not a folder of such a name, not other names. The truth is the list of names
+// each run leaves, written out by hand.
+TEST(ForecastOutputs, LaterRunRemovesOnlyTheStaleOutputsOfAnEarlierOne) {
+  const test::TempDir dir;
+  const auto files = [&] {
+    std::vector<std::string> out;
+    for (const auto& entry : std::filesystem::directory_iterator(dir.path())) {
+      out.push_back(entry.path().filename().string() + (entry.is_directory() ? "/" : ""));
+    }
+    std::sort(out.begin(), out.end());
+    return out;
+  };
+  const std::vector<std::string> documents = {"forecast.csv", "forecast.geojson", "forecast.html", "forecast.kml",
+                                              "summary.csv"};
+  ForecastResult r = closedFormGridResult();
+  RasterOptions epochs;
+  epochs.epochs = true;
+  EXPECT_TRUE(writeForecastOutputs(r, dir.path(), epochs).empty());
+  EXPECT_TRUE(isForecastRaster(dir.path() / "summary_0m.tif"));
+  EXPECT_TRUE(isForecastRaster(dir.path() / "usable_20m.tif"));
+  // Files of others with names a forecast could write: a GeoTIFF of another program, text, a folder.
+  GeoRaster other;
+  other.rows = other.cols = 2;
+  other.bands = {{"height", {1.0F, 2.0F, 3.0F, 4.0F}}};
+  other.metadata = {{"GNSSRAY_ALTITUDE_M", "5.00"}, {"SOURCE", "another program"}};
+  writeGeoTiff(dir.path() / "summary_5m.tif", other);
+  EXPECT_FALSE(isForecastRaster(dir.path() / "summary_5m.tif"));
+  writeFileAtomic(dir.path() / "usable_7m.tif",
+                  "<Item name=\"GNSSRAY_CONTENT\">usable satellites per grid point, one band per epoch (UTC)</Item>");
+  EXPECT_FALSE(isForecastRaster(dir.path() / "usable_7m.tif"));
+  std::filesystem::create_directory(dir.path() / "summary_9m.tif");
+  std::filesystem::copy_file(dir.path() / "summary_0m.tif", dir.path() / "summary_0m.tif.bak");
+  writeFileAtomic(dir.path() / "notes.txt", "mine");
+  const std::vector<std::string> others = {"notes.txt", "summary_0m.tif.bak", "summary_5m.tif", "summary_9m.tif/",
+                                           "usable_7m.tif"};
+  const auto with = [&](std::vector<std::string> names) {
+    names.insert(names.end(), documents.begin(), documents.end());
+    names.insert(names.end(), others.begin(), others.end());
+    std::sort(names.begin(), names.end());
+    return names;
+  };
+  ASSERT_EQ(files(), with({"summary_0m.tif", "summary_20m.tif", "usable_0m.tif", "usable_20m.tif"}));
+
+  // The same grid at 0 m and 35 m without epochs: 20 m and the usable rasters are stale.
+  r.altitudesM = {0.0, 35.0};
+  EXPECT_EQ(writeForecastOutputs(r, dir.path()),
+            (std::vector<std::string>{"summary_20m.tif", "usable_0m.tif", "usable_20m.tif"}));
+  EXPECT_EQ(files(), with({"summary_0m.tif", "summary_35m.tif"}));
+
+  // The same points as a plan, not a grid: no raster, so every raster of the grid is stale.
+  r.plan.gridColumns = r.plan.gridRows = 0;
+  EXPECT_EQ(writeForecastOutputs(r, dir.path()), (std::vector<std::string>{"summary_0m.tif", "summary_35m.tif"}));
+  EXPECT_EQ(files(), with({}));
+  EXPECT_TRUE(writeForecastOutputs(r, dir.path()).empty());
 }

@@ -90,7 +90,7 @@ TEST(ForecastStream, EqualsInMemoryOutputsWhateverTheBlock) {
       EXPECT_EQ(lastDone, 63u);
       EXPECT_EQ(stats.estimates, 63u);
       EXPECT_EQ(stats.waypointsPerBlock, std::min<std::size_t>(7, block / 9));
-      EXPECT_EQ(stats.removedStalePage, stalePage);
+      EXPECT_EQ(stats.removedStale, stalePage ? std::vector<std::string>{"forecast.html"} : std::vector<std::string>{});
       EXPECT_EQ(stats.orbitDescription, inMemory.orbitDescription);
       EXPECT_EQ(stats.approximate, inMemory.approximate);
       EXPECT_EQ(stats.mapDescription, inMemory.mapDescription);
@@ -130,6 +130,16 @@ TEST(ForecastStream, ChosenFilesOnlyAndNothingOnError) {
   EXPECT_TRUE(std::filesystem::exists(dir.path() / "out" / "summary.csv"));
   EXPECT_FALSE(std::filesystem::exists(dir.path() / "out" / "forecast.kml"));
   EXPECT_FALSE(std::filesystem::exists(dir.path() / "out" / "forecast.geojson"));
+  // Into the folder of a run with every file: its KML and GeoJSON would pass for this run's.
+  const auto full = dir.path() / "full";
+  EXPECT_TRUE(streamForecast(req, nullptr, eph, *model, full).removedStale.empty());
+  writeFileAtomic(full / "forecast.kml.txt", "not a forecast output");
+  EXPECT_EQ(streamForecast(req, nullptr, eph, *model, full, opts).removedStale,
+            (std::vector<std::string>{"forecast.geojson", "forecast.kml"}));
+  EXPECT_FALSE(std::filesystem::exists(full / "forecast.kml"));
+  EXPECT_FALSE(std::filesystem::exists(full / "forecast.geojson"));
+  EXPECT_TRUE(std::filesystem::exists(full / "forecast.csv"));
+  EXPECT_TRUE(std::filesystem::exists(full / "forecast.kml.txt"));
 }
 
 // The GeoTIFFs of a grid: streamed with blocks of 1, 5 (blocks ending inside a grid row) and 7
@@ -193,4 +203,11 @@ TEST(ForecastStream, GridRastersEqualInMemoryWhateverTheBlock) {
   none.rasters.write = false;
   streamForecast(req, &map, eph, *model, dir.path() / "none", none);
   EXPECT_FALSE(std::filesystem::exists(dir.path() / "none" / "summary_1.5m.tif"));
+  // Into a folder with the rasters of the same grid: they would pass for this run's.
+  const StreamStats again = streamForecast(req, &map, eph, *model, dir.path() / "stream7", none);
+  EXPECT_EQ(again.removedStale,
+            (std::vector<std::string>{"summary_1.5m.tif", "summary_8m.tif", "usable_1.5m.tif", "usable_8m.tif"}));
+  for (const auto& name : names) {
+    EXPECT_FALSE(std::filesystem::exists(dir.path() / "stream7" / name)) << name;
+  }
 }

@@ -54,8 +54,12 @@ std::vector<std::string> forecastRasterNames(const std::vector<double>& altitude
 
 /// Writes forecast.csv, summary.csv, forecast.geojson, forecast.kml and forecast.html into
 /// `outDir` (created when missing), and for a grid plan the rasters of `rasters`; each file
-/// appears complete or not at all.
-void writeForecastOutputs(const ForecastResult& r, const std::filesystem::path& outDir,
-                          const RasterOptions& rasters = {});
+/// appears complete or not at all. Once they are in place, the outputs of an earlier forecast in
+/// `outDir` that this one did not rewrite are removed, so that none is taken for a result of this
+/// one: rasters summary_<ALT>m.tif and usable_<ALT>m.tif whose GDAL metadata says a forecast wrote
+/// them (other altitudes, or a grid before a plan). No other file is touched. Returns the names
+/// of the files removed, sorted (docs/forecast.md).
+std::vector<std::string> writeForecastOutputs(const ForecastResult& r, const std::filesystem::path& outDir,
+                                              const RasterOptions& rasters = {});
 
 } // namespace gnssray

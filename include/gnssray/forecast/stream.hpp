@@ -11,6 +11,7 @@
 #include <cstdint>
 #include <filesystem>
 #include <string>
+#include <vector>
 
 namespace gnssray {
 
@@ -40,15 +41,19 @@ struct StreamStats {
   bool approximate = false;       ///< the orbits are nominal (approximate) ones
   std::string mapDescription;     ///< as ForecastResult's
   std::string modelDescription;   ///< as ForecastResult's
-  bool removedStalePage = false;  ///< an older forecast.html in outDir was removed
+  /// Files of an earlier forecast removed from outDir (its forecast.html, files not chosen,
+  /// rasters this run does not write), sorted.
+  std::vector<std::string> removedStale;
 };
 
 /// Runs the forecast of `request` block by block and writes the chosen files of
 /// writeForecastOutputs() into `outDir` (created when missing), byte-identical to what
 /// writeForecastOutputs(runForecast(request, ...), outDir) writes. forecast.html is not written:
 /// the page holds every estimate in one document (use runForecast for forecasts small enough to
-/// view); an older forecast.html in outDir, which would show another forecast beside these
-/// files, is removed once the new files are in place. Each file is written to a temporary file in `outDir` and renamed
+/// view). Once the new files are in place, the outputs of an earlier forecast in outDir that this
+/// run did not write are removed as writeForecastOutputs removes them (an older forecast.html, which
+/// would show another forecast beside these files, the files of `options` not chosen, rasters of
+/// other altitudes). Each file is written to a temporary file in `outDir` and renamed
 /// into place once the last block is done: a failure (an error, a full disk) leaves no new file behind. Progress is
 /// reported in estimates. Throws what runForecast throws, and Error when a file cannot be
 /// written.
