@@ -43,7 +43,8 @@ public:
       std::cerr << ", " << c.sentences << " sentences used, " << c.checksumFailures << " checksum failures, "
                 << c.garbageLines << " garbage lines, " << c.binaryLines << " binary lines, " << c.malformedSentences
                 << " malformed, " << c.unknownSentences << " other sentences, " << c.epochsWithoutDate
-                << " epochs without a date";
+                << " epochs without a date, " << c.outOfOrderEpochs << " out-of-order epochs, " << c.duplicateEpochs
+                << " repeated epochs";
     }
     std::cerr << "\n";
     return 0;

@@ -10,7 +10,8 @@ std::vector<OptionSpec> observationOptions() {
   add(o,
       {
           {"rinex", "FILE", "RINEX observation file (2.11 or 3.0x; plain, .gz or .Z); receiver at its header position"},
-          {"nmea", "FILE", "NMEA log; receiver at each epoch's GGA fix"},
+          {"nmea", "FILE[,FILE...]",
+           "NMEA log(s), several read as one in the order given; receiver at each epoch's GGA fix"},
           {"lla", "LAT,LON,H",
            "receiver position (deg, deg, m above the WGS84 ellipsoid) when the file gives none; "
            "overrides a RINEX header position"},
@@ -29,7 +30,11 @@ ObservationSet observationsOption(const Args& args) {
   if (args.has("rinex") == args.has("nmea")) {
     throw UsageError("give exactly one of --rinex FILE and --nmea FILE");
   }
-  return args.has("rinex") ? readRinexObservations(args.get("rinex")) : readNmea(args.get("nmea"));
+  if (args.has("rinex")) {
+    return readRinexObservations(args.get("rinex"));
+  }
+  const auto logs = args.all("nmea");
+  return readNmea(std::vector<std::filesystem::path>(logs.begin(), logs.end()));
 }
 
 ValidationOptions validationOptions(const Args& args) {

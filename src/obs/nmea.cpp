@@ -146,23 +146,88 @@ std::optional<double> angle(std::string_view f, std::string_view hemi, int degDi
   return std::nullopt;
 }
 
+/// Where an epoch's sentences are: the file (index into the reader's sources) and the lines of
+/// its first and last sentences (1-based).
+struct Origin {
+  std::size_t source = 0;
+  std::uint64_t firstLine = 0, lastLine = 0;
+};
+
 struct PendingEpoch {
   double tod = 0.0;
   std::optional<Date> date; // given by RMC/ZDA in this epoch
   std::map<SatId, SatelliteObservation> sats;
   std::set<SatId> used;
   std::optional<Geodetic> fix;
+  Origin origin;
+  unsigned once = 0; ///< kOnceGga | kOnceRmc: sentences a receiver sends once an epoch, seen
 };
+
+constexpr unsigned kOnceGga = 1, kOnceRmc = 2;
+
+/// Why two epochs of the same time differ ("" when they hold the same records): the first
+/// difference, in satellite order.
+std::string epochDifference(const ObservationEpoch& a, const ObservationEpoch& b) {
+  const auto text = [](const std::optional<double>& v) { return v ? formatFixed(*v, 2) : std::string("none"); };
+  if (a.fix.has_value() != b.fix.has_value()) {
+    return std::string("a GGA fix in ") + (a.fix ? "the first" : "the second") + " only";
+  }
+  if (a.fix && (a.fix->latDeg != b.fix->latDeg || a.fix->lonDeg != b.fix->lonDeg || a.fix->heightM != b.fix->heightM)) {
+    return "GGA fix " + formatFixed(a.fix->latDeg, 7) + ", " + formatFixed(a.fix->lonDeg, 7) + ", " +
+           formatFixed(a.fix->heightM, 2) + " m vs " + formatFixed(b.fix->latDeg, 7) + ", " +
+           formatFixed(b.fix->lonDeg, 7) + ", " + formatFixed(b.fix->heightM, 2) + " m";
+  }
+  std::size_t i = 0, j = 0;
+  while (i < a.satellites.size() || j < b.satellites.size()) {
+    const SatelliteObservation* x = i < a.satellites.size() ? &a.satellites[i] : nullptr;
+    const SatelliteObservation* y = j < b.satellites.size() ? &b.satellites[j] : nullptr;
+    if (!y || (x && x->sat < y->sat)) {
+      return "satellite " + x->sat.str() + " in the first only";
+    }
+    if (!x || y->sat < x->sat) {
+      return "satellite " + y->sat.str() + " in the second only";
+    }
+    const std::string sat = "satellite " + x->sat.str() + ": ";
+    if (x->elevationDeg != y->elevationDeg || x->azimuthDeg != y->azimuthDeg) {
+      return sat + "elevation, azimuth " + text(x->elevationDeg) + ", " + text(x->azimuthDeg) + " vs " +
+             text(y->elevationDeg) + ", " + text(y->azimuthDeg) + " deg";
+    }
+    const auto sameSignal = [](const SignalStrength& u, const SignalStrength& v) {
+      return u.code == v.code && u.cn0DbHz == v.cn0DbHz;
+    };
+    if (!std::equal(x->signals.begin(), x->signals.end(), y->signals.begin(), y->signals.end(), sameSignal)) {
+      const auto list = [](const SatelliteObservation& o) {
+        std::string out;
+        for (const auto& sig : o.signals) {
+          out += (out.empty() ? "" : " ") + sig.code + " " + formatFixed(sig.cn0DbHz, 1);
+        }
+        return out.empty() ? std::string("none") : out;
+      };
+      return sat + "C/N0 (dB-Hz) " + list(*x) + " vs " + list(*y);
+    }
+    if (x->usedInFix != y->usedInFix) {
+      return sat + "used in the fix (GSA) in " + (x->usedInFix ? "the first" : "the second") + " only";
+    }
+    ++i, ++j;
+  }
+  return "";
+}
 
 class NmeaReader {
 public:
-  explicit NmeaReader(std::string source) {
-    m_set.source = std::move(source);
-    m_set.format = "NMEA";
+  NmeaReader() { m_set.format = "NMEA"; }
+
+  /// The lines that follow come from the file `name` (its line 1 next); a reader given several
+  /// reads them as one log in that order.
+  void beginSource(const std::string& name) {
+    m_sources.push_back(name);
+    m_set.source += (m_set.source.empty() ? "" : ", ") + name;
+    m_line = 0;
   }
 
   void line(std::string_view text) {
     ++m_set.counts.lines;
+    ++m_line;
     if (!text.empty() && text.back() == '\r') {
       text.remove_suffix(1);
     }
@@ -202,8 +267,7 @@ public:
   ObservationSet finish() {
     closeEpoch();
     resolveDates();
-    std::sort(m_set.epochs.begin(), m_set.epochs.end(),
-              [](const ObservationEpoch& a, const ObservationEpoch& b) { return a.time < b.time; });
+    putInTimeOrder();
     for (const auto& e : m_set.epochs) {
       if (e.fix) {
         m_set.positionEcef = geodeticToEcef(*e.fix);
@@ -244,7 +308,8 @@ private:
     } else if (type == "GGA") {
       ok = gga(f);
     } else if (type == "RMC") {
-      ok = timed(f, 1) && rmcDate(f);
+      untimedWhenEmpty(f, 1);
+      ok = timed(f, 1, kOnceRmc) && rmcDate(f);
     } else if (type == "ZDA") {
       ok = timed(f, 1) && zdaDate(f);
     } else if (type == "GSA") {
@@ -259,14 +324,35 @@ private:
     }
     if (ok) {
       ++m_set.counts.sentences;
+      if (m_current) {
+        m_current->origin.lastLine = m_line;
+      }
     } else {
       ++m_set.counts.malformedSentences;
     }
   }
 
-  /// Opens a new epoch when field `k` holds a time of day other than the current one. A
-  /// sentence without a time (no fix yet) is fine and changes nothing.
-  bool timed(const std::vector<std::string_view>& f, std::size_t k) {
+  /// GGA and RMC, which a receiver sends every epoch, without a time (no fix yet, after a
+  /// restart): the receiver does not know the time, so the sentences that follow until the next
+  /// time (GSV, GSA) belong to no epoch, not to the last one with a time.
+  void untimedWhenEmpty(const std::vector<std::string_view>& f, std::size_t k) {
+    if (f.size() > k && trim(f[k]).empty() && m_current && m_current->tod >= 0.0) {
+      closeEpoch();
+      openEpoch(-1.0);
+    }
+  }
+
+  void openEpoch(double tod) {
+    m_current = PendingEpoch{};
+    m_current->tod = tod;
+    m_current->origin = {m_sources.size() - 1, m_line, m_line};
+  }
+
+  /// Opens a new epoch when field `k` holds a time of day other than the current one, or the
+  /// same time again in a sentence of kind `once` (GGA, RMC) that the current epoch already had:
+  /// the epoch repeated (two logs, the second starting where the first ended), which finish()
+  /// then keeps once or reports. A sentence without a time (no fix yet) changes nothing.
+  bool timed(const std::vector<std::string_view>& f, std::size_t k, unsigned once = 0) {
     if (f.size() <= k || trim(f[k]).empty()) {
       return true;
     }
@@ -274,11 +360,11 @@ private:
     if (!tod) {
       return false;
     }
-    if (!m_current || std::abs(m_current->tod - *tod) > 1e-6) {
+    if (!m_current || std::abs(m_current->tod - *tod) > 1e-6 || (m_current->once & once) != 0) {
       closeEpoch();
-      m_current = PendingEpoch{};
-      m_current->tod = *tod;
+      openEpoch(*tod);
     }
+    m_current->once |= once;
     return true;
   }
 
@@ -316,7 +402,8 @@ private:
   }
 
   bool gga(const std::vector<std::string_view>& f) {
-    if (f.size() < 12 || !timed(f, 1)) {
+    untimedWhenEmpty(f, 1);
+    if (f.size() < 12 || !timed(f, 1, kOnceGga)) {
       return false;
     }
     const auto quality = parseInt(f[6]);
@@ -352,8 +439,7 @@ private:
       signalId = v ? static_cast<int>(*v) : 0;
     }
     if (!m_current) {
-      m_current = PendingEpoch{}; // GSV before any timed sentence: resolved when one comes
-      m_current->tod = -1.0;
+      openEpoch(-1.0); // GSV before any timed sentence: dropped when one comes
     }
     for (std::size_t g = 0; g < groups; ++g) {
       const auto id = trim(f[4 + 4 * g]);
@@ -466,7 +552,54 @@ private:
         e.satellites.push_back(std::move(obs));
       }
       m_set.epochs.push_back(std::move(e));
+      m_origins.push_back(p.origin);
     }
+  }
+
+  std::string where(const Origin& o) const {
+    return m_sources[o.source] + (o.firstLine == o.lastLine
+                                      ? " line " + std::to_string(o.firstLine)
+                                      : " lines " + std::to_string(o.firstLine) + "-" + std::to_string(o.lastLine));
+  }
+
+  /// Epochs in time order. A log that goes back in time (two logs read one after the other, a
+  /// receiver restarted) has its epochs sorted into place, counted in outOfOrderEpochs. An epoch
+  /// whose time comes again (overlapping logs) is kept once when both hold the same records
+  /// (counted in duplicateEpochs); records that differ are an InputError naming both places:
+  /// which one is right cannot be told, and keeping both would count the epoch twice.
+  void putInTimeOrder() {
+    auto& epochs = m_set.epochs;
+    std::vector<std::size_t> order(epochs.size());
+    for (std::size_t k = 0; k < order.size(); ++k) {
+      order[k] = k;
+      if (k > 0 && epochs[k].time < epochs[k - 1].time) {
+        ++m_set.counts.outOfOrderEpochs;
+      }
+    }
+    std::stable_sort(order.begin(), order.end(),
+                     [&](std::size_t a, std::size_t b) { return epochs[a].time < epochs[b].time; });
+    std::vector<ObservationEpoch> sorted;
+    sorted.reserve(epochs.size());
+    std::size_t kept = 0; // index (into epochs) of the last epoch kept
+    for (const std::size_t k : order) {
+      if (!sorted.empty() && std::abs(epochs[k].time - sorted.back().time) < 1e-6) {
+        const std::string why = epochDifference(sorted.back(), epochs[k]);
+        if (!why.empty()) {
+          const Origin& first = m_origins[kept];
+          const Origin& second = m_origins[k];
+          throw InputError(m_sources[second.source], second.firstLine,
+                           "NMEA epoch " + formatIso8601Utc(epochs[k].time) +
+                               " appears twice with different records (" + why + "): " + where(first) + " and " +
+                               where(second) +
+                               "; expected each epoch once, or repeated identically where two logs overlap");
+        }
+        ++m_set.counts.duplicateEpochs;
+        continue;
+      }
+      sorted.push_back(std::move(epochs[k]));
+      kept = k;
+    }
+    epochs = std::move(sorted);
   }
 
   static CalendarTime civilFromDays(std::int64_t z) {
@@ -485,23 +618,26 @@ private:
   }
 
   ObservationSet m_set;
+  std::vector<std::string> m_sources; ///< the files read, in order
+  std::uint64_t m_line = 0;           ///< line number in the current file
   std::optional<PendingEpoch> m_current;
   std::vector<PendingEpoch> m_pending;
+  std::vector<Origin> m_origins; ///< per epoch of m_set.epochs before putInTimeOrder
 };
 
-} // namespace
-
-ObservationSet parseNmea(std::string_view text, const std::string& source) {
-  NmeaReader reader(source);
+void readLines(NmeaReader& reader, std::string_view text) {
   std::size_t pos = 0;
   while (pos < text.size()) {
     const auto end = text.find('\n', pos);
     reader.line(text.substr(pos, end == std::string_view::npos ? std::string_view::npos : end - pos));
     pos = end == std::string_view::npos ? text.size() : end + 1;
   }
+}
+
+ObservationSet finishNmea(NmeaReader& reader) {
   ObservationSet set = reader.finish();
   if (set.epochs.empty()) {
-    throw InputError(source, 0,
+    throw InputError(set.source, 0,
                      "no NMEA epoch with a date: expected GSV or GGA sentences and a date from RMC or ZDA (" +
                          std::to_string(set.counts.sentences) + " sentences read, " +
                          std::to_string(set.counts.checksumFailures) + " checksum failures, " +
@@ -510,6 +646,28 @@ ObservationSet parseNmea(std::string_view text, const std::string& source) {
   return set;
 }
 
+} // namespace
+
+ObservationSet parseNmea(std::string_view text, const std::string& source) {
+  NmeaReader reader;
+  reader.beginSource(source);
+  readLines(reader, text);
+  return finishNmea(reader);
+}
+
 ObservationSet readNmea(const std::filesystem::path& path) { return parseNmea(readTextFile(path), path.string()); }
+
+ObservationSet readNmea(const std::vector<std::filesystem::path>& paths) {
+  if (paths.empty()) {
+    throw InputError("no NMEA log given");
+  }
+  NmeaReader reader;
+  for (const auto& path : paths) {
+    const std::string text = readTextFile(path);
+    reader.beginSource(path.string());
+    readLines(reader, text);
+  }
+  return finishNmea(reader);
+}
 
 } // namespace gnssray

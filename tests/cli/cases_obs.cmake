@@ -17,7 +17,32 @@ gnssray_cli_test(validate_bad_preset 2 "unknown validation preset" validate --or
 
 if(EXISTS ${OBS_F9P})
   gnssray_cli_test(observed_f9p 0 "2019-04-12T00:39:56.000Z,G10,S1C,34.000,24.0,284.0" observed ${OBS_F9P})
+  # Two logs read as one (here the same log twice, overlapping entirely): each epoch once.
+  gnssray_cli_test(validate_nmea_twice 0 "ublox-zed-f9p-nmea.log, [^:]*ublox-zed-f9p-nmea.log: 29 epochs" validate
+    --orbits nominal --nmea ${OBS_F9P},${OBS_F9P} -o ${CMAKE_CURRENT_BINARY_DIR}/val_nmea_twice)
 endif()
+# Overlapping logs that disagree on an epoch (G05 at 42 dB-Hz in one, 38 in the other): an error
+# naming the file and lines of both.
+set(obs_overlap ${CMAKE_CURRENT_BINARY_DIR}/nmea_overlap)
+file(WRITE ${obs_overlap}/a.nmea [=[
+$GPGGA,004001.00,4552.65403,S,17030.00668,E,1,12,0.64,14.2,M,1.8,M,,*44
+$GPRMC,004001.00,A,4552.65403,S,17030.00668,E,0.0,,120419,,,A*68
+$GPGSV,1,1,02,05,40,100,41,10,24,284,34*70
+$GPGGA,004002.00,4552.65403,S,17030.00668,E,1,12,0.64,14.2,M,1.8,M,,*47
+$GPRMC,004002.00,A,4552.65403,S,17030.00668,E,0.0,,120419,,,A*6B
+$GPGSV,1,1,02,05,40,100,42,10,24,284,34*73
+]=])
+file(WRITE ${obs_overlap}/b.nmea [=[
+$GPGGA,004002.00,4552.65403,S,17030.00668,E,1,12,0.64,14.2,M,1.8,M,,*47
+$GPRMC,004002.00,A,4552.65403,S,17030.00668,E,0.0,,120419,,,A*6B
+$GPGSV,1,1,02,05,40,100,38,10,24,284,34*7E
+$GPGGA,004003.00,4552.65403,S,17030.00668,E,1,12,0.64,14.2,M,1.8,M,,*46
+$GPRMC,004003.00,A,4552.65403,S,17030.00668,E,0.0,,120419,,,A*6A
+$GPGSV,1,1,02,05,40,100,43,10,24,284,34*72
+]=])
+gnssray_cli_test(validate_nmea_overlap_conflict 1
+  "b.nmea:1: NMEA epoch 2019-04-12T00:40:02Z appears twice with different records \\(satellite G05: C/N0 \\(dB-Hz\\) 1C 42.0 vs 1C 38.0\\): [^ ]*a.nmea lines 4-6 and [^ ]*b.nmea lines 1-3"
+  validate --orbits nominal --nmea ${obs_overlap}/a.nmea,${obs_overlap}/b.nmea -o ${CMAKE_CURRENT_BINARY_DIR}/val_never)
 if(EXISTS ${OBS_BADG} AND EXISTS ${OBS_ESA})
   gnssray_cli_test(observed_badg 0 "2016-02-13T00:00:13.000Z,G02,S1,44.000" observed ${OBS_BADG})
   file(MAKE_DIRECTORY ${OBS_DIR})

@@ -2,14 +2,18 @@
 // line), and against small inputs built here for the cases the files lack (checksum failures,
 // midnight, Hatanaka, malformed records).
 #include "gnssray/core/error.hpp"
+#include "gnssray/core/io.hpp"
 #include "gnssray/obs/observations.hpp"
 
+#include "support/temp_dir.hpp"
 #include "test_config.hpp"
 
 #include <gtest/gtest.h>
 
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
+#include <iterator>
 #include <memory>
 #include <string>
 
@@ -383,4 +387,128 @@ TEST(RinexObs, HatanakaCrinex1) {
   EXPECT_NEAR(*sat(set.epochs[0], "R20").cn0("1"), 37.25, kExact);
   EXPECT_NEAR(*sat(set.epochs[1], "G02").cn0("1"), 43.25, kExact);
   EXPECT_EQ(set.epochs[1].find(*SatId::parse("R20")), nullptr);
+}
+
+// Epochs that come twice or out of order: concatenated logs and receiver restarts. The truth for
+// the shared logs is the log read alone (its CSV, every epoch, satellite and signal); for the
+// synthetic logs, the records written here.
+namespace {
+
+std::string readAll(const std::filesystem::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+}
+
+// One epoch of a receiver at 45.876 S 170.5 E: GGA, RMC (date 2019-04-12), one GSV of G05 and G10.
+std::string epoch(const std::string& hhmmss, int cn0G05, int elevationG10 = 24) {
+  return withChecksum("GPGGA," + hhmmss + ".00,4552.65403,S,17030.00668,E,1,12,0.64,14.2,M,1.8,M,,") +
+         withChecksum("GPRMC," + hhmmss + ".00,A,4552.65403,S,17030.00668,E,0.0,,120419,,,A") +
+         withChecksum("GPGSV,1,1,02,05,40,100," + std::to_string(cn0G05) + ",10," + std::to_string(elevationG10) +
+                      ",284,34");
+}
+
+// What a receiver sends after a restart before it knows the time: GGA and RMC without one, and
+// satellites in view at elevation 0, azimuth 0.
+std::string restart() {
+  return withChecksum("GPGGA,,,,,,0,,,,M,,M,,") + withChecksum("GPRMC,,V,,,,,,,,,,N") +
+         withChecksum("GPGSV,1,1,02,05,00,000,22,17,00,000,30");
+}
+
+} // namespace
+
+TEST(Nmea, RepeatedEpochsOfConcatenatedSharedLogsAreKeptOnce) {
+  GNSSRAY_REQUIRE_SHARED("nmea/ublox-zed-f9p-nmea.log");
+  const auto dir = test::sharedData() / "nmea";
+  for (const char* name : {"ublox-zed-f9p-nmea.log", "telit-he910.log", "ublox-8.log", "skytraq-dgps.log"}) {
+    SCOPED_TRACE(name);
+    const auto alone = readNmea(dir / name);
+    const std::string text = readAll(dir / name);
+    const auto twice = parseNmea(text + text, "twice.log");
+    EXPECT_EQ(formatObservationsCsv(twice), formatObservationsCsv(alone));
+    EXPECT_EQ(twice.counts.duplicateEpochs, alone.epochs.size());
+    // Once more than in each copy: the second copy's first epoch.
+    EXPECT_EQ(twice.counts.outOfOrderEpochs, 2 * alone.counts.outOfOrderEpochs + 1);
+    EXPECT_EQ(alone.counts.duplicateEpochs, 0u);
+    // The Telit goes back 0.302 s at its first fix: "$GPGGA,105153.71,..." (line 260), then
+    // "$GPGGA,105153.408,..." (line 267).
+    EXPECT_EQ(alone.counts.outOfOrderEpochs, std::string(name) == "telit-he910.log" ? 1u : 0u);
+    // Given as two files: the same, and the source names both.
+    const auto files = readNmea(std::vector<std::filesystem::path>{dir / name, dir / name});
+    EXPECT_EQ(formatObservationsCsv(files), formatObservationsCsv(alone));
+    EXPECT_EQ(files.source, (dir / name).string() + ", " + (dir / name).string());
+  }
+  // Two receivers' logs of different days, the later one first: sorted, nothing dropped.
+  const auto f9p = readNmea(dir / "ublox-zed-f9p-nmea.log"); // 2019
+  const auto m8 = readNmea(dir / "ublox-8.log");             // 2017
+  const auto both = readNmea(std::vector<std::filesystem::path>{dir / "ublox-zed-f9p-nmea.log", dir / "ublox-8.log"});
+  ASSERT_EQ(both.epochs.size(), f9p.epochs.size() + m8.epochs.size());
+  const std::string header = "time_utc,sat,signal,cn0_dbhz,el_deg,az_deg\n";
+  EXPECT_EQ(formatObservationsCsv(both), formatObservationsCsv(m8) + formatObservationsCsv(f9p).substr(header.size()));
+  EXPECT_EQ(both.counts.outOfOrderEpochs, 1u);
+  EXPECT_EQ(both.counts.duplicateEpochs, 0u);
+}
+
+TEST(Nmea, RestartWithRepeatedAndEarlierEpochs) {
+  // 00:40:01-00:40:03, a restart, then 00:40:02 again (the same records), 00:40:00 and 00:40:04.
+  const std::string log = epoch("004001", 41) + epoch("004002", 42) + epoch("004003", 43) + restart() +
+                          epoch("004002", 42) + epoch("004000", 40) + epoch("004004", 44);
+  const auto set = parseNmea(log, "restart.nmea");
+  ASSERT_EQ(set.epochs.size(), 5u);
+  for (std::size_t k = 0; k < 5; ++k) {
+    EXPECT_EQ(formatIso8601Utc(set.epochs[k].time), "2019-04-12T00:40:0" + std::to_string(k) + "Z");
+    // The restart's sentences without a time belong to no epoch: 00:40:03 keeps its own G05 and
+    // G10, and no G17.
+    ASSERT_EQ(set.epochs[k].satellites.size(), 2u) << k;
+    EXPECT_EQ(*sat(set.epochs[k], "G05").cn0("1C"), 40.0 + static_cast<double>(k)) << k;
+    EXPECT_EQ(*sat(set.epochs[k], "G05").elevationDeg, 40.0) << k;
+  }
+  EXPECT_EQ(set.counts.duplicateEpochs, 1u);
+  EXPECT_EQ(set.counts.outOfOrderEpochs, 2u); // 00:40:02 after 00:40:03, 00:40:00 after 00:40:02
+}
+
+TEST(Nmea, RepeatedEpochWithOtherRecordsNamesBothPlaces) {
+  // Lines: epoch 1 is lines 1-3, epoch 2 lines 4-6, epoch 2 again lines 7-9 with G05 at 39 dB-Hz.
+  const std::string log = epoch("004001", 41) + epoch("004002", 42) + epoch("004002", 39);
+  try {
+    parseNmea(log, "conflict.nmea");
+    ADD_FAILURE() << "a repeated epoch with other records was accepted";
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.file(), "conflict.nmea");
+    EXPECT_EQ(e.line(), 7u);
+    const std::string what = e.what();
+    EXPECT_NE(what.find("2019-04-12T00:40:02Z appears twice"), std::string::npos) << what;
+    EXPECT_NE(what.find("satellite G05: C/N0 (dB-Hz) 1C 42.0 vs 1C 39.0"), std::string::npos) << what;
+    EXPECT_NE(what.find("conflict.nmea lines 4-6 and conflict.nmea lines 7-9"), std::string::npos) << what;
+  }
+  // Another elevation, a satellite more, a fix less: each told.
+  const auto difference = [](const std::string& second) {
+    try {
+      parseNmea(epoch("004002", 42) + second, "d.nmea");
+    } catch (const InputError& e) {
+      return std::string(e.what());
+    }
+    return std::string("accepted");
+  };
+  EXPECT_NE(
+      difference(epoch("004002", 42, 25)).find("satellite G10: elevation, azimuth 24.00, 284.00 vs 25.00, 284.00"),
+      std::string::npos);
+  EXPECT_NE(difference(epoch("004002", 42) + withChecksum("GPGSV,1,1,01,17,10,010,30")).find("G17 in the second only"),
+            std::string::npos);
+  // Two files: the error names each file with its own line numbers.
+  test::TempDir dir;
+  writeFileAtomic(dir.path() / "a.nmea", epoch("004001", 41) + epoch("004002", 42));
+  writeFileAtomic(dir.path() / "b.nmea", epoch("004002", 38) + epoch("004003", 43));
+  try {
+    readNmea(std::vector<std::filesystem::path>{dir.path() / "a.nmea", dir.path() / "b.nmea"});
+    ADD_FAILURE() << "overlapping files with other records were accepted";
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.file(), (dir.path() / "b.nmea").string());
+    EXPECT_EQ(e.line(), 1u);
+    const std::string what = e.what();
+    EXPECT_NE(what.find((dir.path() / "a.nmea").string() + " lines 4-6 and " + (dir.path() / "b.nmea").string() +
+                        " lines 1-3"),
+              std::string::npos)
+        << what;
+  }
+  EXPECT_THROW(readNmea(std::vector<std::filesystem::path>{}), InputError);
 }

@@ -59,6 +59,8 @@ struct ReadCounts {
   std::uint64_t malformedSentences = 0; ///< sentences with a valid checksum but bad fields
   std::uint64_t unknownSentences = 0;   ///< valid sentences of types the reader does not use
   std::uint64_t epochsWithoutDate = 0;  ///< NMEA epochs dropped because no date was known yet
+  std::uint64_t outOfOrderEpochs = 0;   ///< NMEA epochs earlier than the one before them (sorted into place)
+  std::uint64_t duplicateEpochs = 0;    ///< NMEA epochs repeated with the same records (kept once)
 };
 
 /// A file of observations.
@@ -84,10 +86,18 @@ ObservationSet parseRinexObservations(std::string_view text, const std::string& 
 /// Reads an NMEA log. Sentences may sit anywhere on a line (a CSV wrapper, as Android logs it);
 /// lines that are no sentence, checksum failures and binary blocks are counted and skipped.
 /// An epoch is the set of sentences sharing one UTC time of day; its date comes from RMC or ZDA
-/// (the last one seen, rolled forward when the time of day wraps past midnight). Throws
-/// InputError only when the file cannot be read or holds no usable epoch.
+/// (the last one seen, rolled forward when the time of day wraps past midnight). Epochs are
+/// returned in time order, each time once: a log that goes back in time (concatenated logs, a
+/// receiver restart) is sorted (ReadCounts::outOfOrderEpochs), and an epoch repeated with the
+/// same records is kept once (ReadCounts::duplicateEpochs). Throws InputError when the file
+/// cannot be read, holds no usable epoch, or holds one epoch twice with different records (naming
+/// the lines of both; docs/observations.md).
 ObservationSet readNmea(const std::filesystem::path& path);
 ObservationSet parseNmea(std::string_view text, const std::string& source);
+/// Several NMEA logs read as one, in the order given (as if concatenated; a date carries over
+/// from one file to the next); ObservationSet::source lists them, comma-separated, and errors
+/// name the file and line. Throws InputError for an empty list and what readNmea throws.
+ObservationSet readNmea(const std::vector<std::filesystem::path>& paths);
 
 /// Reads either kind, telling them apart by content (a RINEX header line "RINEX VERSION / TYPE").
 ObservationSet readObservations(const std::filesystem::path& path);
