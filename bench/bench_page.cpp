@@ -16,6 +16,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
+#include <ctime>
 #include <fstream>
 #include <string>
 
@@ -36,17 +37,19 @@ int main(int argc, char** argv) {
   map.layers = std::move(layers.layers);
   const std::size_t voxels = map.voxelCount(Layer::Building) + map.voxelCount(Layer::Foliage);
 
-  double best = 1e300;
+  double best = 1e300, bestCpu = 1e300; // wall time; CPU time of every thread of the process
   MapCloud cloud;
   for (int rep = 0; rep < 3; ++rep) {
     const auto t0 = std::chrono::steady_clock::now();
+    const std::clock_t c0 = std::clock();
     cloud = decimateMap(map);
+    bestCpu = std::min(bestCpu, static_cast<double>(std::clock() - c0) / CLOCKS_PER_SEC);
     best = std::min(best, std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
   }
   std::printf("map: %zu occupied voxels; 3-D decimation: level %d (cubes of %.1f m), %zu occupied cubes, %zu kept "
-              "(%zu building, %zu foliage), %.3f s (best of 3, load average %s)\n",
+              "(%zu building, %zu foliage), %.3f s, %.3f s CPU (best of 3, load average %s)\n",
               voxels, cloud.level, cloud.cubeEdgeM, cloud.occupiedCubes, cloud.keptCubes(), cloud.building.size(),
-              cloud.foliage.size(), best, load.c_str());
+              cloud.foliage.size(), best, bestCpu, load.c_str());
 
   const EnuFrame enu(defaultSceneOrigin());
   ForecastRequest req;

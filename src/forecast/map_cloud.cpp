@@ -4,9 +4,11 @@
 #include "gnssray/voxel/voxel_map.hpp"
 
 #include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
 #include <tbb/parallel_reduce.h>
 
 #include <algorithm>
+#include <array>
 #include <bit>
 #include <cmath>
 #include <cstring>
@@ -134,27 +136,172 @@ Visible visibleCubes(const std::vector<Block>& blocks, const Block& b) {
   return v;
 }
 
+/// The occupied and kept cubes of a level, and the smallest cube index of the kept cubes per
+/// axis (the cloud's origin, should this level be the one kept).
 struct Counts {
   std::size_t occupied = 0, kept = 0;
+  std::array<std::int32_t, 3> minCell = {std::numeric_limits<std::int32_t>::max(),
+                                         std::numeric_limits<std::int32_t>::max(),
+                                         std::numeric_limits<std::int32_t>::max()};
 };
 
-Counts countCubes(const std::vector<Block>& blocks) {
+/// The counts of blocks [first, last).
+Counts countRange(const std::vector<Block>& blocks, std::size_t first, std::size_t last) {
   return tbb::parallel_reduce(
-      tbb::blocked_range<std::size_t>(0, blocks.size(), 256), Counts{},
+      tbb::blocked_range<std::size_t>(first, last, 256), Counts{},
       [&](const tbb::blocked_range<std::size_t>& range, Counts c) {
         for (std::size_t i = range.begin(); i < range.end(); ++i) {
-          const Visible v = visibleCubes(blocks, blocks[i]);
+          const Block& b = blocks[i];
+          const Visible v = visibleCubes(blocks, b);
           for (int z = 0; z < 8; ++z) {
-            c.occupied += static_cast<std::size_t>(std::popcount(blocks[i].occupied(z)));
-            c.kept += static_cast<std::size_t>(std::popcount(v.building[static_cast<std::size_t>(z)]) +
-                                               std::popcount(v.foliage[static_cast<std::size_t>(z)]));
+            const auto w = static_cast<std::size_t>(z);
+            c.occupied += static_cast<std::size_t>(std::popcount(b.occupied(z)));
+            c.kept += static_cast<std::size_t>(std::popcount(v.building[w]) + std::popcount(v.foliage[w]));
+            const std::uint64_t any = v.building[w] | v.foliage[w];
+            if (!any) {
+              continue;
+            }
+            c.minCell[2] = std::min(c.minCell[2], b.bz * kBrickSize + z);
+            c.minCell[1] = std::min(c.minCell[1], b.by * kBrickSize + std::countr_zero(any) / 8);
+            std::uint64_t columns = any | any >> 32;
+            columns |= columns >> 16;
+            columns |= columns >> 8;
+            c.minCell[0] = std::min(c.minCell[0], b.bx * kBrickSize + std::countr_zero(columns & 0xFF));
           }
         }
         return c;
       },
       [](Counts a, const Counts& b) {
-        return Counts{a.occupied + b.occupied, a.kept + b.kept};
+        a.occupied += b.occupied;
+        a.kept += b.kept;
+        for (std::size_t axis = 0; axis < 3; ++axis) {
+          a.minCell[axis] = std::min(a.minCell[axis], b.minCell[axis]);
+        }
+        return a;
       });
+}
+
+/// The counts of a level, a sixteenth of the blocks at a time: once more than `limit` cubes are
+/// kept the level is too fine whatever the rest holds, and counting stops (`complete` false;
+/// the counts are then partial and not used).
+struct LevelCounts {
+  Counts counts;
+  bool complete = true;
+};
+
+LevelCounts countCubes(const std::vector<Block>& blocks, std::size_t limit) {
+  LevelCounts out;
+  const std::size_t slice = std::max<std::size_t>(4096, blocks.size() / 16);
+  for (std::size_t first = 0; first < blocks.size(); first += slice) {
+    const Counts c = countRange(blocks, first, std::min(blocks.size(), first + slice));
+    out.counts.occupied += c.occupied;
+    out.counts.kept += c.kept;
+    for (std::size_t axis = 0; axis < 3; ++axis) {
+      out.counts.minCell[axis] = std::min(out.counts.minCell[axis], c.minCell[axis]);
+    }
+    if (out.counts.kept > limit && first + slice < blocks.size()) {
+      out.complete = false;
+      break;
+    }
+  }
+  return out;
+}
+
+/// The kept cubes of `blocks` relative to `minCell`, in block order (building, then foliage),
+/// emitted a run of blocks at a time in parallel and joined in order.
+void emitCubes(const std::vector<Block>& blocks, const std::array<std::int32_t, 3>& minCell, MapCloud& cloud,
+               std::size_t kept) {
+  constexpr std::size_t kRun = 512; // blocks per run
+  const std::size_t runs = (blocks.size() + kRun - 1) / kRun;
+  std::vector<std::array<std::vector<CloudCube>, 2>> parts(runs);
+  tbb::parallel_for(std::size_t{0}, runs, [&](std::size_t run) {
+    for (std::size_t i = run * kRun; i < std::min(blocks.size(), (run + 1) * kRun); ++i) {
+      const Block& b = blocks[i];
+      const Visible v = visibleCubes(blocks, b);
+      const auto emit = [&](const std::array<std::uint64_t, 8>& mask, std::vector<CloudCube>& out) {
+        for (int z = 0; z < 8; ++z) {
+          for (std::uint64_t bits = mask[static_cast<std::size_t>(z)]; bits; bits &= bits - 1) {
+            const int local = std::countr_zero(bits);
+            std::uint8_t faces = 0;
+            for (unsigned f = 0; f < 6; ++f) {
+              faces |= static_cast<std::uint8_t>(((v.open[static_cast<std::size_t>(z)][f] >> local) & 1U) << f);
+            }
+            out.push_back({{static_cast<std::uint16_t>(b.bx * kBrickSize + (local & 7) - minCell[0]),
+                            static_cast<std::uint16_t>(b.by * kBrickSize + (local >> 3) - minCell[1]),
+                            static_cast<std::uint16_t>(b.bz * kBrickSize + z - minCell[2])},
+                           faces});
+          }
+        }
+      };
+      emit(v.building, parts[run][0]);
+      emit(v.foliage, parts[run][1]);
+    }
+  });
+  std::size_t building = 0, foliage = 0;
+  for (const auto& part : parts) {
+    building += part[0].size();
+    foliage += part[1].size();
+  }
+  if (building + foliage != kept) {
+    throw ProcessingError("3-D view: " + std::to_string(building + foliage) + " cubes emitted, " +
+                          std::to_string(kept) + " counted");
+  }
+  cloud.building.reserve(building);
+  cloud.foliage.reserve(foliage);
+  for (const auto& part : parts) {
+    cloud.building.insert(cloud.building.end(), part[0].begin(), part[0].end());
+    cloud.foliage.insert(cloud.foliage.end(), part[1].begin(), part[1].end());
+  }
+}
+
+/// The map's bricks as blocks sorted by (bz, by, bx), one per brick position with the masks of
+/// every layer OR-ed by role. Each layer's bricks are sorted already (VoxelLayer), so the layers
+/// are merged in one pass each; sortAndMerge gives the same blocks from any order.
+std::vector<Block> mapBlocks(const VoxelMap& map) {
+  std::vector<Block> blocks, merged;
+  for (const auto& layer : map.layers) {
+    const auto bricks = layer.voxels.bricks();
+    const bool building = layer.role == Layer::Building;
+    const auto toBlock = [&](const VoxelBrick& brick) {
+      Block b;
+      b.bx = brick.bx;
+      b.by = brick.by;
+      b.bz = brick.bz;
+      (building ? b.building : b.foliage) = brick.mask;
+      return b;
+    };
+    const auto brickKey = [](const VoxelBrick& b) { return std::make_tuple(b.bz, b.by, b.bx); };
+    if (!std::is_sorted(bricks.begin(), bricks.end(),
+                        [&](const VoxelBrick& a, const VoxelBrick& b) { return brickKey(a) < brickKey(b); })) {
+      for (const VoxelBrick& brick : bricks) {
+        blocks.push_back(toBlock(brick));
+      }
+      sortAndMerge(blocks);
+      continue;
+    }
+    merged.clear();
+    merged.reserve(blocks.size() + bricks.size());
+    const auto append = [&](const Block& b) {
+      if (!merged.empty() && blockKey(merged.back()) == blockKey(b)) {
+        for (std::size_t w = 0; w < 8; ++w) {
+          merged.back().building[w] |= b.building[w];
+          merged.back().foliage[w] |= b.foliage[w];
+        }
+      } else {
+        merged.push_back(b);
+      }
+    };
+    std::size_t i = 0, j = 0;
+    while (i < blocks.size() || j < bricks.size()) {
+      if (j == bricks.size() || (i < blocks.size() && blockKey(blocks[i]) <= brickKey(bricks[j]))) {
+        append(blocks[i++]);
+      } else {
+        append(toBlock(bricks[j++]));
+      }
+    }
+    blocks.swap(merged);
+  }
+  return blocks;
 }
 
 void appendLittleEndian(std::string& out, const void* value, std::size_t bytes) {
@@ -209,19 +356,10 @@ MapCloud decimateMap(const VoxelMap& map, const MapCloudOptions& options) {
   cloud.maxCubes = options.maxCubes;
   sampleTerrain(map, enu, options.maxTerrainSide, cloud);
 
-  std::vector<Block> blocks;
   for (const auto& layer : map.layers) {
     cloud.mapVoxels += layer.voxels.voxelCount();
-    for (const VoxelBrick& brick : layer.voxels.bricks()) {
-      Block b;
-      b.bx = brick.bx;
-      b.by = brick.by;
-      b.bz = brick.bz;
-      (layer.role == Layer::Building ? b.building : b.foliage) = brick.mask;
-      blocks.push_back(b);
-    }
   }
-  sortAndMerge(blocks);
+  std::vector<Block> blocks = mapBlocks(map);
   // Cubes count from the corner of the lowest brick (i0, j0, k0), so that indices are
   // non-negative and coarsening ends in one cube.
   std::int32_t first[3] = {0, 0, 0};
@@ -240,7 +378,9 @@ MapCloud decimateMap(const VoxelMap& map, const MapCloudOptions& options) {
   }
 
   int level = 0;
-  Counts counts = countCubes(blocks);
+  // A partial count (LevelCounts::complete false) has more than maxCubes kept, so the loop goes
+  // on: the counts it ends with are complete.
+  Counts counts = countCubes(blocks, options.maxCubes).counts;
   const auto fits = [&] {
     if (blocks.empty()) {
       return true;
@@ -262,51 +402,17 @@ MapCloud decimateMap(const VoxelMap& map, const MapCloudOptions& options) {
   };
   while (counts.kept > options.maxCubes || !fits()) {
     blocks = coarsen(blocks);
-    counts = countCubes(blocks);
+    counts = countCubes(blocks, options.maxCubes).counts;
     ++level;
   }
   cloud.level = level;
   cloud.cubeEdgeM = std::ldexp(map.frame.voxelSizeM, level);
   cloud.occupiedCubes = counts.occupied;
 
-  std::int32_t minCell[3] = {0, 0, 0};
+  std::array<std::int32_t, 3> minCell = {0, 0, 0};
   if (!blocks.empty()) {
-    minCell[0] = minCell[1] = minCell[2] = std::numeric_limits<std::int32_t>::max();
-    for (const Block& b : blocks) {
-      const Visible v = visibleCubes(blocks, b);
-      for (int z = 0; z < 8; ++z) {
-        const std::uint64_t any = v.building[static_cast<std::size_t>(z)] | v.foliage[static_cast<std::size_t>(z)];
-        if (!any) {
-          continue;
-        }
-        minCell[2] = std::min(minCell[2], b.bz * kBrickSize + z);
-        minCell[1] = std::min(minCell[1], b.by * kBrickSize + std::countr_zero(any) / 8);
-        std::uint64_t columns = any | any >> 32;
-        columns |= columns >> 16;
-        columns |= columns >> 8;
-        minCell[0] = std::min(minCell[0], b.bx * kBrickSize + std::countr_zero(columns & 0xFF));
-      }
-    }
-    for (const Block& b : blocks) {
-      const Visible v = visibleCubes(blocks, b);
-      const auto emit = [&](const std::array<std::uint64_t, 8>& mask, auto& out) {
-        for (int z = 0; z < 8; ++z) {
-          for (std::uint64_t bits = mask[static_cast<std::size_t>(z)]; bits; bits &= bits - 1) {
-            const int local = std::countr_zero(bits);
-            std::uint8_t faces = 0;
-            for (unsigned f = 0; f < 6; ++f) {
-              faces |= static_cast<std::uint8_t>(((v.open[static_cast<std::size_t>(z)][f] >> local) & 1U) << f);
-            }
-            out.push_back({{static_cast<std::uint16_t>(b.bx * kBrickSize + (local & 7) - minCell[0]),
-                            static_cast<std::uint16_t>(b.by * kBrickSize + (local >> 3) - minCell[1]),
-                            static_cast<std::uint16_t>(b.bz * kBrickSize + z - minCell[2])},
-                           faces});
-          }
-        }
-      };
-      emit(v.building, cloud.building);
-      emit(v.foliage, cloud.foliage);
-    }
+    minCell = counts.minCell; // the kept cubes of the level kept, found while counting them
+    emitCubes(blocks, minCell, cloud, counts.kept);
   }
 
   // ENU of the centre of cube a (absolute cube index): the centre of the voxel whose continuous

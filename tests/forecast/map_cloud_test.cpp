@@ -247,3 +247,47 @@ TEST(MapCloud, RejectsBadOptions) {
   EXPECT_THROW(decimateMap(map, {0, 64}), ConfigurationError);
   EXPECT_THROW(decimateMap(map, {10, 1}), ConfigurationError);
 }
+
+// The rule takes every layer of a role ("any layer of role building"): a map whose building and
+// foliage voxels are split over several layers each (interleaved bricks, an empty layer, voxels
+// in two layers at once) gives the cloud of the map with one layer per role, byte for byte.
+TEST(MapCloud, SeveralLayersOfARoleGiveTheCloudOfTheirUnion) {
+  const VoxelMap whole = testMap();
+  std::vector<VoxelLayerBuilder> building(2, VoxelLayerBuilder(1 << 12)), foliage(2, VoxelLayerBuilder(1 << 12));
+  std::size_t n = 0;
+  const auto spread = [&](const VoxelLayer& from, std::vector<VoxelLayerBuilder>& to) {
+    from.forEach([&](const VoxelIndex& v, std::uint16_t) {
+      const int part = (v.i >> 3) & 1; // bricks alternate between the two layers along i
+      to[static_cast<std::size_t>(part)].add(v);
+      if (n++ % 7 == 0) {
+        to[static_cast<std::size_t>(1 - part)].add(v); // and some voxels are in both
+      }
+    });
+  };
+  spread(whole.layer(Layer::Building), building);
+  spread(whole.layer(Layer::Foliage), foliage);
+  VoxelMap split;
+  split.frame = whole.frame;
+  const auto add = [&](Layer role, VoxelLayer voxels) {
+    MapLayer l;
+    l.name = std::string(layerName(role)) + std::to_string(split.layers.size());
+    l.role = role;
+    l.voxels = std::move(voxels);
+    split.layers.push_back(std::move(l));
+  };
+  add(Layer::Foliage, foliage[1].build());
+  add(Layer::Building, building[0].build());
+  add(Layer::Foliage, VoxelLayerBuilder(1 << 12).build());
+  add(Layer::Building, building[1].build());
+  add(Layer::Foliage, foliage[0].build());
+  for (std::size_t maxCubes : {1'000'000, 2500, 150}) {
+    SCOPED_TRACE("maxCubes " + std::to_string(maxCubes));
+    const MapCloud a = decimateMap(whole, {maxCubes, 64});
+    const MapCloud b = decimateMap(split, {maxCubes, 64});
+    EXPECT_EQ(b.level, a.level);
+    EXPECT_EQ(b.occupiedCubes, a.occupiedCubes);
+    EXPECT_EQ(b.building.size(), a.building.size());
+    EXPECT_EQ(packCubes(b), packCubes(a));
+    EXPECT_EQ(b.matrix, a.matrix);
+  }
+}
