@@ -9,8 +9,10 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <functional>
 #include <map>
 #include <set>
+#include <string>
 
 namespace gnssray {
 
@@ -160,10 +162,9 @@ struct PendingEpoch {
   std::set<SatId> used;
   std::optional<Geodetic> fix;
   Origin origin;
-  unsigned once = 0; ///< kOnceGga | kOnceRmc: sentences a receiver sends once an epoch, seen
+  /// Addresses of the sentences a receiver sends once an epoch (GPGGA, GNRMC...) seen in it.
+  std::set<std::string, std::less<>> once;
 };
-
-constexpr unsigned kOnceGga = 1, kOnceRmc = 2;
 
 /// Why two epochs of the same time differ ("" when they hold the same records): the first
 /// difference, in satellite order.
@@ -309,7 +310,7 @@ private:
       ok = gga(f);
     } else if (type == "RMC") {
       untimedWhenEmpty(f, 1);
-      ok = timed(f, 1, kOnceRmc) && rmcDate(f);
+      ok = timed(f, 1, true) && rmcDate(f);
     } else if (type == "ZDA") {
       ok = timed(f, 1) && zdaDate(f);
     } else if (type == "GSA") {
@@ -348,11 +349,12 @@ private:
     m_current->origin = {m_sources.size() - 1, m_line, m_line};
   }
 
-  /// Opens a new epoch when field `k` holds a time of day other than the current one, or the
-  /// same time again in a sentence of kind `once` (GGA, RMC) that the current epoch already had:
-  /// the epoch repeated (two logs, the second starting where the first ended), which finish()
-  /// then keeps once or reports. A sentence without a time (no fix yet) changes nothing.
-  bool timed(const std::vector<std::string_view>& f, std::size_t k, unsigned once = 0) {
+  /// Opens a new epoch when field `k` holds a time of day other than the current one, or, for a
+  /// sentence sent `once` an epoch (GGA, RMC), the same time again in a sentence of the same
+  /// address (talker and type) as one the current epoch already had: the epoch repeated (two
+  /// logs, the second starting where the first ended), which finish() then keeps once or
+  /// reports. A sentence without a time (no fix yet) changes nothing.
+  bool timed(const std::vector<std::string_view>& f, std::size_t k, bool once = false) {
     if (f.size() <= k || trim(f[k]).empty()) {
       return true;
     }
@@ -360,11 +362,13 @@ private:
     if (!tod) {
       return false;
     }
-    if (!m_current || std::abs(m_current->tod - *tod) > 1e-6 || (m_current->once & once) != 0) {
+    if (!m_current || std::abs(m_current->tod - *tod) > 1e-6 || (once && m_current->once.count(f[0]) != 0)) {
       closeEpoch();
       openEpoch(*tod);
     }
-    m_current->once |= once;
+    if (once) {
+      m_current->once.emplace(f[0]);
+    }
     return true;
   }
 
@@ -403,7 +407,7 @@ private:
 
   bool gga(const std::vector<std::string_view>& f) {
     untimedWhenEmpty(f, 1);
-    if (f.size() < 12 || !timed(f, 1, kOnceGga)) {
+    if (f.size() < 12 || !timed(f, 1, true)) {
       return false;
     }
     const auto quality = parseInt(f[6]);

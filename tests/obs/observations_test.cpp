@@ -494,6 +494,13 @@ TEST(Nmea, RepeatedEpochWithOtherRecordsNamesBothPlaces) {
       std::string::npos);
   EXPECT_NE(difference(epoch("004002", 42) + withChecksum("GPGSV,1,1,01,17,10,010,30")).find("G17 in the second only"),
             std::string::npos);
+  // A receiver sending GGA under two talkers (GP and GN) in one epoch: still one epoch.
+  const auto twoTalkers = parseNmea(
+      epoch("004001", 41) + withChecksum("GNGGA,004001.00,4552.65403,S,17030.00668,E,1,12,0.64,14.2,M,1.8,M,,"),
+      "talkers.nmea");
+  EXPECT_EQ(twoTalkers.epochs.size(), 1u);
+  EXPECT_EQ(twoTalkers.counts.duplicateEpochs, 0u);
+  EXPECT_EQ(twoTalkers.epochs[0].satellites.size(), 2u);
   // Two files: the error names each file with its own line numbers.
   test::TempDir dir;
   writeFileAtomic(dir.path() / "a.nmea", epoch("004001", 41) + epoch("004002", 42));
