@@ -75,11 +75,15 @@ std::string readTextFile(const fs::path& path) {
   return out;
 }
 
-AtomicFile::AtomicFile(fs::path path, bool binary) : m_path(std::move(path)) {
+fs::path temporaryPathFor(const fs::path& path) {
   std::random_device rd;
-  const auto tag = std::to_string(rd()) + std::to_string(rd());
-  m_tmp = m_path;
-  m_tmp += ".tmp-" + tag;
+  fs::path tmp = path;
+  tmp += ".tmp-" + std::to_string(rd()) + std::to_string(rd());
+  return tmp;
+}
+
+AtomicFile::AtomicFile(fs::path path, bool binary) : m_path(std::move(path)) {
+  m_tmp = temporaryPathFor(m_path);
   auto mode = std::ios::out | std::ios::trunc;
   if (binary) {
     mode |= std::ios::binary;

@@ -2,6 +2,7 @@
 #include "gnssray/raster/geotiff.hpp"
 
 #include "gnssray/core/error.hpp"
+#include "gnssray/core/io.hpp"
 
 #include <cpl_conv.h>
 #include <cpl_error.h>
@@ -141,7 +142,7 @@ GeoTiffWriter::GeoTiffWriter(std::filesystem::path path, const GeoRaster& g)
   m->bands = static_cast<int>(g.bands.size());
   GDALDriverH driver = api.driverByName("GTiff");
   if (!driver) throw ProcessingError("GDAL has no GTiff driver");
-  m->tmp = m_path.string() + ".tmp";
+  m->tmp = temporaryPathFor(m_path);
   m->ds = api.create(driver, m->tmp.string().c_str(), g.cols, g.rows, m->bands, GDT_Float32, nullptr);
   if (!m->ds) throw ProcessingError(m_path.string() + ": GDAL cannot create the GeoTIFF: " + api.lastError());
   double transform[6] = {g.originX, g.pixelX, g.xPerRow, g.originY, g.yPerCol, -g.pixelY};

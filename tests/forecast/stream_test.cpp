@@ -193,7 +193,7 @@ TEST(ForecastStream, GridRastersEqualInMemoryWhateverTheBlock) {
     }
     std::size_t files = 0;
     for (const auto& entry : std::filesystem::directory_iterator(out)) {
-      EXPECT_NE(entry.path().extension(), ".tmp") << entry.path();
+      EXPECT_EQ(entry.path().filename().string().find(".tmp"), std::string::npos) << entry.path();
       ++files;
     }
     EXPECT_EQ(files, 4u + names.size());

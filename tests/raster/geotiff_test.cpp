@@ -151,7 +151,13 @@ TEST(Raster, WriterChecksAndLeavesNothingWithoutCommit) {
     EXPECT_THROW(w.writeRows(1, 0, 1, row), ConfigurationError); // no band 1
     EXPECT_THROW(w.writeRows(0, 2, 1, row), ConfigurationError); // no row 2
     EXPECT_THROW(w.writeRows(0, 0, 2, row), ConfigurationError); // 3 values for 2 rows
-    EXPECT_TRUE(std::filesystem::exists(dir.path() / "x.tif.tmp"));
+    // The data goes to a temporary file of its own beside x.tif (x.tif.tmp-TAG), not to x.tif.
+    std::size_t temporaries = 0;
+    for (const auto& e : std::filesystem::directory_iterator(dir.path())) {
+      temporaries += e.path().filename().string().rfind("x.tif.tmp-", 0) == 0;
+    }
+    EXPECT_EQ(temporaries, 1u);
+    EXPECT_FALSE(std::filesystem::exists(dir.path() / "x.tif"));
   }
   EXPECT_TRUE(std::filesystem::is_empty(dir.path()));
   g.bands[0].values.assign(5, 0.0F); // 2 x 3 needs 6

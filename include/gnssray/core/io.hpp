@@ -42,6 +42,11 @@ private:
   bool m_committed = false;
 };
 
+/// A name for a temporary file beside `path` that no other writer of the same path uses at the
+/// same time: `path` + ".tmp-" + a random tag (AtomicFile and the GeoTIFF writer use it, so
+/// two runs writing into one folder never share a temporary file).
+std::filesystem::path temporaryPathFor(const std::filesystem::path& path);
+
 /// Writes `content` to `path` atomically.
 void writeFileAtomic(const std::filesystem::path& path, const std::string& content);
 
