@@ -1,6 +1,7 @@
 #include "gnssray/features/features.hpp"
 
 #include "gnssray/core/error.hpp"
+#include "gnssray/features/knn.hpp"
 
 #include <Eigen/Eigenvalues>
 #include <nanoflann.hpp>
@@ -134,11 +135,6 @@ struct Tiling {
   }
 };
 
-struct Neighbour {
-  std::uint32_t index; // into the kept points
-  float distSq;
-};
-
 // Searches the k nearest kept points of each query within a tile grown by `margin`; writes the
 // features of those whose neighbourhood provably lies inside the gathered box and returns the
 // others.
@@ -170,26 +166,38 @@ std::vector<std::uint32_t> searchTile(const std::vector<Eigen::Vector3d>& pts, c
     again.assign(queries.begin(), queries.end());
     return again;
   }
-  Tree tree(3, cloud, nanoflann::KDTreeSingleIndexAdaptorParams(16));
-  tree.buildIndex();
   const std::size_t k = static_cast<std::size_t>(o.neighbours);
-  const std::size_t extra = std::min<std::size_t>(k + 1, cloud.members.size());
-  std::vector<std::uint32_t> idx(extra);
-  std::vector<float> dist(extra);
   std::vector<Neighbour> hood;
-  std::vector<std::pair<std::uint32_t, float>> radius;
   std::vector<Eigen::Vector3d> hoodPts(k);
-  for (const std::uint32_t q : queries) {
-    const Eigen::Vector3d& p = pts[q];
-    const std::array<float, 3> pf = single(p);
-    const std::size_t found = tree.knnSearch(pf.data(), extra, idx.data(), dist.data());
+  // Either search leaves in `hood` the k nearest by (distance, kept index) or more with the
+  // same k-th distance, and returns the k-th squared distance.
+  std::optional<Tree> tree;
+  std::optional<NeighbourGrid> grid;
+  NeighbourScratch scratch;
+  std::vector<std::uint32_t> idx;
+  std::vector<float> dist;
+  std::vector<std::pair<std::uint32_t, float>> radius;
+  if (o.search == NeighbourSearch::KdTree) {
+    tree.emplace(3, cloud, nanoflann::KDTreeSingleIndexAdaptorParams(16));
+    tree->buildIndex();
+    idx.resize(std::min<std::size_t>(k + 1, cloud.members.size()));
+    dist.resize(idx.size());
+  } else {
+    grid.emplace(cloud.xyz, cloud.members, k);
+  }
+  const auto search = [&](const std::array<float, 3>& pf) {
+    if (grid) {
+      grid->nearest(pf, k, hood, scratch);
+      return hood[k - 1].distSq;
+    }
+    const std::size_t found = tree->knnSearch(pf.data(), idx.size(), idx.data(), dist.data());
     hood.clear();
     const float kth = dist[k - 1];
     if (found > k && dist[found - 1] == kth) {
       // The (k+1)-th ties with the k-th: take every point at the k-th distance.
       radius.clear();
-      tree.radiusSearch(pf.data(), std::nextafter(kth, std::numeric_limits<float>::infinity()), radius,
-                        nanoflann::SearchParams(32, 0.0F, false));
+      tree->radiusSearch(pf.data(), std::nextafter(kth, std::numeric_limits<float>::infinity()), radius,
+                         nanoflann::SearchParams(32, 0.0F, false));
       for (const auto& [m, d] : radius) {
         if (d <= kth) {
           hood.push_back({cloud.members[m], d});
@@ -200,6 +208,14 @@ std::vector<std::uint32_t> searchTile(const std::vector<Eigen::Vector3d>& pts, c
         hood.push_back({cloud.members[idx[n]], dist[n]});
       }
     }
+    std::sort(hood.begin(), hood.end(), [](const Neighbour& a, const Neighbour& c) {
+      return a.distSq != c.distSq ? a.distSq < c.distSq : a.index < c.index;
+    });
+    return kth;
+  };
+  for (const std::uint32_t q : queries) {
+    const Eigen::Vector3d& p = pts[q];
+    const float kth = search(single(p));
     // Single-precision distances err by far less than 1e-4 relative; the margin covers it.
     const double reach = std::sqrt(static_cast<double>(kth)) * (1.0 + 1e-4) + 1e-6;
     const double room = std::min({openX0 ? inf : p.x() - g.x0, openX1 ? inf : g.x1 - p.x(), openY0 ? inf : p.y() - g.y0,
@@ -208,9 +224,6 @@ std::vector<std::uint32_t> searchTile(const std::vector<Eigen::Vector3d>& pts, c
       again.push_back(q);
       continue;
     }
-    std::sort(hood.begin(), hood.end(), [](const Neighbour& a, const Neighbour& c) {
-      return a.distSq != c.distSq ? a.distSq < c.distSq : a.index < c.index;
-    });
     for (std::size_t n = 0; n < k; ++n) {
       hoodPts[n] = pts[hood[n].index];
     }

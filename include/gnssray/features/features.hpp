@@ -28,6 +28,13 @@
 
 namespace gnssray {
 
+/// How computeFeatures finds the k nearest neighbours. Both are exact with the same distance and
+/// tie rule (include/gnssray/features/knn.hpp), so they give identical features.
+enum class NeighbourSearch {
+  Grid,   ///< NeighbourGrid, a uniform 3-D grid per tile (the faster)
+  KdTree, ///< nanoflann's kd-tree per tile (the earlier method, kept for comparison)
+};
+
 struct FeatureOptions {
   double voxelFilterM = 0.1;    ///< d_box: edge of the filter's cubic cells (m); 0 keeps every point
   int neighbours = 50;          ///< k_nn, the query point included (>= 3)
@@ -35,6 +42,7 @@ struct FeatureOptions {
   double tileSizeM = 50.0;      ///< edge of the square x-y tiles (m); 0 searches the cloud as one tile
   double tileOverlapM = 2.0;    ///< first margin gathered around a tile (m), doubled where needed
   unsigned threads = 0;         ///< worker threads for the tiles; 0 = one per core
+  NeighbourSearch search = NeighbourSearch::Grid; ///< neighbour search method (same results)
 };
 
 /// Features of one kept point. Eigenvalues in m^2; the ratios are dimensionless.

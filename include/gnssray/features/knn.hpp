@@ -1,0 +1,70 @@
+#pragma once
+// Exact k nearest neighbours over a fixed set of points, through a uniform 3-D grid of cells
+// (docs/classify.md, "Speed"). Used by computeFeatures for its k = 50 search.
+//
+// Distances are the squared distances of the single-precision copies of the points, computed
+// in single precision as ((qx - px)^2 + (qy - py)^2) + (qz - pz)^2, the same arithmetic as
+// nanoflann's L2_Simple_Adaptor<float>. The k nearest of a query are the k smallest by
+// (distance, id): at equal distance the lower id goes first, so the set and its order are
+// defined by the points alone, whatever the search method.
+//
+// The search gathers the cells that overlap a cube about the query, selects the k smallest, and
+// accepts them when the k-th distance (with a 1e-4 relative and 1e-6 m margin for the rounding)
+// is shorter than the distance from the query to the nearest side of the gathered cells that
+// has more cells beyond it; otherwise it grows the cube. So the result is exact.
+//
+// Frame: any Cartesian frame in metres; lengths below are metres.
+
+#include <array>
+#include <cstddef>
+#include <cstdint>
+#include <span>
+#include <vector>
+
+namespace gnssray {
+
+struct Neighbour {
+  std::uint32_t index; ///< the id given for the point
+  float distSq;        ///< squared distance (m^2, single precision as above)
+};
+
+/// Per-thread work space of NeighbourGrid::nearest (reused between queries, no allocation per
+/// query once grown).
+struct NeighbourScratch {
+  std::vector<std::uint64_t> keys;
+  double radiusHint = 0.0; ///< half edge of the first cube tried (m); 0: the grid's own guess
+};
+
+class NeighbourGrid {
+public:
+  /// `xyz` the points, `ids` one id per point (unique; reported and used to break ties).
+  /// `typicalK` sizes the cells (about half the radius that holds typicalK points at the cloud's
+  /// mean x-y density, coarsened until there are at most 4 cells per point). Copies the points.
+  NeighbourGrid(std::span<const std::array<float, 3>> xyz, std::span<const std::uint32_t> ids,
+                std::size_t typicalK);
+
+  std::size_t size() const { return ids_.size(); }
+  double cellM() const { return cell_; }
+
+  /// The k nearest points of `query`, sorted by (distSq, index), into `out` (resized to k).
+  /// Returns false, leaving `out` empty, when the grid holds fewer than k points.
+  bool nearest(const std::array<float, 3>& query, std::size_t k, std::vector<Neighbour>& out,
+               NeighbourScratch& scratch) const;
+
+private:
+  long cellIndex(double v, int dim) const;
+
+  std::array<double, 3> origin_{};
+  std::array<long, 3> dims_{1, 1, 1};
+  double cell_ = 1.0;
+  double firstRadius_ = 1.0;
+  std::vector<std::uint32_t> start_; ///< per cell (x fastest, then y, then z), first point; one past the end last
+  std::vector<float> x_, y_, z_;     ///< points sorted by cell
+  std::vector<std::uint32_t> ids_;   ///< their ids, same order
+};
+
+/// The k nearest of `query` by brute force, with the same distance and tie rule (for tests).
+std::vector<Neighbour> bruteForceNearest(std::span<const std::array<float, 3>> xyz, std::span<const std::uint32_t> ids,
+                                         const std::array<float, 3>& query, std::size_t k);
+
+} // namespace gnssray
