@@ -1,6 +1,7 @@
 // Per-point geometry features (k = 50) and the geometric classifier on one real survey, fusa.laz
-// (277 573 points), in its local ENU frame; items = input points. Threads: the first argument.
-// Measured with --benchmark_filter=Features and recorded in docs/benchmarks.md.
+// (277 573 points), in its local ENU frame; items = input points. Arguments: threads, then the
+// neighbour search (0 the grid, the default; 1 nanoflann's kd-tree, the earlier method), so one
+// run shows both. Measured with --benchmark_filter=Features and recorded in docs/benchmarks.md.
 #include <gnssray/features/classify.hpp>
 #include <gnssray/geodesy/geodesy.hpp>
 #include <gnssray/lidar/point_cloud.hpp>
@@ -49,12 +50,20 @@ void BM_Features(benchmark::State& state) {
   }
   gnssray::FeatureOptions o;
   o.threads = static_cast<unsigned>(state.range(0));
+  o.search = state.range(1) == 0 ? gnssray::NeighbourSearch::Grid : gnssray::NeighbourSearch::KdTree;
   for (auto _ : state) {
     benchmark::DoNotOptimize(gnssray::computeFeatures(pts, o).features.data());
   }
   state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations() * pts.size()));
 }
-BENCHMARK(BM_Features)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_Features)
+    ->ArgNames({"threads", "kdtree"})
+    ->Args({1, 0})
+    ->Args({1, 1})
+    ->Args({2, 0})
+    ->Args({2, 1})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
 
 void BM_FeaturesAndClassification(benchmark::State& state) {
   const auto& pts = survey();
@@ -64,12 +73,19 @@ void BM_FeaturesAndClassification(benchmark::State& state) {
   }
   gnssray::ClassifyOptions o;
   o.features.threads = static_cast<unsigned>(state.range(0));
+  o.features.search = state.range(1) == 0 ? gnssray::NeighbourSearch::Grid : gnssray::NeighbourSearch::KdTree;
   for (auto _ : state) {
     benchmark::DoNotOptimize(gnssray::classifyCloud(pts, o).classes.data());
   }
   state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations() * pts.size()));
 }
-BENCHMARK(BM_FeaturesAndClassification)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_FeaturesAndClassification)
+    ->ArgNames({"threads", "kdtree"})
+    ->Args({1, 0})
+    ->Args({2, 0})
+    ->Args({2, 1})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
 
 } // namespace
 

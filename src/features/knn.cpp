@@ -3,7 +3,6 @@
 #include "gnssray/core/error.hpp"
 
 #include <algorithm>
-#include <bit>
 #include <cmath>
 #include <limits>
 
@@ -12,16 +11,7 @@ namespace gnssray {
 namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
-
-// The search key: the distance's bits (a non-negative float orders as its bits) above the id,
-// so keys are unique and order by (distance, id).
-std::uint64_t keyOf(float distSq, std::uint32_t id) {
-  return (static_cast<std::uint64_t>(std::bit_cast<std::uint32_t>(distSq)) << 32) | id;
-}
-
-Neighbour neighbourOf(std::uint64_t key) {
-  return {static_cast<std::uint32_t>(key & 0xFFFFFFFFULL), std::bit_cast<float>(static_cast<std::uint32_t>(key >> 32))};
-}
+constexpr float kInfF = std::numeric_limits<float>::infinity();
 
 // The distance of the header, in the same order of operations as nanoflann's L2 adaptor.
 float distanceSq(const std::array<float, 3>& q, float x, float y, float z) {
@@ -62,30 +52,30 @@ NeighbourGrid::NeighbourGrid(std::span<const std::array<float, 3>> xyz, std::spa
   origin_ = lo;
   const std::array<double, 3> extent{hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2]};
   const double widest = std::max({extent[0], extent[1], extent[2]});
-  // Half the radius holding typicalK points at the mean x-y density (the cloud as a surface);
-  // a volume or a line is caught by the cell limit below or by the growing search.
+  // Columns in x-y of 0.4 times the radius holding typicalK points at the mean x-y density (the
+  // cloud as a surface, as airborne surveys are), at most 2 columns per point; cells in z as
+  // fine as that but at most 4 cells per point (a volume, or a surface with a large relief,
+  // gets taller cells). Any size gives the same result; these make the gathered cells hold a
+  // few times k points.
   const double area = extent[0] * extent[1];
   const double k = static_cast<double>(std::max<std::size_t>(typicalK, 1));
-  double cell = area > 0.0 && n > 0 ? 0.5 * std::sqrt(k * area / (std::acos(-1.0) * static_cast<double>(n)))
-                                    : widest * k / static_cast<double>(std::max<std::size_t>(n, 1));
+  const double count = static_cast<double>(std::max<std::size_t>(n, 1));
+  double cell = area > 0.0 ? 0.4 * std::sqrt(k * area / (std::acos(-1.0) * count)) : 0.4 * widest * k / count;
   if (!(cell > 0.0) || !std::isfinite(cell)) {
     cell = std::max(widest, 1e-3);
   }
-  const double maxCells = 4.0 * static_cast<double>(n) + 64.0;
-  for (;;) {
-    double cells = 1.0;
-    for (int d = 0; d < 3; ++d) {
-      cells *= std::floor(extent[d] / cell) + 1.0;
-    }
-    if (cells <= maxCells) {
-      break;
-    }
+  const auto cellsAlong = [&](int d, double size) { return std::floor(extent[d] / size) + 1.0; };
+  while (cellsAlong(0, cell) * cellsAlong(1, cell) > 2.0 * count + 64.0) {
     cell *= 1.25;
   }
-  cell_ = cell;
-  firstRadius_ = 2.0 * cell;
+  double cellZ = cell;
+  while (cellsAlong(0, cell) * cellsAlong(1, cell) * cellsAlong(2, cellZ) > 4.0 * count + 64.0) {
+    cellZ *= 1.25;
+  }
+  cell_ = {cell, cell, cellZ};
+  firstRadius_ = 2.5 * cell;
   for (int d = 0; d < 3; ++d) {
-    dims_[d] = static_cast<long>(std::floor(extent[d] / cell)) + 1;
+    dims_[d] = static_cast<long>(cellsAlong(d, cell_[d]));
   }
   const auto cellCount = static_cast<std::size_t>(dims_[0] * dims_[1] * dims_[2]);
   // Counting sort of the points by cell.
@@ -115,7 +105,7 @@ NeighbourGrid::NeighbourGrid(std::span<const std::array<float, 3>> xyz, std::spa
 }
 
 long NeighbourGrid::cellIndex(double v, int dim) const {
-  const double f = std::floor((v - origin_[dim]) / cell_);
+  const double f = std::floor((v - origin_[dim]) / cell_[dim]);
   return f <= 0.0 ? 0L : std::min(static_cast<long>(f), dims_[dim] - 1);
 }
 
@@ -125,54 +115,97 @@ bool NeighbourGrid::nearest(const std::array<float, 3>& query, std::size_t k, st
   if (k == 0 || ids_.size() < k) {
     return false;
   }
-  auto& keys = scratch.keys;
+  auto& dist = scratch.distances;
+  auto& chosen = scratch.ids;
+  auto& ranges = scratch.ranges;
   double r = scratch.radiusHint > 0.0 ? scratch.radiusHint : firstRadius_;
   for (;;) {
     std::array<long, 3> i0{}, i1{};
     double cover = kInf; // distance from the query to the nearest side with cells beyond it
-    bool whole = true;
     for (int d = 0; d < 3; ++d) {
       const double q = query[static_cast<std::size_t>(d)];
       i0[d] = cellIndex(q - r, d);
       i1[d] = cellIndex(q + r, d);
       if (i0[d] > 0) {
-        cover = std::min(cover, q - (origin_[d] + static_cast<double>(i0[d]) * cell_));
-        whole = false;
+        cover = std::min(cover, q - (origin_[d] + static_cast<double>(i0[d]) * cell_[d]));
       }
       if (i1[d] < dims_[d] - 1) {
-        cover = std::min(cover, origin_[d] + static_cast<double>(i1[d] + 1) * cell_ - q);
-        whole = false;
+        cover = std::min(cover, origin_[d] + static_cast<double>(i1[d] + 1) * cell_[d] - q);
       }
     }
-    keys.clear();
+    // Every point of the gathered cells: one run of the sorted points per (y, z) row.
+    ranges.clear();
+    std::size_t total = 0;
     for (long z = i0[2]; z <= i1[2]; ++z) {
       for (long y = i0[1]; y <= i1[1]; ++y) {
         const long row = (z * dims_[1] + y) * dims_[0];
         const std::uint32_t b = start_[static_cast<std::size_t>(row + i0[0])];
         const std::uint32_t e = start_[static_cast<std::size_t>(row + i1[0]) + 1];
-        for (std::uint32_t m = b; m < e; ++m) {
-          keys.push_back(keyOf(distanceSq(query, x_[m], y_[m], z_[m]), ids_[m]));
+        if (e > b) {
+          ranges.push_back({b, e});
+          total += e - b;
         }
       }
     }
-    if (keys.size() >= k) {
-      std::nth_element(keys.begin(), keys.begin() + static_cast<std::ptrdiff_t>(k - 1), keys.end());
-      const double reach = reachOf(neighbourOf(keys[k - 1]).distSq);
-      if (whole || reach < cover) {
-        // The k-th is in place and no smaller than those before it: sort the k - 1 before it.
-        std::sort(keys.begin(), keys.begin() + static_cast<std::ptrdiff_t>(k - 1));
+    if (total >= k) {
+      if (dist.size() < total) {
+        dist.resize(std::max(total, 2 * dist.size()));
+        chosen.resize(dist.size());
+      }
+      // Only points within r (then within the cover) can be among the k accepted: their
+      // distances and ids, compacted without branches.
+      const auto select = [&](double limit) {
+        const float most = limit >= kInf ? kInfF : std::nextafter(static_cast<float>(limit * limit), kInfF);
+        std::size_t n = 0;
+        for (const auto& [b, e] : ranges) {
+          for (std::uint32_t m = b; m < e; ++m) {
+            const float d = distanceSq(query, x_[m], y_[m], z_[m]);
+            dist[n] = d;
+            chosen[n] = ids_[m];
+            n += d <= most ? 1 : 0;
+          }
+        }
+        return n;
+      };
+      std::size_t n = select(std::min(r, cover));
+      if (n < k && cover > r) {
+        n = select(cover);
+      }
+      if (n >= k) {
+        // Each point's rank by (distance, id) is the count of those before it: the k first
+        // ranks are the k nearest, in order. (Counting, not sorting: no branch depends on the
+        // data, which for ~k points is faster than a selection and a sort.)
         out.resize(k);
-        for (std::size_t m = 0; m < k; ++m) {
-          out[m] = neighbourOf(keys[m]);
+        for (std::size_t i = 0; i < n; ++i) {
+          const float di = dist[i];
+          std::uint32_t below = 0, equal = 0;
+          for (std::size_t j = 0; j < n; ++j) {
+            below += dist[j] < di ? 1U : 0U;
+            equal += dist[j] == di ? 1U : 0U;
+          }
+          if (below >= k) {
+            continue;
+          }
+          if (equal > 1) {
+            for (std::size_t j = 0; j < n; ++j) {
+              below += (dist[j] == di && chosen[j] < chosen[i]) ? 1U : 0U;
+            }
+          }
+          if (below < k) {
+            out[below] = {chosen[i], di};
+          }
         }
-        // The next query (usually close by, in a similar density) starts a little wider.
-        scratch.radiusHint = std::max(reach * 1.15, 0.5 * cell_);
-        return true;
+        const double reach = reachOf(out[k - 1].distSq);
+        if (reach < cover) {
+          // The next query (usually close by, in a similar density) starts a little wider.
+          scratch.radiusHint = std::max(reach * 1.1, 0.5 * cell_[0]);
+          return true;
+        }
+        r = std::max(r * 1.5, reach * 1.1);
+        continue;
       }
-      r = std::max(r * 1.5, reach * 1.1);
-    } else {
-      r *= 2.0;
     }
+    r *= 1.5;
   }
 }
 

@@ -19,6 +19,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <span>
+#include <utility>
 #include <vector>
 
 namespace gnssray {
@@ -31,20 +32,23 @@ struct Neighbour {
 /// Per-thread work space of NeighbourGrid::nearest (reused between queries, no allocation per
 /// query once grown).
 struct NeighbourScratch {
-  std::vector<std::uint64_t> keys;
+  std::vector<float> distances;
+  std::vector<std::uint32_t> ids;
+  std::vector<std::pair<std::uint32_t, std::uint32_t>> ranges;
   double radiusHint = 0.0; ///< half edge of the first cube tried (m); 0: the grid's own guess
 };
 
 class NeighbourGrid {
 public:
   /// `xyz` the points, `ids` one id per point (unique; reported and used to break ties).
-  /// `typicalK` sizes the cells (about half the radius that holds typicalK points at the cloud's
-  /// mean x-y density, coarsened until there are at most 4 cells per point). Copies the points.
+  /// `typicalK` sizes the cells (0.4 times the radius that holds typicalK points at the cloud's
+  /// mean x-y density, coarsened to at most 2 x-y columns and 4 cells per point). Copies the points.
   NeighbourGrid(std::span<const std::array<float, 3>> xyz, std::span<const std::uint32_t> ids,
                 std::size_t typicalK);
 
   std::size_t size() const { return ids_.size(); }
-  double cellM() const { return cell_; }
+  /// Cell edges along x, y, z (m).
+  const std::array<double, 3>& cellM() const { return cell_; }
 
   /// The k nearest points of `query`, sorted by (distSq, index), into `out` (resized to k).
   /// Returns false, leaving `out` empty, when the grid holds fewer than k points.
@@ -56,7 +60,7 @@ private:
 
   std::array<double, 3> origin_{};
   std::array<long, 3> dims_{1, 1, 1};
-  double cell_ = 1.0;
+  std::array<double, 3> cell_{1.0, 1.0, 1.0};
   double firstRadius_ = 1.0;
   std::vector<std::uint32_t> start_; ///< per cell (x fastest, then y, then z), first point; one past the end last
   std::vector<float> x_, y_, z_;     ///< points sorted by cell
