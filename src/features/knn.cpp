@@ -22,6 +22,53 @@ float distanceSq(const std::array<float, 3>& q, float x, float y, float z) {
   return d;
 }
 
+// rank[i] = how many of dist[0..n) are below dist[i]. Counting, not sorting: no branch depends
+// on the data, which for ~k values is faster than a selection and a sort. Integer counts, so
+// the AVX2 version (where the processor has it) gives the same ranks.
+#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__) && !defined(__SANITIZE_ADDRESS__)
+__attribute__((target_clones("avx2", "default")))
+#endif
+void countBelow(const float* dist, std::size_t n, std::uint32_t* rank) {
+  for (std::size_t i = 0; i < n; ++i) {
+    const float di = dist[i];
+    std::uint32_t below = 0;
+    for (std::size_t j = 0; j < n; ++j) {
+      below += dist[j] < di ? 1U : 0U;
+    }
+    rank[i] = below;
+  }
+}
+
+// The k first of dist[0..n) (n >= k) by (distance, id), in order, into out. Equal distances
+// share a count; where two land in one place, the ids settle their order.
+void rankFirst(const float* dist, const std::uint32_t* ids, std::size_t n, std::size_t k,
+               std::vector<std::uint32_t>& rank, std::vector<Neighbour>& out) {
+  rank.resize(std::max(rank.size(), n));
+  countBelow(dist, n, rank.data());
+  out.assign(k, Neighbour{0, -1.0F});
+  bool clash = false;
+  for (std::size_t i = 0; i < n; ++i) {
+    if (rank[i] < k) {
+      clash = clash || out[rank[i]].distSq >= 0.0F;
+      out[rank[i]] = {ids[i], dist[i]};
+    }
+  }
+  if (!clash) {
+    return;
+  }
+  for (std::size_t i = 0; i < n; ++i) {
+    if (rank[i] < k) {
+      std::uint32_t r = rank[i];
+      for (std::size_t j = 0; j < n; ++j) {
+        r += (dist[j] == dist[i] && ids[j] < ids[i]) ? 1U : 0U;
+      }
+      if (r < k) {
+        out[r] = {ids[i], dist[i]};
+      }
+    }
+  }
+}
+
 // The k-th distance with the rounding margin: no point beyond this length can be nearer.
 double reachOf(float kthSq) { return std::sqrt(static_cast<double>(kthSq)) * (1.0 + 1e-4) + 1e-6; }
 
@@ -172,33 +219,11 @@ bool NeighbourGrid::nearest(const std::array<float, 3>& query, std::size_t k, st
         n = select(cover);
       }
       if (n >= k) {
-        // Each point's rank by (distance, id) is the count of those before it: the k first
-        // ranks are the k nearest, in order. (Counting, not sorting: no branch depends on the
-        // data, which for ~k points is faster than a selection and a sort.)
-        out.resize(k);
-        for (std::size_t i = 0; i < n; ++i) {
-          const float di = dist[i];
-          std::uint32_t below = 0, equal = 0;
-          for (std::size_t j = 0; j < n; ++j) {
-            below += dist[j] < di ? 1U : 0U;
-            equal += dist[j] == di ? 1U : 0U;
-          }
-          if (below >= k) {
-            continue;
-          }
-          if (equal > 1) {
-            for (std::size_t j = 0; j < n; ++j) {
-              below += (dist[j] == di && chosen[j] < chosen[i]) ? 1U : 0U;
-            }
-          }
-          if (below < k) {
-            out[below] = {chosen[i], di};
-          }
-        }
+        rankFirst(dist.data(), chosen.data(), n, k, scratch.ranks, out);
         const double reach = reachOf(out[k - 1].distSq);
         if (reach < cover) {
           // The next query (usually close by, in a similar density) starts a little wider.
-          scratch.radiusHint = std::max(reach * 1.1, 0.5 * cell_[0]);
+          scratch.radiusHint = std::max(reach * 1.05, 0.5 * cell_[0]);
           return true;
         }
         r = std::max(r * 1.5, reach * 1.1);

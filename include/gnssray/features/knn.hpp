@@ -34,6 +34,7 @@ struct Neighbour {
 struct NeighbourScratch {
   std::vector<float> distances;
   std::vector<std::uint32_t> ids;
+  std::vector<std::uint32_t> ranks;
   std::vector<std::pair<std::uint32_t, std::uint32_t>> ranges;
   double radiusHint = 0.0; ///< half edge of the first cube tried (m); 0: the grid's own guess
 };
