@@ -333,7 +333,16 @@ void adoptNearest(const FeatureCloud& fc, const std::vector<Kind>& kind, double 
       valid.members.push_back(static_cast<std::uint32_t>(n));
     }
   }
-  if (valid.members.empty() || !(radiusM > 0.0)) {
+  // The tree only when some point needs it (most clouds have none: every point has a spread).
+  const bool needed = [&] {
+    for (std::size_t n = 0; n < fc.points.size(); ++n) {
+      if (!fc.features[n].shaped && kind[n] == Kind{}) {
+        return true;
+      }
+    }
+    return false;
+  }();
+  if (!needed || valid.members.empty() || !(radiusM > 0.0)) {
     return;
   }
   using Tree = nanoflann::KDTreeSingleIndexAdaptor<nanoflann::L2_Simple_Adaptor<double, ValidCloud>, ValidCloud, 3,

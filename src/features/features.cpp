@@ -51,6 +51,53 @@ void voxelFilter(std::span<const Eigen::Vector3d> points, double cell, FeatureCl
     }
     return;
   }
+  // Cell indices, the same floor(coordinate / cell) as ever; where every axis spans fewer
+  // than 2^21 cells they pack into one 64-bit key for an open-addressing table, else a hash map
+  // of the triples takes them. Either keeps the first point of each cell in input order.
+  std::vector<std::array<std::int64_t, 3>> keys(points.size());
+  std::array<std::int64_t, 3> lo{}, hi{};
+  lo.fill(std::numeric_limits<std::int64_t>::max());
+  hi.fill(std::numeric_limits<std::int64_t>::min());
+  for (std::size_t n = 0; n < points.size(); ++n) {
+    const Eigen::Vector3d& p = points[n];
+    keys[n] = {static_cast<std::int64_t>(std::floor(p.x() / cell)), static_cast<std::int64_t>(std::floor(p.y() / cell)),
+               static_cast<std::int64_t>(std::floor(p.z() / cell))};
+    for (int d = 0; d < 3; ++d) {
+      lo[d] = std::min(lo[d], keys[n][d]);
+      hi[d] = std::max(hi[d], keys[n][d]);
+    }
+  }
+  const auto keep = [&](std::size_t n) {
+    out.points.push_back(points[n]);
+    out.keptInput.push_back(static_cast<std::uint32_t>(n));
+    return static_cast<std::uint32_t>(out.points.size() - 1);
+  };
+  constexpr std::int64_t kSpan = std::int64_t{1} << 21;
+  if (hi[0] - lo[0] < kSpan && hi[1] - lo[1] < kSpan && hi[2] - lo[2] < kSpan) {
+    int bits = 4;
+    while ((std::size_t{1} << bits) < 2 * points.size()) {
+      ++bits;
+    }
+    constexpr std::uint64_t kFree = ~std::uint64_t{0};
+    std::vector<std::uint64_t> slotKey(std::size_t{1} << bits, kFree);
+    std::vector<std::uint32_t> slotValue(slotKey.size());
+    const std::size_t mask = slotKey.size() - 1;
+    for (std::size_t n = 0; n < points.size(); ++n) {
+      const auto packed = static_cast<std::uint64_t>(keys[n][0] - lo[0]) |
+                          (static_cast<std::uint64_t>(keys[n][1] - lo[1]) << 21) |
+                          (static_cast<std::uint64_t>(keys[n][2] - lo[2]) << 42);
+      std::size_t at = static_cast<std::size_t>((packed * 0x9E3779B97F4A7C15ULL) >> (64 - bits));
+      while (slotKey[at] != kFree && slotKey[at] != packed) {
+        at = (at + 1) & mask;
+      }
+      if (slotKey[at] == kFree) {
+        slotKey[at] = packed;
+        slotValue[at] = keep(n);
+      }
+      out.representative[n] = slotValue[at];
+    }
+    return;
+  }
   struct KeyHash {
     std::size_t operator()(const std::array<std::int64_t, 3>& k) const {
       std::uint64_t h = static_cast<std::uint64_t>(k[0]) * 0x9E3779B97F4A7C15ULL;
@@ -62,14 +109,9 @@ void voxelFilter(std::span<const Eigen::Vector3d> points, double cell, FeatureCl
   std::unordered_map<std::array<std::int64_t, 3>, std::uint32_t, KeyHash> cells;
   cells.reserve(points.size());
   for (std::size_t n = 0; n < points.size(); ++n) {
-    const Eigen::Vector3d& p = points[n];
-    const std::array<std::int64_t, 3> key{static_cast<std::int64_t>(std::floor(p.x() / cell)),
-                                          static_cast<std::int64_t>(std::floor(p.y() / cell)),
-                                          static_cast<std::int64_t>(std::floor(p.z() / cell))};
-    const auto [it, inserted] = cells.try_emplace(key, static_cast<std::uint32_t>(out.points.size()));
+    const auto [it, inserted] = cells.try_emplace(keys[n], 0);
     if (inserted) {
-      out.points.push_back(p);
-      out.keptInput.push_back(static_cast<std::uint32_t>(n));
+      it->second = keep(n);
     }
     out.representative[n] = it->second;
   }

@@ -5,6 +5,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cstring>
 #include <random>
 #include <vector>
@@ -161,6 +162,47 @@ TEST(NeighbourGrid, FeaturesEqualTheKdTreeSearch) {
     ASSERT_EQ(x.valid, y.valid) << "point " << n;
   }
   EXPECT_EQ(fa.researched, fb.researched);
+}
+
+} // namespace
+} // namespace gnssray
+
+namespace gnssray {
+namespace {
+
+// The voxel filter packs cell keys when the cloud spans fewer than 2^21 cells per axis and
+// hashes the triples otherwise: both keep the first point of each cell, in input order.
+TEST(VoxelFilter, PackedAndHashedCellsAgree) {
+  std::mt19937 rng(21);
+  std::uniform_real_distribution<double> uni(0.0, 3.0);
+  std::vector<Eigen::Vector3d> near;
+  for (int n = 0; n < 3000; ++n) {
+    near.emplace_back(uni(rng), uni(rng), uni(rng) * 0.2);
+  }
+  std::vector<Eigen::Vector3d> far = near;
+  far.emplace_back(400000.0, 0.0, 0.0); // 4e6 cells of 0.1 m away: the hashed path
+  FeatureOptions o;
+  o.neighbours = 5;
+  const FeatureCloud a = computeFeatures(near, o);
+  const FeatureCloud b = computeFeatures(far, o);
+  ASSERT_EQ(a.keptInput.size() + 1, b.keptInput.size());
+  EXPECT_TRUE(std::equal(a.keptInput.begin(), a.keptInput.end(), b.keptInput.begin()));
+  EXPECT_TRUE(std::equal(a.representative.begin(), a.representative.end(), b.representative.begin()));
+  // Brute force: a point is kept when no earlier point shares its cell.
+  std::size_t kept = 0;
+  for (std::size_t n = 0; n < near.size(); ++n) {
+    const Eigen::Vector3d c = (near[n] / 0.1).array().floor();
+    bool first = true;
+    for (std::size_t m = 0; m < n && first; ++m) {
+      first = (near[m] / 0.1).array().floor().matrix() != c;
+    }
+    if (first) {
+      ASSERT_LT(kept, a.keptInput.size());
+      EXPECT_EQ(a.keptInput[kept], n);
+      ++kept;
+    }
+  }
+  EXPECT_EQ(kept, a.keptInput.size());
 }
 
 } // namespace
