@@ -45,8 +45,8 @@ void expectExact(const Cloud& c, std::size_t k, std::size_t stride, unsigned see
     const auto truth = bruteForceNearest(c.xyz, c.ids, q, k);
     ASSERT_EQ(got.size(), truth.size());
     for (std::size_t m = 0; m < k; ++m) {
-      ASSERT_EQ(got[m].index, truth[m].index) << "neighbour " << m << " of (" << q[0] << ", " << q[1] << ", " << q[2]
-                                              << ")";
+      ASSERT_EQ(got[m].index, truth[m].index)
+          << "neighbour " << m << " of (" << q[0] << ", " << q[1] << ", " << q[2] << ")";
       ASSERT_EQ(std::memcmp(&got[m].distSq, &truth[m].distSq, sizeof(float)), 0);
     }
   }

@@ -8,6 +8,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cstring>
 
 namespace gnssray {
 namespace {
@@ -50,6 +51,39 @@ TEST(ClassifyRealFiles, FusaAgreesWithTheSurvey) {
   EXPECT_GT(a.vegetation.f1, 0.90);
   EXPECT_EQ(f.alreadyClassified, 260020U); // classes other than 0/1 in the file (not used)
 }
+
+} // namespace
+} // namespace gnssray
+
+namespace gnssray {
+namespace {
+
+// The grid search against the earlier nanoflann kd-tree search on real surveys: every feature
+// bit-identical and every class the same (both are exact with one tie rule, knn.hpp).
+void expectSearchesAgree(const char* file) {
+  GNSSRAY_REQUIRE_SHARED(file);
+  if (!lazSupported()) {
+    GTEST_SKIP() << "built without LAZ";
+  }
+  ClassifyOptions grid, tree;
+  grid.features.search = NeighbourSearch::Grid;
+  tree.features.search = NeighbourSearch::KdTree;
+  const ClassifiedFiles a = classifyFiles({test::sharedData() / file}, {}, grid);
+  const Classification b = classifyCloud(a.enu, tree);
+  const auto& fa = a.result.features.features;
+  const auto& fb = b.features.features;
+  ASSERT_EQ(fa.size(), fb.size());
+  for (std::size_t n = 0; n < fa.size(); ++n) {
+    ASSERT_EQ(std::memcmp(&fa[n].l1, &fb[n].l1, sizeof(float) * 10), 0) << file << " point " << n;
+    ASSERT_EQ(fa[n].normal, fb[n].normal) << file << " point " << n;
+    ASSERT_EQ(fa[n].offsetM, fb[n].offsetM) << file << " point " << n;
+    ASSERT_EQ(fa[n].valid, fb[n].valid) << file << " point " << n;
+  }
+  EXPECT_EQ(a.result.classes, b.classes);
+}
+
+TEST(ClassifyRealFiles, GridSearchEqualsKdTreeOnHouse) { expectSearchesAgree("lidar/house.laz"); }
+TEST(ClassifyRealFiles, GridSearchEqualsKdTreeOnFusa) { expectSearchesAgree("lidar/fusa.laz"); }
 
 } // namespace
 } // namespace gnssray
