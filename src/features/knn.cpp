@@ -198,15 +198,29 @@ bool NeighbourGrid::nearest(const std::array<float, 3>& query, std::size_t k, st
       if (dist.size() < total) {
         dist.resize(std::max(total, 2 * dist.size()));
         chosen.resize(dist.size());
+        scratch.all.resize(dist.size());
       }
       // Only points within r (then within the cover) can be among the k accepted: their
       // distances and ids, compacted without branches.
+      // Every distance first (a loop the compiler vectorises, the same arithmetic per lane),
+      // then only those within r (else within the cover) are kept: they alone can be among the
+      // k accepted. Kept without branches.
+      float* all = scratch.all.data();
+      for (const auto& [b, e] : ranges) {
+        const float* xs = x_.data() + b;
+        const float* ys = y_.data() + b;
+        const float* zs = z_.data() + b;
+        for (std::uint32_t m = 0; m < e - b; ++m) {
+          all[m] = distanceSq(query, xs[m], ys[m], zs[m]);
+        }
+        all += e - b;
+      }
       const auto select = [&](double limit) {
         const float most = limit >= kInf ? kInfF : std::nextafter(static_cast<float>(limit * limit), kInfF);
-        std::size_t n = 0;
+        std::size_t n = 0, at = 0;
         for (const auto& [b, e] : ranges) {
-          for (std::uint32_t m = b; m < e; ++m) {
-            const float d = distanceSq(query, x_[m], y_[m], z_[m]);
+          for (std::uint32_t m = b; m < e; ++m, ++at) {
+            const float d = scratch.all[at];
             dist[n] = d;
             chosen[n] = ids_[m];
             n += d <= most ? 1 : 0;

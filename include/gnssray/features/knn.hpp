@@ -32,7 +32,8 @@ struct Neighbour {
 /// Per-thread work space of NeighbourGrid::nearest (reused between queries, no allocation per
 /// query once grown).
 struct NeighbourScratch {
-  std::vector<float> distances;
+  std::vector<float> all;       ///< distances of every gathered point
+  std::vector<float> distances; ///< those kept, with their ids below
   std::vector<std::uint32_t> ids;
   std::vector<std::uint32_t> ranks;
   std::vector<std::pair<std::uint32_t, std::uint32_t>> ranges;
