@@ -129,8 +129,7 @@ NeighbourGrid::NeighbourGrid(std::span<const std::array<float, 3>> xyz, std::spa
   std::vector<std::uint32_t> cellOfPoint(n);
   start_.assign(cellCount + 1, 0);
   for (std::size_t m = 0; m < n; ++m) {
-    const long c =
-        (cellIndex(xyz[m][2], 2) * dims_[1] + cellIndex(xyz[m][1], 1)) * dims_[0] + cellIndex(xyz[m][0], 0);
+    const long c = (cellIndex(xyz[m][2], 2) * dims_[1] + cellIndex(xyz[m][1], 1)) * dims_[0] + cellIndex(xyz[m][0], 0);
     cellOfPoint[m] = static_cast<std::uint32_t>(c);
     ++start_[static_cast<std::size_t>(c) + 1];
   }
