@@ -1,7 +1,7 @@
 // Per-point geometry features (k = 50) and the geometric classifier on one real survey, fusa.laz
 // (277 573 points), in its local ENU frame; items = input points. Arguments: threads, then the
 // neighbour search (0 the grid, the default; 1 nanoflann's kd-tree, the earlier method), so one
-// run shows both. Measured with --benchmark_filter=Features and recorded in docs/benchmarks.md.
+// run shows both. CPU is the process's (all threads). Measured with --benchmark_filter=Features and recorded in docs/benchmarks.md.
 #include <gnssray/features/classify.hpp>
 #include <gnssray/geodesy/geodesy.hpp>
 #include <gnssray/lidar/point_cloud.hpp>
@@ -63,6 +63,7 @@ BENCHMARK(BM_Features)
     ->Args({2, 0})
     ->Args({2, 1})
     ->Unit(benchmark::kMillisecond)
+    ->MeasureProcessCPUTime()
     ->UseRealTime();
 
 void BM_FeaturesAndClassification(benchmark::State& state) {
@@ -85,6 +86,7 @@ BENCHMARK(BM_FeaturesAndClassification)
     ->Args({2, 0})
     ->Args({2, 1})
     ->Unit(benchmark::kMillisecond)
+    ->MeasureProcessCPUTime()
     ->UseRealTime();
 
 } // namespace

@@ -4,12 +4,16 @@
 #include "gnssray/geodesy/geodesy.hpp"
 
 #include <nanoflann.hpp>
+#include <tbb/blocked_range.h>
+#include <tbb/global_control.h>
+#include <tbb/parallel_for.h>
 
 #include <algorithm>
 #include <array>
 #include <cmath>
 #include <deque>
 #include <limits>
+#include <optional>
 #include <unordered_map>
 
 namespace gnssray {
@@ -300,6 +304,17 @@ CellKey cellOf(const Eigen::Vector3d& p, double cell) {
           static_cast<std::int64_t>(std::floor(p.z() / cell))};
 }
 
+// f(n) for n in [0, count) on the worker threads; for loops whose iterations touch only their
+// own elements (the results do not depend on the order).
+template <class F>
+void forEachIndex(std::size_t count, const F& f) {
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, count, 8192), [&](const tbb::blocked_range<std::size_t>& r) {
+    for (std::size_t n = r.begin(); n != r.end(); ++n) {
+      f(n);
+    }
+  });
+}
+
 int groupOf(std::uint8_t c) {
   switch (c) {
   case 2: return 0;
@@ -372,6 +387,10 @@ std::string classGroupName(std::uint8_t asprsClass) {
 Classification classifyCloud(std::span<const Eigen::Vector3d> points, const ClassifyOptions& o) {
   checkOptions(o);
   Classification out;
+  std::optional<tbb::global_control> limit;
+  if (o.features.threads > 0) {
+    limit.emplace(tbb::global_control::max_allowed_parallelism, o.features.threads);
+  }
   out.features = computeFeatures(points, o.features);
   const FeatureCloud& fc = out.features;
   const Grid terrain = terrainSurface(fc, o);
@@ -382,7 +401,7 @@ Classification classifyCloud(std::span<const Eigen::Vector3d> points, const Clas
   enum Kind : std::uint8_t { Other, Ground, Planar, Edge, Diffuse };
   std::vector<Kind> kind(kept, Other);
   std::vector<float> height(kept);
-  for (std::size_t n = 0; n < kept; ++n) {
+  forEachIndex(kept, [&](std::size_t n) {
     const auto& p = fc.points[n];
     const auto& f = fc.features[n];
     height[n] = static_cast<float>(p.z() - terrain.sample(p.x(), p.y()));
@@ -400,15 +419,15 @@ Classification classifyCloud(std::span<const Eigen::Vector3d> points, const Clas
     } else {
       kind[n] = Edge;
     }
-  }
+  });
 
   // Heights above the ground found: the lowest ground point per cell, carried into cells
   // without ground from the nearest cell with it.
   Grid ground = lowestGrid(fc, o.gridCellM, [&](std::size_t n) { return kind[n] == Ground; });
   fillNearest(ground);
-  for (std::size_t n = 0; n < kept; ++n) {
+  forEachIndex(kept, [&](std::size_t n) {
     height[n] = static_cast<float>(fc.points[n].z() - ground.sample(fc.points[n].x(), fc.points[n].y()));
-  }
+  });
 
   // Building region growing: cells where planar points outnumber diffuse ones, 26-connected.
   struct Cell {
@@ -469,14 +488,14 @@ Classification classifyCloud(std::span<const Eigen::Vector3d> points, const Clas
     }
   }
   std::vector<std::uint8_t> keptClass(kept, 1);
-  for (std::size_t n = 0; n < kept; ++n) {
+  forEachIndex(kept, [&](std::size_t n) { // `building` is only read here
     const double h = height[n];
     if (kind[n] == Ground) {
       keptClass[n] = 2;
-      continue;
+      return;
     }
     if (kind[n] == Other || h < o.minVegetationM) {
-      continue;
+      return;
     }
     const bool inBuilding = building.count(cellOf(fc.points[n], o.buildingCellM)) != 0;
     if (inBuilding && fc.features[n].u < o.buildingMaxU) {
@@ -484,7 +503,7 @@ Classification classifyCloud(std::span<const Eigen::Vector3d> points, const Clas
     } else if (kind[n] != Planar) {
       keptClass[n] = h < o.lowVegetationM ? 3 : (h < o.highVegetationM ? 4 : 5);
     }
-  }
+  });
 
   // Points without a shape (all neighbours at one spot) take the class of the nearest point with
   // features, when one lies within outlierAdoptM; else they stay 1. Outliers by d_nn are
@@ -493,10 +512,11 @@ Classification classifyCloud(std::span<const Eigen::Vector3d> points, const Clas
 
   out.classes.resize(points.size());
   out.heightAboveGroundM.resize(points.size());
-  for (std::size_t n = 0; n < points.size(); ++n) {
-    const std::uint8_t c = keptClass[fc.representative[n]];
-    out.classes[n] = c;
+  forEachIndex(points.size(), [&](std::size_t n) {
+    out.classes[n] = keptClass[fc.representative[n]];
     out.heightAboveGroundM[n] = static_cast<float>(points[n].z() - ground.sample(points[n].x(), points[n].y()));
+  });
+  for (const std::uint8_t c : out.classes) {
     out.counts[groupOf(c)] += 1;
   }
   return out;
