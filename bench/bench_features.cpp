@@ -1,7 +1,8 @@
 // Per-point geometry features (k = 50) and the geometric classifier on one real survey, fusa.laz
 // (277 573 points), in its local ENU frame; items = input points. Arguments: threads, then the
 // neighbour search (0 the grid, the default; 1 nanoflann's kd-tree, the earlier method), so one
-// run shows both. CPU is the process's (all threads). Measured with --benchmark_filter=Features and recorded in docs/benchmarks.md.
+// run shows both. CPU is the process's (all threads). Measured with --benchmark_filter=Features
+// and recorded in docs/benchmarks.md.
 #include <gnssray/features/classify.hpp>
 #include <gnssray/geodesy/geodesy.hpp>
 #include <gnssray/lidar/point_cloud.hpp>

@@ -45,8 +45,7 @@ public:
   /// `xyz` the points, `ids` one id per point (unique; reported and used to break ties).
   /// `typicalK` sizes the cells (0.4 times the radius that holds typicalK points at the cloud's
   /// mean x-y density, coarsened to at most 2 x-y columns and 4 cells per point). Copies the points.
-  NeighbourGrid(std::span<const std::array<float, 3>> xyz, std::span<const std::uint32_t> ids,
-                std::size_t typicalK);
+  NeighbourGrid(std::span<const std::array<float, 3>> xyz, std::span<const std::uint32_t> ids, std::size_t typicalK);
 
   std::size_t size() const { return ids_.size(); }
   /// Cell edges along x, y, z (m).
