@@ -11,6 +11,8 @@
 //        u = l1/l3, s = (l2/l3)(l2 - l1)/sqrt(l2^2 + l1^2), delta = u - s,
 //        linearity (l3 - l2)/l3, planarity (l2 - l1)/l3, scattering l1/l3,
 //        normal = eigenvector of l1 with n_z >= 0, verticality = 1 - |n_z|.
+// Distances are single precision; the search (a NeighbourGrid per tile, knn.hpp, or nanoflann's
+// kd-tree) is exact either way.
 // Neighbours are searched tile by tile (square tiles in x, y, each with an overlap); a point whose
 // k-th neighbour lies farther than the tile's gathered box reaches is searched again with a
 // larger overlap, so the result equals an untiled search exactly (the same neighbour sets, the
