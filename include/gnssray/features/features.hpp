@@ -11,6 +11,8 @@
 //        u = l1/l3, s = (l2/l3)(l2 - l1)/sqrt(l2^2 + l1^2), delta = u - s,
 //        linearity (l3 - l2)/l3, planarity (l2 - l1)/l3, scattering l1/l3,
 //        normal = eigenvector of l1 with n_z >= 0, verticality = 1 - |n_z|.
+// Distances are single precision; the search (a NeighbourGrid per tile, knn.hpp, or nanoflann's
+// kd-tree) is exact either way.
 // Neighbours are searched tile by tile (square tiles in x, y, each with an overlap); a point whose
 // k-th neighbour lies farther than the tile's gathered box reaches is searched again with a
 // larger overlap, so the result equals an untiled search exactly (the same neighbour sets, the
@@ -28,6 +30,13 @@
 
 namespace gnssray {
 
+/// How computeFeatures finds the k nearest neighbours. Both are exact with the same distance and
+/// tie rule (include/gnssray/features/knn.hpp), so they give identical features.
+enum class NeighbourSearch {
+  Grid,   ///< NeighbourGrid, a uniform 3-D grid per tile (the faster)
+  KdTree, ///< nanoflann's kd-tree per tile (the earlier method, kept for comparison)
+};
+
 struct FeatureOptions {
   double voxelFilterM = 0.1;    ///< d_box: edge of the filter's cubic cells (m); 0 keeps every point
   int neighbours = 50;          ///< k_nn, the query point included (>= 3)
@@ -35,6 +44,7 @@ struct FeatureOptions {
   double tileSizeM = 50.0;      ///< edge of the square x-y tiles (m); 0 searches the cloud as one tile
   double tileOverlapM = 2.0;    ///< first margin gathered around a tile (m), doubled where needed
   unsigned threads = 0;         ///< worker threads for the tiles; 0 = one per core
+  NeighbourSearch search = NeighbourSearch::Grid; ///< neighbour search method (same results)
 };
 
 /// Features of one kept point. Eigenvalues in m^2; the ratios are dimensionless.
