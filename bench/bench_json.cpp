@@ -1,6 +1,6 @@
 // JSON parse speed on the CityJSON city models of ../shared/data/mesh: each file parsed to a
 // DOM and walked (every vertex coordinate summed) with nlohmann-json, with gnssray's parseJson()
-// (nlohmann plus the position tracking that gives errors their line) and with simdjson's DOM.
+// (nlohmann with the callback that limits the nesting depth) and with simdjson's DOM.
 // Reports bytes_per_second per file and parser; the three walks must agree on the vertex count
 // and coordinate sum, or the benchmark aborts.
 #include "core/json.hpp"

@@ -141,11 +141,11 @@ void forEachGeoJsonFeature(const ForecastResult& r, Each each) {
     for (std::size_t a = 0; a < r.altitudesM.size(); ++a) {
       const std::size_t p = r.pointIndex(i, a);
       Json props = {{"waypoint", wp.name},
-                    {"alt_m", jsonFixed(r.altitudesM[a], 2)},
-                    {"height_m", jsonFixed(r.heightsM[p], 3)},
+                    {"alt_m", jsonRounded(r.altitudesM[a], 2)},
+                    {"height_m", jsonRounded(r.heightsM[p], 3)},
                     {"min_usable", sums[p].minUsable},
-                    {"mean_usable", jsonFixed(sums[p].meanUsable, 3)},
-                    {"availability", jsonFixed(sums[p].fractionHdopBelow, 4)}};
+                    {"mean_usable", jsonRounded(sums[p].meanUsable, 3)},
+                    {"availability", jsonRounded(sums[p].fractionHdopBelow, 4)}};
       const auto series = [&](const char* key, auto get) {
         Json& s = props[key] = Json::array();
         for (std::size_t t = 0; t < r.times.size(); ++t) {
@@ -155,9 +155,9 @@ void forEachGeoJsonFeature(const ForecastResult& r, Each each) {
       series("n_usable", [](const Estimate& e) { return static_cast<int>(e.usable); });
       series("n_above_mask", [](const Estimate& e) { return static_cast<int>(e.aboveMask); });
       series("n_blocked", [](const Estimate& e) { return static_cast<int>(e.blocked); });
-      series("hdop", [](const Estimate& e) { return jsonFixed(static_cast<double>(e.hdop), 3); });
+      series("hdop", [](const Estimate& e) { return jsonRounded(static_cast<double>(e.hdop), 3); });
       series("class", [](const Estimate& e) { return forecastClassName(e.cls); });
-      Json coords = {jsonFixed(wp.lonDeg, 8), jsonFixed(wp.latDeg, 8), jsonFixed(r.heightsM[p], 3)};
+      Json coords = {jsonRounded(wp.lonDeg, 8), jsonRounded(wp.latDeg, 8), jsonRounded(r.heightsM[p], 3)};
       each(Json{{"type", "Feature"},
                 {"geometry", {{"type", "Point"}, {"coordinates", std::move(coords)}}},
                 {"properties", std::move(props)}});
@@ -189,14 +189,12 @@ Json geoJsonDocument(const ForecastResult& r, Json features) {
 
 } // namespace
 
-std::string forecastGeoJson(const ForecastResult& r) {
-  return dumpJson(geoJsonDocument(r, geoJsonFeatures(r)), JsonLayout::Compact);
-}
+std::string forecastGeoJson(const ForecastResult& r) { return jsonText(geoJsonDocument(r, geoJsonFeatures(r))); }
 
 std::pair<std::string, std::string> forecastGeoJsonEnvelope(const ForecastResult& r) {
   // The document ends with its (last) member "features" and a line feed; an empty array there
   // splits it.
-  const std::string doc = dumpJson(geoJsonDocument(r, Json::array()), JsonLayout::Compact);
+  const std::string doc = jsonText(geoJsonDocument(r, Json::array()));
   const std::string tail = "]}\n";
   if (doc.size() < tail.size() + 1 || doc.compare(doc.size() - tail.size() - 1, tail.size() + 1, "[" + tail) != 0) {
     throw ProcessingError("the GeoJSON envelope does not end with its feature array");
@@ -210,8 +208,8 @@ std::string forecastGeoJsonFeatures(const ForecastResult& r) {
     if (!out.empty()) {
       out += ',';
     }
-    std::string one = dumpJson(f, JsonLayout::Compact);
-    one.pop_back(); // dumpJson ends every document with a line feed
+    std::string one = jsonText(f);
+    one.pop_back(); // jsonText ends every document with a line feed
     out += one;
   });
   return out;

@@ -17,10 +17,11 @@ namespace gnssray {
 
 namespace {
 
-void checkLatLon(double lat, double lon, const std::string& file, std::uint64_t line) {
+// `where` names the record when there is no line ("feature 2 (/features/1/geometry/coordinates): ").
+void checkLatLon(double lat, double lon, const std::string& file, std::uint64_t line, const std::string& where = "") {
   if (!(lat >= -90.0 && lat <= 90.0) || !(lon >= -180.0 && lon <= 360.0)) {
     throw InputError(file, line,
-                     "latitude " + formatFixed(lat, 6) + " / longitude " + formatFixed(lon, 6) +
+                     where + "latitude " + formatFixed(lat, 6) + " / longitude " + formatFixed(lon, 6) +
                          " out of range; expected degrees, latitude in [-90, 90], longitude in [-180, 360]");
   }
 }
@@ -106,14 +107,20 @@ Plan loadCsv(const std::filesystem::path& path) {
   return plan;
 }
 
-// A parsed GeoJSON plan with the line of each of its values, for errors about the content.
+// Errors about the content of a parsed GeoJSON plan name the value by its JSON Pointer (RFC 6901,
+// "/features/1/geometry"), after the human-readable `where` ("feature 2"): nlohmann's DOM keeps no
+// line numbers.
 struct GeoJsonSource {
   std::string file;
-  JsonLines lines;
 
-  [[noreturn]] void fail(const std::string& pointer, const std::string& what) const {
-    const auto it = lines.find(pointer);
-    throw InputError(file, it == lines.end() ? 0 : it->second, what);
+  static std::string at(const std::string& where, const std::string& pointer) {
+    if (where.empty()) {
+      return pointer.empty() ? "" : pointer + ": ";
+    }
+    return where + (pointer.empty() ? "" : " (" + pointer + ")") + ": ";
+  }
+  [[noreturn]] void fail(const std::string& where, const std::string& pointer, const std::string& what) const {
+    throw InputError(file, 0, at(where, pointer) + what);
   }
 };
 
@@ -128,7 +135,7 @@ const Json* member(const Json& object, const char* key) {
 Waypoint positionToWaypoint(const Json& pos, const GeoJsonSource& src, const std::string& pointer,
                             const std::string& where) {
   if (!pos.is_array() || pos.size() < 2 || !pos[0].is_number() || !pos[1].is_number()) {
-    src.fail(pointer, where + ": expected a position [lon, lat] or [lon, lat, alt]");
+    src.fail(where, pointer, "expected a position [lon, lat] or [lon, lat, alt]");
   }
   Waypoint wp;
   wp.lonDeg = pos[0].get<double>();
@@ -136,25 +143,24 @@ Waypoint positionToWaypoint(const Json& pos, const GeoJsonSource& src, const std
   if (pos.size() > 2 && pos[2].is_number()) {
     wp.altM = pos[2].get<double>();
   }
-  const auto line = src.lines.find(pointer);
-  checkLatLon(wp.latDeg, wp.lonDeg, src.file, line == src.lines.end() ? 0 : line->second);
+  checkLatLon(wp.latDeg, wp.lonDeg, src.file, 0, GeoJsonSource::at(where, pointer));
   return wp;
 }
 
 Plan loadGeoJson(const std::filesystem::path& path) {
-  GeoJsonSource src{path.string(), {}};
-  const Json doc = parseJson(readTextFile(path), src.file, &src.lines);
+  const GeoJsonSource src{path.string()};
+  const Json doc = parseJson(readTextFile(path), src.file);
   Plan plan;
   plan.source = src.file;
   std::vector<std::pair<const Json*, std::string>> features; // with their JSON Pointers
   const Json* type = member(doc, "type");
   if (!type || !type->is_string()) {
-    src.fail("", "GeoJSON object without a \"type\"");
+    src.fail("", "", "GeoJSON object without a \"type\"");
   }
   if (*type == "FeatureCollection") {
     const Json* fs = member(doc, "features");
     if (!fs || !fs->is_array()) {
-      src.fail(fs ? "/features" : "", "FeatureCollection without a \"features\" array");
+      src.fail("", fs ? "/features" : "", "FeatureCollection without a \"features\" array");
     }
     for (std::size_t n = 0; n < fs->size(); ++n) {
       features.emplace_back(&(*fs)[n], "/features/" + std::to_string(n));
@@ -179,7 +185,7 @@ Plan loadGeoJson(const std::filesystem::path& path) {
     const Json* gtype = member(*geom, "type");
     const Json* coords = member(*geom, "coordinates");
     if (!gtype || !gtype->is_string() || !coords) {
-      src.fail(geomPointer, where + ": expected a geometry with \"type\" and \"coordinates\"");
+      src.fail(where, geomPointer, "expected a geometry with \"type\" and \"coordinates\"");
     }
     const std::string gt = gtype->get<std::string>();
     const std::string coordsPointer = geomPointer + "/coordinates";
@@ -189,7 +195,7 @@ Plan loadGeoJson(const std::filesystem::path& path) {
       plan.waypoints.push_back(std::move(wp));
     } else if (gt == "LineString" || gt == "MultiPoint") {
       if (!coords->is_array()) {
-        src.fail(coordsPointer, where + ": " + gt + " coordinates must be an array of positions");
+        src.fail(where, coordsPointer, gt + " coordinates must be an array of positions");
       }
       for (std::size_t k = 0; k < coords->size(); ++k) {
         Waypoint wp = positionToWaypoint((*coords)[k], src, coordsPointer + "/" + std::to_string(k),
@@ -199,8 +205,8 @@ Plan loadGeoJson(const std::filesystem::path& path) {
         plan.waypoints.push_back(std::move(wp));
       }
     } else {
-      src.fail(geomPointer + "/type",
-               where + ": geometry type " + gt + " is not supported; expected Point, MultiPoint or LineString");
+      src.fail(where, geomPointer + "/type",
+               "geometry type " + gt + " is not supported; expected Point, MultiPoint or LineString");
     }
   }
   return plan;

@@ -29,10 +29,10 @@ std::string contextLine(const ReportContext& ctx) {
 // The members every report starts with (after its time), in this order.
 void contextJson(Json& j, const ReportContext& ctx) {
   j["receiver_lla"] = Json::array(
-      {jsonFixed(ctx.receiver.latDeg, 8), jsonFixed(ctx.receiver.lonDeg, 8), jsonFixed(ctx.receiver.heightM, 3)});
+      {jsonRounded(ctx.receiver.latDeg, 8), jsonRounded(ctx.receiver.lonDeg, 8), jsonRounded(ctx.receiver.heightM, 3)});
   j["orbits"] = ctx.orbitDescription;
   j["approximate"] = ctx.approximate;
-  j["mask_deg"] = jsonFixed(ctx.sky.elevationMaskDeg, 3);
+  j["mask_deg"] = jsonRounded(ctx.sky.elevationMaskDeg, 3);
   j["systems"] = ctx.sky.systems;
   j["light_time"] = ctx.sky.lightTime;
 }
@@ -51,20 +51,20 @@ std::string formatSatsCsv(const std::vector<SatelliteView>& sats) {
 
 std::string formatSatsJson(const std::vector<SatelliteView>& sats, GpsTime t, const ReportContext& ctx) {
   Json j = {{"time_utc", formatIso8601Utc(t, 3)},
-            {"time_gpst", {{"week", t.week()}, {"seconds_of_week", jsonFixed(t.secondsOfWeek(), 3)}}}};
+            {"time_gpst", {{"week", t.week()}, {"seconds_of_week", jsonRounded(t.secondsOfWeek(), 3)}}}};
   contextJson(j, ctx);
   Json& out = j["satellites"] = Json::array();
   for (const auto& s : sats) {
     out.push_back({{"sat", s.sat.str()},
                    {"system", systemName(s.sat.system)},
-                   {"ecef_m", Json::array({jsonFixed(s.ecefAtT.x(), 3), jsonFixed(s.ecefAtT.y(), 3),
-                                           jsonFixed(s.ecefAtT.z(), 3)})},
-                   {"az_deg", jsonFixed(s.look.azimuthDeg, 4)},
-                   {"el_deg", jsonFixed(s.look.elevationDeg, 4)},
-                   {"range_m", jsonFixed(s.look.rangeM, 3)},
-                   {"light_time_s", jsonFixed(s.lightTimeS, 9)}});
+                   {"ecef_m", Json::array({jsonRounded(s.ecefAtT.x(), 3), jsonRounded(s.ecefAtT.y(), 3),
+                                           jsonRounded(s.ecefAtT.z(), 3)})},
+                   {"az_deg", jsonRounded(s.look.azimuthDeg, 4)},
+                   {"el_deg", jsonRounded(s.look.elevationDeg, 4)},
+                   {"range_m", jsonRounded(s.look.rangeM, 3)},
+                   {"light_time_s", jsonRounded(s.lightTimeS, 9)}});
   }
-  return dumpJson(j, JsonLayout::Indented);
+  return jsonText(j, 2);
 }
 
 std::string formatSatsTable(const std::vector<SatelliteView>& sats, GpsTime t, const ReportContext& ctx) {
@@ -142,11 +142,11 @@ std::string formatDopJson(const std::vector<DopEpoch>& series, const ReportConte
                         {"tdop", e.dop.tdop},
                         {"edop", e.dop.edop},
                         {"ndop", e.dop.ndop}}) {
-      o[k] = jsonFixed(v, 3);
+      o[k] = jsonRounded(v, 3);
     }
     epochs.push_back(std::move(o));
   }
-  return dumpJson(j, JsonLayout::Indented);
+  return jsonText(j, 2);
 }
 
 std::string formatDopTable(const std::vector<DopEpoch>& series, const ReportContext& ctx) {

@@ -75,7 +75,7 @@ Json jsonSeconds(double v) {
   if (std::abs(v - std::round(v)) < 1e-9 && std::abs(v) < 1e15) {
     return static_cast<long long>(std::llround(v));
   }
-  return jsonFixed(v, 6);
+  return jsonRounded(v, 6);
 }
 
 Json jsonCounts(const std::map<char, std::uint64_t>& m) {
@@ -210,7 +210,7 @@ std::string OrbitLoadReport::json() const {
                     {"velocity_records", s.velocityRecords},
                     {"warnings", s.warnings}});
   }
-  return dumpJson(out, JsonLayout::Shallow);
+  return jsonText(out, 2);
 }
 
 std::unique_ptr<Ephemeris> loadOrbits(const std::vector<std::string>& sources, OrbitLoadReport* report) {

@@ -169,16 +169,16 @@ std::string formatMeshRaysJson(const std::vector<SatelliteRay>& rays, const std:
     if (m.path.reflected) {
       const Eigen::Vector3d p = enu.toEnu(city.toEcef(m.path.point));
       sats[i]["reflection"] = {
-          {"extra_path_m", jsonFixed(m.path.extraPathM, 3)},
+          {"extra_path_m", jsonRounded(m.path.extraPathM, 3)},
           {"facet", m.path.facet},
-          {"point_enu_m", Json::array({jsonFixed(p.x(), 3), jsonFixed(p.y(), 3), jsonFixed(p.z(), 3)})}};
+          {"point_enu_m", Json::array({jsonRounded(p.x(), 3), jsonRounded(p.y(), 3), jsonRounded(p.z(), 3)})}};
       if (city.format == kWallPlaneFormat) sats[i]["reflection"]["facet_source"] = "voxel plane";
     }
   }
   doc["mesh"] = city.path.empty() ? Json(nullptr) : Json(city.path.string()); // voxel planes without a model: null
   const Dop dop = usableDop(rays);
-  doc["usable_hdop"] = jsonFixed(dop.available ? dop.hdop : std::nan(""), 3);
-  return dumpJson(doc, JsonLayout::Indented);
+  doc["usable_hdop"] = jsonRounded(dop.available ? dop.hdop : std::nan(""), 3);
+  return jsonText(doc, 2);
 }
 
 void applyMeshToSignals(const MeshScene* scene, const ReflectionFinder* finder, const Eigen::Vector3d& receiverEcef,

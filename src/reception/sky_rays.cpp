@@ -95,28 +95,28 @@ Json raysJsonDocument(const std::vector<SatelliteRay>& rays, const SignalModel& 
   Json sats = Json::array();
   for (const auto& r : rays) {
     Json o = {{"sat", r.view.sat.str()},
-              {"az_deg", jsonFixed(r.view.look.azimuthDeg, 4)},
-              {"el_deg", jsonFixed(r.view.look.elevationDeg, 4)}};
+              {"az_deg", jsonRounded(r.view.look.azimuthDeg, 4)},
+              {"el_deg", jsonRounded(r.view.look.elevationDeg, 4)}};
     for (Layer l : {Layer::Building, Layer::Foliage}) {
       const auto& s = r.ray[l];
       o[std::string(layerName(l))] = {{"voxels", static_cast<unsigned long long>(s.voxels)},
-                                      {"depth_m", jsonFixed(s.lengthM, 3)},
+                                      {"depth_m", jsonRounded(s.lengthM, 3)},
                                       {"points", static_cast<unsigned long long>(s.points)},
-                                      {"first_m", jsonFixed(s.firstM, 3)}}; // null when the ray crosses none
+                                      {"first_m", jsonRounded(s.firstM, 3)}}; // null when the ray crosses none
     }
-    o["alpha"] = jsonFixed(r.alpha, 4);
-    o["attenuation"] = jsonFixed(r.signal.attenuation, 3);
-    o["cn0_dbhz"] = jsonFixed(r.signal.cn0DbHz, 2);
+    o["alpha"] = jsonRounded(r.alpha, 4);
+    o["attenuation"] = jsonRounded(r.signal.attenuation, 3);
+    o["cn0_dbhz"] = jsonRounded(r.signal.cn0DbHz, 2);
     o["status"] = signalStatusName(r.signal.status);
     o["usable"] = r.signal.usable;
     if (model.name() == "probabilistic" || model.name() == "skymap") {
-      o["p"] = jsonFixed(r.signal.probability, 4);
+      o["p"] = jsonRounded(r.signal.probability, 4);
     }
     sats.push_back(std::move(o));
   }
   const Json doc = {
       {"time_utc", formatIso8601Utc(t, 3)},
-      {"receiver_lla", Json::array({jsonFixed(rx.latDeg, 8), jsonFixed(rx.lonDeg, 8), jsonFixed(rx.heightM, 3)})},
+      {"receiver_lla", Json::array({jsonRounded(rx.latDeg, 8), jsonRounded(rx.lonDeg, 8), jsonRounded(rx.heightM, 3)})},
       {"orbits", orbitDescription},
       {"approximate", approximate},
       {"model", model.spec()},
@@ -127,7 +127,7 @@ Json raysJsonDocument(const std::vector<SatelliteRay>& rays, const SignalModel& 
 
 std::string formatRaysJson(const std::vector<SatelliteRay>& rays, const SignalModel& model, GpsTime t,
                            const Geodetic& rx, const std::string& orbitDescription, bool approximate) {
-  return dumpJson(raysJsonDocument(rays, model, t, rx, orbitDescription, approximate), JsonLayout::Indented);
+  return jsonText(raysJsonDocument(rays, model, t, rx, orbitDescription, approximate), 2);
 }
 
 std::string formatRaysTable(const std::vector<SatelliteRay>& rays, const SignalModel& model, GpsTime t,

@@ -311,8 +311,8 @@ std::string formatCalibrationJson(const std::vector<OpenSkyFit>& openSky, const 
                                   const std::optional<VoxelSumFit>& voxelSum) {
   const auto est = [](const Estimate& e, int decimals) {
     Json j = Json::object();
-    j["value"] = jsonFixed(e.value, decimals);
-    j["std_error"] = jsonFixed(e.stdError, decimals);
+    j["value"] = jsonRounded(e.value, decimals);
+    j["std_error"] = jsonRounded(e.stdError, decimals);
     return j;
   };
   Json doc = Json::object();
@@ -327,7 +327,7 @@ std::string formatCalibrationJson(const std::vector<OpenSkyFit>& openSky, const 
     c["drop_db"] = est(f.drop, 3);
     c["power"] = est(f.power, 4);
     c["samples"] = f.samples;
-    c["rms_db"] = jsonFixed(f.rmsDb, 3);
+    c["rms_db"] = jsonRounded(f.rmsDb, 3);
     if (!f.note.empty()) {
       c["note"] = f.note;
     }
@@ -340,7 +340,7 @@ std::string formatCalibrationJson(const std::vector<OpenSkyFit>& openSky, const 
     j["am_db"] = est(foliage->maxAttenuationDb, 4);
     j["gamma_db_per_m"] = est(foliage->gammaDbPerM, 4);
     j["samples"] = foliage->samples;
-    j["rms_db"] = jsonFixed(foliage->rmsDb, 3);
+    j["rms_db"] = jsonRounded(foliage->rmsDb, 3);
     if (!foliage->note.empty()) {
       j["note"] = foliage->note;
     }
@@ -364,13 +364,13 @@ std::string formatCalibrationJson(const std::vector<OpenSkyFit>& openSky, const 
     v["n50_foliage_voxels"] = est(voxelSum->n50, 3);
     v["slope_per_voxel"] = est(voxelSum->slope, 4);
     v["alpha_foliage"] = est(voxelSum->alphaFoliage, 5);
-    v["usable_below"] = jsonFixed(voxelSum->usableBelow, 3);
+    v["usable_below"] = jsonRounded(voxelSum->usableBelow, 3);
     v["samples"] = voxelSum->samples;
     doc["voxel_sum"] = v;
     doc["voxel_sum_spec"] = "voxel-sum:af=" + formatFixed(voxelSum->alphaFoliage.value, 5) +
                             ",usable=" + formatFixed(voxelSum->usableBelow, 3);
   }
-  return dumpJson(doc, JsonLayout::Indented);
+  return jsonText(doc, 2);
 }
 
 } // namespace gnssray

@@ -41,7 +41,7 @@ Json index3(const VoxelIndex& v) { return Json::array({v.i, v.j, v.k}); }
 Json fixedArray(std::initializer_list<double> values, int decimals) {
   Json a = Json::array();
   for (const double v : values) {
-    a.push_back(jsonFixed(v, decimals));
+    a.push_back(jsonRounded(v, decimals));
   }
   return a;
 }
@@ -128,10 +128,10 @@ std::string mapInfoJson(const VoxelMap& map, const std::string& fileName, std::u
   Json j = {{"file", fileName},
             {"file_bytes", fileBytes},
             {"format_version", static_cast<unsigned long long>(map.loadedFormatVersion)},
-            {"voxel_size_m", jsonFixed(map.frame.voxelSizeM, 6)},
+            {"voxel_size_m", jsonRounded(map.frame.voxelSizeM, 6)},
             {"anchor_ecef_m", ecef3(map.frame.anchorEcef)},
-            {"anchor_lla", Json::array({jsonFixed(a.latDeg, kDegDecimals), jsonFixed(a.lonDeg, kDegDecimals),
-                                        jsonFixed(a.heightM, kHeightDecimals)})}};
+            {"anchor_lla", Json::array({jsonRounded(a.latDeg, kDegDecimals), jsonRounded(a.lonDeg, kDegDecimals),
+                                        jsonRounded(a.heightM, kHeightDecimals)})}};
   Json& layers = j["layers"] = Json::object();
   for (const MapLayer& l : map.layers) {
     const VoxelLayer& layer = l.voxels;
@@ -179,7 +179,7 @@ std::string mapInfoJson(const VoxelMap& map, const std::string& fileName, std::u
   } else {
     const auto b = t.boundsLatLon();
     const auto h = terrainHeights(t);
-    j["terrain"] = {{"resolution_m", jsonFixed(t.cellSizeM(), 6)},
+    j["terrain"] = {{"resolution_m", jsonRounded(t.cellSizeM(), 6)},
                     {"columns", static_cast<unsigned long long>(t.columns())},
                     {"rows", static_cast<unsigned long long>(t.rows())},
                     {"first_cell_en", Json::array({t.firstCellEast(), t.firstCellNorth()})},
@@ -202,7 +202,7 @@ std::string mapInfoJson(const VoxelMap& map, const std::string& fileName, std::u
                      {"class_map", p.classMap},
                      {"source_crs", p.sourceCrs},
                      {"sources", std::move(sources)}};
-  return dumpJson(j, JsonLayout::Indented);
+  return jsonText(j, 2);
 }
 
 } // namespace gnssray

@@ -8,7 +8,7 @@ if(EXISTS ${orbits_dir}/WUM0MGXFIN_20191020000_01D_15M_ORB.SP3)
     "merged: 2 SP3 files.*coverage UTC   2019-04-10T23:59:42Z to 2019-04-12T23:44:42Z"
     orbits-info ${orbits_dir}/WUM0MGXFIN_20191010000_01D_15M_ORB.SP3 ${orbits_dir}/WUM0MGXFIN_20191020000_01D_15M_ORB.SP3)
   gnssray_cli_test(orbits_info_json 0
-    "\"coverage\": {\"first_utc\": \"2019-04-11T23:59:42Z\", \"last_utc\": \"2019-04-12T23:44:42Z\""
+    "\"coverage\": \\{\n +\"first_utc\": \"2019-04-11T23:59:42Z\",\n +\"last_utc\": \"2019-04-12T23:44:42Z\""
     orbits-info --format json ${orbits_dir}/WUM0MGXFIN_20191020000_01D_15M_ORB.SP3)
 endif()
 if(EXISTS ${orbits_dir}/COD0MGXFIN_20230500000_01D_05M_ORB.SP3.gz)

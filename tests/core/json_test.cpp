@@ -1,11 +1,13 @@
-// gnssray's JSON layer over nlohmann-json: the three layouts and fixed-decimal numbers against
-// hand-written documents, and parse errors naming the source, line and column.
+// gnssray's JSON over nlohmann-json: rounded numbers against their decimal text, nlohmann's two
+// layouts against hand-written documents, and parse errors naming the source, line and column.
 #include "core/json.hpp"
 #include "gnssray/core/error.hpp"
 
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdlib>
+#include <limits>
 #include <string>
 
 using namespace gnssray;
@@ -14,8 +16,8 @@ namespace {
 
 Json sample() {
   return {{"a\"b", "x\ny\x01"},
-          {"n", jsonFixed(std::nan(""), 2)},
-          {"v", Json::array({jsonFixed(1.5, 3), -2, true, jsonFixed(-0.0001, 2)})},
+          {"n", jsonRounded(std::nan(""), 2)},
+          {"v", Json::array({jsonRounded(1.5, 3), -2, true, jsonRounded(-0.0001, 2)})},
           {"e", Json::object()},
           {"o", {{"k", Json::array({1, Json::array({2})})}, {"s", "t"}}}};
 }
@@ -33,22 +35,39 @@ InputError parseError(const std::string& text, const std::string& name = "plan.g
 
 } // namespace
 
-TEST(JsonWrite, CompactKeepsOrderAndFixedDecimals) {
-  // Members in insertion order; 1.5 with 3 decimals keeps its zeros; NaN is null; -0.00 is "0.00".
-  EXPECT_EQ(dumpJson(sample(), JsonLayout::Compact),
-            "{\"a\\\"b\":\"x\\ny\\u0001\",\"n\":null,\"v\":[1.500,-2,true,0.00],\"e\":{},"
-            "\"o\":{\"k\":[1,[2]],\"s\":\"t\"}}\n");
+TEST(JsonRounded, IsTheDoubleOfTheRoundedDecimalText) {
+  // Truth: strtod of the decimal text written by hand, so the written number has at most that
+  // many decimals. 0.1 + 0.2 is 0.30000000000000004 as a double; at 3 decimals it is 0.3.
+  EXPECT_EQ(jsonRounded(0.1 + 0.2, 3).get<double>(), std::strtod("0.300", nullptr));
+  EXPECT_EQ(jsonRounded(0.1 + 0.2, 3).dump(), "0.3");
+  EXPECT_EQ(jsonRounded(1.23456789, 4).get<double>(), std::strtod("1.2346", nullptr));
+  EXPECT_EQ(jsonRounded(-76.00020004, 8).dump(), "-76.00020004");
+  EXPECT_EQ(jsonRounded(2.0, 3).dump(), "2.0"); // still a floating-point number
+  // Never -0: a small negative value rounds to +0, whose sign bit is clear.
+  EXPECT_FALSE(std::signbit(jsonRounded(-0.0001, 2).get<double>()));
+  EXPECT_FALSE(std::signbit(jsonRounded(-0.0, 3).get<double>()));
+  // JSON has no NaN or infinity.
+  EXPECT_TRUE(jsonRounded(std::nan(""), 2).is_null());
+  EXPECT_TRUE(jsonRounded(-std::numeric_limits<double>::infinity(), 2).is_null());
+  // Beyond the 64 bytes of formatFixed's text the value is kept as it is (it has no fraction).
+  EXPECT_EQ(jsonRounded(1e300, 3).get<double>(), 1e300);
+}
+
+TEST(JsonWrite, CompactKeepsOrderAndShortestNumbers) {
+  // Members in insertion order; 1.5 at 3 decimals is "1.5"; NaN is null; -0.0001 at 2 is "0.0".
+  EXPECT_EQ(jsonText(sample()), "{\"a\\\"b\":\"x\\ny\\u0001\",\"n\":null,\"v\":[1.5,-2,true,0.0],\"e\":{},"
+                                "\"o\":{\"k\":[1,[2]],\"s\":\"t\"}}\n");
 }
 
 TEST(JsonWrite, IndentedExpandsEveryContainer) {
-  EXPECT_EQ(dumpJson(sample(), JsonLayout::Indented), R"({
+  EXPECT_EQ(jsonText(sample(), 2), R"({
   "a\"b": "x\ny\u0001",
   "n": null,
   "v": [
-    1.500,
+    1.5,
     -2,
     true,
-    0.00
+    0.0
   ],
   "e": {},
   "o": {
@@ -64,30 +83,12 @@ TEST(JsonWrite, IndentedExpandsEveryContainer) {
 )");
 }
 
-TEST(JsonWrite, ShallowExpandsTopAndDepthOneContainersOfContainers) {
-  const Json doc = {{"list", Json::array({{{"a", 1}, {"c", {{"x", "y"}}}}, {{"a", 2}, {"c", Json::object()}}})},
-                    {"scalars", Json::array({"p", "q"})},
-                    {"empty", Json::array()},
-                    {"t", 3}};
-  EXPECT_EQ(dumpJson(doc, JsonLayout::Shallow), R"({
-  "list": [
-    {"a": 1, "c": {"x": "y"}},
-    {"a": 2, "c": {}}
-  ],
-  "scalars": ["p", "q"],
-  "empty": [],
-  "t": 3
-}
-)");
-}
-
-TEST(JsonWrite, InvalidUtf8BecomesReplacementCharacter) {
-  EXPECT_EQ(dumpJson(Json("a\xff"), JsonLayout::Compact), "\"a\xef\xbf\xbd\"\n");
-}
+TEST(JsonWrite, InvalidUtf8BecomesReplacementCharacter) { EXPECT_EQ(jsonText(Json("a\xff")), "\"a\xef\xbf\xbd\"\n"); }
 
 TEST(JsonRead, ParsesAndRoundTripsWriter) {
-  const Json w = {{"name", "caf\xc3\xa9 \"q\""}, {"xs", Json::array({jsonFixed(1.25, 2), -3, nullptr})}, {"ok", false}};
-  const Json v = parseJson(dumpJson(w, JsonLayout::Indented), "mem");
+  const Json w = {
+      {"name", "caf\xc3\xa9 \"q\""}, {"xs", Json::array({jsonRounded(1.25, 2), -3, nullptr})}, {"ok", false}};
+  const Json v = parseJson(jsonText(w, 2), "mem");
   ASSERT_TRUE(v.is_object());
   EXPECT_EQ(v.at("name"), "caf\xc3\xa9 \"q\"");
   ASSERT_EQ(v.at("xs").size(), 3U);
@@ -122,6 +123,11 @@ TEST(JsonRead, NumberOutOfRangeIsAnInputError) {
   EXPECT_EQ(e.line(), 2U) << e.what();
   EXPECT_NE(std::string(e.what()).find("a number out of range"), std::string::npos) << e.what();
   EXPECT_NE(std::string(e.what()).find("2e308"), std::string::npos) << e.what();
+  // The column is that of the number itself, not of the same text inside a string or inside a
+  // number that is in range (1.2e308 < 1.8e308): line 2 is ` "c": [1.2e308, 2e308]}`.
+  const InputError d = parseError("{\"s\": \"2e308\",\n \"c\": [1.2e308, 2e308]}");
+  EXPECT_EQ(d.line(), 2U) << d.what();
+  EXPECT_NE(std::string(d.what()).find("column 17: a number out of range"), std::string::npos) << d.what();
 }
 
 TEST(JsonRead, ColumnCountsFromOneOnTheFailingLine) {
@@ -143,9 +149,14 @@ TEST(JsonRead, NestingDepthIsLimited) {
       << e.what();
 }
 
-TEST(JsonRead, LinesOfValuesByPointer) {
-  JsonLines lines;
-  parseJson("{\"a\": [\n1,\n{\"b/c\": \"x\"}],\n\"d\": {}\n}", "mem", &lines);
-  const JsonLines truth = {{"", 1}, {"/a", 1}, {"/a/0", 2}, {"/a/1", 3}, {"/a/1/b~1c", 3}, {"/d", 4}};
-  EXPECT_EQ(lines, truth);
+TEST(JsonRead, NestingErrorIgnoresBracketsInStrings) {
+  // Brackets and escaped quotes inside strings do not count. Line 1 opens the root array; line 2
+  // holds a 10-byte string and its comma, then arrays 2, 3, ... of the nesting, so the refused
+  // one (number 513) is its bracket 512, byte 10 + 512 of that line.
+  const std::string deep = "[\"[[{\\\"\",\n\"\\\"[[[\\\\\"," + std::string(600, '[');
+  const InputError e = parseError(deep, "deep.json");
+  EXPECT_EQ(e.line(), 2U) << e.what();
+  EXPECT_NE(std::string(e.what()).find("column " + std::to_string(10 + kMaxJsonDepth) + ": nesting deeper than"),
+            std::string::npos)
+      << e.what();
 }

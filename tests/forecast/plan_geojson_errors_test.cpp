@@ -1,5 +1,6 @@
-// Bad GeoJSON plans: every error names the file and the line of the offending text (counted by
-// hand in the documents below), and says what was expected.
+// Bad GeoJSON plans: every error names the file and says what was expected; a syntax error names
+// the line of the offending text (counted by hand in the documents below), an error about the
+// content names the feature and the JSON Pointer of the offending value (written by hand).
 #include "gnssray/core/error.hpp"
 #include "gnssray/forecast/plan.hpp"
 
@@ -20,7 +21,7 @@ std::string writePlan(const std::string& name, const std::string& content) {
   return p.string();
 }
 
-// Loads `file`, expecting an InputError at `line` whose message contains `what`.
+// Loads `file`, expecting an InputError at `line` (0: no line) whose message contains `what`.
 void expectError(const std::string& file, std::uint64_t line, const std::string& what) {
   try {
     loadPlan(file);
@@ -29,7 +30,7 @@ void expectError(const std::string& file, std::uint64_t line, const std::string&
     EXPECT_EQ(e.file(), file);
     EXPECT_EQ(e.line(), line) << e.what();
     const std::string msg = e.what();
-    EXPECT_EQ(msg.rfind(file + ":" + std::to_string(line) + ": ", 0), 0U) << msg;
+    EXPECT_EQ(msg.rfind(file + (line > 0 ? ":" + std::to_string(line) : "") + ": ", 0), 0U) << msg;
     EXPECT_NE(msg.find(what), std::string::npos) << msg;
   }
 }
@@ -46,24 +47,26 @@ TEST(PlanGeoJsonErrors, TruncatedFile) {
 }
 
 TEST(PlanGeoJsonErrors, WrongTypes) {
-  // Line 5: coordinates is a string, not a position.
+  // Coordinates is a string, not a position (line 5).
   expectError(writePlan("string_coords.geojson", std::string(kHead) +
                                                      "  {\"type\": \"Feature\", \"geometry\": {\"type\": \"Point\",\n" +
                                                      "     \"coordinates\": \"8.5,47.3\"}}\n ]}\n"),
-              5, "feature 2: expected a position [lon, lat] or [lon, lat, alt]");
-  // Line 6: the second vertex of a LineString has a string latitude.
+              0, "feature 2 (/features/1/geometry/coordinates): expected a position [lon, lat] or [lon, lat, alt]");
+  // The second vertex of a LineString has a string latitude (line 6).
   expectError(writePlan("vertex.geojson", std::string(kHead) +
                                               "  {\"type\": \"Feature\", \"geometry\": {\"type\": \"LineString\",\n"
                                               "    \"coordinates\": [[8.5, 47.3],\n"
                                               "                    [8.6, \"47.4\"]]}}\n ]}\n"),
-              6, "feature 2 vertex 2: expected a position");
-  // Line 3: "features" is an object.
-  expectError(writePlan("features_object.geojson", "{\"type\": \"FeatureCollection\",\n\n \"features\": {}}\n"), 3,
-              "FeatureCollection without a \"features\" array");
-  // Line 4: a Polygon is not a plan.
+              0, "feature 2 vertex 2 (/features/1/geometry/coordinates/1): expected a position");
+  // "features" is an object (line 3).
+  expectError(writePlan("features_object.geojson", "{\"type\": \"FeatureCollection\",\n\n \"features\": {}}\n"), 0,
+              "/features: FeatureCollection without a \"features\" array");
+  // A Polygon is not a plan (line 4).
   expectError(writePlan("polygon.geojson", std::string(kHead) + "  {\"type\": \"Feature\", \"geometry\": {\"type\": " +
                                                "\"Polygon\", \"coordinates\": []}}\n ]}\n"),
-              4, "geometry type Polygon is not supported; expected Point, MultiPoint or LineString");
+              0,
+              "feature 2 (/features/1/geometry/type): geometry type Polygon is not supported; expected Point, "
+              "MultiPoint or LineString");
 }
 
 TEST(PlanGeoJsonErrors, TooDeepNesting) {
@@ -75,4 +78,14 @@ TEST(PlanGeoJsonErrors, TooDeepNesting) {
   // Open containers before the coordinates: the root object, "features", the feature and its
   // geometry (4), so the refused bracket is number 512 - 4 + 1 = 509 of the run.
   expectError(file, 4, "column " + std::to_string(prefix.size() + 509) + ": nesting deeper than 512");
+}
+
+TEST(PlanGeoJsonErrors, LatitudeOutOfRangeNamesTheVertex) {
+  // [lon, lat] given as [lat, lon] would pass; a latitude of 95 cannot.
+  expectError(
+      writePlan("latitude.geojson", std::string(kHead) +
+                                        "  {\"type\": \"Feature\", \"geometry\": {\"type\": \"MultiPoint\",\n"
+                                        "    \"coordinates\": [[8.5, 47.3], [8.6, 95.0]]}}\n ]}\n"),
+      0,
+      "feature 2 vertex 2 (/features/1/geometry/coordinates/1): latitude 95.000000 / longitude 8.600000 out of range");
 }

@@ -4,6 +4,8 @@
 #include "gnssray/core/error.hpp"
 #include "gnssray/orbits/nominal.hpp"
 #include "gnssray/orbits/sp3_ephemeris.hpp"
+
+#include "core/json.hpp"
 #include "orbits_test_util.hpp"
 #include "test_config.hpp"
 
@@ -55,11 +57,14 @@ TEST(LoadOrbits, TwoDaysMerged) {
   EXPECT_TRUE(contains(text, "satellites     108 (GPS 30, GLONASS 22, Galileo 22, BeiDou 30, QZSS 4)"));
   EXPECT_TRUE(contains(text, "interval       900 s"));
   EXPECT_TRUE(contains(text, "merged: 2 SP3 files"));
-  const std::string json = rep.json();
-  EXPECT_TRUE(contains(json, "\"first_utc\": \"2019-04-10T23:59:42Z\""));
-  EXPECT_TRUE(contains(json, "\"satellites\": {\"G\": 32, \"R\": 22, \"E\": 22, \"C\": 31, \"J\": 4}"));
-  EXPECT_TRUE(contains(json, "\"approximate\": false"));
-  EXPECT_TRUE(contains(json, "\"interval_s\": 900"));
+  const Json json = parseJson(rep.json(), "report");
+  EXPECT_EQ(json.at("coverage").at("first_utc"), "2019-04-10T23:59:42Z");
+  // Day 1 alone, in system order (the merged store has the union: 33 BeiDou satellites).
+  EXPECT_EQ(json.at("sources").at(0).at("satellites").dump(), R"({"G":32,"R":22,"E":22,"C":31,"J":4})");
+  EXPECT_EQ(json.at("satellites").at("C"), rep.satellitesPerSystem.at('C'));
+  EXPECT_EQ(json.at("satellites").at("G"), 32);
+  EXPECT_EQ(json.at("approximate"), false);
+  EXPECT_EQ(json.at("interval_s"), 900);
 }
 
 TEST(LoadOrbits, GzipAndSkippedRecordsInTheReport) {
@@ -69,7 +74,9 @@ TEST(LoadOrbits, GzipAndSkippedRecordsInTheReport) {
   EXPECT_EQ(rep.sources[0].skippedTotal(), 68u);
   EXPECT_EQ(rep.skippedTotal(), 68u);
   EXPECT_TRUE(contains(rep.summary(), "skipped        68 records (LEO 68)"));
-  EXPECT_TRUE(contains(rep.json(), "\"skipped_records\": {\"L\": 68}"));
+  const Json json = parseJson(rep.json(), "report");
+  EXPECT_EQ(json.at("skipped_records"), 68);
+  EXPECT_EQ(json.at("sources").at(0).at("skipped_records"), Json({{"L", 68}}));
   // Four epochs cannot feed an 11-sample window: said, not silently unavailable.
   EXPECT_TRUE(contains(rep.summary(), "only 4 epochs"));
 }

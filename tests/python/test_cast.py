@@ -19,6 +19,12 @@ def fixed(x, decimals):
     return s[1:] if s.startswith("-") and float(s) == 0 else s
 
 
+def rounded(x, decimals):
+    """The number the command's JSON holds for x at that many decimals: the double of its
+    formatFixed text (written in nlohmann's shortest form, which reads back the same)."""
+    return float(fixed(x, decimals))
+
+
 @pytest.fixture(scope="module")
 def receivers(demo_map_path, work):
     """(lat, lon, height) text of WP1, WP6 and WP12 at 0 and 20 m above ground, read from the
@@ -43,7 +49,7 @@ def check_rays(g, map_path, lla_text, at):
     m = g.Map.load(map_path)
     orbits = g.Orbits("nominal:GR")
     truth = json.loads(run_cli("rays", "--map", map_path, "--orbits", "nominal:GR", "--systems", "GR", "--at", at,
-                               "--lla", f"{lat},{lon},{h}", "--format", "json"), parse_float=str)
+                               "--lla", f"{lat},{lon},{h}", "--format", "json"))
     sky = g.sky(orbits, [float(lat), float(lon), float(h)], [at], 5.0, systems="GR")
     up = np.isfinite(sky.elevation_deg.values[0])
     sats = [str(s) for s in sky.sat.values[up]]
@@ -53,17 +59,17 @@ def check_rays(g, map_path, lla_text, at):
     res = m.cast(np.tile(rx, (len(sats), 1)), d, np.linalg.norm(d, axis=1))
     crossed = 0
     for n, s in enumerate(truth["satellites"]):
-        assert fixed(sky.azimuth_deg.values[0][up][n], 4) == s["az_deg"]
-        assert fixed(sky.elevation_deg.values[0][up][n], 4) == s["el_deg"]
+        assert rounded(sky.azimuth_deg.values[0][up][n], 4) == s["az_deg"]
+        assert rounded(sky.elevation_deg.values[0][up][n], 4) == s["el_deg"]
         for layer in ("building", "foliage"):
             t, r = s[layer], res[layer]
             assert int(r["voxels"][n]) == t["voxels"], (s["sat"], layer)
             assert int(r["points"][n]) == t["points"], (s["sat"], layer)
-            assert fixed(r["length_m"][n], 3) == t["depth_m"], (s["sat"], layer)
+            assert rounded(r["length_m"][n], 3) == t["depth_m"], (s["sat"], layer)
             first = r["first_m"][n]
             assert (t["first_m"] is None) == (not np.isfinite(first))
             if t["first_m"] is not None:
-                assert fixed(first, 3) == t["first_m"]
+                assert rounded(first, 3) == t["first_m"]
             crossed += t["voxels"]
     return crossed
 
