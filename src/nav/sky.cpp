@@ -1,9 +1,11 @@
 #include "gnssray/nav/sky.hpp"
 
+#include "gnssray/core/angles.hpp"
 #include "gnssray/core/error.hpp"
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 namespace gnssray {
 
@@ -72,34 +74,113 @@ SkySnapshot::SkySnapshot(const Ephemeris& eph, GpsTime t, const Eigen::Vector3d&
     }
     m_sats.push_back(e);
   }
+  // The culling's reference: each satellite solved exactly as viewsFrom solves it, from the
+  // reference receiver in its own frame.
+  const EnuFrame referenceFrame(ecefToGeodetic(referenceEcef));
+  m_reference = referenceEcef;
+  m_referenceUp = referenceFrame.ecefToEnuRotation().row(2).transpose();
+  m_minRangeM = std::numeric_limits<double>::infinity();
+  m_referenceElevationDeg.reserve(m_sats.size());
+  for (const Entry& e : m_sats) {
+    const SatelliteView v = solve(e, referenceEcef, referenceFrame);
+    m_referenceElevationDeg.push_back(v.look.elevationDeg);
+    m_minRangeM = std::min(m_minRangeM, v.look.rangeM);
+    // |d/dtau R(w tau) (p - v (tau - tauRef))| <= w |p - v (tau - tauRef)| + |v|, with
+    // |tau - tauRef| < 1 s for every receiver the bound serves.
+    const double speed = e.velocity.norm();
+    m_maxApparentRateMps = std::max(m_maxApparentRateMps, kEarthRotationRate * (e.atTransmit.norm() + speed) + speed);
+  }
 }
 
-void SkySnapshot::viewsFrom(const Eigen::Vector3d& receiverEcef, const EnuFrame& frame,
-                            std::vector<SatelliteView>& out) const {
-  out.clear();
-  for (const Entry& e : m_sats) {
-    SatelliteView v;
-    v.sat = e.sat;
-    v.ecefAtT = e.atT;
-    v.apparentEcef = e.atT;
-    if (m_opts.lightTime) {
-      // Solve tau = |R(w tau) p(t - tau) - rx| / c with p linear about the reference
-      // transmission instant t - tauRef.
-      double tau = e.tauRef;
-      for (int iter = 0; iter < 3; ++iter) {
-        const Eigen::Vector3d p = e.atTransmit - e.velocity * (tau - e.tauRef);
-        v.apparentEcef = rotateEarthFrame(p, kEarthRotationRate * tau);
-        tau = (v.apparentEcef - receiverEcef).norm() / kSpeedOfLight;
-      }
+SatelliteView SkySnapshot::solve(const Entry& e, const Eigen::Vector3d& receiverEcef, const EnuFrame& frame) const {
+  SatelliteView v;
+  v.sat = e.sat;
+  v.ecefAtT = e.atT;
+  v.apparentEcef = e.atT;
+  if (m_opts.lightTime) {
+    // Solve tau = |R(w tau) p(t - tau) - rx| / c with p linear about the reference
+    // transmission instant t - tauRef.
+    double tau = e.tauRef;
+    for (int iter = 0; iter < 3; ++iter) {
       const Eigen::Vector3d p = e.atTransmit - e.velocity * (tau - e.tauRef);
       v.apparentEcef = rotateEarthFrame(p, kEarthRotationRate * tau);
-      v.lightTimeS = tau;
+      tau = (v.apparentEcef - receiverEcef).norm() / kSpeedOfLight;
     }
-    v.look = lookAngles(frame, v.apparentEcef);
-    if (v.look.elevationDeg < m_opts.elevationMaskDeg) {
+    const Eigen::Vector3d p = e.atTransmit - e.velocity * (tau - e.tauRef);
+    v.apparentEcef = rotateEarthFrame(p, kEarthRotationRate * tau);
+    v.lightTimeS = tau;
+  }
+  v.look = lookAngles(frame, v.apparentEcef);
+  return v;
+}
+
+// Why the culling is exact. Let o0, u0 be the reference receiver and its vertical (the up row
+// of its ENU frame), s0 a satellite's apparent position solved for o0 and e0 = pi/2 -
+// angle(u0, s0 - o0) its elevation there; let o, u be the origin and vertical of the receiver's
+// frame, r the receiver (its light time) and s the apparent position solved for r. Angular
+// distance on the unit sphere obeys the triangle inequality, so
+//   angle(u, s - o) >= angle(u0, s0 - o0) - angle(u, u0) - angle(s - o, s0 - o0),
+// i.e. the elevation e at the receiver is at most e0 + beta + alpha with:
+//  - beta = angle(u, u0) = 2 asin(|u - u0| / 2) <= 1.0472 |u - u0| while |u - u0| <= 1 (asin(y)/y
+//    grows on [0, 1/2] up to pi/3). This is the turn of the local vertical (about d / R_earth).
+//  - alpha = angle(a + f, a) with a = s0 - o0, |a| >= R (the smallest range at the reference)
+//    and f = (s - s0) - (o - o0): for x = |f| / R < 1, alpha <= asin(x) <= x / sqrt(1 - x^2)
+//    <= x / (1 - x). This is the change of direction (about d / range).
+//  - |s - s0|: s(tau) = R(w tau)(p - v (tau - tauRef)) moves at most W = w (|p| + |v|) + |v|
+//    metres per second of tau (|tau - tauRef| < 1 s), and both light times are fixed points of
+//    tau = |s(tau) - rx| / c, so |tau - tau0| <= (W |tau - tau0| + |r - o0|) / c, hence
+//    |s - s0| <= W |r - o0| / (c - W) <= 2 W |r - o0| / c (W is about 6 km/s, far below c/2).
+//    Three fixed-point steps leave each tau within (W/c)^3 of its starting error of the fixed
+//    point (under 1e-15 s); 1 mm more covers that and the rounding. Without light time s = s0.
+// So |f| <= |o - o0| + |s - s0|. The computed elevations differ from the exact angles by a few
+// roundings (under 1e-13 rad: orthonormal rows to 1e-16, hypot, atan2), covered by 1e-9 rad.
+// A satellite with e0 + bound < mask therefore has a computed elevation below the mask at the
+// receiver and would be dropped after its solve: culling it changes nothing, bit for bit.
+double SkySnapshot::elevationBoundDeg(const Eigen::Vector3d& receiverEcef, const EnuFrame& frame) const {
+  constexpr double kNoBound = std::numeric_limits<double>::infinity();
+  const double toReceiver = (receiverEcef - m_reference).norm();
+  const double toOrigin = (frame.originEcef() - m_reference).norm();
+  const double chord = (frame.ecefToEnuRotation().row(2).transpose() - m_referenceUp).norm();
+  // (Written so that NaN fails every test.)
+  if (!(toReceiver <= 1e6 && toOrigin <= 1e6 && chord <= 1.0)) {
+    return kNoBound;
+  }
+  const double shift = m_opts.lightTime ? 2.0 * m_maxApparentRateMps * toReceiver / kSpeedOfLight + 1e-3 : 0.0;
+  const double x = (toOrigin + shift) / m_minRangeM;
+  if (!(x < 0.5)) {
+    return kNoBound;
+  }
+  const double alpha = x / (1.0 - x), beta = 1.0472 * chord;
+  return (alpha + beta + 1e-9) / kRadPerDeg;
+}
+
+std::size_t SkySnapshot::viewsFrom(const Eigen::Vector3d& receiverEcef, const EnuFrame& frame,
+                                   std::vector<SatelliteView>& out) const {
+  out.clear();
+  // Below this reference elevation (degrees) a satellite cannot reach the mask here.
+  const double floorDeg = m_opts.elevationMaskDeg - elevationBoundDeg(receiverEcef, frame);
+  std::size_t solved = 0;
+  for (std::size_t n = 0; n < m_sats.size(); ++n) {
+    if (m_referenceElevationDeg[n] < floorDeg) {
       continue;
     }
-    out.push_back(v);
+    ++solved;
+    const SatelliteView v = solve(m_sats[n], receiverEcef, frame);
+    if (!(v.look.elevationDeg < m_opts.elevationMaskDeg)) {
+      out.push_back(v);
+    }
+  }
+  return solved;
+}
+
+void SkySnapshot::viewsFromAll(const Eigen::Vector3d& receiverEcef, const EnuFrame& frame,
+                               std::vector<SatelliteView>& out) const {
+  out.clear();
+  for (const Entry& e : m_sats) {
+    const SatelliteView v = solve(e, receiverEcef, frame);
+    if (!(v.look.elevationDeg < m_opts.elevationMaskDeg)) {
+      out.push_back(v);
+    }
   }
 }
 

@@ -1,4 +1,5 @@
 // Light time and Earth rotation against closed forms with analytic orbits.
+#include "gnssray/core/angles.hpp"
 #include "gnssray/core/error.hpp"
 #include "gnssray/nav/sky.hpp"
 
@@ -7,7 +8,9 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstring>
 #include <map>
+#include <random>
 
 using namespace gnssray;
 
@@ -103,4 +106,106 @@ TEST(Sky, SnapshotMatchesPerReceiverComputation) {
       EXPECT_NEAR(views[n].lightTimeS, exact[n].lightTimeS, 1e-13);
     }
   }
+}
+
+namespace {
+
+// Every field of two view lists, floats by their bits.
+void expectSameViews(const std::vector<SatelliteView>& a, const std::vector<SatelliteView>& b) {
+  ASSERT_EQ(a.size(), b.size());
+  for (std::size_t n = 0; n < a.size(); ++n) {
+    EXPECT_EQ(a[n].sat, b[n].sat);
+    EXPECT_EQ(std::memcmp(a[n].ecefAtT.data(), b[n].ecefAtT.data(), 3 * sizeof(double)), 0);
+    EXPECT_EQ(std::memcmp(a[n].apparentEcef.data(), b[n].apparentEcef.data(), 3 * sizeof(double)), 0);
+    EXPECT_EQ(std::memcmp(&a[n].look, &b[n].look, sizeof(LookAngles)), 0);
+    EXPECT_EQ(std::memcmp(&a[n].lightTimeS, &b[n].lightTimeS, sizeof(double)), 0);
+  }
+}
+
+// 60 satellites moving with the Earth's inertial frame, 20,000 to 26,000 km from a receiver at
+// 48 N: a third of them within 0.05 deg of the 5 deg mask at the reference, the rest spread from
+// -60 to 80 deg, so a wrong cull (too small a bound) shows up as a missing satellite.
+struct CullScene {
+  test::AnalyticEphemeris eph;
+  EnuFrame ref{Geodetic{48.2, 11.6, 520.0}};
+  GpsTime t = GpsTime::fromSeconds(5000.0);
+  std::mt19937 rng{12};
+
+  CullScene() {
+    std::uniform_real_distribution<double> az(0.0, 360.0), wide(-60.0, 80.0), near(-0.05, 0.05), r(20000e3, 26000e3);
+    for (int n = 1; n <= 60; ++n) {
+      const double el = n % 3 == 0 ? 5.0 + near(rng) : wide(rng);
+      const Eigen::Vector3d atT = ref.toEcef(r(rng) * enuUnitVector(az(rng), el));
+      eph.inertial[{n <= 30 ? 'G' : 'R', n <= 30 ? n : n - 30}] =
+          rotateEarthFrame(atT, -kEarthRotationRate * t.seconds());
+    }
+  }
+};
+
+} // namespace
+
+TEST(Sky, CullingKeepsEveryViewBitForBit) {
+  // Receivers within 20 km of the reference (heights -300 m to 3 km) against the uncull
+  // solve: the same satellites, every field identical by its bits. The reference elevations
+  // bound each receiver's: |e - e0| <= elevationBoundDeg (checked on every satellite, with the
+  // mask at -90 so all are compared), and the bound is no looser than 3x its geometric value
+  // d / 6,335 km (vertical) + d / 20,000 km (direction), so the cull does cull.
+  CullScene s;
+  for (const bool lightTime : {true, false}) {
+    SkyOptions opts;
+    opts.systems = "GR";
+    opts.lightTime = lightTime;
+    const SkySnapshot snap(s.eph, s.t, s.ref.originEcef(), opts);
+    SkyOptions all = opts;
+    all.elevationMaskDeg = -90.0;
+    const SkySnapshot every(s.eph, s.t, s.ref.originEcef(), all);
+    std::vector<SatelliteView> reference;
+    every.viewsFromAll(s.ref.originEcef(), s.ref, reference);
+    ASSERT_EQ(reference.size(), 60U);
+    std::uniform_real_distribution<double> h(-20e3, 20e3), up(-300.0, 3000.0);
+    std::size_t solved = 0, receivers = 0;
+    std::vector<SatelliteView> culled, uncull, seen;
+    for (int k = 0; k < 400; ++k) {
+      const double scale = k < 200 ? 0.01 : 1.0; // half within 200 m, half within 20 km
+      const Geodetic g = ecefToGeodetic(s.ref.toEcef({scale * h(s.rng), scale * h(s.rng), 0.0}));
+      const Eigen::Vector3d rx = geodeticToEcef({g.latDeg, g.lonDeg, up(s.rng)});
+      const EnuFrame frame(ecefToGeodetic(rx));
+      solved += snap.viewsFrom(rx, frame, culled);
+      ++receivers;
+      snap.viewsFromAll(rx, frame, uncull);
+      expectSameViews(culled, uncull);
+      const double bound = snap.elevationBoundDeg(rx, frame);
+      const double d = (rx - s.ref.originEcef()).norm();
+      EXPECT_LT(bound, 3.0 * (d / 6335e3 + d / 20000e3) / kRadPerDeg + 1e-6);
+      every.viewsFromAll(rx, frame, seen);
+      ASSERT_EQ(seen.size(), reference.size());
+      for (std::size_t n = 0; n < seen.size(); ++n) {
+        EXPECT_LE(seen[n].look.elevationDeg - reference[n].look.elevationDeg, bound) << seen[n].sat.str();
+      }
+    }
+    // Most of the 60 are far below the mask: the cull skips them (about 18 of 60 here).
+    EXPECT_LT(solved, receivers * 50);
+  }
+}
+
+TEST(Sky, CullingStopsWhereTheBoundEnds) {
+  // Beyond 1,000 km (or with a vertical 60 deg away) no bound is claimed and nothing is culled:
+  // every satellite is solved and the views are still the uncull ones.
+  CullScene s;
+  SkyOptions opts;
+  opts.systems = "GR";
+  const SkySnapshot snap(s.eph, s.t, s.ref.originEcef(), opts);
+  std::vector<SatelliteView> culled, uncull;
+  for (const Eigen::Vector3d& enu : {Eigen::Vector3d(1500e3, 0, 0), Eigen::Vector3d(0, -3000e3, 100e3)}) {
+    const Eigen::Vector3d rx = s.ref.toEcef(enu);
+    const EnuFrame frame(ecefToGeodetic(rx));
+    EXPECT_TRUE(std::isinf(snap.elevationBoundDeg(rx, frame)));
+    EXPECT_EQ(snap.viewsFrom(rx, frame, culled), snap.satelliteCount());
+    snap.viewsFromAll(rx, frame, uncull);
+    expectSameViews(culled, uncull);
+  }
+  // A receiver given a frame far from it: the frame's own origin and vertical count.
+  const EnuFrame far(Geodetic{-30.0, 100.0, 0.0});
+  EXPECT_TRUE(std::isinf(snap.elevationBoundDeg(s.ref.originEcef(), far)));
+  EXPECT_EQ(snap.viewsFrom(s.ref.originEcef(), far, culled), snap.satelliteCount());
 }

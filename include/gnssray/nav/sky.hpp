@@ -51,7 +51,22 @@ public:
 
   /// The satellites above the mask seen from `receiverEcef`, whose ENU frame is `frame`; the
   /// same as visibleSatellites(eph, receiverEcef, t, opts) up to the approximation above.
-  void viewsFrom(const Eigen::Vector3d& receiverEcef, const EnuFrame& frame, std::vector<SatelliteView>& out) const;
+  /// Satellites whose elevation at the reference receiver is below the mask by more than
+  /// elevationBoundDeg(receiverEcef, frame) are skipped before their light time is solved: they
+  /// cannot reach the mask at this receiver (proof in sky.cpp), so the result is bit for bit
+  /// that of viewsFromAll. Returns how many satellites were solved (culled ones are not).
+  std::size_t viewsFrom(const Eigen::Vector3d& receiverEcef, const EnuFrame& frame,
+                        std::vector<SatelliteView>& out) const;
+
+  /// viewsFrom without the culling: every satellite's light time and look angles are solved,
+  /// then those under the mask dropped (the definition viewsFrom reproduces; for tests).
+  void viewsFromAll(const Eigen::Vector3d& receiverEcef, const EnuFrame& frame, std::vector<SatelliteView>& out) const;
+
+  /// An upper bound (degrees) on how much any satellite's elevation seen from `receiverEcef`
+  /// (m, ECEF) in `frame` can exceed its elevation seen from the reference receiver in the
+  /// reference's own frame; +infinity (nothing is culled) when the receiver is too far for the
+  /// bound (more than 1,000 km from the reference, or its vertical more than 60 deg apart).
+  double elevationBoundDeg(const Eigen::Vector3d& receiverEcef, const EnuFrame& frame) const;
 
   GpsTime time() const { return m_time; }
   std::size_t satelliteCount() const { return m_sats.size(); }
@@ -64,9 +79,20 @@ private:
     Eigen::Vector3d velocity;   // ECEF velocity there
     double tauRef = 0.0;        // reference light time (s)
   };
+  // The light time and look angles of `e` seen from `receiverEcef` in `frame`.
+  SatelliteView solve(const Entry& e, const Eigen::Vector3d& receiverEcef, const EnuFrame& frame) const;
+
   GpsTime m_time;
   SkyOptions m_opts;
   std::vector<Entry> m_sats;
+  // For the culling (see elevationBoundDeg): the reference receiver and its vertical, each
+  // satellite's elevation there (degrees, in m_sats order), the smallest range there (m) and
+  // the largest rate (m/s) at which an apparent position moves with the light time.
+  Eigen::Vector3d m_reference = Eigen::Vector3d::Zero();
+  Eigen::Vector3d m_referenceUp = Eigen::Vector3d::UnitZ();
+  std::vector<double> m_referenceElevationDeg;
+  double m_minRangeM = 0.0;
+  double m_maxApparentRateMps = 0.0;
 };
 
 /// Throws ConfigurationError unless every letter of `systems` is a known system letter.
