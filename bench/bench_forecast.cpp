@@ -12,7 +12,8 @@
 // Orbits: the Wuhan MGEX finals of 2019-04-11/12 from ../shared/data when present, else the
 // nominal constellations.
 //
-// usage: bench_forecast [--large] [--city [--tiles N]] [--threads N] [--model SPEC]
+// usage: bench_forecast [--large] [--city [--tiles N] [--sample-side M]] [--threads N] [--model SPEC]
+// (--sample-side: the sample's side in metres, 50 by default; smaller for a quick profile)
 #include "gnssray/forecast/forecast.hpp"
 #include "gnssray/orbits/orbits.hpp"
 #include "gnssray/raycast/raycaster.hpp"
@@ -75,7 +76,8 @@ bool sameEstimates(const ForecastResult& a, const ForecastResult& b) {
 }
 
 // The city case: see the file comment.
-void runCity(const Ephemeris& eph, const SignalModel& model, unsigned threads, int tiles, GpsTime start) {
+void runCity(const Ephemeris& eph, const SignalModel& model, unsigned threads, int tiles, int sampleSide,
+             GpsTime start) {
   auto t0 = std::chrono::steady_clock::now();
   SceneRequest scene;
   scene.kind = "large";
@@ -104,9 +106,10 @@ void runCity(const Ephemeris& eph, const SignalModel& model, unsigned threads, i
   // A 50 m sample three ways: no map (views + DOP only), per ray (the reference), coherent.
   {
     ForecastRequest req = base;
-    req.plan = tileGrid(enu, -250.0, 180.0, 50);
-    std::printf("| 50 m x 50 m sample (2,500 points) | estimates | wall | CPU | us CPU per estimate | load |\n"
-                "|---|---|---|---|---|---|\n");
+    req.plan = tileGrid(enu, -250.0, 180.0, sampleSide);
+    std::printf("| %d m x %d m sample (%d points) | estimates | wall | CPU | us CPU per estimate | load |\n"
+                "|---|---|---|---|---|---|\n",
+                sampleSide, sampleSide, sampleSide * sampleSide);
     const auto timed = [&](const char* label, const VoxelMap* m, SweepMethod method) {
       req.sweep = method;
       const double c0 = cpuSeconds();
@@ -169,6 +172,7 @@ int main(int argc, char** argv) {
   bool large = false;
   bool city = false;
   int tiles = 4;
+  int sampleSide = 50;
   unsigned threads = 0;
   std::string modelSpec = "voxel-sum";
   for (int i = 1; i < argc; ++i) {
@@ -178,6 +182,8 @@ int main(int argc, char** argv) {
       city = true;
     else if (std::strcmp(argv[i], "--tiles") == 0 && i + 1 < argc)
       tiles = std::atoi(argv[++i]);
+    else if (std::strcmp(argv[i], "--sample-side") == 0 && i + 1 < argc)
+      sampleSide = std::clamp(std::atoi(argv[++i]), 2, 250);
     else if (std::strcmp(argv[i], "--threads") == 0 && i + 1 < argc)
       threads = static_cast<unsigned>(std::atoi(argv[++i]));
     else if (std::strcmp(argv[i], "--model") == 0 && i + 1 < argc)
@@ -192,7 +198,7 @@ int main(int argc, char** argv) {
   const auto eph = loadOrbits(orbitFiles);
   if (city) {
     const auto model = makeSignalModel(modelSpec);
-    runCity(*eph, *model, threads, tiles,
+    runCity(*eph, *model, threads, tiles, sampleSide,
             orbitFiles.size() == 2 ? parseIso8601("2019-04-11T00:10:00Z") : parseIso8601("2026-12-12T00:10:00Z"));
     return 0;
   }

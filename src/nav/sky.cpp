@@ -72,6 +72,9 @@ SkySnapshot::SkySnapshot(const Ephemeris& eph, GpsTime t, const Eigen::Vector3d&
         continue;
       }
     }
+    // Exactly the expression of solve()'s first step (tau = tauRef), so the same bits.
+    const Eigen::Vector3d first = e.atTransmit - e.velocity * (e.tauRef - e.tauRef);
+    e.firstApparent = rotateEarthFrame(first, kEarthRotationRate * e.tauRef);
     m_sats.push_back(e);
   }
   // The culling's reference: each satellite solved exactly as viewsFrom solves it, from the
@@ -100,8 +103,10 @@ SatelliteView SkySnapshot::solve(const Entry& e, const Eigen::Vector3d& receiver
   if (m_opts.lightTime) {
     // Solve tau = |R(w tau) p(t - tau) - rx| / c with p linear about the reference
     // transmission instant t - tauRef.
-    double tau = e.tauRef;
-    for (int iter = 0; iter < 3; ++iter) {
+    // (The first of the three steps, from tau = tauRef, is the same for every receiver.)
+    v.apparentEcef = e.firstApparent;
+    double tau = (v.apparentEcef - receiverEcef).norm() / kSpeedOfLight;
+    for (int iter = 1; iter < 3; ++iter) {
       const Eigen::Vector3d p = e.atTransmit - e.velocity * (tau - e.tauRef);
       v.apparentEcef = rotateEarthFrame(p, kEarthRotationRate * tau);
       tau = (v.apparentEcef - receiverEcef).norm() / kSpeedOfLight;

@@ -209,3 +209,69 @@ TEST(Sky, CullingStopsWhereTheBoundEnds) {
   EXPECT_TRUE(std::isinf(snap.elevationBoundDeg(s.ref.originEcef(), far)));
   EXPECT_EQ(snap.viewsFrom(s.ref.originEcef(), far, culled), snap.satelliteCount());
 }
+
+namespace {
+
+// The snapshot as it was before the culling and the shared first light-time step (an
+// independent transcription: reference light time from the ephemeris, then for the receiver
+// three fixed-point steps and a final rotation on the linear motion, every step with its own
+// rotation, every satellite solved, then the mask). viewsFrom must give these bits.
+std::vector<SatelliteView> plainSnapshotViews(const Ephemeris& eph, GpsTime t, const Eigen::Vector3d& ref,
+                                              const Eigen::Vector3d& rx, const EnuFrame& frame,
+                                              const SkyOptions& opts) {
+  std::vector<SatelliteView> out;
+  for (const SatId& sat : eph.satellites()) {
+    if (opts.systems.find(sat.system) == std::string::npos) continue;
+    const auto now = eph.state(sat, t);
+    Eigen::Vector3d atTransmit = now->positionM, velocity = now->velocityMps;
+    double tauRef = 0.0;
+    SatelliteView v;
+    v.sat = sat;
+    v.ecefAtT = now->positionM;
+    v.apparentEcef = now->positionM;
+    if (opts.lightTime) {
+      double tau = (now->positionM - ref).norm() / kSpeedOfLight;
+      for (int iter = 0; iter < 3; ++iter) {
+        const auto s = eph.state(sat, t - tau);
+        atTransmit = s->positionM;
+        velocity = s->velocityMps;
+        tauRef = tau;
+        tau = (rotateEarthFrame(s->positionM, kEarthRotationRate * tau) - ref).norm() / kSpeedOfLight;
+      }
+      tau = tauRef;
+      for (int iter = 0; iter < 3; ++iter) {
+        v.apparentEcef = rotateEarthFrame(atTransmit - velocity * (tau - tauRef), kEarthRotationRate * tau);
+        tau = (v.apparentEcef - rx).norm() / kSpeedOfLight;
+      }
+      v.apparentEcef = rotateEarthFrame(atTransmit - velocity * (tau - tauRef), kEarthRotationRate * tau);
+      v.lightTimeS = tau;
+    }
+    v.look = lookAngles(frame, v.apparentEcef);
+    if (v.look.elevationDeg < opts.elevationMaskDeg) continue;
+    out.push_back(v);
+  }
+  return out;
+}
+
+} // namespace
+
+TEST(Sky, SnapshotViewsKeepThePlainComputationsBits) {
+  // Receivers from 0 to 20 km: the culled, shared-first-step views equal the plain
+  // transcription above field by field, floats by their bits (no tolerance: the speed-ups only
+  // skip work whose result is known).
+  CullScene s;
+  for (const bool lightTime : {true, false}) {
+    SkyOptions opts;
+    opts.systems = "GR";
+    opts.lightTime = lightTime;
+    const SkySnapshot snap(s.eph, s.t, s.ref.originEcef(), opts);
+    std::uniform_real_distribution<double> h(-20e3, 20e3), up(-300.0, 3000.0);
+    std::vector<SatelliteView> views;
+    for (int k = 0; k < 100; ++k) {
+      const Eigen::Vector3d rx = s.ref.toEcef({h(s.rng) * (k % 2 ? 1.0 : 0.001), h(s.rng), up(s.rng)});
+      const EnuFrame frame(ecefToGeodetic(rx));
+      snap.viewsFrom(rx, frame, views);
+      expectSameViews(views, plainSnapshotViews(s.eph, s.t, s.ref.originEcef(), rx, frame, opts));
+    }
+  }
+}

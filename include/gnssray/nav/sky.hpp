@@ -78,6 +78,9 @@ private:
     Eigen::Vector3d atTransmit; // ECEF at the reference transmission instant, its own frame
     Eigen::Vector3d velocity;   // ECEF velocity there
     double tauRef = 0.0;        // reference light time (s)
+    // The first step of every receiver's light-time solve, which starts at tauRef: atTransmit
+    // in the frame of t (R(w tauRef) atTransmit), computed once here instead of per receiver.
+    Eigen::Vector3d firstApparent;
   };
   // The light time and look angles of `e` seen from `receiverEcef` in `frame`.
   SatelliteView solve(const Entry& e, const Eigen::Vector3d& receiverEcef, const EnuFrame& frame) const;
