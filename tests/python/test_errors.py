@@ -99,13 +99,22 @@ def ticks_until(event):
 
 
 def test_long_calls_release_the_gil(demo):
-    """While one thread casts 200,000 rays, another Python thread keeps running. The main thread
-    ticks (1 ms sleeps) during the cast at least a quarter as fast as it ticks alone; with the
-    GIL held it could not tick at all until the cast returned."""
-    n = 200_000
+    """While one thread casts rays for about half a second, another Python thread keeps running.
+    The main thread ticks (1 ms sleeps) during the cast at least a quarter as fast as it ticks
+    alone; with the GIL held it could not tick at all until the cast returned. The number of rays
+    is scaled from a timed first cast, so the cast lasts long enough to measure on a fast, idle
+    machine too (200,000 rays once took only 0.16 s)."""
     rng = np.random.default_rng(1)
-    origins = demo.frame["anchor_ecef"] + rng.uniform(0, 100, (n, 3))
-    dirs = rng.normal(size=(n, 3))
+
+    def rays(n):
+        return demo.frame["anchor_ecef"] + rng.uniform(0, 100, (n, 3)), rng.normal(size=(n, 3))
+
+    probe = 50_000
+    t0 = time.perf_counter()
+    demo.cast(*rays(probe), threads=1)
+    per_ray = max(time.perf_counter() - t0, 1e-6) / probe
+    n = int(min(max(200_000, 0.5 / per_ray), 5_000_000))
+    origins, dirs = rays(n)
     alone = threading.Event()
     timer = threading.Timer(0.3, alone.set)
     timer.start()
