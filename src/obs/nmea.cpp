@@ -5,6 +5,7 @@
 #include "gnssray/core/io.hpp"
 #include "gnssray/core/text.hpp"
 #include "gnssray/obs/observations.hpp"
+#include "obs/epoch_order.hpp"
 
 #include <algorithm>
 #include <array>
@@ -148,71 +149,16 @@ std::optional<double> angle(std::string_view f, std::string_view hemi, int degDi
   return std::nullopt;
 }
 
-/// Where an epoch's sentences are: the file (index into the reader's sources) and the lines of
-/// its first and last sentences (1-based).
-struct Origin {
-  std::size_t source = 0;
-  std::uint64_t firstLine = 0, lastLine = 0;
-};
-
 struct PendingEpoch {
   double tod = 0.0;
   std::optional<Date> date; // given by RMC/ZDA in this epoch
   std::map<SatId, SatelliteObservation> sats;
   std::set<SatId> used;
   std::optional<Geodetic> fix;
-  Origin origin;
+  EpochOrigin origin;
   /// Addresses of the sentences a receiver sends once an epoch (GPGGA, GNRMC...) seen in it.
   std::set<std::string, std::less<>> once;
 };
-
-/// Why two epochs of the same time differ ("" when they hold the same records): the first
-/// difference, in satellite order.
-std::string epochDifference(const ObservationEpoch& a, const ObservationEpoch& b) {
-  const auto text = [](const std::optional<double>& v) { return v ? formatFixed(*v, 2) : std::string("none"); };
-  if (a.fix.has_value() != b.fix.has_value()) {
-    return std::string("a GGA fix in ") + (a.fix ? "the first" : "the second") + " only";
-  }
-  if (a.fix && (a.fix->latDeg != b.fix->latDeg || a.fix->lonDeg != b.fix->lonDeg || a.fix->heightM != b.fix->heightM)) {
-    return "GGA fix " + formatFixed(a.fix->latDeg, 7) + ", " + formatFixed(a.fix->lonDeg, 7) + ", " +
-           formatFixed(a.fix->heightM, 2) + " m vs " + formatFixed(b.fix->latDeg, 7) + ", " +
-           formatFixed(b.fix->lonDeg, 7) + ", " + formatFixed(b.fix->heightM, 2) + " m";
-  }
-  std::size_t i = 0, j = 0;
-  while (i < a.satellites.size() || j < b.satellites.size()) {
-    const SatelliteObservation* x = i < a.satellites.size() ? &a.satellites[i] : nullptr;
-    const SatelliteObservation* y = j < b.satellites.size() ? &b.satellites[j] : nullptr;
-    if (!y || (x && x->sat < y->sat)) {
-      return "satellite " + x->sat.str() + " in the first only";
-    }
-    if (!x || y->sat < x->sat) {
-      return "satellite " + y->sat.str() + " in the second only";
-    }
-    const std::string sat = "satellite " + x->sat.str() + ": ";
-    if (x->elevationDeg != y->elevationDeg || x->azimuthDeg != y->azimuthDeg) {
-      return sat + "elevation, azimuth " + text(x->elevationDeg) + ", " + text(x->azimuthDeg) + " vs " +
-             text(y->elevationDeg) + ", " + text(y->azimuthDeg) + " deg";
-    }
-    const auto sameSignal = [](const SignalStrength& u, const SignalStrength& v) {
-      return u.code == v.code && u.cn0DbHz == v.cn0DbHz;
-    };
-    if (!std::equal(x->signals.begin(), x->signals.end(), y->signals.begin(), y->signals.end(), sameSignal)) {
-      const auto list = [](const SatelliteObservation& o) {
-        std::string out;
-        for (const auto& sig : o.signals) {
-          out += (out.empty() ? "" : " ") + sig.code + " " + formatFixed(sig.cn0DbHz, 1);
-        }
-        return out.empty() ? std::string("none") : out;
-      };
-      return sat + "C/N0 (dB-Hz) " + list(*x) + " vs " + list(*y);
-    }
-    if (x->usedInFix != y->usedInFix) {
-      return sat + "used in the fix (GSA) in " + (x->usedInFix ? "the first" : "the second") + " only";
-    }
-    ++i, ++j;
-  }
-  return "";
-}
 
 class NmeaReader {
 public:
@@ -560,51 +506,8 @@ private:
     }
   }
 
-  std::string where(const Origin& o) const {
-    return m_sources[o.source] + (o.firstLine == o.lastLine
-                                      ? " line " + std::to_string(o.firstLine)
-                                      : " lines " + std::to_string(o.firstLine) + "-" + std::to_string(o.lastLine));
-  }
-
-  /// Epochs in time order. A log that goes back in time (two logs read one after the other, a
-  /// receiver restarted) has its epochs sorted into place, counted in outOfOrderEpochs. An epoch
-  /// whose time comes again (overlapping logs) is kept once when both hold the same records
-  /// (counted in duplicateEpochs); records that differ are an InputError naming both places:
-  /// which one is right cannot be told, and keeping both would count the epoch twice.
-  void putInTimeOrder() {
-    auto& epochs = m_set.epochs;
-    std::vector<std::size_t> order(epochs.size());
-    for (std::size_t k = 0; k < order.size(); ++k) {
-      order[k] = k;
-      if (k > 0 && epochs[k].time < epochs[k - 1].time) {
-        ++m_set.counts.outOfOrderEpochs;
-      }
-    }
-    std::stable_sort(order.begin(), order.end(),
-                     [&](std::size_t a, std::size_t b) { return epochs[a].time < epochs[b].time; });
-    std::vector<ObservationEpoch> sorted;
-    sorted.reserve(epochs.size());
-    std::size_t kept = 0; // index (into epochs) of the last epoch kept
-    for (const std::size_t k : order) {
-      if (!sorted.empty() && std::abs(epochs[k].time - sorted.back().time) < 1e-6) {
-        const std::string why = epochDifference(sorted.back(), epochs[k]);
-        if (!why.empty()) {
-          const Origin& first = m_origins[kept];
-          const Origin& second = m_origins[k];
-          throw InputError(m_sources[second.source], second.firstLine,
-                           "NMEA epoch " + formatIso8601Utc(epochs[k].time) +
-                               " appears twice with different records (" + why + "): " + where(first) + " and " +
-                               where(second) +
-                               "; expected each epoch once, or repeated identically where two logs overlap");
-        }
-        ++m_set.counts.duplicateEpochs;
-        continue;
-      }
-      sorted.push_back(std::move(epochs[k]));
-      kept = k;
-    }
-    epochs = std::move(sorted);
-  }
+  /// Epochs in time order, each time once (epoch_order.hpp: the rule RINEX shares).
+  void putInTimeOrder() { putEpochsInTimeOrder(m_set, m_origins, m_sources, "NMEA"); }
 
   static CalendarTime civilFromDays(std::int64_t z) {
     // Inverse of daysFromCivil (H. Hinnant's civil_from_days algorithm, public domain).
@@ -626,7 +529,7 @@ private:
   std::uint64_t m_line = 0;           ///< line number in the current file
   std::optional<PendingEpoch> m_current;
   std::vector<PendingEpoch> m_pending;
-  std::vector<Origin> m_origins; ///< per epoch of m_set.epochs before putInTimeOrder
+  std::vector<EpochOrigin> m_origins; ///< per epoch of m_set.epochs before putInTimeOrder
 };
 
 void readLines(NmeaReader& reader, std::string_view text) {
