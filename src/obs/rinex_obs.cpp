@@ -6,6 +6,7 @@
 #include "gnssray/core/text.hpp"
 #include "gnssray/obs/observations.hpp"
 #include "gnssray/time/time.hpp"
+#include "obs/epoch_order.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -128,10 +129,11 @@ struct Header {
   std::string receiver;
 };
 
-Header readHeader(Lines& lines, const std::string& source) {
+/// The header that starts at the next line, or at `line` when it is given (the RINEX VERSION /
+/// TYPE line of a second file concatenated to the first).
+Header readHeader(Lines& lines, const std::string& source, std::string_view line = {}) {
   Header h;
-  std::string_view line;
-  if (!lines.next(line)) {
+  if (line.empty() && !lines.next(line)) {
     throw InputError(source, 1, "empty file, expected a RINEX observation header");
   }
   const auto first = label(line);
@@ -264,21 +266,21 @@ void addSignals(SatelliteObservation& obs, const std::vector<std::string>& types
   obs.signals.push_back({types[k].substr(1), *value});
 }
 
-void finishEpoch(const Lines& lines, ObservationSet& set, ObservationEpoch&& epoch, bool keep) {
+/// Keeps a read epoch (its records at lines firstLine to the current one) unless `keep` is false.
+void finishEpoch(const Lines& lines, ObservationSet& set, std::vector<EpochOrigin>& origins, ObservationEpoch&& epoch,
+                 std::uint64_t firstLine, bool keep) {
   if (!keep) {
     return;
-  }
-  if (!set.epochs.empty() && epoch.time < set.epochs.back().time) {
-    // RINEX epochs follow each other in time; found by fuzz_obs_rinex (ObservationSet promises order)
-    lines.fail("epoch " + formatIso8601Utc(epoch.time) + " is earlier than the epoch before it (" +
-               formatIso8601Utc(set.epochs.back().time) + "): RINEX epochs must be in time order");
   }
   std::sort(epoch.satellites.begin(), epoch.satellites.end(),
             [](const SatelliteObservation& a, const SatelliteObservation& b) { return a.sat < b.sat; });
   set.epochs.push_back(std::move(epoch));
+  origins.push_back({0, firstLine, lines.number()});
 }
 
-void readV2Epochs(Lines& lines, const Header& h, ObservationSet& set) {
+/// Reads epochs to the end of the file or to the first line of another header (a file concatenated
+/// to this one), which it returns (empty at the end of the file).
+std::string_view readV2Epochs(Lines& lines, const Header& h, ObservationSet& set, std::vector<EpochOrigin>& origins) {
   const auto it = h.types.find(' ');
   if (it == h.types.end()) {
     // found by fuzz_obs_rinex: a RINEX 2 header without the line
@@ -291,6 +293,9 @@ void readV2Epochs(Lines& lines, const Header& h, ObservationSet& set) {
     if (trim(line).empty()) {
       continue;
     }
+    if (label(line) == "RINEX VERSION / TYPE") {
+      return line;
+    }
     const int flag = intField(lines, line, 28, 1, "the epoch flag (0-6)");
     const std::size_t count = countField(lines, line, 29, 3, "the number of satellites");
     if (flag >= 2 && flag <= 5) {
@@ -299,6 +304,7 @@ void readV2Epochs(Lines& lines, const Header& h, ObservationSet& set) {
       }
       continue;
     }
+    const std::uint64_t firstLine = lines.number();
     ObservationEpoch epoch;
     epoch.time = epochTime(lines, line, false, h.scale);
     epoch.flag = flag;
@@ -323,15 +329,21 @@ void readV2Epochs(Lines& lines, const Header& h, ObservationSet& set) {
         epoch.satellites.push_back(std::move(obs));
       }
     }
-    finishEpoch(lines, set, std::move(epoch), flag <= 1);
+    finishEpoch(lines, set, origins, std::move(epoch), firstLine, flag <= 1);
   }
+  return {};
 }
 
-void readV3Epochs(Lines& lines, const Header& h, ObservationSet& set) {
+/// Reads epochs to the end of the file or to the first line of another header (a file concatenated
+/// to this one), which it returns (empty at the end of the file).
+std::string_view readV3Epochs(Lines& lines, const Header& h, ObservationSet& set, std::vector<EpochOrigin>& origins) {
   std::string_view line;
   while (lines.next(line)) {
     if (trim(line).empty()) {
       continue;
+    }
+    if (label(line) == "RINEX VERSION / TYPE") {
+      return line;
     }
     if (line[0] != '>') {
       lines.fail("expected an epoch record starting with '>', got '" + printable(line, 40) + "'");
@@ -344,6 +356,7 @@ void readV3Epochs(Lines& lines, const Header& h, ObservationSet& set) {
       }
       continue;
     }
+    const std::uint64_t firstLine = lines.number();
     ObservationEpoch epoch;
     epoch.time = epochTime(lines, line, true, h.scale);
     epoch.flag = flag;
@@ -363,8 +376,9 @@ void readV3Epochs(Lines& lines, const Header& h, ObservationSet& set) {
         epoch.satellites.push_back(std::move(obs));
       }
     }
-    finishEpoch(lines, set, std::move(epoch), flag <= 1);
+    finishEpoch(lines, set, origins, std::move(epoch), firstLine, flag <= 1);
   }
+  return {};
 }
 
 } // namespace
@@ -374,19 +388,31 @@ ObservationSet parseRinexObservations(std::string_view text, const std::string& 
     return parseRinexObservations(decompressHatanaka(text, source), source);
   }
   Lines lines(text, source);
-  const Header h = readHeader(lines, source);
+  Header h = readHeader(lines, source);
   ObservationSet set;
   set.source = source;
   set.format = "RINEX " + formatFixed(h.version, 2);
   set.marker = h.marker;
   set.receiver = h.receiver;
   set.positionEcef = h.position;
-  if (h.version < 3.0) {
-    readV2Epochs(lines, h, set);
-  } else {
-    readV3Epochs(lines, h, set);
+  std::vector<EpochOrigin> origins;
+  while (true) {
+    const auto next = h.version < 3.0 ? readV2Epochs(lines, h, set, origins) : readV3Epochs(lines, h, set, origins);
+    if (next.empty()) {
+      break;
+    }
+    // Files concatenated into one (cat a.rnx b.rnx): each part is read with its own header, as
+    // long as they are of one receiver; a second station's epochs cannot join the first's.
+    const std::uint64_t headerLine = lines.number();
+    h = readHeader(lines, source, next);
+    if (h.marker != set.marker) {
+      throw InputError(source, headerLine,
+                       "a second RINEX header (files concatenated) for marker '" + printable(h.marker) +
+                           "', expected the marker of the first header, '" + printable(set.marker) + "'");
+    }
   }
   set.counts.lines = lines.number();
+  putEpochsInTimeOrder(set, origins, {source}, "RINEX");
   return set;
 }
 

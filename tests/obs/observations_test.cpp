@@ -10,6 +10,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -518,4 +519,125 @@ TEST(Nmea, RepeatedEpochWithOtherRecordsNamesBothPlaces) {
         << what;
   }
   EXPECT_THROW(readNmea(std::vector<std::filesystem::path>{}), InputError);
+}
+
+// RINEX files spliced or concatenated into one: the same rule as for NMEA. The truth for the
+// shared files is the file read alone (its CSV: every epoch, satellite and signal); for the
+// synthetic files, the records written here.
+namespace {
+
+// A shared observation file's text (.Z inflated) and where its epochs start (after END OF HEADER).
+std::pair<std::string, std::size_t> rinexText(const std::filesystem::path& p) {
+  std::string text = readAll(p);
+  if (p.extension() == ".Z") {
+    text = uncompressLzw(text, p.string());
+  }
+  const auto end = text.find("END OF HEADER");
+  return {text, text.find('\n', end) + 1};
+}
+
+const std::string kRinex3Header = "     3.04           OBSERVATION DATA    M                   RINEX VERSION / TYPE\n"
+                                  "TEST                                                        MARKER NAME\n"
+                                  "G    2 C1C S1C                                              SYS / # / OBS TYPES\n"
+                                  "                                                            END OF HEADER\n";
+
+// One RINEX 3 epoch at 2023-09-06 00:00:ss GPST, flag `flag`: G05 at `cn0G05` dB-Hz, G10 at 35.
+std::string rinexEpoch(int ss, double cn0G05, int flag = 0) {
+  char line[64];
+  std::snprintf(line, sizeof line, "> 2023 09 06 00 00 %2d.0000000  %d  2\n", ss, flag);
+  char g05[64];
+  std::snprintf(g05, sizeof g05, "G05  20000000.000 7%14.3f 7\n", cn0G05);
+  return std::string(line) + g05 + "G10  21000000.000 7        35.000 7\n";
+}
+
+} // namespace
+
+TEST(RinexObs, RepeatedEpochsOfSplicedSharedFilesAreKeptOnce) {
+  GNSSRAY_REQUIRE_SHARED("obs/TWTF00TWN_R_20232490000_01D_30S_MO.rnx");
+  for (const char* name :
+       {"TWTF00TWN_R_20232490000_01D_30S_MO.rnx", "pixel6.23o", "orekit_2016-02-13/badg0440.16o.Z"}) {
+    SCOPED_TRACE(name);
+    const auto [text, body] = rinexText(test::sharedData() / "obs" / name);
+    const auto alone = parseRinexObservations(text, "alone");
+    const std::string csv = formatObservationsCsv(alone);
+    const std::size_t n = alone.epochs.size();
+    ASSERT_GT(n, 2u);
+    EXPECT_EQ(alone.counts.duplicateEpochs, 0u);
+    EXPECT_EQ(alone.counts.outOfOrderEpochs, 0u);
+    // The epochs twice after one header (two overlapping files spliced): each kept once; the
+    // second copy's first epoch goes back in time.
+    const auto spliced = parseRinexObservations(text + text.substr(body), "spliced");
+    EXPECT_EQ(formatObservationsCsv(spliced), csv);
+    EXPECT_EQ(spliced.counts.duplicateEpochs, n);
+    EXPECT_EQ(spliced.counts.outOfOrderEpochs, 1u);
+    // The whole file twice (cat a a): the second header is read as the start of a second file.
+    const auto twice = parseRinexObservations(text + text, "twice");
+    EXPECT_EQ(formatObservationsCsv(twice), csv);
+    EXPECT_EQ(twice.counts.duplicateEpochs, n);
+    EXPECT_EQ(twice.counts.outOfOrderEpochs, 1u);
+    EXPECT_EQ(twice.marker, alone.marker);
+    // The last epoch written again right after itself (no step back in time: kept twice before).
+    if (text[body] == '>') { // RINEX 3: the last epoch record starts at the last '>'
+      const auto last = text.rfind("\n>") + 1;
+      const auto repeated = parseRinexObservations(text + text.substr(last), "repeated");
+      EXPECT_EQ(formatObservationsCsv(repeated), csv);
+      EXPECT_EQ(repeated.counts.duplicateEpochs, 1u);
+      EXPECT_EQ(repeated.counts.outOfOrderEpochs, 0u);
+    }
+  }
+  // Two stations concatenated: refused at the second header, which names both markers.
+  const auto [twtf, twtfBody] = rinexText(test::sharedData() / "obs/TWTF00TWN_R_20232490000_01D_30S_MO.rnx");
+  const auto [badg, badgBody] = rinexText(test::sharedData() / "obs/orekit_2016-02-13/badg0440.16o.Z");
+  try {
+    parseRinexObservations(twtf + badg, "two.rnx");
+    ADD_FAILURE() << "two stations' files concatenated were accepted";
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.file(), "two.rnx");
+    EXPECT_EQ(e.line(), static_cast<std::uint64_t>(std::count(twtf.begin(), twtf.end(), '\n') + 1));
+    const std::string what = e.what();
+    EXPECT_NE(what.find("marker 'BADG', expected the marker of the first header, 'TWTF'"), std::string::npos) << what;
+  }
+}
+
+TEST(RinexObs, EpochsOutOfOrderAreSortedAndConflictingRepeatsNamed) {
+  // 00:00:10, 00:00:20, then 00:00:00 and 00:00:20 again with the same records, then 00:00:30.
+  const auto set = parseRinexObservations(kRinex3Header + rinexEpoch(10, 41) + rinexEpoch(20, 42) + rinexEpoch(0, 40) +
+                                              rinexEpoch(20, 42) + rinexEpoch(30, 43),
+                                          "order.rnx");
+  ASSERT_EQ(set.epochs.size(), 4u);
+  for (std::size_t k = 0; k < 4; ++k) {
+    EXPECT_EQ(formatGpst(set.epochs[k].time), "2023-09-06T00:00:" + std::to_string(k) + "0 GPST");
+    EXPECT_EQ(*sat(set.epochs[k], "G05").cn0("1C"), 40.0 + static_cast<double>(k)) << k;
+  }
+  EXPECT_EQ(set.counts.outOfOrderEpochs, 1u); // 00:00:00 after 00:00:20
+  EXPECT_EQ(set.counts.duplicateEpochs, 1u);
+  // Lines: header 1-4, epochs 5-7, 8-10, then 00:00:10 again at 11-13 with G05 at 39 dB-Hz.
+  try {
+    parseRinexObservations(kRinex3Header + rinexEpoch(10, 41) + rinexEpoch(20, 42) + rinexEpoch(10, 39), "c.rnx");
+    ADD_FAILURE() << "a repeated epoch with other records was accepted";
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.file(), "c.rnx");
+    EXPECT_EQ(e.line(), 11u);
+    const std::string what = e.what();
+    // 00:00:10 GPST is 18 leap seconds ahead of UTC.
+    EXPECT_NE(what.find("RINEX epoch 2023-09-05T23:59:52Z"), std::string::npos) << what;
+    EXPECT_NE(what.find("appears twice with different records (satellite G05: C/N0 (dB-Hz) 1C 41.0 vs 1C 39.0)"),
+              std::string::npos)
+        << what;
+    EXPECT_NE(what.find("c.rnx lines 5-7 and c.rnx lines 11-13"), std::string::npos) << what;
+  }
+  // The same signals but another epoch flag (1: power failure before the epoch) is a conflict too.
+  try {
+    parseRinexObservations(kRinex3Header + rinexEpoch(10, 41) + rinexEpoch(10, 41, 1), "f.rnx");
+    ADD_FAILURE() << "a repeated epoch with another flag was accepted";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("(epoch flag 0 vs 1)"), std::string::npos) << e.what();
+  }
+  // Two synthetic files concatenated, the second with its own header and an earlier epoch first.
+  const auto two = parseRinexObservations(kRinex3Header + rinexEpoch(10, 41) + rinexEpoch(20, 42) + kRinex3Header +
+                                              rinexEpoch(0, 40) + rinexEpoch(20, 42),
+                                          "two.rnx");
+  ASSERT_EQ(two.epochs.size(), 3u);
+  EXPECT_EQ(two.counts.outOfOrderEpochs, 1u);
+  EXPECT_EQ(two.counts.duplicateEpochs, 1u);
 }

@@ -59,8 +59,8 @@ struct ReadCounts {
   std::uint64_t malformedSentences = 0; ///< sentences with a valid checksum but bad fields
   std::uint64_t unknownSentences = 0;   ///< valid sentences of types the reader does not use
   std::uint64_t epochsWithoutDate = 0;  ///< NMEA epochs dropped because no date was known yet
-  std::uint64_t outOfOrderEpochs = 0;   ///< NMEA epochs earlier than the one before them (sorted into place)
-  std::uint64_t duplicateEpochs = 0;    ///< NMEA epochs repeated with the same records (kept once)
+  std::uint64_t outOfOrderEpochs = 0;   ///< epochs earlier than the one before them (sorted into place)
+  std::uint64_t duplicateEpochs = 0;    ///< epochs repeated with the same records (kept once)
 };
 
 /// A file of observations.
@@ -78,8 +78,11 @@ struct ObservationSet {
 
 /// Reads a RINEX observation file, version 2.10/2.11 or 3.00-3.05; gzip and Unix compress (.Z)
 /// are inflated by their magic bytes, and Hatanaka-compressed text (CRINEX 1.0/3.0) decoded.
-/// Only the signal-strength observables (S**) are kept. Throws InputError naming the file and
-/// line for a file that is no RINEX observation file or a malformed record.
+/// Only the signal-strength observables (S**) are kept. Files concatenated into one are read part
+/// by part (each with its header). Epochs are returned in time order, each time once, as readNmea
+/// does (ReadCounts::outOfOrderEpochs, duplicateEpochs). Throws InputError naming the file and
+/// line for a file that is no RINEX observation file, a malformed record, a part of another
+/// marker, or an epoch repeated with different records (naming the lines of both).
 ObservationSet readRinexObservations(const std::filesystem::path& path);
 ObservationSet parseRinexObservations(std::string_view text, const std::string& source);
 
