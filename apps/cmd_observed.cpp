@@ -43,10 +43,9 @@ public:
       std::cerr << ", " << c.sentences << " sentences used, " << c.checksumFailures << " checksum failures, "
                 << c.garbageLines << " garbage lines, " << c.binaryLines << " binary lines, " << c.malformedSentences
                 << " malformed, " << c.unknownSentences << " other sentences, " << c.epochsWithoutDate
-                << " epochs without a date, " << c.outOfOrderEpochs << " out-of-order epochs, " << c.duplicateEpochs
-                << " repeated epochs";
+                << " epochs without a date";
     }
-    std::cerr << "\n";
+    std::cerr << ", " << c.outOfOrderEpochs << " out-of-order epochs, " << c.duplicateEpochs << " repeated epochs\n";
     return 0;
   }
 };

@@ -93,8 +93,8 @@ void putEpochsInTimeOrder(ObservationSet& set, const std::vector<EpochOrigin>& o
         const EpochOrigin& second = origins[k];
         throw InputError(sources[second.source], second.firstLine,
                          std::string(kind) + " epoch " + formatIso8601Utc(epochs[k].time) +
-                             " appears twice with different records (" + why + "): " + where(first, sources) +
-                             " and " + where(second, sources) +
+                             " appears twice with different records (" + why + "): " + where(first, sources) + " and " +
+                             where(second, sources) +
                              "; expected each epoch once, or repeated identically where two logs overlap");
       }
       ++set.counts.duplicateEpochs;
