@@ -82,13 +82,21 @@ fs::path temporaryPathFor(const fs::path& path) {
   return tmp;
 }
 
+bool isSpecialFile(const fs::path& path) {
+  std::error_code ec;
+  const fs::file_status st = fs::status(path, ec);
+  return !ec && fs::exists(st) && !fs::is_regular_file(st) && !fs::is_directory(st);
+}
+
 AtomicFile::AtomicFile(fs::path path, bool binary) : m_path(std::move(path)) {
-  m_tmp = temporaryPathFor(m_path);
+  if (!isSpecialFile(m_path)) {
+    m_tmp = temporaryPathFor(m_path);
+  }
   auto mode = std::ios::out | std::ios::trunc;
   if (binary) {
     mode |= std::ios::binary;
   }
-  m_stream.open(m_tmp, mode);
+  m_stream.open(m_tmp.empty() ? m_path : m_tmp, mode);
   if (!m_stream) {
     throw Error(m_path.string() + ": cannot create output file: " + std::strerror(errno));
   }
@@ -98,7 +106,9 @@ AtomicFile::~AtomicFile() {
   if (!m_committed) {
     m_stream.close();
     std::error_code ec;
-    fs::remove(m_tmp, ec);
+    if (!m_tmp.empty()) {
+      fs::remove(m_tmp, ec);
+    }
   }
 }
 
@@ -110,6 +120,10 @@ void AtomicFile::commit() {
   m_stream.close();
   if (m_stream.fail()) {
     throw Error(m_path.string() + ": write failed while closing");
+  }
+  if (m_tmp.empty()) { // a device or FIFO, written in place
+    m_committed = true;
+    return;
   }
   std::error_code ec;
   fs::rename(m_tmp, m_path, ec);

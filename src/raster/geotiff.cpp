@@ -142,6 +142,10 @@ GeoTiffWriter::GeoTiffWriter(std::filesystem::path path, const GeoRaster& g)
   m->bands = static_cast<int>(g.bands.size());
   GDALDriverH driver = api.driverByName("GTiff");
   if (!driver) throw ProcessingError("GDAL has no GTiff driver");
+  if (isSpecialFile(m_path)) {
+    // Renaming over a device would replace it with a regular file, and GDAL needs to seek.
+    throw ConfigurationError(m_path.string() + ": a GeoTIFF is written to a regular file, not to a device or FIFO");
+  }
   m->tmp = temporaryPathFor(m_path);
   m->ds = api.create(driver, m->tmp.string().c_str(), g.cols, g.rows, m->bands, GDT_Float32, nullptr);
   if (!m->ds) throw ProcessingError(m_path.string() + ": GDAL cannot create the GeoTIFF: " + api.lastError());

@@ -5,11 +5,15 @@
 #include "support/temp_dir.hpp"
 
 #include <gtest/gtest.h>
+#include <sys/stat.h>
 
 #include <clocale>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
+#include <string>
+#include <thread>
 
 using namespace gnssray;
 
@@ -60,6 +64,33 @@ TEST(Io, AtomicFileLeavesNothingOnFailure) {
   EXPECT_THROW(readTextFile(dir), InputError);
   EXPECT_THROW(readTextFile(dir / "missing"), InputError);
   std::filesystem::remove_all(dir);
+}
+
+// An output given as a FIFO (or a device such as /dev/null) is written in place: renaming a
+// temporary file over it would replace the FIFO or device with a regular file (as root,
+// `-o /dev/null` once turned this machine's /dev/null into one).
+TEST(Io, AtomicFileWritesAFifoInPlace) {
+  const test::TempDir tmp;
+  const auto fifo = tmp.path() / "out.fifo";
+  ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
+  ASSERT_TRUE(isSpecialFile(fifo));
+  EXPECT_FALSE(isSpecialFile(tmp.path()));
+  EXPECT_FALSE(isSpecialFile(tmp.path() / "missing"));
+  std::string received;
+  std::thread reader([&] {
+    std::ifstream in(fifo);
+    received.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+  });
+  writeFileAtomic(fifo, "through the pipe\n");
+  reader.join();
+  EXPECT_EQ(received, "through the pipe\n");
+  EXPECT_TRUE(std::filesystem::is_fifo(fifo));
+  std::size_t entries = 0;
+  for (const auto& e : std::filesystem::directory_iterator(tmp.path())) {
+    (void)e;
+    ++entries;
+  }
+  EXPECT_EQ(entries, 1u); // no temporary file beside it
 }
 
 // The shared text helpers against literal expectations written out by hand.

@@ -22,6 +22,9 @@ std::string readTextFile(const std::filesystem::path& path);
 /// Writes a file atomically: the content goes to a temporary file in the same folder, which is
 /// renamed over `path` only when commit() is called after everything was written and flushed.
 /// Destroyed without commit(), it removes the temporary file and leaves `path` untouched.
+/// An existing `path` that is not a regular file or a folder (a device such as /dev/null or
+/// /dev/stdout, a FIFO) is written directly: renaming over it would replace the device itself
+/// with a regular file.
 class AtomicFile {
 public:
   explicit AtomicFile(std::filesystem::path path, bool binary = false);
@@ -37,7 +40,7 @@ public:
 
 private:
   std::filesystem::path m_path;
-  std::filesystem::path m_tmp;
+  std::filesystem::path m_tmp; // empty when writing directly to a device or FIFO
   std::ofstream m_stream;
   bool m_committed = false;
 };
@@ -46,6 +49,10 @@ private:
 /// same time: `path` + ".tmp-" + a random tag (AtomicFile and the GeoTIFF writer use it, so
 /// two runs writing into one folder never share a temporary file).
 std::filesystem::path temporaryPathFor(const std::filesystem::path& path);
+
+/// Whether `path` exists and is something other than a regular file or a folder (a device, a
+/// FIFO, a socket), following symbolic links: outputs to such paths are written in place.
+bool isSpecialFile(const std::filesystem::path& path);
 
 /// Writes `content` to `path` atomically.
 void writeFileAtomic(const std::filesystem::path& path, const std::string& content);
