@@ -13,9 +13,7 @@
 #include <array>
 #include <charconv>
 #include <cmath>
-#include <fstream>
 #include <limits>
-#include <optional>
 #include <set>
 
 namespace gnssray {
@@ -130,83 +128,11 @@ std::string shortNumber(double v) {
   return {buf, r.ptr};
 }
 
-/// The GDAL_METADATA tag (42112: GDAL's XML of the dataset and band metadata) of the first image
-/// of a TIFF or BigTIFF file, read from its first image file directory; nullopt for a file that
-/// is no TIFF or has no such tag.
-std::optional<std::string> tiffGdalMetadata(const std::filesystem::path& path) {
-  constexpr std::uint64_t kMaxEntries = 4096, kMaxTagBytes = 16 << 20;
-  std::ifstream in(path, std::ios::binary);
-  unsigned char head[16] = {};
-  in.read(reinterpret_cast<char*>(head), sizeof(head));
-  if (in.gcount() < 8 || head[0] != head[1] || (head[0] != 'I' && head[0] != 'M')) {
-    return std::nullopt;
-  }
-  const bool little = head[0] == 'I';
-  const auto get = [little](const unsigned char* p, int bytes) {
-    std::uint64_t v = 0;
-    for (int k = 0; k < bytes; ++k) {
-      v |= std::uint64_t{p[little ? k : bytes - 1 - k]} << (8 * k);
-    }
-    return v;
-  };
-  const std::uint64_t magic = get(head + 2, 2);
-  const bool big = magic == 43; // BigTIFF: 8-byte counts and offsets
-  if ((magic != 42 && !big) || (big && in.gcount() < 16)) {
-    return std::nullopt;
-  }
-  const int wordBytes = big ? 8 : 4;
-  const auto at = [&](std::uint64_t offset, unsigned char* out, std::uint64_t bytes) {
-    in.clear();
-    in.seekg(static_cast<std::streamoff>(offset));
-    in.read(reinterpret_cast<char*>(out), static_cast<std::streamsize>(bytes));
-    return static_cast<std::uint64_t>(in.gcount()) == bytes;
-  };
-  const std::uint64_t ifd = get(head + (big ? 8 : 4), wordBytes);
-  unsigned char countBytes[8];
-  if (!at(ifd, countBytes, big ? 8 : 2)) {
-    return std::nullopt;
-  }
-  const std::uint64_t entries = std::min(get(countBytes, big ? 8 : 2), kMaxEntries);
-  const std::size_t entryBytes = big ? 20 : 12;
-  std::vector<unsigned char> table(entries * entryBytes);
-  if (!at(ifd + (big ? 8 : 2), table.data(), table.size())) {
-    return std::nullopt;
-  }
-  for (std::uint64_t k = 0; k < entries; ++k) {
-    const unsigned char* e = table.data() + k * entryBytes;
-    if (get(e, 2) != 42112 || get(e + 2, 2) != 2) { // tag GDAL_METADATA, type ASCII
-      continue;
-    }
-    const std::uint64_t bytes = get(e + 4, wordBytes);
-    const unsigned char* value = e + 4 + wordBytes;
-    if (bytes <= static_cast<std::uint64_t>(wordBytes)) {
-      return std::string(reinterpret_cast<const char*>(value), bytes);
-    }
-    if (bytes > kMaxTagBytes) {
-      return std::nullopt;
-    }
-    std::string text(bytes, '\0');
-    if (!at(get(value, wordBytes), reinterpret_cast<unsigned char*>(text.data()), bytes)) {
-      return std::nullopt;
-    }
-    return text;
-  }
-  return std::nullopt;
-}
-
 } // namespace
 
 bool isForecastRaster(const std::filesystem::path& path) {
-  const auto xml = tiffGdalMetadata(path);
-  if (!xml) {
-    return false;
-  }
-  for (const char* content : {kSummaryContent, kUsableContent}) {
-    if (xml->find(std::string("<Item name=\"GNSSRAY_CONTENT\">") + content + "</Item>") != std::string::npos) {
-      return true;
-    }
-  }
-  return false;
+  const auto content = geoTiffMetadataItem(path, "GNSSRAY_CONTENT");
+  return content && (*content == kSummaryContent || *content == kUsableContent);
 }
 
 int forecastRasterEpsg(const Plan& plan, const RasterOptions& options) {

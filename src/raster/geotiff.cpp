@@ -26,6 +26,8 @@ struct Gdal {
   decltype(&GDALAllRegister) allRegister = nullptr;
   decltype(&GDALGetDriverByName) driverByName = nullptr;
   decltype(&GDALCreate) create = nullptr;
+  decltype(&GDALOpenEx) openEx = nullptr;
+  decltype(&GDALGetMetadataItem) getMetadataItem = nullptr;
   decltype(&GDALSetGeoTransform) setGeoTransform = nullptr;
   decltype(&GDALSetProjection) setProjection = nullptr;
   decltype(&GDALSetMetadataItem) setMetadataItem = nullptr;
@@ -67,6 +69,8 @@ const Gdal& gdal() {
     bind(g.allRegister, "GDALAllRegister");
     bind(g.driverByName, "GDALGetDriverByName");
     bind(g.create, "GDALCreate");
+    bind(g.openEx, "GDALOpenEx");
+    bind(g.getMetadataItem, "GDALGetMetadataItem");
     bind(g.setGeoTransform, "GDALSetGeoTransform");
     bind(g.setProjection, "GDALSetProjection");
     bind(g.setMetadataItem, "GDALSetMetadataItem");
@@ -122,6 +126,27 @@ private:
 };
 
 } // namespace
+
+std::optional<std::string> geoTiffMetadataItem(const std::filesystem::path& path, const std::string& key) {
+  const Gdal* api = nullptr;
+  try {
+    api = &gdal();
+  } catch (const ProcessingError&) {
+    return std::nullopt; // without GDAL no file can be told to be ours
+  }
+  const char* const drivers[] = {"GTiff", nullptr};
+  api->pushErrorHandler(api->quietHandler);
+  GDALDatasetH ds = api->openEx(path.c_str(), GDAL_OF_RASTER | GDAL_OF_READONLY, drivers, nullptr, nullptr);
+  std::optional<std::string> value;
+  if (ds) {
+    if (const char* v = api->getMetadataItem(ds, key.c_str(), nullptr)) {
+      value = v;
+    }
+    api->close(ds);
+  }
+  api->popErrorHandler();
+  return value;
+}
 
 struct GeoTiffWriter::Impl {
   const Gdal* api = nullptr;

@@ -6,6 +6,7 @@
 #include <array>
 #include <filesystem>
 #include <memory>
+#include <optional>
 #include <span>
 #include <string>
 #include <string_view>
@@ -44,6 +45,11 @@ struct GeoRaster {
 /// atomically (a temporary file renamed into place). Throws ProcessingError when GDAL cannot be
 /// loaded or cannot write the file, ConfigurationError when a band does not hold rows x cols values.
 void writeGeoTiff(const std::filesystem::path& path, const GeoRaster& raster);
+
+/// The value of the metadata item `key` (default domain, as GeoRaster::metadata writes it) of the
+/// GeoTIFF at `path`, read through GDAL; nullopt when the file is no GeoTIFF GDAL opens, has no
+/// such item, or GDAL cannot be loaded. GDAL's messages are kept off stderr.
+std::optional<std::string> geoTiffMetadataItem(const std::filesystem::path& path, const std::string& key);
 
 /// A GeoTIFF written a row at a time, so that a raster larger than memory can be filled as its
 /// values are computed. The file is created as `path` + ".tmp" and renamed to `path` by commit();
