@@ -255,6 +255,22 @@ std::vector<std::uint32_t> searchTile(const std::vector<Eigen::Vector3d>& pts, c
     });
     return kth;
   };
+  // The grid searches its queries along its own Z-order curve, so each starts near the last (the
+  // kd-tree's come in 1 m rows from computeFeatures). The order does not change any result.
+  std::vector<std::uint32_t> ordered;
+  if (grid) {
+    std::vector<std::pair<std::uint64_t, std::uint32_t>> keyed;
+    keyed.reserve(queries.size());
+    for (const std::uint32_t q : queries) {
+      keyed.emplace_back(grid->localityKey(single(pts[q])), q);
+    }
+    std::sort(keyed.begin(), keyed.end());
+    ordered.reserve(keyed.size());
+    for (const auto& kq : keyed) {
+      ordered.push_back(kq.second);
+    }
+    queries = ordered;
+  }
   for (const std::uint32_t q : queries) {
     const Eigen::Vector3d& p = pts[q];
     const float kth = search(single(p));
@@ -357,19 +373,22 @@ FeatureCloud computeFeatures(std::span<const Eigen::Vector3d> points, const Feat
       return;
     }
     tilesSearched.fetch_add(1);
-    // Queries in 1 m row-major cells, so consecutive searches visit the same branches.
+    // Kd-tree queries in 1 m row-major cells, so consecutive searches visit the same branches
+    // (the grid orders its own, searchTile).
     std::vector<std::uint32_t> pending(own.begin(), own.end());
-    const Box2 box = tiling.box(t);
-    std::vector<std::pair<std::int64_t, std::uint32_t>> order;
-    order.reserve(pending.size());
-    for (const std::uint32_t n : pending) {
-      const auto cx = static_cast<std::int64_t>(out.points[n].x() - box.x0);
-      const auto cy = static_cast<std::int64_t>(out.points[n].y() - box.y0);
-      order.emplace_back(cy * 1000000 + cx, n);
-    }
-    std::sort(order.begin(), order.end());
-    for (std::size_t n = 0; n < order.size(); ++n) {
-      pending[n] = order[n].second;
+    if (options.search == NeighbourSearch::KdTree) {
+      const Box2 box = tiling.box(t);
+      std::vector<std::pair<std::int64_t, std::uint32_t>> order;
+      order.reserve(pending.size());
+      for (const std::uint32_t n : pending) {
+        const auto cx = static_cast<std::int64_t>(out.points[n].x() - box.x0);
+        const auto cy = static_cast<std::int64_t>(out.points[n].y() - box.y0);
+        order.emplace_back(cy * 1000000 + cx, n);
+      }
+      std::sort(order.begin(), order.end());
+      for (std::size_t n = 0; n < order.size(); ++n) {
+        pending[n] = order[n].second;
+      }
     }
     // First margin: the option, or 1.5 times the radius that holds k points at the tile's mean
     // areal density, whichever is larger (sparse airborne clouds need metres).

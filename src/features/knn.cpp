@@ -12,6 +12,9 @@ namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
 constexpr float kInfF = std::numeric_limits<float>::infinity();
+// The next query's first cube: the last k-th distance times this (1.0 and 1.1 were slower on
+// fusa.laz: more growing, or more points ranked).
+constexpr double kHintFactor = 1.05;
 
 // The distance of the header, in the same order of operations as nanoflann's L2 adaptor.
 float distanceSq(const std::array<float, 3>& q, float x, float y, float z) {
@@ -23,19 +26,25 @@ float distanceSq(const std::array<float, 3>& q, float x, float y, float z) {
 }
 
 // rank[i] = how many of dist[0..n) are below dist[i]. Counting, not sorting: no branch depends
-// on the data, which for ~k values is faster than a selection and a sort. Integer counts, so
-// the AVX2 version (where the processor has it) gives the same ranks.
+// on the data, which for ~k values is faster than a selection and a sort. Eight ranks at a time
+// (one vector register), so dist must hold +inf up to the next multiple of 8 (those ranks are
+// written too; +inf is below nothing). Integer counts, so the AVX2 version (where the processor
+// has it) gives the same ranks.
 #if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__) && !defined(__SANITIZE_ADDRESS__)
 __attribute__((target_clones("avx2", "default")))
 #endif
 void countBelow(const float* dist, std::size_t n, std::uint32_t* rank) {
-  for (std::size_t i = 0; i < n; ++i) {
-    const float di = dist[i];
-    std::uint32_t below = 0;
+  for (std::size_t i = 0; i < n; i += 8) {
+    std::uint32_t below[8] = {};
     for (std::size_t j = 0; j < n; ++j) {
-      below += dist[j] < di ? 1U : 0U;
+      const float dj = dist[j];
+      for (std::size_t l = 0; l < 8; ++l) {
+        below[l] += dj < dist[i + l] ? 1U : 0U;
+      }
     }
-    rank[i] = below;
+    for (std::size_t l = 0; l < 8; ++l) {
+      rank[i + l] = below[l];
+    }
   }
 }
 
@@ -43,7 +52,7 @@ void countBelow(const float* dist, std::size_t n, std::uint32_t* rank) {
 // share a count; where two land in one place, the ids settle their order.
 void rankFirst(const float* dist, const std::uint32_t* ids, std::size_t n, std::size_t k,
                std::vector<std::uint32_t>& rank, std::vector<Neighbour>& out) {
-  rank.resize(std::max(rank.size(), n));
+  rank.resize(std::max(rank.size(), n + 8));
   countBelow(dist, n, rank.data());
   out.assign(k, Neighbour{0, -1.0F});
   bool clash = false;
@@ -155,14 +164,29 @@ long NeighbourGrid::cellIndex(double v, int dim) const {
   return f <= 0.0 ? 0L : std::min(static_cast<long>(f), dims_[dim] - 1);
 }
 
+std::uint64_t NeighbourGrid::localityKey(const std::array<float, 3>& p) const {
+  // 21 bits of each cell index, interleaved (x lowest); larger grids wrap, which costs only
+  // locality.
+  const auto spread = [](std::uint64_t v) {
+    v &= 0x1FFFFF;
+    v = (v | (v << 32)) & 0x1F00000000FFFFULL;
+    v = (v | (v << 16)) & 0x1F0000FF0000FFULL;
+    v = (v | (v << 8)) & 0x100F00F00F00F00FULL;
+    v = (v | (v << 4)) & 0x10C30C30C30C30C3ULL;
+    v = (v | (v << 2)) & 0x1249249249249249ULL;
+    return v;
+  };
+  return spread(static_cast<std::uint64_t>(cellIndex(p[0], 0))) |
+         (spread(static_cast<std::uint64_t>(cellIndex(p[1], 1))) << 1) |
+         (spread(static_cast<std::uint64_t>(cellIndex(p[2], 2))) << 2);
+}
+
 bool NeighbourGrid::nearest(const std::array<float, 3>& query, std::size_t k, std::vector<Neighbour>& out,
                             NeighbourScratch& scratch) const {
   out.clear();
   if (k == 0 || ids_.size() < k) {
     return false;
   }
-  auto& dist = scratch.distances;
-  auto& chosen = scratch.ids;
   auto& ranges = scratch.ranges;
   double r = scratch.radiusHint > 0.0 ? scratch.radiusHint : firstRadius_;
   for (;;) {
@@ -194,16 +218,13 @@ bool NeighbourGrid::nearest(const std::array<float, 3>& query, std::size_t k, st
       }
     }
     if (total >= k) {
-      if (dist.size() < total) {
-        dist.resize(std::max(total, 2 * dist.size()));
-        chosen.resize(dist.size());
-        scratch.all.resize(dist.size());
+      if (scratch.all.size() < total + 8) {
+        const std::size_t size = std::max(total + 8, 2 * scratch.all.size());
+        scratch.all.resize(size);
+        scratch.distances.resize(size);
+        scratch.ids.resize(size);
       }
-      // Only points within r (then within the cover) can be among the k accepted: their
-      // distances and ids, compacted without branches.
-      // Every distance first (a loop the compiler vectorises, the same arithmetic per lane),
-      // then only those within r (else within the cover) are kept: they alone can be among the
-      // k accepted. Kept without branches.
+      // Every distance first (a loop the compiler vectorises, the same arithmetic per lane).
       float* all = scratch.all.data();
       for (const auto& [b, e] : ranges) {
         const float* xs = x_.data() + b;
@@ -214,6 +235,12 @@ bool NeighbourGrid::nearest(const std::array<float, 3>& query, std::size_t k, st
         }
         all += e - b;
       }
+      // Then only those within a limit are kept (without branches): a point beyond it cannot be
+      // among the k nearest when k lie within it, nor a point outside the gathered cells when
+      // the k-th lies within the cover. The limit starts at r and grows in small steps up to the
+      // cover while fewer than k are kept, since every kept point is ranked against every other.
+      float* dist = scratch.distances.data();
+      std::uint32_t* chosen = scratch.ids.data();
       const auto select = [&](double limit) {
         const float most = limit >= kInf ? kInfF : std::nextafter(static_cast<float>(limit * limit), kInfF);
         std::size_t n = 0, at = 0;
@@ -227,16 +254,19 @@ bool NeighbourGrid::nearest(const std::array<float, 3>& query, std::size_t k, st
         }
         return n;
       };
-      std::size_t n = select(std::min(r, cover));
-      if (n < k && cover > r) {
-        n = select(cover);
+      double limit = std::min(r, cover);
+      std::size_t n = select(limit);
+      while (n < k && limit < cover) {
+        limit = std::min(cover, limit * 1.1);
+        n = select(limit);
       }
       if (n >= k) {
-        rankFirst(dist.data(), chosen.data(), n, k, scratch.ranks, out);
+        std::fill(dist + n, dist + n + 8, kInfF);
+        rankFirst(dist, chosen, n, k, scratch.ranks, out);
         const double reach = reachOf(out[k - 1].distSq);
         if (reach < cover) {
           // The next query (usually close by, in a similar density) starts a little wider.
-          scratch.radiusHint = std::max(reach * 1.05, 0.5 * cell_[0]);
+          scratch.radiusHint = std::max(reach * kHintFactor, 0.5 * cell_[0]);
           return true;
         }
         r = std::max(r * 1.5, reach * 1.1);

@@ -51,6 +51,10 @@ public:
   /// Cell edges along x, y, z (m).
   const std::array<double, 3>& cellM() const { return cell_; }
 
+  /// A key of the cell holding `p` whose order follows a Z-order (Morton) curve through the
+  /// cells: queries sorted by it are searched near their predecessor (faster; same results).
+  std::uint64_t localityKey(const std::array<float, 3>& p) const;
+
   /// The k nearest points of `query`, sorted by (distSq, index), into `out` (resized to k).
   /// Returns false, leaving `out` empty, when the grid holds fewer than k points.
   bool nearest(const std::array<float, 3>& query, std::size_t k, std::vector<Neighbour>& out,
