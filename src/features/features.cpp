@@ -5,6 +5,7 @@
 
 #include <Eigen/Eigenvalues>
 #include <nanoflann.hpp>
+#include <tbb/blocked_range.h>
 #include <tbb/global_control.h>
 #include <tbb/parallel_for.h>
 
@@ -39,6 +40,16 @@ void checkOptions(const FeatureOptions& o) {
   }
 }
 
+// f(n) for n in [0, count) on the worker threads (iterations touch only their own elements).
+template <class F>
+void forEachIndex(std::size_t count, const F& f) {
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, count, 8192), [&](const tbb::blocked_range<std::size_t>& r) {
+    for (std::size_t n = r.begin(); n != r.end(); ++n) {
+      f(n);
+    }
+  });
+}
+
 // Voxel filter: the first point of each d_box cell, in input order.
 void voxelFilter(std::span<const Eigen::Vector3d> points, double cell, FeatureCloud& out) {
   out.representative.resize(points.size());
@@ -54,17 +65,20 @@ void voxelFilter(std::span<const Eigen::Vector3d> points, double cell, FeatureCl
   // Cell indices, the same floor(coordinate / cell) as ever; where every axis spans fewer
   // than 2^21 cells they pack into one 64-bit key for an open-addressing table, else a hash map
   // of the triples takes them. Either keeps the first point of each cell in input order.
-  std::vector<std::array<std::int64_t, 3>> keys(points.size());
-  std::array<std::int64_t, 3> lo{}, hi{};
-  lo.fill(std::numeric_limits<std::int64_t>::max());
-  hi.fill(std::numeric_limits<std::int64_t>::min());
-  for (std::size_t n = 0; n < points.size(); ++n) {
+  const std::size_t count = points.size();
+  std::vector<std::array<std::int64_t, 3>> keys(count);
+  forEachIndex(count, [&](std::size_t n) {
     const Eigen::Vector3d& p = points[n];
     keys[n] = {static_cast<std::int64_t>(std::floor(p.x() / cell)), static_cast<std::int64_t>(std::floor(p.y() / cell)),
                static_cast<std::int64_t>(std::floor(p.z() / cell))};
+  });
+  std::array<std::int64_t, 3> lo{}, hi{};
+  lo.fill(std::numeric_limits<std::int64_t>::max());
+  hi.fill(std::numeric_limits<std::int64_t>::min());
+  for (const auto& key : keys) {
     for (int d = 0; d < 3; ++d) {
-      lo[d] = std::min(lo[d], keys[n][d]);
-      hi[d] = std::max(hi[d], keys[n][d]);
+      lo[d] = std::min(lo[d], key[d]);
+      hi[d] = std::max(hi[d], key[d]);
     }
   }
   const auto keep = [&](std::size_t n) {
@@ -74,28 +88,60 @@ void voxelFilter(std::span<const Eigen::Vector3d> points, double cell, FeatureCl
   };
   constexpr std::int64_t kSpan = std::int64_t{1} << 21;
   if (hi[0] - lo[0] < kSpan && hi[1] - lo[1] < kSpan && hi[2] - lo[2] < kSpan) {
+    // On the worker threads: each point finds (or claims) its cell's slot and lowers the slot's
+    // first point to its own index; then a point is kept when it is its cell's first, numbered
+    // in input order. The same result as one pass in input order, whatever the threads.
     int bits = 4;
-    while ((std::size_t{1} << bits) < 2 * points.size()) {
+    while ((std::size_t{1} << bits) < 2 * count) {
       ++bits;
     }
     constexpr std::uint64_t kFree = ~std::uint64_t{0};
     std::vector<std::uint64_t> slotKey(std::size_t{1} << bits, kFree);
-    std::vector<std::uint32_t> slotValue(slotKey.size());
+    std::vector<std::uint32_t> slotFirst(slotKey.size(), std::numeric_limits<std::uint32_t>::max());
+    std::vector<std::uint32_t> slotOf(count);
     const std::size_t mask = slotKey.size() - 1;
-    for (std::size_t n = 0; n < points.size(); ++n) {
+    forEachIndex(count, [&](std::size_t n) {
       const auto packed = static_cast<std::uint64_t>(keys[n][0] - lo[0]) |
                           (static_cast<std::uint64_t>(keys[n][1] - lo[1]) << 21) |
                           (static_cast<std::uint64_t>(keys[n][2] - lo[2]) << 42);
       std::size_t at = static_cast<std::size_t>((packed * 0x9E3779B97F4A7C15ULL) >> (64 - bits));
-      while (slotKey[at] != kFree && slotKey[at] != packed) {
+      for (;;) {
+        std::atomic_ref<std::uint64_t> key(slotKey[at]);
+        std::uint64_t seen = key.load(std::memory_order_relaxed);
+        if (seen == kFree && key.compare_exchange_strong(seen, packed, std::memory_order_relaxed)) {
+          seen = packed;
+        }
+        if (seen == packed) {
+          break;
+        }
         at = (at + 1) & mask;
       }
-      if (slotKey[at] == kFree) {
-        slotKey[at] = packed;
-        slotValue[at] = keep(n);
+      slotOf[n] = static_cast<std::uint32_t>(at);
+      std::atomic_ref<std::uint32_t> first(slotFirst[at]);
+      std::uint32_t now = first.load(std::memory_order_relaxed);
+      while (static_cast<std::uint32_t>(n) < now &&
+             !first.compare_exchange_weak(now, static_cast<std::uint32_t>(n), std::memory_order_relaxed)) {
       }
-      out.representative[n] = slotValue[at];
+    });
+    // The first points numbered in input order, then copied and their numbers given to their cells.
+    std::vector<std::uint32_t> keptIndex(count);
+    forEachIndex(count, [&](std::size_t n) { keptIndex[n] = slotFirst[slotOf[n]] == n ? 1U : 0U; });
+    std::uint32_t kept = 0;
+    for (auto& m : keptIndex) {
+      m = m != 0 ? kept++ : std::numeric_limits<std::uint32_t>::max();
     }
+    out.points.resize(kept);
+    out.keptInput.resize(kept);
+    std::vector<std::uint32_t> keptOfSlot(slotKey.size());
+    forEachIndex(count, [&](std::size_t n) {
+      const std::uint32_t m = keptIndex[n];
+      if (m != std::numeric_limits<std::uint32_t>::max()) {
+        out.points[m] = points[n];
+        out.keptInput[m] = static_cast<std::uint32_t>(n);
+        keptOfSlot[slotOf[n]] = m;
+      }
+    });
+    forEachIndex(count, [&](std::size_t n) { out.representative[n] = keptOfSlot[slotOf[n]]; });
     return;
   }
   struct KeyHash {
@@ -350,6 +396,10 @@ FeatureCloud computeFeatures(std::span<const Eigen::Vector3d> points, const Feat
   if (points.size() > std::numeric_limits<std::uint32_t>::max()) {
     throw InputError("features: at most 4294967295 points per call, got " + std::to_string(points.size()));
   }
+  std::optional<tbb::global_control> limit;
+  if (options.threads > 0) {
+    limit.emplace(tbb::global_control::max_allowed_parallelism, options.threads);
+  }
   FeatureCloud out;
   voxelFilter(points, options.voxelFilterM, out);
   const std::size_t k = static_cast<std::size_t>(options.neighbours);
@@ -360,10 +410,6 @@ FeatureCloud computeFeatures(std::span<const Eigen::Vector3d> points, const Feat
   }
   out.features.assign(out.points.size(), PointFeatures{});
   const Tiling tiling(out.points, options.tileSizeM);
-  std::optional<tbb::global_control> limit;
-  if (options.threads > 0) {
-    limit.emplace(tbb::global_control::max_allowed_parallelism, options.threads);
-  }
   const long tileCount = tiling.nx * tiling.ny;
   std::vector<std::size_t> researched(static_cast<std::size_t>(tileCount), 0);
   std::atomic<std::size_t> tilesSearched{0};
