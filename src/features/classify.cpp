@@ -88,11 +88,12 @@ void fillNearest(Grid& g) {
   }
 }
 
-// Min (erosion) or max (dilation) over a square window of `half` cells each side; separable.
+// Min (erosion) or max (dilation) over a square window of `half` cells each side; separable,
+// each pass's rows on the worker threads (every cell written once: the same result).
 void squareFilter(Grid& g, long half, bool takeMin) {
   std::vector<float> tmp(g.v.size());
   const auto pick = [takeMin](float a, float b) { return takeMin ? std::min(a, b) : std::max(a, b); };
-  for (long r = 0; r < g.ny; ++r) {
+  tbb::parallel_for(0L, g.ny, [&](long r) {
     for (long c = 0; c < g.nx; ++c) {
       float best = g.at(c, r);
       for (long d = std::max(0L, c - half); d <= std::min(g.nx - 1, c + half); ++d) {
@@ -100,8 +101,8 @@ void squareFilter(Grid& g, long half, bool takeMin) {
       }
       tmp[static_cast<std::size_t>(r * g.nx + c)] = best;
     }
-  }
-  for (long r = 0; r < g.ny; ++r) {
+  });
+  tbb::parallel_for(0L, g.ny, [&](long r) {
     for (long c = 0; c < g.nx; ++c) {
       float best = tmp[static_cast<std::size_t>(r * g.nx + c)];
       for (long d = std::max(0L, r - half); d <= std::min(g.ny - 1, r + half); ++d) {
@@ -109,7 +110,7 @@ void squareFilter(Grid& g, long half, bool takeMin) {
       }
       g.at(c, r) = best;
     }
-  }
+  });
 }
 
 // The terrain surface: a progressive morphological filter (growing windows, each opening the
@@ -436,6 +437,7 @@ Classification classifyCloud(std::span<const Eigen::Vector3d> points, const Clas
     int component = -1;
   };
   std::unordered_map<CellKey, Cell, CellHash> cells;
+  cells.reserve(kept / 4);
   for (std::size_t n = 0; n < kept; ++n) {
     if ((kind[n] == Planar || kind[n] == Diffuse) && height[n] >= o.minVegetationM) {
       Cell& c = cells[cellOf(fc.points[n], o.buildingCellM)];
@@ -476,6 +478,7 @@ Classification classifyCloud(std::span<const Eigen::Vector3d> points, const Clas
   // A building's cells and their 26 neighbours: the edges between its planes (walls meeting the
   // roof, ridges) fall in cells of their own where planes need not outnumber crowns.
   std::unordered_map<CellKey, bool, CellHash> building;
+  building.reserve(4 * cells.size());
   for (const auto& [key, cell] : cells) {
     if (cell.component >= 0 && componentIsBuilding[static_cast<std::size_t>(cell.component)]) {
       for (int di = -1; di <= 1; ++di) {
