@@ -3,6 +3,7 @@
 #include "gnssray/core/error.hpp"
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <limits>
 
@@ -25,15 +26,25 @@ float distanceSq(const std::array<float, 3>& q, float x, float y, float z) {
   return d;
 }
 
-// rank[i] = how many of dist[0..n) are below dist[i]. Counting, not sorting: no branch depends
-// on the data, which for ~k values is faster than a selection and a sort. Eight ranks at a time
-// (one vector register), so dist must hold +inf up to the next multiple of 8 (those ranks are
-// written too; +inf is below nothing). Integer counts, so the AVX2 version (where the processor
-// has it) gives the same ranks.
+// SIMD paths: x86-64 with GCC and no address sanitiser (function multi-versioning and
+// intrinsics; every path does the same single-precision operations in the same order, so the
+// results are identical whichever the processor runs).
 #if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__) && !defined(__SANITIZE_ADDRESS__)
+#define GNSSRAY_KNN_X86 1
+#include <immintrin.h>
+#endif
+
+// Ranks are counted in blocks of this many, so distance arrays hold +inf up to the next multiple.
+constexpr std::size_t kBlock = 16;
+
+// rank[i] = how many of dist[0..n) are below dist[i]. Counting, not sorting: no branch depends
+// on the data, which for ~k values is faster than a selection and a sort. kBlock ranks at a
+// time, so dist must hold +inf up to the next multiple of kBlock (those ranks are written too;
+// +inf is below nothing). Integer counts: every version gives the same ranks.
+#ifdef GNSSRAY_KNN_X86
 __attribute__((target_clones("avx2", "default")))
 #endif
-void countBelow(const float* dist, std::size_t n, std::uint32_t* rank) {
+void countBelowPortable(const float* dist, std::size_t n, std::uint32_t* rank) {
   for (std::size_t i = 0; i < n; i += 8) {
     std::uint32_t below[8] = {};
     for (std::size_t j = 0; j < n; ++j) {
@@ -48,12 +59,106 @@ void countBelow(const float* dist, std::size_t n, std::uint32_t* rank) {
   }
 }
 
+#ifdef GNSSRAY_KNN_X86
+// The same counts, sixteen ranks per AVX-512 register, two comparisons in flight.
+__attribute__((target("avx512f"))) void countBelow512(const float* dist, std::size_t n, std::uint32_t* rank) {
+  const __m512i one = _mm512_set1_epi32(1);
+  for (std::size_t i = 0; i < n; i += 16) {
+    const __m512 di = _mm512_loadu_ps(dist + i);
+    __m512i a = _mm512_setzero_si512(), b = _mm512_setzero_si512();
+    std::size_t j = 0;
+    for (; j + 1 < n; j += 2) {
+      a = _mm512_mask_add_epi32(a, _mm512_cmp_ps_mask(_mm512_set1_ps(dist[j]), di, _CMP_LT_OQ), a, one);
+      b = _mm512_mask_add_epi32(b, _mm512_cmp_ps_mask(_mm512_set1_ps(dist[j + 1]), di, _CMP_LT_OQ), b, one);
+    }
+    if (j < n) {
+      a = _mm512_mask_add_epi32(a, _mm512_cmp_ps_mask(_mm512_set1_ps(dist[j]), di, _CMP_LT_OQ), a, one);
+    }
+    _mm512_storeu_si512(rank + i, _mm512_add_epi32(a, b));
+  }
+}
+
+// One run of the grid's points: every distance into all[0..count) (the arithmetic of
+// distanceSq, lane by lane), and those <= most with their ids packed into dist and chosen.
+// Returns how many were kept.
+__attribute__((target("avx512f,popcnt"))) std::size_t gather512(const float* xs, const float* ys, const float* zs,
+                                                                const std::uint32_t* ids, std::uint32_t count,
+                                                                const std::array<float, 3>& q, float most, float* all,
+                                                                float* dist, std::uint32_t* chosen) {
+  const __m512 qx = _mm512_set1_ps(q[0]), qy = _mm512_set1_ps(q[1]), qz = _mm512_set1_ps(q[2]);
+  const __m512 limit = _mm512_set1_ps(most);
+  std::size_t n = 0;
+  for (std::uint32_t m = 0; m < count; m += 16) {
+    const auto live = static_cast<__mmask16>(count - m >= 16 ? 0xFFFFU : (1U << (count - m)) - 1U);
+    const __m512 dx = _mm512_sub_ps(qx, _mm512_maskz_loadu_ps(live, xs + m));
+    const __m512 dy = _mm512_sub_ps(qy, _mm512_maskz_loadu_ps(live, ys + m));
+    const __m512 dz = _mm512_sub_ps(qz, _mm512_maskz_loadu_ps(live, zs + m));
+    // Explicit rounding (the default, to nearest) keeps the compiler from fusing a multiply
+    // and an add (AVX-512 has fused forms), which would change the bits. Lanes past the run
+    // are zero.
+    constexpr int kNearest = _MM_FROUND_TO_NEAREST_INT | _MM_FROUND_NO_EXC;
+    const __m512 d = _mm512_maskz_add_round_ps(
+        live,
+        _mm512_maskz_add_round_ps(live, _mm512_maskz_mul_round_ps(live, dx, dx, kNearest),
+                                  _mm512_maskz_mul_round_ps(live, dy, dy, kNearest), kNearest),
+        _mm512_maskz_mul_round_ps(live, dz, dz, kNearest), kNearest);
+    _mm512_mask_storeu_ps(all + m, live, d);
+    const __mmask16 keep = _mm512_mask_cmp_ps_mask(live, d, limit, _CMP_LE_OQ);
+    _mm512_mask_compressstoreu_ps(dist + n, keep, d);
+    _mm512_mask_compressstoreu_epi32(chosen + n, keep, _mm512_maskz_loadu_epi32(live, ids + m));
+    n += static_cast<std::size_t>(__builtin_popcount(keep));
+  }
+  return n;
+}
+
+// Those of all[0..count) <= most, with their ids, packed into dist and chosen.
+__attribute__((target("avx512f,popcnt"))) std::size_t select512(const float* all, const std::uint32_t* ids,
+                                                                std::uint32_t count, float most, float* dist,
+                                                                std::uint32_t* chosen) {
+  const __m512 limit = _mm512_set1_ps(most);
+  std::size_t n = 0;
+  for (std::uint32_t m = 0; m < count; m += 16) {
+    const auto live = static_cast<__mmask16>(count - m >= 16 ? 0xFFFFU : (1U << (count - m)) - 1U);
+    const __m512 d = _mm512_maskz_loadu_ps(live, all + m);
+    const __mmask16 keep = _mm512_mask_cmp_ps_mask(live, d, limit, _CMP_LE_OQ);
+    _mm512_mask_compressstoreu_ps(dist + n, keep, d);
+    _mm512_mask_compressstoreu_epi32(chosen + n, keep, _mm512_maskz_loadu_epi32(live, ids + m));
+    n += static_cast<std::size_t>(__builtin_popcount(keep));
+  }
+  return n;
+}
+
+bool cpuHasAvx512() {
+  __builtin_cpu_init();
+  return __builtin_cpu_supports("avx512f");
+}
+#else
+bool cpuHasAvx512() { return false; }
+#endif
+
+// 1: the AVX-512 paths where the processor has them; 0: the portable code (setNeighbourSimd).
+std::atomic<int> simdWanted{1};
+const bool kHasAvx512 = cpuHasAvx512();
+
+bool useAvx512() { return kHasAvx512 && simdWanted.load(std::memory_order_relaxed) != 0; }
+
+void countBelow(const float* dist, std::size_t n, std::uint32_t* rank, bool avx512) {
+#ifdef GNSSRAY_KNN_X86
+  if (avx512) {
+    countBelow512(dist, n, rank);
+    return;
+  }
+#endif
+  (void)avx512;
+  countBelowPortable(dist, n, rank);
+}
+
 // The k first of dist[0..n) (n >= k) by (distance, id), in order, into out. Equal distances
 // share a count; where two land in one place, the ids settle their order.
 void rankFirst(const float* dist, const std::uint32_t* ids, std::size_t n, std::size_t k,
-               std::vector<std::uint32_t>& rank, std::vector<Neighbour>& out) {
-  rank.resize(std::max(rank.size(), n + 8));
-  countBelow(dist, n, rank.data());
+               std::vector<std::uint32_t>& rank, std::vector<Neighbour>& out, bool avx512) {
+  rank.resize(std::max(rank.size(), n + kBlock));
+  countBelow(dist, n, rank.data(), avx512);
   out.assign(k, Neighbour{0, -1.0F});
   bool clash = false;
   for (std::size_t i = 0; i < n; ++i) {
@@ -218,51 +323,78 @@ bool NeighbourGrid::nearest(const std::array<float, 3>& query, std::size_t k, st
       }
     }
     if (total >= k) {
-      if (scratch.all.size() < total + 8) {
-        const std::size_t size = std::max(total + 8, 2 * scratch.all.size());
+      if (scratch.all.size() < total + kBlock) {
+        const std::size_t size = std::max(total + kBlock, 2 * scratch.all.size());
         scratch.all.resize(size);
         scratch.distances.resize(size);
         scratch.ids.resize(size);
       }
-      // Every distance first (a loop the compiler vectorises, the same arithmetic per lane).
-      float* all = scratch.all.data();
-      for (const auto& [b, e] : ranges) {
-        const float* xs = x_.data() + b;
-        const float* ys = y_.data() + b;
-        const float* zs = z_.data() + b;
-        for (std::uint32_t m = 0; m < e - b; ++m) {
-          all[m] = distanceSq(query, xs[m], ys[m], zs[m]);
-        }
-        all += e - b;
-      }
-      // Then only those within a limit are kept (without branches): a point beyond it cannot be
-      // among the k nearest when k lie within it, nor a point outside the gathered cells when
-      // the k-th lies within the cover. The limit starts at r and grows in small steps up to the
-      // cover while fewer than k are kept, since every kept point is ranked against every other.
+      // Every distance, and only those within a limit kept (without branches): a point beyond
+      // it cannot be among the k nearest when k lie within it, nor a point outside the gathered
+      // cells when the k-th lies within the cover. The limit starts at r and grows in small steps
+      // up to the cover while fewer than k are kept, since every kept point is ranked against
+      // every other.
       float* dist = scratch.distances.data();
       std::uint32_t* chosen = scratch.ids.data();
-      const auto select = [&](double limit) {
-        const float most = limit >= kInf ? kInfF : std::nextafter(static_cast<float>(limit * limit), kInfF);
-        std::size_t n = 0, at = 0;
-        for (const auto& [b, e] : ranges) {
-          for (std::uint32_t m = b; m < e; ++m, ++at) {
-            const float d = scratch.all[at];
-            dist[n] = d;
-            chosen[n] = ids_[m];
-            n += d <= most ? 1 : 0;
-          }
-        }
-        return n;
+      const auto squared = [](double limit) {
+        return limit >= kInf ? kInfF : std::nextafter(static_cast<float>(limit * limit), kInfF);
       };
       double limit = std::min(r, cover);
-      std::size_t n = select(limit);
+      std::size_t n = 0;
+      const bool avx512 = useAvx512();
+#ifdef GNSSRAY_KNN_X86
+      if (avx512) {
+        std::size_t at = 0;
+        for (const auto& [b, e] : ranges) {
+          n += gather512(x_.data() + b, y_.data() + b, z_.data() + b, ids_.data() + b, e - b, query, squared(limit),
+                         scratch.all.data() + at, dist + n, chosen + n);
+          at += e - b;
+        }
+      }
+#endif
+      if (!avx512) {
+        // The distances first (a loop the compiler vectorises, the same arithmetic per lane).
+        float* all = scratch.all.data();
+        for (const auto& [b, e] : ranges) {
+          const float* xs = x_.data() + b;
+          const float* ys = y_.data() + b;
+          const float* zs = z_.data() + b;
+          for (std::uint32_t m = 0; m < e - b; ++m) {
+            all[m] = distanceSq(query, xs[m], ys[m], zs[m]);
+          }
+          all += e - b;
+        }
+      }
+      const auto select = [&](double within) {
+        const float most = squared(within);
+        std::size_t kept = 0, at = 0;
+        for (const auto& [b, e] : ranges) {
+#ifdef GNSSRAY_KNN_X86
+          if (avx512) {
+            kept += select512(scratch.all.data() + at, ids_.data() + b, e - b, most, dist + kept, chosen + kept);
+            at += e - b;
+            continue;
+          }
+#endif
+          for (std::uint32_t m = b; m < e; ++m, ++at) {
+            const float d = scratch.all[at];
+            dist[kept] = d;
+            chosen[kept] = ids_[m];
+            kept += d <= most ? 1 : 0;
+          }
+        }
+        return kept;
+      };
+      if (!avx512) {
+        n = select(limit);
+      }
       while (n < k && limit < cover) {
         limit = std::min(cover, limit * 1.1);
         n = select(limit);
       }
       if (n >= k) {
-        std::fill(dist + n, dist + n + 8, kInfF);
-        rankFirst(dist, chosen, n, k, scratch.ranks, out);
+        std::fill(dist + n, dist + n + kBlock, kInfF);
+        rankFirst(dist, chosen, n, k, scratch.ranks, out, avx512);
         const double reach = reachOf(out[k - 1].distSq);
         if (reach < cover) {
           // The next query (usually close by, in a similar density) starts a little wider.
@@ -276,6 +408,8 @@ bool NeighbourGrid::nearest(const std::array<float, 3>& query, std::size_t k, st
     r *= 1.5;
   }
 }
+
+void setNeighbourSimd(bool enabled) { simdWanted.store(enabled ? 1 : 0); }
 
 std::vector<Neighbour> bruteForceNearest(std::span<const std::array<float, 3>> xyz, std::span<const std::uint32_t> ids,
                                          const std::array<float, 3>& query, std::size_t k) {

@@ -24,7 +24,8 @@ struct Cloud {
 };
 
 // Every `stride`-th point of the cloud and a few points off it as queries.
-void expectExact(const Cloud& c, std::size_t k, std::size_t stride, unsigned seed) {
+void expectExactWith(bool simd, const Cloud& c, std::size_t k, std::size_t stride, unsigned seed) {
+  setNeighbourSimd(simd);
   const NeighbourGrid grid(c.xyz, c.ids, k);
   NeighbourScratch scratch;
   std::vector<Neighbour> got;
@@ -45,11 +46,18 @@ void expectExact(const Cloud& c, std::size_t k, std::size_t stride, unsigned see
     const auto truth = bruteForceNearest(c.xyz, c.ids, q, k);
     ASSERT_EQ(got.size(), truth.size());
     for (std::size_t m = 0; m < k; ++m) {
-      ASSERT_EQ(got[m].index, truth[m].index)
-          << "neighbour " << m << " of (" << q[0] << ", " << q[1] << ", " << q[2] << ")";
-      ASSERT_EQ(std::memcmp(&got[m].distSq, &truth[m].distSq, sizeof(float)), 0);
+      ASSERT_EQ(got[m].index, truth[m].index) << (simd ? "simd" : "portable") << ": neighbour " << m << " of (" << q[0]
+                                              << ", " << q[1] << ", " << q[2] << ")";
+      ASSERT_EQ(std::memcmp(&got[m].distSq, &truth[m].distSq, sizeof(float)), 0)
+          << (simd ? "simd" : "portable") << ": " << got[m].distSq << " vs " << truth[m].distSq;
     }
   }
+}
+
+// Both code paths: the AVX-512 one (where the processor has it) and the portable one.
+void expectExact(const Cloud& c, std::size_t k, std::size_t stride, unsigned seed) {
+  expectExactWith(false, c, k, stride, seed);
+  expectExactWith(true, c, k, stride, seed);
 }
 
 TEST(NeighbourGrid, RandomCloudsEqualBruteForce) {

@@ -72,6 +72,10 @@ private:
   std::vector<std::uint32_t> ids_;   ///< their ids, same order
 };
 
+/// Whether NeighbourGrid::nearest may use its AVX-512 code where the processor has it (the
+/// default, true); false forces the portable code, for tests (both give identical results).
+void setNeighbourSimd(bool enabled);
+
 /// The k nearest of `query` by brute force, with the same distance and tie rule (for tests).
 std::vector<Neighbour> bruteForceNearest(std::span<const std::array<float, 3>> xyz, std::span<const std::uint32_t> ids,
                                          const std::array<float, 3>& query, std::size_t k);
