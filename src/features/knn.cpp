@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <atomic>
+#include <bit>
 #include <cmath>
 #include <limits>
 
@@ -183,6 +184,9 @@ void rankFirst(const float* dist, const std::uint32_t* ids, std::size_t n, std::
   }
 }
 
+// The next float above a non-negative f (+inf stays).
+float nextUp(float f) { return f >= kInfF ? f : std::bit_cast<float>(std::bit_cast<std::uint32_t>(f) + 1U); }
+
 // The k-th distance with the rounding margin: no point beyond this length can be nearer.
 double reachOf(float kthSq) { return std::sqrt(static_cast<double>(kthSq)) * (1.0 + 1e-4) + 1e-6; }
 
@@ -237,6 +241,7 @@ NeighbourGrid::NeighbourGrid(std::span<const std::array<float, 3>> xyz, std::spa
   firstRadius_ = 2.5 * cell;
   for (int d = 0; d < 3; ++d) {
     dims_[d] = static_cast<long>(cellsAlong(d, cell_[d]));
+    inverseCell_[d] = 1.0 / cell_[d];
   }
   const auto cellCount = static_cast<std::size_t>(dims_[0] * dims_[1] * dims_[2]);
   // Counting sort of the points by cell.
@@ -265,8 +270,13 @@ NeighbourGrid::NeighbourGrid(std::span<const std::array<float, 3>> xyz, std::spa
 }
 
 long NeighbourGrid::cellIndex(double v, int dim) const {
-  const double f = std::floor((v - origin_[dim]) / cell_[dim]);
-  return f <= 0.0 ? 0L : std::min(static_cast<long>(f), dims_[dim] - 1);
+  // Points and queries go through this same function, so its rounding (a product with the
+  // inverse edge, not a division) only moves points between neighbouring cells consistently.
+  const double t = (v - origin_[dim]) * inverseCell_[dim];
+  if (!(t > 0.0)) {
+    return 0;
+  }
+  return t >= static_cast<double>(dims_[dim] - 1) ? dims_[dim] - 1 : static_cast<long>(t);
 }
 
 std::uint64_t NeighbourGrid::localityKey(const std::array<float, 3>& p) const {
@@ -337,7 +347,8 @@ bool NeighbourGrid::nearest(const std::array<float, 3>& query, std::size_t k, st
       float* dist = scratch.distances.data();
       std::uint32_t* chosen = scratch.ids.data();
       const auto squared = [](double limit) {
-        return limit >= kInf ? kInfF : std::nextafter(static_cast<float>(limit * limit), kInfF);
+        // The next float up (limit^2 rounded may fall short of a distance within the limit).
+        return limit >= kInf ? kInfF : nextUp(static_cast<float>(limit * limit));
       };
       double limit = std::min(r, cover);
       std::size_t n = 0;

@@ -66,6 +66,7 @@ private:
   std::array<double, 3> origin_{};
   std::array<long, 3> dims_{1, 1, 1};
   std::array<double, 3> cell_{1.0, 1.0, 1.0};
+  std::array<double, 3> inverseCell_{1.0, 1.0, 1.0};
   double firstRadius_ = 1.0;
   std::vector<std::uint32_t> start_; ///< per cell (x fastest, then y, then z), first point; one past the end last
   std::vector<float> x_, y_, z_;     ///< points sorted by cell
