@@ -160,13 +160,20 @@ void rankFirst(const float* dist, const std::uint32_t* ids, std::size_t n, std::
                std::vector<std::uint32_t>& rank, std::vector<Neighbour>& out, bool avx512) {
   rank.resize(std::max(rank.size(), n + kBlock));
   countBelow(dist, n, rank.data(), avx512);
-  out.assign(k, Neighbour{0, -1.0F});
-  bool clash = false;
+  // Without branches: ranks from k on land in a spare last place. The ranks below k are 0 to
+  // k - 1 once each, so no two distances tie among them, exactly when k of them were written
+  // and no place stayed empty (-1).
+  out.assign(k + 1, Neighbour{0, -1.0F});
+  std::size_t written = 0;
   for (std::size_t i = 0; i < n; ++i) {
-    if (rank[i] < k) {
-      clash = clash || out[rank[i]].distSq >= 0.0F;
-      out[rank[i]] = {ids[i], dist[i]};
-    }
+    const bool first = rank[i] < k;
+    out[first ? rank[i] : k] = {ids[i], dist[i]};
+    written += first ? 1 : 0;
+  }
+  out.pop_back();
+  bool clash = written != k;
+  for (std::size_t r = 0; r < k; ++r) {
+    clash = clash || out[r].distSq < 0.0F;
   }
   if (!clash) {
     return;
