@@ -183,6 +183,28 @@ std::array<float, 3> single(const Eigen::Vector3d& p) {
   return {static_cast<float>(p.x()), static_cast<float>(p.y()), static_cast<float>(p.z())};
 }
 
+// Moments of a neighbourhood about its query point (small numbers, whatever the frame's origin):
+// the sums of the offsets d and of their products d_i d_j, each added in neighbour order, the
+// same operations as the Eigen outer product d d^T they replace (d_i d_j = d_j d_i exactly).
+struct Moments {
+  double x = 0.0, y = 0.0, z = 0.0;
+  double xx = 0.0, xy = 0.0, xz = 0.0, yy = 0.0, yz = 0.0, zz = 0.0;
+  void add(const Eigen::Vector3d& d) {
+    x += d.x();
+    y += d.y();
+    z += d.z();
+    xx += d.x() * d.x();
+    xy += d.x() * d.y();
+    xz += d.x() * d.z();
+    yy += d.y() * d.y();
+    yz += d.y() * d.z();
+    zz += d.z() * d.z();
+  }
+};
+
+// The features of a neighbourhood of `neighbours` points from its moments.
+PointFeatures featuresOfMoments(const Moments& m, std::size_t neighbours);
+
 struct Box2 {
   double x0, y0, x1, y1;
 };
@@ -256,7 +278,6 @@ std::vector<std::uint32_t> searchTile(const std::vector<Eigen::Vector3d>& pts, c
   }
   const std::size_t k = static_cast<std::size_t>(o.neighbours);
   std::vector<Neighbour> hood;
-  std::vector<Eigen::Vector3d> hoodPts(k);
   // Either search leaves in `hood` the k nearest by (distance, kept index) or more with the
   // same k-th distance, and returns the k-th squared distance.
   std::optional<Tree> tree;
@@ -328,10 +349,11 @@ std::vector<std::uint32_t> searchTile(const std::vector<Eigen::Vector3d>& pts, c
       again.push_back(q);
       continue;
     }
+    Moments m;
     for (std::size_t n = 0; n < k; ++n) {
-      hoodPts[n] = pts[hood[n].index];
+      m.add(pts[hood[n].index] - p);
     }
-    PointFeatures f = neighbourhoodFeatures(p, hoodPts);
+    PointFeatures f = featuresOfMoments(m, k);
     f.valid = f.valid && f.offsetM <= o.outlierOffsetM;
     features[q] = f;
   }
@@ -341,19 +363,24 @@ std::vector<std::uint32_t> searchTile(const std::vector<Eigen::Vector3d>& pts, c
 } // namespace
 
 PointFeatures neighbourhoodFeatures(const Eigen::Vector3d& query, std::span<const Eigen::Vector3d> neighbours) {
-  PointFeatures f;
   if (neighbours.size() < 3) {
-    return f;
+    return {};
   }
-  // Moments about the query point (small numbers, whatever the frame's origin).
-  Eigen::Vector3d sum = Eigen::Vector3d::Zero();
-  Eigen::Matrix3d outer = Eigen::Matrix3d::Zero();
+  Moments m;
   for (const auto& n : neighbours) {
-    const Eigen::Vector3d d = n - query;
-    sum += d;
-    outer.noalias() += d * d.transpose();
+    m.add(n - query);
   }
-  const double count = static_cast<double>(neighbours.size());
+  return featuresOfMoments(m, neighbours.size());
+}
+
+namespace {
+
+PointFeatures featuresOfMoments(const Moments& m, std::size_t neighbours) {
+  PointFeatures f;
+  Eigen::Matrix3d outer;
+  outer << m.xx, m.xy, m.xz, m.xy, m.yy, m.yz, m.xz, m.yz, m.zz;
+  const Eigen::Vector3d sum(m.x, m.y, m.z);
+  const double count = static_cast<double>(neighbours);
   const Eigen::Vector3d mean = sum / count;
   const Eigen::Matrix3d cov = outer / count - mean * mean.transpose();
   f.offsetM = static_cast<float>(mean.norm());
@@ -385,6 +412,8 @@ PointFeatures neighbourhoodFeatures(const Eigen::Vector3d& query, std::span<cons
   f.valid = true;
   return f;
 }
+
+} // namespace
 
 FeatureCloud computeFeatures(std::span<const Eigen::Vector3d> points, const FeatureOptions& options) {
   checkOptions(options);
