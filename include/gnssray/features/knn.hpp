@@ -8,10 +8,13 @@
 // (distance, id): at equal distance the lower id goes first, so the set and its order are
 // defined by the points alone, whatever the search method.
 //
-// The search gathers the cells that overlap a cube about the query, selects the k smallest, and
-// accepts them when the k-th distance (with a 1e-4 relative and 1e-6 m margin for the rounding)
-// is shorter than the distance from the query to the nearest side of the gathered cells that
-// has more cells beyond it; otherwise it grows the cube. So the result is exact.
+// The search gathers the cells that overlap a cube about the query, keeps the points within a
+// limit (grown towards the gathered cells' reach until k are kept), ranks them by counting, and
+// accepts the k smallest when the k-th distance (with a 1e-4 relative and 1e-6 m margin for the
+// rounding) is shorter than the distance from the query to the nearest side of the gathered
+// cells that has more cells beyond it; otherwise it grows the cube. So the result is exact. On
+// x86-64 with AVX-512 the distances, the keeping and the counting run 16 lanes wide with the
+// same single-precision operations (no fused multiply-add), so the bits do not depend on it.
 //
 // Frame: any Cartesian frame in metres; lengths below are metres.
 
