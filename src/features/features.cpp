@@ -384,7 +384,11 @@ PointFeatures featuresOfMoments(const Moments& m, std::size_t neighbours) {
   const Eigen::Vector3d mean = sum / count;
   const Eigen::Matrix3d cov = outer / count - mean * mean.transpose();
   f.offsetM = static_cast<float>(mean.norm());
-  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> solver(cov);
+  // Eigen's closed form for 3 x 3 (the roots of the characteristic cubic, then cross products
+  // for the vectors): about 10 % of the features' CPU less than its iterative QR solver, and on
+  // house.laz, fusa.laz and autzen_class.las the same classes (docs/benchmarks.md).
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> solver;
+  solver.computeDirect(cov);
   const Eigen::Vector3d ev = solver.eigenvalues().cwiseMax(0.0); // ascending
   const double l1 = ev[0], l2 = ev[1], l3 = ev[2];
   f.l1 = static_cast<float>(l1);
