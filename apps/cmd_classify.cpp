@@ -80,6 +80,8 @@ public:
         {"planar-max-u", "U", "planar points also have u = l1/l3 below this (default 0.06)"},
         {"diffuse-min-u", "U", "points with u above this are diffuse whatever their delta (default 0.1)"},
         {"building-max-u", "U", "in a building's cells, points with u below this are building (default 0.15)"},
+        {"roof-margin", "M", "inside a footprint, points within this of the roof round them are building, metres "
+                             "(default 0.75)"},
         {"terrain-normal", "DEG", "sloped ground: normals within this of vertical, degrees (default 25)"},
         {"ground-near", "M", "within this of the terrain every point is ground, metres (default 0.2)"},
         {"max-step", "M", "terrain growing: largest rise between neighbour cells, m per m (default 1)"},
@@ -116,6 +118,7 @@ public:
     o.planarMaxU = args.number("planar-max-u", {0.0, 1.0, ""}, 0.06);
     o.diffuseMinU = args.number("diffuse-min-u", {0.0, 1.0, ""}, 0.1);
     o.buildingMaxU = args.number("building-max-u", {0.0, 1.0, ""}, 0.15);
+    o.roofMarginM = args.number("roof-margin", {0.0, 100.0, "m", true}, 0.75);
     o.terrainNormalDeg = args.number("terrain-normal", {0.0, 90.0, "degrees"}, 25.0);
     o.groundNearM = args.number("ground-near", {0.0, 10.0, "m"}, 0.2);
     o.maxStepM = args.number("max-step", {0.0, 100.0, "m", true}, 1.0);

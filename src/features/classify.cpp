@@ -34,6 +34,7 @@ void checkOptions(const ClassifyOptions& o) {
   positive(o.initialHeightM, "initial height threshold (m)");
   positive(o.maxHeightM, "largest height threshold (m)");
   positive(o.buildingCellM, "building cell (m)");
+  positive(o.roofMarginM, "roof margin (m)");
   if (!(o.groundNormalDeg >= 0.0 && o.groundNormalDeg <= 90.0)) {
     throw ConfigurationError("classify: ground normal angle must be 0 to 90 deg");
   }
@@ -145,6 +146,14 @@ Grid lowestGrid(const FeatureCloud& fc, double cell, Take take) {
 // that stands raised: more of its border drops down (to a lower neighbour outside it) than rises
 // up. Terrain is bounded by rises (walls, trees) or the survey's edge; a roof wider than the
 // blocks that seeded it is bounded by drops.
+// Inside a building's footprint: roof within this many columns on both sides of a point, along x
+// or along y (a ridge or joint and the planes' points whose neighbourhoods it spoils are up to
+// about 3 m wide).
+constexpr int kRoofReach = 3;
+
+// Largest mean drop direction (length of the mean of the drops' unit vectors) of a raised region.
+constexpr double kRaisedMaxOneSided = 0.55;
+
 void dropRaisedRegions(const Grid& g, const std::vector<float>& z, double maxStep, std::vector<bool>& reached) {
   std::vector<int> region(z.size(), -1);
   std::vector<long> stack, members;
@@ -160,6 +169,7 @@ void dropRaisedRegions(const Grid& g, const std::vector<float>& z, double maxSte
     members.clear();
     region[static_cast<std::size_t>(start)] = id;
     std::size_t down = 0, up = 0;
+    double towardX = 0.0, towardY = 0.0; // sum of the unit directions of the drops
     while (!stack.empty()) {
       const long n = stack.back();
       stack.pop_back();
@@ -180,13 +190,20 @@ void dropRaisedRegions(const Grid& g, const std::vector<float>& z, double maxSte
             }
           } else if (d < -stepOf(dr, dc)) {
             ++down;
+            const double length = (dr != 0 && dc != 0) ? std::sqrt(2.0) : 1.0;
+            towardX += static_cast<double>(dc) / length;
+            towardY += static_cast<double>(dr) / length;
           } else if (d > stepOf(dr, dc)) {
             ++up;
           }
         }
       }
     }
-    if (down > up) {
+    // A roof drops all round, so the directions of its drops cancel: their mean is 0 for a whole
+    // roof and 0.5 for a rectangle the survey's edge cuts in half. A terrace above a river or a
+    // cut drops toward one side (autzen_class.las: 0.62) and is terrain.
+    const double oneSided = std::hypot(towardX, towardY) / static_cast<double>(std::max<std::size_t>(down, 1));
+    if (down > up && oneSided < kRaisedMaxOneSided) {
       for (const long n : members) {
         reached[static_cast<std::size_t>(n)] = false;
       }
@@ -487,8 +504,56 @@ Classification classifyCloud(std::span<const Eigen::Vector3d> points, const Clas
       }
     }
   }
+  // The roof of each building column (x-y cell of the building cells): the lowest and highest
+  // planar point of the building's own cells in it. A ridge or a joint between roof planes mixes
+  // both planes in its neighbourhood, so its u is as high as a crown's (house.laz: median 0.25);
+  // where it lies inside the footprint (the 8 columns round it are roof too) and not above the
+  // roof round it, it is roof.
+  struct Span {
+    float low = std::numeric_limits<float>::infinity();
+    float high = -std::numeric_limits<float>::infinity();
+  };
+  std::unordered_map<CellKey, Span, CellHash> roof;
+  for (std::size_t n = 0; n < kept; ++n) {
+    if (kind[n] != Planar || height[n] < o.minVegetationM) {
+      continue;
+    }
+    const CellKey c = cellOf(fc.points[n], o.buildingCellM);
+    const auto it = cells.find(c);
+    if (it != cells.end() && it->second.component >= 0 &&
+        componentIsBuilding[static_cast<std::size_t>(it->second.component)]) {
+      Span& s = roof[{c.i, c.j, 0}];
+      s.low = std::min(s.low, static_cast<float>(fc.points[n].z()));
+      s.high = std::max(s.high, static_cast<float>(fc.points[n].z()));
+    }
+  }
+  const auto underRoof = [&](const Eigen::Vector3d& p) {
+    const CellKey c = cellOf(p, o.buildingCellM);
+    Span around;
+    const auto take = [&](std::int64_t i, std::int64_t j) {
+      const auto it = roof.find({i, j, 0});
+      if (it == roof.end()) {
+        return false;
+      }
+      around.low = std::min(around.low, it->second.low);
+      around.high = std::max(around.high, it->second.high);
+      return true;
+    };
+    // The nearest roof column within kRoofReach columns toward -x, +x, -y, +y.
+    std::array<bool, 4> found{};
+    const std::array<std::array<int, 2>, 4> toward{{{-1, 0}, {1, 0}, {0, -1}, {0, 1}}};
+    for (std::size_t d = 0; d < 4; ++d) {
+      for (int step = 1; step <= kRoofReach && !found[d]; ++step) {
+        found[d] = take(c.i + toward[d][0] * step, c.j + toward[d][1] * step);
+      }
+    }
+    take(c.i, c.j);
+    return ((found[0] && found[1]) || (found[2] && found[3])) && p.z() >= around.low - o.roofMarginM &&
+           p.z() <= around.high + o.roofMarginM;
+  };
+
   std::vector<std::uint8_t> keptClass(kept, 1);
-  forEachIndex(kept, [&](std::size_t n) { // `building` is only read here
+  forEachIndex(kept, [&](std::size_t n) { // `building` and `roof` are only read here
     const double h = height[n];
     if (kind[n] == Ground) {
       keptClass[n] = 2;
@@ -498,7 +563,7 @@ Classification classifyCloud(std::span<const Eigen::Vector3d> points, const Clas
       return;
     }
     const bool inBuilding = building.count(cellOf(fc.points[n], o.buildingCellM)) != 0;
-    if (inBuilding && fc.features[n].u < o.buildingMaxU) {
+    if (inBuilding && (fc.features[n].u < o.buildingMaxU || underRoof(fc.points[n]))) {
       keptClass[n] = 6;
     } else if (kind[n] != Planar) {
       keptClass[n] = h < o.lowVegetationM ? 3 : (h < o.highVegetationM ? 4 : 5);
@@ -553,6 +618,8 @@ ClassifiedFiles classifyFiles(const std::vector<std::filesystem::path>& paths, c
   return out;
 }
 
+bool withheldClass(std::uint8_t asprsClass) { return asprsClass == 7 || asprsClass == 12 || asprsClass == 18; }
+
 VoxelAgreement voxelAgreement(std::span<const Eigen::Vector3d> points, std::span<const std::uint8_t> truth,
                               std::span<const std::uint8_t> predicted, double voxelM) {
   if (truth.size() != points.size() || predicted.size() != points.size()) {
@@ -563,6 +630,9 @@ VoxelAgreement voxelAgreement(std::span<const Eigen::Vector3d> points, std::span
   }
   std::unordered_map<CellKey, std::array<std::uint32_t, 8>, CellHash> votes;
   for (std::size_t n = 0; n < points.size(); ++n) {
+    if (withheldClass(truth[n])) {
+      continue; // the survey does not say what this point is
+    }
     auto& v = votes[cellOf(points[n], voxelM)];
     v[static_cast<std::size_t>(groupOf(truth[n]))] += 1;
     v[4 + static_cast<std::size_t>(groupOf(predicted[n]))] += 1;

@@ -117,6 +117,86 @@ TEST(Classify, RegionGrowingKeepsARoofWiderThanEveryWindowOffTheGround) {
   EXPECT_EQ(roofGround, 0U);
 }
 
+TEST(Classify, ATerraceAboveARiverStaysGround) {
+  // A 120 m x 100 m plateau at 5 m, a 45 deg bank (steeper than any ground normal) down to a
+  // 30 m strip of flood plain at 0 m along its north side, and crowns on the plateau: like
+  // autzen_class.las, whose terrace above the Willamette drops only toward the river. Every drop
+  // of the plateau's region faces north, so it is terrain and not a raised roof: its points are
+  // ground (all but the bank's rim, which the morphological filter may flag: 95 %).
+  Scene s;
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> uni(0.0, 1.0);
+  std::normal_distribution<double> noise(0.0, 0.01);
+  for (int n = 0; n < 120 * 135 * 4; ++n) {
+    const double x = 120 * uni(rng), y = 135 * uni(rng);
+    const double z = y < 100 ? 5.0 : (y < 105 ? 5.0 - (y - 100) : 0.0);
+    s.add({x, y, z + noise(rng)}, y < 100 ? 2 : (y < 105 ? 1 : 2));
+  }
+  for (const Eigen::Vector3d& c : {Eigen::Vector3d(20, 20, 12), Eigen::Vector3d(60, 50, 12), Eigen::Vector3d(95, 30, 12)}) {
+    for (int placed = 0; placed < 3000;) {
+      const Eigen::Vector3d d(6 * uni(rng) - 3, 6 * uni(rng) - 3, 6 * uni(rng) - 3);
+      if (d.norm() <= 3) {
+        s.add(c + d, 5);
+        ++placed;
+      }
+    }
+  }
+  const Classification c = classifyCloud(s.points);
+  std::size_t plateau = 0, ground = 0, building = 0;
+  for (std::size_t n = 0; n < s.points.size(); ++n) {
+    if (s.truth[n] == 2 && s.points[n].y() < 100) {
+      ++plateau;
+      ground += c.classes[n] == 2 ? 1 : 0;
+      building += c.classes[n] == 6 ? 1 : 0;
+    }
+  }
+  EXPECT_GT(plateau, 40000U);
+  EXPECT_GT(static_cast<double>(ground), 0.95 * static_cast<double>(plateau));
+  EXPECT_EQ(building, 0U);
+  EXPECT_GT(share(s, c.classes, 5, 5), 0.90);
+}
+
+TEST(Classify, AStructureAlongTheRoofIsBuilding) {
+  // The known scene with a rough strip 1 m wide and up to 0.5 m tall along the middle of the
+  // roof (a ridge cap, a joint between roof sections): its points are as diffuse as a crown's
+  // (u above buildingMaxU), but they lie inside the footprint and not above the roof round them
+  // by more than roofMarginM, so they are building (house.laz has such strips). Crowns stay
+  // vegetation.
+  Scene s = makeScene();
+  std::mt19937 rng(9);
+  std::uniform_real_distribution<double> uni(0.0, 1.0);
+  const std::size_t first = s.points.size();
+  for (int n = 0; n < 2000; ++n) {
+    s.add({22 + 16 * uni(rng), 29.5 + uni(rng), 8 + 0.5 * uni(rng)}, 6);
+  }
+  const Classification c = classifyCloud(s.points);
+  std::size_t strip = 0, diffuse = 0;
+  for (std::size_t n = first; n < s.points.size(); ++n) {
+    strip += c.classes[n] == 6 ? 1 : 0;
+  }
+  for (std::size_t n = first; n < s.points.size(); ++n) {
+    diffuse += c.features.features[c.features.representative[n]].u > ClassifyOptions{}.buildingMaxU ? 1 : 0;
+  }
+  EXPECT_GT(diffuse, 1000U); // the case this is about: most of the strip is not planar
+  EXPECT_GT(static_cast<double>(strip), 0.95 * 2000.0);
+  EXPECT_GT(share(s, c.classes, 5, 5), 0.90);
+}
+
+TEST(VoxelAgreement, LeavesOutPointsTheSurveyWithholds) {
+  // Overlap (12) and noise (7, 18) points say nothing of what a point is: a voxel holding only
+  // them is not compared, and in a mixed voxel they do not vote on either side.
+  const std::vector<Eigen::Vector3d> pts{{0.5, 0.5, 0.5}, {1.5, 0.5, 0.5}, {1.6, 0.5, 0.5}, {1.7, 0.5, 0.5},
+                                         {2.5, 0.5, 0.5}};
+  const std::vector<std::uint8_t> truth{12, 6, 12, 12, 18};
+  const std::vector<std::uint8_t> pred{2, 6, 2, 2, 6};
+  const VoxelAgreement a = voxelAgreement(pts, truth, pred, 1.0);
+  EXPECT_EQ(a.voxels, 1U);
+  EXPECT_EQ(a.ground.predictedVoxels, 0U);
+  EXPECT_DOUBLE_EQ(a.building.f1, 1.0);
+  EXPECT_TRUE(withheldClass(7) && withheldClass(12) && withheldClass(18));
+  EXPECT_FALSE(withheldClass(1) || withheldClass(2) || withheldClass(17));
+}
+
 TEST(VoxelAgreement, CountsVoxelsByMajority) {
   // Three voxels of 1 m: truth ground/building/vegetation; prediction ground/ground/vegetation.
   const std::vector<Eigen::Vector3d> pts{{0.5, 0.5, 0.5}, {1.5, 0.5, 0.5}, {1.6, 0.5, 0.5}, {2.5, 0.5, 0.5}};

@@ -33,10 +33,35 @@ TEST(ClassifyRealFiles, HouseAgreesWithTheSurvey) {
   }
   const ClassifiedFiles f = classifyFiles({test::sharedData() / "lidar/house.laz"}, {});
   const VoxelAgreement a = agreementOf(f);
-  // Measured 0.873, 0.827, 0.980.
+  // Measured 0.873, 0.850, 0.985 (building 0.827 before the roof-structure rule).
   EXPECT_GT(a.ground.f1, 0.85);
-  EXPECT_GT(a.building.f1, 0.80);
-  EXPECT_GT(a.vegetation.f1, 0.96);
+  EXPECT_GT(a.building.f1, 0.83);
+  EXPECT_GT(a.vegetation.f1, 0.97);
+}
+
+TEST(ClassifyRealFiles, ZurichAgreesWithTheSurvey) {
+  // zurich.laz carries no CRS (Swiss LV03) and puts 172,798 of its 656,837 points in class 12
+  // (overlap), which voxelAgreement leaves out. It labels classes 3 and 4 itself, so predictions
+  // are compared as they are.
+  GNSSRAY_REQUIRE_SHARED("lidar/zurich.laz");
+  if (!lazSupported()) {
+    GTEST_SKIP() << "built without LAZ";
+  }
+  if (test::kSanitized) {
+    GTEST_SKIP() << "zurich's F1 is checked in the Release build (support/sanitized.hpp)";
+  }
+  CrsOptions crs;
+  crs.crsOverride = "EPSG:21781";
+  const ClassifiedFiles f = classifyFiles({test::sharedData() / "lidar/zurich.laz"}, crs);
+  std::vector<std::uint8_t> truth;
+  for (const auto& p : f.points) {
+    truth.push_back(p.classification);
+  }
+  const VoxelAgreement a = voxelAgreement(f.enu, truth, f.result.classes, 0.5);
+  // Measured 0.950, 0.923, 0.937.
+  EXPECT_GT(a.ground.f1, 0.945);
+  EXPECT_GT(a.building.f1, 0.91);
+  EXPECT_GT(a.vegetation.f1, 0.925);
 }
 
 TEST(ClassifyRealFiles, FusaAgreesWithTheSurvey) {
@@ -51,7 +76,7 @@ TEST(ClassifyRealFiles, FusaAgreesWithTheSurvey) {
   }
   const ClassifiedFiles f = classifyFiles({test::sharedData() / "lidar/fusa.laz"}, {});
   const VoxelAgreement a = agreementOf(f);
-  // Measured 0.981, 0.924, 0.919.
+  // Measured 0.981, 0.926, 0.923.
   EXPECT_GT(a.ground.f1, 0.97);
   EXPECT_GT(a.building.f1, 0.90);
   EXPECT_GT(a.vegetation.f1, 0.90);

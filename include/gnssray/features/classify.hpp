@@ -55,6 +55,7 @@ struct ClassifyOptions {
                                    ///< 2.5-D surface: its delta stays negative, its u does not)
   double minBuildingHeightM = 2.0; ///< building seeds stand at least this above the terrain (m)
   double buildingCellM = 1.0;      ///< cell of the building region growing (m)
+  double roofMarginM = 0.75;       ///< inside a footprint, within this of the roof round it is roof (m)
   int minBuildingCells = 15;       ///< smallest building, in cells
   double buildingMaxU = 0.15;      ///< in a building's cells every point with u below this is building
   double lowVegetationM = 0.5;     ///< below this above the terrain: low vegetation, 3 (m)
@@ -91,10 +92,15 @@ struct ClassifiedFiles {
 ClassifiedFiles classifyFiles(const std::vector<std::filesystem::path>& paths, const CrsOptions& crs,
                               const ClassifyOptions& options = {});
 
+/// True for the ASPRS classes that say a point's nature is not known: 7 (low noise), 12 (overlap
+/// points, LAS 1.0-1.3; reserved in 1.4) and 18 (high noise).
+bool withheldClass(std::uint8_t asprsClass);
+
 /// Agreement of two labellings at voxel level: each voxel (cubic, `voxelM` edge, aligned on
 /// multiples of it) gets the majority group of its points under each labelling (ground 2,
 /// building 6, vegetation 3-5, other; ties to the lower group), and F1 = 2 TP / (2 TP + FP + FN)
-/// per group over the voxels.
+/// per group over the voxels. Points whose `truth` class is withheld (withheldClass) count in
+/// neither labelling, and a voxel holding only such points is not compared.
 struct GroupAgreement {
   std::size_t truthVoxels = 0;
   std::size_t predictedVoxels = 0;
