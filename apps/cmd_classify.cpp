@@ -80,8 +80,9 @@ public:
         {"planar-max-u", "U", "planar points also have u = l1/l3 below this (default 0.06)"},
         {"diffuse-min-u", "U", "points with u above this are diffuse whatever their delta (default 0.1)"},
         {"building-max-u", "U", "in a building's cells, points with u below this are building (default 0.15)"},
-        {"roof-margin", "M", "inside a footprint, points within this of the roof round them are building, metres "
-                             "(default 0.75)"},
+        {"roof-margin", "M",
+         "inside a footprint, points within this of the roof round them are building, metres "
+         "(default 0.75)"},
         {"terrain-normal", "DEG", "sloped ground: normals within this of vertical, degrees (default 25)"},
         {"ground-near", "M", "within this of the terrain every point is ground, metres (default 0.2)"},
         {"max-step", "M", "terrain growing: largest rise between neighbour cells, m per m (default 1)"},

@@ -132,7 +132,8 @@ TEST(Classify, ATerraceAboveARiverStaysGround) {
     const double z = y < 100 ? 5.0 : (y < 105 ? 5.0 - (y - 100) : 0.0);
     s.add({x, y, z + noise(rng)}, y < 100 ? 2 : (y < 105 ? 1 : 2));
   }
-  for (const Eigen::Vector3d& c : {Eigen::Vector3d(20, 20, 12), Eigen::Vector3d(60, 50, 12), Eigen::Vector3d(95, 30, 12)}) {
+  for (const Eigen::Vector3d& c :
+       {Eigen::Vector3d(20, 20, 12), Eigen::Vector3d(60, 50, 12), Eigen::Vector3d(95, 30, 12)}) {
     for (int placed = 0; placed < 3000;) {
       const Eigen::Vector3d d(6 * uni(rng) - 3, 6 * uni(rng) - 3, 6 * uni(rng) - 3);
       if (d.norm() <= 3) {
@@ -185,8 +186,8 @@ TEST(Classify, AStructureAlongTheRoofIsBuilding) {
 TEST(VoxelAgreement, LeavesOutPointsTheSurveyWithholds) {
   // Overlap (12) and noise (7, 18) points say nothing of what a point is: a voxel holding only
   // them is not compared, and in a mixed voxel they do not vote on either side.
-  const std::vector<Eigen::Vector3d> pts{{0.5, 0.5, 0.5}, {1.5, 0.5, 0.5}, {1.6, 0.5, 0.5}, {1.7, 0.5, 0.5},
-                                         {2.5, 0.5, 0.5}};
+  const std::vector<Eigen::Vector3d> pts{
+      {0.5, 0.5, 0.5}, {1.5, 0.5, 0.5}, {1.6, 0.5, 0.5}, {1.7, 0.5, 0.5}, {2.5, 0.5, 0.5}};
   const std::vector<std::uint8_t> truth{12, 6, 12, 12, 18};
   const std::vector<std::uint8_t> pred{2, 6, 2, 2, 6};
   const VoxelAgreement a = voxelAgreement(pts, truth, pred, 1.0);
