@@ -84,6 +84,7 @@ public:
          "inside a footprint, points within this of the roof round them are building, metres "
          "(default 0.75)"},
         {"terrain-normal", "DEG", "sloped ground: normals within this of vertical, degrees (default 25)"},
+        {"slope-margin", "DEG", "sloped ground: normals may lean the terrain's slope plus this, degrees (default 15)"},
         {"ground-near", "M", "within this of the terrain every point is ground, metres (default 0.2)"},
         {"max-step", "M", "terrain growing: largest rise between neighbour cells, m per m (default 1)"},
         {"min-building-height", "M", "buildings reach at least this above the terrain, metres (default 2)"},
@@ -121,6 +122,7 @@ public:
     o.buildingMaxU = args.number("building-max-u", {0.0, 1.0, ""}, 0.15);
     o.roofMarginM = args.number("roof-margin", {0.0, 100.0, "m", true}, 0.75);
     o.terrainNormalDeg = args.number("terrain-normal", {0.0, 90.0, "degrees"}, 25.0);
+    o.slopeNormalMarginDeg = args.number("slope-margin", {0.0, 90.0, "degrees"}, 15.0);
     o.groundNearM = args.number("ground-near", {0.0, 10.0, "m"}, 0.2);
     o.maxStepM = args.number("max-step", {0.0, 100.0, "m", true}, 1.0);
     o.minBuildingHeightM = args.number("min-building-height", {0.0, 1000.0, "m"}, 2.0);

@@ -35,6 +35,9 @@ void checkOptions(const ClassifyOptions& o) {
   positive(o.maxHeightM, "largest height threshold (m)");
   positive(o.buildingCellM, "building cell (m)");
   positive(o.roofMarginM, "roof margin (m)");
+  if (!(o.slopeNormalMarginDeg >= 0.0 && o.slopeNormalMarginDeg <= 90.0)) {
+    throw ConfigurationError("classify: slope normal margin must be 0 to 90 degrees");
+  }
   if (!(o.groundNormalDeg >= 0.0 && o.groundNormalDeg <= 90.0)) {
     throw ConfigurationError("classify: ground normal angle must be 0 to 90 deg");
   }
@@ -150,6 +153,8 @@ Grid lowestGrid(const FeatureCloud& fc, double cell, Take take) {
 // or along y (a ridge or joint and the planes' points whose neighbourhoods it spoils are up to
 // about 3 m wide).
 constexpr int kRoofReach = 3;
+
+constexpr double kDeg = 180.0 / 3.14159265358979323846; // degrees per radian
 
 // Largest mean drop direction (length of the mean of the drops' unit vectors) of a raised region.
 constexpr double kRaisedMaxOneSided = 0.55;
@@ -423,8 +428,17 @@ Classification classifyCloud(std::span<const Eigen::Vector3d> points, const Clas
     const auto& f = fc.features[n];
     height[n] = static_cast<float>(p.z() - terrain.sample(p.x(), p.y()));
     const double h = height[n];
+    // Ground on a hillside leans as far as the hill: near the terrain, sloped ground may lean up
+    // to the terrain's local slope (from the surface half a cell either side) plus
+    // slopeNormalMarginDeg, never less than terrainNormalDeg.
+    const double half = 0.5 * terrain.cell;
+    const double slope = std::hypot(terrain.sample(p.x() + half, p.y()) - terrain.sample(p.x() - half, p.y()),
+                                    terrain.sample(p.x(), p.y() + half) - terrain.sample(p.x(), p.y() - half)) /
+                         terrain.cell;
+    const double leanDeg = std::min(89.0, std::atan(slope) * kDeg + o.slopeNormalMarginDeg);
     const bool paperGround = f.shaped && f.delta < o.groundDelta && f.normal.z() >= cosEps;
-    const bool slopedGround = f.shaped && f.delta < o.groundDelta && f.normal.z() >= cosTerrain;
+    const bool slopedGround =
+        f.shaped && f.delta < o.groundDelta && (f.normal.z() >= cosTerrain || f.normal.z() >= std::cos(leanDeg / kDeg));
     if (std::abs(h) <= o.groundNearM || (std::abs(h) <= o.groundToleranceM && (paperGround || slopedGround))) {
       kind[n] = Ground;
     } else if (!f.shaped) {

@@ -6,6 +6,7 @@ gnssray_cli_test(classify_no_input 2 "no input point clouds" classify -o ${CLS_D
 gnssray_cli_test(classify_laz_output_refused 2 "only LAS output" classify ${CLS_DIR}/sparse.xyz -o ${CLS_DIR}/x.laz)
 gnssray_cli_test(classify_bad_knn 2 "--knn" classify ${CLS_DIR}/sparse.xyz -o ${CLS_DIR}/x.las --knn 2)
 gnssray_cli_test(classify_bad_roof_margin 2 "--roof-margin" classify ${CLS_DIR}/sparse.xyz -o ${CLS_DIR}/x.las --roof-margin 0)
+gnssray_cli_test(classify_bad_slope_margin 2 "--slope-margin" classify ${CLS_DIR}/sparse.xyz -o ${CLS_DIR}/x.las --slope-margin 91)
 gnssray_cli_test(classify_too_sparse 1 "fewer than the 50 neighbours" classify ${CLS_DIR}/sparse.xyz --crs enu:45,7,0
   -o ${CLS_DIR}/sparse.las)
 file(WRITE ${CLS_DIR}/nan.xyz "0 0 0\n1 0 nan\n")

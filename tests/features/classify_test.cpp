@@ -3,6 +3,7 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <random>
 #include <vector>
 
@@ -181,6 +182,34 @@ TEST(Classify, AStructureAlongTheRoofIsBuilding) {
   EXPECT_GT(diffuse, 1000U); // the case this is about: most of the strip is not planar
   EXPECT_GT(static_cast<double>(strip), 0.95 * 2000.0);
   EXPECT_GT(share(s, c.classes, 5, 5), 0.90);
+}
+
+TEST(Classify, GroundOnAHillsideMayLeanWithTheHill) {
+  // A 40 m x 40 m hillside rising 20 deg toward +x, rippled (0.1 m, 2.5 m wavelength) so that
+  // its local normals lean 20 +/- ~14 deg. Near the terrain, ground normals may lean the
+  // terrain's slope plus slopeNormalMarginDeg (15 deg); with a margin of 0 only the 25 deg
+  // terrain-normal cut applies, as before. Every point is ground by construction.
+  Scene s;
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> uni(0.0, 1.0);
+  const double rise = std::tan(20.0 * std::acos(-1.0) / 180.0);
+  for (int n = 0; n < 40 * 40 * 10; ++n) {
+    const double x = 40 * uni(rng), y = 40 * uni(rng);
+    s.add({x, y, rise * x + 0.1 * std::sin(2 * std::acos(-1.0) * x / 2.5)}, 2);
+  }
+  // Windows of at most 8 m: the morphological filter's 2.5 m cap then stays above what the slope
+  // rises across a window, so the terrain follows the hill and only the lean rule is tested (with
+  // 40 m windows the filter flags the hill's upper 16 m, where the window is cut by the edge:
+  // docs/classify.md, "Not met", house.laz).
+  ClassifyOptions o;
+  o.maxWindowM = 8.0;
+  ClassifyOptions strict = o;
+  strict.slopeNormalMarginDeg = 0.0;
+  const double before = share(s, classifyCloud(s.points, strict).classes, 2, 2);
+  const double now = share(s, classifyCloud(s.points, o).classes, 2, 2);
+  // Measured (fixed seed): 0.931 with a margin of 0, 0.953 with 15 deg.
+  EXPECT_GT(now - before, 0.015);
+  EXPECT_GT(now, 0.945);
 }
 
 TEST(VoxelAgreement, LeavesOutPointsTheSurveyWithholds) {

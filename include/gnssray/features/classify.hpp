@@ -35,33 +35,36 @@ namespace gnssray {
 
 struct ClassifyOptions {
   FeatureOptions features;
-  double groundDelta = -0.6;       ///< delta_ground: ground points have delta below this
-  double groundNormalDeg = 10.0;   ///< eps: largest angle of a ground normal from vertical (deg)
-  double terrainNormalDeg = 25.0;  ///< sloped ground: planar points (delta < delta_ground) whose
-                                   ///< normal is within this of vertical (deg) also make the terrain
-                                   ///< grid and count as ground near it (hillsides steeper than eps)
-  double groundToleranceM = 0.3;   ///< ground points lie within this of the terrain surface (m)
-  double groundNearM = 0.2;        ///< within this of the surface a point is ground whatever its shape (m)
-  double gridCellM = 1.0;          ///< cell of the lowest-point grid and of the terrain surface (m)
-  double maxWindowM = 40.0;        ///< largest morphological window (m): wider roofs stay ground
-  double terrainSlope = 0.5;       ///< terrain slope the filter tolerates (m per m)
-  double initialHeightM = 0.3;     ///< height threshold of the smallest window (m)
-  double maxHeightM = 2.5;         ///< cap of the height threshold (m): roofs lower than this may stay ground
-  double maxStepM = 1.0;           ///< terrain region growing: largest rise between neighbour cells, m per m
-  double planarBelow = -0.3;       ///< planar points: delta below this and u below planarMaxU
-  double planarMaxU = 0.06;        ///< planar points: u = l1/l3 below this
-  double diffuseAbove = 0.0;       ///< diffuse points: delta above this, or u above diffuseMinU
-  double diffuseMinU = 0.1;        ///< diffuse points: u above this (airborne canopy is a rough
-                                   ///< 2.5-D surface: its delta stays negative, its u does not)
-  double minBuildingHeightM = 2.0; ///< building seeds stand at least this above the terrain (m)
-  double buildingCellM = 1.0;      ///< cell of the building region growing (m)
-  double roofMarginM = 0.75;       ///< inside a footprint, within this of the roof round it is roof (m)
-  int minBuildingCells = 15;       ///< smallest building, in cells
-  double buildingMaxU = 0.15;      ///< in a building's cells every point with u below this is building
-  double lowVegetationM = 0.5;     ///< below this above the terrain: low vegetation, 3 (m)
-  double highVegetationM = 2.0;    ///< below this: medium vegetation, 4; else high, 5 (m)
-  double minVegetationM = 0.2;     ///< vegetation stands at least this above the terrain (m)
-  double outlierAdoptM = 1.0;      ///< a point without features takes the class of the nearest one within this (m)
+  double groundDelta = -0.6;          ///< delta_ground: ground points have delta below this
+  double groundNormalDeg = 10.0;      ///< eps: largest angle of a ground normal from vertical (deg)
+  double terrainNormalDeg = 25.0;     ///< sloped ground: planar points (delta < delta_ground) whose
+                                      ///< normal is within this of vertical (deg) also make the terrain
+                                      ///< grid and count as ground near it (hillsides steeper than eps)
+  double slopeNormalMarginDeg = 15.0; ///< near the terrain, ground normals may also lean as far as the
+                                      ///< terrain's local slope plus this (deg); see docs/classify.md
+  double groundToleranceM = 0.3;      ///< ground points lie within this of the terrain surface (m),
+                                      ///< plus half a grid cell times the local slope
+  double groundNearM = 0.2;           ///< within this of the surface a point is ground whatever its shape (m)
+  double gridCellM = 1.0;             ///< cell of the lowest-point grid and of the terrain surface (m)
+  double maxWindowM = 40.0;           ///< largest morphological window (m): wider roofs stay ground
+  double terrainSlope = 0.5;          ///< terrain slope the filter tolerates (m per m)
+  double initialHeightM = 0.3;        ///< height threshold of the smallest window (m)
+  double maxHeightM = 2.5;            ///< cap of the height threshold (m): roofs lower than this may stay ground
+  double maxStepM = 1.0;              ///< terrain region growing: largest rise between neighbour cells, m per m
+  double planarBelow = -0.3;          ///< planar points: delta below this and u below planarMaxU
+  double planarMaxU = 0.06;           ///< planar points: u = l1/l3 below this
+  double diffuseAbove = 0.0;          ///< diffuse points: delta above this, or u above diffuseMinU
+  double diffuseMinU = 0.1;           ///< diffuse points: u above this (airborne canopy is a rough
+                                      ///< 2.5-D surface: its delta stays negative, its u does not)
+  double minBuildingHeightM = 2.0;    ///< building seeds stand at least this above the terrain (m)
+  double buildingCellM = 1.0;         ///< cell of the building region growing (m)
+  double roofMarginM = 0.75;          ///< inside a footprint, within this of the roof round it is roof (m)
+  int minBuildingCells = 15;          ///< smallest building, in cells
+  double buildingMaxU = 0.15;         ///< in a building's cells every point with u below this is building
+  double lowVegetationM = 0.5;        ///< below this above the terrain: low vegetation, 3 (m)
+  double highVegetationM = 2.0;       ///< below this: medium vegetation, 4; else high, 5 (m)
+  double minVegetationM = 0.2;        ///< vegetation stands at least this above the terrain (m)
+  double outlierAdoptM = 1.0;         ///< a point without features takes the class of the nearest one within this (m)
 };
 
 struct Classification {
