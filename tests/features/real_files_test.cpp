@@ -33,7 +33,7 @@ TEST(ClassifyRealFiles, HouseAgreesWithTheSurvey) {
   }
   const ClassifiedFiles f = classifyFiles({test::sharedData() / "lidar/house.laz"}, {});
   const VoxelAgreement a = agreementOf(f);
-  // Measured 0.873, 0.850, 0.985 (building 0.827 before the roof-structure rule).
+  // Measured 0.884, 0.848, 0.985 (0.873, 0.827, 0.980 before the roof-structure and lean rules).
   EXPECT_GT(a.ground.f1, 0.85);
   EXPECT_GT(a.building.f1, 0.83);
   EXPECT_GT(a.vegetation.f1, 0.97);
@@ -58,7 +58,7 @@ TEST(ClassifyRealFiles, ZurichAgreesWithTheSurvey) {
     truth.push_back(p.classification);
   }
   const VoxelAgreement a = voxelAgreement(f.enu, truth, f.result.classes, 0.5);
-  // Measured 0.950, 0.923, 0.937.
+  // Measured 0.951, 0.933, 0.941.
   EXPECT_GT(a.ground.f1, 0.945);
   EXPECT_GT(a.building.f1, 0.91);
   EXPECT_GT(a.vegetation.f1, 0.925);
