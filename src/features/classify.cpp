@@ -431,16 +431,19 @@ Classification classifyCloud(std::span<const Eigen::Vector3d> points, const Clas
     const double h = height[n];
     // Ground on a hillside leans as far as the hill: near the terrain, sloped ground may lean up
     // to the terrain's local slope (from the surface half a cell either side) plus
-    // slopeNormalMarginDeg, never less than terrainNormalDeg.
-    const double half = 0.5 * terrain.cell;
-    const double slope = std::hypot(terrain.sample(p.x() + half, p.y()) - terrain.sample(p.x() - half, p.y()),
-                                    terrain.sample(p.x(), p.y() + half) - terrain.sample(p.x(), p.y() - half)) /
-                         terrain.cell;
-    const double leanDeg = std::min(89.0, std::atan(slope) * kDeg + o.slopeNormalMarginDeg);
-    const bool paperGround = f.shaped && f.delta < o.groundDelta && f.normal.z() >= cosEps;
-    const bool slopedGround =
-        f.shaped && f.delta < o.groundDelta && (f.normal.z() >= cosTerrain || f.normal.z() >= std::cos(leanDeg / kDeg));
-    if (std::abs(h) <= o.groundNearM || (std::abs(h) <= o.groundToleranceM && (paperGround || slopedGround))) {
+    // slopeNormalMarginDeg, never less than terrainNormalDeg. Computed only where it decides.
+    const auto leansWithTheHill = [&] {
+      const double half = 0.5 * terrain.cell;
+      const double slope = std::hypot(terrain.sample(p.x() + half, p.y()) - terrain.sample(p.x() - half, p.y()),
+                                      terrain.sample(p.x(), p.y() + half) - terrain.sample(p.x(), p.y() - half)) /
+                           terrain.cell;
+      const double leanDeg = std::min(89.0, std::atan(slope) * kDeg + o.slopeNormalMarginDeg);
+      return f.normal.z() >= std::cos(leanDeg / kDeg);
+    };
+    const bool groundLike = f.shaped && f.delta < o.groundDelta;
+    const bool paperGround = groundLike && f.normal.z() >= cosEps;
+    const auto slopedGround = [&] { return groundLike && (f.normal.z() >= cosTerrain || leansWithTheHill()); };
+    if (std::abs(h) <= o.groundNearM || (std::abs(h) <= o.groundToleranceM && (paperGround || slopedGround()))) {
       kind[n] = Ground;
     } else if (!f.shaped) {
       kind[n] = Other;
