@@ -469,6 +469,8 @@ Classification classifyCloud(std::span<const Eigen::Vector3d> points, const Clas
     int planar = 0, diffuse = 0;
     float top = -std::numeric_limits<float>::infinity();
     int component = -1;
+    float planarLow = std::numeric_limits<float>::infinity(); ///< z of its lowest planar point
+    float planarHigh = -std::numeric_limits<float>::infinity();
   };
   std::unordered_map<CellKey, Cell, CellHash> cells;
   cells.reserve(kept / 4);
@@ -477,6 +479,10 @@ Classification classifyCloud(std::span<const Eigen::Vector3d> points, const Clas
       Cell& c = cells[cellOf(fc.points[n], o.buildingCellM)];
       (kind[n] == Planar ? c.planar : c.diffuse) += 1;
       c.top = std::max(c.top, height[n]);
+      if (kind[n] == Planar) {
+        c.planarLow = std::min(c.planarLow, static_cast<float>(fc.points[n].z()));
+        c.planarHigh = std::max(c.planarHigh, static_cast<float>(fc.points[n].z()));
+      }
     }
   }
   std::vector<bool> componentIsBuilding;
@@ -534,17 +540,11 @@ Classification classifyCloud(std::span<const Eigen::Vector3d> points, const Clas
     float high = -std::numeric_limits<float>::infinity();
   };
   std::unordered_map<CellKey, Span, CellHash> roof;
-  for (std::size_t n = 0; n < kept; ++n) {
-    if (kind[n] != Planar || height[n] < o.minVegetationM) {
-      continue;
-    }
-    const CellKey c = cellOf(fc.points[n], o.buildingCellM);
-    const auto it = cells.find(c);
-    if (it != cells.end() && it->second.component >= 0 &&
-        componentIsBuilding[static_cast<std::size_t>(it->second.component)]) {
-      Span& s = roof[{c.i, c.j, 0}];
-      s.low = std::min(s.low, static_cast<float>(fc.points[n].z()));
-      s.high = std::max(s.high, static_cast<float>(fc.points[n].z()));
+  for (const auto& [key, cell] : cells) {
+    if (cell.planar > 0 && cell.component >= 0 && componentIsBuilding[static_cast<std::size_t>(cell.component)]) {
+      Span& s = roof[{key.i, key.j, 0}];
+      s.low = std::min(s.low, cell.planarLow);
+      s.high = std::max(s.high, cell.planarHigh);
     }
   }
   const auto underRoof = [&](const Eigen::Vector3d& p) {
