@@ -54,6 +54,22 @@ int binOf(double gdop) {
 // four chains at once, without a branch. Only the clock column's pseudo-observation (a system
 // gaining its first or losing its last satellite) differs between the chains: a second rank-one
 // step with a per-lane sign, zero in the lanes it does not concern.
+// The loops over 0..D-1 below are unrolled completely (every index a compile-time constant, H
+// in registers) in the optimised builds. Under AddressSanitizer (CI's clang -O1 ASan + UBSan +
+// libFuzzer-coverage build) they stay loops: the same operations in the same order, so the same
+// results, but the unrolled kernels, instrumented, took this file 2-3 minutes of compile there
+// (the longest object in the build) for code that runs there only on small cases.
+#if defined(__SANITIZE_ADDRESS__)
+#define GNSSRAY_UNROLL_FIXED
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer)
+#define GNSSRAY_UNROLL_FIXED
+#endif
+#endif
+#ifndef GNSSRAY_UNROLL_FIXED
+#define GNSSRAY_UNROLL_FIXED _Pragma("GCC unroll 16")
+#endif
+
 constexpr int kLanes = 4;
 using Lanes4 = double __attribute__((vector_size(kLanes * sizeof(double))));
 using LaneMask = decltype(Lanes4{} < Lanes4{});
@@ -103,10 +119,10 @@ struct LaneState {
 // H -= k u u^T, k per lane (the upper triangle only: H stays exactly symmetric).
 template <int D>
 [[gnu::always_inline]] inline void symmetricUpdate(Lanes4* h, const Lanes4* u, const Lanes4& k) {
-#pragma GCC unroll 16
+  GNSSRAY_UNROLL_FIXED
   for (int i = 0; i < D; ++i) {
     const Lanes4 t = k * u[i];
-#pragma GCC unroll 16
+    GNSSRAY_UNROLL_FIXED
     for (int j = i; j < D; ++j) {
       h[packedIndex<D>(i, j)] -= t * u[j];
     }
@@ -120,7 +136,7 @@ template <int D>
 [[gnu::always_inline]] inline void rowUpdate(Lanes4* h, const GrayRow& r, double sigma, LaneMask& bad) {
   const auto& col = kColumn<D>[static_cast<std::size_t>(r.clock)];
   Lanes4 u[D];
-#pragma GCC unroll 16
+  GNSSRAY_UNROLL_FIXED
   for (int i = 0; i < D; ++i) {
     u[i] = (h[packedIndex<D>(i, 0)] * r.x + h[packedIndex<D>(i, 1)] * r.y) +
            (h[packedIndex<D>(i, 2)] * r.z + h[col[static_cast<std::size_t>(i)]] * r.s);
@@ -139,7 +155,7 @@ template <int D>
 [[gnu::always_inline]] inline void unitUpdate(Lanes4* h, int c, const Lanes4& sigma, LaneMask& bad) {
   const auto& col = kColumn<D>[static_cast<std::size_t>(c)];
   Lanes4 u[D];
-#pragma GCC unroll 16
+  GNSSRAY_UNROLL_FIXED
   for (int i = 0; i < D; ++i) {
     u[i] = h[col[static_cast<std::size_t>(i)]];
   }
@@ -476,7 +492,7 @@ void grayKernel(const GrayInput& in, Sink& sinkOut) {
     // and the state always invalid.
     const Lanes4 h00 = st.h[packedIndex<D>(0, 0)], h11 = st.h[packedIndex<D>(1, 1)];
     Lanes4 trH = h00 + h11 + st.h[packedIndex<D>(2, 2)];
-#pragma GCC unroll 16
+    GNSSRAY_UNROLL_FIXED
     for (int c = 3; c < D; ++c) {
       trH += st.present[c] * st.h[packedIndex<D>(c, c)];
     }
@@ -617,8 +633,35 @@ struct ExactWalk {
   }
 };
 
-// The kernel's events into the accumulator: P(mask) = low[mask & lowMask] * high[mask >> half],
-// one product of two exact tables per event, no running product to drift.
+// P(mask) = low[mask & lowMask] * high[mask >> half]: one product of two exact tables per event,
+// no running product to drift.
+struct SubsetProbabilities {
+  int half = 0;
+  std::uint32_t lowMask = 0;
+  std::vector<double> low, high;
+
+  explicit SubsetProbabilities(const std::vector<TranslucentSatellite>& trans)
+      : half(static_cast<int>(trans.size()) / 2), lowMask((1U << half) - 1U) {
+    auto table = [&](int from, int bits) {
+      std::vector<double> t(std::size_t{1} << bits);
+      for (std::size_t m = 0; m < t.size(); ++m) {
+        double p = 1.0;
+        for (int b = 0; b < bits; ++b) {
+          const double pi = trans[static_cast<std::size_t>(from + b)].probability;
+          p *= ((m >> b) & 1U) ? pi : 1.0 - pi;
+        }
+        t[m] = p;
+      }
+      return t;
+    };
+    low = table(0, half);
+    high = table(half, static_cast<int>(trans.size()) - half);
+  }
+};
+
+// The kernel's events into the accumulator, with their probabilities. This is the kernel's only
+// sink (detail::enumerateSubsetDops reads the events back from the accumulator): each sink type
+// would be another eight instances of the kernel to compile, the largest code in the library.
 struct DistributionSink {
   Accumulator* acc;
   const double* low;
@@ -631,15 +674,14 @@ struct DistributionSink {
   }
 };
 
-// The kernel's events by subset, for detail::enumerateSubsetDops.
-struct SubsetSink {
-  double* gdop;
-  double* hdop;
-  void operator()(std::size_t, std::uint32_t mask, int, double g, double h) const {
-    gdop[mask] = g;
-    hdop[mask] = h;
-  }
-};
+// Every event of the walk into acc, in the kernel's order (event i at index i).
+void walkInto(Accumulator& acc, const ExactWalk& walk, const SubsetProbabilities& prob,
+              std::span<const LineOfSight> certain, const std::vector<TranslucentSatellite>& trans,
+              const DopOptions& opts) {
+  DistributionSink sink{&acc, prob.low.data(), prob.high.data(), prob.lowMask, prob.half, {}};
+  walk.run(certain, trans, opts, sink);
+  acc.sums = sink.sums;
+}
 
 void enumerateExact(std::span<const LineOfSight> certain, const std::vector<TranslucentSatellite>& trans,
                     const DopDistributionOptions& opts, EventBuffers& buffers, DopDistribution& out) {
@@ -658,32 +700,16 @@ void enumerateExact(std::span<const LineOfSight> certain, const std::vector<Tran
     return;
   }
   const ExactWalk walk(certain, trans, opts.dop);
-  const int half = n / 2;
-  auto table = [&](int from, int bits) {
-    std::vector<double> t(std::size_t{1} << bits);
-    for (std::size_t m = 0; m < t.size(); ++m) {
-      double p = 1.0;
-      for (int b = 0; b < bits; ++b) {
-        const double pi = trans[static_cast<std::size_t>(from + b)].probability;
-        p *= ((m >> b) & 1U) ? pi : 1.0 - pi;
-      }
-      t[m] = p;
-    }
-    return t;
-  };
-  const std::vector<double> low = table(0, half), high = table(half, n - half);
-  const std::uint32_t lowMask = (1U << half) - 1U;
+  const SubsetProbabilities prob(trans);
   Accumulator acc = buffers.accumulator(opts, walk.count());
   if (!opts.keepEvents) {
-    DistributionSink sink{&acc, low.data(), high.data(), lowMask, half, {}};
-    walk.run(certain, trans, opts.dop, sink);
-    acc.sums = sink.sums;
+    walkInto(acc, walk, prob, certain, trans, opts.dop);
     acc.finish(out, true);
     return;
   }
   for (std::size_t i = 0; i < walk.count(); ++i) { // every event's full Dop, from the reference
     const std::uint32_t m = walk.maskAt(i);
-    const double p = low[m & lowMask] * high[m >> half];
+    const double p = prob.low[m & prob.lowMask] * prob.high[m >> prob.half];
     const Dop full = dopOfSubset(certain, trans, m, opts.dop, scratch);
     acc.add(sums, i, full.available ? full.gdop : DopDistribution::kInf, full.hdop, p,
             static_cast<int>(certain.size()) + bitCount(m));
@@ -709,11 +735,19 @@ SubsetDops enumerateSubsetDops(std::span<const LineOfSight> certain, std::span<c
     throw ConfigurationError("enumerateSubsetDops: 1 to 20 translucent satellites");
   }
   const ExactWalk walk(certain, trans, opts);
-  SubsetDops out;
+  DopDistributionOptions distOpts;
+  distOpts.dop = opts;
+  EventBuffers buffers;
+  Accumulator acc = buffers.accumulator(distOpts, walk.count());
+  walkInto(acc, walk, SubsetProbabilities(trans), certain, trans, opts);
+  SubsetDops out; // from the kernel's order to the subsets' (both values +infinity without a solution)
   out.gdop.resize(walk.count());
   out.hdop.resize(walk.count());
-  SubsetSink sink{out.gdop.data(), out.hdop.data()};
-  walk.run(certain, trans, opts, sink);
+  for (std::size_t i = 0; i < walk.count(); ++i) {
+    const std::uint32_t m = walk.maskAt(i);
+    out.gdop[m] = buffers.gdop[i];
+    out.hdop[m] = buffers.hdop[i];
+  }
   return out;
 }
 
