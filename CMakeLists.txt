@@ -26,15 +26,19 @@ include(GNUInstallDirs)
 include(gnssray_dependencies)
 include(${CMAKE_CURRENT_SOURCE_DIR}/src/modules.cmake)
 
+set(GNSSRAY_FUZZ_COVERAGE "")
 if(GNSSRAY_BUILD_FUZZ AND CMAKE_CXX_COMPILER_ID MATCHES "Clang")
-  # Every source carries libFuzzer's coverage instrumentation and the sanitizers, so the fuzz
-  # targets (tests/fuzz) see inside the whole library. The tests, apps and library built this way
-  # are otherwise the normal ones (the sanitizer runtime provides the coverage callbacks), so one
-  # clang build serves both the sanitizer test run and the fuzz targets (.ci/run).
-  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer
-    -fno-sanitize-recover=undefined
+  # Every source carries the sanitizers, and what a fuzz binary is made of (the library's modules,
+  # src/CMakeLists.txt, and the targets, tests/fuzz) also libFuzzer's coverage instrumentation
+  # (GNSSRAY_FUZZ_COVERAGE), so the fuzz targets see inside the whole library. The tests and the
+  # command are in no fuzz binary, so they go without it (a compile-time saving only). The
+  # tests, apps and library built this way are otherwise the normal ones (the sanitizer runtime
+  # provides the coverage callbacks), so one clang build serves both the sanitizer test run and
+  # the fuzz targets (.ci/run).
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined
     -Wno-error=unused-const-variable) # clang-only warning in code gcc builds clean
   add_link_options(-fsanitize=address,undefined)
+  set(GNSSRAY_FUZZ_COVERAGE -fsanitize=fuzzer-no-link)
 endif()
 if(GNSSRAY_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)

@@ -39,7 +39,7 @@ function(gnssray_compile_as_module target module)
   target_include_directories(${target} PRIVATE ${trees}/${module}/private)
   target_link_libraries(${target} PUBLIC ${lower} ${public} PRIVATE ${link} ${compile})
   target_compile_features(${target} PUBLIC cxx_std_20)
-  target_compile_options(${target} PRIVATE ${GNSSRAY_WARNINGS})
+  target_compile_options(${target} PRIVATE ${GNSSRAY_WARNINGS} ${GNSSRAY_FUZZ_COVERAGE})
 endfunction()
 
 add_library(gnssray STATIC)

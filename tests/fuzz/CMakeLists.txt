@@ -1,5 +1,6 @@
 # Fuzz targets for every reader and parser (docs/robustness.md). Each target is one source file
-# defining LLVMFuzzerTestOneInput, declared here with gnssray_fuzz_target(). It is built twice:
+# defining LLVMFuzzerTestOneInput, declared here with gnssray_fuzz_target(), compiled once and
+# linked into two executables:
 #  - replay_<name> (every build with tests): a plain executable that feeds the files it is given
 #    to the target, and the ctest fuzz_replay_<name> that replays the committed inputs
 #    (regressions/<name>/ = crashes found, seeds/<name>/ = tiny synthetic seeds) under whatever
@@ -24,15 +25,29 @@ elseif(GNSSRAY_BUILD_FUZZ)
   message(WARNING "GNSSRAY_BUILD_FUZZ needs clang (libFuzzer); only the replay executables are built")
 endif()
 
+# Each source is compiled once, into an OBJECT library that both executables of a target link
+# (their compile flags are the same), and the replayer's main once for every replay_<name>: in
+# the instrumented build every compile counts.
+if(GNSSRAY_BUILD_TESTS)
+  add_library(gnssray_fuzz_replay_main OBJECT replay_main.cpp)
+  target_compile_options(gnssray_fuzz_replay_main PRIVATE ${GNSSRAY_WARNINGS})
+endif()
+
 function(gnssray_fuzz_target name)
   cmake_parse_arguments(F "" "SOURCE;DICT;MAX_LEN" "SEEDS;DEFINES" ${ARGN})
   if(NOT F_MAX_LEN)
     set(F_MAX_LEN 65536)
   endif()
-  set(src ${CMAKE_CURRENT_SOURCE_DIR}/${F_SOURCE})
+  set(objects fuzz_objects_${name})
+  add_library(${objects} OBJECT ${CMAKE_CURRENT_SOURCE_DIR}/${F_SOURCE})
+  target_compile_definitions(${objects} PRIVATE ${F_DEFINES})
+  target_compile_options(${objects} PRIVATE ${GNSSRAY_WARNINGS} ${GNSSRAY_FUZZ_COVERAGE})
+  target_include_directories(${objects} PRIVATE ${PROJECT_SOURCE_DIR}/src ${CMAKE_CURRENT_SOURCE_DIR})
+  target_link_libraries(${objects} PRIVATE gnssray::gnssray)
+  set(targets)
   if(GNSSRAY_BUILD_TESTS)
-    add_executable(replay_${name} ${src} ${CMAKE_CURRENT_SOURCE_DIR}/replay_main.cpp)
-    set(targets replay_${name})
+    add_executable(replay_${name} $<TARGET_OBJECTS:${objects}> $<TARGET_OBJECTS:gnssray_fuzz_replay_main>)
+    list(APPEND targets replay_${name})
     set(inputs)
     foreach(dir IN ITEMS regressions seeds)
       if(IS_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/${name})
@@ -45,7 +60,7 @@ function(gnssray_fuzz_target name)
     endif()
   endif()
   if(GNSSRAY_FUZZ_LIBFUZZER)
-    add_executable(fuzz_${name} ${src})
+    add_executable(fuzz_${name} $<TARGET_OBJECTS:${objects}>)
     target_link_options(fuzz_${name} PRIVATE -fsanitize=fuzzer)
     list(APPEND targets fuzz_${name})
     set(corpus ${CMAKE_BINARY_DIR}/fuzz/corpus/${name})
@@ -71,9 +86,7 @@ function(gnssray_fuzz_target name)
     file(APPEND ${GNSSRAY_FUZZ_LIST} "${name}|${CMAKE_CURRENT_BINARY_DIR}/fuzz_${name}|${corpus}|${dict}|${F_MAX_LEN}\n")
   endif()
   foreach(t IN LISTS targets)
-    target_compile_definitions(${t} PRIVATE ${F_DEFINES})
-    target_compile_options(${t} PRIVATE ${GNSSRAY_WARNINGS})
-    target_include_directories(${t} PRIVATE ${PROJECT_SOURCE_DIR}/src ${CMAKE_CURRENT_SOURCE_DIR})
+    set_target_properties(${t} PROPERTIES LINKER_LANGUAGE CXX)
     target_link_libraries(${t} PRIVATE gnssray::gnssray)
   endforeach()
 endfunction()
