@@ -12,8 +12,10 @@
 // Orbits: the Wuhan MGEX finals of 2019-04-11/12 from ../shared/data when present, else the
 // nominal constellations.
 //
-// usage: bench_forecast [--large] [--city [--tiles N] [--sample-side M]] [--threads N] [--model SPEC]
-// (--sample-side: the sample's side in metres, 50 by default; smaller for a quick profile)
+// usage: bench_forecast [--large] [--city [--tiles N] [--sample-side M] [--no-map-only]] [--threads N]
+//        [--model SPEC]
+// (--sample-side: the sample's side in metres, 50 by default; smaller for a quick profile;
+// --no-map-only: the sample without a map only, then stop: what the views and DOP cost)
 #include "gnssray/forecast/forecast.hpp"
 #include "gnssray/orbits/orbits.hpp"
 #include "gnssray/raycast/raycaster.hpp"
@@ -61,6 +63,27 @@ Plan tileGrid(const EnuFrame& enu, double x0, double y0, int side) {
 
 bool sameBits(float a, float b) { return std::memcmp(&a, &b, sizeof a) == 0; }
 
+// FNV-1a over every field of every estimate (floats by their bits): two binaries that print the
+// same digest computed the same estimates.
+std::uint64_t digest(const ForecastResult& r) {
+  std::uint64_t h = 14695981039346656037ull;
+  const auto mix = [&](const void* p, std::size_t n) {
+    for (std::size_t k = 0; k < n; ++k) {
+      h = (h ^ static_cast<const unsigned char*>(p)[k]) * 1099511628211ull;
+    }
+  };
+  for (const Estimate& e : r.estimates) {
+    const std::uint16_t counts[] = {e.aboveMask, e.clear, e.attenuated, e.blocked, e.usable};
+    const float dops[] = {e.gdop, e.pdop, e.hdop, e.vdop};
+    const auto cls = static_cast<std::uint8_t>(e.cls);
+    mix(counts, sizeof counts);
+    mix(e.aboveMaskBySystem.data(), sizeof(std::uint16_t) * e.aboveMaskBySystem.size());
+    mix(dops, sizeof dops);
+    mix(&cls, 1);
+  }
+  return h;
+}
+
 bool sameEstimates(const ForecastResult& a, const ForecastResult& b) {
   if (a.estimates.size() != b.estimates.size()) return false;
   for (std::size_t n = 0; n < a.estimates.size(); ++n) {
@@ -77,7 +100,7 @@ bool sameEstimates(const ForecastResult& a, const ForecastResult& b) {
 
 // The city case: see the file comment.
 void runCity(const Ephemeris& eph, const SignalModel& model, unsigned threads, int tiles, int sampleSide,
-             GpsTime start) {
+             bool noMapOnly, GpsTime start) {
   auto t0 = std::chrono::steady_clock::now();
   SceneRequest scene;
   scene.kind = "large";
@@ -85,14 +108,17 @@ void runCity(const Ephemeris& eph, const SignalModel& model, unsigned threads, i
                   {"tree-spacing", 15.0}, {"clearing-width", 20}, {"clearing-length", 200}};
   scene.spacingM = 0.5;
   scene.ground = false;
-  auto layers = voxelizeScene(scene, defaultSceneOrigin(), 1.0);
   VoxelMap map;
-  map.frame = layers.frame;
-  map.layers = std::move(layers.layers);
+  if (!noMapOnly) { // (the no-map sample alone needs no scene)
+    auto layers = voxelizeScene(scene, defaultSceneOrigin(), 1.0);
+    map.frame = layers.frame;
+    map.layers = std::move(layers.layers);
+  }
   const EnuFrame enu(defaultSceneOrigin());
-  std::printf("\ncity: synthetic scene 'large' at extent 1000 m (300 building blocks of 20 m x 30 m up to 40 m, "
-              "trees every 15 m), 1 m voxels: %zu building + %zu foliage voxels, generated in %.1f s\n",
-              map.voxelCount(Layer::Building), map.voxelCount(Layer::Foliage), seconds(t0));
+  if (!noMapOnly)
+    std::printf("\ncity: synthetic scene 'large' at extent 1000 m (300 building blocks of 20 m x 30 m up to 40 m, "
+                "trees every 15 m), 1 m voxels: %zu building + %zu foliage voxels, generated in %.1f s\n",
+                map.voxelCount(Layer::Building), map.voxelCount(Layer::Foliage), seconds(t0));
   std::printf("model %s, orbits %s, GPS + GLONASS, mask 5 deg, 5 altitudes (0-40 m) x 144 times (24 h / 10 min), "
               "%u threads requested\n\n",
               model.spec().c_str(), eph.description().c_str(), threads);
@@ -110,6 +136,12 @@ void runCity(const Ephemeris& eph, const SignalModel& model, unsigned threads, i
     std::printf("| %d m x %d m sample (%d points) | estimates | wall | CPU | us CPU per estimate | load |\n"
                 "|---|---|---|---|---|---|\n",
                 sampleSide, sampleSide, sampleSide * sampleSide);
+    std::string digests;
+    const auto hex = [](std::uint64_t v) {
+      char buf[20];
+      std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(v));
+      return std::string(buf);
+    };
     const auto timed = [&](const char* label, const VoxelMap* m, SweepMethod method) {
       req.sweep = method;
       const double c0 = cpuSeconds();
@@ -118,11 +150,17 @@ void runCity(const Ephemeris& eph, const SignalModel& model, unsigned threads, i
       const double wall = seconds(w0), cpu = cpuSeconds() - c0;
       std::printf("| %s | %zu | %.2f s | %.2f s | %.2f | %s |\n", label, r.estimates.size(), wall, cpu,
                   1e6 * cpu / static_cast<double>(r.estimates.size()), loadAverage().c_str());
+      digests += std::string(digests.empty() ? "" : ", ") + label + " " + hex(digest(r));
       return r;
     };
     timed("no map (views, counts, DOP only)", nullptr, SweepMethod::PerRay);
+    if (noMapOnly) {
+      std::printf("\nsample digests (FNV-1a of every estimate): %s\n", digests.c_str());
+      return;
+    }
     const ForecastResult ref = timed("per ray (reference)", &map, SweepMethod::PerRay);
     const ForecastResult coh = timed("coherent", &map, SweepMethod::Coherent);
+    std::printf("\nsample digests (FNV-1a of every estimate): %s\n", digests.c_str());
     std::printf("\nsample: coherent and per-ray estimates %s\n\n",
                 sameEstimates(ref, coh) ? "identical (every field, floats by their bits)" : "DIFFER");
   }
@@ -173,6 +211,7 @@ int main(int argc, char** argv) {
   bool city = false;
   int tiles = 4;
   int sampleSide = 50;
+  bool noMapOnly = false;
   unsigned threads = 0;
   std::string modelSpec = "voxel-sum";
   for (int i = 1; i < argc; ++i) {
@@ -184,6 +223,8 @@ int main(int argc, char** argv) {
       tiles = std::atoi(argv[++i]);
     else if (std::strcmp(argv[i], "--sample-side") == 0 && i + 1 < argc)
       sampleSide = std::clamp(std::atoi(argv[++i]), 2, 250);
+    else if (std::strcmp(argv[i], "--no-map-only") == 0)
+      noMapOnly = true;
     else if (std::strcmp(argv[i], "--threads") == 0 && i + 1 < argc)
       threads = static_cast<unsigned>(std::atoi(argv[++i]));
     else if (std::strcmp(argv[i], "--model") == 0 && i + 1 < argc)
@@ -198,7 +239,7 @@ int main(int argc, char** argv) {
   const auto eph = loadOrbits(orbitFiles);
   if (city) {
     const auto model = makeSignalModel(modelSpec);
-    runCity(*eph, *model, threads, tiles, sampleSide,
+    runCity(*eph, *model, threads, tiles, sampleSide, noMapOnly,
             orbitFiles.size() == 2 ? parseIso8601("2019-04-11T00:10:00Z") : parseIso8601("2026-12-12T00:10:00Z"));
     return 0;
   }
