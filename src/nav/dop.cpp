@@ -1,6 +1,7 @@
 #include "gnssray/nav/dop.hpp"
 
 #include "gnssray/core/angles.hpp"
+#include "nav/dop_detail.hpp"
 
 #include <Eigen/Dense>
 
@@ -8,6 +9,70 @@
 #include <string>
 
 namespace gnssray {
+
+// Why a completed Cholesky factorisation of A = fl(N - shift I) proves that the eigen solver's
+// singularity test passes (so that skipping the solver changes nothing). N is the computed
+// normal matrix (its lower triangle, as the solver reads it), k <= 8 its order, u = 2^-53.
+//  - N is a sum of w r r^T with w >= 0, so its diagonal is >= 0 and tr(N) >= 0 bounds every
+//    diagonal entry.
+//  - Floating-point Cholesky that runs to completion gives R with R^T R = A + E,
+//    |E| <= g |R^T| |R| elementwise, g = (k+1) u / (1 - (k+1) u) < 1.1e-15 (Higham, Accuracy
+//    and Stability of Numerical Algorithms, thm 10.3). ||E||_2 <= g || |R| ||_F^2 = g tr(R^T R)
+//    <= g tr(A) / (1 - g), and R^T R is positive semidefinite, so
+//    lambda_min(A) >= -1.2e-15 tr(N).
+//  - A differs from N - shift I by the rounding of its diagonal (<= u (tr(N) + shift)), so
+//    lambda_min(N) >= shift - 1.4e-15 tr(N) - u shift.
+//  - shift = (tol (1 + 1e-6) + 1e-8) tr_c with tr_c the computed trace (>= (1 - 8u) tr(N)),
+//    so lambda_min(N) > (tol + 0.99e-8) tr(N): N is positive definite, lambda_max <= tr(N).
+//  - Eigen's SelfAdjointEigenSolver (Householder tridiagonalisation, implicit symmetric QR;
+//    scaling by the largest entry) is backward stable: each computed eigenvalue is within
+//    c u ||N||_2 of the exact one with c a small multiple of k^2; 1e-9 ||N||_2 allows c up to
+//    4.5e6. Then computed min >= (tol + 0.89e-8) tr(N) > tol (1 + 1e-9) tr(N) >= tol times
+//    computed max, and computed max > 0: the test `max > 0 && min > tol max` passes.
+// NaN or infinite entries fail a comparison and fall back to the solver, as does a tolerance
+// outside [0, 1e-2] (the margins above assume it).
+bool detail::normalMatrixCertified(const Eigen::MatrixXd& n, double tol) {
+  constexpr int kMax = 8;
+  const auto k = static_cast<int>(n.rows());
+  if (k > kMax || k != n.cols() || !(tol >= 0.0 && tol <= 1e-2)) {
+    return false;
+  }
+  double trace = 0.0;
+  for (int i = 0; i < k; ++i) {
+    trace += n(i, i);
+  }
+  if (!(trace > 0.0 && trace < 1e300)) {
+    return false;
+  }
+  const double shift = (tol * (1.0 + 1e-6) + 1e-8) * trace;
+  double l[kMax][kMax]; // the factor, lower triangle, row by row
+  for (int j = 0; j < k; ++j) {
+    double d = n(j, j) - shift;
+    for (int m = 0; m < j; ++m) {
+      d -= l[j][m] * l[j][m];
+    }
+    if (!(d > 0.0)) {
+      return false;
+    }
+    const double pivot = std::sqrt(d);
+    l[j][j] = pivot;
+    for (int i = j + 1; i < k; ++i) {
+      double s = n(i, j);
+      for (int m = 0; m < j; ++m) {
+        s -= l[i][m] * l[j][m];
+      }
+      l[i][j] = s / pivot;
+    }
+  }
+  // (Every pivot positive and finite: a NaN or infinity on the way fails `d > 0` or makes a
+  // later pivot NaN.)
+  for (int i = 0; i < k; ++i) {
+    if (!(l[i][i] < 1e300)) {
+      return false;
+    }
+  }
+  return true;
+}
 
 Dop computeDop(std::span<const LineOfSight> sats, const DopOptions& opts) {
   Dop out;
@@ -40,12 +105,15 @@ Dop computeDop(std::span<const LineOfSight> sats, const DopOptions& opts) {
   }
   const Eigen::MatrixXd n = g.transpose() * w.asDiagonal() * g;
   // Singular or nearly singular geometry (all satellites in one plane through the receiver,
-  // a system whose only satellite is absorbed by its clock, ...) has no meaningful DOP.
-  const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(n);
-  const double maxEv = eig.eigenvalues().maxCoeff();
-  const double minEv = eig.eigenvalues().minCoeff();
-  if (!(maxEv > 0.0) || minEv <= opts.singularTolerance * maxEv) {
-    return out;
+  // a system whose only satellite is absorbed by its clock, ...) has no meaningful DOP. The
+  // eigen solver decides, unless the cheap certificate proves its test would pass.
+  if (!detail::normalMatrixCertified(n, opts.singularTolerance)) {
+    const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(n);
+    const double maxEv = eig.eigenvalues().maxCoeff();
+    const double minEv = eig.eigenvalues().minCoeff();
+    if (!(maxEv > 0.0) || minEv <= opts.singularTolerance * maxEv) {
+      return out;
+    }
   }
   const Eigen::MatrixXd h = n.inverse();
   out.edop = std::sqrt(h(0, 0));
