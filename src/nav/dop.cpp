@@ -6,7 +6,7 @@
 #include <Eigen/Dense>
 
 #include <algorithm>
-#include <string>
+#include <array>
 
 namespace gnssray {
 
@@ -31,7 +31,7 @@ namespace gnssray {
 //    computed max, and computed max > 0: the test `max > 0 && min > tol max` passes.
 // NaN or infinite entries fail a comparison and fall back to the solver, as does a tolerance
 // outside [0, 1e-2] (the margins above assume it).
-bool detail::normalMatrixCertified(const Eigen::MatrixXd& n, double tol) {
+bool detail::normalMatrixCertified(const Eigen::Ref<const Eigen::MatrixXd>& n, double tol) {
   constexpr int kMax = 8;
   const auto k = static_cast<int>(n.rows());
   if (k > kMax || k != n.cols() || !(tol >= 0.0 && tol <= 1e-2)) {
@@ -74,36 +74,34 @@ bool detail::normalMatrixCertified(const Eigen::MatrixXd& n, double tol) {
   return true;
 }
 
-Dop computeDop(std::span<const LineOfSight> sats, const DopOptions& opts) {
-  Dop out;
-  out.satellites = static_cast<int>(sats.size());
-  std::string systems;
-  for (const auto& s : sats) {
-    if (systems.find(s.system) == std::string::npos) {
-      systems += s.system;
-    }
-  }
-  std::sort(systems.begin(), systems.end());
-  out.clocks = static_cast<int>(systems.size());
+namespace {
+
+// computeDop with the matrices of type G (satellites x unknowns), W (weights) and N (unknowns x
+// unknowns). Instantiated with Eigen's dynamic matrices and with stack ones of bounded size
+// (at most 64 satellites and 8 unknowns, no allocation). The bounded ones run the very same
+// code: the product picks the coefficient-based or the blocked kernel at run time from the
+// sizes as for dynamic matrices (both are "large" at compile time), the LU of Inverse is
+// partial_lu_impl of a dynamic size either way, and its triangular solves make a single block
+// of the whole matrix (kc = the order, or 8 >= the order) either way; so the bits are equal,
+// which dop_certificate_test checks against the former dynamic computation.
+template <typename G, typename W, typename N>
+void fillDop(std::span<const LineOfSight> sats, std::span<const char> systems, const DopOptions& opts, Dop& out) {
   const int unknowns = 3 + out.clocks;
-  if (out.satellites < unknowns || out.clocks == 0) {
-    return out;
-  }
-  Eigen::MatrixXd g = Eigen::MatrixXd::Zero(out.satellites, unknowns);
-  Eigen::VectorXd w = Eigen::VectorXd::Ones(out.satellites);
+  G g = G::Zero(out.satellites, unknowns);
+  W w = W::Ones(out.satellites);
   for (int r = 0; r < out.satellites; ++r) {
     const auto& s = sats[static_cast<std::size_t>(r)];
     const double az = s.azimuthDeg * kRadPerDeg, el = s.elevationDeg * kRadPerDeg;
     g(r, 0) = -std::cos(el) * std::sin(az);
     g(r, 1) = -std::cos(el) * std::cos(az);
     g(r, 2) = -std::sin(el);
-    g(r, 3 + static_cast<int>(systems.find(s.system))) = 1.0;
+    g(r, 3 + static_cast<int>(std::find(systems.begin(), systems.end(), s.system) - systems.begin())) = 1.0;
     if (opts.elevationWeighting) {
       const double se = std::sin(el);
       w(r) = se > 0.0 ? 1.0 / (1.0 + 1.0 / (se * se)) : 0.0;
     }
   }
-  const Eigen::MatrixXd n = g.transpose() * w.asDiagonal() * g;
+  const N n = g.transpose() * w.asDiagonal() * g;
   // Singular or nearly singular geometry (all satellites in one plane through the receiver,
   // a system whose only satellite is absorbed by its clock, ...) has no meaningful DOP. The
   // eigen solver decides, unless the cheap certificate proves its test would pass.
@@ -112,10 +110,10 @@ Dop computeDop(std::span<const LineOfSight> sats, const DopOptions& opts) {
     const double maxEv = eig.eigenvalues().maxCoeff();
     const double minEv = eig.eigenvalues().minCoeff();
     if (!(maxEv > 0.0) || minEv <= opts.singularTolerance * maxEv) {
-      return out;
+      return;
     }
   }
-  const Eigen::MatrixXd h = n.inverse();
+  const N h = n.inverse();
   out.edop = std::sqrt(h(0, 0));
   out.ndop = std::sqrt(h(1, 1));
   out.vdop = std::sqrt(h(2, 2));
@@ -128,6 +126,37 @@ Dop computeDop(std::span<const LineOfSight> sats, const DopOptions& opts) {
   out.tdop = std::sqrt(clockVar);
   out.gdop = std::sqrt(h.trace());
   out.available = true;
+}
+
+} // namespace
+
+Dop computeDop(std::span<const LineOfSight> sats, const DopOptions& opts) {
+  Dop out;
+  out.satellites = static_cast<int>(sats.size());
+  // The distinct system letters, sorted: each one's clock column is 3 + its rank.
+  std::array<char, 256> systems{};
+  std::size_t count = 0;
+  for (const auto& s : sats) {
+    if (std::find(systems.begin(), systems.begin() + count, s.system) == systems.begin() + count) {
+      systems[count++] = s.system;
+    }
+  }
+  std::sort(systems.begin(), systems.begin() + count);
+  out.clocks = static_cast<int>(count);
+  const int unknowns = 3 + out.clocks;
+  if (out.satellites < unknowns || out.clocks == 0) {
+    return out;
+  }
+  const std::span<const char> letters(systems.data(), count);
+  constexpr int kMaxSats = 64, kMaxUnknowns = 8;
+  if (out.satellites <= kMaxSats && unknowns <= kMaxUnknowns) {
+    using G = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::ColMajor, kMaxSats, kMaxUnknowns>;
+    using W = Eigen::Matrix<double, Eigen::Dynamic, 1, Eigen::ColMajor, kMaxSats, 1>;
+    using N = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::ColMajor, kMaxUnknowns, kMaxUnknowns>;
+    fillDop<G, W, N>(sats, letters, opts, out);
+  } else {
+    fillDop<Eigen::MatrixXd, Eigen::VectorXd, Eigen::MatrixXd>(sats, letters, opts, out);
+  }
   return out;
 }
 

@@ -10,6 +10,6 @@ namespace gnssray::detail {
 /// (lower triangle read, at most 8 x 8): its smallest eigenvalue exceeds
 /// (singularTolerance + 1e-8) times its trace, proven by a Cholesky factorisation of
 /// n - shift I that completes (proof in dop.cpp). False means "not proven", not "singular".
-bool normalMatrixCertified(const Eigen::MatrixXd& n, double singularTolerance);
+bool normalMatrixCertified(const Eigen::Ref<const Eigen::MatrixXd>& n, double singularTolerance);
 
 } // namespace gnssray::detail

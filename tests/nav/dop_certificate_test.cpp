@@ -105,11 +105,14 @@ bool eigenTestPasses(const Eigen::MatrixXd& n, double tol) {
 TEST(DopCertificate, SameBitsAsTheFormerComputationOnRandomGeometry) {
   std::mt19937 rng(20261215);
   std::uniform_real_distribution<double> az(0.0, 360.0), el(-5.0, 90.0), unit(0.0, 1.0);
-  const std::string letters = "GRECJ";
+  const std::string letters = "GRECJIS";
   int available = 0, total = 0;
-  for (int trial = 0; trial < 4000; ++trial) {
-    const int count = 1 + static_cast<int>(rng() % 24);
-    const int systems = 1 + static_cast<int>(rng() % 3);
+  // Mostly up to 24 satellites of 1-3 systems; every tenth sky 60-80 satellites (beyond 64
+  // computeDop leaves its stack matrices for dynamic ones) of 1-6 systems (beyond 5, 8 unknowns).
+  for (int trial = 0; trial < 20000; ++trial) {
+    const bool big = trial % 10 == 0;
+    const int count = big ? 60 + static_cast<int>(rng() % 21) : 1 + static_cast<int>(rng() % 24);
+    const int systems = 1 + static_cast<int>(rng() % (big ? 6 : 3));
     std::vector<LineOfSight> sats;
     for (int k = 0; k < count; ++k) {
       sats.push_back({letters[rng() % static_cast<unsigned>(systems)], az(rng), el(rng)});
