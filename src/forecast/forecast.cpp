@@ -268,6 +268,12 @@ ForecastResult runForecast(const ForecastRequest& req, const VoxelMap* map, cons
     }
   }
   r.sweep.coherent = coherent;
+  // Open sky (no map) with a deterministic model: coherentSignals without shadows traces every
+  // ray through the empty map as predictSignals does, without predictSignals' second frame and
+  // look angles per receiver (voxel-sum and binary ignore the elevation; the others get
+  // predictSignals' own), so the same signals at a fraction of the cost.
+  const bool openSkyDirect = !coherent && !map && coherentSweepApplies(model, req.mesh || reflector, &openSky);
+  const Eigen::Vector3d noEnu = Eigen::Vector3d::Zero(); // (read only with shadows)
   std::atomic<std::uint64_t> nRays{0}, nClear{0}, nFirstHit{0}, nTraced{0};
   const std::size_t slotG = kKnownSystems.size();
   std::uint64_t done = 0;
@@ -294,6 +300,8 @@ ForecastResult runForecast(const ForecastRequest& req, const VoxelMap* map, cons
           if (coherent) {
             coherentSignals(caster, model, &*shadows, receivers[p], receiversEnu[p], views, !keepSkies, signals,
                             counters);
+          } else if (openSkyDirect) {
+            coherentSignals(caster, model, nullptr, receivers[p], noEnu, views, !keepSkies, signals, counters);
           } else {
             targets.clear();
             for (const auto& v : views) {

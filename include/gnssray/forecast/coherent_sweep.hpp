@@ -140,6 +140,7 @@ struct SweepCounters {
 /// others are traced as predictSignals traces them. With `allowFirstHit`, a model whose verdict
 /// is fixed by any building voxel (blockedByBuildings) asks a first-hit query on the buildings
 /// first; such a ray keeps an empty RayStats and the model's attenuation on one building voxel.
+/// Without `shadows` (null) nothing is certified: every ray is traced (runForecast's open sky).
 void coherentSignals(const VoxelRaycaster& caster, const SignalModel& model, const EpochShadows* shadows,
                      const Eigen::Vector3d& receiverEcef, const Eigen::Vector3d& receiverEnu,
                      const std::vector<SatelliteView>& views, bool allowFirstHit, std::vector<SatelliteSignal>& out,
