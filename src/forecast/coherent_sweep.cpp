@@ -275,17 +275,28 @@ void coherentSignals(const VoxelRaycaster& caster, const SignalModel& model, con
                      const Eigen::Vector3d& receiverEcef, const Eigen::Vector3d& receiverEnu,
                      const std::vector<SatelliteView>& views, bool allowFirstHit, std::vector<SatelliteSignal>& out,
                      SweepCounters& counters) {
-  out.clear();
-  out.reserve(views.size());
+  CoherentEvaluator(caster, model, allowFirstHit).signals(shadows, receiverEcef, receiverEnu, views, out, counters);
+}
+
+CoherentEvaluator::CoherentEvaluator(const VoxelRaycaster& caster, const SignalModel& model, bool allowFirstHit,
+                                     bool openSky)
+    : m_caster(&caster), m_model(&model), m_hitMask(model.firstHitMask()), m_openSky(openSky) {
   // The elevation the model sees is predictSignals' own (the receiver's frame from its ECEF);
   // voxel-sum and binary ignore it, so it is computed only for the others.
-  const bool needsElevation = !dynamic_cast<const VoxelSumModel*>(&model) && !dynamic_cast<const BinaryModel*>(&model);
+  m_needsElevation = !dynamic_cast<const VoxelSumModel*>(&model) && !dynamic_cast<const BinaryModel*>(&model);
+  m_buildingHit = allowFirstHit && m_hitMask == 0 && blockedByBuildings(model);
+}
+
+void CoherentEvaluator::signals(const EpochShadows* shadows, const Eigen::Vector3d& receiverEcef,
+                                const Eigen::Vector3d& receiverEnu, const std::vector<SatelliteView>& views,
+                                std::vector<SatelliteSignal>& out, SweepCounters& counters) const {
+  const SignalModel& model = *m_model;
+  out.clear();
+  out.reserve(views.size());
   std::optional<EnuFrame> enu;
-  if (needsElevation) {
+  if (m_needsElevation) {
     enu.emplace(ecefToGeodetic(receiverEcef));
   }
-  const LayerMask hitMask = model.firstHitMask();
-  const bool buildingHit = allowFirstHit && hitMask == 0 && blockedByBuildings(model);
   for (const auto& v : views) {
     ++counters.rays;
     SatelliteSignal s;
@@ -297,27 +308,33 @@ void coherentSignals(const VoxelRaycaster& caster, const SignalModel& model, con
       s.azimuthDeg = v.look.azimuthDeg;
       s.elevationDeg = v.look.elevationDeg;
     }
+    if (m_openSky) {
+      ++counters.certifiedClear;
+      s.signal = m_hitMask != 0 ? model.evaluateHit(false, s.elevationDeg) : model.evaluate(s.ray, s.elevationDeg);
+      out.push_back(s);
+      continue;
+    }
     const Eigen::Vector3d d = v.apparentEcef - receiverEcef;
     const double range = d.norm();
     const SatelliteShadow* shadow = shadows ? shadows->find(v.sat) : nullptr;
     if (shadow && shadow->certifyClear(receiverEnu, d / range)) {
       ++counters.certifiedClear;
-      s.signal = hitMask != 0 ? model.evaluateHit(false, s.elevationDeg) : model.evaluate(s.ray, s.elevationDeg);
+      s.signal = m_hitMask != 0 ? model.evaluateHit(false, s.elevationDeg) : model.evaluate(s.ray, s.elevationDeg);
       out.push_back(s);
       continue;
     }
     const Ray ray{receiverEcef, d, range};
-    if (hitMask != 0) {
+    if (m_hitMask != 0) {
       ++counters.traced;
-      s.signal = model.evaluateHit(caster.firstHit(ray, hitMask).hit, s.elevationDeg);
-    } else if (buildingHit && caster.firstHit(ray, layerBit(Layer::Building)).hit) {
+      s.signal = model.evaluateHit(m_caster->firstHit(ray, m_hitMask).hit, s.elevationDeg);
+    } else if (m_buildingHit && m_caster->firstHit(ray, layerBit(Layer::Building)).hit) {
       ++counters.firstHitBlocked;
       RayStats one;
       one[Layer::Building].voxels = 1;
       s.signal = model.evaluate(one, s.elevationDeg);
     } else {
       ++counters.traced;
-      s.ray = caster.cast(ray, {kAllLayers, false});
+      s.ray = m_caster->cast(ray, {kAllLayers, false});
       s.signal = model.evaluate(s.ray, s.elevationDeg);
     }
     out.push_back(s);

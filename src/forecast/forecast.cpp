@@ -268,12 +268,19 @@ ForecastResult runForecast(const ForecastRequest& req, const VoxelMap* map, cons
     }
   }
   r.sweep.coherent = coherent;
-  // Open sky (no map) with a deterministic model: coherentSignals without shadows traces every
-  // ray through the empty map as predictSignals does, without predictSignals' second frame and
-  // look angles per receiver (voxel-sum and binary ignore the elevation; the others get
-  // predictSignals' own), so the same signals at a fraction of the cost.
+  // Open sky (no map) with a deterministic model: every ray crosses nothing, so each satellite
+  // gets the model's verdict on an empty RayStats, as predictSignals' traversal of the empty
+  // map gives it, without the traversal nor predictSignals' second frame and look angles per
+  // receiver (voxel-sum and binary ignore the elevation; the others get predictSignals' own).
   const bool openSkyDirect = !coherent && !map && coherentSweepApplies(model, req.mesh || reflector, &openSky);
   const Eigen::Vector3d noEnu = Eigen::Vector3d::Zero(); // (read only with shadows)
+  const CoherentEvaluator evaluator(caster, model, !keepSkies, openSkyDirect);
+  // Each system letter's slot in kKnownSystems (kKnownSystems.size() for others).
+  std::array<std::uint8_t, 256> slotOf;
+  slotOf.fill(static_cast<std::uint8_t>(kKnownSystems.size()));
+  for (std::size_t k = 0; k < kKnownSystems.size(); ++k) {
+    slotOf[static_cast<unsigned char>(kKnownSystems[k])] = static_cast<std::uint8_t>(k);
+  }
   std::atomic<std::uint64_t> nRays{0}, nClear{0}, nFirstHit{0}, nTraced{0};
   const std::size_t slotG = kKnownSystems.size();
   std::uint64_t done = 0;
@@ -298,10 +305,9 @@ ForecastResult runForecast(const ForecastRequest& req, const VoxelMap* map, cons
         for (std::size_t p = range.begin(); p != range.end(); ++p) {
           snapshot.viewsFrom(receivers[p], frames[p], views);
           if (coherent) {
-            coherentSignals(caster, model, &*shadows, receivers[p], receiversEnu[p], views, !keepSkies, signals,
-                            counters);
+            evaluator.signals(&*shadows, receivers[p], receiversEnu[p], views, signals, counters);
           } else if (openSkyDirect) {
-            coherentSignals(caster, model, nullptr, receivers[p], noEnu, views, !keepSkies, signals, counters);
+            evaluator.signals(nullptr, receivers[p], noEnu, views, signals, counters);
           } else {
             targets.clear();
             for (const auto& v : views) {
@@ -319,7 +325,7 @@ ForecastResult runForecast(const ForecastRequest& req, const VoxelMap* map, cons
           std::vector<SatOutcome>* sky = keepSkies ? &r.skies[p * nT + t] : nullptr;
           for (std::size_t n = 0; n < views.size(); ++n) {
             const auto& s = signals[n].signal;
-            const std::size_t slot = kKnownSystems.find(views[n].sat.system);
+            const std::size_t slot = slotOf[static_cast<unsigned char>(views[n].sat.system)];
             if (slot < slotG) {
               ++e.aboveMaskBySystem[slot];
             }

@@ -1,7 +1,7 @@
 // A forecast without a map (open sky) against the former per-estimate path, bit for bit: each
 // receiver's views from the epoch's snapshot, predictSignals through an empty map, the counts
 // and computeDop, as runForecast computed them before open-sky forecasts of deterministic models
-// went through coherentSignals without shadows (forecast.cpp).
+// skipped the traversals (CoherentEvaluator with openSky, forecast.cpp).
 #include "gnssray/forecast/forecast.hpp"
 #include "gnssray/raycast/raycaster.hpp"
 #include "gnssray/reception/signal_model.hpp"
@@ -76,6 +76,8 @@ TEST(OpenSkyForecast, SameEstimatesAsThePerRayPath) {
               ++e.usable;
               usable.push_back({views[n].sat.system, views[n].look.azimuthDeg, views[n].look.elevationDeg});
             }
+            // What the open-sky shortcut rests on: a traversal of the empty map crosses nothing.
+            EXPECT_TRUE(signals[n].ray == RayStats{}) << spec;
             EXPECT_EQ(sky[n].sat, views[n].sat);
             EXPECT_EQ(sky[n].status, static_cast<std::uint8_t>(s.status));
             EXPECT_EQ(sky[n].usable, s.usable);

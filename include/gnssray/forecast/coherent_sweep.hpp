@@ -140,11 +140,31 @@ struct SweepCounters {
 /// others are traced as predictSignals traces them. With `allowFirstHit`, a model whose verdict
 /// is fixed by any building voxel (blockedByBuildings) asks a first-hit query on the buildings
 /// first; such a ray keeps an empty RayStats and the model's attenuation on one building voxel.
-/// Without `shadows` (null) nothing is certified: every ray is traced (runForecast's open sky).
+/// Without `shadows` (null) nothing is certified: every ray is traced.
 void coherentSignals(const VoxelRaycaster& caster, const SignalModel& model, const EpochShadows* shadows,
                      const Eigen::Vector3d& receiverEcef, const Eigen::Vector3d& receiverEnu,
                      const std::vector<SatelliteView>& views, bool allowFirstHit, std::vector<SatelliteSignal>& out,
                      SweepCounters& counters);
+
+/// coherentSignals with what it asks of the model (dynamic casts) found once for a whole sweep
+/// instead of once per receiver; the same signals. With `openSky` (the caster's map holds no
+/// voxel, so every ray crosses nothing) no ray is traced: each gets the model's verdict on an
+/// empty RayStats, as a traced ray would, and is counted as certified clear.
+class CoherentEvaluator {
+public:
+  CoherentEvaluator(const VoxelRaycaster& caster, const SignalModel& model, bool allowFirstHit, bool openSky = false);
+  void signals(const EpochShadows* shadows, const Eigen::Vector3d& receiverEcef, const Eigen::Vector3d& receiverEnu,
+               const std::vector<SatelliteView>& views, std::vector<SatelliteSignal>& out,
+               SweepCounters& counters) const;
+
+private:
+  const VoxelRaycaster* m_caster;
+  const SignalModel* m_model;
+  unsigned m_hitMask = 0;       ///< the model's firstHitMask (a LayerMask)
+  bool m_needsElevation = true; ///< the model reads the elevation (not voxel-sum or binary)
+  bool m_buildingHit = false;   ///< first-hit query on the buildings first (see coherentSignals)
+  bool m_openSky = false;
+};
 
 /// True when the model's status is Blocked and not usable for any ray crossing at least one
 /// building voxel, whatever else it crosses (voxel-sum with ab >= red and ab >= usable;
