@@ -104,15 +104,24 @@ SatelliteView SkySnapshot::solve(const Entry& e, const Eigen::Vector3d& receiver
     // Solve tau = |R(w tau) p(t - tau) - rx| / c with p linear about the reference
     // transmission instant t - tauRef.
     // (The first of the three steps, from tau = tauRef, is the same for every receiver.)
+    // Each step maps the light time of the previous one to an apparent position; when a step's
+    // light time equals (bit for bit) the one the current position was computed from, that
+    // step would compute the very same position, so it is kept (a rotation saved).
     v.apparentEcef = e.firstApparent;
+    double from = e.tauRef; // the light time v.apparentEcef was computed from
     double tau = (v.apparentEcef - receiverEcef).norm() / kSpeedOfLight;
     for (int iter = 1; iter < 3; ++iter) {
+      if (tau != from) {
+        const Eigen::Vector3d p = e.atTransmit - e.velocity * (tau - e.tauRef);
+        v.apparentEcef = rotateEarthFrame(p, kEarthRotationRate * tau);
+        from = tau;
+        tau = (v.apparentEcef - receiverEcef).norm() / kSpeedOfLight;
+      }
+    }
+    if (tau != from) {
       const Eigen::Vector3d p = e.atTransmit - e.velocity * (tau - e.tauRef);
       v.apparentEcef = rotateEarthFrame(p, kEarthRotationRate * tau);
-      tau = (v.apparentEcef - receiverEcef).norm() / kSpeedOfLight;
     }
-    const Eigen::Vector3d p = e.atTransmit - e.velocity * (tau - e.tauRef);
-    v.apparentEcef = rotateEarthFrame(p, kEarthRotationRate * tau);
     v.lightTimeS = tau;
   }
   v.look = lookAngles(frame, v.apparentEcef);

@@ -8,6 +8,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <map>
 #include <random>
@@ -217,8 +218,8 @@ namespace {
 // three fixed-point steps and a final rotation on the linear motion, every step with its own
 // rotation, every satellite solved, then the mask). viewsFrom must give these bits.
 std::vector<SatelliteView> plainSnapshotViews(const Ephemeris& eph, GpsTime t, const Eigen::Vector3d& ref,
-                                              const Eigen::Vector3d& rx, const EnuFrame& frame,
-                                              const SkyOptions& opts) {
+                                              const Eigen::Vector3d& rx, const EnuFrame& frame, const SkyOptions& opts,
+                                              std::size_t* repeats = nullptr, std::size_t* steps = nullptr) {
   std::vector<SatelliteView> out;
   for (const SatId& sat : eph.satellites()) {
     if (opts.systems.find(sat.system) == std::string::npos) continue;
@@ -241,7 +242,14 @@ std::vector<SatelliteView> plainSnapshotViews(const Ephemeris& eph, GpsTime t, c
       tau = tauRef;
       for (int iter = 0; iter < 3; ++iter) {
         v.apparentEcef = rotateEarthFrame(atTransmit - velocity * (tau - tauRef), kEarthRotationRate * tau);
-        tau = (v.apparentEcef - rx).norm() / kSpeedOfLight;
+        const double next = (v.apparentEcef - rx).norm() / kSpeedOfLight;
+        if (repeats && next == tau) {
+          ++*repeats; // a step that changed nothing (viewsFrom skips its successors' rotations)
+        }
+        if (steps) {
+          ++*steps;
+        }
+        tau = next;
       }
       v.apparentEcef = rotateEarthFrame(atTransmit - velocity * (tau - tauRef), kEarthRotationRate * tau);
       v.lightTimeS = tau;
@@ -274,4 +282,32 @@ TEST(Sky, SnapshotViewsKeepThePlainComputationsBits) {
       expectSameViews(views, plainSnapshotViews(s.eph, s.t, s.ref.originEcef(), rx, frame, opts));
     }
   }
+}
+
+TEST(Sky, SnapshotViewsKeepTheirBitsWhereTheLightTimeSettles) {
+  // Receivers 0-300 m from the reference, as in a forecast grid: the light time usually settles
+  // (a step reproduces its input bit for bit) before the last steps, whose rotations viewsFrom
+  // then skips. Every view must still be the plain transcription's, and the settling must
+  // actually occur here (counted on the transcription), or the test would not test the skip;
+  // the farther receivers (1-100 km) exercise the steps that do not settle.
+  CullScene s;
+  SkyOptions opts;
+  opts.systems = "GR";
+  const SkySnapshot snap(s.eph, s.t, s.ref.originEcef(), opts);
+  std::uniform_real_distribution<double> h(-1.0, 1.0), up(-50.0, 300.0);
+  std::vector<SatelliteView> views;
+  std::size_t repeats[2] = {0, 0}, steps[2] = {0, 0}; // [near, far]
+  for (int k = 0; k < 600; ++k) {
+    const bool near = k < 400;
+    const double scale = near ? 300.0 * (k % 4 == 0 ? 0.01 : 1.0) : 1e3 + 99e3 * (h(s.rng) + 1.0) / 2.0;
+    const Eigen::Vector3d rx = s.ref.toEcef({scale * h(s.rng), scale * h(s.rng), up(s.rng)});
+    const EnuFrame frame(ecefToGeodetic(rx));
+    snap.viewsFrom(rx, frame, views);
+    expectSameViews(
+        views, plainSnapshotViews(s.eph, s.t, s.ref.originEcef(), rx, frame, opts, &repeats[!near], &steps[!near]));
+  }
+  std::printf("light-time steps that settled: %zu of %zu near, %zu of %zu far\n", repeats[0], steps[0], repeats[1],
+              steps[1]);
+  EXPECT_GT(repeats[0], steps[0] / 4);
+  EXPECT_LT(repeats[1], steps[1] * 3 / 4);
 }
