@@ -45,7 +45,7 @@ bool detail::normalMatrixCertified(const Eigen::Ref<const Eigen::MatrixXd>& n, d
     return false;
   }
   const double shift = (tol * (1.0 + 1e-6) + 1e-8) * trace;
-  double l[kMax][kMax]; // the factor, lower triangle, row by row
+  double l[kMax][kMax] = {}; // the factor, lower triangle, row by row
   for (int j = 0; j < k; ++j) {
     double d = n(j, j) - shift;
     for (int m = 0; m < j; ++m) {
