@@ -1,53 +1,119 @@
 #include "gnssray/nav/dop.hpp"
 
 #include "gnssray/core/angles.hpp"
+#include "nav/dop_detail.hpp"
 
 #include <Eigen/Dense>
 
 #include <algorithm>
-#include <string>
+#include <array>
 
 namespace gnssray {
 
-Dop computeDop(std::span<const LineOfSight> sats, const DopOptions& opts) {
-  Dop out;
-  out.satellites = static_cast<int>(sats.size());
-  std::string systems;
-  for (const auto& s : sats) {
-    if (systems.find(s.system) == std::string::npos) {
-      systems += s.system;
+// Why a completed Cholesky factorisation of A = fl(N - shift I) proves that the eigen solver's
+// singularity test passes (so that skipping the solver changes nothing). N is the computed
+// normal matrix (its lower triangle, as the solver reads it), k <= 8 its order, u = 2^-53.
+//  - N is a sum of w r r^T with w >= 0, so its diagonal is >= 0 and tr(N) >= 0 bounds every
+//    diagonal entry.
+//  - Floating-point Cholesky that runs to completion gives R with R^T R = A + E,
+//    |E| <= g |R^T| |R| elementwise, g = (k+1) u / (1 - (k+1) u) < 1.1e-15 (Higham, Accuracy
+//    and Stability of Numerical Algorithms, thm 10.3). ||E||_2 <= g || |R| ||_F^2 = g tr(R^T R)
+//    <= g tr(A) / (1 - g), and R^T R is positive semidefinite, so
+//    lambda_min(A) >= -1.2e-15 tr(N).
+//  - A differs from N - shift I by the rounding of its diagonal (<= u (tr(N) + shift)), so
+//    lambda_min(N) >= shift - 1.4e-15 tr(N) - u shift.
+//  - shift = (tol (1 + 1e-6) + 1e-8) tr_c with tr_c the computed trace (>= (1 - 8u) tr(N)),
+//    so lambda_min(N) > (tol + 0.99e-8) tr(N): N is positive definite, lambda_max <= tr(N).
+//  - Eigen's SelfAdjointEigenSolver (Householder tridiagonalisation, implicit symmetric QR;
+//    scaling by the largest entry) is backward stable: each computed eigenvalue is within
+//    c u ||N||_2 of the exact one with c a small multiple of k^2; 1e-9 ||N||_2 allows c up to
+//    4.5e6. Then computed min >= (tol + 0.89e-8) tr(N) > tol (1 + 1e-9) tr(N) >= tol times
+//    computed max, and computed max > 0: the test `max > 0 && min > tol max` passes.
+// NaN or infinite entries fail a comparison and fall back to the solver, as does a tolerance
+// outside [0, 1e-2] (the margins above assume it).
+bool detail::normalMatrixCertified(const Eigen::Ref<const Eigen::MatrixXd>& n, double tol) {
+  constexpr int kMax = 8;
+  const auto k = static_cast<int>(n.rows());
+  if (k > kMax || k != n.cols() || !(tol >= 0.0 && tol <= 1e-2)) {
+    return false;
+  }
+  double trace = 0.0;
+  for (int i = 0; i < k; ++i) {
+    trace += n(i, i);
+  }
+  if (!(trace > 0.0 && trace < 1e300)) {
+    return false;
+  }
+  const double shift = (tol * (1.0 + 1e-6) + 1e-8) * trace;
+  double l[kMax][kMax] = {}; // the factor, lower triangle, row by row
+  for (int j = 0; j < k; ++j) {
+    double d = n(j, j) - shift;
+    for (int m = 0; m < j; ++m) {
+      d -= l[j][m] * l[j][m];
+    }
+    if (!(d > 0.0)) {
+      return false;
+    }
+    const double pivot = std::sqrt(d);
+    l[j][j] = pivot;
+    for (int i = j + 1; i < k; ++i) {
+      double s = n(i, j);
+      for (int m = 0; m < j; ++m) {
+        s -= l[i][m] * l[j][m];
+      }
+      l[i][j] = s / pivot;
     }
   }
-  std::sort(systems.begin(), systems.end());
-  out.clocks = static_cast<int>(systems.size());
-  const int unknowns = 3 + out.clocks;
-  if (out.satellites < unknowns || out.clocks == 0) {
-    return out;
+  // (Every pivot positive and finite: a NaN or infinity on the way fails `d > 0` or makes a
+  // later pivot NaN.)
+  for (int i = 0; i < k; ++i) {
+    if (!(l[i][i] < 1e300)) {
+      return false;
+    }
   }
-  Eigen::MatrixXd g = Eigen::MatrixXd::Zero(out.satellites, unknowns);
-  Eigen::VectorXd w = Eigen::VectorXd::Ones(out.satellites);
+  return true;
+}
+
+namespace {
+
+// computeDop with the matrices of type G (satellites x unknowns), W (weights) and N (unknowns x
+// unknowns). Instantiated with Eigen's dynamic matrices and with stack ones of bounded size
+// (at most 64 satellites and 8 unknowns, no allocation). The bounded ones run the very same
+// code: the product picks the coefficient-based or the blocked kernel at run time from the
+// sizes as for dynamic matrices (both are "large" at compile time), the LU of Inverse is
+// partial_lu_impl of a dynamic size either way, and its triangular solves make a single block
+// of the whole matrix (kc = the order, or 8 >= the order) either way; so the bits are equal,
+// which dop_certificate_test checks against the former dynamic computation.
+template <typename G, typename W, typename N>
+void fillDop(std::span<const LineOfSight> sats, std::span<const char> systems, const DopOptions& opts, Dop& out) {
+  const int unknowns = 3 + out.clocks;
+  G g = G::Zero(out.satellites, unknowns);
+  W w = W::Ones(out.satellites);
   for (int r = 0; r < out.satellites; ++r) {
     const auto& s = sats[static_cast<std::size_t>(r)];
     const double az = s.azimuthDeg * kRadPerDeg, el = s.elevationDeg * kRadPerDeg;
     g(r, 0) = -std::cos(el) * std::sin(az);
     g(r, 1) = -std::cos(el) * std::cos(az);
     g(r, 2) = -std::sin(el);
-    g(r, 3 + static_cast<int>(systems.find(s.system))) = 1.0;
+    g(r, 3 + static_cast<int>(std::find(systems.begin(), systems.end(), s.system) - systems.begin())) = 1.0;
     if (opts.elevationWeighting) {
       const double se = std::sin(el);
       w(r) = se > 0.0 ? 1.0 / (1.0 + 1.0 / (se * se)) : 0.0;
     }
   }
-  const Eigen::MatrixXd n = g.transpose() * w.asDiagonal() * g;
+  const N n = g.transpose() * w.asDiagonal() * g;
   // Singular or nearly singular geometry (all satellites in one plane through the receiver,
-  // a system whose only satellite is absorbed by its clock, ...) has no meaningful DOP.
-  const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(n);
-  const double maxEv = eig.eigenvalues().maxCoeff();
-  const double minEv = eig.eigenvalues().minCoeff();
-  if (!(maxEv > 0.0) || minEv <= opts.singularTolerance * maxEv) {
-    return out;
+  // a system whose only satellite is absorbed by its clock, ...) has no meaningful DOP. The
+  // eigen solver decides, unless the cheap certificate proves its test would pass.
+  if (!detail::normalMatrixCertified(n, opts.singularTolerance)) {
+    const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(n);
+    const double maxEv = eig.eigenvalues().maxCoeff();
+    const double minEv = eig.eigenvalues().minCoeff();
+    if (!(maxEv > 0.0) || minEv <= opts.singularTolerance * maxEv) {
+      return;
+    }
   }
-  const Eigen::MatrixXd h = n.inverse();
+  const N h = n.inverse();
   out.edop = std::sqrt(h(0, 0));
   out.ndop = std::sqrt(h(1, 1));
   out.vdop = std::sqrt(h(2, 2));
@@ -60,6 +126,37 @@ Dop computeDop(std::span<const LineOfSight> sats, const DopOptions& opts) {
   out.tdop = std::sqrt(clockVar);
   out.gdop = std::sqrt(h.trace());
   out.available = true;
+}
+
+} // namespace
+
+Dop computeDop(std::span<const LineOfSight> sats, const DopOptions& opts) {
+  Dop out;
+  out.satellites = static_cast<int>(sats.size());
+  // The distinct system letters, sorted: each one's clock column is 3 + its rank.
+  std::array<char, 256> systems{};
+  std::size_t count = 0;
+  for (const auto& s : sats) {
+    if (std::find(systems.begin(), systems.begin() + count, s.system) == systems.begin() + count) {
+      systems[count++] = s.system;
+    }
+  }
+  std::sort(systems.begin(), systems.begin() + count);
+  out.clocks = static_cast<int>(count);
+  const int unknowns = 3 + out.clocks;
+  if (out.satellites < unknowns || out.clocks == 0) {
+    return out;
+  }
+  const std::span<const char> letters(systems.data(), count);
+  constexpr int kMaxSats = 64, kMaxUnknowns = 8;
+  if (out.satellites <= kMaxSats && unknowns <= kMaxUnknowns) {
+    using G = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::ColMajor, kMaxSats, kMaxUnknowns>;
+    using W = Eigen::Matrix<double, Eigen::Dynamic, 1, Eigen::ColMajor, kMaxSats, 1>;
+    using N = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::ColMajor, kMaxUnknowns, kMaxUnknowns>;
+    fillDop<G, W, N>(sats, letters, opts, out);
+  } else {
+    fillDop<Eigen::MatrixXd, Eigen::VectorXd, Eigen::MatrixXd>(sats, letters, opts, out);
+  }
   return out;
 }
 
