@@ -100,10 +100,11 @@ def ticks_until(event):
 
 def test_long_calls_release_the_gil(demo):
     """While one thread casts rays for about half a second, another Python thread keeps running.
-    The main thread ticks (1 ms sleeps) during the cast at least a quarter as fast as it ticks
-    alone; with the GIL held it could not tick at all until the cast returned. The number of rays
-    is scaled from a timed first cast, so the cast lasts long enough to measure on a fast, idle
-    machine too (200,000 rays once took only 0.16 s)."""
+    With the GIL held the main thread could not tick (1 ms sleeps) at all until the cast
+    returned, except once or twice before the cast enters C++; with it released it ticks up to
+    ~500 times. The floor of 10 ticks holds on a loaded machine too (a ratio to the idle tick
+    rate once failed at load 12). The number of rays is scaled from a timed first cast, so the
+    cast lasts long enough on a fast, idle machine too (200,000 rays once took only 0.16 s)."""
     rng = np.random.default_rng(1)
 
     def rays(n):
@@ -115,10 +116,6 @@ def test_long_calls_release_the_gil(demo):
     per_ray = max(time.perf_counter() - t0, 1e-6) / probe
     n = int(min(max(200_000, 0.5 / per_ray), 5_000_000))
     origins, dirs = rays(n)
-    alone = threading.Event()
-    timer = threading.Timer(0.3, alone.set)
-    timer.start()
-    rate = ticks_until(alone) / 0.3
     started, done = threading.Event(), threading.Event()
     spent = []
 
@@ -135,4 +132,4 @@ def test_long_calls_release_the_gil(demo):
     ticks = ticks_until(done)
     th.join()
     assert spent[0] > 0.2, "the cast should take long enough to measure"
-    assert ticks > 0.25 * rate * spent[0], (ticks, rate, spent[0])
+    assert ticks >= 10, (ticks, spent[0])
