@@ -93,14 +93,20 @@ void fillNearest(Grid& g) {
 }
 
 // Min (erosion) or max (dilation) over a square window of `half` cells each side; separable,
-// each pass's rows on the worker threads (every cell written once: the same result).
+// each pass's rows on the worker threads (every cell written once: the same result). Near the
+// grid's edge the erosion's window shrinks symmetrically (to the cell's distance from the edge)
+// and the dilation's is cut by the edge. With both windows cut, the opening of a hill that rises
+// toward the edge stopped half a window short of the top, so the hill's upper cells stood above
+// it and were flagged like a roof (house.laz: building F1 0.848, 0.976 with this); with both
+// shrunk, the same happened at the foot. This way a ramp opens to itself at either edge.
 void squareFilter(Grid& g, long half, bool takeMin) {
   std::vector<float> tmp(g.v.size());
   const auto pick = [takeMin](float a, float b) { return takeMin ? std::min(a, b) : std::max(a, b); };
   tbb::parallel_for(0L, g.ny, [&](long r) {
     for (long c = 0; c < g.nx; ++c) {
       float best = g.at(c, r);
-      for (long d = std::max(0L, c - half); d <= std::min(g.nx - 1, c + half); ++d) {
+      const long h = takeMin ? std::min({half, c, g.nx - 1 - c}) : half;
+      for (long d = std::max(0L, c - h); d <= std::min(g.nx - 1, c + h); ++d) {
         best = pick(best, g.at(d, r));
       }
       tmp[static_cast<std::size_t>(r * g.nx + c)] = best;
@@ -109,7 +115,8 @@ void squareFilter(Grid& g, long half, bool takeMin) {
   tbb::parallel_for(0L, g.ny, [&](long r) {
     for (long c = 0; c < g.nx; ++c) {
       float best = tmp[static_cast<std::size_t>(r * g.nx + c)];
-      for (long d = std::max(0L, r - half); d <= std::min(g.ny - 1, r + half); ++d) {
+      const long h = takeMin ? std::min({half, r, g.ny - 1 - r}) : half;
+      for (long d = std::max(0L, r - h); d <= std::min(g.ny - 1, r + h); ++d) {
         best = pick(best, tmp[static_cast<std::size_t>(d * g.nx + c)]);
       }
       g.at(c, r) = best;

@@ -197,10 +197,9 @@ TEST(Classify, GroundOnAHillsideMayLeanWithTheHill) {
     const double x = 40 * uni(rng), y = 40 * uni(rng);
     s.add({x, y, rise * x + 0.1 * std::sin(2 * std::acos(-1.0) * x / 2.5)}, 2);
   }
-  // Windows of at most 8 m: the morphological filter's 2.5 m cap then stays above what the slope
-  // rises across a window, so the terrain follows the hill and only the lean rule is tested (with
-  // 40 m windows the filter flags the hill's upper 16 m, where the window is cut by the edge:
-  // docs/classify.md, "Not met", house.laz).
+  // Windows of at most 8 m: the morphological filter's 2.5 m cap then stays above what the
+  // rippled slope rises across a window, so the terrain follows the hill and only the lean rule
+  // is tested.
   ClassifyOptions o;
   o.maxWindowM = 8.0;
   ClassifyOptions strict = o;
@@ -210,6 +209,27 @@ TEST(Classify, GroundOnAHillsideMayLeanWithTheHill) {
   // Measured (fixed seed): 0.931 with a margin of 0, 0.953 with 15 deg.
   EXPECT_GT(now - before, 0.015);
   EXPECT_GT(now, 0.945);
+}
+
+TEST(Classify, AHillRisingToTheSurveysEdgeIsGround) {
+  // A plain 20 deg hillside, 40 m x 40 m, rising toward the grid's edge, with the default 40 m
+  // windows. Erosion and dilation windows both cut by the edge opened the hill to the height half
+  // a window inside, so its upper part stood metres above the opening and came out as building;
+  // an erosion window that shrinks symmetrically at the edge opens a ramp to itself.
+  Scene s;
+  std::mt19937 rng(13);
+  std::uniform_real_distribution<double> uni(0.0, 1.0);
+  std::normal_distribution<double> noise(0.0, 0.01);
+  const double rise = std::tan(20.0 * std::acos(-1.0) / 180.0);
+  for (int n = 0; n < 40 * 40 * 10; ++n) {
+    const double x = 40 * uni(rng), y = 40 * uni(rng);
+    s.add({x, y, rise * x + noise(rng)}, 2);
+  }
+  const Classification c = classifyCloud(s.points);
+  // Measured: 0.974 ground, no building (the hill's points away from the ground are the
+  // outliers by d_nn at the grid's edge, left 1); with both windows cut, 80 % building.
+  EXPECT_GT(share(s, c.classes, 2, 2), 0.96);
+  EXPECT_EQ(share(s, c.classes, 2, 6), 0.0);
 }
 
 TEST(VoxelAgreement, LeavesOutPointsTheSurveyWithholds) {
