@@ -467,6 +467,30 @@ Classification classifyCloud(std::span<const Eigen::Vector3d> points, const Clas
   // without ground from the nearest cell with it.
   Grid ground = lowestGrid(fc, o.gridCellM, [&](std::size_t n) { return kind[n] == Ground; });
   fillNearest(ground);
+  // One more look near the ground found, which (unlike the terrain grid) holds steep ground: a
+  // ground-like point within groundToleranceM of it whose normal leans no more than that
+  // surface's slope plus slopeNormalMarginDeg (at least terrainNormalDeg) is ground too.
+  std::vector<Kind> second = kind;
+  forEachIndex(kept, [&](std::size_t n) {
+    const auto& p = fc.points[n];
+    const auto& f = fc.features[n];
+    if (kind[n] == Ground || kind[n] == Other || !(f.shaped && f.delta < o.groundDelta) ||
+        !(std::abs(p.z() - ground.sample(p.x(), p.y())) <= o.groundToleranceM)) {
+      return;
+    }
+    const double half = 0.5 * ground.cell;
+    const double slope = std::hypot(ground.sample(p.x() + half, p.y()) - ground.sample(p.x() - half, p.y()),
+                                    ground.sample(p.x(), p.y() + half) - ground.sample(p.x(), p.y() - half)) /
+                         ground.cell;
+    const double leanDeg =
+        std::min(89.0, std::max(o.terrainNormalDeg, std::atan(slope) * kDeg + o.slopeNormalMarginDeg));
+    if (f.normal.z() >= std::cos(leanDeg / kDeg)) {
+      second[n] = Ground;
+    }
+  });
+  kind.swap(second);
+  ground = lowestGrid(fc, o.gridCellM, [&](std::size_t n) { return kind[n] == Ground; });
+  fillNearest(ground);
   forEachIndex(kept, [&](std::size_t n) {
     height[n] = static_cast<float>(fc.points[n].z() - ground.sample(fc.points[n].x(), fc.points[n].y()));
   });

@@ -33,8 +33,9 @@ TEST(ClassifyRealFiles, HouseAgreesWithTheSurvey) {
   }
   const ClassifiedFiles f = classifyFiles({test::sharedData() / "lidar/house.laz"}, {});
   const VoxelAgreement a = agreementOf(f);
-  // Measured 0.896, 0.976, 0.988 (0.873, 0.827, 0.980 before the rules of 2026-12-15).
-  EXPECT_GT(a.ground.f1, 0.88);
+  // Measured 0.916, 0.976, 0.989 (0.873, 0.827, 0.980 before the rules of 2026-12-15; ground
+  // 0.896 without the second look near the ground found).
+  EXPECT_GT(a.ground.f1, 0.905);
   EXPECT_GT(a.building.f1, 0.96);
   EXPECT_GT(a.vegetation.f1, 0.98);
 }
@@ -58,7 +59,7 @@ TEST(ClassifyRealFiles, ZurichAgreesWithTheSurvey) {
     truth.push_back(p.classification);
   }
   const VoxelAgreement a = voxelAgreement(f.enu, truth, f.result.classes, 0.5);
-  // Measured 0.950, 0.933, 0.941.
+  // Measured 0.951, 0.933, 0.941.
   EXPECT_GT(a.ground.f1, 0.945);
   EXPECT_GT(a.building.f1, 0.91);
   EXPECT_GT(a.vegetation.f1, 0.925);
@@ -76,7 +77,7 @@ TEST(ClassifyRealFiles, FusaAgreesWithTheSurvey) {
   }
   const ClassifiedFiles f = classifyFiles({test::sharedData() / "lidar/fusa.laz"}, {});
   const VoxelAgreement a = agreementOf(f);
-  // Measured 0.980, 0.921, 0.922.
+  // Measured 0.979, 0.920, 0.922.
   EXPECT_GT(a.ground.f1, 0.97);
   EXPECT_GT(a.building.f1, 0.90);
   EXPECT_GT(a.vegetation.f1, 0.90);
