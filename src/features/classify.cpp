@@ -153,10 +153,6 @@ Grid lowestGrid(const FeatureCloud& fc, double cell, Take take) {
   return g;
 }
 
-// Splits the reached cells into regions connected through small steps and drops every region
-// that stands raised: more of its border drops down (to a lower neighbour outside it) than rises
-// up. Terrain is bounded by rises (walls, trees) or the survey's edge; a roof wider than the
-// blocks that seeded it is bounded by drops.
 // Inside a building's footprint: roof within this many columns on both sides of a point, along x
 // or along y (a ridge or joint and the planes' points whose neighbourhoods it spoils are up to
 // about 3 m wide).
@@ -167,6 +163,26 @@ constexpr double kDeg = 180.0 / 3.14159265358979323846; // degrees per radian
 // Largest mean drop direction (length of the mean of the drops' unit vectors) of a raised region.
 constexpr double kRaisedMaxOneSided = 0.55;
 
+// Ground on a hillside leans as far as the hill: a normal (its z, unit length) within
+// terrainNormalDeg of vertical (cosTerrain), or within the local slope of `surface` (from the
+// surface half a cell either side of p) plus slopeNormalMarginDeg, at most 89 deg.
+bool leansWithTheSurface(const Grid& surface, const Eigen::Vector3d& p, float normalZ, double cosTerrain,
+                         const ClassifyOptions& o) {
+  if (normalZ >= cosTerrain) {
+    return true;
+  }
+  const double half = 0.5 * surface.cell;
+  const double slope = std::hypot(surface.sample(p.x() + half, p.y()) - surface.sample(p.x() - half, p.y()),
+                                  surface.sample(p.x(), p.y() + half) - surface.sample(p.x(), p.y() - half)) /
+                       surface.cell;
+  const double leanDeg = std::min(89.0, std::atan(slope) * kDeg + o.slopeNormalMarginDeg);
+  return normalZ >= std::cos(leanDeg / kDeg);
+}
+
+// Splits the reached cells into regions connected through small steps and drops every region
+// that stands raised: more of its border drops down (to a lower neighbour outside it) than rises
+// up. Terrain is bounded by rises (walls, trees) or the survey's edge; a roof wider than the
+// blocks that seeded it is bounded by drops.
 void dropRaisedRegions(const Grid& g, const std::vector<float>& z, double maxStep, std::vector<bool>& reached) {
   std::vector<int> region(z.size(), -1);
   std::vector<long> stack, members;
@@ -436,20 +452,12 @@ Classification classifyCloud(std::span<const Eigen::Vector3d> points, const Clas
     const auto& f = fc.features[n];
     height[n] = static_cast<float>(p.z() - terrain.sample(p.x(), p.y()));
     const double h = height[n];
-    // Ground on a hillside leans as far as the hill: near the terrain, sloped ground may lean up
-    // to the terrain's local slope (from the surface half a cell either side) plus
-    // slopeNormalMarginDeg, never less than terrainNormalDeg. Computed only where it decides.
-    const auto leansWithTheHill = [&] {
-      const double half = 0.5 * terrain.cell;
-      const double slope = std::hypot(terrain.sample(p.x() + half, p.y()) - terrain.sample(p.x() - half, p.y()),
-                                      terrain.sample(p.x(), p.y() + half) - terrain.sample(p.x(), p.y() - half)) /
-                           terrain.cell;
-      const double leanDeg = std::min(89.0, std::atan(slope) * kDeg + o.slopeNormalMarginDeg);
-      return f.normal.z() >= std::cos(leanDeg / kDeg);
-    };
     const bool groundLike = f.shaped && f.delta < o.groundDelta;
     const bool paperGround = groundLike && f.normal.z() >= cosEps;
-    const auto slopedGround = [&] { return groundLike && (f.normal.z() >= cosTerrain || leansWithTheHill()); };
+    // Sloped ground, near the terrain (evaluated only where it decides).
+    const auto slopedGround = [&] {
+      return groundLike && leansWithTheSurface(terrain, p, f.normal.z(), cosTerrain, o);
+    };
     if (std::abs(h) <= o.groundNearM || (std::abs(h) <= o.groundToleranceM && (paperGround || slopedGround()))) {
       kind[n] = Ground;
     } else if (!f.shaped) {
@@ -468,8 +476,7 @@ Classification classifyCloud(std::span<const Eigen::Vector3d> points, const Clas
   Grid ground = lowestGrid(fc, o.gridCellM, [&](std::size_t n) { return kind[n] == Ground; });
   fillNearest(ground);
   // One more look near the ground found, which (unlike the terrain grid) holds steep ground: a
-  // ground-like point within groundToleranceM of it whose normal leans no more than that
-  // surface's slope plus slopeNormalMarginDeg (at least terrainNormalDeg) is ground too.
+  // ground-like point within groundToleranceM of it that leans with it is ground too.
   std::vector<Kind> second = kind;
   forEachIndex(kept, [&](std::size_t n) {
     const auto& p = fc.points[n];
@@ -478,13 +485,7 @@ Classification classifyCloud(std::span<const Eigen::Vector3d> points, const Clas
         !(std::abs(p.z() - ground.sample(p.x(), p.y())) <= o.groundToleranceM)) {
       return;
     }
-    const double half = 0.5 * ground.cell;
-    const double slope = std::hypot(ground.sample(p.x() + half, p.y()) - ground.sample(p.x() - half, p.y()),
-                                    ground.sample(p.x(), p.y() + half) - ground.sample(p.x(), p.y() - half)) /
-                         ground.cell;
-    const double leanDeg =
-        std::min(89.0, std::max(o.terrainNormalDeg, std::atan(slope) * kDeg + o.slopeNormalMarginDeg));
-    if (f.normal.z() >= std::cos(leanDeg / kDeg)) {
+    if (leansWithTheSurface(ground, p, f.normal.z(), cosTerrain, o)) {
       second[n] = Ground;
     }
   });
@@ -564,8 +565,8 @@ Classification classifyCloud(std::span<const Eigen::Vector3d> points, const Clas
   // The roof of each building column (x-y cell of the building cells): the lowest and highest
   // planar point of the building's own cells in it. A ridge or a joint between roof planes mixes
   // both planes in its neighbourhood, so its u is as high as a crown's (house.laz: median 0.25);
-  // where it lies inside the footprint (the 8 columns round it are roof too) and not above the
-  // roof round it, it is roof.
+  // where it lies inside the footprint (roof columns on both sides of it, kRoofReach) and within
+  // roofMarginM of the roof round it, it is roof.
   struct Span {
     float low = std::numeric_limits<float>::infinity();
     float high = -std::numeric_limits<float>::infinity();
