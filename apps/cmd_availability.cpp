@@ -1,5 +1,5 @@
 // gnssray availability: maps of the share of a window with HDOP < --hdop-max over a grid beside
-// a city model, without and with the integrity exclusion of reflected satellites (file 003).
+// a city model, without and with the integrity exclusion of reflected satellites (Nagai et al.).
 #include "command.hpp"
 #include "mesh_options.hpp"
 #include "progress.hpp"
@@ -75,7 +75,7 @@ public:
     return o;
   }
   int run(const Args& args) override {
-    const std::string prefix = args.required("output");
+    const std::string prefix = outputPrefixOption(args, {".tif", ".csv", ".png"});
     AvailabilityGrid grid;
     const auto box = numbers("bbox", args.required("bbox"), 4);
     grid.southDeg = box[0];

@@ -43,7 +43,7 @@ public:
     return o;
   }
   int run(const Args& args) override {
-    const std::string out = args.required("output");
+    const std::string out = outputFileOption(args);
     const ValidationOptions opts = validationOptions(args);
     const double minEl = args.number("min-elevation", Range{0.0, 60.0, "degrees"}, 5.0);
     const std::string fitSignal = args.get("fit-signal", "G:1C");

@@ -2,6 +2,8 @@
 // alone (docs/classify.md), written as LAS 1.4 with the features as extra bytes.
 #include "command.hpp"
 
+#include "gnssray/core/io.hpp"
+
 #include "gnssray/core/error.hpp"
 #include "gnssray/core/text.hpp"
 #include "gnssray/features/classify.hpp"
@@ -50,7 +52,7 @@ public:
   }
   std::string details() const override {
     return "Every point gets ground (2), building (6), low/medium/high vegetation (3/4/5) or unclassified (1)\n"
-           "from per-point geometry features (seed file 000; docs/classify.md). The input's classes are not\n"
+           "from per-point geometry features (Dandurand et al.; docs/classify.md). The input's classes are not\n"
            "used unless --keep-existing (classes other than 0 and 1 kept) or --evaluate (agreement of the\n"
            "result with them, per 0.5 m voxel, printed as F1 per group). Output: LAS 1.4 point format 6 in\n"
            "the CRS and units of the first input, with the features as float extra bytes (delta, u, s,\n"
@@ -104,6 +106,7 @@ public:
     if (output.size() < 4 || toLower(output.substr(output.size() - 4)) != ".las") {
       throw UsageError("-o: only LAS output (.las) is written, got '" + output + "'");
     }
+    requireWritableFile(output);
     ClassifyOptions o;
     o.features.voxelFilterM = args.number("voxel-filter", {0.0, 1.0, "m"}, 0.1);
     o.features.neighbours = static_cast<int>(args.integer("knn", 3, 1000, 50));

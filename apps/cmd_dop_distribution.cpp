@@ -1,5 +1,5 @@
 // gnssray dop-distribution: the distribution of DOP at one place and time when trees are
-// translucent (seed file 002): each satellite's survival probability, then every subset of the
+// translucent (Lohani and Kumar): each satellite's survival probability, then every subset of the
 // uncertain ones (or a Monte Carlo sample beyond 20), as the paper's tables 4 and 5.
 #include "command.hpp"
 

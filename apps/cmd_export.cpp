@@ -1,6 +1,8 @@
 // gnssray export: one layer of a map to OctoMap or CSV.
 #include "command.hpp"
 
+#include "gnssray/core/io.hpp"
+
 #include "gnssray/core/error.hpp"
 #include "gnssray/core/text.hpp"
 #include "gnssray/voxel/export.hpp"
@@ -40,6 +42,7 @@ public:
     if (args.has("octomap") == args.has("csv")) {
       throw UsageError("give exactly one of --octomap FILE and --csv FILE");
     }
+    requireWritableFile(args.get(args.has("csv") ? "csv" : "octomap"));
     const VoxelMap map = loadMap(args.positional().front());
     const MapLayer* found = map.find(layerText);
     if (!found) {

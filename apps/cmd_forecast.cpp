@@ -68,7 +68,7 @@ public:
     o.push_back({"mesh", "FILE", "city model (CityJSON or OBJ) blocking rays, alone or with --map (docs/mesh.md)"});
     add(o, meshOptionSpecs("mesh-"));
     o.push_back({"integrity", "",
-                 "with --mesh: satellites with a single-bounce reflected path off a wall are unusable (file 003)"});
+                 "with --mesh: satellites with a single-bounce reflected path off a wall are unusable (Nagai et al.)"});
     add(o, wallPlaneOptionSpecs());
     o.push_back({"classes", "R,Y,G", "class thresholds on the usable count, increasing (default 5,8,11)"});
     o.push_back({"min-usable", "N", "satellites needed for a fix, 1 to 100 (default 4)"});
@@ -92,7 +92,7 @@ public:
   int run(const Args& args) override {
     const auto started = std::chrono::steady_clock::now();
     ForecastRequest req;
-    const std::string outDir = args.required("output");
+    const std::string outDir = outputFolderOption(args).string();
     if (args.has("plan") == args.has("grid")) {
       throw UsageError("give exactly one of --plan FILE and --grid MINLAT,MINLON,MAXLAT,MAXLON,SPACING_M");
     }

@@ -30,6 +30,9 @@ public:
     if (args.positional().size() != 1) {
       throw UsageError("expected one observation file, got " + std::to_string(args.positional().size()));
     }
+    if (args.has("output")) {
+      requireWritableFile(args.get("output"));
+    }
     const ObservationSet set = readObservations(args.positional().front());
     const std::string csv = formatObservationsCsv(set);
     if (args.has("output")) {

@@ -33,7 +33,7 @@ std::vector<OptionSpec> rayOptions() {
                "with --mesh: single-bounce specular reflections off walls (LOS+multipath, "
                "NLOS-reflected)"});
   o.push_back({"integrity", "",
-               "with --mesh: satellites with a reflected path are unusable (file 003); implies "
+               "with --mesh: satellites with a reflected path are unusable (Nagai et al.); implies "
                "--reflections"});
   add(o, wallPlaneOptionSpecs());
   return o;
@@ -213,6 +213,7 @@ public:
       throw UsageError("-o: expected a file ending in .svg, .png or .pdf, got '" + out.string() + "'");
     }
     args.integer("size", 200, 8000, 720); // checked here so a bad size is reported before any file is read
+    requireWritableFile(out);
     RayJob job;
     runRays(args, job);
     SkyPlotInput in;

@@ -121,7 +121,7 @@ public:
       }
       req.params[option] = args.number(option, 0.0);
     }
-    const std::string output = args.required("output");
+    const std::string output = outputFileOption(args);
     const Geodetic origin = args.has("origin") ? parseEnuFrameString(args.get("origin")) : defaultSceneOrigin();
     req.spacingM = args.number("spacing", {0.0, 10.0, "m", true}, req.spacingM);
     req.groundSpacingM = args.number("ground-spacing", {0.0, 10.0, "m", true}, req.groundSpacingM);

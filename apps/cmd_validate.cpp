@@ -22,7 +22,7 @@ public:
   std::string summary() const override { return "predictions against a receiver's RINEX or NMEA observations"; }
   std::string usage() const override {
     return "--orbits F... (--rinex F [--lla LAT,LON,H] | --nmea F) [--map MAP.gvx] [--model SPEC] "
-           "[--mesh CITY.json|.obj] [--preset seed000] [--mask DEG] [--threshold DBHZ] [--signal CODE] -o OUTDIR";
+           "[--mesh CITY.json|.obj] [--preset mask15-35dbhz] [--mask DEG] [--threshold DBHZ] [--signal CODE] -o OUTDIR";
   }
   std::string details() const override {
     return "Per epoch, satellites above the receiver mask that the model calls usable (without --map: all of\n"
@@ -40,7 +40,7 @@ public:
     return o;
   }
   int run(const Args& args) override {
-    const std::filesystem::path outDir = args.required("output");
+    const std::filesystem::path outDir = outputFolderOption(args);
     const ValidationOptions opts = validationOptions(args);
     const auto model = makeSignalModel(args.get("model", "itu-p833"));
     const auto eph = orbitsOption(args);

@@ -57,7 +57,7 @@ public:
     return o;
   }
   int run(const Args& args) override {
-    const std::string prefix = args.required("output");
+    const std::string prefix = outputPrefixOption(args, {".tif", ".csv", ".png"});
     VisibilityMapOptions opt;
     opt.heightAboveGroundM = args.number("height-agl", {-100.0, 10000.0, "m"}, 1.5);
     opt.cellM = args.number("cell", {0.01, 10000.0, "m"}, 0.0);

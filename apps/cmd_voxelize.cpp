@@ -103,7 +103,7 @@ public:
   bool takesPositional() const override { return true; }
 
   int run(const Args& args) override {
-    const std::string output = args.required("output");
+    const std::string output = outputFileOption(args);
     BuildOptions opt;
     opt.voxelSizeM = args.number("voxel", {0.05, 10.0, "m"}, 0.5);
     opt.terrainCellM = args.number("terrain-res", {0.1, 100.0, "m"}, 1.0);
@@ -211,7 +211,7 @@ private:
       });
       layer.channels.push_back(VoxelChannel::of<float>(
           "delta", 1, values,
-          "median delta (seed file 000) of the classified points in the voxel, unitless; NaN: none"));
+          "median delta (Dandurand et al.) of the classified points in the voxel, unitless; NaN: none"));
     }
   }
 

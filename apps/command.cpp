@@ -1,6 +1,7 @@
 #include "command.hpp"
 
 #include "gnssray/core/error.hpp"
+#include "gnssray/core/io.hpp"
 #include "gnssray/core/text.hpp"
 #include "gnssray/orbits/orbits.hpp"
 #include "gnssray/time/time.hpp"
@@ -159,8 +160,7 @@ Args Command::parse(const std::vector<std::string>& argv) const {
           }
         }
         if (!spec) {
-          throw UsageError("gnssray " + this->name() + ": unknown option " + a + " (see gnssray " + this->name() +
-                           " --help)");
+          throw UsageError("unknown option " + a + " (see gnssray " + this->name() + " --help)");
         }
         name = spec->name;
       } else {
@@ -176,8 +176,7 @@ Args Command::parse(const std::vector<std::string>& argv) const {
         }
       }
       if (!spec) {
-        throw UsageError("gnssray " + this->name() + ": unknown option --" + name + " (see gnssray " + this->name() +
-                         " --help)");
+        throw UsageError("unknown option --" + name + " (see gnssray " + this->name() + " --help)");
       }
       current = nullptr;
       auto& slot = args.m_values[name];
@@ -206,7 +205,7 @@ Args Command::parse(const std::vector<std::string>& argv) const {
       continue;
     }
     if (!takesPositional()) {
-      throw UsageError("gnssray " + name() + ": unexpected argument '" + a + "'");
+      throw UsageError("unexpected argument '" + a + "'");
     }
     args.m_positional.push_back(a);
   }
@@ -244,6 +243,26 @@ std::map<std::string, std::unique_ptr<Command>>& registry() {
 
 void add(std::vector<OptionSpec>& to, const std::vector<OptionSpec>& group) {
   to.insert(to.end(), group.begin(), group.end());
+}
+
+std::string outputFileOption(const Args& args, const std::string& name) {
+  const std::string path = args.required(name);
+  requireWritableFile(path);
+  return path;
+}
+
+std::filesystem::path outputFolderOption(const Args& args) {
+  const std::filesystem::path dir = args.required("output");
+  requireOutputFolder(dir);
+  return dir;
+}
+
+std::string outputPrefixOption(const Args& args, const std::vector<std::string>& suffixes) {
+  const std::string prefix = args.required("output");
+  for (const auto& s : suffixes) {
+    requireWritableFile(prefix + s);
+  }
+  return prefix;
 }
 
 std::vector<OptionSpec> orbitOptions() {

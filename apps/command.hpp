@@ -8,6 +8,7 @@
 #include "gnssray/nav/sky.hpp"
 #include "gnssray/orbits/ephemeris.hpp"
 
+#include <filesystem>
 #include <map>
 #include <memory>
 #include <optional>
@@ -101,6 +102,15 @@ struct Registrar {
 
 /// Appends the specs of an option group to a command's list.
 void add(std::vector<OptionSpec>& to, const std::vector<OptionSpec>& group);
+
+// Outputs, checked before any work: a wrong -o fails in a moment, not after the computation.
+
+/// The file of option `name` (required); Error unless it can be written (requireWritableFile).
+std::string outputFileOption(const Args& args, const std::string& name = "output");
+/// The folder of -o (required), created when missing; Error unless files can be written in it.
+std::filesystem::path outputFolderOption(const Args& args);
+/// The PREFIX of -o (required) for the files PREFIX + each of `suffixes`, each checked writable.
+std::string outputPrefixOption(const Args& args, const std::vector<std::string>& suffixes);
 
 // Option groups. Each pair declares the options (for parse() and help) and reads them.
 

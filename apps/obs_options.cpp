@@ -15,7 +15,7 @@ std::vector<OptionSpec> observationOptions() {
           {"lla", "LAT,LON,H",
            "receiver position (deg, deg, m above the WGS84 ellipsoid) when the file gives none; "
            "overrides a RINEX header position"},
-          {"preset", "NAME", "seed000: receiver mask 15 deg, observed strong at C/N0 >= 35 dB-Hz (the default)"},
+          {"preset", "NAME", "mask15-35dbhz: receiver mask 15 deg, observed strong at C/N0 >= 35 dB-Hz (the default)"},
           {"mask", "DEG", "receiver mask (degrees above the horizon, predicted from the orbits), 0 to 89"},
           {"threshold", "DBHZ", "observed strong at C/N0 >= this (dB-Hz), 0 to 70"},
           {"signal", "CODE", "signal whose C/N0 counts: a band digit (1) or a RINEX code (1C); default the strongest"},
@@ -38,7 +38,7 @@ ObservationSet observationsOption(const Args& args) {
 }
 
 ValidationOptions validationOptions(const Args& args) {
-  ValidationOptions o = validationPreset(args.get("preset", "seed000"));
+  ValidationOptions o = validationPreset(args.get("preset", "mask15-35dbhz"));
   o.maskDeg = args.number("mask", Range{0.0, 89.0, "degrees"}, o.maskDeg);
   o.thresholdDbHz = args.number("threshold", Range{0.0, 70.0, "dB-Hz"}, o.thresholdDbHz);
   o.signal = args.get("signal", "");

@@ -3,6 +3,7 @@ docs/benchmarks.md ("Geometry features and classification"). Wall and process CP
 
 usage: python bench/pgeof_features.py [path/to/fusa.laz]   (needs pgeof==0.3.4, laspy, lazrs)
 """
+import os
 import sys
 import time
 
@@ -10,7 +11,9 @@ import laspy
 import numpy as np
 import pgeof
 
-path = sys.argv[1] if len(sys.argv) > 1 else "/work/shared/data/lidar/fusa.laz"
+# The shared data beside the repository, as the tests find it.
+DEFAULT = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "shared", "data", "lidar", "fusa.laz")
+path = sys.argv[1] if len(sys.argv) > 1 else DEFAULT
 las = laspy.read(path)
 xyz = np.vstack([las.x, las.y, las.z]).T
 xyz = (xyz - xyz.mean(axis=0)).astype(np.float32)  # metres about the centroid

@@ -88,6 +88,55 @@ bool isSpecialFile(const fs::path& path) {
   return !ec && fs::exists(st) && !fs::is_regular_file(st) && !fs::is_directory(st);
 }
 
+namespace {
+
+// Creates and removes a temporary file in `folder`; the error text when that fails, else "".
+std::string tryCreateIn(const fs::path& folder, const fs::path& probeFor) {
+  const fs::path probe = temporaryPathFor(folder / probeFor.filename());
+  std::ofstream f(probe, std::ios::out | std::ios::trunc);
+  if (!f) {
+    return std::strerror(errno);
+  }
+  f.close();
+  std::error_code ec;
+  fs::remove(probe, ec);
+  return "";
+}
+
+} // namespace
+
+void requireWritableFile(const fs::path& path) {
+  if (path.empty()) {
+    throw Error("an output file name is empty");
+  }
+  if (isSpecialFile(path)) {
+    return;
+  }
+  std::error_code ec;
+  if (fs::is_directory(path, ec)) {
+    throw Error(path.string() + ": is a folder, expected the name of a file to write");
+  }
+  const fs::path folder = path.has_parent_path() ? path.parent_path() : fs::path(".");
+  if (!fs::is_directory(folder, ec)) {
+    throw Error(path.string() + ": cannot write the output: the folder " + folder.string() + " does not exist");
+  }
+  if (const std::string why = tryCreateIn(folder, path); !why.empty()) {
+    throw Error(path.string() + ": cannot write the output in " + folder.string() + ": " + why);
+  }
+}
+
+void requireOutputFolder(const fs::path& dir) {
+  std::error_code ec;
+  fs::create_directories(dir, ec);
+  if (ec || !fs::is_directory(dir)) {
+    throw Error(dir.string() + ": cannot create the output folder: " +
+                (ec ? ec.message() : std::string("a file of that name exists")));
+  }
+  if (const std::string why = tryCreateIn(dir, "probe"); !why.empty()) {
+    throw Error(dir.string() + ": cannot write in the output folder: " + why);
+  }
+}
+
 AtomicFile::AtomicFile(fs::path path, bool binary) : m_path(std::move(path)) {
   if (!isSpecialFile(m_path)) {
     m_tmp = temporaryPathFor(m_path);

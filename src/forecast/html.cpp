@@ -1,5 +1,7 @@
 #include "gnssray/forecast/output.hpp"
 
+#include "gnssray/core/text.hpp"
+
 #include "core/json.hpp"
 
 #include <algorithm>

@@ -56,7 +56,9 @@ SkySnapshot::SkySnapshot(const Ephemeris& eph, GpsTime t, const Eigen::Vector3d&
         if (!cov.contains(tx)) {
           throw ProcessingError("time " + formatIso8601Utc(t, 3) + " minus the signal travel time (" +
                                 std::to_string(tau) + " s) is before the orbit coverage starting " +
-                                formatIso8601Utc(cov.first, 3) + "; ask for a later time or use --no-light-time");
+                                formatIso8601Utc(cov.first, 3) +
+                                ": the signal would have left the satellite before the orbits begin; ask for a "
+                                "later time or add the orbits of the time before");
         }
         const auto s = eph.state(sat, tx);
         if (!s) {

@@ -101,6 +101,19 @@ const Gdal& gdal() {
   return api;
 }
 
+/// GDAL's messages kept off stderr while it lives (this thread's handler stack): the library
+/// never prints, and every failure is reported by the exception with GDAL's last message.
+class QuietErrors {
+public:
+  explicit QuietErrors(const Gdal& api) : m_api(api) { m_api.pushErrorHandler(m_api.quietHandler); }
+  ~QuietErrors() { m_api.popErrorHandler(); }
+  QuietErrors(const QuietErrors&) = delete;
+  QuietErrors& operator=(const QuietErrors&) = delete;
+
+private:
+  const Gdal& m_api;
+};
+
 /// A spatial reference from an EPSG code in the GeoTIFF's axis order, GDAL's messages kept off
 /// stderr (a bad code is reported by the exception instead).
 class Srs {
@@ -172,6 +185,7 @@ GeoTiffWriter::GeoTiffWriter(std::filesystem::path path, const GeoRaster& g)
     throw ConfigurationError(m_path.string() + ": a GeoTIFF is written to a regular file, not to a device or FIFO");
   }
   m->tmp = temporaryPathFor(m_path);
+  const QuietErrors quiet(api);
   m->ds = api.create(driver, m->tmp.string().c_str(), g.cols, g.rows, m->bands, GDT_Float32, nullptr);
   if (!m->ds) throw ProcessingError(m_path.string() + ": GDAL cannot create the GeoTIFF: " + api.lastError());
   double transform[6] = {g.originX, g.pixelX, g.xPerRow, g.originY, g.yPerCol, -g.pixelY};
@@ -218,6 +232,7 @@ void GeoTiffWriter::writeRows(std::size_t band, int row, int rowCount, std::span
                              std::to_string(values.size()) + " values");
   }
   GDALRasterBandH h = m->api->rasterBand(m->ds, static_cast<int>(band) + 1);
+  const QuietErrors quiet(*m->api);
   if (m->api->rasterIo(h, GF_Write, 0, row, m->cols, rowCount, const_cast<float*>(values.data()), m->cols, rowCount,
                        GDT_Float32, 0, 0) != CE_None) {
     throw ProcessingError(m_path.string() + ": GDAL failed writing the GeoTIFF: " + m->api->lastError());
@@ -228,6 +243,7 @@ void GeoTiffWriter::commit() {
   if (!m->ds) throw ProcessingError(m_path.string() + ": the GeoTIFF is already closed");
   // GDALClose flushes the last blocks: a full disk shows here (GDAL 3.6's GDALClose returns
   // nothing, so the error state tells).
+  const QuietErrors quiet(*m->api);
   m->api->errorReset();
   m->api->close(m->ds);
   m->ds = nullptr;

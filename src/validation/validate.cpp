@@ -16,13 +16,13 @@
 namespace gnssray {
 
 ValidationOptions validationPreset(std::string_view name) {
-  if (name == "seed000") {
+  if (name == "mask15-35dbhz") {
     ValidationOptions o;
     o.maskDeg = 15.0;
     o.thresholdDbHz = 35.0;
     return o;
   }
-  throw ConfigurationError("unknown validation preset '" + std::string(name) + "' (expected seed000)");
+  throw ConfigurationError("unknown validation preset '" + std::string(name) + "' (expected mask15-35dbhz)");
 }
 
 namespace {

@@ -53,3 +53,17 @@ if(EXISTS ${MESH_DIR}/zurich_subset_lod2.json AND GDALINFO AND GDAL_TRANSLATE AN
   set_tests_properties(cli_availability_geotiff_equals_csv PROPERTIES FIXTURES_REQUIRED availability_zurich
     LABELS "cli" PASS_REGULAR_EXPRESSION "GeoTIFF equals CSV: 6 bands, 720 values")
 endif()
+
+# Outputs are checked before any work: an -o into a folder that does not exist fails at once,
+# with one line of ours (no GDAL line before it), whatever the command.
+gnssray_cli_test(availability_output_folder_missing 1
+  "^gnssray availability: [^\n]*/no_such_folder/av.tif: cannot write the output: the folder [^\n]*/no_such_folder does not exist\n$"
+  availability --mesh ${CMAKE_CURRENT_BINARY_DIR}/absent.json --orbits nominal --start 2024-03-01T00:00:00Z
+  --bbox 47.3809,8.5333,47.3819,8.5348 --grid 10x12 -o ${CMAKE_CURRENT_BINARY_DIR}/no_such_folder/av)
+gnssray_cli_test(voxelize_output_folder_missing 1 "^gnssray voxelize: [^\n]*cannot write the output: the folder [^\n]* does not exist\n$"
+  voxelize absent.las -o ${CMAKE_CURRENT_BINARY_DIR}/no_such_folder/m.gvx)
+gnssray_cli_test(forecast_output_folder_under_a_file 1 "^gnssray forecast: [^\n]*cannot create the output folder"
+  forecast --orbits nominal --plan absent.csv --altitudes 0 --start 2024-03-01T00:00:00Z --end 2024-03-01T01:00:00Z
+  -o ${CMAKE_CURRENT_SOURCE_DIR}/cli/run_cli.cmake/out)
+gnssray_cli_test(unknown_option_named_once 2 "^gnssray observed: unknown option --bogus \\(see gnssray observed --help\\)\n$"
+  observed --bogus)

@@ -47,7 +47,7 @@ if(EXISTS ${OBS_BADG} AND EXISTS ${OBS_ESA})
   gnssray_cli_test(observed_badg 0 "2016-02-13T00:00:13.000Z,G02,S1,44.000" observed ${OBS_BADG})
   file(MAKE_DIRECTORY ${OBS_DIR})
   add_test(NAME e2e_validate_hnpt COMMAND $<TARGET_FILE:gnssray_cli> validate --orbits ${OBS_ESA} --rinex ${OBS_HNPT}
-    --preset seed000 -o ${OBS_DIR}/hnpt)
+    --preset mask15-35dbhz -o ${OBS_DIR}/hnpt)
   set_tests_properties(e2e_validate_hnpt PROPERTIES FIXTURES_SETUP e2e_validate LABELS "e2e"
     PASS_REGULAR_EXPRESSION "tracked below the horizon: 0")
   gnssray_cli_test(calibrate_badg 0 "G S1: zenith" calibrate --orbits ${OBS_ESA} --rinex ${OBS_BADG} --systems G

@@ -6,6 +6,7 @@
 
 #include <gtest/gtest.h>
 #include <sys/stat.h>
+#include <unistd.h>
 
 #include <clocale>
 #include <cmath>
@@ -64,6 +65,37 @@ TEST(Io, AtomicFileLeavesNothingOnFailure) {
   EXPECT_THROW(readTextFile(dir), InputError);
   EXPECT_THROW(readTextFile(dir / "missing"), InputError);
   std::filesystem::remove_all(dir);
+}
+
+// Outputs are checked before the work that fills them: each case below is a wrong -o a user
+// could give, and the check must say which folder is wrong, leaving no file behind.
+TEST(Io, OutputsAreCheckedBeforeTheWork) {
+  const test::TempDir tmp;
+  const auto dir = tmp.path();
+  EXPECT_NO_THROW(requireWritableFile(dir / "out.tif"));
+  EXPECT_TRUE(std::filesystem::is_empty(dir)); // the probe file is gone
+  try {
+    requireWritableFile(dir / "missing" / "out.tif");
+    ADD_FAILURE() << "a file in a missing folder passed";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("the folder " + (dir / "missing").string() + " does not exist"),
+              std::string::npos)
+        << e.what();
+  }
+  EXPECT_THROW(requireWritableFile(dir), Error); // a folder is not a file name
+  EXPECT_NO_THROW(requireWritableFile("/dev/null"));
+  EXPECT_NO_THROW(requireOutputFolder(dir / "a" / "b"));
+  EXPECT_TRUE(std::filesystem::is_directory(dir / "a" / "b"));
+  EXPECT_TRUE(std::filesystem::is_empty(dir / "a" / "b"));
+  writeFileAtomic(dir / "file", "x");
+  EXPECT_THROW(requireOutputFolder(dir / "file"), Error);
+  EXPECT_THROW(requireOutputFolder(dir / "file" / "sub"), Error);
+  if (::geteuid() != 0) { // root writes anywhere; the read-only case needs an ordinary user
+    std::filesystem::create_directory(dir / "ro");
+    std::filesystem::permissions(dir / "ro", std::filesystem::perms::owner_read | std::filesystem::perms::owner_exec);
+    EXPECT_THROW(requireWritableFile(dir / "ro" / "out.csv"), Error);
+    std::filesystem::permissions(dir / "ro", std::filesystem::perms::owner_all);
+  }
 }
 
 // An output given as a FIFO (or a device such as /dev/null) is written in place: renaming a
@@ -161,4 +193,15 @@ TEST(Text, JoinPutsTheSeparatorBetweenItems) {
   };
   EXPECT_EQ(join(std::vector<Named>{{"wall"}, {"slab"}}, ", ", &Named::name), "wall, slab");
   EXPECT_EQ(join(std::vector<int>{1, 2, 3}, "+", [](int v) { return std::to_string(v); }), "1+2+3");
+}
+
+TEST(Base64, Rfc4648Vectors) {
+  EXPECT_EQ(base64(""), "");
+  EXPECT_EQ(base64("f"), "Zg==");
+  EXPECT_EQ(base64("fo"), "Zm8=");
+  EXPECT_EQ(base64("foo"), "Zm9v");
+  EXPECT_EQ(base64("foob"), "Zm9vYg==");
+  EXPECT_EQ(base64("fooba"), "Zm9vYmE=");
+  EXPECT_EQ(base64("foobar"), "Zm9vYmFy");
+  EXPECT_EQ(base64(std::string("\xff\x00\x10", 3)), "/wAQ");
 }

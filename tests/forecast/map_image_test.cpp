@@ -2,6 +2,7 @@
 // known height and a tree crown of known top on a sloping terrain plane.
 
 #include "gnssray/core/error.hpp"
+#include "gnssray/core/text.hpp"
 #include "gnssray/forecast/map_image.hpp"
 #include "gnssray/forecast/output.hpp"
 #include "gnssray/voxel/voxel_map.hpp"
@@ -177,17 +178,6 @@ TEST(MapImage, PngWithRampColoursAndCorners) {
       enu.toEnu(geodeticToEcef({img.cornersLatLon[0].first, img.cornersLatLon[0].second, r.origin.heightM}));
   EXPECT_NEAR(nw.x(), r.westM, 1e-3);
   EXPECT_NEAR(nw.y(), r.northM, 1e-3);
-}
-
-TEST(Base64, Rfc4648Vectors) {
-  EXPECT_EQ(base64(""), "");
-  EXPECT_EQ(base64("f"), "Zg==");
-  EXPECT_EQ(base64("fo"), "Zm8=");
-  EXPECT_EQ(base64("foo"), "Zm9v");
-  EXPECT_EQ(base64("foob"), "Zm9vYg==");
-  EXPECT_EQ(base64("fooba"), "Zm9vYmE=");
-  EXPECT_EQ(base64("foobar"), "Zm9vYmFy");
-  EXPECT_EQ(base64(std::string("\xff\x00\x10", 3)), "/wAQ");
 }
 
 TEST(MapImage, EmbeddedInThePageWithItsGeoreferencing) {

@@ -24,7 +24,7 @@ struct Expected {
   const char* crsContains;
 };
 
-// From /work/shared/data/README.md (lidar table).
+// From the README of ../shared/data (lidar table).
 const Expected kFiles[] = {
     {"las_with_several_extra_byte_bloc.laz",
      "LAZ 1.4 point format 8",

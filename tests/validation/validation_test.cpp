@@ -120,7 +120,7 @@ TEST(Validate, CountsEqualABruteForceRecount) {
     }
     obs.epochs.push_back(e);
   }
-  ValidationOptions o = validationPreset("seed000");
+  ValidationOptions o = validationPreset("mask15-35dbhz");
   o.systems = "G";
   const auto r = validateObservations(obs, *eph, nullptr, nullptr, o);
   ASSERT_EQ(r.epochs.size(), 10u);
@@ -154,7 +154,7 @@ TEST(Validate, OpenSkyStationsTrackSatellitesTheOrbitsPutAboveTheHorizon) {
     SCOPED_TRACE(station);
     const auto obs =
         readRinexObservations(test::sharedData() / "obs/orekit_2016-02-13" / (std::string(station) + "0440.16o.Z"));
-    const auto r = validateObservations(obs, *eph, nullptr, nullptr, validationPreset("seed000"));
+    const auto r = validateObservations(obs, *eph, nullptr, nullptr, validationPreset("mask15-35dbhz"));
     EXPECT_EQ(r.systems, std::string(station) == "irkm" || std::string(station) == "usn7" ? "G" : "GR");
     EXPECT_EQ(r.epochs.size(), obs.epochs.size());
     long long tracked = 0;
@@ -216,8 +216,8 @@ namespace {
 
 // A foliage slab 5 m thick, its underside 5 m above a receiver 1 m above the ground, and a
 // receiver that saw C/N0 = open sky(el) - A_m (1 - exp(-D gamma / A_m)) + noise, D being the
-// foliage depth of its ray through the voxelized slab (the quantity calibration fits, as in seed
-// file 001), over 6 h of nominal GPS+GLONASS orbits.
+// foliage depth of its ray through the voxelized slab (the quantity calibration fits, as in
+// Moore et al.), over 6 h of nominal GPS+GLONASS orbits.
 struct SlabFixture {
   SceneLayers scene = voxelizeScene(SceneRequest{"slab", {}, 0.25, 0.5, false, 1}, defaultSceneOrigin(), 0.5);
   VoxelRaycaster caster{scene.frame, scene.layer(Layer::Building), scene.layer(Layer::Foliage)};
@@ -347,7 +347,7 @@ TEST(Validate, NmeaTrajectoryFromGgaAgreesWithTheReportedSky) {
   GNSSRAY_REQUIRE_SHARED(orbit);
   const auto eph = loadOrbits({(test::sharedData() / orbit).string()});
   const auto obs = readNmea(test::sharedData() / log);
-  ValidationOptions o = validationPreset("seed000");
+  ValidationOptions o = validationPreset("mask15-35dbhz");
   const auto r = validateObservations(obs, *eph, nullptr, nullptr, o);
   EXPECT_EQ(r.systems, "GREC");
   EXPECT_EQ(r.epochs.size(), 29u);

@@ -1,5 +1,6 @@
 #pragma once
-// Availability maps (file 003): over a grid of receivers beside a city model, the fraction of
+// Availability maps (Nagai et al., "Evaluating GNSS Navigation Availability in 3-D Mapped Urban
+// Environments"): over a grid of receivers beside a city model, the fraction of
 // epochs of a window (default 24 h every 2 min) at which the usable satellites of a system set
 // give HDOP below a threshold with at least a minimum count, with and without the integrity
 // exclusion of satellites that have a reflected path. Several system sets in one run

@@ -54,6 +54,16 @@ std::filesystem::path temporaryPathFor(const std::filesystem::path& path);
 /// FIFO, a socket), following symbolic links: outputs to such paths are written in place.
 bool isSpecialFile(const std::filesystem::path& path);
 
+/// Throws Error naming `path` and the reason unless an output file can be written there: its
+/// folder exists and accepts a new file (tried with a temporary file, removed at once), and
+/// `path` is not itself a folder. A device or FIFO passes (it is written in place). Commands call
+/// it before a long computation, so that a wrong -o fails in a moment rather than at the end.
+void requireWritableFile(const std::filesystem::path& path);
+
+/// Creates the folder `dir` with its parents when missing, then checks as requireWritableFile
+/// does that a new file can be written in it. Throws Error naming the folder.
+void requireOutputFolder(const std::filesystem::path& dir);
+
 /// Writes `content` to `path` atomically.
 void writeFileAtomic(const std::filesystem::path& path, const std::string& content);
 

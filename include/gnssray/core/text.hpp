@@ -51,6 +51,9 @@ std::string escapeBytes(std::string_view bytes);
 /// `s` for XML text or a double-quoted attribute value: & < > " as entities.
 std::string xmlEscape(std::string_view s);
 
+/// Standard base64 (RFC 4648, with padding) of bytes, for data: URLs in pages.
+std::string base64(const std::string& bytes);
+
 /// The items' texts with `separator` between them ("a, b, c"); `text` maps an item to its text
 /// (default: the item itself). An empty range gives "".
 template <typename Range, typename Text = std::identity>

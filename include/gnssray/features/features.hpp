@@ -1,6 +1,6 @@
 #pragma once
-// Per-point geometry features of an unlabelled cloud (seed file 000, /work/shared/SPEC.md
-// "Geometry features and sky-map reduction"; docs/classify.md):
+// Per-point geometry features of an unlabelled cloud (Dandurand et al., "Predicting GNSS
+// satellite visibility from dense point clouds"; docs/classify.md):
 //   1. a voxel filter keeps one point per cubic cell of d_box (the first point of the input that
 //      falls in it; cells are aligned on multiples of d_box from the origin of the given frame);
 //   2. for each kept point, its k nearest kept points (the point itself included, ties at equal

@@ -1,5 +1,6 @@
 #pragma once
-// The sky-map reduction of seed file 000 (/work/shared/SPEC.md), in the receiver's own frame:
+// The sky-map reduction of Dandurand et al. ("Predicting GNSS satellite visibility from dense
+// point clouds"), in the receiver's own frame:
 // a hemisphere grid of cells (elevation bands of cellElevationDeg from the horizon up, azimuth
 // sectors of cellAzimuthDeg from north, clockwise). Each satellite spreads a Gaussian of
 // sigmaDeg (in the angle between its direction and a cell's centre) over the cells whose centre

@@ -159,7 +159,7 @@ struct ForecastRequest {
   /// A city model blocking rays beside (or instead of) the voxel map: a satellite whose direct
   /// path meets a triangle is blocked and unusable. Must outlive the call; nullptr for none.
   const MeshScene* mesh = nullptr;
-  /// With a mesh: the integrity mode of file 003, a satellite with a single-bounce specular
+  /// With a mesh: the integrity mode of Nagai et al., a satellite with a single-bounce specular
   /// reflection off a wall of the mesh is unusable too (its DOP contribution is dropped).
   bool integrity = false;
   /// Reflections off facets other than the mesh's own (wall planes fitted to the voxel map,

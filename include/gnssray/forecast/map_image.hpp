@@ -72,10 +72,7 @@ struct MapImage {
   ColourRamp building, canopy;
 };
 
-/// Renders the raster with cairo; throws ProcessingError when cairo fails.
+/// Renders the raster and encodes it as PNG (libpng); throws ProcessingError when encoding fails.
 MapImage renderMapImage(const MapRaster& raster);
-
-/// Standard base64 (RFC 4648, with padding) of bytes.
-std::string base64(const std::string& bytes);
 
 } // namespace gnssray

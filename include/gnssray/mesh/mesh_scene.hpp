@@ -1,6 +1,7 @@
 #pragma once
 // A city model as an Embree 3 scene (occlusion and first hit) and the single-bounce specular
-// reflection test of file 003. Everything is in the model's local ENU frame (CityMesh::frame, m).
+// reflection test of Nagai et al. ("Evaluating GNSS Navigation Availability in 3-D Mapped Urban
+// Environments"). Everything is in the model's local ENU frame (CityMesh::frame, m).
 
 #include "gnssray/mesh/mesh.hpp"
 
@@ -101,7 +102,7 @@ public:
   virtual bool occluded(const Eigen::Vector3d& origin, const Eigen::Vector3d& dir, double tFar) const = 0;
 };
 
-/// Single-bounce specular reflections (file 003): for each candidate facet the receiver is
+/// Single-bounce specular reflections (Nagai et al.): for each candidate facet the receiver is
 /// mirrored across the facet's plane; the reflection point is where the line from the mirrored
 /// receiver toward the satellite meets the plane; it counts when it lies inside the facet and
 /// both legs (receiver -> point, point -> satellite) are unobstructed. The satellite is taken as

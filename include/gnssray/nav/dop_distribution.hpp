@@ -1,8 +1,8 @@
 #pragma once
-// Distribution of DOP when some satellites are received only with a probability (seed file
-// 002, "Probabilistic GDOP"): satellites behind a translucent object (a tree) are kept with
-// probability P and lost otherwise, independently. Every subset of the translucent satellites is
-// an event with probability prod(P kept) * prod(1 - P lost) and its own DOP. Up to 20 translucent
+// Distribution of DOP when some satellites are received only with a probability (Lohani and
+// Kumar, "A Model for GPS-GDOP Prediction in Urban Environment Using LiDAR Data"): satellites behind a translucent
+// object (a tree) are kept with probability P and lost otherwise, independently. Every subset of the translucent
+// satellites is an event with probability prod(P kept) * prod(1 - P lost) and its own DOP. Up to 20 translucent
 // satellites the 2^n events are enumerated exactly; beyond, a Monte Carlo estimate is returned
 // with its standard errors.
 

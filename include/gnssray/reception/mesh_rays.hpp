@@ -1,9 +1,9 @@
 #pragma once
 // A city model as an occluder beside (or instead of) the voxel map: per satellite, whether the
 // mesh blocks the direct path, what blocked it (mesh, building or foliage voxels), and with
-// reflections the file-003 verdict (LOS, NLOS, LOS+multipath, NLOS-reflected). The integrity
-// mode of file 003 excludes every satellite that is blocked or has a reflected path, and DOP is
-// computed on the rest.
+// reflections the verdict of Nagai et al. (LOS, NLOS, LOS+multipath, NLOS-reflected). The integrity
+// mode of Nagai et al. ("Evaluating GNSS Navigation Availability in 3-D Mapped Urban Environments") excludes every
+// satellite that is blocked or has a reflected path, and DOP is computed on the rest.
 
 #include "gnssray/mesh/mesh_scene.hpp"
 #include "gnssray/nav/dop.hpp"

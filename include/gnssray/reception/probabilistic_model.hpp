@@ -1,5 +1,6 @@
 #pragma once
-// Translucent foliage (seed file 002, Lohani and Kumar): a satellite behind a building is lost,
+// Translucent foliage (Lohani and Kumar, "A Model for GPS-GDOP
+// Prediction in Urban Environment Using LiDAR Data"): a satellite behind a building is lost,
 // one behind nothing is kept, and one behind trees is kept with a probability. Two sources of
 // that probability:
 //   trees  the paper: each tree i crossed has P_L,i = p_thin when its canopy ratio (points in the

@@ -9,7 +9,7 @@
 //   binary     any occupied voxel blocks (the point-cloud baseline of Maier and Kleiner)
 //   probabilistic  buildings block, foliage keeps a satellite with a probability (translucent
 //              trees, Lohani and Kumar; probabilistic_model.hpp)
-//   skymap     the sky-map reduction of seed file 000 over the map voxels around the receiver,
+//   skymap     the sky-map reduction of Dandurand et al. over the map voxels around the receiver,
 //              judged for the whole sky at once (skymap_model.hpp)
 
 #include "gnssray/raycast/raycaster.hpp"

@@ -1,6 +1,6 @@
 #pragma once
-// The sky-map visibility model of seed file 000 (/work/shared/SPEC.md, "Geometry features and
-// sky-map reduction") over a voxel map: a model that judges a receiver's whole sky at once.
+// The sky-map visibility model of Dandurand et al. ("Predicting GNSS satellite visibility from
+// dense point clouds") over a voxel map: a model that judges a receiver's whole sky at once.
 //
 // Receiver frame: the receiver's ENU frame tilted so that its z axis is the ground normal under
 // the receiver (frame=normal, the paper) or left vertical (frame=vertical). The ground normal is

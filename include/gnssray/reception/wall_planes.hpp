@@ -1,6 +1,6 @@
 #pragma once
 // Wall planes fitted to the building voxels of a map, so that lidar-only maps get the single-bounce
-// reflections of file 003 (docs/mesh.md, "Reflections off voxel walls"). The exposed faces of the
+// reflections of Nagai et al. (docs/mesh.md, "Reflections off voxel walls"). The exposed faces of the
 // building voxels (a face whose neighbour across it is empty) get a normal from the faces around
 // them; near-vertical ones are grown into planar regions (face-adjacent, within a distance of the
 // region's least-squares vertical plane measured in voxels, and an angle); each region becomes one

@@ -36,7 +36,9 @@ struct ValidationOptions {
 std::optional<Eigen::Vector3d> receiverPosition(const ObservationSet& obs, const ObservationEpoch& e,
                                                 const ValidationOptions& options);
 
-/// Seed file 000's preset: 15 deg mask, 35 dB-Hz.
+/// Named option sets: "mask15-35dbhz", the validation of Dandurand et al. ("Predicting GNSS
+/// satellite visibility from dense point clouds"): receiver mask 15 deg, observed strong at
+/// C/N0 >= 35 dB-Hz. Throws ConfigurationError naming the accepted presets.
 ValidationOptions validationPreset(std::string_view name);
 
 /// One satellite above the mask at one epoch.

@@ -1,11 +1,12 @@
 #pragma once
-// Visibility maps (issue 9, seed file 000): over every cell of a north-up grid in the UTM zone of
+// Visibility maps (Dandurand et al., "Predicting GNSS satellite visibility from dense point
+// clouds"): over every cell of a north-up grid in the UTM zone of
 // the map's centre, a receiver at a height above the map's terrain, and per cell the mean over
 // the epochs of the satellites above the mask, the usable ones and v_hat, the expected count
 // received (the sum of each satellite's probability for the skymap and probabilistic models,
 // the usable count for the deterministic ones). Cells whose centre lies outside the terrain
-// model get no value (NaN, the GeoTIFF's nodata). Outputs: GeoTIFF (via the availability
-// module's GDAL writer), CSV and PNG (docs/visibility-map.md).
+// model get no value (NaN, the GeoTIFF's nodata). Outputs: GeoTIFF (the raster module's
+// writeGeoTiff), CSV and PNG (docs/visibility-map.md).
 
 #include "gnssray/availability/availability.hpp"
 #include "gnssray/core/io.hpp"

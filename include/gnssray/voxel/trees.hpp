@@ -1,5 +1,6 @@
 #pragma once
-// Individual trees in the foliage layer (seed file 002): each tree is a component of the
+// Individual trees in the foliage layer (Lohani and Kumar, "A Model for GPS-GDOP Prediction in
+// Urban Environment Using LiDAR Data"): each tree is a component of the
 // foliage with its own probability of letting a satellite through. The foliage voxels are
 // projected onto a canopy height model (CHM: per horizontal cell, the highest foliage above the
 // ground), tree tops are the CHM's local maxima, and a marker watershed floods the CHM downward
