@@ -1,6 +1,13 @@
-# The gnssray command: a thin front end over the library. Each subcommand is apps/cmd_*.cpp.
+# The gnssray command: a thin front end over the library. Each subcommand is apps/cmd_*.cpp,
+# registering itself; the subcommands and their shared option groups form one object library so
+# that the tests can link them into a second command with a signal model of their own
+# (tests/support/foliage_depth_model.cpp) without compiling them again.
 file(GLOB GNSSRAY_APP_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
-add_executable(gnssray_cli ${GNSSRAY_APP_SOURCES})
+list(REMOVE_ITEM GNSSRAY_APP_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/main.cpp)
+add_library(gnssray_commands OBJECT ${GNSSRAY_APP_SOURCES})
+target_compile_options(gnssray_commands PRIVATE ${GNSSRAY_WARNINGS})
+target_link_libraries(gnssray_commands PUBLIC gnssray::gnssray)
+add_executable(gnssray_cli main.cpp $<TARGET_OBJECTS:gnssray_commands>)
 set_target_properties(gnssray_cli PROPERTIES OUTPUT_NAME gnssray RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
 target_compile_options(gnssray_cli PRIVATE ${GNSSRAY_WARNINGS})
 target_link_libraries(gnssray_cli PRIVATE gnssray::gnssray)

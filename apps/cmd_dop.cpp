@@ -28,7 +28,7 @@ public:
     auto o = orbitOptions();
     add(o, receiverOptions(false));
     add(o, timeWindowOptions("2min"));
-    add(o, skyOptionSpecs("all: GRECJIS"));
+    add(o, skyOptionSpecs("all: " + std::string(kKnownSystems)));
     o.push_back({"weighted", "", "elevation-dependent weights, sigma^2 = 1 + 1/sin^2(el)"});
     o.push_back(formatSpec({"table", "csv", "json"}));
     return o;

@@ -51,7 +51,7 @@ public:
     auto o = orbitOptions();
     o.push_back({"map", "MAP.gvx", "voxel map from gnssray voxelize"});
     add(o, receiverOptions(true));
-    add(o, skyOptionSpecs("all: GRECJIS"));
+    add(o, skyOptionSpecs("all: " + std::string(kKnownSystems)));
     o.push_back(
         {"model", "SPEC", "probabilistic[:p_thin=0.80,p_dense=0.68,ratio=0.25] or probabilistic:source=itu,..."});
     o.push_back({"min-usable", "N", "satellites needed for a fix (default 4)"});
@@ -74,14 +74,14 @@ public:
     const auto events = static_cast<std::size_t>(args.integer("events", 0, 1000, 20));
     dopt.keepEvents = events > 0;
     const auto model = makeSignalModel(args.get("model", "probabilistic"));
-    const auto* pm = dynamic_cast<const ProbabilisticModel*>(model.get());
-    if (pm == nullptr) {
-      throw UsageError("--model: dop-distribution needs a probabilistic model, got '" + model->spec() + "'");
+    if (model->probabilityKind() != ProbabilityKind::Survival) {
+      throw UsageError("--model: dop-distribution needs a model of survival probabilities (probabilistic), got '" +
+                       model->spec() + "'");
     }
     VoxelMap map = loadMap(args.required("map"));
     std::string treeNote;
-    const bool trees = pm->params().source == SurvivalSource::Trees;
-    if (const long n = segmentTreesIfNeeded(*model, map); n >= 0) {
+    const bool trees = model->needsTrees();
+    if (const long n = prepareModel(*model, &map, name()).treesSegmented; n >= 0) {
       treeNote = "trees: " + std::to_string(n) + " segmented from the foliage layer (no tree_id channel)";
     }
     const auto eph = orbitsOption(args);
@@ -109,8 +109,8 @@ public:
       if (trees) {
         crossings.trees(ray, ids, ratios);
       }
-      const SignalResult r =
-          trees ? crossings.evaluate(*pm, ray, stats, v.look.elevationDeg) : pm->evaluate(stats, v.look.elevationDeg);
+      const SignalResult r = trees ? crossings.evaluate(*model, ray, stats, v.look.elevationDeg)
+                                   : model->evaluate(stats, v.look.elevationDeg);
       out << padRight(v.sat.str(), 6) << padLeft(formatFixed(v.look.azimuthDeg, 1), 8)
           << padLeft(formatFixed(v.look.elevationDeg, 1), 8) << "  "
           << padRight(std::string(signalStatusName(r.status)), 10) << padLeft(std::to_string(ids.size()), 7) << "  "

@@ -12,7 +12,6 @@
 #include "gnssray/orbits/orbits.hpp"
 #include "gnssray/raster/geotiff.hpp"
 #include "gnssray/reception/signal_model.hpp"
-#include "gnssray/reception/tree_crossing.hpp"
 #include "gnssray/voxel/voxel_map.hpp"
 
 #include <chrono>
@@ -63,8 +62,7 @@ public:
     add(o, timeWindowOptions("10min"));
     o.push_back({"times", "LIST", "explicit epochs instead of --start/--end/--step, read as --start", true});
     add(o, skyOptionSpecs("GR, as in the NASA study"));
-    o.push_back({"model", "SPEC",
-                 "signal model: voxel-sum (default), itu-p833[:...], binary, probabilistic[:...], skymap[:...]"});
+    o.push_back(modelOptionSpec("voxel-sum"));
     o.push_back({"mesh", "FILE", "city model (CityJSON or OBJ) blocking rays, alone or with --map (docs/mesh.md)"});
     add(o, meshOptionSpecs("mesh-"));
     o.push_back({"integrity", "",
@@ -153,9 +151,8 @@ public:
     std::optional<VoxelMap> map;
     if (args.has("map")) {
       map = loadMap(args.get("map"));
-      segmentTreesIfNeeded(*model, *map); // probabilistic model: trees from the foliage layer
     }
-    model->attachMap(map ? &*map : nullptr); // skymap: the voxels around each receiver
+    prepareModel(*model, map ? &*map : nullptr, name(), args.has("quiet"));
     const bool planes = wallPlanesRequested(args);
     if (args.has("integrity") && !args.has("mesh") && !planes) {
       throw UsageError("--integrity needs --mesh FILE (a city model) or --map with --wall-planes");

@@ -24,9 +24,8 @@ std::vector<OptionSpec> rayOptions() {
   auto o = orbitOptions();
   o.push_back({"map", "MAP.gvx", "voxel map from gnssray voxelize (optional with --mesh)"});
   add(o, receiverOptions(true));
-  add(o, skyOptionSpecs("all: GRECJIS"));
-  o.push_back({"model", "SPEC",
-               "signal model: voxel-sum (default), itu-p833[:...], binary, probabilistic[:...], skymap[:...]"});
+  add(o, skyOptionSpecs("all: " + std::string(kKnownSystems)));
+  o.push_back(modelOptionSpec("voxel-sum"));
   o.push_back({"mesh", "FILE", "city model (CityJSON or OBJ) blocking rays, alone or with --map"});
   add(o, meshOptionSpecs("mesh-"));
   o.push_back({"reflections", "",
@@ -78,16 +77,14 @@ void runRays(const Args& args, RayJob& job) {
   const Eigen::Vector3d rxEcef = geodeticToEcef(job.rx);
   const auto views = visibleSatellites(*job.eph, rxEcef, job.t, job.sky);
   if (job.map) {
-    segmentTreesIfNeeded(*job.model, *job.map); // probabilistic model: trees from the foliage layer
-    job.model->attachMap(&*job.map);            // skymap: the voxels around the receiver
+    prepareModel(*job.model, &*job.map, args.has("output") ? "skyplot" : "rays");
     job.caster = std::make_unique<VoxelRaycaster>(*job.map);
     job.rays = castSatelliteRays(*job.caster, *job.model, rxEcef, views);
-    if (const auto* pm = dynamic_cast<const ProbabilisticModel*>(job.model.get());
-        pm != nullptr && pm->params().source == SurvivalSource::Trees) {
-      const TreeCrossings trees(*job.map, *job.caster); // prod P_L over the trees each ray crosses
+    if (job.model->needsTrees()) {
+      const TreeCrossings trees(*job.map, *job.caster); // the trees each ray crosses
       for (auto& r : job.rays) {
         const Eigen::Vector3d d = r.view.apparentEcef - rxEcef;
-        r.signal = trees.evaluate(*pm, {rxEcef, d, d.norm()}, r.ray, r.view.look.elevationDeg);
+        r.signal = trees.evaluate(*job.model, {rxEcef, d, d.norm()}, r.ray, r.view.look.elevationDeg);
       }
     }
   } else {

@@ -29,7 +29,7 @@ public:
   std::vector<OptionSpec> options() const override {
     auto o = orbitOptions();
     add(o, receiverOptions(true));
-    add(o, skyOptionSpecs("all: GRECJIS"));
+    add(o, skyOptionSpecs("all: " + std::string(kKnownSystems)));
     o.push_back(formatSpec({"table", "csv", "json"}));
     return o;
   }

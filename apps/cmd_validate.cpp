@@ -46,6 +46,7 @@ public:
     const auto eph = orbitsOption(args);
     const ObservationSet obs = observationsOption(args);
     const auto map = mapOption(args);
+    prepareModel(*model, map ? &map->map : nullptr, name());
     std::optional<CityMesh> city;
     std::unique_ptr<MeshScene> scene;
     if (args.has("mesh")) {
@@ -54,12 +55,10 @@ public:
     }
     const ValidationResult r =
         validateObservations(obs, *eph, model.get(), map ? map->caster.get() : nullptr, opts, scene.get());
-    std::filesystem::create_directories(outDir);
     writeFileAtomic(outDir / "validate_epochs.csv", formatValidationEpochsCsv(r));
     writeFileAtomic(outDir / "validate_satellites.csv", formatValidationSatellitesCsv(r));
     writeFileAtomic(outDir / "validate_summary.csv", formatValidationSummaryCsv(r));
-    const auto* itu = dynamic_cast<const ItuP833Model*>(model.get());
-    writeFileAtomic(outDir / "validate.html", renderValidationHtml(r, itu ? &itu->params().openSky : nullptr));
+    writeFileAtomic(outDir / "validate.html", renderValidationHtml(r, model->openSkyCn0()));
     const auto pct = [](double v) { return formatFixed(100.0 * v, 1) + " %"; };
     std::cout << r.source << ": " << r.epochs.size() << " epochs, systems " << r.systems << ", model " << r.model
               << "\ncount agreement: exact " << pct(r.agreement[0]) << ", within 1 " << pct(r.agreement[1])

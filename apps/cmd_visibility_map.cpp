@@ -10,7 +10,6 @@
 #include "gnssray/forecast/forecast.hpp"
 #include "gnssray/orbits/orbits.hpp"
 #include "gnssray/reception/signal_model.hpp"
-#include "gnssray/reception/tree_crossing.hpp"
 #include "gnssray/visibility/visibility_map.hpp"
 #include "gnssray/voxel/voxel_map.hpp"
 
@@ -47,8 +46,8 @@ public:
     add(o, meshOptionSpecs("mesh-"));
     o.push_back({"at", "TIME", "one epoch (ISO 8601; read in --time-scale)"});
     add(o, timeWindowOptions("10min"));
-    add(o, skyOptionSpecs("all: GRECJIS"));
-    o.push_back({"model", "SPEC", "signal model (default skymap; any of docs/signal-models.md)"});
+    add(o, skyOptionSpecs("all: " + std::string(kKnownSystems)));
+    o.push_back(modelOptionSpec("skymap"));
     o.push_back({"height-agl", "M", "receiver height above the terrain (m, default 1.5)"});
     o.push_back({"cell", "M", "grid cell edge in UTM (m; default the terrain's cell size)"});
     o.push_back({"output", "PREFIX", "writes PREFIX.tif, PREFIX.csv, PREFIX.png", false, 'o'});
@@ -74,8 +73,7 @@ public:
     }
     auto model = makeSignalModel(args.get("model", "skymap"));
     VoxelMap map = loadMap(args.required("map"));
-    segmentTreesIfNeeded(*model, map); // probabilistic model: trees from the foliage layer
-    model->attachMap(&map);            // skymap: the voxels around each receiver
+    prepareModel(*model, &map, name(), args.has("quiet"));
     const auto eph = orbitsOption(args);
     std::optional<CityMesh> mesh;
     std::unique_ptr<MeshScene> scene;

@@ -5,8 +5,7 @@
 
 #include "gnssray/core/error.hpp"
 #include "gnssray/core/text.hpp"
-#include "gnssray/features/classify.hpp"
-#include "gnssray/voxel/build_map.hpp"
+#include "gnssray/survey/survey.hpp"
 
 #include <algorithm>
 #include <cctype>
@@ -125,96 +124,38 @@ public:
     } else if (heights != "auto") {
       throw UsageError("--heights: expected auto, ellipsoidal or orthometric, got '" + heights + "'");
     }
-    std::vector<std::pair<std::string, SourceRole>> inputs;
+    std::vector<SurveyInput> inputs;
     for (const auto& f : args.positional()) {
-      inputs.emplace_back(f, SourceRole::Classified);
+      inputs.push_back({f, SourceRole::Classified});
     }
     for (const auto& f : args.all("buildings")) {
-      inputs.emplace_back(f, SourceRole::Building);
+      inputs.push_back({f, SourceRole::Building});
     }
     for (const auto& f : args.all("foliage")) {
-      inputs.emplace_back(f, SourceRole::Foliage);
+      inputs.push_back({f, SourceRole::Foliage});
     }
     if (inputs.empty()) {
       throw UsageError("no input point clouds (give INPUT files, or --buildings and --foliage files)");
     }
-    std::vector<MapSource> sources;
-    std::vector<std::shared_ptr<ClassifiedFiles>> classified;
-    for (const auto& [file, role] : inputs) {
-      sources.push_back(openLidarSource(file, role, crs));
-      if (role == SourceRole::Classified && (args.has("classify") || args.has("classify-all"))) {
-        classified.push_back(classifySource(sources.back(), file, crs, args.has("classify-all")));
-      }
-    }
+    SurveyOptions survey;
+    survey.crs = crs;
+    survey.reclassify = args.has("classify-all") ? Reclassify::All
+                        : args.has("classify")   ? Reclassify::Unlabelled
+                                                 : Reclassify::None;
     ProgressBar bar("voxelize", "points", !args.has("quiet"));
     opt.progress = bar.callback();
-    BuildResult result = buildMap(std::move(sources), opt);
-    if (!classified.empty()) {
-      addDeltaChannels(result.map, classified);
+    survey.build = opt;
+    SurveyMap result = buildSurveyMap(inputs, survey);
+    for (const auto& note : result.notes) {
+      std::cerr << "gnssray voxelize: note: " << note << "\n";
     }
-    saveMap(result.map, output);
+    saveMap(result.build.map, output);
     bar.finish();
-    print(result, output);
+    print(result.build, output);
     return 0;
   }
 
 private:
-  // Replaces the source's reader by the file's points with classes from their geometry: every
-  // point with `all`, else only those in class 0 or 1.
-  static std::shared_ptr<ClassifiedFiles> classifySource(MapSource& source, const std::string& file,
-                                                         const CrsOptions& crs, bool all) {
-    auto files = std::make_shared<ClassifiedFiles>(classifyFiles({file}, crs));
-    const std::size_t count = files->points.size();
-    if (!all && files->alreadyClassified * 2 > count) {
-      std::cerr << "gnssray voxelize: note: " << file << ": " << files->alreadyClassified << " of " << count
-                << " points already have classes other than 0/1; they are kept (--classify-all replaces them)\n";
-    }
-    for (std::size_t n = 0; n < count; ++n) {
-      auto& p = files->points[n];
-      p.classification = (all || p.classification <= 1) ? files->result.classes[n] : p.classification;
-    }
-    auto next = std::make_shared<std::size_t>(0);
-    source.read = [files, next](std::span<LidarPoint> out) {
-      const std::size_t take = std::min(out.size(), files->points.size() - *next);
-      std::copy_n(files->points.begin() + static_cast<std::ptrdiff_t>(*next), take, out.begin());
-      *next += take;
-      return take;
-    };
-    source.rewind = [next] { *next = 0; };
-    return files;
-  }
-
-  // Channel "delta" on every layer: per occupied voxel, the median delta of the classified
-  // points with features that fall in it (any class), NaN when none does.
-  static void addDeltaChannels(VoxelMap& map, const std::vector<std::shared_ptr<ClassifiedFiles>>& classified) {
-    std::map<VoxelIndex, std::vector<float>> deltas;
-    for (const auto& files : classified) {
-      const FeatureCloud& fc = files->result.features;
-      for (std::size_t n = 0; n < files->enu.size(); ++n) {
-        const PointFeatures& f = fc.features[fc.representative[n]];
-        if (f.shaped) {
-          deltas[map.frame.indexOf(files->frame.toEcef(files->enu[n]))].push_back(f.delta);
-        }
-      }
-    }
-    for (MapLayer& layer : map.layers) {
-      std::vector<float> values;
-      layer.voxels.forEach([&](const VoxelIndex& v, std::uint16_t) {
-        const auto it = deltas.find(v);
-        if (it == deltas.end()) {
-          values.push_back(std::numeric_limits<float>::quiet_NaN());
-          return;
-        }
-        auto& d = it->second;
-        std::nth_element(d.begin(), d.begin() + static_cast<std::ptrdiff_t>(d.size() / 2), d.end());
-        values.push_back(d[d.size() / 2]);
-      });
-      layer.channels.push_back(VoxelChannel::of<float>(
-          "delta", 1, values,
-          "median delta (Dandurand et al.) of the classified points in the voxel, unitless; NaN: none"));
-    }
-  }
-
   static void print(const BuildResult& r, const std::string& output) {
     const auto& s = r.summary;
     auto& out = std::cout;

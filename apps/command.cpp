@@ -9,6 +9,7 @@
 #include <cctype>
 #include <charconv>
 #include <cmath>
+#include <iostream>
 #include <sstream>
 
 namespace gnssray::app {
@@ -263,6 +264,22 @@ std::string outputPrefixOption(const Args& args, const std::vector<std::string>&
     requireWritableFile(prefix + s);
   }
   return prefix;
+}
+
+OptionSpec modelOptionSpec(const std::string& fallback) {
+  return {"model", "SPEC",
+          "signal model NAME[:KEY=VALUE,...], one of " + join(signalModelNames()) + " (default " + fallback +
+              "; docs/signal-models.md)"};
+}
+
+ModelPreparation prepareModel(SignalModel& model, VoxelMap* map, const std::string& command, bool quiet) {
+  ModelPreparation prep = prepareSignalModel(model, map);
+  if (!quiet) {
+    for (const auto& note : prep.notes) {
+      std::cerr << "gnssray " << command << ": note: " << note << "\n";
+    }
+  }
+  return prep;
 }
 
 std::vector<OptionSpec> orbitOptions() {

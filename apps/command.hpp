@@ -7,6 +7,7 @@
 #include "gnssray/geodesy/geodesy.hpp"
 #include "gnssray/nav/sky.hpp"
 #include "gnssray/orbits/ephemeris.hpp"
+#include "gnssray/reception/signal_model.hpp"
 
 #include <filesystem>
 #include <map>
@@ -111,6 +112,14 @@ std::string outputFileOption(const Args& args, const std::string& name = "output
 std::filesystem::path outputFolderOption(const Args& args);
 /// The PREFIX of -o (required) for the files PREFIX + each of `suffixes`, each checked writable.
 std::string outputPrefixOption(const Args& args, const std::vector<std::string>& suffixes);
+
+/// --model SPEC: its help lists every model of the registry (signalModelKinds), the default first.
+OptionSpec modelOptionSpec(const std::string& fallback);
+
+/// Makes a signal model ready for `map` (prepareSignalModel: trees segmented when the model needs
+/// them, the map attached; nullptr: open sky), the one way every command does it. Its notes
+/// (channels the map lacks) go to stderr as "gnssray COMMAND: note: ..." unless `quiet`.
+ModelPreparation prepareModel(SignalModel& model, VoxelMap* map, const std::string& command, bool quiet = false);
 
 // Option groups. Each pair declares the options (for parse() and help) and reads them.
 

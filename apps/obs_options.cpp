@@ -21,7 +21,7 @@ std::vector<OptionSpec> observationOptions() {
           {"signal", "CODE", "signal whose C/N0 counts: a band digit (1) or a RINEX code (1C); default the strongest"},
           {"systems", "LETTERS", "systems compared (default GRECJ, limited to those the file observes)"},
           {"map", "MAP.gvx", "voxel map from gnssray voxelize; without it the sky is open"},
-          {"model", "SPEC", "signal model: itu-p833[:...] (default), voxel-sum, binary (docs/signal-models.md)"},
+          modelOptionSpec("itu-p833"),
       });
   return o;
 }

@@ -20,7 +20,6 @@
 #include "gnssray/orbits/orbits.hpp"
 #include "gnssray/raycast/raycaster.hpp"
 #include "gnssray/reception/signal_model.hpp"
-#include "gnssray/reception/tree_crossing.hpp"
 #include "gnssray/scene/scene.hpp"
 #include "gnssray/voxel/voxel_map.hpp"
 
@@ -261,7 +260,7 @@ int main(int argc, char** argv) {
   const double loadS = seconds(t0);
   const auto model = makeSignalModel(modelSpec);
   t0 = std::chrono::steady_clock::now();
-  if (const long trees = segmentTreesIfNeeded(*model, map); trees >= 0) {
+  if (const long trees = prepareSignalModel(*model, &map).treesSegmented; trees >= 0) {
     std::printf("trees: %ld segmented from the foliage layer in %.2f s (map preparation, before the timings)\n", trees,
                 seconds(t0));
   }

@@ -64,6 +64,24 @@ if(TARGET test_reception)
   target_link_libraries(test_reception PRIVATE Dep::cairo)
 endif()
 
+# A signal model defined outside the library (support/foliage_depth_model.cpp) reaches the sweeps
+# (test_forecast), the command (gnssray_with_test_model: the command's own objects plus that file)
+# and Python (python/python_tests.cmake) with no change to any of them.
+if(TARGET test_forecast)
+  target_sources(test_forecast PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/support/foliage_depth_model.cpp)
+endif()
+if(TARGET gnssray_commands)
+  add_executable(gnssray_with_test_model ${PROJECT_SOURCE_DIR}/apps/main.cpp $<TARGET_OBJECTS:gnssray_commands>
+    ${CMAKE_CURRENT_SOURCE_DIR}/support/foliage_depth_model.cpp)
+  target_compile_options(gnssray_with_test_model PRIVATE ${GNSSRAY_WARNINGS})
+  target_link_libraries(gnssray_with_test_model PRIVATE gnssray::gnssray)
+  set_target_properties(gnssray_with_test_model PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
+endif()
+# Code outside the model files asks a model what it can do, never which model it is.
+add_test(NAME build_no_casts_to_concrete_models
+  COMMAND ${CMAKE_COMMAND} -DROOT=${PROJECT_SOURCE_DIR} -P ${CMAKE_CURRENT_SOURCE_DIR}/boundary/no_model_casts.cmake)
+set_tests_properties(build_no_casts_to_concrete_models PROPERTIES LABELS "build")
+
 if(TARGET gnssray_cli)
   include(${CMAKE_CURRENT_SOURCE_DIR}/cli/cli_tests.cmake)
 endif()

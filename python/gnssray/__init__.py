@@ -26,6 +26,7 @@ __all__ = [
     "sky",
     "forecast",
     "time_series",
+    "signal_models",
     "geodetic_to_ecef",
     "Error",
     "InputError",
@@ -96,6 +97,12 @@ def time_series(start: str, end: str, step: str = "10min") -> np.ndarray:
     """Epochs start, start + step, ... end inclusive (datetime64[ns], UTC), exactly as the CLI's
     ``--start/--end/--step`` (step like "30s", "10min", "2h")."""
     return _datetime64(_gnssray._time_series(start, end, step))
+
+
+def signal_models() -> dict:
+    """Every signal model ``forecast(model=...)`` takes, name to one-line summary, in the order
+    of the library's registry (docs/signal-models.md gives their parameters)."""
+    return dict(_gnssray._signal_models())
 
 
 def geodetic_to_ecef(lat_deg: float, lon_deg: float, height_m: float) -> np.ndarray:

@@ -12,13 +12,13 @@
 #include "gnssray/orbits/orbits.hpp"
 #include "gnssray/raycast/raycaster.hpp"
 #include "gnssray/reception/signal_model.hpp"
-#include "gnssray/reception/tree_crossing.hpp"
 #include "gnssray/time/time.hpp"
 #include "gnssray/voxel/voxel_map.hpp"
 
 #include <nanobind/nanobind.h>
 #include <nanobind/ndarray.h>
 #include <nanobind/stl/optional.h>
+#include <nanobind/stl/pair.h>
 #include <nanobind/stl/string.h>
 #include <nanobind/stl/tuple.h>
 #include <nanobind/stl/unique_ptr.h>
@@ -518,9 +518,14 @@ nb::dict forecast(PyMap* map, const PyOrbits& orbits, const Plan& plan, const st
   {
     nb::gil_scoped_release release;
     const auto model = makeSignalModel(modelSpec);
-    if (map != nullptr) {
-      const std::lock_guard lock(map->treesMutex);
-      segmentTreesIfNeeded(*model, map->map);
+    {
+      // The one preparation every front end uses: trees segmented into the map when the model
+      // needs them (once per map, under its lock), the map attached (skymap reads its voxels).
+      std::unique_lock<std::mutex> lock;
+      if (map != nullptr) {
+        lock = std::unique_lock(map->treesMutex);
+      }
+      prepareSignalModel(*model, map ? &map->map : nullptr);
     }
     r = runForecast(req, map ? &map->map : nullptr, *orbits.eph, *model);
   }
@@ -685,6 +690,16 @@ NB_MODULE(_gnssray, m) {
   m.def("_forecast", &forecast, "map"_a.none(), "orbits"_a, "plan"_a, "altitudes"_a, "times"_a, "model"_a, "systems"_a,
         "mask_deg"_a, "altitude_mode"_a, "classes"_a, "min_usable"_a, "hdop_max"_a, "weighted"_a, "threads"_a,
         "reference_ecef"_a.none());
+  m.def(
+      "_signal_models",
+      [] {
+        std::vector<std::pair<std::string, std::string>> out;
+        for (const auto& k : signalModelKinds()) {
+          out.emplace_back(k.name, k.summary);
+        }
+        return out;
+      },
+      "(name, summary) of every signal model of the registry, in order.");
   m.def("_reference_ecef", &referenceEcef, "map"_a.none(), "plan"_a, "altitudes"_a, "altitude_mode"_a,
         "The centre (ECEF m) of a sweep's receivers, which every part of a split sweep must share.");
   m.def(

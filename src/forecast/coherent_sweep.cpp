@@ -2,7 +2,6 @@
 
 #include "gnssray/core/error.hpp"
 #include "gnssray/raycast/raycaster.hpp"
-#include "gnssray/reception/probabilistic_model.hpp"
 #include "gnssray/reception/signal_model.hpp"
 #include "gnssray/voxel/voxel_map.hpp"
 
@@ -257,18 +256,8 @@ std::size_t EpochShadows::cells() const {
   return n;
 }
 
-bool blockedByBuildings(const SignalModel& model) {
-  if (const auto* vs = dynamic_cast<const VoxelSumModel*>(&model)) {
-    // alpha = ab * building + af * foliage with af >= 0, so one building voxel makes alpha >= ab.
-    return vs->params().alphaBuilding >= vs->params().red && vs->params().alphaBuilding >= vs->params().usableBelow;
-  }
-  return dynamic_cast<const ItuP833Model*>(&model) != nullptr || dynamic_cast<const BinaryModel*>(&model) != nullptr;
-}
-
 bool coherentSweepApplies(const SignalModel& model, bool hasMesh, const VoxelMap* map) {
-  const bool deterministic = dynamic_cast<const VoxelSumModel*>(&model) || dynamic_cast<const ItuP833Model*>(&model) ||
-                             dynamic_cast<const BinaryModel*>(&model);
-  return deterministic && !hasMesh && map != nullptr;
+  return model.verdictPerRay() && !hasMesh && map != nullptr;
 }
 
 void coherentSignals(const VoxelRaycaster& caster, const SignalModel& model, const EpochShadows* shadows,
@@ -281,10 +270,10 @@ void coherentSignals(const VoxelRaycaster& caster, const SignalModel& model, con
 CoherentEvaluator::CoherentEvaluator(const VoxelRaycaster& caster, const SignalModel& model, bool allowFirstHit,
                                      bool openSky)
     : m_caster(&caster), m_model(&model), m_hitMask(model.firstHitMask()), m_openSky(openSky) {
-  // The elevation the model sees is predictSignals' own (the receiver's frame from its ECEF);
-  // voxel-sum and binary ignore it, so it is computed only for the others.
-  m_needsElevation = !dynamic_cast<const VoxelSumModel*>(&model) && !dynamic_cast<const BinaryModel*>(&model);
-  m_buildingHit = allowFirstHit && m_hitMask == 0 && blockedByBuildings(model);
+  // The elevation the model sees is predictSignals' own (the receiver's frame from its ECEF),
+  // computed only for models that read it.
+  m_needsElevation = model.usesElevation();
+  m_buildingHit = allowFirstHit && m_hitMask == 0 && model.blockedByAnyBuildingVoxel();
 }
 
 void CoherentEvaluator::signals(const EpochShadows* shadows, const Eigen::Vector3d& receiverEcef,

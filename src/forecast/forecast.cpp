@@ -118,7 +118,7 @@ std::vector<std::pair<double, double>> mapFootprint(const VoxelMap& map) {
   return {{minLat, minLon}, {maxLat, minLon}, {maxLat, maxLon}, {minLat, maxLon}};
 }
 
-ProbabilisticEstimate distributionOf(const ProbabilisticModel& model, const TreeCrossings* trees,
+ProbabilisticEstimate distributionOf(const SignalModel& model, const TreeCrossings* trees,
                                      const Eigen::Vector3d& receiver, const std::vector<SatelliteView>& views,
                                      const std::vector<SatelliteSignal>& signals, const DopDistributionOptions& opts) {
   std::vector<LineOfSight> certain;
@@ -152,17 +152,8 @@ ProbabilisticEstimate distributionOf(const ProbabilisticModel& model, const Tree
   return e;
 }
 
-} // namespace
-
-ForecastResult runForecast(const ForecastRequest& req, const VoxelMap* map, const Ephemeris& eph,
-                           const SignalModel& model, const ProgressFn& progress) {
-  if (req.plan.waypoints.empty() || req.altitudesM.empty() || req.times.empty()) {
-    throw ConfigurationError("a forecast needs at least one waypoint, one altitude and one time");
-  }
-  validateSystems(req.sky.systems);
-  // Orbit coverage first: the whole window, with the signal travel time before the first epoch.
-  requireCoverage(eph, req.times.front() - (req.sky.lightTime ? 0.2 : 0.0), req.times.back());
-
+// The result's description of its inputs, before any estimate.
+ForecastResult describedResult(const ForecastRequest& req, const Ephemeris& eph, const SignalModel& model) {
   ForecastResult r;
   r.plan = req.plan;
   r.altitudesM = req.altitudesM;
@@ -174,30 +165,37 @@ ForecastResult runForecast(const ForecastRequest& req, const VoxelMap* map, cons
   r.approximate = eph.approximate();
   r.thresholds = req.thresholds;
   r.availability = req.availability;
+  return r;
+}
 
-  const std::size_t nW = req.plan.waypoints.size(), nA = req.altitudesM.size(), nT = req.times.size();
-  const std::size_t nP = nW * nA;
-  r.heightsM.resize(nP);
-  std::vector<Eigen::Vector3d> receivers(nP);
-  std::vector<EnuFrame> frames(nP);
+// Every receiver of the sweep (waypoint x altitude, in ForecastResult::pointIndex order): its
+// ellipsoidal height in r.heightsM, its ECEF position and its ENU frame.
+struct Receivers {
+  std::vector<Eigen::Vector3d> ecef;
+  std::vector<EnuFrame> frames;
+};
+
+Receivers placeReceivers(const ForecastRequest& req, const VoxelMap* map, ForecastResult& r) {
+  const std::size_t nW = req.plan.waypoints.size(), nA = req.altitudesM.size();
+  Receivers out;
+  r.heightsM.resize(nW * nA);
+  out.ecef.resize(nW * nA);
+  out.frames.resize(nW * nA);
   for (std::size_t w = 0; w < nW; ++w) {
     const auto& wp = req.plan.waypoints[w];
     for (std::size_t a = 0; a < nA; ++a) {
       const std::size_t p = r.pointIndex(w, a);
       r.heightsM[p] = resolveHeight(wp, req.altitudesM[a], req.altitudeMode, map);
-      frames[p] = EnuFrame({wp.latDeg, wp.lonDeg, r.heightsM[p]});
-      receivers[p] = frames[p].originEcef();
+      out.frames[p] = EnuFrame({wp.latDeg, wp.lonDeg, r.heightsM[p]});
+      out.ecef[p] = out.frames[p].originEcef();
     }
   }
-  // A part of a split sweep (stream.cpp, gnssray.dask) is given the whole sweep's reference.
-  const Eigen::Vector3d centre = req.skyReferenceEcef
-                                     ? *req.skyReferenceEcef
-                                     : forecastSkyReference(req.plan, req.altitudesM, req.altitudeMode, map);
+  return out;
+}
 
-  const VoxelMap openSky;
-  const VoxelRaycaster caster(map ? *map : openSky);
-  const int threads = req.threads == 0 ? tbb::task_arena::automatic : static_cast<int>(req.threads);
-  tbb::task_arena arena(threads);
+// The map's description, outline and (for the page) picture and 3-D cubes; the city model and
+// the reflections in the description.
+void describeScene(const ForecastRequest& req, const VoxelMap* map, tbb::task_arena& arena, ForecastResult& r) {
   if (map) {
     r.mapDescription = std::to_string(map->voxelCount(Layer::Building)) + " building and " +
                        std::to_string(map->voxelCount(Layer::Foliage)) + " foliage voxels of " +
@@ -212,165 +210,229 @@ ForecastResult runForecast(const ForecastRequest& req, const VoxelMap* map, cons
   } else {
     r.mapDescription = "no map (open sky)";
   }
-
-  r.estimates.resize(nP * nT);
-  // Translucent trees: each satellite's survival probability (prod P_L over the trees of the
-  // map's tree_id channel, or the itu source), then the DOP distribution of the estimate. Up to
-  // 16 uncertain satellites exactly (65,536 events), beyond that 4,000 Monte Carlo draws.
-  const auto* prob = dynamic_cast<const ProbabilisticModel*>(&model);
-  std::optional<TreeCrossings> trees;
-  if (prob && map && prob->params().source == SurvivalSource::Trees) {
-    trees.emplace(*map, caster);
-  }
-  std::optional<ReflectionFinder> finder;
   if (req.mesh) {
     r.mapDescription += "; city model " + req.mesh->mesh().path.filename().string() + " (" +
                         std::to_string(req.mesh->mesh().triangles.size()) + " triangles" +
                         (req.integrity ? ", integrity: reflected satellites excluded)" : ")");
-    if (req.integrity && !req.reflections) {
-      finder.emplace(*req.mesh);
-    }
   }
   if (req.reflections) {
     r.mapDescription += "; reflections off " + std::to_string(req.reflections->facetMesh().facets.size()) +
                         (req.reflections->facetMesh().format == kWallPlaneFormat ? " voxel wall planes" : " facets") +
                         (req.integrity ? " (integrity: reflected satellites excluded)" : "");
   }
-  const ReflectionFinder* reflector =
-      req.reflections && req.integrity ? req.reflections : (finder ? &*finder : nullptr);
-  DopDistributionOptions distOpts;
-  distOpts.dop = req.dop;
-  distOpts.minUsable = req.availability.minUsable;
-  distOpts.hdopMax = req.availability.hdopMax;
-  distOpts.maxExact = 16;
-  distOpts.samples = 4000;
-  if (prob) {
-    r.probabilistic.resize(nP * nT);
+}
+
+// How the rays of the sweep are judged, decided once: the coherent sweep with its top map, the
+// direct open-sky verdicts, or predictSignals per receiver; trees, reflections and the DOP
+// distribution of models with survival probabilities.
+struct SweepPlan {
+  const VoxelMap* map = nullptr;
+  const VoxelRaycaster* caster = nullptr;
+  const SignalModel* model = nullptr;
+  const MeshScene* mesh = nullptr;
+  const ReflectionFinder* reflector = nullptr;
+  std::optional<ReflectionFinder> ownFinder; // integrity over the mesh without other facets
+  std::optional<TreeCrossings> trees;
+  bool survival = false; // a DOP distribution per estimate
+  DopDistributionOptions distribution;
+  bool keepSkies = false;
+  bool coherent = false;
+  bool openSkyDirect = false;
+  std::optional<TopMap> top;
+  std::vector<Eigen::Vector3d> receiversEnu; // in the centre's frame (coherent only)
+  std::array<std::uint8_t, 256> slotOf{};    // each system letter's slot in kKnownSystems
+};
+
+void planSweep(const ForecastRequest& req, const VoxelMap* map, const VoxelRaycaster& caster, const SignalModel& model,
+               const Receivers& rx, const EnuFrame& centreFrame, std::size_t estimates, SweepPlan& s) {
+  s.map = map;
+  s.caster = &caster;
+  s.model = &model;
+  s.mesh = req.mesh;
+  if (req.mesh && req.integrity && !req.reflections) {
+    s.ownFinder.emplace(*req.mesh);
   }
-  const bool keepSkies = nP * nT <= req.keepSkiesUpTo;
-  if (keepSkies) {
-    r.skies.resize(nP * nT);
+  s.reflector = req.reflections && req.integrity ? req.reflections : (s.ownFinder ? &*s.ownFinder : nullptr);
+  // Models with survival probabilities (translucent trees): each satellite's probability (prod
+  // P_L over the trees of the map's tree_id channel, or the itu source), then the DOP
+  // distribution of the estimate. Up to 16 uncertain satellites exactly (65,536 events), beyond
+  // that 4,000 Monte Carlo draws.
+  s.survival = model.probabilityKind() == ProbabilityKind::Survival;
+  if (s.survival && map && model.needsTrees()) {
+    s.trees.emplace(*map, caster);
   }
+  s.distribution.dop = req.dop;
+  s.distribution.minUsable = req.availability.minUsable;
+  s.distribution.hdopMax = req.availability.hdopMax;
+  s.distribution.maxExact = 16;
+  s.distribution.samples = 4000;
+  s.keepSkies = estimates <= req.keepSkiesUpTo;
+  const bool withMesh = req.mesh != nullptr || s.reflector != nullptr;
   // The coherent sweep (coherent_sweep.hpp): for grid plans, the shadow of each satellite
   // certifies most rays clear without tracing them; the rest are traced as predictSignals does.
-  const bool coherent = req.sweep != SweepMethod::PerRay &&
-                        coherentSweepApplies(model, req.mesh != nullptr || reflector != nullptr, map) &&
-                        (req.sweep == SweepMethod::Coherent || req.plan.gridColumns > 0);
-  const EnuFrame centreFrame(ecefToGeodetic(centre));
-  std::optional<TopMap> top;
-  std::vector<Eigen::Vector3d> receiversEnu;
-  if (coherent) {
+  s.coherent = req.sweep != SweepMethod::PerRay && coherentSweepApplies(model, withMesh, map) &&
+               (req.sweep == SweepMethod::Coherent || req.plan.gridColumns > 0);
+  if (s.coherent) {
     const double cell = req.shadowCellM > 0 ? req.shadowCellM : std::max(map->frame.voxelSizeM, 1.0);
-    top.emplace(caster, centreFrame, cell);
-    receiversEnu.reserve(nP);
-    for (const auto& rx : receivers) {
-      receiversEnu.push_back(centreFrame.toEnu(rx));
+    s.top.emplace(caster, centreFrame, cell);
+    s.receiversEnu.reserve(rx.ecef.size());
+    for (const auto& p : rx.ecef) {
+      s.receiversEnu.push_back(centreFrame.toEnu(p));
     }
   }
-  r.sweep.coherent = coherent;
-  // Open sky (no map) with a deterministic model: every ray crosses nothing, so each satellite
-  // gets the model's verdict on an empty RayStats, as predictSignals' traversal of the empty
-  // map gives it, without the traversal nor predictSignals' second frame and look angles per
-  // receiver (voxel-sum and binary ignore the elevation; the others get predictSignals' own).
-  const bool openSkyDirect = !coherent && !map && coherentSweepApplies(model, req.mesh || reflector, &openSky);
-  const Eigen::Vector3d noEnu = Eigen::Vector3d::Zero(); // (read only with shadows)
-  const CoherentEvaluator evaluator(caster, model, !keepSkies, openSkyDirect);
-  // Each system letter's slot in kKnownSystems (kKnownSystems.size() for others).
-  std::array<std::uint8_t, 256> slotOf;
-  slotOf.fill(static_cast<std::uint8_t>(kKnownSystems.size()));
+  // Open sky (no map) with a per-ray model: every ray crosses nothing, so each satellite gets the
+  // model's verdict on an empty RayStats, as predictSignals' traversal of the empty map gives it,
+  // without the traversal nor predictSignals' second frame and look angles per receiver (models
+  // that ignore the elevation skip it; the others get predictSignals' own).
+  const VoxelMap openSky;
+  s.openSkyDirect = !s.coherent && !map && coherentSweepApplies(model, withMesh, &openSky);
+  s.slotOf.fill(static_cast<std::uint8_t>(kKnownSystems.size()));
   for (std::size_t k = 0; k < kKnownSystems.size(); ++k) {
-    slotOf[static_cast<unsigned char>(kKnownSystems[k])] = static_cast<std::uint8_t>(k);
+    s.slotOf[static_cast<unsigned char>(kKnownSystems[k])] = static_cast<std::uint8_t>(k);
   }
-  std::atomic<std::uint64_t> nRays{0}, nClear{0}, nFirstHit{0}, nTraced{0};
-  const std::size_t slotG = kKnownSystems.size();
+}
+
+// The satellites of one receiver at one epoch counted and their DOP: the estimate, and the
+// receiver's sky when the page keeps it.
+Estimate countEstimate(const SweepPlan& s, const ClassThresholds& thresholds, const DopOptions& dopOptions,
+                       const std::vector<SatelliteView>& views, const std::vector<SatelliteSignal>& signals,
+                       std::vector<LineOfSight>& usable, std::vector<SatOutcome>* sky) {
+  Estimate e;
+  e.aboveMask = static_cast<std::uint16_t>(views.size());
+  usable.clear();
+  for (std::size_t n = 0; n < views.size(); ++n) {
+    const auto& sig = signals[n].signal;
+    const std::size_t slot = s.slotOf[static_cast<unsigned char>(views[n].sat.system)];
+    if (slot < kKnownSystems.size()) {
+      ++e.aboveMaskBySystem[slot];
+    }
+    switch (sig.status) {
+    case SignalStatus::Clear: ++e.clear; break;
+    case SignalStatus::Attenuated: ++e.attenuated; break;
+    case SignalStatus::Blocked: ++e.blocked; break;
+    }
+    if (sig.usable) {
+      ++e.usable;
+      usable.push_back({views[n].sat.system, views[n].look.azimuthDeg, views[n].look.elevationDeg});
+    }
+    if (sky) {
+      sky->push_back({views[n].sat, static_cast<float>(views[n].look.azimuthDeg),
+                      static_cast<float>(views[n].look.elevationDeg), static_cast<std::uint8_t>(sig.status), sig.usable,
+                      static_cast<float>(sig.attenuation)});
+    }
+  }
+  const Dop d = computeDop(usable, dopOptions);
+  e.gdop = static_cast<float>(d.gdop);
+  e.pdop = static_cast<float>(d.pdop);
+  e.hdop = static_cast<float>(d.hdop);
+  e.vdop = static_cast<float>(d.vdop);
+  e.cls = thresholds.classify(e.usable);
+  return e;
+}
+
+// One epoch of the sweep over every receiver, on the arena's threads.
+void sweepEpoch(const ForecastRequest& req, const SweepPlan& s, const CoherentEvaluator& evaluator,
+                const SkySnapshot& snapshot, const EpochShadows* shadows, const Receivers& rx, std::size_t t,
+                ForecastResult& r, std::atomic<std::uint64_t> (&counts)[4]) {
+  const std::size_t nP = rx.ecef.size(), nT = req.times.size();
+  const Eigen::Vector3d noEnu = Eigen::Vector3d::Zero(); // (read only with shadows)
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, nP, 16), [&](const tbb::blocked_range<std::size_t>& range) {
+    std::vector<SatelliteView> views;
+    std::vector<Eigen::Vector3d> targets;
+    std::vector<LineOfSight> usable;
+    std::vector<SatelliteSignal> signals;
+    SweepCounters counters;
+    for (std::size_t p = range.begin(); p != range.end(); ++p) {
+      snapshot.viewsFrom(rx.ecef[p], rx.frames[p], views);
+      if (s.coherent) {
+        evaluator.signals(shadows, rx.ecef[p], s.receiversEnu[p], views, signals, counters);
+      } else if (s.openSkyDirect) {
+        evaluator.signals(nullptr, rx.ecef[p], noEnu, views, signals, counters);
+      } else {
+        targets.clear();
+        for (const auto& v : views) {
+          targets.push_back(v.apparentEcef);
+        }
+        signals = predictSignals(*s.caster, *s.model, rx.ecef[p], targets);
+        counters.rays += views.size();
+      }
+      if (s.mesh || s.reflector) {
+        applyMeshToSignals(s.mesh, s.reflector, rx.ecef[p], targets, signals);
+      }
+      std::vector<SatOutcome>* sky = s.keepSkies ? &r.skies[p * nT + t] : nullptr;
+      r.estimates[p * nT + t] = countEstimate(s, req.thresholds, req.dop, views, signals, usable, sky);
+      if (s.survival) {
+        r.probabilistic[p * nT + t] =
+            distributionOf(*s.model, s.trees ? &*s.trees : nullptr, rx.ecef[p], views, signals, s.distribution);
+      }
+    }
+    counts[0] += counters.rays;
+    counts[1] += counters.certifiedClear;
+    counts[2] += counters.firstHitBlocked;
+    counts[3] += counters.traced;
+  });
+}
+
+} // namespace
+
+ForecastResult runForecast(const ForecastRequest& req, const VoxelMap* map, const Ephemeris& eph,
+                           const SignalModel& model, const ProgressFn& progress) {
+  if (req.plan.waypoints.empty() || req.altitudesM.empty() || req.times.empty()) {
+    throw ConfigurationError("a forecast needs at least one waypoint, one altitude and one time");
+  }
+  validateSystems(req.sky.systems);
+  // Orbit coverage first: the whole window, with the signal travel time before the first epoch.
+  requireCoverage(eph, req.times.front() - (req.sky.lightTime ? 0.2 : 0.0), req.times.back());
+
+  ForecastResult r = describedResult(req, eph, model);
+  const Receivers rx = placeReceivers(req, map, r);
+  const std::size_t nP = rx.ecef.size(), nT = req.times.size();
+  // A part of a split sweep (stream.cpp, gnssray.dask) is given the whole sweep's reference.
+  const Eigen::Vector3d centre = req.skyReferenceEcef
+                                     ? *req.skyReferenceEcef
+                                     : forecastSkyReference(req.plan, req.altitudesM, req.altitudeMode, map);
+
+  const VoxelMap openSky;
+  const VoxelRaycaster caster(map ? *map : openSky);
+  const int threads = req.threads == 0 ? tbb::task_arena::automatic : static_cast<int>(req.threads);
+  tbb::task_arena arena(threads);
+  describeScene(req, map, arena, r);
+
+  r.estimates.resize(nP * nT);
+  const EnuFrame centreFrame(ecefToGeodetic(centre));
+  SweepPlan s;
+  planSweep(req, map, caster, model, rx, centreFrame, nP * nT, s);
+  if (s.survival) {
+    r.probabilistic.resize(nP * nT);
+  }
+  if (s.keepSkies) {
+    r.skies.resize(nP * nT);
+  }
+  r.sweep.coherent = s.coherent;
+  const CoherentEvaluator evaluator(caster, model, !s.keepSkies, s.openSkyDirect);
+  std::atomic<std::uint64_t> counts[4] = {0, 0, 0, 0}; // rays, certified clear, first hit, traced
   std::uint64_t done = 0;
   for (std::size_t t = 0; t < nT; ++t) {
     const SkySnapshot snapshot(eph, req.times[t], centre, req.sky);
     std::optional<EpochShadows> shadows;
-    if (coherent) {
+    if (s.coherent) {
       const auto start = std::chrono::steady_clock::now();
       std::vector<SatelliteView> reference;
       snapshot.viewsFrom(centre, centreFrame, reference);
-      arena.execute([&] { shadows.emplace(*top, centre, reference, receivers, receiversEnu); });
+      arena.execute([&] { shadows.emplace(*s.top, centre, reference, rx.ecef, s.receiversEnu); });
       r.sweep.shadowSeconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
       r.sweep.shadowCells += shadows->cells();
     }
-    arena.execute([&] {
-      tbb::parallel_for(tbb::blocked_range<std::size_t>(0, nP, 16), [&](const tbb::blocked_range<std::size_t>& range) {
-        std::vector<SatelliteView> views;
-        std::vector<Eigen::Vector3d> targets;
-        std::vector<LineOfSight> usable;
-        std::vector<SatelliteSignal> signals;
-        SweepCounters counters;
-        for (std::size_t p = range.begin(); p != range.end(); ++p) {
-          snapshot.viewsFrom(receivers[p], frames[p], views);
-          if (coherent) {
-            evaluator.signals(&*shadows, receivers[p], receiversEnu[p], views, signals, counters);
-          } else if (openSkyDirect) {
-            evaluator.signals(nullptr, receivers[p], noEnu, views, signals, counters);
-          } else {
-            targets.clear();
-            for (const auto& v : views) {
-              targets.push_back(v.apparentEcef);
-            }
-            signals = predictSignals(caster, model, receivers[p], targets);
-            counters.rays += views.size();
-          }
-          if (req.mesh || reflector) {
-            applyMeshToSignals(req.mesh, reflector, receivers[p], targets, signals);
-          }
-          Estimate e;
-          e.aboveMask = static_cast<std::uint16_t>(views.size());
-          usable.clear();
-          std::vector<SatOutcome>* sky = keepSkies ? &r.skies[p * nT + t] : nullptr;
-          for (std::size_t n = 0; n < views.size(); ++n) {
-            const auto& s = signals[n].signal;
-            const std::size_t slot = slotOf[static_cast<unsigned char>(views[n].sat.system)];
-            if (slot < slotG) {
-              ++e.aboveMaskBySystem[slot];
-            }
-            switch (s.status) {
-            case SignalStatus::Clear: ++e.clear; break;
-            case SignalStatus::Attenuated: ++e.attenuated; break;
-            case SignalStatus::Blocked: ++e.blocked; break;
-            }
-            if (s.usable) {
-              ++e.usable;
-              usable.push_back({views[n].sat.system, views[n].look.azimuthDeg, views[n].look.elevationDeg});
-            }
-            if (sky) {
-              sky->push_back({views[n].sat, static_cast<float>(views[n].look.azimuthDeg),
-                              static_cast<float>(views[n].look.elevationDeg), static_cast<std::uint8_t>(s.status),
-                              s.usable, static_cast<float>(s.attenuation)});
-            }
-          }
-          if (prob) {
-            r.probabilistic[p * nT + t] =
-                distributionOf(*prob, trees ? &*trees : nullptr, receivers[p], views, signals, distOpts);
-          }
-          const Dop d = computeDop(usable, req.dop);
-          e.gdop = static_cast<float>(d.gdop);
-          e.pdop = static_cast<float>(d.pdop);
-          e.hdop = static_cast<float>(d.hdop);
-          e.vdop = static_cast<float>(d.vdop);
-          e.cls = req.thresholds.classify(e.usable);
-          r.estimates[p * nT + t] = e;
-        }
-        nRays += counters.rays;
-        nClear += counters.certifiedClear;
-        nFirstHit += counters.firstHitBlocked;
-        nTraced += counters.traced;
-      });
-    });
+    arena.execute([&] { sweepEpoch(req, s, evaluator, snapshot, shadows ? &*shadows : nullptr, rx, t, r, counts); });
     done += nP;
     if (progress) {
       progress(done, nP * nT);
     }
   }
-  r.sweep.rays = nRays;
-  r.sweep.certifiedClear = nClear;
-  r.sweep.firstHitBlocked = nFirstHit;
-  r.sweep.traced = nTraced;
+  r.sweep.rays = counts[0];
+  r.sweep.certifiedClear = counts[1];
+  r.sweep.firstHitBlocked = counts[2];
+  r.sweep.traced = counts[3];
   return r;
 }
 

@@ -17,12 +17,13 @@ namespace gnssray {
 
 namespace {
 
-double voxelSumAlpha(const SignalModel& model, const RayStats& ray) {
-  if (const auto* vs = dynamic_cast<const VoxelSumModel*>(&model)) {
-    return vs->alpha(ray);
-  }
-  return VoxelSumModel().alpha(ray);
+// The NASA alpha of the rays table: the model's own attenuation when that is an alpha
+// (voxel-sum with its ab and af), else the paper's defaults (ab 1, af 0.1) as a geometry figure.
+double voxelSumAlpha(const SignalModel& model, const RayStats& ray, const SignalResult& verdict) {
+  return model.attenuationUnit() == "alpha" ? verdict.attenuation : VoxelSumModel().alpha(ray);
 }
+
+bool showsProbability(const SignalModel& model) { return model.probabilityKind() != ProbabilityKind::None; }
 
 std::string attenDb(const SignalModel& model, const SatelliteRay& r) {
   if (model.attenuationUnit() != "dB") {
@@ -67,7 +68,7 @@ std::vector<SatelliteRay> castSatelliteRays(const VoxelRaycaster& caster, const 
     r.view = views[n];
     r.ray = stats[n];
     r.signal = sky.empty() ? model.evaluate(stats[n], views[n].look.elevationDeg) : sky[n];
-    r.alpha = voxelSumAlpha(model, stats[n]);
+    r.alpha = voxelSumAlpha(model, stats[n], r.signal);
     out.push_back(r);
   }
   return out;
@@ -75,7 +76,7 @@ std::vector<SatelliteRay> castSatelliteRays(const VoxelRaycaster& caster, const 
 
 std::string formatRaysCsv(const std::vector<SatelliteRay>& rays, const SignalModel& model) {
   // The probabilistic and skymap models add the probability (fraction) received (column p).
-  const bool prob = model.name() == "probabilistic" || model.name() == "skymap";
+  const bool prob = showsProbability(model);
   std::string out = "sat,az_deg,el_deg,building_voxels,foliage_voxels,building_depth_m,foliage_depth_m,alpha,atten_db,"
                     "status,usable";
   out += prob ? ",p\n" : "\n";
@@ -109,7 +110,7 @@ Json raysJsonDocument(const std::vector<SatelliteRay>& rays, const SignalModel& 
     o["cn0_dbhz"] = jsonRounded(r.signal.cn0DbHz, 2);
     o["status"] = signalStatusName(r.signal.status);
     o["usable"] = r.signal.usable;
-    if (model.name() == "probabilistic" || model.name() == "skymap") {
+    if (showsProbability(model)) {
       o["p"] = jsonRounded(r.signal.probability, 4);
     }
     sats.push_back(std::move(o));
@@ -141,8 +142,9 @@ std::string formatRaysTable(const std::vector<SatelliteRay>& rays, const SignalM
     vHat += r.signal.probability;
   }
   out << rays.size() << " satellites above the mask, " << usable << " usable";
-  // The sky-map model's predicted count: the sum of the fractions received.
-  out << (model.name() == "skymap" ? ", v_hat " + formatFixed(vHat, 3) : std::string()) << "\n\n";
+  // A model of received fractions (skymap) predicts the count as their sum.
+  const bool fractions = model.probabilityKind() == ProbabilityKind::ReceivedFraction;
+  out << (fractions ? ", v_hat " + formatFixed(vHat, 3) : std::string()) << "\n\n";
   out << "sat     az_deg  el_deg  bld_vox  fol_vox  bld_m   fol_m   alpha  atten   status      usable\n";
   for (const auto& r : rays) {
     char buf[160];

@@ -12,6 +12,7 @@
 #include <charconv>
 #include <cmath>
 #include <cstring>
+#include <limits>
 
 namespace gnssray {
 
@@ -19,12 +20,7 @@ namespace {
 
 constexpr double kDeg = 3.14159265358979323846 / 180.0;
 constexpr std::size_t kCacheLimit = 4096;
-
-std::string shortestText(double v) {
-  char buf[64];
-  const auto r = std::to_chars(buf, buf + sizeof(buf), v);
-  return {buf, r.ptr};
-}
+constexpr double kInf = std::numeric_limits<double>::infinity();
 
 SkyDirection directionOf(const Eigen::Vector3d& local) {
   const double el = std::atan2(local.z(), std::hypot(local.x(), local.y())) / kDeg;
@@ -82,12 +78,12 @@ SkyMapModel::SkyMapModel(const SkyMapModelParams& p) : m_p(p), m_grid(p.sky) {
 
 std::string SkyMapModel::spec() const {
   const SkyMapParams& s = m_p.sky;
-  return "skymap:sigma=" + shortestText(s.sigmaDeg) + ",alpha=" + shortestText(s.alpha) +
-         ",beta=" + shortestText(s.beta) + ",gamma=" + shortestText(s.gamma) + ",m_occ=" + std::to_string(s.mOcc) +
-         ",cell_el=" + shortestText(s.cellElevationDeg) + ",cell_az=" + shortestText(s.cellAzimuthDeg) +
-         ",mask=" + shortestText(s.maskDeg) + ",radius=" + shortestText(m_p.radiusM) +
+  return "skymap:sigma=" + specNumber(s.sigmaDeg) + ",alpha=" + specNumber(s.alpha) + ",beta=" + specNumber(s.beta) +
+         ",gamma=" + specNumber(s.gamma) + ",m_occ=" + std::to_string(s.mOcc) +
+         ",cell_el=" + specNumber(s.cellElevationDeg) + ",cell_az=" + specNumber(s.cellAzimuthDeg) +
+         ",mask=" + specNumber(s.maskDeg) + ",radius=" + specNumber(m_p.radiusM) +
          ",frame=" + (m_p.alignToGround ? "normal" : "vertical") + ",binary=" + (s.binary ? "1" : "0") +
-         ",usable=" + shortestText(m_p.usable);
+         ",usable=" + specNumber(m_p.usable);
 }
 
 SignalResult SkyMapModel::verdict(double q) const {
@@ -249,6 +245,36 @@ std::vector<SignalResult> SkyMapModel::evaluateSky(const Eigen::Vector3d& rx,
     out.push_back(verdict(m_grid.received(directionOf(local), red->reduction)));
   }
   return out;
+}
+
+SignalModelKind skyMapKind() {
+  return {"skymap",
+          "the sky-map reduction of Dandurand et al. over the map voxels around the receiver, whole sky at once",
+          [](std::string_view params) -> std::unique_ptr<SignalModel> {
+            const ModelParams p("skymap", params,
+                                {"sigma", "alpha", "beta", "gamma", "m_occ", "cell_el", "cell_az", "mask", "radius",
+                                 "frame", "binary", "usable"});
+            SkyMapModelParams v;
+            SkyMapParams& s = v.sky;
+            s.sigmaDeg = p.number("sigma", s.sigmaDeg, 0.0, true);
+            s.alpha = p.number("alpha", s.alpha, -kInf, true);
+            s.beta = p.number("beta", s.beta, -kInf, true);
+            s.gamma = p.number("gamma", s.gamma, 0.0, false);
+            const double mOcc = p.number("m_occ", s.mOcc, 0.0, false);
+            if (mOcc != std::floor(mOcc) || mOcc > 1e9) {
+              throw ConfigurationError("signal model skymap: m_occ: expected a whole number of voxels, got '" +
+                                       p.text("m_occ") + "'");
+            }
+            s.mOcc = static_cast<int>(mOcc);
+            s.cellElevationDeg = p.number("cell_el", s.cellElevationDeg, 0.0, true);
+            s.cellAzimuthDeg = p.number("cell_az", s.cellAzimuthDeg, 0.0, true);
+            s.maskDeg = p.number("mask", s.maskDeg, -90.0, false);
+            v.radiusM = p.number("radius", v.radiusM, 0.0, true);
+            v.usable = p.number("usable", v.usable, 0.0, true);
+            v.alignToGround = p.choice("frame", "normal", "vertical", v.alignToGround);
+            s.binary = p.choice("binary", "1", "0", s.binary);
+            return std::make_unique<SkyMapModel>(v);
+          }};
 }
 
 } // namespace gnssray

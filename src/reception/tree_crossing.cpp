@@ -50,30 +50,14 @@ void TreeCrossings::trees(const Ray& ray, std::vector<std::uint16_t>& ids, std::
   }
 }
 
-SignalResult TreeCrossings::evaluate(const ProbabilisticModel& model, const Ray& ray, const RayStats& stats,
+SignalResult TreeCrossings::evaluate(const SignalModel& model, const Ray& ray, const RayStats& stats,
                                      double elevationDeg) const {
   std::vector<std::uint16_t> ids;
   std::vector<double> ratios;
   if (stats[Layer::Foliage].voxels > 0 && stats[Layer::Building].voxels == 0) {
     trees(ray, ids, ratios);
   }
-  std::vector<double> p;
-  for (const double r : ratios) {
-    p.push_back(model.treeProbability(r));
-  }
-  return model.evaluateTrees(stats, elevationDeg, p);
-}
-
-long segmentTreesIfNeeded(const SignalModel& model, VoxelMap& map) {
-  const auto* pm = dynamic_cast<const ProbabilisticModel*>(&model);
-  const MapLayer* foliage = map.find("foliage");
-  if (pm == nullptr || pm->params().source != SurvivalSource::Trees || foliage == nullptr ||
-      foliage->channel("tree_id") != nullptr) {
-    return -1;
-  }
-  const auto seg = segmentTrees(map);
-  addTreeChannels(map, seg);
-  return static_cast<long>(seg.trees.size());
+  return model.evaluateCrossedTrees(stats, elevationDeg, ratios);
 }
 
 } // namespace gnssray

@@ -35,7 +35,7 @@ set_tests_properties(cli_dop_distribution_wall PROPERTIES FIXTURES_REQUIRED "syn
 gnssray_cli_test(dop_distribution_bad_probability 2 "p_thin, p_dense and ratio must lie in \\[0, 1\\]"
   dop-distribution --map no_map.gvx --orbits nominal --at 2026-01-01T00:00:00Z --lla 37.0861,-76.3799,1.5
   --model probabilistic:p_thin=1.5)
-gnssray_cli_test(dop_distribution_not_probabilistic 2 "needs a probabilistic model"
+gnssray_cli_test(dop_distribution_not_probabilistic 2 "needs a model of survival probabilities \\(probabilistic\\)"
   dop-distribution --map no_map.gvx --orbits nominal --at 2026-01-01T00:00:00Z --lla 37.0861,-76.3799,1.5 --model binary)
 gnssray_cli_test(rays_probabilistic_p_column 0 "status,usable,p\n[A-Z][0-9]+,.*,(0|1)\\.0000"
   rays --map ${synth_dir}/wall.gvx --orbits nominal --at 2026-01-01T00:00:00Z --lla 37.0861,-76.3799,1.5

@@ -130,7 +130,9 @@ TEST(CoherentSweep, EqualsPerRayOnSyntheticScenes) {
     const VoxelMap map = sceneMap(c.kind, c.params, 0.5);
     ForecastRequest req = gridRequest(enu, c.half, c.spacing, {0.0, 1.5, 8.0, 20.0, 40.0});
     req.keepSkiesUpTo = 0; // the first-hit shortcut runs only without per-satellite skies
-    for (const std::string model : {"voxel-sum", "itu-p833", "binary"}) {
+    // foliage-depth is the model defined outside the library (tests/support/foliage_depth_model.cpp):
+    // the sweep gets it from its capabilities alone.
+    for (const std::string model : {"voxel-sum", "itu-p833", "binary", "foliage-depth:max=1"}) {
       const SweepStats s = compareSweeps(req, map, *eph, model, c.kind);
       // Both halves of the path ran: most rays certified, some traced or decided by a first hit.
       EXPECT_GT(s.certifiedClear, s.rays / 3) << c.kind << " " << model;

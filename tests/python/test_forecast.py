@@ -74,6 +74,20 @@ def test_forecast_itu_model_and_times_as_strings(gnssray_module, demo_map_path, 
     assert list(csv_rows(ds, "GR")) == truth[1:]
 
 
+@pytest.mark.parametrize("model", ["skymap", "probabilistic"])
+def test_models_that_read_the_map_equal_the_command(gnssray_module, demo_map_path, work, model):
+    """Models that need the map prepared (skymap reads the voxels around each receiver, the
+    probabilistic model its trees) go through the library's one preparation in Python as in the
+    command: the same numbers as its forecast.csv."""
+    g = gnssray_module
+    truth = command_forecast(demo_map_path, os.path.join(work, "forecast_cli_" + model), "--model", model)
+    ds = g.forecast(g.Map.load(demo_map_path), g.Orbits("nominal:GR"), PLAN, [0, 10, 20, 30, 40],
+                    g.time_series(START, END, STEP), model=model, systems="GR", altitude_mode="agl")
+    rows = list(csv_rows(ds, "GR"))
+    # The counts, DOP and class columns (the probabilistic model's DOP distribution follows them).
+    assert rows == [row[:len(rows[0])] for row in truth[1:]]
+
+
 def test_open_sky_without_map(gnssray_module):
     """No map: nothing is blocked; every satellite above the mask is clear and usable."""
     g = gnssray_module

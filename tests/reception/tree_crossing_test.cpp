@@ -47,7 +47,7 @@ TEST(TreeCrossings, RayThroughTwoTreesSurvivesBoth) {
   const TreeCrossings trees(f.map, caster);
   ASSERT_TRUE(trees.hasTrees());
   const auto model = makeSignalModel("probabilistic");
-  const auto& pm = dynamic_cast<const ProbabilisticModel&>(*model);
+  const SignalModel& pm = *model;
   // West from 20 m east at 6 m height, 40 m long: through both crowns.
   const Ray both = f.ray({20, 0, 6}, {-1, 0, 0}, 40.0);
   std::vector<std::uint16_t> ids;

@@ -138,7 +138,7 @@ struct SweepCounters {
 /// apparent positions of views) in every field the forecast reads (status, usable; and, for
 /// traced rays, every field): certified rays get the model's verdict on an empty RayStats, the
 /// others are traced as predictSignals traces them. With `allowFirstHit`, a model whose verdict
-/// is fixed by any building voxel (blockedByBuildings) asks a first-hit query on the buildings
+/// is fixed by any building voxel (SignalModel::blockedByAnyBuildingVoxel) asks a first-hit query on the buildings
 /// first; such a ray keeps an empty RayStats and the model's attenuation on one building voxel.
 /// Without `shadows` (null) nothing is certified: every ray is traced.
 void coherentSignals(const VoxelRaycaster& caster, const SignalModel& model, const EpochShadows* shadows,
@@ -166,13 +166,8 @@ private:
   bool m_openSky = false;
 };
 
-/// True when the model's status is Blocked and not usable for any ray crossing at least one
-/// building voxel, whatever else it crosses (voxel-sum with ab >= red and ab >= usable;
-/// itu-p833; binary).
-bool blockedByBuildings(const SignalModel& model);
-
-/// Whether the coherent sweep can stand in for the per-ray path: a deterministic model
-/// (voxel-sum, itu-p833, binary; not probabilistic), no city mesh, a map.
+/// Whether the coherent sweep can stand in for the per-ray path: a model whose verdicts are per
+/// ray (SignalModel::verdictPerRay), no city mesh, a map.
 bool coherentSweepApplies(const SignalModel& model, bool hasMesh, const VoxelMap* map);
 
 } // namespace gnssray

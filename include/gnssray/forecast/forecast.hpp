@@ -9,6 +9,7 @@
 #include "gnssray/forecast/plan.hpp"
 #include "gnssray/nav/dop.hpp"
 #include "gnssray/nav/sky.hpp"
+#include "gnssray/orbits/ephemeris.hpp"
 #include "gnssray/time/time.hpp"
 
 #include <Eigen/Core>
@@ -52,7 +53,7 @@ struct SatOutcome {
 /// One (waypoint, altitude, time).
 struct Estimate {
   std::uint16_t aboveMask = 0;
-  std::array<std::uint16_t, 7> aboveMaskBySystem{}; ///< in kKnownSystems order
+  std::array<std::uint16_t, kKnownSystems.size()> aboveMaskBySystem{}; ///< in kKnownSystems order
   std::uint16_t clear = 0;
   std::uint16_t attenuated = 0;
   std::uint16_t blocked = 0;

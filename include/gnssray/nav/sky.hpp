@@ -11,8 +11,8 @@
 namespace gnssray {
 
 struct SkyOptions {
-  double elevationMaskDeg = 5.0;   ///< satellites below this elevation (degrees) are dropped
-  std::string systems = "GRECJIS"; ///< system letters to keep (subset of kKnownSystems)
+  double elevationMaskDeg = 5.0;                    ///< satellites below this elevation (degrees) are dropped
+  std::string systems = std::string(kKnownSystems); ///< system letters to keep (subset of kKnownSystems)
   /// Light time: the satellite position used for the look angles is the one at transmission
   /// (t - range/c), rotated into the Earth-fixed frame of the reception instant (Sagnac). Off,
   /// the position at t is used as if the signal were instantaneous (about 20 m of satellite

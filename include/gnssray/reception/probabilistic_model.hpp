@@ -47,6 +47,12 @@ public:
   /// With the P_L of each distinct tree the ray crosses (trees source; ignored by itu). Foliage
   /// crossed with an empty list (voxels outside every tree) counts as one dense tree.
   SignalResult evaluateTrees(const RayStats& ray, double elevationDeg, std::span<const double> treeProbabilities) const;
+  ProbabilityKind probabilityKind() const override { return ProbabilityKind::Survival; }
+  /// The trees source judges each tree crossed (needsTrees); the itu source only the depth.
+  bool needsTrees() const override { return m_p.source == SurvivalSource::Trees; }
+  /// evaluateTrees with each tree's P_L from its canopy ratio (treeProbability).
+  SignalResult evaluateCrossedTrees(const RayStats& ray, double elevationDeg,
+                                    std::span<const double> canopyRatios) const override;
   /// P_L of a tree from its canopy ratio (dimensionless).
   double treeProbability(double canopyRatio) const;
   /// Probability of the itu source for a foliage depth (m) at an elevation (deg).

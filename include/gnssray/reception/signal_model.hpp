@@ -1,20 +1,17 @@
 #pragma once
 // Signal models: from what a ray crossed (RayStats) and the satellite's elevation to a status
 // (clear, attenuated, blocked), an attenuation, and whether the signal is usable. Selected by a
-// spec string "name:key=value,key=value" (docs/signal-models.md lists every parameter and its
-// source):
-//   voxel-sum  alpha = alpha_b * building voxels + alpha_f * foliage voxels (Moore et al., NASA)
-//   itu-p833   buildings block; foliage loss A = A_m (1 - exp(-D gamma / A_m)) dB over the
-//              foliage depth D (ITU-R P.833), predicted C/N0 = open-sky C/N0(el) - A
-//   binary     any occupied voxel blocks (the point-cloud baseline of Maier and Kleiner)
-//   probabilistic  buildings block, foliage keeps a satellite with a probability (translucent
-//              trees, Lohani and Kumar; probabilistic_model.hpp)
-//   skymap     the sky-map reduction of Dandurand et al. over the map voxels around the receiver,
-//              judged for the whole sky at once (skymap_model.hpp)
+// spec string "name:key=value,key=value" through one registry (signalModelKinds(): each kind's
+// name, summary and factory; `gnssray help` and docs/signal-models.md list them with every
+// parameter and its source). The library's own kinds are listed once, in src/reception/models.def.
+// This header holds the interface, the registry and the three ray-by-ray models (voxel-sum,
+// itu-p833, binary); probabilistic_model.hpp and skymap_model.hpp hold the other two.
 
 #include "gnssray/raycast/raycaster.hpp"
 
+#include <functional>
 #include <limits>
+#include <map>
 #include <memory>
 #include <span>
 #include <string>
@@ -23,6 +20,8 @@
 #include <vector>
 
 namespace gnssray {
+
+struct VoxelMap;
 
 enum class SignalStatus : std::uint8_t { Clear, Attenuated, Blocked };
 std::string_view signalStatusName(SignalStatus status); ///< "clear", "attenuated", "blocked"
@@ -38,6 +37,19 @@ struct SignalResult {
   double probability = std::numeric_limits<double>::quiet_NaN();
 };
 
+/// What SignalResult::probability means for a model.
+enum class ProbabilityKind : std::uint8_t {
+  None,             ///< deterministic: probability is NaN
+  ReceivedFraction, ///< the expected fraction of the signal received (skymap's q); outputs show it
+  Survival,         ///< the probability that the satellite is received, independently of the others
+                    ///< (probabilistic): forecasts and dop-distribution combine them into a DOP distribution
+};
+
+class OpenSkyCn0;
+
+/// A signal model. The code that runs one (sweeps, tree segmentation, reports, front ends) asks
+/// it what it can do and what it needs through this interface, never its concrete type, so a new
+/// model gets every sweep, command and binding by implementing it (docs/architecture.md).
 class SignalModel {
 public:
   virtual ~SignalModel() = default;
@@ -49,6 +61,23 @@ public:
   /// @param ray           what the ray from the receiver to the satellite crossed
   /// @param elevationDeg  the satellite's elevation at the receiver (deg above the horizon)
   virtual SignalResult evaluate(const RayStats& ray, double elevationDeg) const = 0;
+
+  // What the model can do: sweeps and reports ask these.
+
+  /// Whether evaluate() reads its elevation argument; when false a sweep may skip computing it.
+  virtual bool usesElevation() const { return true; }
+  /// What SignalResult::probability means (None for deterministic models).
+  virtual ProbabilityKind probabilityKind() const { return ProbabilityKind::None; }
+  /// Whether each verdict is a function of its ray's RayStats and elevation alone and carries no
+  /// probability: the coherent sweep (forecast/coherent_sweep.hpp) may then certify rays clear
+  /// from a satellite's shadow and decide the rest by first hits and traversals. False for models
+  /// that judge the whole sky, need tree identities or give probabilities.
+  virtual bool verdictPerRay() const {
+    return !judgesSky() && !needsTrees() && probabilityKind() == ProbabilityKind::None;
+  }
+  /// The coherent sweep's shortcut: true when one building voxel on a ray makes it blocked and
+  /// unusable whatever else it crosses, so a first hit of the building layer decides it.
+  virtual bool blockedByAnyBuildingVoxel() const { return false; }
   /// When not 0, the result depends only on whether the ray hits these layers at all, so a
   /// first-hit query (VoxelRaycaster::firstHit) can stand in for full statistics.
   virtual LayerMask firstHitMask() const { return 0; }
@@ -61,16 +90,90 @@ public:
   /// (only meaningful when judgesSky()).
   virtual std::vector<SignalResult> evaluateSky(const Eigen::Vector3d& receiverEcef,
                                                 std::span<const Eigen::Vector3d> satellitesEcef) const;
+  /// The open-sky C/N0 curve the model predicts from (itu-p833), for reports that draw it;
+  /// nullptr when the model predicts no C/N0.
+  virtual const OpenSkyCn0* openSkyCn0() const { return nullptr; }
+
+  // What the model needs from the map: prepareSignalModel provides it.
+
+  /// Whether the verdict depends on which trees a ray crosses (probabilistic, source trees): the
+  /// foliage layer then needs its tree_id channel (segmented when missing), and
+  /// evaluateCrossedTrees is called with the canopy ratio of each tree crossed.
+  virtual bool needsTrees() const { return false; }
+  /// The verdict with the canopy ratios (dimensionless, in [0, 1]) of the distinct trees the ray
+  /// crosses; only called when needsTrees(). The default ignores the trees.
+  virtual SignalResult evaluateCrossedTrees(const RayStats& ray, double elevationDeg,
+                                            std::span<const double> canopyRatios) const;
+  /// Map channels the model reads where the map has them, each with what it does without (for
+  /// reports): skymap {"delta", "..."}.
+  virtual std::vector<std::pair<std::string, std::string>> channelsRead() const { return {}; }
   /// Gives a model the map it will judge (skymap reads its voxels, delta channels and terrain;
   /// the others ignore it). nullptr: no map, an open sky. The map must outlive the model's use.
   virtual void attachMap(const VoxelMap* map) { (void)map; }
 };
 
+// ---- the registry: every model by name ---------------------------------------------------------
+
+/// The "key=value,key=value" parameters after a model's name, each key at most once, checked
+/// against the keys the model takes. Errors name the model and the key.
+class ModelParams {
+public:
+  /// Throws ConfigurationError for a malformed pair, a key not in `keys` or one given twice.
+  ModelParams(std::string model, std::string_view text, const std::vector<std::string>& keys);
+  bool has(const std::string& key) const { return m_values.count(key) != 0; }
+  /// Takes every value of `other` whose key this one lacks (explicit values win over a file's).
+  void inherit(const ModelParams& other);
+  /// The text under `key` (which must be present).
+  const std::string& text(const std::string& key) const { return m_values.at(key); }
+  /// The number under `key`, or `fallback`; `lo` is an exclusive (openLo) or inclusive lower
+  /// bound. Throws ConfigurationError naming the model, the key and the bound.
+  double number(const std::string& key, double fallback, double lo, bool openLo) const;
+  /// `key` as one of two words (yes / no), or `fallback` when absent.
+  bool choice(const std::string& key, const std::string& yes, const std::string& no, bool fallback) const;
+  const std::string& model() const { return m_model; }
+
+private:
+  std::string m_model;
+  std::map<std::string, std::string> m_values;
+};
+
+/// Shortest text that reads back to the same double, independent of the locale (for spec()).
+std::string specNumber(double v);
+
+/// One kind of signal model: its name, a one-line summary for help texts (its source cited by
+/// author), and its factory from the parameter text after "name:" (empty for none).
+struct SignalModelKind {
+  std::string name;
+  std::string summary;
+  std::function<std::unique_ptr<SignalModel>(std::string_view params)> make;
+};
+
+/// Every kind, in the order help lists them: the library's own (src/reception/models.def), then
+/// those registered by registerSignalModel.
+std::vector<SignalModelKind> signalModelKinds();
+/// Adds a kind defined outside the library (by an application, a plugin, a test); from then on
+/// makeSignalModel and every command and binding know it. Throws ConfigurationError for an empty
+/// name or one already taken.
+void registerSignalModel(SignalModelKind kind);
+
 /// Builds a model from "name" or "name:key=value,...". Throws ConfigurationError naming the model and
 /// what was expected for an unknown name, an unknown or repeated key, or a bad value.
 std::unique_ptr<SignalModel> makeSignalModel(std::string_view spec);
-/// "voxel-sum", "itu-p833", "binary", "probabilistic", "skymap".
+/// The names of signalModelKinds(), in order ("voxel-sum", "itu-p833", "binary", ...).
 std::vector<std::string> signalModelNames();
+
+/// What prepareSignalModel did, for front ends to report.
+struct ModelPreparation {
+  long treesSegmented = -1;       ///< trees segmented into the map's foliage layer; -1: none needed
+  std::vector<std::string> notes; ///< channels the model reads that the map lacks, and what it does instead
+};
+
+/// Makes a model ready for a map, the one way every front end (the commands, Python, library
+/// users) does it: when the model needs trees and the foliage layer has no tree_id channel, the
+/// trees are segmented (segmentTrees defaults) and their channels added to `map`; the channels
+/// the model reads that a layer lacks are noted; then the map is attached (nullptr: an open sky).
+/// Call it before the model evaluates anything. The map must outlive the model's use.
+ModelPreparation prepareSignalModel(SignalModel& model, VoxelMap* map);
 
 // ---- voxel-sum -------------------------------------------------------------------------------
 
@@ -93,6 +196,11 @@ public:
   std::string_view attenuationUnit() const override { return "alpha"; }
   std::string spec() const override;
   SignalResult evaluate(const RayStats& ray, double elevationDeg) const override;
+  bool usesElevation() const override { return false; }
+  /// alpha = ab * building + af * foliage with af >= 0: one building voxel gives alpha >= ab.
+  bool blockedByAnyBuildingVoxel() const override {
+    return m_p.alphaBuilding >= m_p.red && m_p.alphaBuilding >= m_p.usableBelow;
+  }
   double alpha(const RayStats& ray) const;
   AlphaColour colour(double alpha) const;
   const VoxelSumParams& params() const { return m_p; }
@@ -156,6 +264,8 @@ public:
   std::string_view attenuationUnit() const override { return "dB"; }
   std::string spec() const override;
   SignalResult evaluate(const RayStats& ray, double elevationDeg) const override;
+  bool blockedByAnyBuildingVoxel() const override { return true; }
+  const OpenSkyCn0* openSkyCn0() const override { return &m_p.openSky; }
   /// A_m (1 - exp(-D gamma / A_m)) for a foliage depth D (m).
   double foliageLossDb(double depthM) const;
   const ItuP833Params& params() const { return m_p; }
@@ -172,6 +282,8 @@ public:
   std::string_view attenuationUnit() const override { return "blocked"; }
   std::string spec() const override { return "binary"; }
   SignalResult evaluate(const RayStats& ray, double elevationDeg) const override;
+  bool usesElevation() const override { return false; }
+  bool blockedByAnyBuildingVoxel() const override { return true; }
   LayerMask firstHitMask() const override { return kAllLayers; }
   SignalResult evaluateHit(bool hit, double elevationDeg) const override;
 };

@@ -65,6 +65,11 @@ public:
   /// ProcessingError (the model needs the whole sky: predictSignals or castSatelliteRays).
   SignalResult evaluate(const RayStats& ray, double elevationDeg) const override;
   bool judgesSky() const override { return true; }
+  ProbabilityKind probabilityKind() const override { return ProbabilityKind::ReceivedFraction; }
+  std::vector<std::pair<std::string, std::string>> channelsRead() const override {
+    return {{"delta", "its voxels take the nominal delta of the layer's role (-1 building, +1 foliage); voxelize "
+                      "--classify writes the channel"}};
+  }
   /// Throws ProcessingError when no map was attached.
   std::vector<SignalResult> evaluateSky(const Eigen::Vector3d& receiverEcef,
                                         std::span<const Eigen::Vector3d> satellitesEcef) const override;

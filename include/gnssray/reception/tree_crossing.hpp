@@ -1,10 +1,10 @@
 #pragma once
 // Which trees a ray crosses, from the foliage layer's "tree_id" channel (segmentTrees,
 // addTreeChannels) through the raycaster's list mode, and the probability the satellite survives
-// them (the paper's prod P_L) with a probabilistic model.
+// them (the paper's prod P_L) with a model that needs trees (SignalModel::needsTrees).
 
 #include "gnssray/raycast/raycaster.hpp"
-#include "gnssray/reception/probabilistic_model.hpp"
+#include "gnssray/reception/signal_model.hpp"
 #include "gnssray/voxel/voxel_map.hpp"
 
 #include <cstdint>
@@ -23,19 +23,14 @@ public:
   bool hasTrees() const;
   /// The distinct trees (ids, ascending) the ray crosses, and the canopy ratio of each.
   void trees(const Ray& ray, std::vector<std::uint16_t>& ids, std::vector<double>& ratios) const;
-  /// The model's verdict with the P_L of each tree crossed (foliage outside every tree counts
-  /// as one dense tree, as ProbabilisticModel::evaluateTrees says).
-  SignalResult evaluate(const ProbabilisticModel& model, const Ray& ray, const RayStats& stats,
-                        double elevationDeg) const;
+  /// The model's verdict with the canopy ratio of each tree crossed
+  /// (SignalModel::evaluateCrossedTrees); a ray that crosses a building voxel, or no foliage,
+  /// passes no trees.
+  SignalResult evaluate(const SignalModel& model, const Ray& ray, const RayStats& stats, double elevationDeg) const;
 
 private:
   const VoxelRaycaster& m_caster;
   std::vector<const MapLayer*> m_layers;
 };
-
-/// For a probabilistic model of the trees source and a map whose foliage layer has no tree_id
-/// channel: segments the trees (segmentTrees defaults) and adds the channels. Returns the number
-/// of trees segmented, or -1 when nothing was needed.
-long segmentTreesIfNeeded(const SignalModel& model, VoxelMap& map);
 
 } // namespace gnssray
