@@ -196,9 +196,8 @@ public:
                 << stats.waypointsPerBlock << " waypoints, streamed in " << formatFixed(seconds, 2) << " s\n"
                 << "orbits: " << stats.orbitDescription << (stats.approximate ? "  [APPROXIMATE]" : "") << "\n"
                 << "map: " << stats.mapDescription << "\nmodel: " << stats.modelDescription << "\n"
-                << "wrote " << outDir << "/forecast.csv, summary.csv, forecast.geojson, forecast.kml ("
-                << stats.bytesWritten << " bytes); no forecast.html above --stream-above " << streamAbove
-                << " estimates\n";
+                << "wrote " << writtenText(outDir, stats.written) << " (" << stats.bytesWritten
+                << " bytes); no forecast.html above --stream-above " << streamAbove << " estimates\n";
       printRasters(rasters, req, outDir);
       printRemoved(stats.removedStale, outDir, quiet);
       return 0;
@@ -209,7 +208,7 @@ public:
       result = runForecast(req, map ? &*map : nullptr, *eph, *model, bar.callback());
       bar.finish();
     }
-    const auto removed = writeForecastOutputs(result, outDir, rasters);
+    const ForecastOutputReport written = writeForecastOutputs(result, outDir, rasters);
     const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
     std::cout << "forecast: " << result.plan.waypoints.size() << " waypoints x " << result.altitudesM.size()
               << " altitudes (" << altitudeModeName(result.altitudeMode) << ") x " << result.times.size()
@@ -228,9 +227,9 @@ public:
         }
       }
     }
-    std::cout << "wrote " << outDir << "/forecast.csv, summary.csv, forecast.geojson, forecast.kml, forecast.html\n";
+    std::cout << "wrote " << writtenText(outDir, written.written) << "\n";
     printRasters(rasters, req, outDir);
-    printRemoved(removed, outDir, quiet);
+    printRemoved(written.removedStale, outDir, quiet);
     std::cout << "open " << outDir << "/forecast.html in a browser\n";
     return 0;
   }
@@ -270,6 +269,19 @@ private:
       std::cout << " " << outDir << "/" << name;
     }
     std::cout << "\n";
+  }
+
+  /// "OUTDIR/forecast.csv, summary.csv, ..." for the documents written (printRasters lists the
+  /// rasters).
+  static std::string writtenText(const std::string& outDir, const std::vector<std::string>& files) {
+    std::string out;
+    for (const auto& f : files) {
+      if (f.size() > 4 && f.substr(f.size() - 4) == ".tif") {
+        continue;
+      }
+      out += out.empty() ? outDir + "/" + f : ", " + f;
+    }
+    return out;
   }
 
   /// The files of an earlier forecast the run removed from OUTDIR, so that none is taken for one

@@ -69,8 +69,7 @@ int main(int argc, char** argv) {
   std::filesystem::path out;
   bool keep = false;
   StreamOptions opts;
-  opts.csv = false;
-  opts.kml = false;
+  opts.outputs = {"summary", "geojson", "rasters"};
   for (int i = 1; i < argc; ++i) {
     if (std::strcmp(argv[i], "--estimates") == 0 && i + 1 < argc)
       target = std::atof(argv[++i]);
@@ -81,9 +80,9 @@ int main(int argc, char** argv) {
     else if (std::strcmp(argv[i], "--out") == 0 && i + 1 < argc)
       out = argv[++i];
     else if (std::strcmp(argv[i], "--csv") == 0)
-      opts.csv = true;
+      opts.outputs.push_back("csv");
     else if (std::strcmp(argv[i], "--kml") == 0)
-      opts.kml = true;
+      opts.outputs.push_back("kml");
     else if (std::strcmp(argv[i], "--keep") == 0)
       keep = true;
     else {

@@ -1,7 +1,7 @@
 #include "gnssray/forecast/output.hpp"
+#include "gnssray/forecast/writers.hpp"
 
 #include "forecast/output_parts.hpp"
-#include "forecast/output_raster.hpp"
 
 #include "core/json.hpp"
 
@@ -14,8 +14,6 @@
 #include <array>
 #include <cmath>
 #include <optional>
-#include <regex>
-#include <set>
 
 namespace gnssray {
 
@@ -280,76 +278,14 @@ std::string forecastKml(const ForecastResult& r) {
   return forecastKmlHeader(r) + forecastKmlFolders(r) + forecastKmlFooter();
 }
 
-namespace {
-
-/// The documents of a forecast, in the order writeForecastOutputs writes them.
-constexpr std::array<const char*, 5> kDocuments = {"forecast.csv", "summary.csv", "forecast.geojson", "forecast.kml",
-                                                   "forecast.html"};
-
-} // namespace
-
-std::vector<std::string> removeStaleForecastOutputs(const std::filesystem::path& outDir,
-                                                    const std::vector<std::string>& written) {
-  namespace fs = std::filesystem;
-  // The names forecastRasterNames gives (an altitude with at most 2 decimals).
-  static const std::regex rasterName(R"((summary|usable)_-?[0-9]+(\.[0-9]{1,2})?m\.tif)");
-  const std::set<std::string> keep(written.begin(), written.end());
-  std::vector<std::string> stale;
-  std::error_code ec;
-  for (fs::directory_iterator it(outDir, ec), end; !ec && it != end; it.increment(ec)) {
-    const std::string name = it->path().filename().string();
-    std::error_code typeError;
-    if (keep.count(name) != 0 || !it->is_regular_file(typeError)) {
-      continue;
-    }
-    const bool document = std::find(kDocuments.begin(), kDocuments.end(), name) != kDocuments.end();
-    if (document || (std::regex_match(name, rasterName) && isForecastRaster(it->path()))) {
-      stale.push_back(name);
-    }
+ForecastOutputReport writeForecastOutputs(const ForecastResult& r, const std::filesystem::path& outDir,
+                                          const RasterOptions& rasters) {
+  std::vector<const ForecastOutputKind*> kinds;
+  for (const auto& k : forecastOutputKinds()) {
+    kinds.push_back(&k);
   }
-  if (ec) {
-    throw Error(outDir.string() +
-                ": cannot list the output folder for the files of an earlier forecast: " + ec.message());
-  }
-  std::sort(stale.begin(), stale.end());
-  for (const auto& name : stale) {
-    if (!fs::remove(outDir / name, ec) && ec) {
-      throw Error((outDir / name).string() + ": a file of an earlier forecast cannot be removed: " + ec.message());
-    }
-  }
-  return stale;
-}
-
-std::vector<std::string> writeForecastOutputs(const ForecastResult& r, const std::filesystem::path& outDir,
-                                              const RasterOptions& rasters) {
-  std::error_code ec;
-  std::filesystem::create_directories(outDir, ec);
-  if (ec || !std::filesystem::is_directory(outDir)) {
-    throw Error(outDir.string() + ": cannot create the output folder: " + ec.message());
-  }
-  // Build every document first so that a failure leaves no new file behind.
-  const std::string csv = forecastCsv(r);
-  const std::string summary = summaryCsv(r);
-  const std::string geojson = forecastGeoJson(r);
-  const std::string kml = forecastKml(r);
-  const std::string html = forecastHtml(r);
-  // The rasters go to temporary files first, renamed once the documents are in place.
-  std::optional<ForecastRasterSink> sink;
-  if (rasters.write && r.plan.gridColumns > 0) {
-    sink.emplace(r.plan, r.altitudesM, rasters, outDir);
-    sink->add(r);
-  }
-  writeFileAtomic(outDir / "forecast.csv", csv);
-  writeFileAtomic(outDir / "summary.csv", summary);
-  writeFileAtomic(outDir / "forecast.geojson", geojson);
-  writeFileAtomic(outDir / "forecast.kml", kml);
-  writeFileAtomic(outDir / "forecast.html", html);
-  std::vector<std::string> written(kDocuments.begin(), kDocuments.end());
-  if (sink) {
-    sink->commit();
-    written.insert(written.end(), sink->names().begin(), sink->names().end());
-  }
-  return removeStaleForecastOutputs(outDir, written);
+  const ForecastOutputTarget target{outDir, &r.plan, r.altitudesM, rasters};
+  return writeOutputs(kinds, target, [&](const auto& add) { add(r); });
 }
 
 } // namespace gnssray

@@ -5,8 +5,10 @@
 // concatenation of the bodies of its waypoints in order (GeoJSON features joined by commas).
 
 #include "gnssray/forecast/forecast.hpp"
+#include "gnssray/forecast/writers.hpp"
 
 #include <filesystem>
+#include <functional>
 #include <string>
 #include <utility>
 #include <vector>
@@ -28,12 +30,18 @@ std::string forecastKmlFooter();
 
 /// Removes from `outDir` the outputs of an earlier forecast that the run which wrote `written`
 /// (file names in `outDir`) did not rewrite, so that the folder holds this run's results only:
-/// forecast.csv, summary.csv, forecast.geojson, forecast.kml, forecast.html, and the rasters
-/// summary_<ALT>m.tif / usable_<ALT>m.tif whose GDAL metadata says a forecast wrote them
-/// (isForecastRaster). Nothing else is touched: other files, folders, temporary files. Returns the
-/// names removed, sorted. Throws Error naming the folder or the file that cannot be listed or
-/// removed.
+/// every file some output kind owns (ForecastOutputKind::owns). Nothing else is touched: other
+/// files, folders, temporary files. Returns the names removed, sorted. Throws Error naming the
+/// folder or the file that cannot be listed or removed.
 std::vector<std::string> removeStaleForecastOutputs(const std::filesystem::path& outDir,
                                                     const std::vector<std::string>& written);
+
+/// Opens the writers of `kinds` that apply to `target` (its folder created when missing), feeds
+/// them every block that `blocks` produces (it calls its argument once per block, in plan order),
+/// commits them in order and removes stale outputs. The one path of writeForecastOutputs and
+/// streamForecast.
+ForecastOutputReport writeOutputs(const std::vector<const ForecastOutputKind*>& kinds,
+                                  const ForecastOutputTarget& target,
+                                  const std::function<void(const std::function<void(const ForecastResult&)>&)>& blocks);
 
 } // namespace gnssray

@@ -262,7 +262,7 @@ struct CrsTransformer::Impl {
   SourceCrs parseSourceCrs(const std::string& def, const Blame& blame);
   /// Sets xyFactor from GeoTIFF unit keys; returns metres per z unit in the file. `vUnitM` gets
   /// the vertical CRS's unit (m), 0 without one.
-  double fileZUnit(const SourceCrs& src, const CloudInfo& info, bool geotiff, const Blame& blame, double& vUnitM);
+  double fileZUnit(const SourceCrs& src, const CloudInfo& info, bool fileCrs, const Blame& blame, double& vUnitM);
   HeightPlan ellipsoidalHeights(const SourceCrs& src, const PJ* target, const std::optional<std::array<double, 4>>& aoi,
                                 const Blame& blame);
   HeightPlan orthometricHeights(const SourceCrs& src, const PJ* target, const std::optional<std::array<double, 4>>& aoi,
@@ -413,18 +413,19 @@ CrsTransformer::Impl::SourceCrs CrsTransformer::Impl::parseSourceCrs(const std::
   return src;
 }
 
-double CrsTransformer::Impl::fileZUnit(const SourceCrs& src, const CloudInfo& info, bool geotiff, const Blame& blame,
+double CrsTransformer::Impl::fileZUnit(const SourceCrs& src, const CloudInfo& info, bool fileCrs, const Blame& blame,
                                        double& vUnitM) {
   // Horizontal: the CRS's own unit; GeoTIFF unit keys override it (x, y pre-scaled).
   const double hUnitM = src.projected ? axisUnit(src.horizontalBare.get(), 0) : 1.0;
   if (src.projected && !(hUnitM > 0.0)) {
     throw InputError(blame.file, 0, blame.label + ": cannot determine the linear unit of its axes");
   }
-  // Declared units in metres per unit, 0 when not declared.
+  // Units the file declares with its own CRS (GeoTIFF unit keys), in metres per unit; 0 when not
+  // declared or when the CRS is the user's override.
   const double declaredH =
-      geotiff ? unitCodeToMetre(info.horizontalUnitCode, file, "ProjLinearUnitsGeoKey (3076)").value_or(0.0) : 0.0;
+      fileCrs ? unitCodeToMetre(info.horizontalUnitCode, file, "ProjLinearUnitsGeoKey (3076)").value_or(0.0) : 0.0;
   const double declaredV =
-      geotiff ? unitCodeToMetre(info.verticalUnitCode, file, "VerticalUnitsGeoKey (4099)").value_or(0.0) : 0.0;
+      fileCrs ? unitCodeToMetre(info.verticalUnitCode, file, "VerticalUnitsGeoKey (4099)").value_or(0.0) : 0.0;
   if (src.projected && declaredH > 0.0 && std::abs(declaredH - hUnitM) > 1e-12) {
     xyFactor = declaredH / hUnitM;
     warnings.push_back("GeoTIFF key ProjLinearUnitsGeoKey declares x, y in " + formatFixed(declaredH, 9) +
@@ -537,7 +538,7 @@ void CrsTransformer::Impl::buildProj(const CloudInfo& info, const std::string& d
                                                    : "CRS '" + shortened(def) + "'"};
   const SourceCrs src = parseSourceCrs(def, blame);
   double vUnitM = 0.0;
-  double fileZUnitM = fileZUnit(src, info, fromFile && info.crsSource == "GeoTIFF keys", blame, vUnitM);
+  double fileZUnitM = fileZUnit(src, info, fromFile, blame, vUnitM);
 
   PjPtr target = epsg(4979);
   if (!target) {

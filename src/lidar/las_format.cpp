@@ -425,6 +425,8 @@ std::string crsFromGeoTiffKeys(std::span<const std::byte> directory, int& horizo
 void crsFromHeader(const LasHeader& header, CloudInfo& info) {
   info.crsWkt.clear();
   info.crsSource.clear();
+  info.horizontalUnitCode = 0;
+  info.verticalUnitCode = 0;
   bool emptyWkt = false;
   for (const auto& v : header.vlrs) {
     if (v.userId == "LASF_Projection" && v.recordId == 2112) {
@@ -442,10 +444,14 @@ void crsFromHeader(const LasHeader& header, CloudInfo& info) {
     info.notes.push_back("the OGC WKT VLR is an empty string: it declares no CRS");
   }
   if (const LasVlr* keys = header.find("LASF_Projection", 34735)) {
-    std::string def = crsFromGeoTiffKeys(keys->data, info.horizontalUnitCode, info.verticalUnitCode, info.notes);
+    int horizontalUnit = 0, verticalUnit = 0;
+    std::string def = crsFromGeoTiffKeys(keys->data, horizontalUnit, verticalUnit, info.notes);
     if (!def.empty()) {
+      // The keys' unit codes belong to the CRS they define: kept only when it is the file's CRS.
       info.crsWkt = std::move(def);
       info.crsSource = "GeoTIFF keys";
+      info.horizontalUnitCode = horizontalUnit;
+      info.verticalUnitCode = verticalUnit;
       return;
     }
   }

@@ -40,11 +40,7 @@ public:
       : m_source(std::move(source)), m_header(parseLasHeader(*m_source)) {
     const LasHeader& h = m_header;
     m_info.path = path;
-    m_info.versionMajor = h.versionMajor;
-    m_info.versionMinor = h.versionMinor;
-    m_info.pointFormat = h.pointFormat;
-    m_info.pointRecordLength = h.recordLength;
-    m_info.compressed = h.compressed;
+    m_info.las = CloudInfo::Las{h.versionMajor, h.versionMinor, h.pointFormat, h.recordLength, h.compressed};
     m_info.format = std::string(h.compressed ? "LAZ " : "LAS ") + std::to_string(h.versionMajor) + "." +
                     std::to_string(h.versionMinor) + " point format " + std::to_string(h.pointFormat);
     m_info.pointCount = h.pointCount;

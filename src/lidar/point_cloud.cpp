@@ -1,4 +1,4 @@
-// openPointCloud: picks the reader by content (LAS signature, PCD/PLY magic) and extension.
+// The point-cloud formats, listed once, and openPointCloud: content first, then the extension.
 #include "gnssray/lidar/point_cloud.hpp"
 
 #include "gnssray/core/error.hpp"
@@ -15,40 +15,58 @@ namespace gnssray {
 
 namespace {
 
-bool startsWith(const std::array<char, 16>& head, std::size_t got, const char* magic) {
-  const std::size_t n = std::strlen(magic);
-  return got >= n && std::memcmp(head.data(), magic, n) == 0;
+bool startsWith(std::string_view head, std::string_view magic) { return head.substr(0, magic.size()) == magic; }
+
+std::vector<PointCloudFormat> makeFormats() {
+  return {
+      {"LAS/LAZ", {".las", ".laz"}, [](std::string_view h) { return startsWith(h, "LASF"); },
+       [](const std::filesystem::path& p) {
+         // A LAS extension without the signature: the LAS parser names what it found.
+         return lidar::makeLasReader(std::make_unique<lidar::FileByteSource>(p), p);
+       }},
+      {"PLY", {".ply"}, [](std::string_view h) { return startsWith(h, "ply"); },
+       [](const std::filesystem::path& p) { return lidar::makePclReader(p, true); }},
+      {"PCD", {".pcd"}, [](std::string_view h) { return startsWith(h, "# .PCD") || startsWith(h, "VERSION"); },
+       [](const std::filesystem::path& p) { return lidar::makePclReader(p, false); }},
+      {"XYZ text", {".xyz", ".txt", ".csv", ".pts"}, [](std::string_view) { return false; },
+       [](const std::filesystem::path& p) { return lidar::makeXyzReader(p); }},
+  };
 }
 
 } // namespace
 
+const std::vector<PointCloudFormat>& pointCloudFormats() {
+  static const std::vector<PointCloudFormat> formats = makeFormats();
+  return formats;
+}
+
 std::unique_ptr<PointReader> openPointCloud(const std::filesystem::path& path) {
-  auto source = std::make_unique<lidar::FileByteSource>(path);
   std::array<char, 16> head{};
-  const std::size_t got = source->readAt(0, std::as_writable_bytes(std::span(head)));
+  std::size_t got = 0;
+  {
+    lidar::FileByteSource source(path); // names the file when it cannot be opened
+    got = source.readAt(0, std::as_writable_bytes(std::span(head)));
+  }
+  const std::string_view first(head.data(), got);
+  const auto& formats = pointCloudFormats();
+  for (const auto& f : formats) {
+    if (f.sniff(first)) {
+      return f.open(path);
+    }
+  }
   const std::string ext = toLower(path.extension().string());
-  if (startsWith(head, got, "LASF")) {
-    return lidar::makeLasReader(std::move(source), path);
+  for (const auto& f : formats) {
+    if (std::find(f.extensions.begin(), f.extensions.end(), ext) != f.extensions.end()) {
+      return f.open(path);
+    }
   }
-  if (ext == ".las" || ext == ".laz") {
-    // A LAS extension without the signature: let the LAS parser name what it found.
-    return lidar::makeLasReader(std::move(source), path);
-  }
-  if (startsWith(head, got, "ply") || ext == ".ply") {
-    source.reset();
-    return lidar::makePclReader(path, true);
-  }
-  if (startsWith(head, got, "# .PCD") || startsWith(head, got, "VERSION") || ext == ".pcd") {
-    source.reset();
-    return lidar::makePclReader(path, false);
-  }
-  if (ext == ".xyz" || ext == ".txt" || ext == ".csv" || ext == ".pts") {
-    source.reset();
-    return lidar::makeXyzReader(path);
+  std::string known;
+  for (const auto& f : formats) {
+    known += (known.empty() ? "" : ", ") + f.name + " (" + join(f.extensions, " ") + ")";
   }
   throw InputError(path.string(), 0,
-                   "unknown point-cloud format: expected a LAS/LAZ file (signature 'LASF'), a PCD or PLY file, or text "
-                   "with the extension .xyz, .txt, .csv or .pts");
+                   "unknown point-cloud format: expected one of " + known +
+                       "; LAS/LAZ, PLY and PCD are also recognised by their signature whatever the name");
 }
 
 std::vector<LidarPoint> readAllPoints(PointReader& reader) {

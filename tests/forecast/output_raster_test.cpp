@@ -169,7 +169,7 @@ TEST(ForecastOutputs, LaterRunRemovesOnlyTheStaleOutputsOfAnEarlierOne) {
   ForecastResult r = closedFormGridResult();
   RasterOptions epochs;
   epochs.epochs = true;
-  EXPECT_TRUE(writeForecastOutputs(r, dir.path(), epochs).empty());
+  EXPECT_TRUE(writeForecastOutputs(r, dir.path(), epochs).removedStale.empty());
   EXPECT_TRUE(isForecastRaster(dir.path() / "summary_0m.tif"));
   EXPECT_TRUE(isForecastRaster(dir.path() / "usable_20m.tif"));
   // Files of others with names a forecast could write: a GeoTIFF of another program, text, a folder.
@@ -197,13 +197,13 @@ TEST(ForecastOutputs, LaterRunRemovesOnlyTheStaleOutputsOfAnEarlierOne) {
 
   // The same grid at 0 m and 35 m without epochs: 20 m and the usable rasters are stale.
   r.altitudesM = {0.0, 35.0};
-  EXPECT_EQ(writeForecastOutputs(r, dir.path()),
+  EXPECT_EQ(writeForecastOutputs(r, dir.path()).removedStale,
             (std::vector<std::string>{"summary_20m.tif", "usable_0m.tif", "usable_20m.tif"}));
   EXPECT_EQ(files(), with({"summary_0m.tif", "summary_35m.tif"}));
 
   // The same points as a plan, not a grid: no raster, so every raster of the grid is stale.
   r.plan.gridColumns = r.plan.gridRows = 0;
-  EXPECT_EQ(writeForecastOutputs(r, dir.path()), (std::vector<std::string>{"summary_0m.tif", "summary_35m.tif"}));
+  EXPECT_EQ(writeForecastOutputs(r, dir.path()).removedStale, (std::vector<std::string>{"summary_0m.tif", "summary_35m.tif"}));
   EXPECT_EQ(files(), with({}));
-  EXPECT_TRUE(writeForecastOutputs(r, dir.path()).empty());
+  EXPECT_TRUE(writeForecastOutputs(r, dir.path()).removedStale.empty());
 }

@@ -123,8 +123,7 @@ TEST(ForecastStream, ChosenFilesOnlyAndNothingOnError) {
   EXPECT_TRUE(std::filesystem::is_empty(dir.path() / "out"));
   req.altitudeMode = AltitudeMode::Ellipsoidal;
   StreamOptions opts;
-  opts.kml = false;
-  opts.geojson = false;
+  opts.outputs = {"csv", "summary", "rasters"};
   streamForecast(req, nullptr, eph, *model, dir.path() / "out", opts);
   EXPECT_TRUE(std::filesystem::exists(dir.path() / "out" / "forecast.csv"));
   EXPECT_TRUE(std::filesystem::exists(dir.path() / "out" / "summary.csv"));

@@ -80,9 +80,10 @@ TEST(LasReader, EveryFormatEveryVersionEveryField) {
         auto reader = openPointCloud(path);
         const CloudInfo& info = reader->info();
         EXPECT_EQ(info.pointCount, pts.size());
-        EXPECT_EQ(info.versionMinor, minor);
-        EXPECT_EQ(info.pointFormat, format);
-        EXPECT_EQ(info.pointRecordLength, kMinRecord[format] + extra);
+        ASSERT_TRUE(info.las.has_value());
+        EXPECT_EQ(info.las->versionMinor, minor);
+        EXPECT_EQ(info.las->pointFormat, format);
+        EXPECT_EQ(info.las->pointRecordLength, kMinRecord[format] + extra);
         EXPECT_EQ(info.format, "LAS 1." + std::to_string(minor) + " point format " + std::to_string(format));
         EXPECT_TRUE(info.hasBounds);
         EXPECT_TRUE(info.crsWkt.empty());

@@ -4,6 +4,7 @@
 
 #include "gnssray/forecast/forecast.hpp"
 
+#include <cstdint>
 #include <filesystem>
 #include <string>
 #include <vector>
@@ -52,14 +53,22 @@ int forecastRasterEpsg(const Plan& plan, const RasterOptions& options);
 /// altitude order. Throws ConfigurationError when two altitudes give the same name.
 std::vector<std::string> forecastRasterNames(const std::vector<double>& altitudesM, bool epochs);
 
-/// Writes forecast.csv, summary.csv, forecast.geojson, forecast.kml and forecast.html into
-/// `outDir` (created when missing), and for a grid plan the rasters of `rasters`; each file
-/// appears complete or not at all. Once they are in place, the outputs of an earlier forecast in
-/// `outDir` that this one did not rewrite are removed, so that none is taken for a result of this
-/// one: rasters summary_<ALT>m.tif and usable_<ALT>m.tif whose GDAL metadata says a forecast wrote
-/// them (other altitudes, or a grid before a plan). No other file is touched. Returns the names
-/// of the files removed, sorted (docs/forecast.md).
-std::vector<std::string> writeForecastOutputs(const ForecastResult& r, const std::filesystem::path& outDir,
-                                              const RasterOptions& rasters = {});
+/// What a forecast wrote into its output folder.
+struct ForecastOutputReport {
+  std::vector<std::string> written;      ///< the files' names, in the order of forecastOutputKinds()
+  std::vector<std::string> removedStale; ///< files of an earlier forecast removed (see below), sorted
+  std::uint64_t bytesWritten = 0;        ///< over the text documents (not the GeoTIFFs)
+};
+
+/// Writes every output of forecastOutputKinds() that applies (writers.hpp: forecast.csv,
+/// summary.csv, forecast.geojson, forecast.kml, forecast.html, and for a grid plan the rasters of
+/// `rasters`) into `outDir` (created when missing); each file appears complete or not at all.
+/// Once they are in place, the outputs of an earlier forecast in `outDir` that this one did not
+/// rewrite are removed, so that none is taken for a result of this one: the documents of the
+/// kinds not written, and rasters summary_<ALT>m.tif and usable_<ALT>m.tif whose GDAL metadata
+/// says a forecast wrote them (other altitudes, or a grid before a plan). No other file is
+/// touched (docs/forecast.md).
+ForecastOutputReport writeForecastOutputs(const ForecastResult& r, const std::filesystem::path& outDir,
+                                          const RasterOptions& rasters = {});
 
 } // namespace gnssray

@@ -23,10 +23,10 @@ struct StreamOptions {
   /// Estimates (waypoints x altitudes x times) computed and held at once; rounded down to whole
   /// waypoints, at least one waypoint.
   std::size_t blockEstimates = 1'000'000;
-  bool csv = true;     ///< forecast.csv (one row per estimate, about 150 bytes each)
-  bool summary = true; ///< summary.csv (one row per waypoint and altitude)
-  bool geojson = true; ///< forecast.geojson (one feature per waypoint and altitude)
-  bool kml = true;     ///< forecast.kml (one placemark per estimate, about 500 bytes each)
+  /// The outputs written, by name (writers.hpp, forecastOutputKinds); each must be streamable. By
+  /// default every streamable one: forecast.csv (about 150 bytes per estimate), summary.csv,
+  /// forecast.geojson, forecast.kml (about 500 bytes per estimate) and the rasters of a grid.
+  std::vector<std::string> outputs = {"csv", "summary", "geojson", "kml", "rasters"};
   /// The GeoTIFF rasters of a grid plan, filled a grid row at a time (byte-identical to those of
   /// writeForecastOutputs); their bytes are not counted in StreamStats::bytesWritten.
   RasterOptions rasters;
@@ -36,7 +36,8 @@ struct StreamStats {
   std::uint64_t estimates = 0;
   std::size_t blocks = 0;
   std::size_t waypointsPerBlock = 0;
-  std::uint64_t bytesWritten = 0; ///< over every file written
+  std::uint64_t bytesWritten = 0; ///< over every document written (not the GeoTIFFs)
+  std::vector<std::string> written; ///< the files' names, in the order of forecastOutputKinds()
   std::string orbitDescription;   ///< as ForecastResult's
   bool approximate = false;       ///< the orbits are nominal (approximate) ones
   std::string mapDescription;     ///< as ForecastResult's
@@ -55,8 +56,8 @@ struct StreamStats {
 /// would show another forecast beside these files, the files of `options` not chosen, rasters of
 /// other altitudes). Each file is written to a temporary file in `outDir` and renamed
 /// into place once the last block is done: a failure (an error, a full disk) leaves no new file behind. Progress is
-/// reported in estimates. Throws what runForecast throws, and Error when a file cannot be
-/// written.
+/// reported in estimates. Throws what runForecast throws, ConfigurationError for an output that
+/// is unknown or cannot be streamed, and Error when a file cannot be written.
 StreamStats streamForecast(const ForecastRequest& request, const VoxelMap* map, const Ephemeris& eph,
                            const SignalModel& model, const std::filesystem::path& outDir,
                            const StreamOptions& options = {}, const ProgressFn& progress = {});

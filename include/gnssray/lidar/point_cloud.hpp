@@ -6,10 +6,12 @@
 
 #include <cstdint>
 #include <filesystem>
+#include <functional>
 #include <memory>
 #include <optional>
 #include <span>
 #include <string>
+#include <string_view>
 #include <vector>
 
 namespace gnssray {
@@ -37,19 +39,25 @@ struct CloudInfo {
   /// The file's CRS as a definition PROJ accepts: the OGC WKT of the WKT VLR, or "EPSG:n" /
   /// "EPSG:h+v" built from GeoTIFF keys; empty when the file has none (an empty WKT counts as none).
   std::string crsWkt;
-  std::string crsSource; ///< "WKT VLR", "WKT EVLR", "GeoTIFF keys", or "" when the file has none
-  /// EPSG unit codes declared by GeoTIFF keys ProjLinearUnitsGeoKey (3076) and VerticalUnitsGeoKey
-  /// (4099): 9001 metre, 9002 foot, 9003 US survey foot; 0 when not declared. They override the
-  /// units of the EPSG CRS (writers pair e.g. a metric state plane code with US survey feet).
+  /// Where crsWkt came from, for messages: "WKT VLR", "WKT EVLR", "GeoTIFF keys", "gnssray ENU
+  /// VLR" (LAS), "metadata.referenceSystem" (CityJSON), ...; "" when the file has none.
+  std::string crsSource;
+  /// EPSG unit codes the file declares with that CRS (LAS GeoTIFF keys ProjLinearUnitsGeoKey 3076
+  /// and VerticalUnitsGeoKey 4099): 9001 metre, 9002 foot, 9003 US survey foot; 0 when not
+  /// declared. They override the units of the EPSG CRS (writers pair e.g. a metric state plane
+  /// code with US survey feet); a --crs override drops them.
   int horizontalUnitCode = 0;
   int verticalUnitCode = 0;
-  /// LAS/LAZ only: version, point data format (0-10) and point record length (bytes, extra bytes
-  /// included).
-  int versionMajor = 0;
-  int versionMinor = 0;
-  int pointFormat = -1;
-  int pointRecordLength = 0;
-  bool compressed = false; ///< LAZ
+  /// What only a LAS/LAZ file has: version, point data format (0-10), point record length
+  /// (bytes, extra bytes included), compression.
+  struct Las {
+    int versionMajor = 0;
+    int versionMinor = 0;
+    int pointFormat = -1;
+    int pointRecordLength = 0;
+    bool compressed = false; ///< LAZ
+  };
+  std::optional<Las> las; ///< set by the LAS/LAZ reader only
   /// Things about the file the user should know (an empty WKT VLR, an unusable GeoTIFF key, two
   /// disagreeing point counts); never fatal.
   std::vector<std::string> notes;
@@ -71,11 +79,26 @@ public:
   virtual std::size_t read(std::span<LidarPoint> out) = 0;
 };
 
-/// Opens a point cloud by content and extension: .las, .laz, .pcd, .ply, .xyz/.txt/.csv.
-/// LAS/LAZ are recognised by their "LASF" signature whatever the extension; PCD and PLY by their
-/// magic line or extension; anything else with a text extension is read as XYZ/CSV text:
-/// "x y z" or "x,y,z[,class]", an optional header line naming the columns, '#' comments.
-/// Throws InputError naming the file and what was expected (also for a cloud without points).
+/// One point-cloud format the library reads: its name, its file extensions, how its content is
+/// recognised, and its reader. Listed once (src/lidar/point_cloud.cpp); openPointCloud and every
+/// message about formats ask the list.
+struct PointCloudFormat {
+  std::string name;                    ///< "LAS/LAZ", "PLY", "PCD", "XYZ text"
+  std::vector<std::string> extensions; ///< lower case with the dot, e.g. ".las", ".laz"
+  /// Whether a file's first bytes (up to 16) are this format's signature; always false for a
+  /// format without one (text).
+  std::function<bool(std::string_view head)> sniff;
+  std::function<std::unique_ptr<PointReader>(const std::filesystem::path& path)> open;
+};
+
+/// Every format, in the order content is tried.
+const std::vector<PointCloudFormat>& pointCloudFormats();
+
+/// Opens a point cloud: the first format whose signature the file's first bytes carry (so a LAS
+/// file is read as LAS whatever its name), else the format of its extension (text has none: .xyz,
+/// .txt, .csv, .pts read "x y z" or "x,y,z[,class]", an optional header line naming the columns,
+/// '#' comments). Throws InputError naming the file and the formats and extensions it knows (also
+/// for a cloud without points).
 std::unique_ptr<PointReader> openPointCloud(const std::filesystem::path& path);
 
 /// Reads every remaining point of a reader (convenience for small clouds and tests).
