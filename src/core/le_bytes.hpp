@@ -1,7 +1,10 @@
 #pragma once
-// Little-endian encoding into a byte buffer, independent of the host: the binary writers' common
-// helper (the LAS writers of scene and features). Internal header, never installed.
+// Byte order, independent of the host: little-endian encoding into a byte buffer (the binary
+// writers: LAS, the map file) and loads of little- and big-endian values from raw bytes (the
+// readers: LAS, the map file, PCD binary data, the geoid grid). Internal header, never installed.
 
+#include <algorithm>
+#include <bit>
 #include <chrono>
 #include <cstdint>
 #include <cstring>
@@ -9,6 +12,40 @@
 #include <vector>
 
 namespace gnssray {
+
+/// The value of type T (trivially copyable) stored little-endian at p (any alignment).
+template <typename T>
+T loadLittle(const void* p) {
+  T v;
+  std::memcpy(&v, p, sizeof(T));
+  if constexpr (std::endian::native == std::endian::big) {
+    auto* b = reinterpret_cast<unsigned char*>(&v);
+    std::reverse(b, b + sizeof(T));
+  }
+  return v;
+}
+
+/// The value of type T stored big-endian at p (the NOAA .gtx geoid grids).
+template <typename T>
+T loadBig(const void* p) {
+  T v;
+  std::memcpy(&v, p, sizeof(T));
+  if constexpr (std::endian::native == std::endian::little) {
+    auto* b = reinterpret_cast<unsigned char*>(&v);
+    std::reverse(b, b + sizeof(T));
+  }
+  return v;
+}
+
+/// Appends a value of type T little-endian to `out`.
+template <typename T>
+void appendLittle(std::string& out, T v) {
+  if constexpr (std::endian::native == std::endian::big) {
+    auto* b = reinterpret_cast<unsigned char*>(&v);
+    std::reverse(b, b + sizeof(T));
+  }
+  out.append(reinterpret_cast<const char*>(&v), sizeof(T));
+}
 
 class LeBytes {
 public:

@@ -3,6 +3,8 @@
 #include "gnssray/core/error.hpp"
 #include "gnssray/core/text.hpp"
 
+#include "core/le_bytes.hpp"
+
 #include <algorithm>
 #include <bit>
 #include <cmath>
@@ -13,21 +15,6 @@
 
 namespace gnssray {
 
-namespace {
-
-template <typename T>
-T readBigEndian(const unsigned char* p) {
-  unsigned char b[sizeof(T)];
-  for (std::size_t i = 0; i < sizeof(T); ++i) {
-    b[i] = p[std::endian::native == std::endian::little ? sizeof(T) - 1 - i : i];
-  }
-  T v;
-  std::memcpy(&v, b, sizeof(T));
-  return v;
-}
-
-} // namespace
-
 GeoidGrid::GeoidGrid(const std::filesystem::path& gtxPath) : m_path(gtxPath) {
   std::ifstream in(gtxPath, std::ios::binary);
   if (!in) {
@@ -37,12 +24,12 @@ GeoidGrid::GeoidGrid(const std::filesystem::path& gtxPath) : m_path(gtxPath) {
   if (!in.read(reinterpret_cast<char*>(head), sizeof head)) {
     throw InputError(gtxPath.string(), 0, "truncated GTX header, expected 40 bytes");
   }
-  m_lat0 = readBigEndian<double>(head);
-  m_lon0 = readBigEndian<double>(head + 8);
-  m_dlat = readBigEndian<double>(head + 16);
-  m_dlon = readBigEndian<double>(head + 24);
-  m_rows = readBigEndian<std::int32_t>(head + 32);
-  m_cols = readBigEndian<std::int32_t>(head + 36);
+  m_lat0 = loadBig<double>(head);
+  m_lon0 = loadBig<double>(head + 8);
+  m_dlat = loadBig<double>(head + 16);
+  m_dlon = loadBig<double>(head + 24);
+  m_rows = loadBig<std::int32_t>(head + 32);
+  m_cols = loadBig<std::int32_t>(head + 36);
   if (!(m_dlat > 0) || !(m_dlon > 0) || m_rows < 2 || m_cols < 2 || m_rows > 100000 || m_cols > 100000 ||
       !std::isfinite(m_lat0) || !std::isfinite(m_lon0)) {
     throw InputError(gtxPath.string(), 0, "implausible GTX header (spacing, rows or columns)");
@@ -54,7 +41,7 @@ GeoidGrid::GeoidGrid(const std::filesystem::path& gtxPath) : m_path(gtxPath) {
   }
   m_values.resize(n);
   for (std::size_t i = 0; i < n; ++i) {
-    m_values[i] = readBigEndian<float>(raw.data() + 4 * i);
+    m_values[i] = loadBig<float>(raw.data() + 4 * i);
   }
   m_global = std::abs(m_cols * m_dlon - 360.0) < 1e-9;
 }

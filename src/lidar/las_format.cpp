@@ -1,5 +1,7 @@
 #include "lidar/las_format.hpp"
 
+#include "core/le_bytes.hpp"
+
 #include "gnssray/core/error.hpp"
 #include "gnssray/core/text.hpp"
 
@@ -70,13 +72,7 @@ namespace {
 
 template <typename T>
 T load(const std::byte* p) {
-  T v;
-  std::memcpy(&v, p, sizeof(T));
-  if constexpr (std::endian::native == std::endian::big) {
-    auto* b = reinterpret_cast<unsigned char*>(&v);
-    std::reverse(b, b + sizeof(T));
-  }
-  return v;
+  return loadLittle<T>(p);
 }
 
 std::string fixedString(const std::byte* p, std::size_t n) {

@@ -5,6 +5,8 @@
 #include "gnssray/core/text.hpp"
 #include "lidar/readers.hpp"
 
+#include "core/le_bytes.hpp"
+
 #include <pcl/PCLPointCloud2.h>
 #include <pcl/console/print.h>
 #include <pcl/io/pcd_io.h>
@@ -39,40 +41,17 @@ std::optional<Field> findField(const pcl::PCLPointCloud2& cloud, std::initialize
   return std::nullopt;
 }
 
+// PCD binary data is in the writer's byte order, little-endian on every platform PCL ships for.
 double valueAt(const std::uint8_t* p, std::uint8_t type) {
   switch (type) {
   case pcl::PCLPointField::INT8: return static_cast<double>(*reinterpret_cast<const std::int8_t*>(p));
   case pcl::PCLPointField::UINT8: return static_cast<double>(*p);
-  case pcl::PCLPointField::INT16: {
-    std::int16_t v;
-    std::memcpy(&v, p, 2);
-    return v;
-  }
-  case pcl::PCLPointField::UINT16: {
-    std::uint16_t v;
-    std::memcpy(&v, p, 2);
-    return v;
-  }
-  case pcl::PCLPointField::INT32: {
-    std::int32_t v;
-    std::memcpy(&v, p, 4);
-    return v;
-  }
-  case pcl::PCLPointField::UINT32: {
-    std::uint32_t v;
-    std::memcpy(&v, p, 4);
-    return v;
-  }
-  case pcl::PCLPointField::FLOAT32: {
-    float v;
-    std::memcpy(&v, p, 4);
-    return v;
-  }
-  case pcl::PCLPointField::FLOAT64: {
-    double v;
-    std::memcpy(&v, p, 8);
-    return v;
-  }
+  case pcl::PCLPointField::INT16: return loadLittle<std::int16_t>(p);
+  case pcl::PCLPointField::UINT16: return loadLittle<std::uint16_t>(p);
+  case pcl::PCLPointField::INT32: return loadLittle<std::int32_t>(p);
+  case pcl::PCLPointField::UINT32: return loadLittle<std::uint32_t>(p);
+  case pcl::PCLPointField::FLOAT32: return loadLittle<float>(p);
+  case pcl::PCLPointField::FLOAT64: return loadLittle<double>(p);
   default: return std::nan("");
   }
 }

@@ -6,6 +6,8 @@
 #include "gnssray/voxel/voxel_map.hpp"
 #include "voxel/map_file_fuzzing.hpp"
 
+#include "core/le_bytes.hpp"
+
 #include <zlib.h>
 
 #include <algorithm>
@@ -84,16 +86,12 @@ bool crcMatches(std::uint32_t computed, std::uint32_t stored) {
 
 template <typename T>
 void put(std::string& out, T value) {
-  static_assert(std::is_trivially_copyable_v<T>);
-  const auto* p = reinterpret_cast<const char*>(&value);
-  out.append(p, sizeof(T));
+  appendLittle(out, value);
 }
 
 template <typename T>
 T get(const unsigned char* p) {
-  T value;
-  std::memcpy(&value, p, sizeof(T));
-  return value;
+  return loadLittle<T>(p);
 }
 
 void putString(std::string& out, const std::string& s) {
