@@ -89,14 +89,15 @@ class WebSocket:
 class Browser:
     """One headless Chromium and one page target, with every event kept in `events`."""
 
-    def __init__(self, width=1400, height=1100):
+    def __init__(self, width=1400, height=1100, webgl=True):
         self.browser = chromium()
         if not self.browser:
             raise FileNotFoundError("no chromium on PATH")
         self.profile = tempfile.mkdtemp(prefix="gnssray-cdp-")
         self.proc = subprocess.Popen(
-            [self.browser, "--headless", "--no-sandbox", "--use-angle=swiftshader", "--enable-unsafe-swiftshader",
-             "--no-first-run", "--hide-scrollbars", "--disable-background-networking", "--disable-component-update",
+            [self.browser, "--headless", "--no-sandbox"] +
+            (["--use-angle=swiftshader", "--enable-unsafe-swiftshader"] if webgl else ["--disable-gpu"]) +
+            ["--no-first-run", "--hide-scrollbars", "--disable-background-networking", "--disable-component-update",
              "--disable-sync", "--disable-quic", "--force-device-scale-factor=1",
              "--window-size=%d,%d" % (width, height), "--user-data-dir=" + self.profile,
              "--remote-debugging-port=0", "about:blank"],

@@ -9,35 +9,27 @@ import csv
 import itertools
 import os
 import re
-import shutil
-import subprocess
 import sys
-import tempfile
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import cdp  # noqa: E402
 
 COLOURS = {"#d62728": "red", "#f2c500": "yellow", "#2ca02c": "green", "#8c8c8c": "grey"}
 
 
-def chromium():
-    for name in ("chromium", "chromium-browser", "google-chrome"):
-        path = shutil.which(name)
-        if path:
-            return path
-    return None
-
-
-def render(browser, page, fragment, profile):
-    url = "file://" + os.path.abspath(page) + "#" + fragment
-    cmd = [browser, "--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
-           "--disable-background-networking", "--disable-component-update", "--disable-sync",
-           "--user-data-dir=" + profile, "--virtual-time-budget=3000", "--dump-dom", url]
-    out = subprocess.run(cmd, stdout=subprocess.PIPE, stderr=subprocess.DEVNULL, timeout=120, check=True)
-    return out.stdout.decode("utf-8", "replace")
+def render(browser, page, fragment, n):
+    """The page's DOM once the sliders reached the state of `fragment` (alt=A&time=T). The query
+    `?n` makes each view a fresh load of the page, as a link opened anew is; one Chromium serves
+    every view (cdp.Browser)."""
+    url = "file://" + os.path.abspath(page) + "?view=%d#%s" % (n, fragment)
+    a, t = (int(kv.split("=")[1]) for kv in fragment.split("&"))
+    browser.open(url, ready="document.body && document.body.dataset.state === 'alt=%d;time=%d'" % (a, t))
+    return browser.evaluate("document.documentElement.outerHTML")
 
 
 def main():
     outdir = sys.argv[1]
-    browser = chromium()
-    if not browser:
+    if not cdp.chromium():
         print("SKIP: no chromium on PATH (Debian package chromium)")
         return 77
     rows = list(csv.DictReader(open(os.path.join(outdir, "forecast.csv"), newline="")))
@@ -52,9 +44,9 @@ def main():
     t_idx = sorted({0, len(times) - 1, len(times) // 3, (2 * len(times)) // 3})
     failures = 0
     checked = 0
-    with tempfile.TemporaryDirectory() as profile:
-        for a, t in itertools.product(a_idx, t_idx):
-            dom = render(browser, os.path.join(outdir, "forecast.html"), "alt=%d&time=%d" % (a, t), profile)
+    with cdp.Browser(webgl=False) as browser:  # the markers are SVG; the 3-D view is page_chromium_test's
+        for n, (a, t) in enumerate(itertools.product(a_idx, t_idx)):
+            dom = render(browser, os.path.join(outdir, "forecast.html"), "alt=%d&time=%d" % (a, t), n)
             state = re.search(r'data-state="alt=(\d+);time=(\d+)"', dom)
             if not state or (int(state.group(1)), int(state.group(2))) != (a, t):
                 print("FAIL: sliders did not reach alt=%d time=%d (state %s)" % (a, t, state and state.group(0)))

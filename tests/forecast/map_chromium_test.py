@@ -15,21 +15,15 @@ import json
 import math
 import os
 import re
-import shutil
 import struct
 import subprocess
 import sys
-import tempfile
 import zlib
 
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import cdp  # noqa: E402
+
 A, E2 = 6378137.0, 6.69437999014e-3
-
-
-def chromium():
-    for name in ("chromium", "chromium-browser", "google-chrome"):
-        if shutil.which(name):
-            return shutil.which(name)
-    return None
 
 
 def run(*cmd):
@@ -106,25 +100,24 @@ def ramp_distance(rgb, stops):
     return best
 
 
-def render(browser, page, fragment, shot):
-    """The page's DOM and its screenshot (decoded) at one fragment, in the same window."""
-    with tempfile.TemporaryDirectory() as profile:
-        base = [browser, "--headless", "--no-sandbox", "--disable-gpu", "--no-first-run", "--hide-scrollbars",
-                "--disable-background-networking", "--disable-component-update", "--disable-sync",
-                "--force-device-scale-factor=1", "--window-size=1400,1000", "--user-data-dir=" + profile,
-                "--virtual-time-budget=3000"]
-        url = "file://" + os.path.abspath(page) + "#" + fragment
-        dom = subprocess.run(base + ["--dump-dom", url], stdout=subprocess.PIPE, stderr=subprocess.DEVNULL,
-                             timeout=120, check=True).stdout.decode("utf-8", "replace")
-        subprocess.run(base + ["--screenshot=" + shot, url], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
-                       timeout=120, check=True)
-    return dom, read_png(shot)
+def render(browser, page, fragment, shot, n):
+    """The page's DOM and its screenshot (decoded) at one fragment, in the same 1400 x 1000 window
+    (one Chromium for every view, cdp.Browser; the query `?view=n` makes each a fresh load)."""
+    url = "file://" + os.path.abspath(page) + "?view=%d#%s" % (n, fragment)
+    browser.open(url, ready="document.body && document.body.dataset.state && "
+                            "document.querySelector('#plan .marker[data-sx]')")
+    # The map picture is an SVG image of a data: URL, decoded asynchronously: wait for the decode
+    # and two frames before the screenshot.
+    browser.evaluate("new Promise(r => { const i = new Image(); i.onload = i.onerror = () => "
+                     "requestAnimationFrame(() => requestAnimationFrame(r)); "
+                     "i.src = document.getElementById('mapimage').getAttribute('href'); })")
+    browser.screenshot(shot)
+    return browser.evaluate("document.documentElement.outerHTML"), read_png(shot)
 
 
 def main():
     exe, plan, work = sys.argv[1:4]
-    browser = chromium()
-    if not browser:
+    if not cdp.chromium():
         print("SKIP: no chromium on PATH (Debian package chromium)")
         return 77
     os.makedirs(work, exist_ok=True)
@@ -187,9 +180,11 @@ def main():
     spans = {}
     # The full view, and zoomed 3 times about the centre (the wheel's own zoom function): the
     # markers must stay over the same ground, and spread 3 times further apart on the screen.
+    with cdp.Browser(width=1400, height=1000, webgl=False) as browser:
+        views = {zoom: render(browser, page, "markers=0&zoom=%d" % zoom,
+                              os.path.join(work, "map_screenshot_zoom%d.png" % zoom), zoom) for zoom in (1, 3)}
     for zoom in (1, 3):
-        dom, (w, h, bpp, rows) = render(browser, page, "markers=0&zoom=%d" % zoom,
-                                        os.path.join(work, "map_screenshot_zoom%d.png" % zoom))
+        dom, (w, h, bpp, rows) = views[zoom]
         pos = {}
         for m in re.findall(r'<circle[^>]*class="marker[^"]*"[^>]*>', dom):
             wp = int(re.search(r'data-wp="(\d+)"', m).group(1))
