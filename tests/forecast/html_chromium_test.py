@@ -1,7 +1,8 @@
 #!/usr/bin/env python3
-"""Loads forecast.html in headless Chromium, moves the time and altitude sliders (through the
-page's own slider input events, driven by the #alt=..&time=.. link form), and checks that every
-rendered marker colour matches the class of that waypoint, altitude and time in forecast.csv.
+"""Loads forecast.html in headless Chromium, moves the time and altitude sliders (first through
+the #alt=..&time=.. link form, then as a user does, each time through the sliders' own input
+events), and checks that every rendered marker colour matches the class of that waypoint,
+altitude and time in forecast.csv.
 
 usage: html_chromium_test.py OUTDIR      exit 0 pass, 1 fail, 77 skip (no Chromium)
 """
@@ -17,13 +18,20 @@ import cdp  # noqa: E402
 COLOURS = {"#d62728": "red", "#f2c500": "yellow", "#2ca02c": "green", "#8c8c8c": "grey"}
 
 
-def render(browser, page, fragment, n):
-    """The page's DOM once the sliders reached the state of `fragment` (alt=A&time=T). The query
-    `?n` makes each view a fresh load of the page, as a link opened anew is; one Chromium serves
-    every view (cdp.Browser)."""
-    url = "file://" + os.path.abspath(page) + "?view=%d#%s" % (n, fragment)
-    a, t = (int(kv.split("=")[1]) for kv in fragment.split("&"))
-    browser.open(url, ready="document.body && document.body.dataset.state === 'alt=%d;time=%d'" % (a, t))
+def render(browser, page, a, t, first):
+    """The page's DOM once the sliders reached altitude index a and time index t: the first view
+    through a link (#alt=A&time=T, which the page turns into the sliders' own input events), the
+    others by moving the sliders as a user does (their value, then an input event). One Chromium
+    and one load of the page serve every view (cdp.Browser)."""
+    ready = "document.body && document.body.dataset.state === 'alt=%d;time=%d'" % (a, t)
+    if first:
+        browser.open("file://" + os.path.abspath(page) + "#alt=%d&time=%d" % (a, t), ready=ready)
+    else:
+        browser.evaluate("(() => { for (const [id, v] of [['time-slider', %d], ['alt-slider', %d]]) { "
+                         "const s = document.getElementById(id); s.value = v; "
+                         "s.dispatchEvent(new Event('input')); } })()" % (t, a))
+        if not browser.evaluate(ready):
+            return ""
     return browser.evaluate("document.documentElement.outerHTML")
 
 
@@ -46,7 +54,7 @@ def main():
     checked = 0
     with cdp.Browser(webgl=False) as browser:  # the markers are SVG; the 3-D view is page_chromium_test's
         for n, (a, t) in enumerate(itertools.product(a_idx, t_idx)):
-            dom = render(browser, os.path.join(outdir, "forecast.html"), "alt=%d&time=%d" % (a, t), n)
+            dom = render(browser, os.path.join(outdir, "forecast.html"), a, t, n == 0)
             state = re.search(r'data-state="alt=(\d+);time=(\d+)"', dom)
             if not state or (int(state.group(1)), int(state.group(2))) != (a, t):
                 print("FAIL: sliders did not reach alt=%d time=%d (state %s)" % (a, t, state and state.group(0)))
