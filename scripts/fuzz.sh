@@ -34,10 +34,11 @@ while IFS='|' read -r name binary corpus dict maxlen; do
 done <"$list"
 cmake --build "$build" -j "$jobs" --target $(for t in "${targets[@]}"; do printf 'fuzz_%s ' "${t%%|*}"; done)
 
-findings=0
-summary=()
-for t in "${targets[@]}"; do
-  IFS='|' read -r name binary corpus dict maxlen <<<"$t"
+# One target: runs it, then writes its one-line result to $build/fuzz/$name.result (and copies a
+# finding's inputs to tests/fuzz/regressions/<target>/). Targets run $jobs at a time, each on one
+# core; the results are printed in the list's order once all are done.
+run_target() {
+  IFS='|' read -r name binary corpus dict maxlen <<<"$1"
   work="$build/fuzz/work/$name"
   artifacts="$build/fuzz/findings/$name"
   rm -rf "$artifacts"
@@ -60,14 +61,37 @@ for t in "${targets[@]}"; do
   found=("$artifacts"/*)
   shopt -u nullglob
   if ((rc != 0 || ${#found[@]} > 0)); then
-    findings=$((findings + 1))
     mkdir -p "tests/fuzz/regressions/$name"
     for f in "${found[@]}"; do cp "$f" "tests/fuzz/regressions/$name/"; done
     grep -m3 -E 'ERROR: |runtime error|SUMMARY' "$log" || true
-    summary+=("fuzz_$name: FINDING (exit $rc, ${#found[@]} inputs -> tests/fuzz/regressions/$name/, log $log)")
+    echo "FINDING fuzz_$name: FINDING (exit $rc, ${#found[@]} inputs -> tests/fuzz/regressions/$name/, log $log)" \
+      >"$build/fuzz/$name.result"
   else
-    summary+=("fuzz_$name: clean, $runs runs in $seconds s")
+    echo "clean fuzz_$name: clean, $runs runs in $seconds s" >"$build/fuzz/$name.result"
+  fi
+}
+
+running=0
+for t in "${targets[@]}"; do
+  rm -f "$build/fuzz/${t%%|*}.result"
+  run_target "$t" &
+  running=$((running + 1))
+  if ((running >= jobs)); then
+    wait -n || true
+    running=$((running - 1))
   fi
 done
-printf '%s\n' "${summary[@]}"
+wait
+findings=0
+for t in "${targets[@]}"; do
+  result="$build/fuzz/${t%%|*}.result"
+  if [[ ! -f $result ]]; then
+    echo "fuzz_${t%%|*}: no result (the run itself failed)"
+    findings=$((findings + 1))
+    continue
+  fi
+  line=$(cat "$result")
+  [[ $line == FINDING* ]] && findings=$((findings + 1))
+  echo "${line#* }"
+done
 exit $((findings > 0))

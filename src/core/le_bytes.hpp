@@ -13,28 +13,28 @@
 
 namespace gnssray {
 
-/// The value of type T (trivially copyable) stored little-endian at p (any alignment).
-template <typename T>
-T loadLittle(const void* p) {
+/// The value of type T (trivially copyable) stored in byte order `order` at p (any alignment).
+template <typename T, std::endian order>
+T loadOrdered(const void* p) {
   T v;
   std::memcpy(&v, p, sizeof(T));
-  if constexpr (std::endian::native == std::endian::big) {
+  if constexpr (std::endian::native != order) {
     auto* b = reinterpret_cast<unsigned char*>(&v);
     std::reverse(b, b + sizeof(T));
   }
   return v;
 }
 
+/// The value of type T stored little-endian at p (LAS, the map file, PCD binary data).
+template <typename T>
+T loadLittle(const void* p) {
+  return loadOrdered<T, std::endian::little>(p);
+}
+
 /// The value of type T stored big-endian at p (the NOAA .gtx geoid grids).
 template <typename T>
 T loadBig(const void* p) {
-  T v;
-  std::memcpy(&v, p, sizeof(T));
-  if constexpr (std::endian::native == std::endian::little) {
-    auto* b = reinterpret_cast<unsigned char*>(&v);
-    std::reverse(b, b + sizeof(T));
-  }
-  return v;
+  return loadOrdered<T, std::endian::big>(p);
 }
 
 /// Appends a value of type T little-endian to `out`.
