@@ -416,24 +416,12 @@ ObservationSet parseRinexObservations(std::string_view text, const std::string& 
   return set;
 }
 
-namespace {
-
-std::string readMaybeCompressed(const std::filesystem::path& path) {
-  std::string data = readTextFile(path); // inflates gzip
-  if (data.size() >= 2 && static_cast<unsigned char>(data[0]) == 0x1f && static_cast<unsigned char>(data[1]) == 0x9d) {
-    return uncompressLzw(data, path.string());
-  }
-  return data;
-}
-
-} // namespace
-
 ObservationSet readRinexObservations(const std::filesystem::path& path) {
-  return parseRinexObservations(readMaybeCompressed(path), path.string());
+  return parseRinexObservations(readDecompressedFile(path), path.string());
 }
 
 ObservationSet readObservations(const std::filesystem::path& path) {
-  const std::string data = readMaybeCompressed(path);
+  const std::string data = readDecompressedFile(path);
   const auto firstLine = std::string_view(data).substr(0, data.find('\n'));
   if (firstLine.find("RINEX VERSION / TYPE") != std::string_view::npos ||
       firstLine.find("CRINEX VERS") != std::string_view::npos) {

@@ -7,6 +7,7 @@
 #include <fstream>
 #include <functional>
 #include <string>
+#include <string_view>
 
 namespace gnssray {
 
@@ -18,6 +19,13 @@ inline constexpr std::size_t kMaxInflatedBytes = std::size_t{1} << 30;
 /// magic bytes, not its name). Throws InputError naming the file when it cannot be opened, is
 /// a directory, is a corrupt gzip stream or inflates to more than kMaxInflatedBytes.
 std::string readTextFile(const std::filesystem::path& path);
+
+/// Inflates a Unix compress (.Z, LZW) stream. Throws InputError naming `source` when corrupt.
+std::string uncompressLzw(std::string_view data, const std::string& source);
+
+/// readTextFile(), then a Unix compress (.Z) stream uncompressed too (both told by their magic
+/// bytes, not the name): the readers of RINEX files, which come as .gz and .Z, use it.
+std::string readDecompressedFile(const std::filesystem::path& path);
 
 /// Writes a file atomically: the content goes to a temporary file in the same folder, which is
 /// renamed over `path` only when commit() is called after everything was written and flushed.

@@ -4,6 +4,7 @@
 // NMEA logs (GSV with GGA, RMC, ZDA, GSA). docs/observations.md describes the readers, the signal
 // codes and what is skipped.
 
+#include "gnssray/core/io.hpp" // uncompressLzw, readDecompressedFile
 #include "gnssray/geodesy/geodesy.hpp"
 #include "gnssray/orbits/ephemeris.hpp"
 
@@ -108,9 +109,6 @@ ObservationSet readObservations(const std::filesystem::path& path);
 /// Plain RINEX text from Hatanaka-compressed RINEX (Compact RINEX 1.0 or 3.0, .crx / .??d).
 /// Throws InputError naming `source` and the line for what it cannot decode.
 std::string decompressHatanaka(std::string_view text, const std::string& source);
-
-/// Inflates a Unix compress (.Z, LZW) stream. Throws InputError naming `source` when corrupt.
-std::string uncompressLzw(std::string_view data, const std::string& source);
 
 /// The NMEA GSV satellite number `number` of talker `talker` ("GP", "GL", "GA", "GB", "BD",
 /// "GQ", "GI", "GN") as a satellite; nullopt for numbers outside every known range.

@@ -4,7 +4,6 @@
 // rule is what makes a hand-written decoder go wrong, so it is spelled out below.
 #include "gnssray/core/error.hpp"
 #include "gnssray/core/io.hpp"
-#include "gnssray/obs/observations.hpp"
 
 #include <cstdint>
 #include <vector>
@@ -114,6 +113,14 @@ std::string uncompressLzw(std::string_view data, const std::string& source) {
     oldCode = static_cast<int>(inCode);
   }
   return out;
+}
+
+std::string readDecompressedFile(const std::filesystem::path& path) {
+  std::string data = readTextFile(path); // inflates gzip
+  if (data.size() >= 2 && static_cast<unsigned char>(data[0]) == 0x1f && static_cast<unsigned char>(data[1]) == 0x9d) {
+    return uncompressLzw(data, path.string());
+  }
+  return data;
 }
 
 } // namespace gnssray
