@@ -1,8 +1,10 @@
 #include "gnssray/orbits/ephemeris.hpp"
 
 #include "gnssray/core/error.hpp"
+#include "gnssray/core/text.hpp"
 
 #include <cctype>
+#include <cmath>
 #include <cstdio>
 
 namespace gnssray {
@@ -64,6 +66,74 @@ std::string_view systemName(char system) {
   }
 }
 
+std::string_view orbitClassName(OrbitClass c) {
+  switch (c) {
+  case OrbitClass::Precise: return "precise";
+  case OrbitClass::Broadcast: return "broadcast";
+  case OrbitClass::Almanac: return "almanac";
+  case OrbitClass::Tle: return "TLE";
+  case OrbitClass::Nominal: return "nominal";
+  }
+  return "unknown";
+}
+
+namespace {
+
+bool hasAge(const OrbitProvenance::Part& p) { return std::isfinite(p.minAgeDays) && std::isfinite(p.maxAgeDays); }
+
+// "3.2 days", "3.2 to 3.4 days", "1 day" (one decimal; a range only when the ends print apart).
+std::string ageText(const OrbitProvenance::Part& p) {
+  const std::string lo = formatFixed(p.minAgeDays, 1), hi = formatFixed(p.maxAgeDays, 1);
+  return (lo == hi ? lo : lo + " to " + hi) + " days";
+}
+
+bool stale(const OrbitProvenance::Part& p) { return hasAge(p) && p.maxAgeDays > p.goodForDays; }
+
+} // namespace
+
+bool OrbitProvenance::approximate() const {
+  for (const auto& p : parts) {
+    if (p.orbitClass == OrbitClass::Nominal || stale(p)) {
+      return true;
+    }
+  }
+  return false;
+}
+
+std::string OrbitProvenance::label() const {
+  std::string out;
+  for (const auto& p : parts) {
+    out += (out.empty() ? "" : " + ") + std::string(orbitClassName(p.orbitClass));
+    if (hasAge(p)) {
+      out += " " + ageText(p) + " old";
+    }
+  }
+  return out.empty() ? "none" : out;
+}
+
+std::string OrbitProvenance::approximateReason() const {
+  std::string out;
+  for (const auto& p : parts) {
+    std::string why;
+    if (p.orbitClass == OrbitClass::Nominal) {
+      why = "nominal constellation";
+    } else if (stale(p)) {
+      why = std::string(orbitClassName(p.orbitClass)) + " " + ageText(p) + " old, beyond the " +
+            formatFixed(p.goodForDays, 0) + " days it is good for";
+    }
+    if (!why.empty()) {
+      out += (out.empty() ? "" : "; ") + why;
+    }
+  }
+  return out;
+}
+
+std::string describeOrbits(const Ephemeris& eph, GpsTime first, GpsTime last) {
+  const std::string label = eph.provenance(first, last).label();
+  // Nominal descriptions already say "(approximate)"; every other source names its class.
+  return label == "nominal" ? eph.description() : eph.description() + " (" + label + ")";
+}
+
 void requireCoverage(const Ephemeris& eph, GpsTime first, GpsTime last) {
   const TimeSpan cov = eph.coverage();
   if (!cov.contains(first) || !cov.contains(last)) {
@@ -73,6 +143,15 @@ void requireCoverage(const Ephemeris& eph, GpsTime first, GpsTime last) {
                           formatIso8601Utc(cov.last) + " (" + formatGpst(cov.first) + " to " + formatGpst(cov.last) +
                           ") of " + eph.description() + "; orbits are never extrapolated");
   }
+}
+
+void throwCoverageHole(const Ephemeris& eph, GpsTime t, GpsTime holeFirst, GpsTime holeLast) {
+  const TimeSpan cov = eph.coverage();
+  throw ProcessingError("time " + formatIso8601Utc(t) + " is outside the orbit coverage of " + eph.description() +
+                        ": nothing is valid from " + formatIso8601Utc(holeFirst) + " to " +
+                        formatIso8601Utc(holeLast) + " inside its span " + formatIso8601Utc(cov.first) + " to " +
+                        formatIso8601Utc(cov.last) + " (" + formatGpst(cov.first) + " to " + formatGpst(cov.last) +
+                        "); orbits are never extrapolated");
 }
 
 } // namespace gnssray

@@ -153,19 +153,20 @@ double NominalConstellation::argLatitudeRateRadPerS(double a, double i) {
 
 NominalConstellation::NominalConstellation(std::string_view systems) {
   if (systems.empty()) {
-    throw ConfigurationError("nominal: no system given; expected letters of GREC");
+    throw ConfigurationError("nominal: no system given; expected letters of " + std::string(kNominalSystems));
   }
   for (char c : systems) {
     const char u = static_cast<char>(c >= 'a' && c <= 'z' ? c - 'a' + 'A' : c);
-    if (std::string_view("GREC").find(u) == std::string_view::npos) {
-      throw ConfigurationError(std::string("nominal: unknown system '") + c + "'; expected letters of GREC");
+    if (kNominalSystems.find(u) == std::string_view::npos) {
+      throw ConfigurationError(std::string("nominal: unknown system '") + c + "'; expected letters of " +
+                               std::string(kNominalSystems));
     }
     if (m_systems.find(u) == std::string::npos) {
       m_systems += u;
     }
   }
   std::string ordered;
-  for (char c : std::string_view("GREC")) {
+  for (char c : kNominalSystems) {
     if (m_systems.find(c) != std::string::npos) {
       ordered += c;
     }

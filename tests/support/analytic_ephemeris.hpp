@@ -39,7 +39,8 @@ public:
     return std::nullopt;
   }
   TimeSpan coverage() const override { return {GpsTime::fromSeconds(0.0), GpsTime::fromSeconds(86400.0)}; }
-  bool approximate() const override { return true; }
+  /// Model orbits: marked approximate, as nominal constellations are.
+  OrbitProvenance provenance(GpsTime, GpsTime) const override { return {{{OrbitClass::Nominal}}}; }
   std::string description() const override { return "analytic test orbits"; }
 };
 

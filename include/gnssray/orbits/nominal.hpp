@@ -14,6 +14,9 @@
 
 namespace gnssray {
 
+/// The systems that have a nominal constellation, in output order (a subset of kKnownSystems).
+inline constexpr std::string_view kNominalSystems = "GREC";
+
 /// Earth's second zonal harmonic J2 (EGM96/EGM2008 value, unnormalised).
 inline constexpr double kEarthJ2 = 1.08262668e-3;
 /// WGS84 equatorial radius (m).
@@ -39,14 +42,14 @@ struct NominalSlot {
 
 class NominalConstellation final : public Ephemeris {
 public:
-  /// @param systems  letters of the systems to include, any of "GREC" (ConfigurationError otherwise)
-  explicit NominalConstellation(std::string_view systems = "GREC");
+  /// @param systems  letters of the systems to include, any of kNominalSystems (ConfigurationError otherwise)
+  explicit NominalConstellation(std::string_view systems = kNominalSystems);
 
   std::vector<SatId> satellites() const override;
   std::optional<SatState> state(const SatId& sat, GpsTime t) const override;
   /// 1980-01-06 to 2100-01-01: the model has no end, but distant dates say nothing more.
   TimeSpan coverage() const override;
-  bool approximate() const override { return true; }
+  OrbitProvenance provenance(GpsTime, GpsTime) const override { return {{{OrbitClass::Nominal}}}; }
   std::string description() const override;
 
   const std::vector<NominalSlot>& slots() const { return m_slots; }

@@ -56,7 +56,7 @@ public:
   std::vector<SatId> satellites() const override;
   std::optional<SatState> state(const SatId& sat, GpsTime t) const override;
   TimeSpan coverage() const override { return m_coverage; }
-  bool approximate() const override { return false; }
+  OrbitProvenance provenance(GpsTime, GpsTime) const override { return {{{OrbitClass::Precise}}}; }
   std::string description() const override { return m_description; }
 
   int order() const { return m_order; }

@@ -1,0 +1,95 @@
+#pragma once
+// What the stores of broadcast records, almanac entries and two-line elements share: records of
+// each satellite ordered by their reference time (toe, toa, TLE epoch), the one that applies at
+// an instant (the nearest reference time among those valid there; a tie takes the later one),
+// and the union of the records' validity intervals as the coverage, holes included.
+
+#include "gnssray/core/error.hpp"
+#include "gnssray/orbits/ephemeris.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <utility>
+#include <vector>
+
+namespace gnssray {
+
+/// `all` grouped into `Series` ({SatId sat; std::vector<Record> records;}) sorted by satellite,
+/// each group ordered by `ref(record)` (a GpsTime); of records with the same satellite and
+/// reference time the last in `all` is kept.
+template <typename Series, typename Record, typename Ref>
+std::vector<Series> groupBySatellite(std::vector<Record> all, Ref ref) {
+  std::stable_sort(all.begin(), all.end(), [&](const Record& a, const Record& b) {
+    return a.sat != b.sat ? a.sat < b.sat : ref(a) < ref(b);
+  });
+  std::vector<Series> out;
+  for (auto& r : all) {
+    if (out.empty() || out.back().sat != r.sat) {
+      out.push_back({r.sat, {}});
+    }
+    auto& recs = out.back().records;
+    if (!recs.empty() && ref(recs.back()) == ref(r)) {
+      recs.back() = std::move(r);
+    } else {
+      recs.push_back(std::move(r));
+    }
+  }
+  return out;
+}
+
+/// The series of `sat` in `series` (sorted by satellite), or nullptr.
+template <typename Series>
+const Series* findSeries(const std::vector<Series>& series, const SatId& sat) {
+  const auto it = std::lower_bound(series.begin(), series.end(), sat,
+                                   [](const Series& s, const SatId& id) { return s.sat < id; });
+  return it != series.end() && it->sat == sat ? &*it : nullptr;
+}
+
+/// The record that applies at `t`: of the records just before and after t (by `ref`), those
+/// within `halfWidth(record)` seconds of t, the nearer (a tie takes the later); nullptr if none.
+template <typename Record, typename Ref, typename HalfWidth>
+const Record* nearestValid(const std::vector<Record>& recs, GpsTime t, Ref ref, HalfWidth halfWidth) {
+  const auto after =
+      std::upper_bound(recs.begin(), recs.end(), t, [&](GpsTime x, const Record& r) { return x < ref(r); });
+  const Record* later = after != recs.end() ? &*after : nullptr;
+  const Record* earlier = after != recs.begin() ? &*std::prev(after) : nullptr;
+  const auto valid = [&](const Record* r) { return r && std::abs(t - ref(*r)) <= halfWidth(*r); };
+  if (valid(earlier) && valid(later)) {
+    return (ref(*later) - t) <= (t - ref(*earlier)) ? later : earlier;
+  }
+  return valid(later) ? later : valid(earlier) ? earlier : nullptr;
+}
+
+/// The union of `spans`: increasing, disjoint.
+inline std::vector<TimeSpan> unionOfSpans(std::vector<TimeSpan> spans) {
+  std::sort(spans.begin(), spans.end(), [](const TimeSpan& a, const TimeSpan& b) { return a.first < b.first; });
+  std::vector<TimeSpan> out;
+  for (const auto& s : spans) {
+    if (!out.empty() && s.first <= out.back().last) {
+      out.back().last = std::max(out.back().last, s.last);
+    } else {
+      out.push_back(s);
+    }
+  }
+  return out;
+}
+
+/// Whether `t` lies in one of `spans` (increasing, disjoint).
+inline bool spansContain(const std::vector<TimeSpan>& spans, GpsTime t) {
+  const auto it =
+      std::upper_bound(spans.begin(), spans.end(), t, [](GpsTime x, const TimeSpan& s) { return x < s.first; });
+  return it != spans.begin() && std::prev(it)->contains(t);
+}
+
+/// Throws ProcessingError for a `t` that `spans` (the coverage of `eph`) do not contain.
+[[noreturn]] inline void throwOutside(const Ephemeris& eph, const std::vector<TimeSpan>& spans, GpsTime t) {
+  if (spans.empty() || t < spans.front().first || t > spans.back().last) {
+    requireCoverage(eph, t, t);
+    throw ProcessingError("time " + formatIso8601Utc(t) + " is outside the orbit coverage of " + eph.description());
+  }
+  const auto it =
+      std::upper_bound(spans.begin(), spans.end(), t, [](GpsTime x, const TimeSpan& s) { return x < s.first; });
+  throwCoverageHole(eph, t, std::prev(it)->last, it->first);
+}
+
+} // namespace gnssray
