@@ -73,12 +73,12 @@ fi
 # Debian's python3. The build finds nanobind there (cmake/python.cmake) and ctest runs pytest
 # with it. A second run only checks that every package imports.
 venv=${GNSSRAY_VENV:-/opt/gnssray-venv}
-python_packages=(scikit-build-core nanobind numpy xarray "dask[distributed]" pytest laspy lazrs)
+python_packages=(scikit-build-core nanobind numpy xarray "dask[distributed]" pytest laspy lazrs sgp4)
 if [[ ! -x "$venv/bin/python" ]]; then
   echo "setup: creating the Python environment $venv" >&2
   /usr/bin/python3 -m venv "$venv"
 fi
-if "$venv/bin/python" -c 'import scikit_build_core, nanobind, numpy, xarray, dask.distributed, pytest, laspy, lazrs' 2>/dev/null; then
+if "$venv/bin/python" -c 'import scikit_build_core, nanobind, numpy, xarray, dask.distributed, pytest, laspy, lazrs, sgp4' 2>/dev/null; then
   echo "setup: Python packages present in $venv" >&2
 else
   echo "setup: installing ${python_packages[*]} into $venv" >&2

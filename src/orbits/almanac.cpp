@@ -594,39 +594,10 @@ std::optional<SatState> AlmanacEphemeris::state(const SatId& sat, GpsTime t) con
 }
 
 OrbitProvenance AlmanacEphemeris::provenance(GpsTime first, GpsTime last) const {
-  OrbitProvenance::Part part;
-  part.orbitClass = OrbitClass::Almanac;
-  part.goodForDays = kAlmanacGoodForDays;
-  // Age |t - toa| of the entry that applies: largest at the ends of the interval or midway between
-  // two toa (where the entry changes), smallest at the ends or at a toa inside the interval.
-  double lo = std::numeric_limits<double>::infinity(), hi = 0.0;
-  for (const auto& s : m_series) {
-    std::vector<GpsTime> probes{first, last};
-    for (std::size_t i = 0; i < s.records.size(); ++i) {
-      const GpsTime toa = s.records[i].toa;
-      if (first <= toa && toa <= last) {
-        probes.push_back(toa);
-      }
-      if (i + 1 < s.records.size()) {
-        const GpsTime mid = toa + 0.5 * (s.records[i + 1].toa - toa);
-        if (first <= mid && mid <= last) {
-          probes.push_back(mid);
-        }
-      }
-    }
-    for (const GpsTime t : probes) {
-      if (const AlmanacEntry* e = entryFor(s.sat, t)) {
-        const double age = std::abs(t - e->toa) / kDayS;
-        lo = std::min(lo, age);
-        hi = std::max(hi, age);
-      }
-    }
-  }
-  if (std::isfinite(lo)) {
-    part.minAgeDays = lo;
-    part.maxAgeDays = hi;
-  }
-  return {{part}};
+  const auto ages = ageRangeDays(
+      m_series, first, last, [](const AlmanacEntry& e) { return e.toa; },
+      [this](const SatId& sat, GpsTime t) { return entryFor(sat, t); });
+  return agedProvenance(OrbitClass::Almanac, kAlmanacGoodForDays, ages);
 }
 
 std::vector<SatId> AlmanacEphemeris::unhealthy() const {

@@ -2,9 +2,10 @@
 
 #include "gnssray/core/error.hpp"
 #include "gnssray/core/text.hpp"
-#include "gnssray/orbits/nominal.hpp"
-#include "gnssray/orbits/sp3.hpp"
-#include "gnssray/orbits/sp3_ephemeris.hpp"
+#include "gnssray/core/io.hpp"
+#include "gnssray/orbits/merged.hpp"
+
+#include "orbits/source_registry.hpp"
 
 #include "core/json.hpp"
 
@@ -98,6 +99,27 @@ void coverageLines(std::ostringstream& out, const TimeSpan& c) {
   out << "  coverage GPST  " << formatGpst(c.first) << " to " << formatGpst(c.last) << "\n";
 }
 
+std::string kindsText(const std::map<std::string, std::uint64_t>& m) {
+  std::uint64_t n = 0;
+  std::string parts;
+  for (const auto& [k, v] : m) {
+    n += v;
+    parts += (parts.empty() ? "" : ", ") + k + " " + std::to_string(v);
+  }
+  return n == 0 ? "0 records" : std::to_string(n) + " records (" + parts + ")";
+}
+
+// The lines of a source other than SP3 and nominal: format, class, records, week.
+void sourceLines(std::ostringstream& out, const OrbitSourceReport& s) {
+  out << "  format         " << s.format << "\n";
+  out << "  class          " << orbitClassName(s.orbitClass) << "\n";
+  out << "  time system    " << s.timeSystem << "\n";
+  out << "  records        " << s.records << "\n";
+  if (!s.weekNote.empty()) {
+    out << "  week           " << s.weekNote << "\n";
+  }
+}
+
 void warningLines(std::ostringstream& out, const std::vector<std::string>& w) {
   if (w.empty()) {
     out << "  warnings       none\n";
@@ -107,30 +129,6 @@ void warningLines(std::ostringstream& out, const std::vector<std::string>& w) {
   for (const auto& s : w) {
     out << "    " << s << "\n";
   }
-}
-
-OrbitSourceReport reportOf(const Sp3File& f) {
-  OrbitSourceReport r;
-  r.source = f.path;
-  r.format = std::string("SP3-") + f.header.version;
-  r.dataType = f.header.dataType;
-  r.agency = f.header.agency;
-  r.timeSystem = f.header.timeSystemText;
-  r.coordinateFrame = f.header.coordinateFrame;
-  r.intervalS = f.intervalS;
-  r.epochs = f.epochs.size();
-  r.coverage = {f.epochs.front().time, f.epochs.back().time};
-  for (const auto& [sat, n] : f.satelliteCounts()) {
-    ++r.satellitesPerSystem[sat.system];
-  }
-  r.skippedRecords = f.skippedRecords;
-  r.missingPositions = f.missingPositions;
-  r.velocityRecords = f.velocityRecords;
-  r.warnings = f.warnings;
-  if (r.satellitesPerSystem.empty()) {
-    r.warnings.push_back(f.path + ": no position of a GNSS satellite (G R E C J I S) in the file; it adds nothing");
-  }
-  return r;
 }
 
 } // namespace
@@ -146,11 +144,6 @@ std::uint64_t OrbitLoadReport::skippedTotal() const {
   return n;
 }
 
-bool isNominalSource(const std::string& source) {
-  const auto l = toLower(source);
-  return l == "nominal" || l.rfind("nominal:", 0) == 0;
-}
-
 std::string OrbitLoadReport::summary() const {
   std::ostringstream out;
   for (std::size_t i = 0; i < sources.size(); ++i) {
@@ -158,9 +151,12 @@ std::string OrbitLoadReport::summary() const {
     out << "source " << (i + 1) << ": " << s.source << "\n";
     if (s.nominal) {
       out << "  format         nominal constellation (approximate)\n";
+    } else if (s.kind != "sp3") {
+      sourceLines(out, s);
     } else {
       out << "  format         " << s.format << ", " << (s.dataType == 'V' ? "positions and velocities" : "positions")
           << (s.agency.empty() ? "" : ", agency " + s.agency) << "\n";
+      out << "  class          precise\n";
       out << "  time system    " << s.timeSystem << "\n";
       out << "  frame          " << (s.coordinateFrame.empty() ? "-" : s.coordinateFrame) << "\n";
       out << "  interval       " << intervalText(s.intervalS) << "\n";
@@ -168,13 +164,17 @@ std::string OrbitLoadReport::summary() const {
     }
     coverageLines(out, s.coverage);
     out << "  satellites     " << systemsText(s.satellitesPerSystem) << "\n";
-    if (!s.nominal) {
+    if (s.kind != "sp3" && !s.nominal) {
+      out << "  unhealthy      " << (s.unhealthy.empty() ? "none" : join(s.unhealthy)) << "\n";
+      out << "  skipped        " << kindsText(s.skippedKinds) << "\n";
+    } else if (!s.nominal) {
       out << "  skipped        " << skippedText(s.skippedRecords) << "\n";
       out << "  missing        " << s.missingPositions << " positions\n";
     }
     warningLines(out, s.warnings);
   }
   out << "merged: " << description << "\n";
+  out << "  classes        " << classes << (approximate ? " (approximate somewhere in the coverage)" : "") << "\n";
   coverageLines(out, coverage);
   out << "  interval       " << intervalText(intervalS) << "\n";
   out << "  satellites     " << systemsText(satellitesPerSystem) << "\n";
@@ -185,6 +185,7 @@ std::string OrbitLoadReport::summary() const {
 
 std::string OrbitLoadReport::json() const {
   Json out = {{"description", description},
+              {"classes", classes},
               {"approximate", approximate},
               {"coverage", jsonCoverage(coverage)},
               {"interval_s", jsonSeconds(intervalS)},
@@ -208,83 +209,102 @@ std::string OrbitLoadReport::json() const {
                     {"skipped_records", jsonCounts(s.skippedRecords)},
                     {"missing_positions", s.missingPositions},
                     {"velocity_records", s.velocityRecords},
+                    {"kind", s.kind},
+                    {"class", std::string(orbitClassName(s.orbitClass))},
+                    {"records", s.records},
+                    {"unhealthy", s.unhealthy},
+                    {"skipped_kinds", s.skippedKinds},
+                    {"week", s.weekNote},
                     {"warnings", s.warnings}});
   }
   return jsonText(out, 2);
 }
 
-std::unique_ptr<Ephemeris> loadOrbits(const std::vector<std::string>& sources, OrbitLoadReport* report) {
-  if (sources.empty()) {
-    throw ConfigurationError("no orbit source given; expected SP3 files or nominal[:GREC]");
-  }
-  std::string nominalSystems;
-  std::vector<std::string> paths;
-  for (const auto& s : sources) {
-    if (isNominalSource(s)) {
-      const auto colon = s.find(':');
-      const std::string letters = colon == std::string::npos ? "GREC" : s.substr(colon + 1);
-      if (letters.empty()) {
-        throw ConfigurationError("'" + s +
-                                 "': expected nominal or nominal:SYSTEMS with letters of GREC, e.g. nominal:GE");
-      }
-      NominalConstellation check(letters); // validates the letters (ConfigurationError)
-      nominalSystems += check.systems();
-    } else {
-      paths.push_back(s);
+namespace {
+
+const OrbitSourceDriver* driverFor(const std::string& source, std::string& text) {
+  for (const auto& d : orbitSourceDrivers()) {
+    if (d.claims && d.claims(source)) {
+      return &d;
     }
   }
-  if (!nominalSystems.empty() && !paths.empty()) {
-    throw ConfigurationError("nominal constellations and SP3 files cannot be combined in one orbit source");
+  text = readDecompressedFile(source);
+  for (const auto& d : orbitSourceDrivers()) {
+    if (d.sniff && d.sniff(text)) {
+      return &d;
+    }
   }
+  if (trim(text).empty()) {
+    throw InputError(source, 1, "empty file: expected an orbit source (SP3, RINEX navigation, YUMA or SEM almanac, "
+                                "Galileo almanac XML or two-line elements)");
+  }
+  if (text[0] == '#') {
+    return &orbitSourceDrivers().front(); // SP3's reader says what is wrong with its first line
+  }
+  throw InputError(source, 1,
+                   "not an orbit source gnssray reads: expected SP3, RINEX navigation, a YUMA or SEM almanac, a "
+                   "Galileo almanac XML or two-line elements (docs/orbits.md); the file starts '" +
+                       printable(text.substr(0, text.find('\n')), 40) + "'");
+}
 
+} // namespace
+
+std::unique_ptr<Ephemeris> loadOrbits(const std::vector<std::string>& sources, OrbitLoadReport* report,
+                                      const OrbitLoadOptions& options) {
+  if (sources.empty()) {
+    throw ConfigurationError("no orbit source given; expected orbit files (SP3, RINEX navigation, almanacs, TLE) or "
+                             "nominal[:GREC]");
+  }
   OrbitLoadReport local;
   OrbitLoadReport& rep = report ? *report : local;
   rep = OrbitLoadReport{};
-  std::unique_ptr<Ephemeris> eph;
-  if (!nominalSystems.empty()) {
-    auto nominal = std::make_unique<NominalConstellation>(nominalSystems);
+  std::vector<const OrbitSourceDriver*> drivers;
+  std::vector<std::unique_ptr<OrbitSourceData>> data;
+  for (const auto& s : sources) {
+    std::string text;
+    const OrbitSourceDriver* d = driverFor(s, text);
     OrbitSourceReport r;
-    r.source = "nominal:" + nominal->systems();
-    r.nominal = true;
-    r.format = "nominal";
-    r.timeSystem = "GPS";
-    r.coverage = nominal->coverage();
-    for (const auto& sat : nominal->satellites()) {
-      ++r.satellitesPerSystem[sat.system];
+    r.source = s;
+    r.kind = d->kind.name;
+    r.orbitClass = d->kind.orbitClass;
+    data.push_back(d->read(d->kind.file ? std::string_view(text) : std::string_view(s), s, options, r));
+    rep.sources.push_back(std::move(r));
+    drivers.push_back(d);
+  }
+  const auto nominal = std::count_if(drivers.begin(), drivers.end(),
+                                     [](const auto* d) { return d->kind.orbitClass == OrbitClass::Nominal; });
+  if (nominal > 0 && nominal < static_cast<std::ptrdiff_t>(drivers.size())) {
+    throw ConfigurationError("nominal constellations cannot be combined with orbit files in one orbit source: their "
+                             "satellites are reference slots, not the real satellites the files name");
+  }
+  // One store per build function, in the order their first source was given.
+  std::vector<std::unique_ptr<Ephemeris>> stores;
+  std::vector<bool> used(drivers.size(), false);
+  for (std::size_t i = 0; i < drivers.size(); ++i) {
+    if (used[i]) {
+      continue;
     }
-    rep.sources.push_back(r);
-    rep.satellitesPerSystem = r.satellitesPerSystem;
-    eph = std::move(nominal);
-  } else {
-    std::vector<Sp3File> files;
-    files.reserve(paths.size());
-    for (const auto& p : paths) {
-      files.push_back(readSp3(p));
-      rep.sources.push_back(reportOf(files.back()));
-    }
-    auto store = std::make_unique<Sp3Ephemeris>(files);
-    rep.warnings = store->mergeNotes();
-    for (const auto& sat : store->satellites()) {
-      ++rep.satellitesPerSystem[sat.system];
-    }
-    double finest = 0.0;
-    for (const auto& f : files) {
-      if (f.intervalS > 0.0 && (finest == 0.0 || f.intervalS < finest)) {
-        finest = f.intervalS;
-      }
-      if (f.epochs.size() < static_cast<std::size_t>(store->order() + 1)) {
-        rep.warnings.push_back(
-            f.path + ": only " + std::to_string(f.epochs.size()) + " epochs; interpolation of order " +
-            std::to_string(store->order()) + " needs " + std::to_string(store->order() + 1) +
-            " consecutive samples, so its satellites are unavailable unless other files add samples");
+    std::vector<const OrbitSourceData*> group;
+    for (std::size_t j = i; j < drivers.size(); ++j) {
+      if (!used[j] && drivers[j]->build == drivers[i]->build) {
+        used[j] = true;
+        group.push_back(data[j].get());
       }
     }
-    rep.intervalS = finest;
-    eph = std::move(store);
+    stores.push_back(drivers[i]->build(group, rep));
+  }
+  std::unique_ptr<Ephemeris> eph =
+      stores.size() == 1 ? std::move(stores.front()) : std::make_unique<MergedEphemeris>(std::move(stores));
+  for (const auto& sat : eph->satellites()) {
+    ++rep.satellitesPerSystem[sat.system];
   }
   rep.description = eph->description();
-  rep.approximate = eph->approximate();
   rep.coverage = eph->coverage();
+  const auto prov = eph->provenance(rep.coverage.first, rep.coverage.last);
+  rep.approximate = prov.approximate();
+  for (const auto& p : prov.parts) {
+    rep.classes += (rep.classes.empty() ? "" : " + ") + std::string(orbitClassName(p.orbitClass));
+  }
   return eph;
 }
 

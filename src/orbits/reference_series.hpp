@@ -9,6 +9,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <utility>
 #include <vector>
 
@@ -58,6 +59,52 @@ const Record* nearestValid(const std::vector<Record>& recs, GpsTime t, Ref ref, 
     return (ref(*later) - t) <= (t - ref(*earlier)) ? later : earlier;
   }
   return valid(later) ? later : valid(earlier) ? earlier : nullptr;
+}
+
+/// Smallest and largest age |t - ref(record that applies at t)| (days) over [first, last] and
+/// every satellite of `series`, with `pick(sat, t)` the record that applies (or nullptr). The
+/// age is largest at the ends of the interval or midway between two reference times (where the
+/// record changes), smallest at the ends or at a reference time inside the interval. Infinity
+/// and 0 when no record applies anywhere.
+template <typename Series, typename Ref, typename Pick>
+std::pair<double, double> ageRangeDays(const std::vector<Series>& series, GpsTime first, GpsTime last, Ref ref,
+                                       Pick pick) {
+  double lo = std::numeric_limits<double>::infinity(), hi = 0.0;
+  for (const auto& s : series) {
+    std::vector<GpsTime> probes{first, last};
+    for (std::size_t i = 0; i < s.records.size(); ++i) {
+      const GpsTime r = ref(s.records[i]);
+      if (first <= r && r <= last) {
+        probes.push_back(r);
+      }
+      if (i + 1 < s.records.size()) {
+        const GpsTime mid = r + 0.5 * (ref(s.records[i + 1]) - r);
+        if (first <= mid && mid <= last) {
+          probes.push_back(mid);
+        }
+      }
+    }
+    for (const GpsTime t : probes) {
+      if (const auto* rec = pick(s.sat, t)) {
+        const double age = std::abs(t - ref(*rec)) / 86400.0;
+        lo = std::min(lo, age);
+        hi = std::max(hi, age);
+      }
+    }
+  }
+  return {lo, hi};
+}
+
+/// An OrbitProvenance of one aged class from ageRangeDays() (no ages when nothing applies).
+inline OrbitProvenance agedProvenance(OrbitClass c, double goodForDays, std::pair<double, double> ages) {
+  OrbitProvenance::Part part;
+  part.orbitClass = c;
+  part.goodForDays = goodForDays;
+  if (std::isfinite(ages.first)) {
+    part.minAgeDays = ages.first;
+    part.maxAgeDays = ages.second;
+  }
+  return {{part}};
 }
 
 /// The union of `spans`: increasing, disjoint.
