@@ -142,6 +142,7 @@ public:
     writeAvailabilityGeoTiff(prefix + ".tif", result);
     writeFileAtomic(prefix + ".csv", csv);
     writeFileAtomic(prefix + ".png", png);
+    printOrbitsLine(*eph, opt.start, opt.start + opt.durationS);
     std::cout << "wrote " << prefix << ".tif, .csv, .png: " << grid.rows << " x " << grid.cols << " points, "
               << result.epochs << " epochs, bands";
     for (const auto& b : result.bands)

@@ -50,8 +50,8 @@ public:
     if (fitSignal.size() < 3 || fitSignal[1] != ':') {
       throw UsageError("--fit-signal: expected SYS:CODE such as G:1C, got '" + fitSignal + "'");
     }
-    const auto eph = orbitsOption(args);
     const ObservationSet obs = observationsOption(args);
+    const auto eph = orbitsOption(args, firstEpoch(obs));
     const auto map = mapOption(args);
     const auto fits = fitOpenSkyCurves(obs, *eph, opts, minEl);
     if (fits.empty()) {
@@ -89,6 +89,9 @@ public:
       }
     }
     writeFileAtomic(out, formatCalibrationJson(fits, foliage, obs.source, opts.thresholdDbHz, voxelSum));
+    if (!obs.epochs.empty()) {
+      printOrbitsLine(*eph, obs.epochs.front().time, obs.epochs.back().time);
+    }
     std::cout << "wrote " << out << "\n";
     return 0;
   }

@@ -42,7 +42,8 @@ public:
     dop.elevationWeighting = args.has("weighted");
     const auto eph = orbitsOption(args);
     const auto series = dopSeries(*eph, geodeticToEcef(rx), window.start, window.end, window.stepS, sky, dop);
-    const ReportContext ctx{rx, eph->description(), eph->approximate(), sky};
+    const auto use = orbitUse(*eph, window.start, window.end);
+    const ReportContext ctx{rx, use.description, use.approximate, sky};
     if (format == "csv") {
       std::cout << formatDopCsv(series);
     } else if (format == "json") {

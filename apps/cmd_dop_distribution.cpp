@@ -85,6 +85,7 @@ public:
       treeNote = "trees: " + std::to_string(n) + " segmented from the foliage layer (no tree_id channel)";
     }
     const auto eph = orbitsOption(args);
+    const auto use = orbitUse(*eph, t, t);
     const Eigen::Vector3d rxEcef = geodeticToEcef(rx);
     const auto views = visibleSatellites(*eph, rxEcef, t, sky);
     const VoxelRaycaster caster(map);
@@ -94,8 +95,8 @@ public:
     std::vector<std::string> uncertainNames;
     std::ostringstream out;
     out << formatIso8601Utc(t, 3) << "  receiver " << formatFixed(rx.latDeg, 7) << ", " << formatFixed(rx.lonDeg, 7)
-        << ", " << formatFixed(rx.heightM, 2) << " m\norbits: " << eph->description()
-        << (eph->approximate() ? "  [APPROXIMATE: nominal constellation]" : "") << "\nmodel: " << model->spec() << "\n";
+        << ", " << formatFixed(rx.heightM, 2) << " m\norbits: " << use.description
+        << (use.approximate ? "  [APPROXIMATE: " + orbitApproximateReason(use.description) + "]" : "") << "\nmodel: " << model->spec() << "\n";
     if (!treeNote.empty()) {
       out << treeNote << "\n";
     }

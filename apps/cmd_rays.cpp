@@ -50,6 +50,7 @@ struct RayJob {
   std::vector<MeshSatellite> meshSats;
   std::unique_ptr<VoxelRaycaster> caster;
   std::unique_ptr<Ephemeris> eph;
+  OrbitUse orbits; ///< what the outputs say about the orbits at t
   std::unique_ptr<SignalModel> model;
   GpsTime t;
   Geodetic rx;
@@ -75,6 +76,7 @@ void runRays(const Args& args, RayJob& job) {
     }
   }
   job.eph = orbitsOption(args);
+  job.orbits = orbitUse(*job.eph, job.t, job.t);
   const Eigen::Vector3d rxEcef = geodeticToEcef(job.rx);
   const auto views = visibleSatellites(*job.eph, rxEcef, job.t, job.sky);
   if (job.map) {
@@ -171,11 +173,12 @@ public:
     } else if (format == "json") {
       const CityMesh* facets = facetModel(job);
       std::cout << (facets ? formatMeshRaysJson(job.rays, job.meshSats, *job.model, *facets, job.t, job.rx,
-                                                job.eph->description(), job.eph->approximate())
-                           : formatRaysJson(job.rays, *job.model, job.t, job.rx, job.eph->description(),
-                                            job.eph->approximate()));
+                                                job.orbits.description, job.orbits.approximate)
+                           : formatRaysJson(job.rays, *job.model, job.t, job.rx, job.orbits.description,
+                                            job.orbits.approximate));
     } else {
-      std::cout << formatRaysTable(job.rays, *job.model, job.t, job.rx, job.eph->description(), job.eph->approximate());
+      std::cout << formatRaysTable(job.rays, *job.model, job.t, job.rx, job.orbits.description,
+                                   job.orbits.approximate);
       if (facetModel(job)) std::cout << meshTable(job);
     }
     return 0;
@@ -227,7 +230,7 @@ public:
     in.maskDeg = job.sky.elevationMaskDeg;
     in.title = formatIso8601Utc(job.t) + "  " + formatFixed(job.rx.latDeg, 6) + ", " + formatFixed(job.rx.lonDeg, 6) +
                ", h " + formatFixed(job.rx.heightM, 1) + " m";
-    in.subtitle = job.eph->description() + (job.eph->approximate() ? " [APPROXIMATE]" : "") + "; " + job.model->spec();
+    in.subtitle = job.orbits.description + (job.orbits.approximate ? " [APPROXIMATE]" : "") + "; " + job.model->spec();
     writeFileAtomic(out, renderSkyPlot(in, format, static_cast<int>(args.number("size", 720))));
     int usable = 0;
     for (const auto& r : job.rays) {

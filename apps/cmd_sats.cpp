@@ -40,7 +40,8 @@ public:
     const SkyOptions sky = skyOptions(args, std::string(kKnownSystems));
     const auto eph = orbitsOption(args);
     const auto sats = visibleSatellites(*eph, geodeticToEcef(rx), t, sky);
-    const ReportContext ctx{rx, eph->description(), eph->approximate(), sky};
+    const auto use = orbitUse(*eph, t, t);
+    const ReportContext ctx{rx, use.description, use.approximate, sky};
     if (format == "csv") {
       std::cout << formatSatsCsv(sats);
     } else if (format == "json") {

@@ -43,8 +43,8 @@ public:
     const std::filesystem::path outDir = args.required("output");
     const ValidationOptions opts = validationOptions(args);
     const auto model = makeSignalModel(args.get("model", "itu-p833"));
-    const auto eph = orbitsOption(args);
     const ObservationSet obs = observationsOption(args);
+    const auto eph = orbitsOption(args, firstEpoch(obs));
     const auto map = mapOption(args);
     std::optional<CityMesh> city;
     std::unique_ptr<MeshScene> scene;
@@ -66,7 +66,11 @@ public:
               << ", within 2 " << pct(r.agreement[2]) << ", within 4 " << pct(r.agreement[3])
               << " (NASA study: 60 % exact, 95 % within 4)\n"
               << "tracked below the horizon: " << r.trackedBelowHorizon << ", not in the orbits "
-              << r.trackedNotInOrbits << "\nopen " << (outDir / "validate.html").string() << "\n";
+              << r.trackedNotInOrbits << "\n";
+    if (!obs.epochs.empty()) {
+      printOrbitsLine(*eph, obs.epochs.front().time, obs.epochs.back().time);
+    }
+    std::cout << "open " << (outDir / "validate.html").string() << "\n";
     return 0;
   }
 };

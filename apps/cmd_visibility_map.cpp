@@ -96,6 +96,7 @@ public:
     std::cout << "wrote " << prefix << ".tif, .csv, .png: " << r.cols << " x " << r.rows << " cells of "
               << formatFixed(r.pixelX, 2) << " m (EPSG:" << r.epsg << "), " << result.cellsInside << " on the terrain, "
               << result.epochs << " epoch" << (result.epochs == 1 ? "" : "s") << ", model " << result.modelSpec << "\n";
+    printOrbitsLine(*eph, opt.times.front(), opt.times.back());
     return 0;
   }
 };

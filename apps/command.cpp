@@ -8,6 +8,7 @@
 #include <cctype>
 #include <charconv>
 #include <cmath>
+#include <iostream>
 #include <sstream>
 
 namespace gnssray::app {
@@ -249,20 +250,39 @@ void add(std::vector<OptionSpec>& to, const std::vector<OptionSpec>& group) {
 std::vector<OptionSpec> orbitOptions() {
   return {
       {"orbits", "SRC",
-       "SP3 files (plain or .gz; ECEF positions), merged in order, later files win on overlap; or nominal[:GREC] "
-       "(approximate constellations)",
+       "orbit files told by their content (plain, .gz or .Z): SP3 precise orbits, RINEX navigation files "
+       "(broadcast), YUMA/SEM/Galileo XML almanacs, two-line elements; several merge, the most accurate class "
+       "answering where it covers (precise > broadcast > almanac > TLE); or nominal[:GREC] (approximate "
+       "constellations). See docs/orbits.md",
        true},
       {"time-scale", "SCALE",
        "time scale of times written without Z or offset: utc (default) or gpst (also tai, glo, gal, bdt)"},
   };
 }
 
-std::unique_ptr<Ephemeris> orbitsOption(const Args& args) {
+std::unique_ptr<Ephemeris> orbitsOption(const Args& args, std::optional<GpsTime> near) {
   const auto sources = args.all("orbits");
   if (sources.empty()) {
-    throw UsageError("missing required option --orbits (SP3 files, or nominal[:GREC])");
+    throw UsageError("missing required option --orbits (orbit files, or nominal[:GREC])");
   }
-  return loadOrbits(sources);
+  OrbitLoadOptions options;
+  options.near = near;
+  for (const char* name : {"at", "start", "times"}) {
+    if (!options.near && args.has(name)) {
+      options.near = parseIso8601(args.all(name).front(), timeScaleOption(args));
+    }
+  }
+  return loadOrbits(sources, nullptr, options);
+}
+
+OrbitUse orbitUse(const Ephemeris& eph, GpsTime first, GpsTime last) {
+  return {describeOrbits(eph, first, last), eph.approximate(first, last)};
+}
+
+void printOrbitsLine(const Ephemeris& eph, GpsTime first, GpsTime last) {
+  const OrbitUse use = orbitUse(eph, first, last);
+  std::cout << "orbits: " << use.description
+            << (use.approximate ? "  [APPROXIMATE: " + orbitApproximateReason(use.description) + "]" : "") << "\n";
 }
 
 TimeScale timeScaleOption(const Args& args) {

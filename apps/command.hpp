@@ -106,8 +106,20 @@ void add(std::vector<OptionSpec>& to, const std::vector<OptionSpec>& group);
 
 /// --orbits SRC... and --time-scale SCALE.
 std::vector<OptionSpec> orbitOptions();
-/// The orbits named by --orbits (files or nominal[:GREC]); UsageError when absent.
-std::unique_ptr<Ephemeris> orbitsOption(const Args& args);
+/// The orbits named by --orbits (orbit files or nominal[:GREC]); UsageError when absent. `near`
+/// is the first instant the command asks (resolves an almanac's week rollover); without it, the
+/// instant of --at, --start or the first of --times when the command has one.
+std::unique_ptr<Ephemeris> orbitsOption(const Args& args, std::optional<GpsTime> near = std::nullopt);
+
+/// What a command's outputs say about its orbits over [first, last] (GPST): describeOrbits()
+/// (the class, and the age of an almanac or TLE) and whether they are approximate.
+struct OrbitUse {
+  std::string description;
+  bool approximate = false;
+};
+OrbitUse orbitUse(const Ephemeris& eph, GpsTime first, GpsTime last);
+/// Prints "orbits: DESCRIPTION" (and "  [APPROXIMATE: why]") for [first, last] to stdout.
+void printOrbitsLine(const Ephemeris& eph, GpsTime first, GpsTime last);
 /// --time-scale (UTC unless gpst or another scale is named) for times without Z or offset.
 TimeScale timeScaleOption(const Args& args);
 

@@ -37,6 +37,10 @@ ObservationSet observationsOption(const Args& args) {
   return readNmea(std::vector<std::filesystem::path>(logs.begin(), logs.end()));
 }
 
+std::optional<GpsTime> firstEpoch(const ObservationSet& obs) {
+  return obs.epochs.empty() ? std::nullopt : std::optional<GpsTime>(obs.epochs.front().time);
+}
+
 ValidationOptions validationOptions(const Args& args) {
   ValidationOptions o = validationPreset(args.get("preset", "seed000"));
   o.maskDeg = args.number("mask", Range{0.0, 89.0, "degrees"}, o.maskDeg);

@@ -20,6 +20,10 @@ std::vector<OptionSpec> observationOptions();
 /// The observations of --rinex or --nmea (exactly one); UsageError otherwise.
 ObservationSet observationsOption(const Args& args);
 
+/// The first epoch of `obs` (GPST), or nullopt when it has none: the instant the orbits are asked
+/// for first (an almanac's week rollover is resolved from it).
+std::optional<GpsTime> firstEpoch(const ObservationSet& obs);
+
 /// Mask, threshold (the preset's, overridden by --mask/--threshold), signal, systems and the
 /// receiver of --lla.
 ValidationOptions validationOptions(const Args& args);

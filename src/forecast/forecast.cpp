@@ -170,8 +170,8 @@ ForecastResult runForecast(const ForecastRequest& req, const VoxelMap* map, cons
   r.times = req.times;
   r.sky = req.sky;
   r.modelDescription = model.spec();
-  r.orbitDescription = eph.description();
-  r.approximate = eph.approximate();
+  r.orbitDescription = describeOrbits(eph, req.times.front(), req.times.back());
+  r.approximate = eph.approximate(req.times.front(), req.times.back());
   r.thresholds = req.thresholds;
   r.availability = req.availability;
 

@@ -1,4 +1,5 @@
 #include "gnssray/forecast/output.hpp"
+#include "gnssray/orbits/ephemeris.hpp"
 
 #include "core/json.hpp"
 
@@ -52,6 +53,7 @@ std::string forecastHtml(const ForecastResult& r) {
   Json doc = Json::object();
   doc["meta"] = {{"orbits", r.orbitDescription},
                  {"approximate", r.approximate},
+                 {"approximate_reason", r.approximate ? orbitApproximateReason(r.orbitDescription) : std::string()},
                  {"model", r.modelDescription},
                  {"map", r.mapDescription},
                  {"altitude_mode", altitudeModeName(r.altitudeMode)},

@@ -2,6 +2,7 @@
 
 #include "gnssray/core/error.hpp"
 #include "gnssray/core/text.hpp"
+#include "gnssray/orbits/ephemeris.hpp"
 
 #include "core/json.hpp"
 
@@ -21,7 +22,8 @@ std::string contextLine(const ReportContext& ctx) {
                   " m (WGS84 ellipsoidal); orbits: " + ctx.orbitDescription + "; mask " +
                   formatFixed(ctx.sky.elevationMaskDeg, 1) + " deg; light time " + (ctx.sky.lightTime ? "on" : "off");
   if (ctx.approximate) {
-    s += "; APPROXIMATE (nominal constellation, not real orbits)";
+    const std::string why = orbitApproximateReason(ctx.orbitDescription);
+    s += "; APPROXIMATE (" + (why == "nominal constellation" ? why + ", not real orbits" : why) + ")";
   }
   return s;
 }

@@ -129,9 +129,25 @@ std::string OrbitProvenance::approximateReason() const {
 }
 
 std::string describeOrbits(const Ephemeris& eph, GpsTime first, GpsTime last) {
-  const std::string label = eph.provenance(first, last).label();
-  // Nominal descriptions already say "(approximate)"; every other source names its class.
-  return label == "nominal" ? eph.description() : eph.description() + " (" + label + ")";
+  const auto prov = eph.provenance(first, last);
+  const std::string label = prov.label();
+  // Nominal descriptions already say "(approximate)"; every other source names its class, or
+  // why it is approximate (which names the class and age too).
+  if (label == "nominal") {
+    return eph.description();
+  }
+  const std::string reason = prov.approximateReason();
+  return eph.description() + " (" + (reason.empty() ? label : reason) + ")";
+}
+
+std::string orbitApproximateReason(std::string_view orbitDescription) {
+  // describeOrbits() writes a stale source's reason as "(... beyond the N days it is good for)".
+  const auto open = orbitDescription.rfind(" (");
+  if (open == std::string_view::npos || orbitDescription.back() != ')' ||
+      orbitDescription.find("days it is good for", open) == std::string_view::npos) {
+    return "nominal constellation";
+  }
+  return std::string(orbitDescription.substr(open + 2, orbitDescription.size() - open - 3));
 }
 
 void requireCoverage(const Ephemeris& eph, GpsTime first, GpsTime last) {

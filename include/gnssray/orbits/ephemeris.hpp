@@ -126,8 +126,16 @@ public:
 };
 
 /// The description and class label for outputs about [first, last] (GPST):
-/// "SP3 file igs15904.sp3 (precise)", "YUMA almanac a.alm (almanac 3.2 days old)".
+/// "SP3 file igs15904.sp3 (precise)", "YUMA almanac a.alm (almanac 3.2 days old)", and when an
+/// almanac or TLE is older than it is good for "YUMA almanac a.alm (almanac 9.0 days old, beyond
+/// the 7 days it is good for)". Nominal constellations keep their description ("nominal
+/// GPS+GLONASS constellations (approximate)").
 std::string describeOrbits(const Ephemeris& eph, GpsTime first, GpsTime last);
+
+/// Why outputs built with orbits described by `orbitDescription` (from describeOrbits()) are
+/// approximate, for their banners: the reason describeOrbits() wrote, else "nominal
+/// constellation" (the only other approximate orbits).
+std::string orbitApproximateReason(std::string_view orbitDescription);
 
 /// Throws ProcessingError unless every instant of [first, last] is inside the coverage of
 /// `eph`; the message states the coverage in UTC and GPST.
