@@ -45,7 +45,7 @@ GpsTime nowGpst() {
   return utcAsGpst + static_cast<double>(gpstMinusUtc(utcAsGpst));
 }
 
-std::string dateText(GpsTime t) { return formatIso8601Utc(t).substr(0, 10); }
+std::string dateText(GpsTime t) { return formatGpst(t).substr(0, 10); }
 
 // Sets the week and the entries' toa, and says how the week was read.
 void resolveWeeks(AlmanacFile& f, int modulus, const std::vector<double>& toaSow, GpsTime near,

@@ -238,7 +238,7 @@ const OrbitSourceDriver* driverFor(const std::string& source, std::string& text)
     throw InputError(source, 1, "empty file: expected an orbit source (SP3, RINEX navigation, YUMA or SEM almanac, "
                                 "Galileo almanac XML or two-line elements)");
   }
-  if (text[0] == '#') {
+  if (text.size() >= 2 && text[0] == '#' && std::string_view("abcd").find(text[1]) != std::string_view::npos) {
     return &orbitSourceDrivers().front(); // SP3's reader says what is wrong with its first line
   }
   throw InputError(source, 1,
