@@ -183,20 +183,26 @@ elsetrec initialise(const TleRecord& r) {
   return s;
 }
 
-SatState propagate(const elsetrec& init, const TleRecord& r, GpsTime t) {
+// SGP4 at `minutes` after the epoch: TEME position and velocity (m, m/s).
+SatState teme(const elsetrec& init, const TleRecord& r, double minutes) {
   elsetrec s = init; // sgp4() writes into its record: a copy keeps state() thread-safe
+  double pos[3], vel[3];
+  if (!SGP4Funcs::sgp4(s, minutes, pos, vel) || s.error != 0) {
+    throw ProcessingError("SGP4 cannot propagate the element set of " + r.sat.str() + " (catalogue " + r.catalog +
+                          ") to " + formatFixed(minutes, 1) + " min from its epoch: error " + std::to_string(s.error));
+  }
+  return {Eigen::Vector3d(pos[0], pos[1], pos[2]) * 1e3, Eigen::Vector3d(vel[0], vel[1], vel[2]) * 1e3};
+}
+
+SatState propagate(const elsetrec& init, const TleRecord& r, GpsTime t) {
   // SGP4 runs in UTC minutes from the epoch; t is GPST.
   const double utcS = (t - r.epoch) - static_cast<double>(gpstMinusUtc(t) - gpstMinusUtc(r.epoch));
-  double pos[3], vel[3];
-  if (!SGP4Funcs::sgp4(s, utcS / 60.0, pos, vel) || s.error != 0) {
-    throw ProcessingError("SGP4 cannot propagate the element set of " + r.sat.str() + " (catalogue " + r.catalog +
-                          ") to " + formatIso8601Utc(t) + ": error " + std::to_string(s.error));
-  }
+  const SatState inertial = teme(init, r, utcS / 60.0);
   // TEME -> Earth-fixed: a rotation by the Greenwich mean sidereal time (polar motion ignored).
   const double theta = greenwichMeanSiderealTimeRad(t);
   SatState out;
-  out.positionM = rotateEarthFrame(Eigen::Vector3d(pos[0], pos[1], pos[2]) * 1e3, theta);
-  const Eigen::Vector3d v = rotateEarthFrame(Eigen::Vector3d(vel[0], vel[1], vel[2]) * 1e3, theta);
+  out.positionM = rotateEarthFrame(inertial.positionM, theta);
+  const Eigen::Vector3d v = rotateEarthFrame(inertial.velocityMps, theta);
   out.velocityMps = velocityInRotatingFrame(out.positionM, v, kGmstRateRadPerS);
   return out;
 }
@@ -276,6 +282,8 @@ std::optional<SatId> satelliteFromTleName(std::string_view name) {
 TleFile parseTle(std::string_view text, const std::string& name) { return TleParser(text, name).run(); }
 
 SatState tleState(const TleRecord& r, GpsTime t) { return propagate(initialise(r), r, t); }
+
+SatState tleTemeState(const TleRecord& r, double minutesFromEpoch) { return teme(initialise(r), r, minutesFromEpoch); }
 
 struct TleEphemeris::Impl {
   std::vector<std::vector<elsetrec>> satrecs; ///< parallel to m_series[i].records

@@ -57,6 +57,10 @@ TleFile parseTle(std::string_view text, const std::string& name);
 /// The satellite a TLE name line names (see the file comment); nullopt when none.
 std::optional<SatId> satelliteFromTleName(std::string_view name);
 
+/// SGP4's own output: position and velocity (TEME, m and m/s) `minutesFromEpoch` after the epoch.
+/// Throws ProcessingError when SGP4 reports an error.
+SatState tleTemeState(const TleRecord& r, double minutesFromEpoch);
+
 /// Position and velocity (ECEF, m and m/s) at `t` (GPST) of an element set through SGP4.
 /// Throws ProcessingError when SGP4 reports an error (decayed orbit, eccentricity out of range).
 SatState tleState(const TleRecord& r, GpsTime t);
