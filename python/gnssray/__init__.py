@@ -176,14 +176,20 @@ class Map:
 
 
 class Orbits:
-    """Satellite orbits: SP3 files (plain or gzip, merged) or a nominal constellation
-    ("nominal:GR", "nominal:GREC"): the CLI's ``--orbits``."""
+    """Satellite orbits, the CLI's ``--orbits``: files told by their content (SP3 precise orbits,
+    RINEX navigation files, YUMA/SEM/Galileo XML almanacs, two-line elements; plain, gzip or .Z),
+    merged with the most accurate class answering where it covers, or a nominal constellation
+    ("nominal:GR", "nominal:GREC").
 
-    def __init__(self, sources: Union[PathLike, Iterable[PathLike]]):
+    near: the first time the orbits are for (datetime64 or ISO 8601, UTC): resolves an almanac's
+    week rollover (YUMA and SEM write the week modulo 1024); default today."""
+
+    def __init__(self, sources: Union[PathLike, Iterable[PathLike]], near=None):
         if isinstance(sources, (str, os.PathLike)):
             sources = [sources]
         self._sources = [os.fspath(s) for s in sources]
-        self._impl = _gnssray._Orbits.load(self._sources)
+        near_ns = None if near is None else int(_gpst_ns("near", [near])[0])
+        self._impl = _gnssray._Orbits.load(self._sources, near_ns)
 
     @property
     def sources(self) -> list:
@@ -195,8 +201,19 @@ class Orbits:
 
     @property
     def approximate(self) -> bool:
-        """True for nominal constellations: typical geometry, not the day's satellites."""
+        """True for nominal constellations (typical geometry, not the day's satellites), and for
+        almanacs or TLEs whose coverage reaches past the age they are good for; ``accuracy()``
+        says it for given times."""
         return self._impl.approximate
+
+    def accuracy(self, start, end=None) -> dict:
+        """Where the positions over [start, end] come from: ``label`` ("precise", "broadcast",
+        "almanac 3.2 days old", "TLE 1.5 days old", "nominal", or several joined by " + "),
+        ``approximate`` and its ``reason``, the ``description`` outputs print, and ``classes``: per
+        class its name, min_age_days and max_age_days (NaN without an age) and good_for_days.
+        start, end: datetime64 (UTC) or ISO 8601 strings; end defaults to start."""
+        t = _gpst_ns("start", [start] if end is None else [start, end])
+        return self._impl.accuracy(int(t[0]), int(t[-1]))
 
     @property
     def coverage(self) -> tuple:

@@ -306,12 +306,38 @@ struct PyOrbits {
   OrbitLoadReport report;
 };
 
-std::unique_ptr<PyOrbits> loadPyOrbits(const std::vector<std::string>& sources) {
+std::unique_ptr<PyOrbits> loadPyOrbits(const std::vector<std::string>& sources, std::optional<std::int64_t> nearNs) {
   auto o = std::make_unique<PyOrbits>();
   o->sources = sources;
+  OrbitLoadOptions options;
+  if (nearNs) {
+    options.near = GpsTime::fromNanoseconds(*nearNs);
+  }
   nb::gil_scoped_release release;
-  o->eph = loadOrbits(sources, &o->report);
+  o->eph = loadOrbits(sources, &o->report, options);
   return o;
+}
+
+// The class label, whether approximate and why, over [first, last] (GPST ns).
+nb::dict orbitAccuracy(const PyOrbits& o, std::int64_t firstNs, std::int64_t lastNs) {
+  const GpsTime first = GpsTime::fromNanoseconds(firstNs), last = GpsTime::fromNanoseconds(lastNs);
+  const auto prov = o.eph->provenance(first, last);
+  nb::dict d;
+  d["label"] = prov.label();
+  d["approximate"] = prov.approximate();
+  d["reason"] = prov.approximateReason();
+  d["description"] = describeOrbits(*o.eph, first, last);
+  nb::list classes;
+  for (const auto& p : prov.parts) {
+    nb::dict c;
+    c["class"] = std::string(orbitClassName(p.orbitClass));
+    c["min_age_days"] = p.minAgeDays;
+    c["max_age_days"] = p.maxAgeDays;
+    c["good_for_days"] = p.goodForDays;
+    classes.append(c);
+  }
+  d["classes"] = classes;
+  return d;
 }
 
 std::vector<SatId> parseSats(const std::vector<std::string>& names) {
@@ -623,13 +649,17 @@ NB_MODULE(_gnssray, m) {
            "The first occupied voxel along each ray.");
 
   nb::class_<PyOrbits>(m, "_Orbits")
-      .def_static("load", &loadPyOrbits, "sources"_a, "SP3 files (merged) or 'nominal[:GREC]'.")
+      .def_static("load", &loadPyOrbits, "sources"_a, "near_gpst_ns"_a.none(),
+                  "Orbit files (SP3, RINEX navigation, almanacs, TLE; merged) or 'nominal[:GREC]'.")
       .def_ro("sources", &PyOrbits::sources)
       .def_prop_ro(
           "description", [](const PyOrbits& o) { return o.eph->description(); }, "What the orbits are.")
       .def_prop_ro(
           "approximate", [](const PyOrbits& o) { return o.eph->approximate(); },
-          "True for nominal constellations (typical geometry, not the day's satellites).")
+          "True for nominal constellations and for almanacs or TLEs whose coverage reaches past what they are good "
+          "for.")
+      .def("accuracy", &orbitAccuracy, "first_gpst_ns"_a, "last_gpst_ns"_a,
+           "Class label, approximate flag and reason, and per class the ages, over an interval.")
       .def_prop_ro(
           "coverage_gpst_ns",
           [](const PyOrbits& o) {

@@ -15,7 +15,7 @@ add_test(NAME python_demo_map
   COMMAND ${CMAKE_COMMAND} -E env ${_gnssray_py_env}
     ${Python_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/python/make_demo_map.py ${_gnssray_py_work})
 set_tests_properties(python_demo_map PROPERTIES FIXTURES_SETUP gnssray_python_demo LABELS "python")
-foreach(suite IN ITEMS cast forecast errors dask)
+foreach(suite IN ITEMS cast forecast errors dask orbit_sources)
   add_test(NAME python_${suite}
     COMMAND ${CMAKE_COMMAND} -E env ${_gnssray_py_env}
       ${Python_EXECUTABLE} -m pytest -q -rs -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/python/test_${suite}.py)
