@@ -191,7 +191,12 @@ SatState teme(const elsetrec& init, const TleRecord& r, double minutes) {
     throw ProcessingError("SGP4 cannot propagate the element set of " + r.sat.str() + " (catalogue " + r.catalog +
                           ") to " + formatFixed(minutes, 1) + " min from its epoch: error " + std::to_string(s.error));
   }
-  return {Eigen::Vector3d(pos[0], pos[1], pos[2]) * 1e3, Eigen::Vector3d(vel[0], vel[1], vel[2]) * 1e3};
+  SatState out{Eigen::Vector3d(pos[0], pos[1], pos[2]) * 1e3, Eigen::Vector3d(vel[0], vel[1], vel[2]) * 1e3};
+  if (!out.positionM.allFinite() || !out.velocityMps.allFinite()) {
+    throw ProcessingError("SGP4 gives no finite state for the element set of " + r.sat.str() + " (catalogue " +
+                          r.catalog + ") at " + formatFixed(minutes, 1) + " min from its epoch");
+  }
+  return out;
 }
 
 SatState propagate(const elsetrec& init, const TleRecord& r, GpsTime t) {

@@ -95,6 +95,19 @@ endfunction()
 gnssray_fuzz_target(sp3 SOURCE fuzz_sp3.cpp SEEDS orbits/*.sp3 orbits/*.SP3 orbits/edge_cases/* DICT dict/sp3.dict
   MAX_LEN 24000)
 gnssray_fuzz_target(time SOURCE fuzz_time.cpp DICT dict/time.dict MAX_LEN 256)
+# The orbit sources of issue 23 (one target per reader, one source file), and the registry's dispatch.
+gnssray_fuzz_target(nav_rinex SOURCE fuzz_orbit_sources.cpp DEFINES GNSSRAY_FUZZ_MODE=1 SEEDS nav/*
+  DICT dict/orbit_sources.dict MAX_LEN 24000)
+gnssray_fuzz_target(almanac_yuma SOURCE fuzz_orbit_sources.cpp DEFINES GNSSRAY_FUZZ_MODE=2
+  DICT dict/orbit_sources.dict MAX_LEN 16000)
+gnssray_fuzz_target(almanac_sem SOURCE fuzz_orbit_sources.cpp DEFINES GNSSRAY_FUZZ_MODE=3
+  DICT dict/orbit_sources.dict MAX_LEN 8000)
+gnssray_fuzz_target(almanac_galileo SOURCE fuzz_orbit_sources.cpp DEFINES GNSSRAY_FUZZ_MODE=4
+  DICT dict/orbit_sources.dict MAX_LEN 8000)
+gnssray_fuzz_target(tle SOURCE fuzz_orbit_sources.cpp DEFINES GNSSRAY_FUZZ_MODE=5 DICT dict/orbit_sources.dict
+  MAX_LEN 4000)
+gnssray_fuzz_target(orbit_file SOURCE fuzz_orbit_sources.cpp DEFINES GNSSRAY_FUZZ_MODE=6
+  DICT dict/orbit_sources.dict MAX_LEN 24000)
 # Point clouds: the LAS header parser in memory, then each format through openPointCloud.
 gnssray_fuzz_target(las SOURCE fuzz_las.cpp SEEDS lidar/*.las MAX_LEN 65536)
 gnssray_fuzz_target(cloud_las SOURCE fuzz_cloud.cpp DEFINES GNSSRAY_FUZZ_EXT=".las" SEEDS lidar/*.las)
