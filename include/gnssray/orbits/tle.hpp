@@ -22,7 +22,7 @@
 namespace gnssray {
 
 /// Age (days from the TLE epoch) up to which TLE positions are not marked approximate.
-inline constexpr double kTleGoodForDays = 3.0;
+inline constexpr double kTleGoodForDays = 7.0;
 /// Age beyond which a TLE gives no positions.
 inline constexpr double kTleMaxAgeDays = 30.0;
 
