@@ -1,6 +1,11 @@
 // Orbit throughput: state() calls per second on a real multi-GNSS SP3 file (with and without
-// the two-body reference), on a nominal constellation, and the SP3 read itself.
+// the two-body reference), on broadcast ephemerides (GPS, GLONASS), an almanac, two-line
+// elements, a merge of SP3 and broadcast, a nominal constellation, and the SP3 read itself.
+#include "gnssray/orbits/almanac.hpp"
+#include "gnssray/orbits/broadcast.hpp"
 #include "gnssray/orbits/nominal.hpp"
+#include "gnssray/orbits/orbits.hpp"
+#include "gnssray/orbits/tle.hpp"
 #include "gnssray/orbits/sp3.hpp"
 #include "gnssray/orbits/sp3_ephemeris.hpp"
 
@@ -9,6 +14,8 @@
 #include <cstdlib>
 #include <filesystem>
 #include <memory>
+#include <optional>
+#include <string>
 #include <vector>
 
 namespace {
@@ -30,10 +37,17 @@ const Sp3File& codeFile() {
   return f;
 }
 
-// Queries spread over the day like a forecast sweep: every satellite at times 7.3 s apart.
-void runStates(benchmark::State& state, const Ephemeris& eph) {
+// The small fixtures of the tests (written from brdc1820.10n, tests/data/orbits/README.md).
+const std::filesystem::path kFixtures = std::filesystem::path(__FILE__).parent_path() / ".." / "tests" / "data" / "orbits";
+
+// Queries spread over the day like a forecast sweep: every satellite at times 7.3 s apart from
+// `from` (default the start of the coverage).
+void runStates(benchmark::State& state, const Ephemeris& eph, std::optional<GpsTime> from = std::nullopt) {
   const auto sats = eph.satellites();
-  const TimeSpan cov = eph.coverage();
+  TimeSpan cov = eph.coverage();
+  if (from) {
+    cov.first = *from;
+  }
   const double span = std::min(cov.last - cov.first, 86400.0);
   std::size_t i = 0;
   double t = 0.0;
@@ -79,6 +93,58 @@ void BM_NominalState(benchmark::State& state) {
   runStates(state, nominal);
 }
 BENCHMARK(BM_NominalState);
+
+// Stores through loadOrbits (the registry), built once per benchmark.
+std::unique_ptr<Ephemeris> loaded(const std::vector<std::filesystem::path>& files) {
+  std::vector<std::string> sources;
+  for (const auto& f : files) {
+    if (!std::filesystem::exists(f)) {
+      return nullptr;
+    }
+    sources.push_back(f.string());
+  }
+  OrbitLoadOptions options;
+  options.near = GpsTime::fromWeekSeconds(1590, 388800.0); // the fixtures' toa, 2010-07-01 12:00
+  return loadOrbits(sources, nullptr, options);
+}
+
+void runLoaded(benchmark::State& state, const std::unique_ptr<Ephemeris>& eph, std::optional<GpsTime> from) {
+  if (!eph) {
+    state.SkipWithError("data absent");
+    return;
+  }
+  runStates(state, *eph, from);
+}
+
+void BM_BroadcastGpsState(benchmark::State& state) {
+  static const auto eph = loaded({sharedData() / "nav" / "brdc1820.10n"});
+  runLoaded(state, eph, std::nullopt);
+}
+BENCHMARK(BM_BroadcastGpsState);
+
+void BM_BroadcastGlonassState(benchmark::State& state) {
+  static const auto eph = loaded({sharedData() / "nav" / "brdc0910.09g"});
+  runLoaded(state, eph, std::nullopt);
+}
+BENCHMARK(BM_BroadcastGlonassState);
+
+void BM_AlmanacState(benchmark::State& state) {
+  static const auto eph = loaded({kFixtures / "brdc1820_noon.yuma"});
+  runLoaded(state, eph, GpsTime::fromWeekSeconds(1590, 388800.0));
+}
+BENCHMARK(BM_AlmanacState);
+
+void BM_TleState(benchmark::State& state) {
+  static const auto eph = loaded({kFixtures / "brdc1820_noon.tle"});
+  runLoaded(state, eph, GpsTime::fromWeekSeconds(1590, 388800.0));
+}
+BENCHMARK(BM_TleState);
+
+void BM_MergedSp3AndBroadcastState(benchmark::State& state) {
+  static const auto eph = loaded({sharedData() / "nav" / "brdc1820.10n", sharedData() / "orbits" / "igs15904.sp3"});
+  runLoaded(state, eph, std::nullopt);
+}
+BENCHMARK(BM_MergedSp3AndBroadcastState);
 
 void BM_ReadSp3AndBuildStore(benchmark::State& state) {
   if (!std::filesystem::exists(kCode)) {

@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
 # The main job on demo data the project makes itself: installs what is missing, builds, then
 # forecasts GNSS reception along a flight plan over a synthetic forest corridor like the NASA
-# Langley pipeline site, with the nominal GPS + GLONASS constellations (no real orbit file may
-# be bundled). Run as root on Debian 12.
+# Langley pipeline site, with the nominal GPS + GLONASS constellations (no public-domain almanac
+# was found in a package the project can install, docs/orbits.md "The demo's orbits"; no other
+# real orbit file may be bundled). Run as root on Debian 12.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/setup.sh
