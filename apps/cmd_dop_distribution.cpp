@@ -96,7 +96,8 @@ public:
     std::ostringstream out;
     out << formatIso8601Utc(t, 3) << "  receiver " << formatFixed(rx.latDeg, 7) << ", " << formatFixed(rx.lonDeg, 7)
         << ", " << formatFixed(rx.heightM, 2) << " m\norbits: " << use.description
-        << (use.approximate ? "  [APPROXIMATE: " + orbitApproximateReason(use.description) + "]" : "") << "\nmodel: " << model->spec() << "\n";
+        << (use.approximate ? "  [APPROXIMATE: " + orbitApproximateReason(use.description) + "]" : "")
+        << "\nmodel: " << model->spec() << "\n";
     if (!treeNote.empty()) {
       out << treeNote << "\n";
     }

@@ -177,8 +177,7 @@ public:
                            : formatRaysJson(job.rays, *job.model, job.t, job.rx, job.orbits.description,
                                             job.orbits.approximate));
     } else {
-      std::cout << formatRaysTable(job.rays, *job.model, job.t, job.rx, job.orbits.description,
-                                   job.orbits.approximate);
+      std::cout << formatRaysTable(job.rays, *job.model, job.t, job.rx, job.orbits.description, job.orbits.approximate);
       if (facetModel(job)) std::cout << meshTable(job);
     }
     return 0;

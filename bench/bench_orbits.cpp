@@ -5,9 +5,9 @@
 #include "gnssray/orbits/broadcast.hpp"
 #include "gnssray/orbits/nominal.hpp"
 #include "gnssray/orbits/orbits.hpp"
-#include "gnssray/orbits/tle.hpp"
 #include "gnssray/orbits/sp3.hpp"
 #include "gnssray/orbits/sp3_ephemeris.hpp"
+#include "gnssray/orbits/tle.hpp"
 
 #include <benchmark/benchmark.h>
 
@@ -38,7 +38,8 @@ const Sp3File& codeFile() {
 }
 
 // The small fixtures of the tests (written from brdc1820.10n, tests/data/orbits/README.md).
-const std::filesystem::path kFixtures = std::filesystem::path(__FILE__).parent_path() / ".." / "tests" / "data" / "orbits";
+const std::filesystem::path kFixtures =
+    std::filesystem::path(__FILE__).parent_path() / ".." / "tests" / "data" / "orbits";
 
 // Queries spread over the day like a forecast sweep: every satellite at times 7.3 s apart from
 // `from` (default the start of the coverage).

@@ -224,7 +224,8 @@ std::string forecastKmlHeader(const ForecastResult& r) {
   std::string out = "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n<kml xmlns=\"http://www.opengis.net/kml/2.2\">\n"
                     "<Document>\n<name>gnssray forecast</name>\n";
   out += "<description>" + xmlEscape(r.orbitDescription + "; " + r.modelDescription) +
-         (r.approximate ? " (APPROXIMATE: " + orbitApproximateReason(r.orbitDescription) + ")" : "") + "</description>\n";
+         (r.approximate ? " (APPROXIMATE: " + orbitApproximateReason(r.orbitDescription) + ")" : "") +
+         "</description>\n";
   // KML colours are aabbggrr.
   const std::pair<const char*, const char*> styles[] = {
       {"red", "ff2827d6"}, {"yellow", "ff00ddff"}, {"green", "ff2ca02c"}, {"grey", "ff8c8c8c"}};

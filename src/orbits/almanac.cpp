@@ -56,13 +56,13 @@ void resolveWeeks(AlmanacFile& f, int modulus, const std::vector<double>& toaSow
   }
   const GpsTime weekStart = GpsTime::fromWeekSeconds(f.gpsWeek, 0.0);
   if (f.weekInFile >= modulus) {
-    f.weekNote = "week " + std::to_string(f.weekInFile) + " written in full (GPS week starting " +
-                 dateText(weekStart) + ")";
+    f.weekNote =
+        "week " + std::to_string(f.weekInFile) + " written in full (GPS week starting " + dateText(weekStart) + ")";
     return;
   }
-  f.weekNote = "week " + std::to_string(f.weekInFile) + " (modulo " + std::to_string(modulus) +
-               ") read as GPS week " + std::to_string(f.gpsWeek) + " starting " + dateText(weekStart) +
-               ", the one nearest " + nearWhat + " " + dateText(near);
+  f.weekNote = "week " + std::to_string(f.weekInFile) + " (modulo " + std::to_string(modulus) + ") read as GPS week " +
+               std::to_string(f.gpsWeek) + " starting " + dateText(weekStart) + ", the one nearest " + nearWhat + " " +
+               dateText(near);
 }
 
 void finishEntry(AlmanacEntry& e, const std::string& name, std::uint64_t line) {
@@ -77,8 +77,8 @@ void finishEntry(AlmanacEntry& e, const std::string& name, std::uint64_t line) {
 
 double toaField(double v, const std::string& name, std::uint64_t line) {
   if (!(v >= 0.0 && v <= kWeekS)) {
-    throw InputError(name, line, "time of applicability must be seconds of the week, 0 to 604800, got " +
-                                     formatFixed(v, 3));
+    throw InputError(name, line,
+                     "time of applicability must be seconds of the week, 0 to 604800, got " + formatFixed(v, 3));
   }
   return v;
 }
@@ -146,8 +146,8 @@ public:
         continue;
       }
       if (t.substr(0, 2) != "**") {
-        fail(m_lines[i].number, "expected a block header '******** Week N almanac for PRN-XX ********', got '" +
-                                    printable(t, 60) + "'");
+        fail(m_lines[i].number,
+             "expected a block header '******** Week N almanac for PRN-XX ********', got '" + printable(t, 60) + "'");
       }
       i = block(i + 1, m_lines[i].number, f, toa);
     }
@@ -342,9 +342,9 @@ private:
     const auto a = numbers(*m_nonBlank[i + 3], 4,
                            {"eccentricity", "inclination offset, semicircles", "rate of right ascension, semicircles/s",
                             "sqrt(A), m^1/2"});
-    const auto b = numbers(*m_nonBlank[i + 4], 3,
-                           {"right ascension at week, semicircles", "argument of perigee, semicircles",
-                            "mean anomaly, semicircles"});
+    const auto b = numbers(
+        *m_nonBlank[i + 4], 3,
+        {"right ascension at week, semicircles", "argument of perigee, semicircles", "mean anomaly, semicircles"});
     numbers(*m_nonBlank[i + 5], 2, {"af0, s", "af1, s/s"});
     e.health = static_cast<int>(integers(*m_nonBlank[i + 6], 1, "health")[0]);
     e.healthy = e.health == 0;
@@ -439,9 +439,9 @@ private:
     throw InputError(m_name, lineAt(offset), what);
   }
   std::uint64_t lineAt(std::size_t offset) const {
-    return 1 + static_cast<std::uint64_t>(std::count(m_text.begin(), m_text.begin() + static_cast<std::ptrdiff_t>(
-                                                                                        std::min(offset, m_text.size())),
-                                                     '\n'));
+    return 1 +
+           static_cast<std::uint64_t>(std::count(
+               m_text.begin(), m_text.begin() + static_cast<std::ptrdiff_t>(std::min(offset, m_text.size())), '\n'));
   }
 
   // The number in <tag>...</tag> of `body` (which starts at `offset` of the text).
@@ -458,8 +458,8 @@ private:
     const auto text = body.substr(a + open.size(), b - a - open.size());
     const auto v = parseDouble(text);
     if (!v || !std::isfinite(*v)) {
-      fail(offset + a, std::string("expected a number (") + what + ") in <" + tag + ">, got '" +
-                           printable(trim(text), 40) + "'");
+      fail(offset + a,
+           std::string("expected a number (") + what + ") in <" + tag + ">, got '" + printable(trim(text), 40) + "'");
     }
     return *v;
   }
@@ -525,8 +525,7 @@ AlmanacFile parseSem(std::string_view text, const std::string& name, const Alman
   return SemParser(text, name).run(options);
 }
 
-AlmanacFile parseGalileoAlmanacXml(std::string_view text, const std::string& name,
-                                   const AlmanacReadOptions& options) {
+AlmanacFile parseGalileoAlmanacXml(std::string_view text, const std::string& name, const AlmanacReadOptions& options) {
   return GalileoXmlParser(text, name).run(options);
 }
 
@@ -537,19 +536,12 @@ SatState almanacState(const AlmanacEntry& entry, GpsTime t) {
 }
 
 AlmanacEphemeris::AlmanacEphemeris(const std::vector<AlmanacFile>& files) {
-  std::vector<AlmanacEntry> all;
   std::vector<std::string> paths;
+  std::vector<AlmanacEntry> all = poolRecords<AlmanacEntry>(
+      files, [](const auto& f) -> const auto& { return f.entries; }, paths, "no almanac entry to build orbits from");
   std::map<std::string, int> formats;
   for (const auto& f : files) {
-    for (const auto& e : f.entries) {
-      all.push_back(e);
-      all.back().file = paths.size();
-    }
-    paths.push_back(f.path);
     ++formats[f.format];
-  }
-  if (all.empty()) {
-    throw InputError(files.empty() ? "" : files.front().path, 0, "no almanac entry to build orbits from");
   }
   m_series = groupBySatellite<Series>(std::move(all), [](const AlmanacEntry& e) { return e.toa; });
   std::vector<TimeSpan> spans;
@@ -564,13 +556,7 @@ AlmanacEphemeris::AlmanacEphemeris(const std::vector<AlmanacFile>& files) {
   m_description = describeSources(paths, kind, kind + "s");
 }
 
-std::vector<SatId> AlmanacEphemeris::satellites() const {
-  std::vector<SatId> out;
-  for (const auto& s : m_series) {
-    out.push_back(s.sat);
-  }
-  return out;
-}
+std::vector<SatId> AlmanacEphemeris::satellites() const { return seriesSatellites(m_series); }
 
 bool AlmanacEphemeris::covers(GpsTime t) const { return spansContain(m_spans, t); }
 

@@ -132,19 +132,10 @@ SatState glonassBroadcastState(const GlonassElements& g, GpsTime tb, GpsTime t, 
 }
 
 BroadcastEphemeris::BroadcastEphemeris(const std::vector<NavFile>& files) {
-  std::vector<NavRecord> all;
   std::vector<std::string> paths;
-  for (const auto& f : files) {
-    for (const auto& r : f.records) {
-      all.push_back(r);
-      all.back().file = paths.size();
-    }
-    paths.push_back(f.path);
-  }
-  if (all.empty()) {
-    throw InputError(files.empty() ? "" : files.front().path, 0,
-                     "no ephemeris record of GPS, GLONASS, Galileo, BeiDou or QZSS to build broadcast orbits from");
-  }
+  std::vector<NavRecord> all = poolRecords<NavRecord>(
+      files, [](const auto& f) -> const auto& { return f.records; }, paths,
+      "no ephemeris record of GPS, GLONASS, Galileo, BeiDou or QZSS to build broadcast orbits from");
   m_series = groupBySatellite<Series>(std::move(all), [](const NavRecord& r) { return r.toe; });
   for (auto& s : m_series) {
     dropContradicted(s, paths);
@@ -209,13 +200,7 @@ void BroadcastEphemeris::dropContradicted(Series& s, const std::vector<std::stri
   recs = std::move(kept);
 }
 
-std::vector<SatId> BroadcastEphemeris::satellites() const {
-  std::vector<SatId> out;
-  for (const auto& s : m_series) {
-    out.push_back(s.sat);
-  }
-  return out;
-}
+std::vector<SatId> BroadcastEphemeris::satellites() const { return seriesSatellites(m_series); }
 
 bool BroadcastEphemeris::covers(GpsTime t) const { return spansContain(m_spans, t); }
 

@@ -164,10 +164,9 @@ void requireCoverage(const Ephemeris& eph, GpsTime first, GpsTime last) {
 void throwCoverageHole(const Ephemeris& eph, GpsTime t, GpsTime holeFirst, GpsTime holeLast) {
   const TimeSpan cov = eph.coverage();
   throw ProcessingError("time " + formatIso8601Utc(t) + " is outside the orbit coverage of " + eph.description() +
-                        ": nothing is valid from " + formatIso8601Utc(holeFirst) + " to " +
-                        formatIso8601Utc(holeLast) + " inside its span " + formatIso8601Utc(cov.first) + " to " +
-                        formatIso8601Utc(cov.last) + " (" + formatGpst(cov.first) + " to " + formatGpst(cov.last) +
-                        "); orbits are never extrapolated");
+                        ": nothing is valid from " + formatIso8601Utc(holeFirst) + " to " + formatIso8601Utc(holeLast) +
+                        " inside its span " + formatIso8601Utc(cov.first) + " to " + formatIso8601Utc(cov.last) + " (" +
+                        formatGpst(cov.first) + " to " + formatGpst(cov.last) + "); orbits are never extrapolated");
 }
 
 } // namespace gnssray

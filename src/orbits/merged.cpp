@@ -130,10 +130,10 @@ OrbitProvenance MergedEphemeris::provenance(GpsTime first, GpsTime last) const {
       if (same == out.parts.end()) {
         out.parts.push_back(part);
       } else if (std::isfinite(part.minAgeDays)) {
-        same->minAgeDays = std::isfinite(same->minAgeDays) ? std::min(same->minAgeDays, part.minAgeDays)
-                                                           : part.minAgeDays;
-        same->maxAgeDays = std::isfinite(same->maxAgeDays) ? std::max(same->maxAgeDays, part.maxAgeDays)
-                                                           : part.maxAgeDays;
+        same->minAgeDays =
+            std::isfinite(same->minAgeDays) ? std::min(same->minAgeDays, part.minAgeDays) : part.minAgeDays;
+        same->maxAgeDays =
+            std::isfinite(same->maxAgeDays) ? std::max(same->maxAgeDays, part.maxAgeDays) : part.maxAgeDays;
       }
     }
   }

@@ -1,8 +1,8 @@
 #include "gnssray/orbits/orbits.hpp"
 
 #include "gnssray/core/error.hpp"
-#include "gnssray/core/text.hpp"
 #include "gnssray/core/io.hpp"
+#include "gnssray/core/text.hpp"
 #include "gnssray/orbits/merged.hpp"
 
 #include "orbits/source_registry.hpp"
@@ -235,8 +235,9 @@ const OrbitSourceDriver* driverFor(const std::string& source, std::string& text)
     }
   }
   if (trim(text).empty()) {
-    throw InputError(source, 1, "empty file: expected an orbit source (SP3, RINEX navigation, YUMA or SEM almanac, "
-                                "Galileo almanac XML or two-line elements)");
+    throw InputError(source, 1,
+                     "empty file: expected an orbit source (SP3, RINEX navigation, YUMA or SEM almanac, "
+                     "Galileo almanac XML or two-line elements)");
   }
   if (text.size() >= 2 && text[0] == '#' && std::string_view("abcd").find(text[1]) != std::string_view::npos) {
     return &orbitSourceDrivers().front(); // SP3's reader says what is wrong with its first line

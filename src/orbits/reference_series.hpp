@@ -10,6 +10,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <string>
 #include <utility>
 #include <vector>
 
@@ -20,9 +21,8 @@ namespace gnssray {
 /// reference time the last in `all` is kept.
 template <typename Series, typename Record, typename Ref>
 std::vector<Series> groupBySatellite(std::vector<Record> all, Ref ref) {
-  std::stable_sort(all.begin(), all.end(), [&](const Record& a, const Record& b) {
-    return a.sat != b.sat ? a.sat < b.sat : ref(a) < ref(b);
-  });
+  std::stable_sort(all.begin(), all.end(),
+                   [&](const Record& a, const Record& b) { return a.sat != b.sat ? a.sat < b.sat : ref(a) < ref(b); });
   std::vector<Series> out;
   for (auto& r : all) {
     if (out.empty() || out.back().sat != r.sat) {
@@ -38,11 +38,40 @@ std::vector<Series> groupBySatellite(std::vector<Record> all, Ref ref) {
   return out;
 }
 
+/// The records of every file (`records(file)` gives a file's), each told the index of its file,
+/// in order; `paths` receives the files' paths. Throws InputError saying `what` when there is none.
+template <typename Record, typename File, typename Records>
+std::vector<Record> poolRecords(const std::vector<File>& files, Records records, std::vector<std::string>& paths,
+                                const std::string& what) {
+  std::vector<Record> all;
+  for (const auto& f : files) {
+    for (const auto& r : records(f)) {
+      all.push_back(r);
+      all.back().file = paths.size();
+    }
+    paths.push_back(f.path);
+  }
+  if (all.empty()) {
+    throw InputError(files.empty() ? "" : files.front().path, 0, what);
+  }
+  return all;
+}
+
+/// The satellites of `series`, in its order (sorted).
+template <typename Series>
+std::vector<SatId> seriesSatellites(const std::vector<Series>& series) {
+  std::vector<SatId> out;
+  for (const auto& s : series) {
+    out.push_back(s.sat);
+  }
+  return out;
+}
+
 /// The series of `sat` in `series` (sorted by satellite), or nullptr.
 template <typename Series>
 const Series* findSeries(const std::vector<Series>& series, const SatId& sat) {
-  const auto it = std::lower_bound(series.begin(), series.end(), sat,
-                                   [](const Series& s, const SatId& id) { return s.sat < id; });
+  const auto it =
+      std::lower_bound(series.begin(), series.end(), sat, [](const Series& s, const SatId& id) { return s.sat < id; });
   return it != series.end() && it->sat == sat ? &*it : nullptr;
 }
 

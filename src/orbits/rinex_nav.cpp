@@ -35,9 +35,9 @@ constexpr double kMaxRadiusM = 100000.0e3;
 // The widths of the records: version 2 writes "3X,4D19.12" continuation lines and the epoch in
 // columns 1-22; versions 3 and 4 "4X,4D19.12" and the epoch in columns 1-23.
 struct Layout {
-  std::size_t firstField;     // column of the first number on the epoch line
-  std::size_t continuation;   // column of the first number on the other lines
-  std::size_t epochColumns;   // columns holding the satellite and the epoch
+  std::size_t firstField;   // column of the first number on the epoch line
+  std::size_t continuation; // column of the first number on the other lines
+  std::size_t epochColumns; // columns holding the satellite and the epoch
 };
 constexpr Layout kLayout2{23, 4, 22};
 constexpr Layout kLayout3{24, 5, 23};
@@ -97,8 +97,8 @@ private:
     const auto f = l.text.size() >= col1 ? l.text.substr(col1 - 1, kFieldWidth) : std::string_view{};
     if (trim(f).empty()) {
       if (required) {
-        fail(l.number, std::string("expected a number (") + what + ") in " + columns(col1, kFieldWidth) +
-                           ", got " + (f.empty() ? "the end of the line" : "blanks"));
+        fail(l.number, std::string("expected a number (") + what + ") in " + columns(col1, kFieldWidth) + ", got " +
+                           (f.empty() ? "the end of the line" : "blanks"));
       }
       return std::nullopt;
     }
@@ -121,8 +121,8 @@ private:
     }
     const auto v = parseDouble(first.text.substr(0, 9));
     if (!v || *v < 2.0 || *v >= 5.0) {
-      fail(1, "expected a RINEX version from 2 to 4.xx in columns 1-9, got '" + printable(first.text.substr(0, 9)) +
-                  "'");
+      fail(1,
+           "expected a RINEX version from 2 to 4.xx in columns 1-9, got '" + printable(first.text.substr(0, 9)) + "'");
     }
     m_out.version = *v;
     m_out.fileType = first.text[20];
@@ -189,9 +189,7 @@ private:
     if (year < 1980 || year > 2200) {
       return bad();
     }
-    const TimeScale scale = sat.system == 'R'   ? TimeScale::UTC
-                            : sat.system == 'C' ? TimeScale::BDT
-                                                : TimeScale::GPST;
+    const TimeScale scale = sat.system == 'R' ? TimeScale::UTC : sat.system == 'C' ? TimeScale::BDT : TimeScale::GPST;
     try {
       return fromCalendar({static_cast<int>(year), static_cast<int>(v[1]), static_cast<int>(v[2]),
                            static_cast<int>(v[3]), static_cast<int>(v[4]), *sec},
@@ -216,7 +214,8 @@ private:
 
   // The numbers of line `k` (1-based after the epoch line) of a record; blanks allowed where the
   // field is not used.
-  std::array<std::optional<double>, 4> values(const TextLine& l, const char* const* names, unsigned requiredMask) const {
+  std::array<std::optional<double>, 4> values(const TextLine& l, const char* const* names,
+                                              unsigned requiredMask) const {
     std::array<std::optional<double>, 4> out{};
     for (std::size_t f = 0; f < 4; ++f) {
       out[f] = field(l, m_layout.continuation + f * kFieldWidth, names[f], (requiredMask >> f) & 1u);
@@ -424,8 +423,8 @@ private:
         continue;
       }
       if (l.text[0] != '>') {
-        fail(l.number, "expected a record line '> EPH', '> STO', '> EOP' or '> ION', got '" + printable(l.text, 40) +
-                           "'");
+        fail(l.number,
+             "expected a record line '> EPH', '> STO', '> EOP' or '> ION', got '" + printable(l.text, 40) + "'");
       }
       std::vector<std::string_view> tok;
       for (auto t : split(l.text.substr(1), ' ')) {
@@ -464,8 +463,7 @@ private:
     static const std::map<char, std::vector<std::string>> kKept{
         {'G', {"LNAV"}}, {'J', {"LNAV"}}, {'E', {"INAV", "FNAV"}}, {'C', {"D1", "D2"}}, {'R', {"FDMA"}}};
     const auto kept = kKept.find(id->system);
-    if (kept == kKept.end() ||
-        std::find(kept->second.begin(), kept->second.end(), type) == kept->second.end()) {
+    if (kept == kKept.end() || std::find(kept->second.begin(), kept->second.end(), type) == kept->second.end()) {
       ++m_out.skipped[std::string(1, id->system) + " " + printable(type, 8)];
       return;
     }

@@ -43,10 +43,12 @@ std::unique_ptr<Ephemeris> build(const std::vector<const OrbitSourceData*>& data
 } // namespace
 
 OrbitSourceDriver rinexNavSourceDriver() {
-  return {{"rinex-nav",
-           "RINEX navigation 2.x/3.0x/4.0x (GPS/QZSS LNAV, Galileo I/NAV F/NAV, BeiDou D1/D2, GLONASS)",
+  return {{"rinex-nav", "RINEX navigation 2.x/3.0x/4.0x (GPS/QZSS LNAV, Galileo I/NAV F/NAV, BeiDou D1/D2, GLONASS)",
            OrbitClass::Broadcast, true},
-          nullptr, looksLikeRinexNav, read, build};
+          nullptr,
+          looksLikeRinexNav,
+          read,
+          build};
 }
 
 } // namespace gnssray

@@ -47,9 +47,8 @@ std::unique_ptr<Ephemeris> build(const std::vector<const OrbitSourceData*>& data
       rep.intervalS = f.intervalS;
     }
     if (f.epochs.size() < static_cast<std::size_t>(store->order() + 1)) {
-      rep.warnings.push_back(f.path + ": only " + std::to_string(f.epochs.size()) +
-                             " epochs; interpolation of order " + std::to_string(store->order()) + " needs " +
-                             std::to_string(store->order() + 1) +
+      rep.warnings.push_back(f.path + ": only " + std::to_string(f.epochs.size()) + " epochs; interpolation of order " +
+                             std::to_string(store->order()) + " needs " + std::to_string(store->order() + 1) +
                              " consecutive samples, so its satellites are unavailable unless other files add samples");
     }
   }
@@ -60,7 +59,10 @@ std::unique_ptr<Ephemeris> build(const std::vector<const OrbitSourceData*>& data
 
 OrbitSourceDriver sp3SourceDriver() {
   return {{"sp3", "SP3-a/b/c/d precise orbits (ECEF positions, optional velocities)", OrbitClass::Precise, true},
-          nullptr, sniff, read, build};
+          nullptr,
+          sniff,
+          read,
+          build};
 }
 
 } // namespace gnssray

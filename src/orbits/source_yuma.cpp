@@ -7,8 +7,8 @@ namespace gnssray {
 
 namespace {
 
-std::unique_ptr<OrbitSourceData> read(std::string_view text, const std::string& source,
-                                      const OrbitLoadOptions& options, OrbitSourceReport& r) {
+std::unique_ptr<OrbitSourceData> read(std::string_view text, const std::string& source, const OrbitLoadOptions& options,
+                                      OrbitSourceReport& r) {
   return almanacSourceData(parseYuma(text, source, {options.near}), r);
 }
 

@@ -105,13 +105,14 @@ private:
       // "-11606-4": mantissa with an implied leading decimal point and a power of ten.
       const std::size_t sign = !text.empty() && (text[0] == '-' || text[0] == '+') ? 1 : 0;
       const auto e = text.find_first_of("+-", sign);
-      const std::string mantissa = text.substr(0, sign) + "0." + text.substr(sign, e == std::string::npos ? e : e - sign);
+      const std::string mantissa =
+          text.substr(0, sign) + "0." + text.substr(sign, e == std::string::npos ? e : e - sign);
       text = e == std::string::npos ? mantissa : mantissa + "e" + text.substr(e);
     }
     const auto v = parseDouble(text);
     if (f.empty() || !v || !std::isfinite(*v)) {
-      fail(l.number, std::string("expected a number (") + what + ") in " + columns(a, b) + ", got '" + printable(f) +
-                         "'");
+      fail(l.number,
+           std::string("expected a number (") + what + ") in " + columns(a, b) + ", got '" + printable(f) + "'");
     }
     return *v;
   }
@@ -153,8 +154,8 @@ private:
     r.meanAnomalyDeg = number(l2, 44, 51, "mean anomaly, deg");
     r.meanMotionRevPerDay = number(l2, 53, 63, "mean motion, rev/day");
     if (!(r.meanMotionRevPerDay > 0.5 && r.meanMotionRevPerDay < 17.0)) {
-      fail(l2.number, "mean motion in columns 53-63 must be from 0.5 to 17 rev/day, got " +
-                          formatFixed(r.meanMotionRevPerDay, 8));
+      fail(l2.number,
+           "mean motion in columns 53-63 must be from 0.5 to 17 rev/day, got " + formatFixed(r.meanMotionRevPerDay, 8));
     }
     if (r.inclinationDeg < 0.0 || r.inclinationDeg > 180.0) {
       fail(l2.number, "inclination in columns 9-16 must be from 0 to 180 deg, got " + formatFixed(r.inclinationDeg, 4));
@@ -295,19 +296,10 @@ struct TleEphemeris::Impl {
 };
 
 TleEphemeris::TleEphemeris(const std::vector<TleFile>& files) : m_impl(std::make_unique<Impl>()) {
-  std::vector<TleRecord> all;
   std::vector<std::string> paths;
-  for (const auto& f : files) {
-    for (const auto& r : f.records) {
-      all.push_back(r);
-      all.back().file = paths.size();
-    }
-    paths.push_back(f.path);
-  }
-  if (all.empty()) {
-    throw InputError(files.empty() ? "" : files.front().path, 0,
-                     "no element set of a GNSS satellite to build orbits from");
-  }
+  std::vector<TleRecord> all = poolRecords<TleRecord>(
+      files, [](const auto& f) -> const auto& { return f.records; }, paths,
+      "no element set of a GNSS satellite to build orbits from");
   m_series = groupBySatellite<Series>(std::move(all), [](const TleRecord& r) { return r.epoch; });
   std::vector<TimeSpan> spans;
   for (const auto& s : m_series) {
@@ -315,8 +307,9 @@ TleEphemeris::TleEphemeris(const std::vector<TleFile>& files) : m_impl(std::make
     for (const auto& r : s.records) {
       inits.push_back(initialise(r));
       if (inits.back().error != 0) {
-        throw InputError(paths[r.file], r.line, "SGP4 rejects the element set of " + r.sat.str() + " (error " +
-                                                    std::to_string(inits.back().error) + ")");
+        throw InputError(paths[r.file], r.line,
+                         "SGP4 rejects the element set of " + r.sat.str() + " (error " +
+                             std::to_string(inits.back().error) + ")");
       }
       spans.push_back({r.epoch - kTleMaxAgeDays * kDayS, r.epoch + kTleMaxAgeDays * kDayS});
     }
@@ -328,13 +321,7 @@ TleEphemeris::TleEphemeris(const std::vector<TleFile>& files) : m_impl(std::make
 
 TleEphemeris::~TleEphemeris() = default;
 
-std::vector<SatId> TleEphemeris::satellites() const {
-  std::vector<SatId> out;
-  for (const auto& s : m_series) {
-    out.push_back(s.sat);
-  }
-  return out;
-}
+std::vector<SatId> TleEphemeris::satellites() const { return seriesSatellites(m_series); }
 
 bool TleEphemeris::covers(GpsTime t) const { return spansContain(m_spans, t); }
 

@@ -36,7 +36,8 @@ void header(std::ostringstream& out, GpsTime t, const Geodetic& rx, const std::s
             const SignalModel& model) {
   out << formatIso8601Utc(t, 3) << " (" << formatGpst(t, 3) << ")\nreceiver " << formatFixed(rx.latDeg, 7) << ", "
       << formatFixed(rx.lonDeg, 7) << ", " << formatFixed(rx.heightM, 2) << " m (WGS84 ellipsoidal)\norbits: " << orbits
-      << (approximate ? "  [APPROXIMATE: " + orbitApproximateReason(orbits) + "]" : "") << "\nmodel: " << model.spec() << "\n";
+      << (approximate ? "  [APPROXIMATE: " + orbitApproximateReason(orbits) + "]" : "") << "\nmodel: " << model.spec()
+      << "\n";
 }
 
 } // namespace

@@ -9,8 +9,8 @@
 #include "gnssray/orbits/tle.hpp"
 
 #include "almanac_writer.hpp"
-#include "orbits_test_util.hpp"
 #include "orbit_reference.hpp"
+#include "orbits_test_util.hpp"
 #include "test_config.hpp"
 
 #include <gtest/gtest.h>
@@ -128,8 +128,7 @@ TEST(AlmanacAging, DirectionErrorsOneThreeAndSevenDays) {
         if (!a || lookAngles(station, ref[i]).elevationDeg < 5.0) {
           continue;
         }
-        const double deg =
-            angleDeg(a->positionM - station.originEcef(), ref[i] - station.originEcef());
+        const double deg = angleDeg(a->positionM - station.originEcef(), ref[i] - station.originEcef());
         worstDeg = std::max(worstDeg, deg);
         worstKm = std::max(worstKm, (a->positionM - ref[i]).norm() * 1e-3);
         sumDeg2 += deg * deg;
@@ -220,7 +219,8 @@ TEST(AlmanacAging, TleFittedToADayOfSp3) {
         if (lookAngles(station, ref[i]).elevationDeg < 5.0) {
           continue;
         }
-        const double deg = angleDeg(tleState(r, times[i]).positionM - station.originEcef(), ref[i] - station.originEcef());
+        const double deg =
+            angleDeg(tleState(r, times[i]).positionM - station.originEcef(), ref[i] - station.originEcef());
         worst[days].first = std::max(worst[days].first, deg);
         ++worst[days].second;
       }

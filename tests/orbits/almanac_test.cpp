@@ -10,6 +10,7 @@
 #include "gnssray/orbits/sp3_ephemeris.hpp"
 
 #include "almanac_writer.hpp"
+#include "orbits_test_util.hpp"
 #include "test_config.hpp"
 
 #include <gtest/gtest.h>
@@ -187,18 +188,7 @@ TEST(Almanac, AgeCoverageAndStaleness) {
   }
 }
 
-namespace {
-
-std::string errorOf(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  return "no error";
-}
-
-} // namespace
+namespace {} // namespace
 
 TEST(Almanac, MalformedFilesNameFileLineAndField) {
   AlmanacReadOptions opts;
@@ -207,21 +197,22 @@ TEST(Almanac, MalformedFilesNameFileLineAndField) {
   std::string y = test::writeYuma({a}, 1590);
   std::string bad = y;
   bad.replace(bad.find("0.9600000000"), 12, "0.96OOOOOOOO");
-  EXPECT_EQ(errorOf([&] { parseYuma(bad, "bad.alm", opts); }),
+  EXPECT_EQ(test::inputErrorOf([&] { parseYuma(bad, "bad.alm", opts); }),
             "bad.alm:6: expected a number (Orbital Inclination, rad) after 'Orbital Inclination(rad):', got "
             "'0.96OOOOOOOO'");
   bad = y;
   bad.erase(bad.find("Mean Anom"), bad.find("Af0") - bad.find("Mean Anom"));
-  EXPECT_EQ(errorOf([&] { parseYuma(bad, "bad.alm", opts); }),
+  EXPECT_EQ(test::inputErrorOf([&] { parseYuma(bad, "bad.alm", opts); }),
             "bad.alm:1: almanac block without its 'Mean Anom, rad' line");
   std::string s = test::writeSem({a}, 1590);
   std::string badSem = s;
   badSem.replace(badSem.find("5.15360000000000E+03"), 20, "5.15360000000000X+03");
-  EXPECT_EQ(errorOf([&] { parseSem(badSem, "bad.sem", opts); }),
+  EXPECT_EQ(test::inputErrorOf([&] { parseSem(badSem, "bad.sem", opts); }),
             "bad.sem:7: expected a number (sqrt(A), m^1/2) as value 4 of the line, got '5.15360000000000X+03'");
   std::string x = test::writeGalileoXml({{{'E', 11}, 388800.0, {5440.6, 0.0003, 0.97, 1.0, 0.5, 2.0}, 0}}, 1590, "");
   x.replace(x.find("<ecc>"), 5, "<ecc>x");
-  EXPECT_EQ(errorOf([&] { parseGalileoAlmanacXml(x, "bad.xml", opts); }).substr(0, 42),
+  EXPECT_EQ(test::inputErrorOf([&] { parseGalileoAlmanacXml(x, "bad.xml", opts); }).substr(0, 42),
             "bad.xml:13: expected a number (eccentricit");
-  EXPECT_EQ(errorOf([&] { parseYuma("", "empty.alm", opts); }).substr(0, 29), "empty.alm:1: no almanac block");
+  EXPECT_EQ(test::inputErrorOf([&] { parseYuma("", "empty.alm", opts); }).substr(0, 29),
+            "empty.alm:1: no almanac block");
 }

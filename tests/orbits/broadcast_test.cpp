@@ -48,8 +48,8 @@ test::OrbitStats compare(const BroadcastEphemeris& nav, const Sp3File& sp3, char
 
 TEST(Broadcast, GpsAgainstIgsFinalSameDay) {
   // Done-when: GPS broadcast positions within 4 m RMS (3-D) of the SP3 of the same day.
-  for (const auto& [navName, sp3Name] : {std::pair{"nav/brdc1820.10n", "orbits/igs15904.sp3"},
-                                        std::pair{"nav/brdc1830.10n", "orbits/igs15905.sp3"}}) {
+  for (const auto& [navName, sp3Name] :
+       {std::pair{"nav/brdc1820.10n", "orbits/igs15904.sp3"}, std::pair{"nav/brdc1830.10n", "orbits/igs15905.sp3"}}) {
     GNSSRAY_REQUIRE_SHARED(navName);
     GNSSRAY_REQUIRE_SHARED(sp3Name);
     const NavFile nav = readRinexNav(sharedData() / navName);
@@ -131,8 +131,8 @@ Eigen::Vector3d secondImplementation(const SatId& sat, const KeplerElements& k, 
   const double node = k.omega0 + (geo ? k.omegaDot : k.omegaDot - we) * tk - we * toeSow;
   const Eigen::Vector3d inPlane(r * std::cos(u), r * std::sin(u), 0.0);
   // Frame rotations: the plane tilted by i about its node line, the node turned by `node`.
-  const Eigen::Vector3d p = Eigen::AngleAxisd(node, Eigen::Vector3d::UnitZ()) *
-                            (Eigen::AngleAxisd(i, Eigen::Vector3d::UnitX()) * inPlane);
+  const Eigen::Vector3d p =
+      Eigen::AngleAxisd(node, Eigen::Vector3d::UnitZ()) * (Eigen::AngleAxisd(i, Eigen::Vector3d::UnitX()) * inPlane);
   if (!geo) {
     return p;
   }
@@ -150,14 +150,14 @@ struct Case {
 // Elements of the size of real ones (a Galileo MEO, a BeiDou IGSO and MEO, a BeiDou GEO); the
 // harmonic terms are a few times larger than broadcast so that mistakes in them show.
 std::vector<Case> cases() {
-  KeplerElements gal{5440.61, 0.00032, 0.9736, -1.8346, 0.4671, 2.2183, 2.9e-9, 1.1e-10, -5.6e-9,
-                     1.2e-5,  4.5e-6,  210.0,  -150.0,  2.3e-7, -1.5e-7};
-  KeplerElements igso{6493.48, 0.0061, 0.9523, 0.5135, -2.8713, 1.0011, 1.6e-9, -2.1e-10, -1.9e-9,
-                      -6.1e-6, 2.7e-5, 98.5,   -510.0,  -3.1e-8, 8.2e-8};
-  KeplerElements meo{5282.62, 0.0011, 0.9606, -2.1184, 0.9841, -0.4411, 3.8e-9, 4.2e-10, -6.6e-9,
-                     4.4e-6,  1.0e-5, 170.1,  55.3,    9.3e-9, -2.7e-8};
-  KeplerElements geo{6493.43, 0.00054, 0.0873, -3.0213, 2.3341, 0.4411, 4.2e-10, 1.2e-10, 4.1e-9,
-                     -3.2e-6, 1.9e-6,  -58.1,  301.2,   1.4e-8, 3.9e-8};
+  KeplerElements gal{5440.61, 0.00032, 0.9736, -1.8346, 0.4671, 2.2183, 2.9e-9, 1.1e-10,
+                     -5.6e-9, 1.2e-5,  4.5e-6, 210.0,   -150.0, 2.3e-7, -1.5e-7};
+  KeplerElements igso{6493.48, 0.0061,  0.9523, 0.5135, -2.8713, 1.0011,  1.6e-9, -2.1e-10,
+                      -1.9e-9, -6.1e-6, 2.7e-5, 98.5,   -510.0,  -3.1e-8, 8.2e-8};
+  KeplerElements meo{5282.62, 0.0011, 0.9606, -2.1184, 0.9841, -0.4411, 3.8e-9, 4.2e-10,
+                     -6.6e-9, 4.4e-6, 1.0e-5, 170.1,   55.3,   9.3e-9,  -2.7e-8};
+  KeplerElements geo{6493.43, 0.00054, 0.0873, -3.0213, 2.3341, 0.4411, 4.2e-10, 1.2e-10,
+                     4.1e-9,  -3.2e-6, 1.9e-6, -58.1,   301.2,  1.4e-8, 3.9e-8};
   return {{{'E', 11}, gal}, {{'C', 8}, igso}, {{'C', 20}, meo}, {{'C', 3}, geo}};
 }
 

@@ -42,8 +42,8 @@ public:
   }
 
   void print(const std::string& title) const {
-    std::printf("%s: %zu positions, 3-D RMS %.3f m, max %.3f m, mean radial %+.3f m\n", title.c_str(), m_all.n,
-                rms(), max(), meanRadial());
+    std::printf("%s: %zu positions, 3-D RMS %.3f m, max %.3f m, mean radial %+.3f m\n", title.c_str(), m_all.n, rms(),
+                max(), meanRadial());
     for (const auto& [sat, a] : m_per) {
       std::printf("  %s  n %4zu  rms %7.3f m  max %7.3f m  radial %+7.3f m\n", sat.str().c_str(), a.n, a.rms(), a.max,
                   a.radial / static_cast<double>(a.n));

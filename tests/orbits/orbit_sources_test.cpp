@@ -35,12 +35,10 @@ TEST(OrbitSources, RegistryListsEveryKindWithItsClass) {
 
 TEST(OrbitSources, ToldApartByContentNotName) {
   TempDir dir;
-  const std::vector<std::pair<std::string, std::string>> files{{"orbits/brdc1820_noon.yuma", "yuma"},
-                                                               {"orbits/brdc1820_noon.sem", "sem"},
-                                                               {"orbits/galileo_test.xml", "galileo-almanac"},
-                                                               {"orbits/brdc1820_noon.tle", "tle"},
-                                                               {"orbits/mixed_304.rnx", "rinex-nav"},
-                                                               {"orbits/mixed_401.rnx", "rinex-nav"}};
+  const std::vector<std::pair<std::string, std::string>> files{
+      {"orbits/brdc1820_noon.yuma", "yuma"},          {"orbits/brdc1820_noon.sem", "sem"},
+      {"orbits/galileo_test.xml", "galileo-almanac"}, {"orbits/brdc1820_noon.tle", "tle"},
+      {"orbits/mixed_304.rnx", "rinex-nav"},          {"orbits/mixed_401.rnx", "rinex-nav"}};
   OrbitLoadOptions opts;
   opts.near = kNoon;
   for (const auto& [file, kind] : files) {
@@ -104,8 +102,8 @@ TEST(OrbitSources, AlmanacAnswersDaysLaterWithItsAge) {
 TEST(OrbitSources, HoleBetweenSourcesIsOutsideTheCoverage) {
   GNSSRAY_REQUIRE_SHARED("nav/brdc1820.10n");
   GNSSRAY_REQUIRE_SHARED("orbits/esa15253.sp3");
-  const auto eph = loadOrbits({(sharedData() / "orbits/esa15253.sp3").string(),
-                               (sharedData() / "nav/brdc1820.10n").string()});
+  const auto eph =
+      loadOrbits({(sharedData() / "orbits/esa15253.sp3").string(), (sharedData() / "nav/brdc1820.10n").string()});
   const GpsTime between = fromCalendar({2010, 1, 1, 0, 0, 0.0}, TimeScale::UTC);
   EXPECT_TRUE(eph->coverage().contains(between));
   EXPECT_FALSE(eph->covers(between));

@@ -1,5 +1,6 @@
 #pragma once
 // Helpers shared by the orbit tests: scratch files and SP3 text built by hand.
+#include "gnssray/core/error.hpp"
 #include "gnssray/orbits/sp3.hpp"
 #include "support/temp_dir.hpp"
 
@@ -8,12 +9,23 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <random>
 #include <sstream>
 #include <string>
 #include <vector>
 
 namespace gnssray::test {
+
+/// The message of the InputError `f` throws, or "no error".
+inline std::string inputErrorOf(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "no error";
+}
 
 /// The raw bytes of a file.
 inline std::string slurp(const std::filesystem::path& p) {

@@ -7,6 +7,7 @@
 #include "gnssray/core/error.hpp"
 #include "gnssray/orbits/broadcast.hpp"
 
+#include "orbits_test_util.hpp"
 #include "test_config.hpp"
 
 #include <gtest/gtest.h>
@@ -26,15 +27,6 @@ const NavRecord* find(const NavFile& f, const SatId& sat) {
     }
   }
   return nullptr;
-}
-
-std::string errorOf(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  return "no error";
 }
 
 } // namespace
@@ -150,23 +142,25 @@ TEST(RinexNav, MalformedFilesNameFileLineAndField) {
   EXPECT_NO_THROW(parseRinexNav(head + l1 + orbit, "ok.rnx"));
   std::string bad = orbit;
   bad.replace(bad.find("5.153730293270E+03"), 18, "5.15373029327XE+03");
-  EXPECT_EQ(errorOf([&] { parseRinexNav(head + l1 + bad, "bad.rnx"); }),
+  EXPECT_EQ(test::inputErrorOf([&] { parseRinexNav(head + l1 + bad, "bad.rnx"); }),
             "bad.rnx:5: expected a number (sqrt(A), m^1/2) in columns 62-80, got ' 5.15373029327XE+03'");
   bad = orbit;
   bad.replace(bad.find(" 1.814650255250E-03"), 19, " 1.814650255250E+03");
-  EXPECT_EQ(errorOf([&] { parseRinexNav(head + l1 + bad, "bad.rnx"); }),
+  EXPECT_EQ(test::inputErrorOf([&] { parseRinexNav(head + l1 + bad, "bad.rnx"); }),
             "bad.rnx:5: eccentricity in columns 24-42 must be from 0 to below 1, got 1814.650255250");
-  EXPECT_EQ(errorOf([&] { parseRinexNav(head + l1 + orbit.substr(0, 240), "short.rnx"); }),
+  EXPECT_EQ(test::inputErrorOf([&] { parseRinexNav(head + l1 + orbit.substr(0, 240), "short.rnx"); }),
             "short.rnx:6: record of G05 ends after 4 lines; expected 8 lines (epoch and 7 broadcast orbit lines)");
-  EXPECT_EQ(errorOf([&] { parseRinexNav(head + "G05 2010 13 01 12 00 00" + l1.substr(23) + orbit, "date.rnx"); }),
-            "date.rnx:3: impossible date or time 'G05 2010 13 01 12 00 00'");
-  EXPECT_EQ(errorOf([&] { parseRinexNav(head.substr(0, 81), "nohead.rnx"); }),
+  EXPECT_EQ(
+      test::inputErrorOf([&] { parseRinexNav(head + "G05 2010 13 01 12 00 00" + l1.substr(23) + orbit, "date.rnx"); }),
+      "date.rnx:3: impossible date or time 'G05 2010 13 01 12 00 00'");
+  EXPECT_EQ(test::inputErrorOf([&] { parseRinexNav(head.substr(0, 81), "nohead.rnx"); }),
             "nohead.rnx:1: no 'END OF HEADER' line: expected the header to end before the records");
-  EXPECT_EQ(errorOf([&] { parseRinexNav("", "empty.rnx"); }).substr(0, 23), "empty.rnx:1: empty file");
+  EXPECT_EQ(test::inputErrorOf([&] { parseRinexNav("", "empty.rnx"); }).substr(0, 23), "empty.rnx:1: empty file");
   const std::string v4 = "     4.01           N: GNSS NAV DATA    M                   RINEX VERSION / TYPE\n"
                          "                                                            END OF HEADER\n";
-  EXPECT_EQ(errorOf([&] { parseRinexNav(v4 + "> XYZ G05 LNAV\n", "v4.rnx"); }),
+  EXPECT_EQ(test::inputErrorOf([&] { parseRinexNav(v4 + "> XYZ G05 LNAV\n", "v4.rnx"); }),
             "v4.rnx:3: unknown record type 'XYZ'; expected EPH, STO, EOP or ION");
-  EXPECT_EQ(errorOf([&] { parseRinexNav(v4 + "> EPH G05 LNAV\n" + "G06" + l1.substr(3) + orbit, "v4.rnx"); }),
-            "v4.rnx:4: record of G06 under the record line of G05");
+  EXPECT_EQ(
+      test::inputErrorOf([&] { parseRinexNav(v4 + "> EPH G05 LNAV\n" + "G06" + l1.substr(3) + orbit, "v4.rnx"); }),
+      "v4.rnx:4: record of G06 under the record line of G05");
 }

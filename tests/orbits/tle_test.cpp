@@ -18,15 +18,6 @@ using gnssray::test::testData;
 
 namespace {
 
-std::string errorOf(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  return "no error";
-}
-
 // Vallado's first verification case (SGP4-VER.TLE, catalogue 00005), named for the reader.
 const std::string kVanguard = "G05\n"
                               "1 00005U 58002B   00179.78495062  .00000023  00000-0  28098-4 0  4753\n"
@@ -64,9 +55,9 @@ TEST(Tle, VerificationCaseOfValladoEtAl) {
   struct Row {
     double minutes, x, y, z, vx, vy, vz;
   };
-  for (const Row& row : {Row{0.0, 7022.46529266, -1400.08296755, 0.03995155, 1.893841015, 6.405893759, 4.534807250},
-                         Row{360.0, -7154.03120202, -3783.17682504, -3536.19412294, 4.741887409, -4.151817765,
-                             -2.093935425}}) {
+  for (const Row& row :
+       {Row{0.0, 7022.46529266, -1400.08296755, 0.03995155, 1.893841015, 6.405893759, 4.534807250},
+        Row{360.0, -7154.03120202, -3783.17682504, -3536.19412294, 4.741887409, -4.151817765, -2.093935425}}) {
     const SatState s = tleTemeState(r, row.minutes);
     EXPECT_NEAR(s.positionM.x(), row.x * 1e3, 1e-3);
     EXPECT_NEAR(s.positionM.y(), row.y * 1e3, 1e-3);
@@ -101,7 +92,8 @@ TEST(Tle, EcefVelocityIsTheDerivativeOfPosition) {
 TEST(Tle, MalformedLinesNameFileLineAndField) {
   std::string bad = kVanguard;
   bad[bad.find("4753") + 3] = '4'; // checksum 3 -> 4
-  EXPECT_EQ(errorOf([&] { parseTle(bad, "bad.tle"); }), "bad.tle:2: checksum in column 69 is '4', the line sums to 3");
+  EXPECT_EQ(test::inputErrorOf([&] { parseTle(bad, "bad.tle"); }),
+            "bad.tle:2: checksum in column 69 is '4', the line sums to 3");
   bad = kVanguard;
   bad.replace(bad.find("34.2682"), 7, "34.2X82");
   const auto line2 = bad.substr(bad.rfind("2 00005"), 68);
@@ -110,8 +102,8 @@ TEST(Tle, MalformedLinesNameFileLineAndField) {
     sum += std::isdigit(static_cast<unsigned char>(c)) ? c - '0' : c == '-' ? 1 : 0;
   }
   bad[bad.size() - 2] = static_cast<char>('0' + sum % 10);
-  EXPECT_EQ(errorOf([&] { parseTle(bad, "bad.tle"); }),
+  EXPECT_EQ(test::inputErrorOf([&] { parseTle(bad, "bad.tle"); }),
             "bad.tle:3: expected a number (inclination, deg) in columns 9-16, got '34.2X82'");
-  EXPECT_EQ(errorOf([&] { parseTle("G05\n" + kVanguard.substr(4, 70), "one.tle"); }),
+  EXPECT_EQ(test::inputErrorOf([&] { parseTle("G05\n" + kVanguard.substr(4, 70), "one.tle"); }),
             "one.tle:2: line 1 of an element set without its line 2 after it");
 }

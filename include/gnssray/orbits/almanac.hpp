@@ -37,22 +37,22 @@ inline constexpr double kAlmanacMaxAgeDays = 90.0;
 /// One satellite's almanac.
 struct AlmanacEntry {
   SatId sat;
-  GpsTime toa;               ///< time of applicability (GPST), the week resolved
-  KeplerElements elements;   ///< harmonic terms, deltaN and iDot are zero; angles in radians
-  int health = 0;            ///< as written (YUMA/SEM health word, Galileo signal status)
+  GpsTime toa;             ///< time of applicability (GPST), the week resolved
+  KeplerElements elements; ///< harmonic terms, deltaN and iDot are zero; angles in radians
+  int health = 0;          ///< as written (YUMA/SEM health word, Galileo signal status)
   bool healthy = true;
-  std::uint64_t line = 0;    ///< first line of the entry in its file
-  std::size_t file = 0;      ///< index of its file among those a store was built from
+  std::uint64_t line = 0; ///< first line of the entry in its file
+  std::size_t file = 0;   ///< index of its file among those a store was built from
 };
 
 /// A parsed almanac file.
 struct AlmanacFile {
   std::string path;
-  std::string format;        ///< "YUMA", "SEM", "Galileo almanac XML"
+  std::string format; ///< "YUMA", "SEM", "Galileo almanac XML"
   std::vector<AlmanacEntry> entries;
-  int weekInFile = 0;        ///< the week as written (modulo 1024 for YUMA/SEM, 4 for Galileo)
-  int gpsWeek = 0;           ///< the GPS week it was resolved to
-  std::string weekNote;      ///< how: "week 566 read as GPS week 1590 (2010-06-27), ..."
+  int weekInFile = 0;   ///< the week as written (modulo 1024 for YUMA/SEM, 4 for Galileo)
+  int gpsWeek = 0;      ///< the GPS week it was resolved to
+  std::string weekNote; ///< how: "week 566 read as GPS week 1590 (2010-06-27), ..."
   std::vector<std::string> warnings;
 };
 

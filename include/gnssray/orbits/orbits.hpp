@@ -17,10 +17,10 @@ namespace gnssray {
 
 /// A kind of orbit source the registry knows, and what it can do.
 struct OrbitSourceKind {
-  std::string name;        ///< "sp3", "rinex-nav", "yuma", "sem", "galileo-almanac", "tle", "nominal"
-  std::string formats;     ///< what it reads, for help texts
-  OrbitClass orbitClass;   ///< the accuracy class of its positions
-  bool file = true;        ///< read from a file told by its content (false: a name such as nominal:GE)
+  std::string name;      ///< "sp3", "rinex-nav", "yuma", "sem", "galileo-almanac", "tle", "nominal"
+  std::string formats;   ///< what it reads, for help texts
+  OrbitClass orbitClass; ///< the accuracy class of its positions
+  bool file = true;      ///< read from a file told by its content (false: a name such as nominal:GE)
 };
 
 /// Every kind, in the order content is tried.
@@ -44,9 +44,9 @@ struct OrbitSourceReport {
   std::map<char, std::uint64_t> skippedRecords;      ///< records of kinds not kept (LEO 'L', ...)
   std::uint64_t missingPositions = 0;
   std::uint64_t velocityRecords = 0;
-  std::vector<std::string> warnings; ///< recovered defects of this file
-  std::uint64_t records = 0;                      ///< navigation records, almanac entries, element sets
-  std::vector<std::string> unhealthy;             ///< "G01 (13 records)": left out where they apply
+  std::vector<std::string> warnings;                 ///< recovered defects of this file
+  std::uint64_t records = 0;                         ///< navigation records, almanac entries, element sets
+  std::vector<std::string> unhealthy;                ///< "G01 (13 records)": left out where they apply
   std::map<std::string, std::uint64_t> skippedKinds; ///< records not used, by kind ("STO", "G CNAV", ...)
   std::string weekNote; ///< almanacs: how the week was read (rollover resolved from the date asked)
 
@@ -57,8 +57,8 @@ struct OrbitSourceReport {
 /// What loadOrbits() read and merged.
 struct OrbitLoadReport {
   std::vector<OrbitSourceReport> sources;
-  std::string description; ///< Ephemeris::description() of the result
-  std::string classes;     ///< the classes of the merged sources, best first ("precise + broadcast")
+  std::string description;  ///< Ephemeris::description() of the result
+  std::string classes;      ///< the classes of the merged sources, best first ("precise + broadcast")
   bool approximate = false; ///< Ephemeris::approximate() over the whole coverage
   TimeSpan coverage;
   double intervalS = 0.0; ///< finest nominal spacing among the files (s); 0 for nominal

@@ -24,15 +24,15 @@ namespace gnssray {
 /// The quasi-Keplerian elements broadcast by GPS, QZSS, Galileo and BeiDou (IS-GPS-200
 /// Table 20-III and its equivalents), in the units of the RINEX files.
 struct KeplerElements {
-  double sqrtA = 0.0;        ///< square root of the semi-major axis (m^1/2)
-  double eccentricity = 0.0; ///< [0, 1)
-  double i0 = 0.0;           ///< inclination at toe (rad)
-  double omega0 = 0.0;       ///< longitude of the ascending node at the start of the week (rad)
-  double omega = 0.0;        ///< argument of perigee (rad)
-  double m0 = 0.0;           ///< mean anomaly at toe (rad)
-  double deltaN = 0.0;       ///< mean motion difference (rad/s)
-  double iDot = 0.0;         ///< rate of inclination (rad/s)
-  double omegaDot = 0.0;     ///< rate of right ascension (rad/s)
+  double sqrtA = 0.0;          ///< square root of the semi-major axis (m^1/2)
+  double eccentricity = 0.0;   ///< [0, 1)
+  double i0 = 0.0;             ///< inclination at toe (rad)
+  double omega0 = 0.0;         ///< longitude of the ascending node at the start of the week (rad)
+  double omega = 0.0;          ///< argument of perigee (rad)
+  double m0 = 0.0;             ///< mean anomaly at toe (rad)
+  double deltaN = 0.0;         ///< mean motion difference (rad/s)
+  double iDot = 0.0;           ///< rate of inclination (rad/s)
+  double omegaDot = 0.0;       ///< rate of right ascension (rad/s)
   double cuc = 0.0, cus = 0.0; ///< argument of latitude corrections (rad)
   double crc = 0.0, crs = 0.0; ///< orbit radius corrections (m)
   double cic = 0.0, cis = 0.0; ///< inclination corrections (rad)
@@ -62,7 +62,7 @@ struct NavRecord {
   /// interval (default 4 h), 15 min for GLONASS; docs/orbits.md gives every system's value.
   double validityS = 0.0;
   bool healthy = true;
-  int health = 0; ///< the health field as written (GPS SV health, Galileo health bits, SatH1, Bn)
+  int health = 0;       ///< the health field as written (GPS SV health, Galileo health bits, SatH1, Bn)
   bool glonass = false; ///< true: `glo` holds the state; false: `kepler` holds the elements
   KeplerElements kepler;
   GlonassElements glo;
@@ -72,10 +72,10 @@ struct NavRecord {
 
 /// A parsed navigation file.
 struct NavFile {
-  std::string path;       ///< as given (used in messages)
-  double version = 0.0;   ///< 2.11, 3.04, 4.01, ...
-  char fileType = 'N';    ///< column 21 of the first line
-  char systemLetter = 'G'; ///< column 41 (3.x and 4.x); for 2.x the system the type implies
+  std::string path;               ///< as given (used in messages)
+  double version = 0.0;           ///< 2.11, 3.04, 4.01, ...
+  char fileType = 'N';            ///< column 21 of the first line
+  char systemLetter = 'G';        ///< column 41 (3.x and 4.x); for 2.x the system the type implies
   std::vector<NavRecord> records; ///< in file order
   /// Records not kept, by kind: "SBAS", "CNAV", "STO", "EOP", "ION", ...
   std::map<std::string, std::uint64_t> skipped;
