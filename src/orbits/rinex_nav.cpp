@@ -140,7 +140,7 @@ private:
         fail(1, std::string("expected file type 'N' (navigation) in column 21 of a RINEX ") +
                     formatFixed(m_out.version, 2) + " file, got '" + printable(first.text.substr(20, 1)) + "'");
       }
-      if (std::string_view("GRECJISM").find(sys) == std::string_view::npos) {
+      if (kKnownSystems.find(sys) == std::string_view::npos && sys != 'M') {
         fail(1, "expected a satellite system G, R, E, C, J, I, S or M in column 41, got '" +
                     printable(first.text.substr(40, 1)) + "'");
       }

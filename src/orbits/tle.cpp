@@ -253,7 +253,7 @@ std::optional<SatId> satelliteFromTleName(std::string_view name) {
            std::all_of(t.begin(), t.end(), [](char c) { return std::isdigit(static_cast<unsigned char>(c)); });
   };
   const auto isId = [&](const std::string& t) {
-    return t.size() >= 2 && std::string_view("GRECJI").find(t[0]) != std::string_view::npos && digits(t.substr(1));
+    return t.size() >= 2 && kKnownSystems.find(t[0]) != std::string_view::npos && digits(t.substr(1));
   };
   for (std::size_t i = 0; i < tok.size(); ++i) {
     const bool afterPrn = i > 0 && tok[i - 1].text == "PRN";
