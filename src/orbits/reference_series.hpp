@@ -83,7 +83,9 @@ const Record* nearestValid(const std::vector<Record>& recs, GpsTime t, Ref ref, 
       std::upper_bound(recs.begin(), recs.end(), t, [&](GpsTime x, const Record& r) { return x < ref(r); });
   const Record* later = after != recs.end() ? &*after : nullptr;
   const Record* earlier = after != recs.begin() ? &*std::prev(after) : nullptr;
-  const auto valid = [&](const Record* r) { return r && std::abs(t - ref(*r)) <= halfWidth(*r); };
+  // A microsecond of slack: GpsTime differences in seconds carry the rounding of ns * 1e-9, so the
+  // ends of the coverage (built as ref +/- halfWidth) stay inside.
+  const auto valid = [&](const Record* r) { return r && std::abs(t - ref(*r)) <= halfWidth(*r) + 1e-6; };
   if (valid(earlier) && valid(later)) {
     return (ref(*later) - t) <= (t - ref(*earlier)) ? later : earlier;
   }

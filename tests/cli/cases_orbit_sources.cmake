@@ -123,3 +123,8 @@ if(EXISTS ${GNSSRAY_SHARED}/mesh/zurich_subset_lod2.json AND EXISTS ${os_nav})
     --start 2010-07-01T12:00:00Z --bbox 47.3809,8.5333,47.3819,8.5348 --grid 3x3 --duration 30min -o ${os_dir}/avail
     --quiet)
 endif()
+
+# Compressed sources: gzip is told by its magic bytes, then the kind by the content.
+file(ARCHIVE_CREATE OUTPUT ${os_dir}/almanac.gz PATHS ${os_yuma} FORMAT raw COMPRESSION GZip)
+gnssray_cli_test(orbits_info_yuma_gzip 0 "format         YUMA almanac.*satellites     28" orbits-info ${os_dir}/almanac.gz
+  --at 2010-07-01T00:00:00Z)

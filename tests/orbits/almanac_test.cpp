@@ -179,6 +179,10 @@ TEST(Almanac, AgeCoverageAndStaleness) {
   EXPECT_TRUE(prov.approximate());
   EXPECT_EQ(prov.approximateReason(), "almanac 7.5 days old, beyond the 7 days it is good for");
   EXPECT_FALSE(alm.approximate(toa + 86400.0, toa + 2 * 86400.0));
+  // Over the whole coverage (90 days either side) the ages reach 90 days: approximate there.
+  EXPECT_EQ(alm.provenance(alm.coverage().first, alm.coverage().last).label(), "almanac 0.0 to 90.0 days old");
+  EXPECT_TRUE(alm.approximate());
+  EXPECT_TRUE(alm.state(alms.front().sat, alm.coverage().first).has_value());
   EXPECT_THROW(alm.state(alms.front().sat, toa + 91.0 * 86400.0), ProcessingError);
   try {
     alm.state(alms.front().sat, toa - 100.0 * 86400.0);

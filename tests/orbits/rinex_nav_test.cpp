@@ -111,6 +111,12 @@ TEST(RinexNav, RecordRules) {
   const auto cov = eph.coverage();
   EXPECT_THROW(eph.state(g05, cov.last + 1.0), ProcessingError);
   EXPECT_NO_THROW(eph.state(g05, cov.last));
+  // The last record of the file (a 24:00 toe) answers at the very end of the coverage.
+  bool any = false;
+  for (const auto& sat : eph.satellites()) {
+    any = any || eph.state(sat, cov.last).has_value();
+  }
+  EXPECT_TRUE(any);
 }
 
 TEST(RinexNav, GlonassChannelWrittenAsUnsignedByte) {
