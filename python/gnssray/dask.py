@@ -41,10 +41,12 @@ def _worker_map(path: Optional[str]):
         return _maps[path]
 
 
-def _worker_orbits(sources: tuple):
+def _worker_orbits(sources: tuple, near):
+    """The orbits of `sources`, opened once per worker; `near` (the first time of the chunk that
+    opens them) resolves an almanac's week, as the command's first time does."""
     with _cache_lock:
         if sources not in _orbits:
-            _orbits[sources] = gnssray.Orbits(list(sources))
+            _orbits[sources] = gnssray.Orbits(list(sources), near=near)
         return _orbits[sources]
 
 
@@ -58,8 +60,8 @@ def chunk_bounds(n: int, size: int) -> list:
 def _run_chunk(map_path, orbit_sources, plan, p0, p1, altitudes, gpst_ns, options):
     """One chunk on a worker: numpy arrays of the points [p0, p1) at the chunk's times."""
     m = _worker_map(map_path)
-    o = _worker_orbits(orbit_sources)
     times = gnssray._datetime64(gpst_ns)
+    o = _worker_orbits(orbit_sources, times[0])
     ds = gnssray.forecast(m, o, plan.slice(p0, p1), altitudes, times, **options)
     return {name: ds[name].values for name in ds.data_vars}, dict(ds.attrs)
 
