@@ -43,8 +43,8 @@ public:
     const std::filesystem::path outDir = outputFolderOption(args);
     const ValidationOptions opts = validationOptions(args);
     const auto model = makeSignalModel(args.get("model", "itu-p833"));
-    const auto eph = orbitsOption(args);
     const ObservationSet obs = observationsOption(args);
+    const auto eph = orbitsOption(args, firstEpoch(obs));
     const auto map = mapOption(args);
     prepareModel(*model, map ? &map->map : nullptr, name());
     std::optional<CityMesh> city;
@@ -65,7 +65,11 @@ public:
               << ", within 2 " << pct(r.agreement[2]) << ", within 4 " << pct(r.agreement[3])
               << " (NASA study: 60 % exact, 95 % within 4)\n"
               << "tracked below the horizon: " << r.trackedBelowHorizon << ", not in the orbits "
-              << r.trackedNotInOrbits << "\nopen " << (outDir / "validate.html").string() << "\n";
+              << r.trackedNotInOrbits << "\n";
+    if (!obs.epochs.empty()) {
+      printOrbitsLine(*eph, obs.epochs.front().time, obs.epochs.back().time);
+    }
+    std::cout << "open " << (outDir / "validate.html").string() << "\n";
     return 0;
   }
 };
