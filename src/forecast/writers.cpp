@@ -94,7 +94,10 @@ private:
 
 ForecastOutputKind document(std::string name, std::string summary, DocumentParts parts) {
   const std::string file = parts.file;
-  return {std::move(name), std::move(summary), true, [](const ForecastOutputTarget&) { return true; },
+  return {std::move(name),
+          std::move(summary),
+          true,
+          [](const ForecastOutputTarget&) { return true; },
           [parts](const ForecastOutputTarget& t) -> std::unique_ptr<ForecastWriter> {
             return std::make_unique<DocumentWriter>(parts, t.outDir);
           },
@@ -150,8 +153,8 @@ const ForecastOutputKind& forecastOutputKind(const std::string& name) {
   const auto& kinds = forecastOutputKinds();
   const auto it = std::find_if(kinds.begin(), kinds.end(), [&](const ForecastOutputKind& k) { return k.name == name; });
   if (it == kinds.end()) {
-    throw ConfigurationError("unknown forecast output '" + name + "' (expected one of: " +
-                             join(kinds, ", ", &ForecastOutputKind::name) + ")");
+    throw ConfigurationError("unknown forecast output '" + name +
+                             "' (expected one of: " + join(kinds, ", ", &ForecastOutputKind::name) + ")");
   }
   return *it;
 }
@@ -173,8 +176,8 @@ std::vector<std::string> removeStaleForecastOutputs(const std::filesystem::path&
     }
   }
   if (ec) {
-    throw Error(outDir.string() + ": cannot list the output folder for the files of an earlier forecast: " +
-                ec.message());
+    throw Error(outDir.string() +
+                ": cannot list the output folder for the files of an earlier forecast: " + ec.message());
   }
   std::sort(stale.begin(), stale.end());
   for (const auto& name : stale) {
@@ -185,9 +188,9 @@ std::vector<std::string> removeStaleForecastOutputs(const std::filesystem::path&
   return stale;
 }
 
-ForecastOutputReport writeOutputs(const std::vector<const ForecastOutputKind*>& kinds,
-                                  const ForecastOutputTarget& target,
-                                  const std::function<void(const std::function<void(const ForecastResult&)>&)>& blocks) {
+ForecastOutputReport
+writeOutputs(const std::vector<const ForecastOutputKind*>& kinds, const ForecastOutputTarget& target,
+             const std::function<void(const std::function<void(const ForecastResult&)>&)>& blocks) {
   requireOutputFolder(target.outDir);
   std::vector<std::unique_ptr<ForecastWriter>> writers;
   for (const ForecastOutputKind* k : kinds) {

@@ -19,16 +19,24 @@ bool startsWith(std::string_view head, std::string_view magic) { return head.sub
 
 std::vector<PointCloudFormat> makeFormats() {
   return {
-      {"LAS/LAZ", {".las", ".laz"}, [](std::string_view h) { return startsWith(h, "LASF"); },
+      {"LAS/LAZ",
+       {".las", ".laz"},
+       [](std::string_view h) { return startsWith(h, "LASF"); },
        [](const std::filesystem::path& p) {
          // A LAS extension without the signature: the LAS parser names what it found.
          return lidar::makeLasReader(std::make_unique<lidar::FileByteSource>(p), p);
        }},
-      {"PLY", {".ply"}, [](std::string_view h) { return startsWith(h, "ply"); },
+      {"PLY",
+       {".ply"},
+       [](std::string_view h) { return startsWith(h, "ply"); },
        [](const std::filesystem::path& p) { return lidar::makePclReader(p, true); }},
-      {"PCD", {".pcd"}, [](std::string_view h) { return startsWith(h, "# .PCD") || startsWith(h, "VERSION"); },
+      {"PCD",
+       {".pcd"},
+       [](std::string_view h) { return startsWith(h, "# .PCD") || startsWith(h, "VERSION"); },
        [](const std::filesystem::path& p) { return lidar::makePclReader(p, false); }},
-      {"XYZ text", {".xyz", ".txt", ".csv", ".pts"}, [](std::string_view) { return false; },
+      {"XYZ text",
+       {".xyz", ".txt", ".csv", ".pts"},
+       [](std::string_view) { return false; },
        [](const std::filesystem::path& p) { return lidar::makeXyzReader(p); }},
   };
 }

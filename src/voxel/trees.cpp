@@ -141,8 +141,7 @@ Canopy canopyOf(std::vector<FoliageVoxel>& fv, const TreeSegmentationParams& p, 
 // The trees: tops, then the watershed that gives every canopy cell the label of its tree.
 class TreeLabels {
 public:
-  TreeLabels(const Canopy& c, std::vector<TreeComponent>& trees)
-      : m_c(c), m_trees(trees), m_label(c.chm.size(), 0) {}
+  TreeLabels(const Canopy& c, std::vector<TreeComponent>& trees) : m_c(c), m_trees(trees), m_label(c.chm.size(), 0) {}
 
   // Tops: cells higher than every cell within the radius (ties go to the lower index).
   void findTops(double peakRadiusM) {

@@ -203,7 +203,8 @@ TEST(ForecastOutputs, LaterRunRemovesOnlyTheStaleOutputsOfAnEarlierOne) {
 
   // The same points as a plan, not a grid: no raster, so every raster of the grid is stale.
   r.plan.gridColumns = r.plan.gridRows = 0;
-  EXPECT_EQ(writeForecastOutputs(r, dir.path()).removedStale, (std::vector<std::string>{"summary_0m.tif", "summary_35m.tif"}));
+  EXPECT_EQ(writeForecastOutputs(r, dir.path()).removedStale,
+            (std::vector<std::string>{"summary_0m.tif", "summary_35m.tif"}));
   EXPECT_EQ(files(), with({}));
   EXPECT_TRUE(writeForecastOutputs(r, dir.path()).removedStale.empty());
 }

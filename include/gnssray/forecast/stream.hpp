@@ -36,12 +36,12 @@ struct StreamStats {
   std::uint64_t estimates = 0;
   std::size_t blocks = 0;
   std::size_t waypointsPerBlock = 0;
-  std::uint64_t bytesWritten = 0; ///< over every document written (not the GeoTIFFs)
+  std::uint64_t bytesWritten = 0;   ///< over every document written (not the GeoTIFFs)
   std::vector<std::string> written; ///< the files' names, in the order of forecastOutputKinds()
-  std::string orbitDescription;   ///< as ForecastResult's
-  bool approximate = false;       ///< the orbits are nominal (approximate) ones
-  std::string mapDescription;     ///< as ForecastResult's
-  std::string modelDescription;   ///< as ForecastResult's
+  std::string orbitDescription;     ///< as ForecastResult's
+  bool approximate = false;         ///< the orbits are nominal (approximate) ones
+  std::string mapDescription;       ///< as ForecastResult's
+  std::string modelDescription;     ///< as ForecastResult's
   /// Files of an earlier forecast removed from outDir (its forecast.html, files not chosen,
   /// rasters this run does not write), sorted.
   std::vector<std::string> removedStale;
