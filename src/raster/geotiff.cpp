@@ -1,118 +1,25 @@
-// GeoTIFF output and EPSG coordinates through GDAL's C API, loaded with dlopen on first use.
+// GeoTIFF output and EPSG coordinates through GDAL's C API (raster/gdal_api.hpp, loaded on first use).
 #include "gnssray/raster/geotiff.hpp"
 
 #include "gnssray/core/error.hpp"
 #include "gnssray/core/io.hpp"
 
-#include <cpl_conv.h>
-#include <cpl_error.h>
-#include <dlfcn.h>
-#include <gdal.h>
-#include <ogr_srs_api.h>
+#include "raster/gdal_api.hpp"
 
 #include <algorithm>
 #include <cctype>
 #include <charconv>
 #include <cmath>
 #include <string>
-#include <type_traits>
 
 namespace gnssray {
 
 namespace {
 
-/// GDAL's C API, loaded on first use (cmake/gdal.cmake says why it is not linked).
-struct Gdal {
-  decltype(&GDALAllRegister) allRegister = nullptr;
-  decltype(&GDALGetDriverByName) driverByName = nullptr;
-  decltype(&GDALCreate) create = nullptr;
-  decltype(&GDALOpenEx) openEx = nullptr;
-  decltype(&GDALGetMetadataItem) getMetadataItem = nullptr;
-  decltype(&GDALSetGeoTransform) setGeoTransform = nullptr;
-  decltype(&GDALSetProjection) setProjection = nullptr;
-  decltype(&GDALSetMetadataItem) setMetadataItem = nullptr;
-  decltype(&GDALGetRasterBand) rasterBand = nullptr;
-  decltype(&GDALSetDescription) setDescription = nullptr;
-  decltype(&GDALSetRasterNoDataValue) setNoData = nullptr;
-  decltype(&GDALRasterIO) rasterIo = nullptr;
-  decltype(&GDALClose) close = nullptr;
-  decltype(&OSRNewSpatialReference) newSrs = nullptr;
-  decltype(&OSRImportFromEPSG) importEpsg = nullptr;
-  decltype(&OSRExportToWkt) exportWkt = nullptr;
-  decltype(&OSRGetName) srsName = nullptr;
-  decltype(&OSRSetAxisMappingStrategy) setAxisMapping = nullptr;
-  decltype(&OSRDestroySpatialReference) destroySrs = nullptr;
-  decltype(&OCTNewCoordinateTransformation) newTransform = nullptr;
-  decltype(&OCTTransform) transform = nullptr;
-  decltype(&OCTDestroyCoordinateTransformation) destroyTransform = nullptr;
-  decltype(&VSIFree) free = nullptr;
-  decltype(&CPLGetLastErrorMsg) lastError = nullptr;
-  decltype(&CPLGetLastErrorType) lastErrorType = nullptr;
-  decltype(&CPLErrorReset) errorReset = nullptr;
-  decltype(&CPLPushErrorHandler) pushErrorHandler = nullptr;
-  decltype(&CPLPopErrorHandler) popErrorHandler = nullptr;
-  CPLErrorHandler quietHandler = nullptr;
-};
+using Gdal = GdalApi;
+using QuietErrors = QuietGdalErrors;
 
-const Gdal& gdal() {
-  static const Gdal api = [] {
-    void* lib = dlopen(GNSSRAY_GDAL_SONAME, RTLD_NOW | RTLD_LOCAL);
-    if (!lib) {
-      throw ProcessingError(std::string("GeoTIFF output needs GDAL (") + GNSSRAY_GDAL_SONAME +
-                            "), which cannot be loaded: " + dlerror());
-    }
-    Gdal g;
-    const auto bind = [&](auto& fn, const char* name) {
-      fn = reinterpret_cast<std::remove_reference_t<decltype(fn)>>(dlsym(lib, name));
-      if (!fn) throw ProcessingError(std::string("GDAL (") + GNSSRAY_GDAL_SONAME + ") has no " + name);
-    };
-    bind(g.allRegister, "GDALAllRegister");
-    bind(g.driverByName, "GDALGetDriverByName");
-    bind(g.create, "GDALCreate");
-    bind(g.openEx, "GDALOpenEx");
-    bind(g.getMetadataItem, "GDALGetMetadataItem");
-    bind(g.setGeoTransform, "GDALSetGeoTransform");
-    bind(g.setProjection, "GDALSetProjection");
-    bind(g.setMetadataItem, "GDALSetMetadataItem");
-    bind(g.rasterBand, "GDALGetRasterBand");
-    bind(g.setDescription, "GDALSetDescription");
-    bind(g.setNoData, "GDALSetRasterNoDataValue");
-    bind(g.rasterIo, "GDALRasterIO");
-    bind(g.close, "GDALClose");
-    bind(g.newSrs, "OSRNewSpatialReference");
-    bind(g.importEpsg, "OSRImportFromEPSG");
-    bind(g.exportWkt, "OSRExportToWkt");
-    bind(g.srsName, "OSRGetName");
-    bind(g.setAxisMapping, "OSRSetAxisMappingStrategy");
-    bind(g.destroySrs, "OSRDestroySpatialReference");
-    bind(g.newTransform, "OCTNewCoordinateTransformation");
-    bind(g.transform, "OCTTransform");
-    bind(g.destroyTransform, "OCTDestroyCoordinateTransformation");
-    bind(g.free, "VSIFree");
-    bind(g.lastError, "CPLGetLastErrorMsg");
-    bind(g.lastErrorType, "CPLGetLastErrorType");
-    bind(g.errorReset, "CPLErrorReset");
-    bind(g.pushErrorHandler, "CPLPushErrorHandler");
-    bind(g.popErrorHandler, "CPLPopErrorHandler");
-    bind(g.quietHandler, "CPLQuietErrorHandler");
-    g.allRegister();
-    return g;
-  }();
-  return api;
-}
-
-/// GDAL's messages kept off stderr while it lives (this thread's handler stack): the library
-/// never prints, and every failure is reported by the exception with GDAL's last message.
-class QuietErrors {
-public:
-  explicit QuietErrors(const Gdal& api) : m_api(api) { m_api.pushErrorHandler(m_api.quietHandler); }
-  ~QuietErrors() { m_api.popErrorHandler(); }
-  QuietErrors(const QuietErrors&) = delete;
-  QuietErrors& operator=(const QuietErrors&) = delete;
-
-private:
-  const Gdal& m_api;
-};
+const Gdal& gdal() { return gdalApi("GeoTIFF output"); }
 
 /// A spatial reference from an EPSG code in the GeoTIFF's axis order, GDAL's messages kept off
 /// stderr (a bad code is reported by the exception instead).
