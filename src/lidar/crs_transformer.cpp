@@ -15,6 +15,7 @@
 #include <proj_experimental.h>
 
 #include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <mutex>
 #include <optional>
@@ -660,10 +661,123 @@ void CrsTransformer::toEcef(std::span<const LidarPoint> points, std::span<Eigen:
   }
 }
 
+void CrsTransformer::fromEcef(std::span<const Eigen::Vector3d> ecef, std::span<Eigen::Vector3d> fileXyz) const {
+  const Impl& d = *m_impl;
+  if (ecef.size() != fileXyz.size()) {
+    throw ProcessingError("CrsTransformer::fromEcef: " + std::to_string(ecef.size()) + " points but room for " +
+                          std::to_string(fileXyz.size()));
+  }
+  for (std::size_t i = 0; i < ecef.size(); ++i) {
+    if (!ecef[i].allFinite()) throw ProcessingError("CrsTransformer::fromEcef: a NaN or infinite ECEF position");
+    if (d.enu) {
+      fileXyz[i] = d.enuFrame.toEnu(ecef[i]);
+    } else {
+      const Geodetic g = ecefToGeodetic(ecef[i]);
+      fileXyz[i] = Eigen::Vector3d(g.lonDeg, g.latDeg, g.heightM); // the normalised operation's target order
+    }
+  }
+  if (!d.enu && !ecef.empty()) {
+    Worker w = m_impl->acquire();
+    constexpr auto stride = sizeof(Eigen::Vector3d);
+    double* base = fileXyz.data()->data();
+    proj_trans_generic(w.op.get(), PJ_INV, base, stride, fileXyz.size(), base + 1, stride, fileXyz.size(), base + 2,
+                       stride, fileXyz.size(), nullptr, 0, 0);
+    m_impl->release(std::move(w));
+  }
+  for (std::size_t i = 0; i < fileXyz.size(); ++i) {
+    Eigen::Vector3d& p = fileXyz[i];
+    if (!p.allFinite()) {
+      const Geodetic g = ecefToGeodetic(ecef[i]);
+      throw ProcessingError("latitude " + formatFixed(g.latDeg, 7) + ", longitude " + formatFixed(g.lonDeg, 7) +
+                            ", height " + formatFixed(g.heightM, 3) + " m cannot be transformed to " +
+                            (d.file.empty() ? std::string("the source CRS") : "the CRS of " + d.file) +
+                            " (outside the CRS's domain, or outside a grid it needs)");
+    }
+    p = Eigen::Vector3d(p.x() / d.xyFactor, p.y() / d.xyFactor, p.z() / d.zFactor);
+  }
+}
+
 std::string CrsTransformer::description() const { return m_impl->description; }
 
 const std::vector<std::string>& CrsTransformer::warnings() const { return m_impl->warnings; }
 
 HeightMode CrsTransformer::heights() const { return m_impl->heights; }
+
+namespace {
+
+/// A PROJ context for one-off CRS questions, closed when it goes.
+struct QueryContext {
+  CtxPtr ctx{proj_context_create()};
+  QueryContext() {
+    if (!ctx) throw ProcessingError("cannot create a PROJ context");
+    proj_log_level(ctx.get(), PJ_LOG_NONE);
+    proj_context_set_enable_network(ctx.get(), 0);
+  }
+  PjPtr crs(const std::string& def) const {
+    std::string text = def;
+    if (text.find("+proj=") != std::string::npos && text.find("+type=crs") == std::string::npos) text += " +type=crs";
+    PjPtr p(proj_create(ctx.get(), text.c_str()));
+    if (!p || !proj_is_crs(p.get())) {
+      throw InputError("", 0, "CRS '" + shortened(def) + "' is not a CRS PROJ knows");
+    }
+    if (proj_get_type(p.get()) == PJ_TYPE_BOUND_CRS) return PjPtr(proj_get_source_crs(ctx.get(), p.get()));
+    return p;
+  }
+  /// "EPSG:n" when the object carries an EPSG id, else its WKT2.
+  std::string definition(const PJ* p) const {
+    const char* auth = proj_get_id_auth_name(p, 0);
+    const char* code = proj_get_id_code(p, 0);
+    if (auth && code && std::string(auth) == "EPSG") return std::string("EPSG:") + code;
+    const char* wkt = proj_as_wkt(ctx.get(), p, PJ_WKT2_2019, nullptr);
+    return wkt ? wkt : "";
+  }
+};
+
+bool isEpsgCode(const std::string& s) {
+  if (s.size() <= 5 || s.compare(0, 5, "EPSG:") != 0) return false;
+  return std::all_of(s.begin() + 5, s.end(), [](char c) { return std::isdigit(static_cast<unsigned char>(c)); });
+}
+
+} // namespace
+
+CrsSummary describeCrs(const std::string& definition) {
+  const QueryContext q;
+  const PjPtr crs = q.crs(definition);
+  CrsSummary out;
+  if (const char* name = proj_get_name(crs.get())) out.name = name;
+  PjPtr horizontal;
+  if (proj_get_type(crs.get()) == PJ_TYPE_COMPOUND_CRS) {
+    horizontal.reset(proj_crs_get_sub_crs(q.ctx.get(), crs.get(), 0));
+    PjPtr vertical(proj_crs_get_sub_crs(q.ctx.get(), crs.get(), 1));
+    if (vertical) out.vertical = q.definition(vertical.get());
+  } else if (proj_get_type(crs.get()) == PJ_TYPE_VERTICAL_CRS) {
+    out.vertical = q.definition(crs.get());
+  } else {
+    horizontal.reset(proj_clone(q.ctx.get(), crs.get()));
+  }
+  if (horizontal) {
+    if (proj_get_type(horizontal.get()) == PJ_TYPE_BOUND_CRS) {
+      horizontal.reset(proj_get_source_crs(q.ctx.get(), horizontal.get()));
+    }
+    const PJ_TYPE t = proj_get_type(horizontal.get());
+    out.geographic = t == PJ_TYPE_GEOGRAPHIC_2D_CRS || t == PJ_TYPE_GEOGRAPHIC_3D_CRS;
+    out.horizontal = q.definition(horizontal.get());
+  }
+  return out;
+}
+
+std::string compoundCrs(const std::string& horizontal, const std::string& vertical) {
+  if (isEpsgCode(horizontal) && isEpsgCode(vertical)) return horizontal + "+" + vertical.substr(5);
+  const QueryContext q;
+  const PjPtr h = q.crs(horizontal);
+  const PjPtr v = q.crs(vertical);
+  const std::string name = std::string(proj_get_name(h.get()) ? proj_get_name(h.get()) : "") + " + " +
+                           (proj_get_name(v.get()) ? proj_get_name(v.get()) : "");
+  PjPtr c(proj_create_compound_crs(q.ctx.get(), name.c_str(), h.get(), v.get()));
+  if (!c)
+    throw InputError("", 0,
+                     "PROJ cannot combine CRS '" + shortened(horizontal) + "' with '" + shortened(vertical) + "'");
+  return q.definition(c.get());
+}
 
 } // namespace gnssray

@@ -99,6 +99,20 @@ struct CrsOptions {
   HeightMode heights = HeightMode::Auto;
 };
 
+/// What a CRS definition is, as PROJ reads it (for writers that must name a CRS's parts).
+struct CrsSummary {
+  std::string name;        ///< PROJ's name of the CRS
+  bool geographic = false; ///< its horizontal part is geographic (degrees)
+  std::string horizontal;  ///< the horizontal part: "EPSG:n" when identified, else WKT2
+  std::string vertical;    ///< the vertical part ("EPSG:n" or WKT2), "" when it has none
+};
+/// Describes a CRS given as --crs takes it (EPSG code, "EPSG:h+v", WKT, PROJJSON, PROJ string).
+/// Throws InputError when PROJ does not read it as a CRS. "enu:..." frames are not CRSs here.
+CrsSummary describeCrs(const std::string& definition);
+/// A compound CRS of a horizontal and a vertical one (each as describeCrs gives them): "EPSG:h+v"
+/// for two EPSG codes, else its WKT2. Throws InputError when PROJ cannot combine them.
+std::string compoundCrs(const std::string& horizontal, const std::string& vertical);
+
 /// Transforms one cloud's file coordinates to ECEF (WGS84, metres).
 ///
 /// Source CRS: CrsOptions::crsOverride, else the file's. Projected and geographic CRSs, compound
@@ -124,6 +138,12 @@ public:
   /// point record in errors. Throws InputError for non-finite coordinates and for points PROJ
   /// cannot transform.
   void toEcef(std::span<const LidarPoint> points, std::span<Eigen::Vector3d> ecef, std::uint64_t firstRecord = 0) const;
+
+  /// The inverse: fileXyz[n] is the position of ecef[n] (m) in the file's own coordinates and
+  /// units (x, y, z as toEcef reads them, heights as heights() reads them), through the inverse of
+  /// the same PROJ operation. Thread-safe like toEcef. Throws ProcessingError for a point PROJ
+  /// cannot transform (outside the CRS's domain or a grid it needs).
+  void fromEcef(std::span<const Eigen::Vector3d> ecef, std::span<Eigen::Vector3d> fileXyz) const;
 
   /// The heights actually used after resolving HeightMode::Auto and fallbacks.
   HeightMode heights() const;
