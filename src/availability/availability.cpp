@@ -87,13 +87,28 @@ AvailabilityResult computeAvailability(const Ephemeris& eph, const MeshScene& sc
     const int col = static_cast<int>(p % static_cast<std::size_t>(grid.cols));
     Eigen::Vector3d local = mesh.toLocal(geodeticToEcef({grid.lat(row), grid.lon(col), centre.heightM}));
     local.z() = highest + 10.0;
-    const auto down = scene.firstHit(local, -Eigen::Vector3d::UnitZ());
-    if (down && mesh.facets[down->facet].kind != SurfaceKind::Ground) {
+    // The ground: an obstacle's GroundSurface or a terrain object (LandUse, Road, ...); an
+    // obstacle's roof or wall first means the point is inside (under) a building.
+    const auto down = scene.firstSurfaceHit(local, -Eigen::Vector3d::UnitZ());
+    const bool ground = down && (mesh.facets[down->facet].kind == SurfaceKind::Ground ||
+                                 mesh.facets[down->facet].role == ObjectRole::Terrain);
+    if (down && !ground) {
       for (std::size_t s = 0; s < sets; ++s)
         plain[s][p] = integrity[s][p] = std::numeric_limits<float>::quiet_NaN();
-      return; // inside (under) a building
+      return;
     }
     local.z() = (down ? local.z() - down->distanceM : lowest) + grid.heightAboveGroundM;
+    if (!down && options.terrain) {
+      const auto dem = options.terrain->heightAt(grid.lat(row), grid.lon(col));
+      if (!dem) {
+        throw InputError("", 0,
+                         "grid point latitude " + formatFixed(grid.lat(row), 7) + ", longitude " +
+                             formatFixed(grid.lon(col), 7) +
+                             " has no mesh surface below it and lies outside the DEM (--dem); give a --bbox inside "
+                             "the DEM");
+      }
+      local = mesh.toLocal(geodeticToEcef({grid.lat(row), grid.lon(col), dem->heightM + grid.heightAboveGroundM}));
+    }
     const Eigen::Vector3d rxEcef = mesh.toEcef(local);
     const EnuFrame rxFrame(ecefToGeodetic(rxEcef));
     // A finder over facets of its own (wall planes fitted to a voxel map) works in their frame.

@@ -357,7 +357,7 @@ void sweepEpoch(const ForecastRequest& req, const SweepPlan& s, const CoherentEv
         counters.rays += views.size();
       }
       if (s.mesh || s.reflector) {
-        applyMeshToSignals(s.mesh, s.reflector, rx.ecef[p], targets, signals);
+        applyMeshToSignals(s.mesh, s.reflector, rx.ecef[p], targets, signals, *s.model);
       }
       std::vector<SatOutcome>* sky = s.keepSkies ? &r.skies[p * nT + t] : nullptr;
       r.estimates[p * nT + t] = countEstimate(s, req.thresholds, req.dop, views, signals, usable, sky);

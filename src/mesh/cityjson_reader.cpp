@@ -177,59 +177,32 @@ std::string typeOf(const Reader& r, element geometry, const std::string& where) 
   return std::string(type);
 }
 
-/// "EPSG:n" (or "EPSG:h+v") from a referenceSystem URL/URN; the text itself when it names no EPSG code.
+/// "EPSG:n" (or "EPSG:h+v") from a referenceSystem URL/URN (OGC crs-compound URLs and compound
+/// URNs included); the text itself when it names no EPSG code.
 std::string epsgOf(std::string_view text) {
   std::vector<std::string> codes;
-  std::size_t pos = 0;
-  while ((pos = text.find("EPSG", pos)) != std::string_view::npos) {
-    pos += 4;
-    std::size_t end = pos;
-    // Skip separators and a version ("/0/", "::"), then take the last run of digits before the next crs.
+  std::size_t pos = text.find("EPSG");
+  while (pos != std::string_view::npos) {
+    const std::size_t next = text.find("EPSG", pos + 4);
+    // The code is the last run of digits before the next CRS (after separators and a version,
+    // "/0/" or "::").
     std::string digits;
-    while (end < text.size() && text[end] != ',') {
-      if (std::isdigit(static_cast<unsigned char>(text[end]))) {
-        digits.push_back(text[end]);
+    for (std::size_t i = pos + 4; i < std::min(next, text.size()) && text[i] != ',' && text[i] != '&'; ++i) {
+      if (std::isdigit(static_cast<unsigned char>(text[i]))) {
+        digits.push_back(text[i]);
       } else {
         digits.clear();
       }
-      ++end;
     }
     if (!digits.empty()) codes.push_back(digits);
-    pos = end;
+    pos = next;
   }
   if (codes.empty()) return std::string(text);
   return "EPSG:" + join(codes, "+");
 }
 
-} // namespace
-
-void readCityJson(const std::filesystem::path& path, const MeshOptions& options, CityMesh& mesh, MeshBuilder& builder,
-                  std::string& crsDef) {
-  const std::string file = path.string();
-  simdjson::dom::parser parser;
-  element doc;
-  if (auto err = parser.load(file).get(doc); err != simdjson::SUCCESS) {
-    if (err == simdjson::IO_ERROR) throw InputError(file, 0, "cannot read the file");
-    std::ifstream in(path, std::ios::binary);
-    std::stringstream text;
-    text << in.rdbuf();
-    (void)parseJson(text.str(), file); // throws with the line and column
-    throw InputError(file, 0, std::string("invalid JSON: ") + simdjson::error_message(err));
-  }
-  Reader r{file, builder, mesh};
-  std::string_view type;
-  if (doc["type"].get(type) != simdjson::SUCCESS || type != "CityJSON") {
-    r.fail("type", "expected \"CityJSON\" (not a CityJSON file)");
-  }
-  std::string_view version;
-  if (doc["version"].get(version) != simdjson::SUCCESS) r.fail("version", "expected a version string");
-  if (version != "1.0" && version != "1.1" && version != "2.0") {
-    r.fail("version", "unsupported CityJSON version \"" + std::string(version) + "\" (supported: 1.0, 1.1, 2.0)");
-  }
-  mesh.format = "CityJSON " + std::string(version);
-  std::string_view refsys;
-  if (doc["metadata"]["referenceSystem"].get(refsys) == simdjson::SUCCESS) crsDef = epsgOf(refsys);
-
+/// The transform and the vertices (into builder.fileVertices).
+void readVertices(const Reader& r, element doc) {
   Eigen::Vector3d scale(1, 1, 1);
   Eigen::Vector3d translate(0, 0, 0);
   element transform;
@@ -258,44 +231,133 @@ void readCityJson(const std::filesystem::path& path, const MeshOptions& options,
       p[c] = r.number(n, where) * scale[c] + translate[c];
       ++c;
     }
-    builder.fileVertices.push_back(p);
+    r.builder.fileVertices.push_back(p);
   }
-  const std::size_t vertexCount = builder.fileVertices.size();
+}
 
-  // Geometry templates: vertices in real coordinates (no transform), placed by each instance.
-  std::vector<element> templates;
-  std::vector<Eigen::Vector3d> templateVertices;
+/// Geometry templates: their geometries, and their vertices in real coordinates (no transform).
+struct Templates {
+  std::vector<element> geometries;
+  std::vector<Eigen::Vector3d> vertices;
+};
+
+Templates readTemplates(const Reader& r, element doc) {
+  Templates out;
   element tpl;
-  if (doc["geometry-templates"].get(tpl) == simdjson::SUCCESS) {
-    element list;
-    if (tpl["templates"].get(list) == simdjson::SUCCESS) {
-      for (element t : r.arrayAt(list, "geometry-templates.templates"))
-        templates.push_back(t);
-    }
-    element tv;
-    if (tpl["vertices-templates"].get(tv) == simdjson::SUCCESS) {
-      std::size_t j = 0;
-      for (element v : r.arrayAt(tv, "geometry-templates.vertices-templates")) {
-        const std::string where = "geometry-templates.vertices-templates[" + std::to_string(j++) + "]";
-        Eigen::Vector3d p;
-        int c = 0;
-        for (element n : r.arrayAt(v, where)) {
-          if (c < 3) p[c] = r.number(n, where);
-          ++c;
-        }
-        if (c != 3) r.fail(where, "expected [x, y, z]");
-        templateVertices.push_back(p);
+  if (doc["geometry-templates"].get(tpl) != simdjson::SUCCESS) return out;
+  element list;
+  if (tpl["templates"].get(list) == simdjson::SUCCESS) {
+    for (element t : r.arrayAt(list, "geometry-templates.templates"))
+      out.geometries.push_back(t);
+  }
+  element tv;
+  if (tpl["vertices-templates"].get(tv) == simdjson::SUCCESS) {
+    std::size_t j = 0;
+    for (element v : r.arrayAt(tv, "geometry-templates.vertices-templates")) {
+      const std::string where = "geometry-templates.vertices-templates[" + std::to_string(j++) + "]";
+      Eigen::Vector3d p;
+      int c = 0;
+      for (element n : r.arrayAt(v, where)) {
+        if (c < 3) p[c] = r.number(n, where);
+        ++c;
       }
+      if (c != 3) r.fail(where, "expected [x, y, z]");
+      out.vertices.push_back(p);
     }
   }
-  element materials;
-  if (doc["appearance"]["materials"].get(materials) == simdjson::SUCCESS) {
-    for (element m : r.arrayAt(materials, "appearance.materials")) {
-      std::string_view name;
-      if (m["name"].get(name) == simdjson::SUCCESS) mesh.materials.emplace_back(name);
-    }
-  }
+  return out;
+}
 
+/// A geometry of a city object, resolved through its template when it is an instance.
+struct Candidate {
+  element geometry;
+  std::string type;
+  std::string lod;
+  double lodValue;
+  bool instance;
+  element instanceElem;
+  std::string where;
+};
+
+/// The surface geometries of one city object (MultiPoint/MultiLineString skipped).
+std::vector<Candidate> candidatesOf(const Reader& r, element geometries, const Templates& templates,
+                                    const std::string& owhere, std::set<std::string>& lodsInFile) {
+  std::vector<Candidate> candidates;
+  std::size_t g = 0;
+  for (element geometry : r.arrayAt(geometries, owhere + ".geometry")) {
+    const std::string where = owhere + ".geometry[" + std::to_string(g++) + "]";
+    const std::string gtype = typeOf(r, geometry, where);
+    Candidate c{geometry, gtype, lodText(geometry), 0.0, false, geometry, where};
+    if (gtype == "GeometryInstance") {
+      std::int64_t t = -1;
+      if (geometry["template"].get(t) != simdjson::SUCCESS || t < 0 ||
+          static_cast<std::size_t>(t) >= templates.geometries.size()) {
+        r.fail(where + ".template", "expected the index of one of the " + std::to_string(templates.geometries.size()) +
+                                        " geometry templates");
+      }
+      c.geometry = templates.geometries[static_cast<std::size_t>(t)];
+      c.type = typeOf(r, c.geometry, "geometry-templates.templates[" + std::to_string(t) + "]");
+      c.lod = lodText(c.geometry);
+      c.instance = true;
+    }
+    if (!isSurfaceGeometry(c.type)) {
+      if (c.type != "MultiPoint" && c.type != "MultiLineString") {
+        r.fail(where + ".type", "unknown geometry type \"" + c.type +
+                                    "\" (expected MultiSurface, CompositeSurface, Solid, MultiSolid, CompositeSolid, "
+                                    "GeometryInstance, MultiPoint or MultiLineString)");
+      }
+      continue;
+    }
+    c.lodValue = parseDouble(c.lod).value_or(0.0);
+    if (!c.lod.empty()) lodsInFile.insert(c.lod);
+    candidates.push_back(c);
+  }
+  return candidates;
+}
+
+/// An instance: its reference point (one vertex) and 4x4 row-major matrix applied to the template.
+void addInstance(const Reader& r, const Candidate& c, const Templates& templates, std::size_t vertexCount,
+                 std::uint32_t objectIndex) {
+  element refs;
+  std::int64_t ref = -1;
+  if (c.instanceElem["boundaries"].get(refs) != simdjson::SUCCESS || refs.at(0).get(ref) != simdjson::SUCCESS ||
+      ref < 0 || static_cast<std::size_t>(ref) >= vertexCount) {
+    r.fail(c.where + ".boundaries",
+           "expected [index of the reference vertex] within the " + std::to_string(vertexCount) + " vertices");
+  }
+  element matrixElem;
+  Eigen::Matrix4d m = Eigen::Matrix4d::Identity();
+  if (c.instanceElem["transformationMatrix"].get(matrixElem) == simdjson::SUCCESS) {
+    array values = r.arrayAt(matrixElem, c.where + ".transformationMatrix");
+    if (values.size() != 16) r.fail(c.where + ".transformationMatrix", "expected 16 numbers (4x4, row-major)");
+    int n = 0;
+    for (element v : values) {
+      m(n / 4, n % 4) = r.number(v, c.where + ".transformationMatrix");
+      ++n;
+    }
+  }
+  MeshBuilder& builder = r.builder;
+  const Eigen::Vector3d refPoint = builder.fileVertices[static_cast<std::size_t>(ref)];
+  const auto offset = static_cast<std::uint32_t>(builder.fileVertices.size());
+  for (const auto& tv : templates.vertices) {
+    const Eigen::Vector4d p = m * Eigen::Vector4d(tv.x(), tv.y(), tv.z(), 1.0);
+    builder.fileVertices.push_back(refPoint + p.head<3>() / p.w());
+  }
+  addGeometry(r, c.geometry, c.type, templates.vertices.size(), offset, objectIndex, c.where + " (template)");
+}
+
+/// The role of a city object type, overrides first.
+ObjectRole roleOf(std::string_view type, const MeshOptions& options) {
+  for (const auto& [t, role] : options.roles) {
+    if (t == type) return role;
+  }
+  return defaultObjectRole(type);
+}
+
+/// Every city object's geometries of the chosen LoD.
+void readCityObjects(const Reader& r, element doc, const MeshOptions& options, const Templates& templates) {
+  CityMesh& mesh = r.mesh;
+  const std::size_t vertexCount = r.builder.fileVertices.size();
   const bool best = toLower(options.lod) == "best";
   const double wanted = best ? 0.0 : parseDouble(options.lod).value_or(0.0); // checked by loadMesh
   object cityObjects;
@@ -306,46 +368,7 @@ void readCityJson(const std::filesystem::path& path, const MeshOptions& options,
     const std::string owhere = "CityObjects[\"" + std::string(id) + "\"]";
     element geometries;
     if (obj["geometry"].get(geometries) != simdjson::SUCCESS) continue; // e.g. a Building with only parts
-    // Resolve each geometry (instances through their template) and its LoD.
-    struct Candidate {
-      element geometry;
-      std::string type;
-      std::string lod;
-      double lodValue;
-      bool instance;
-      element instanceElem;
-      std::string where;
-    };
-    std::vector<Candidate> candidates;
-    std::size_t g = 0;
-    for (element geometry : r.arrayAt(geometries, owhere + ".geometry")) {
-      const std::string where = owhere + ".geometry[" + std::to_string(g++) + "]";
-      const std::string gtype = typeOf(r, geometry, where);
-      Candidate c{geometry, gtype, lodText(geometry), 0.0, false, geometry, where};
-      if (gtype == "GeometryInstance") {
-        std::int64_t t = -1;
-        if (geometry["template"].get(t) != simdjson::SUCCESS || t < 0 ||
-            static_cast<std::size_t>(t) >= templates.size()) {
-          r.fail(where + ".template",
-                 "expected the index of one of the " + std::to_string(templates.size()) + " geometry templates");
-        }
-        c.geometry = templates[static_cast<std::size_t>(t)];
-        c.type = typeOf(r, c.geometry, "geometry-templates.templates[" + std::to_string(t) + "]");
-        c.lod = lodText(c.geometry);
-        c.instance = true;
-      }
-      if (!isSurfaceGeometry(c.type)) {
-        if (c.type != "MultiPoint" && c.type != "MultiLineString") {
-          r.fail(where + ".type", "unknown geometry type \"" + c.type +
-                                      "\" (expected MultiSurface, CompositeSurface, Solid, MultiSolid, CompositeSolid, "
-                                      "GeometryInstance, MultiPoint or MultiLineString)");
-        }
-        continue;
-      }
-      c.lodValue = parseDouble(c.lod).value_or(0.0);
-      if (!c.lod.empty()) lodsInFile.insert(c.lod);
-      candidates.push_back(c);
-    }
+    const std::vector<Candidate> candidates = candidatesOf(r, geometries, templates, owhere, lodsInFile);
     if (candidates.empty()) continue;
     double chosen = wanted;
     if (best) {
@@ -353,49 +376,88 @@ void readCityJson(const std::filesystem::path& path, const MeshOptions& options,
       for (const auto& c : candidates)
         chosen = std::max(chosen, c.lodValue);
     }
+    std::string_view type;
+    if (obj["type"].get(type) != simdjson::SUCCESS) type = "";
     const auto objectIndex = static_cast<std::uint32_t>(mesh.objects.size());
     bool any = false;
     for (const auto& c : candidates) {
       if (std::abs(c.lodValue - chosen) > 1e-6) continue;
-      if (!any) mesh.objects.emplace_back(id);
+      if (!any) {
+        mesh.objects.emplace_back(id);
+        mesh.objectTypes.emplace_back(type);
+        mesh.objectRoles.push_back(roleOf(type, options));
+      }
       any = true;
       if (!c.lod.empty()) lodsUsed.insert(c.lod);
       if (!c.instance) {
         addGeometry(r, c.geometry, c.type, vertexCount, 0, objectIndex, c.where);
         continue;
       }
-      // Instance: reference point (one vertex) + 4x4 row-major matrix applied to the template.
-      element refs;
-      std::int64_t ref = -1;
-      if (c.instanceElem["boundaries"].get(refs) != simdjson::SUCCESS || refs.at(0).get(ref) != simdjson::SUCCESS ||
-          ref < 0 || static_cast<std::size_t>(ref) >= vertexCount) {
-        r.fail(c.where + ".boundaries",
-               "expected [index of the reference vertex] within the " + std::to_string(vertexCount) + " vertices");
-      }
-      element matrixElem;
-      Eigen::Matrix4d m = Eigen::Matrix4d::Identity();
-      if (c.instanceElem["transformationMatrix"].get(matrixElem) == simdjson::SUCCESS) {
-        array values = r.arrayAt(matrixElem, c.where + ".transformationMatrix");
-        if (values.size() != 16) r.fail(c.where + ".transformationMatrix", "expected 16 numbers (4x4, row-major)");
-        int n = 0;
-        for (element v : values) {
-          m(n / 4, n % 4) = r.number(v, c.where + ".transformationMatrix");
-          ++n;
-        }
-      }
-      const Eigen::Vector3d refPoint = builder.fileVertices[static_cast<std::size_t>(ref)];
-      const auto offset = static_cast<std::uint32_t>(builder.fileVertices.size());
-      for (const auto& tv : templateVertices) {
-        const Eigen::Vector4d p = m * Eigen::Vector4d(tv.x(), tv.y(), tv.z(), 1.0);
-        builder.fileVertices.push_back(refPoint + p.head<3>() / p.w());
-      }
-      addGeometry(r, c.geometry, c.type, templateVertices.size(), offset, objectIndex, c.where + " (template)");
+      addInstance(r, c, templates, vertexCount, objectIndex);
       ++mesh.geometryInstances;
     }
     if (!any) ++mesh.repairs.objectsWithoutLod;
   }
   mesh.lods.assign(lodsInFile.begin(), lodsInFile.end());
   mesh.lodsUsed.assign(lodsUsed.begin(), lodsUsed.end());
+}
+
+/// The document: type, version, CRS, vertices, templates, materials, city objects.
+void readDocument(element doc, const std::string& file, const MeshOptions& options, CityMesh& mesh,
+                  MeshBuilder& builder, std::string& crsDef) {
+  Reader r{file, builder, mesh};
+  std::string_view type;
+  if (doc["type"].get(type) != simdjson::SUCCESS || type != "CityJSON") {
+    r.fail("type", "expected \"CityJSON\" (not a CityJSON file)");
+  }
+  std::string_view version;
+  if (doc["version"].get(version) != simdjson::SUCCESS) r.fail("version", "expected a version string");
+  if (version != "1.0" && version != "1.1" && version != "2.0") {
+    r.fail("version", "unsupported CityJSON version \"" + std::string(version) + "\" (supported: 1.0, 1.1, 2.0)");
+  }
+  mesh.format = "CityJSON " + std::string(version);
+  std::string_view refsys;
+  if (doc["metadata"]["referenceSystem"].get(refsys) == simdjson::SUCCESS) crsDef = epsgOf(refsys);
+  readVertices(r, doc);
+  const Templates templates = readTemplates(r, doc);
+  element materials;
+  if (doc["appearance"]["materials"].get(materials) == simdjson::SUCCESS) {
+    for (element m : r.arrayAt(materials, "appearance.materials")) {
+      std::string_view name;
+      if (m["name"].get(name) == simdjson::SUCCESS) mesh.materials.emplace_back(name);
+    }
+  }
+  readCityObjects(r, doc, options, templates);
+}
+
+} // namespace
+
+void readCityJson(const std::filesystem::path& path, const MeshOptions& options, CityMesh& mesh, MeshBuilder& builder,
+                  std::string& crsDef) {
+  const std::string file = path.string();
+  simdjson::dom::parser parser;
+  element doc;
+  if (auto err = parser.load(file).get(doc); err != simdjson::SUCCESS) {
+    if (err == simdjson::IO_ERROR) throw InputError(file, 0, "cannot read the file");
+    std::ifstream in(path, std::ios::binary);
+    std::stringstream text;
+    text << in.rdbuf();
+    (void)parseJson(text.str(), file); // throws with the line and column
+    throw InputError(file, 0, std::string("invalid JSON: ") + simdjson::error_message(err));
+  }
+  readDocument(doc, file, options, mesh, builder, crsDef);
+}
+
+void readCityJsonText(const std::string& text, const std::string& file, const MeshOptions& options, CityMesh& mesh,
+                      MeshBuilder& builder, std::string& crsDef) {
+  simdjson::dom::parser parser;
+  element doc;
+  const simdjson::padded_string padded(text);
+  if (auto err = parser.parse(padded).get(doc); err != simdjson::SUCCESS) {
+    (void)parseJson(text, file); // throws with the line and column
+    throw InputError(file, 0, std::string("invalid JSON: ") + simdjson::error_message(err));
+  }
+  readDocument(doc, file, options, mesh, builder, crsDef);
 }
 
 } // namespace gnssray

@@ -6,6 +6,7 @@
 #include "gnssray/core/error.hpp"
 #include "gnssray/core/text.hpp"
 
+#include "mesh/model_readers.hpp"
 #include "mesh/polygon.hpp"
 
 #include <Eigen/Geometry>
@@ -28,6 +29,43 @@ const char* surfaceKindName(SurfaceKind kind) {
   case SurfaceKind::Unknown: break;
   }
   return "unclassified";
+}
+
+const char* objectRoleName(ObjectRole role) {
+  switch (role) {
+  case ObjectRole::Obstacle: return "obstacle";
+  case ObjectRole::Foliage: return "foliage";
+  case ObjectRole::Terrain: return "terrain";
+  }
+  return "?";
+}
+
+std::optional<ObjectRole> objectRoleFromName(std::string_view name) {
+  for (std::size_t k = 0; k < kObjectRoleCount; ++k) {
+    if (name == objectRoleName(static_cast<ObjectRole>(k))) return static_cast<ObjectRole>(k);
+  }
+  return std::nullopt;
+}
+
+ObjectRole defaultObjectRole(std::string_view type) {
+  static constexpr std::string_view kFoliage[] = {"PlantCover", "SolitaryVegetationObject"};
+  static constexpr std::string_view kTerrain[] = {"LandUse",  "Road",      "Railway",  "TransportSquare",
+                                                  "Waterway", "WaterBody", "TINRelief"};
+  if (std::find(std::begin(kFoliage), std::end(kFoliage), type) != std::end(kFoliage)) return ObjectRole::Foliage;
+  if (std::find(std::begin(kTerrain), std::end(kTerrain), type) != std::end(kTerrain)) return ObjectRole::Terrain;
+  return ObjectRole::Obstacle;
+}
+
+std::pair<std::string, ObjectRole> parseRoleOverride(std::string_view text) {
+  const auto eq = text.find('=');
+  const std::string_view type = trim(text.substr(0, eq == std::string_view::npos ? 0 : eq));
+  const auto role = eq == std::string_view::npos ? std::nullopt : objectRoleFromName(trim(text.substr(eq + 1)));
+  if (type.empty() || !role) {
+    throw ConfigurationError("object role '" + printable(text) +
+                             "': expected TYPE=ROLE with a CityJSON type and a role obstacle, foliage or terrain "
+                             "(e.g. PlantCover=obstacle)");
+  }
+  return {std::string(type), *role};
 }
 
 void MeshBuilder::addPolygon(const std::vector<std::vector<std::uint32_t>>& rings, std::uint32_t object,
@@ -147,6 +185,7 @@ void MeshBuilder::finish(CityMesh& mesh, const std::string& crsDef, const std::s
     MeshFacet facet;
     facet.object = poly.object;
     facet.kind = poly.kind;
+    facet.role = mesh.objectRoles[poly.object];
     facet.normal = newell.normalized();
     Eigen::Vector3d centroid = Eigen::Vector3d::Zero();
     for (const auto& p : outer)
@@ -172,11 +211,14 @@ void MeshBuilder::finish(CityMesh& mesh, const std::string& crsDef, const std::s
       mesh.triangles.push_back(tri);
       mesh.triangleFacet.push_back(facetIndex);
       ++mesh.surfaceTriangles[static_cast<std::size_t>(poly.kind)];
+      ++mesh.roleTriangles[static_cast<std::size_t>(facet.role)];
     }
     facet.triangleCount = static_cast<std::uint32_t>(mesh.triangles.size()) - facet.firstTriangle;
     if (facet.triangleCount > 0) mesh.facets.push_back(facet);
   }
   mesh.repairs.openShells = m_openShells;
+  for (const ObjectRole role : mesh.objectRoles)
+    ++mesh.roleObjects[static_cast<std::size_t>(role)];
   if (mesh.triangles.empty()) {
     throw InputError(mesh.path.string(), 0, "every polygon is degenerate (zero area); no triangles to load");
   }
@@ -191,7 +233,9 @@ std::uint64_t estimateMeshMemory(const std::filesystem::path& path) {
   return static_cast<std::uint64_t>(static_cast<double>(size) * 4.5);
 }
 
-CityMesh loadMesh(const std::filesystem::path& path, const MeshOptions& options) {
+namespace {
+
+void checkOptions(const MeshOptions& options) {
   if (toLower(options.lod) != "best") {
     const auto v = parseDouble(options.lod);
     if (!v || *v < 0.0 || *v > 4.0) {
@@ -199,33 +243,60 @@ CityMesh loadMesh(const std::filesystem::path& path, const MeshOptions& options)
                                options.lod + "'");
     }
   }
-  std::error_code ec;
-  if (std::filesystem::is_directory(path, ec)) throw InputError(path.string(), 0, "is a directory, not a mesh file");
-  std::ifstream probe(path, std::ios::binary);
-  if (!probe) throw InputError(path.string(), 0, "cannot open the file");
-  const std::uint64_t estimate = estimateMeshMemory(path);
+}
+
+void checkMemory(const std::string& name, std::uint64_t estimate, const MeshOptions& options) {
   if (estimate > options.maxMemoryBytes) {
-    throw ProcessingError(path.string() + ": reading it needs about " + std::to_string(estimate >> 20) +
+    throw ProcessingError(name + ": reading it needs about " + std::to_string(estimate >> 20) +
                           " MiB (4.5 times its size), more than the limit of " +
                           std::to_string(options.maxMemoryBytes >> 20) +
                           " MiB; raise --max-memory or split the model (cjio subset)");
   }
-  char first = 0;
-  while (probe.get(first) && std::isspace(static_cast<unsigned char>(first))) {
+}
+
+} // namespace
+
+CityMesh loadCityJsonText(const std::string& text, const std::filesystem::path& name, const MeshOptions& options) {
+  checkOptions(options);
+  checkMemory(name.string() + " (as CityJSON)", static_cast<std::uint64_t>(static_cast<double>(text.size()) * 4.5),
+              options);
+  CityMesh mesh;
+  mesh.path = name;
+  MeshBuilder builder(options);
+  std::string crsDef;
+  readCityJsonText(text, name.string(), options, mesh, builder, crsDef);
+  builder.finish(mesh, crsDef, "metadata.referenceSystem");
+  return mesh;
+}
+
+CityMesh loadMesh(const std::filesystem::path& path, const MeshOptions& options) {
+  checkOptions(options);
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec)) throw InputError(path.string(), 0, "is a directory, not a mesh file");
+  if (!std::ifstream(path, std::ios::binary)) throw InputError(path.string(), 0, "cannot open the file");
+  checkMemory(path.string(), estimateMeshMemory(path), options);
+  const ModelFileKind kind = modelFileKind(path);
+  if (kind == ModelFileKind::KmlFootprints || kind == ModelFileKind::VectorFootprints) {
+    // The same CityJSON `gnssray extrude` writes, read as that file would be: the footprints' CRS
+    // override applied to the footprints, the model's own referenceSystem to the model.
+    const ExtrudedCity city = extrudeFootprints({path}, options.footprints, options.crs);
+    MeshOptions asModel = options;
+    asModel.crs.crsOverride.clear();
+    CityMesh mesh = loadCityJsonText(city.cityJson, path, asModel);
+    mesh.format += std::string(" (extruded from ") + modelFileKindName(kind) + ")";
+    mesh.extrusionSummary = city.report.summary();
+    return mesh;
   }
-  const std::string ext = toLower(path.extension().string());
   CityMesh mesh;
   mesh.path = path;
   MeshBuilder builder(options);
   std::string crsDef;
   std::string crsSource;
-  if (ext == ".obj") {
+  if (kind == ModelFileKind::Obj) {
     readObj(path, mesh, builder);
-  } else if (first == '{' || ext == ".json") {
+  } else {
     readCityJson(path, options, mesh, builder, crsDef);
     crsSource = "metadata.referenceSystem";
-  } else {
-    throw InputError(path.string(), 0, "is neither CityJSON (a JSON object) nor Wavefront OBJ (.obj)");
   }
   builder.finish(mesh, crsDef, crsSource);
   return mesh;
@@ -252,6 +323,25 @@ std::string meshInfoText(const CityMesh& mesh) {
     out << " " << surfaceKindName(static_cast<SurfaceKind>(k)) << " " << mesh.surfaceTriangles[k];
   }
   out << "\n";
+  out << "roles (objects / triangles):";
+  for (std::size_t k = 0; k < kObjectRoleCount; ++k) {
+    out << " " << objectRoleName(static_cast<ObjectRole>(k)) << " " << mesh.roleObjects[k] << " / "
+        << mesh.roleTriangles[k];
+  }
+  out << "\n";
+  std::map<std::string, std::pair<ObjectRole, std::uint64_t>> types;
+  for (std::size_t k = 0; k < mesh.objectTypes.size(); ++k) {
+    if (mesh.objectTypes[k].empty()) continue;
+    auto& t = types[mesh.objectTypes[k]];
+    t.first = mesh.objectRoles[k];
+    ++t.second;
+  }
+  if (!types.empty()) {
+    out << "object types:";
+    for (const auto& [type, t] : types)
+      out << " " << type << " " << t.second << " (" << objectRoleName(t.first) << ")";
+    out << "\n";
+  }
   if (mesh.geometryInstances > 0) out << "template instances: " << mesh.geometryInstances << "\n";
   if (!mesh.materials.empty()) {
     constexpr std::size_t kShown = 4;
@@ -276,6 +366,7 @@ std::string meshInfoText(const CityMesh& mesh) {
       << r.duplicateVertices << ", non-planar faces " << r.nonPlanarFaces << ", fan-triangulated polygons "
       << r.failedPolygons << ", open shells " << r.openShells << ", objects without the LoD " << r.objectsWithoutLod
       << "\n";
+  if (!mesh.extrusionSummary.empty()) out << mesh.extrusionSummary;
   return out.str();
 }
 

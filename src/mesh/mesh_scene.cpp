@@ -9,6 +9,7 @@
 #include <Eigen/Geometry>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 
@@ -24,13 +25,23 @@ const char* pathVerdictName(PathVerdict verdict) {
   return "?";
 }
 
+/// One BVH over the triangles of one role, and the mesh triangle of each of its primitives.
+struct RoleScene {
+  RTCScene scene = nullptr;
+  std::vector<std::uint32_t> triangles; ///< primitive -> CityMesh triangle; empty: the identity
+  std::uint32_t triangle(std::uint32_t prim) const { return triangles.empty() ? prim : triangles[prim]; }
+};
+
 struct MeshScene::Impl {
   RTCDevice device = nullptr;
-  RTCScene scene = nullptr;
+  std::array<RoleScene, kObjectRoleCount> roles;
   ~Impl() {
-    if (scene) rtcReleaseScene(scene);
+    for (auto& r : roles) {
+      if (r.scene) rtcReleaseScene(r.scene);
+    }
     if (device) rtcReleaseDevice(device);
   }
+  const RoleScene& of(ObjectRole role) const { return roles[static_cast<std::size_t>(role)]; }
 };
 
 namespace {
@@ -51,73 +62,149 @@ RTCRay makeRay(const Eigen::Vector3d& o, const Eigen::Vector3d& d, double tNear,
   return ray;
 }
 
-} // namespace
-
-MeshScene::MeshScene(const CityMesh& mesh) : m_impl(std::make_unique<Impl>()), m_mesh(&mesh) {
-  m_impl->device = rtcNewDevice(nullptr);
-  if (!m_impl->device) throw ProcessingError("Embree: cannot create a device");
-  m_impl->scene = rtcNewScene(m_impl->device);
-  rtcSetSceneFlags(m_impl->scene, RTC_SCENE_FLAG_ROBUST);
-  rtcSetSceneBuildQuality(m_impl->scene, RTC_BUILD_QUALITY_HIGH);
-  RTCGeometry geom = rtcNewGeometry(m_impl->device, RTC_GEOMETRY_TYPE_TRIANGLE);
+/// A BVH over the triangles `which` of the mesh (all of them when `all`).
+RTCScene buildScene(RTCDevice device, const CityMesh& mesh, const std::vector<std::uint32_t>& which, bool all) {
+  const std::size_t count = all ? mesh.triangles.size() : which.size();
+  RTCScene scene = rtcNewScene(device);
+  rtcSetSceneFlags(scene, RTC_SCENE_FLAG_ROBUST);
+  rtcSetSceneBuildQuality(scene, RTC_BUILD_QUALITY_HIGH);
+  RTCGeometry geom = rtcNewGeometry(device, RTC_GEOMETRY_TYPE_TRIANGLE);
   auto* v = static_cast<float*>(rtcSetNewGeometryBuffer(geom, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3,
                                                         3 * sizeof(float), mesh.vertices.size()));
-  auto* t = static_cast<unsigned*>(rtcSetNewGeometryBuffer(geom, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3,
-                                                           3 * sizeof(unsigned), mesh.triangles.size()));
+  auto* t = static_cast<unsigned*>(
+      rtcSetNewGeometryBuffer(geom, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, 3 * sizeof(unsigned), count));
   if (!v || !t) {
     rtcReleaseGeometry(geom);
-    throw ProcessingError("Embree: cannot allocate the mesh buffers (" + std::to_string(mesh.triangles.size()) +
-                          " triangles)");
+    rtcReleaseScene(scene);
+    throw ProcessingError("Embree: cannot allocate the mesh buffers (" + std::to_string(count) + " triangles)");
   }
   for (std::size_t i = 0; i < mesh.vertices.size(); ++i) {
     v[3 * i] = mesh.vertices[i].x();
     v[3 * i + 1] = mesh.vertices[i].y();
     v[3 * i + 2] = mesh.vertices[i].z();
   }
-  for (std::size_t i = 0; i < mesh.triangles.size(); ++i) {
+  for (std::size_t i = 0; i < count; ++i) {
+    const auto& tri = mesh.triangles[all ? i : which[i]];
     for (int k = 0; k < 3; ++k)
-      t[3 * i + static_cast<std::size_t>(k)] = mesh.triangles[i][static_cast<std::size_t>(k)];
+      t[3 * i + static_cast<std::size_t>(k)] = tri[static_cast<std::size_t>(k)];
   }
   rtcCommitGeometry(geom);
-  rtcAttachGeometry(m_impl->scene, geom);
+  rtcAttachGeometry(scene, geom);
   rtcReleaseGeometry(geom);
-  rtcCommitScene(m_impl->scene);
+  rtcCommitScene(scene);
+  return scene;
+}
+
+std::optional<MeshScene::Hit> intersect(const RoleScene& role, const CityMesh& mesh, const Eigen::Vector3d& origin,
+                                        const Eigen::Vector3d& dir, double tFar, double tNear) {
+  if (!role.scene) return std::nullopt;
+  RTCIntersectContext ctx;
+  rtcInitIntersectContext(&ctx);
+  RTCRayHit rh{};
+  rh.ray = makeRay(origin, dir, tNear, tFar);
+  rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
+  rtcIntersect1(role.scene, &ctx, &rh);
+  if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) return std::nullopt;
+  const std::uint32_t tri = role.triangle(rh.hit.primID);
+  return MeshScene::Hit{rh.ray.tfar, tri, mesh.triangleFacet[tri]};
+}
+
+} // namespace
+
+MeshScene::MeshScene(const CityMesh& mesh) : m_impl(std::make_unique<Impl>()), m_mesh(&mesh) {
+  m_impl->device = rtcNewDevice(nullptr);
+  if (!m_impl->device) throw ProcessingError("Embree: cannot create a device");
+  std::array<std::vector<std::uint32_t>, kObjectRoleCount> byRole;
+  for (std::uint32_t t = 0; t < mesh.triangles.size(); ++t) {
+    const ObjectRole role = t < mesh.triangleFacet.size() && mesh.triangleFacet[t] < mesh.facets.size()
+                                ? mesh.facets[mesh.triangleFacet[t]].role
+                                : ObjectRole::Obstacle;
+    byRole[static_cast<std::size_t>(role)].push_back(t);
+  }
+  for (std::size_t r = 0; r < kObjectRoleCount; ++r) {
+    // The obstacles of a model of obstacles alone are every triangle in order: the same BVH as
+    // before roles existed, so such models give the same answers bit for bit.
+    const bool all = byRole[r].size() == mesh.triangles.size();
+    if (byRole[r].empty() && !(r == 0 && mesh.triangles.empty())) continue;
+    m_impl->roles[r].scene = buildScene(m_impl->device, mesh, byRole[r], all);
+    if (!all) m_impl->roles[r].triangles = std::move(byRole[r]);
+  }
   if (rtcGetDeviceError(m_impl->device) != RTC_ERROR_NONE) throw ProcessingError("Embree: building the scene failed");
 }
 
 MeshScene::~MeshScene() = default;
 
 bool MeshScene::occluded(const Eigen::Vector3d& origin, const Eigen::Vector3d& dir, double tFar, double tNear) const {
+  const RoleScene& obstacles = m_impl->of(ObjectRole::Obstacle);
+  if (!obstacles.scene) return false;
   RTCIntersectContext ctx;
   rtcInitIntersectContext(&ctx);
   RTCRay ray = makeRay(origin, dir, tNear, tFar);
-  rtcOccluded1(m_impl->scene, &ctx, &ray);
+  rtcOccluded1(obstacles.scene, &ctx, &ray);
   return ray.tfar < 0.0F; // Embree marks a hit by setting tfar to -inf
 }
 
 std::optional<MeshScene::Hit> MeshScene::firstHit(const Eigen::Vector3d& origin, const Eigen::Vector3d& dir,
                                                   double tFar, double tNear) const {
-  RTCIntersectContext ctx;
-  rtcInitIntersectContext(&ctx);
-  RTCRayHit rh{};
-  rh.ray = makeRay(origin, dir, tNear, tFar);
-  rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
-  rtcIntersect1(m_impl->scene, &ctx, &rh);
-  if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) return std::nullopt;
-  return Hit{rh.ray.tfar, rh.hit.primID, m_mesh->triangleFacet[rh.hit.primID]};
+  return intersect(m_impl->of(ObjectRole::Obstacle), *m_mesh, origin, dir, tFar, tNear);
 }
 
 void MeshScene::occludedMany(const Eigen::Vector3d& origin, const std::vector<Eigen::Vector3f>& dirs,
                              std::vector<std::uint8_t>& blocked) const {
   blocked.assign(dirs.size(), 0);
+  const RoleScene& obstacles = m_impl->of(ObjectRole::Obstacle);
+  if (!obstacles.scene) return;
   RTCIntersectContext ctx;
   rtcInitIntersectContext(&ctx);
   for (std::size_t i = 0; i < dirs.size(); ++i) {
     RTCRay ray = makeRay(origin, dirs[i].cast<double>(), 0.0, 1e30);
-    rtcOccluded1(m_impl->scene, &ctx, &ray);
+    rtcOccluded1(obstacles.scene, &ctx, &ray);
     blocked[i] = ray.tfar < 0.0F ? 1 : 0;
   }
 }
+
+std::optional<MeshScene::Hit> MeshScene::firstSurfaceHit(const Eigen::Vector3d& origin, const Eigen::Vector3d& dir,
+                                                         double tFar, double tNear) const {
+  const auto obstacle = firstHit(origin, dir, tFar, tNear);
+  const auto terrain = intersect(m_impl->of(ObjectRole::Terrain), *m_mesh, origin, dir, tFar, tNear);
+  if (!terrain) return obstacle;
+  if (!obstacle) return terrain;
+  return terrain->distanceM < obstacle->distanceM ? terrain : obstacle;
+}
+
+MeshFoliageCrossing MeshScene::foliageCrossing(const Eigen::Vector3d& origin, const Eigen::Vector3d& dir,
+                                               double tFar) const {
+  MeshFoliageCrossing out;
+  const RoleScene& foliage = m_impl->of(ObjectRole::Foliage);
+  if (!foliage.scene) return out;
+  constexpr int kMaxSurfaces = 64;
+  constexpr double kStepM = 1e-3; // past a surface before looking for the next
+  double t = 0.0;
+  double enteredAt = 0.0;
+  bool inside = false;
+  for (int k = 0; k < kMaxSurfaces; ++k) {
+    const auto hit = intersect(foliage, *m_mesh, origin, dir, tFar, t);
+    if (!hit) break;
+    if (out.surfaces == 0) out.firstM = hit->distanceM;
+    ++out.surfaces;
+    const bool entering = m_mesh->facets[hit->facet].normal.dot(dir) < 0.0;
+    if (entering) {
+      if (!inside) enteredAt = hit->distanceM;
+      inside = true;
+    } else if (inside || out.surfaces == 1) {
+      // Leaving: from the entry, or from the receiver when the ray started inside (its first
+      // surface is an exit). A second exit in a row (a doubled face) adds nothing.
+      out.depthM += hit->distanceM - (inside ? enteredAt : 0.0);
+      inside = false;
+    }
+    t = hit->distanceM + kStepM;
+  }
+  if (inside) out.depthM += kOpenFoliageDepthM;
+  return out;
+}
+
+bool MeshScene::hasFoliage() const { return m_impl->of(ObjectRole::Foliage).scene != nullptr; }
+bool MeshScene::hasTerrain() const { return m_impl->of(ObjectRole::Terrain).scene != nullptr; }
 
 ReflectionFinder::ReflectionFinder(const MeshScene& scene, const ReflectionOptions& options)
     : m_mesh(scene.mesh()), m_scene(&scene), m_options(options) {
@@ -156,6 +243,7 @@ void ReflectionFinder::indexFacets() {
     m_boxMin[f] = bmin;
     m_boxMax[f] = bmax;
     if (std::abs(facet.normal.z()) > maxUp) continue; // roofs and ground do not reflect toward the street
+    if (facet.role != ObjectRole::Obstacle) continue; // foliage scatters, terrain lies flat: no walls
     m_facets.push_back(f);
     lo = lo.cwiseMin(bmin.head<2>());
     hi = hi.cwiseMax(bmax.head<2>());

@@ -39,7 +39,11 @@ void readObj(const std::filesystem::path& path, CityMesh& mesh, MeshBuilder& bui
   std::uint64_t lineNo = 0;
   auto currentObject = [&]() {
     auto [it, inserted] = objectIndex.emplace(group, static_cast<std::uint32_t>(mesh.objects.size()));
-    if (inserted) mesh.objects.push_back(group);
+    if (inserted) {
+      mesh.objects.push_back(group);
+      mesh.objectTypes.emplace_back(); // OBJ groups have no type: obstacles
+      mesh.objectRoles.push_back(ObjectRole::Obstacle);
+    }
     return it->second;
   };
   while (std::getline(in, line)) {

@@ -37,6 +37,9 @@ private:
 
 void readCityJson(const std::filesystem::path& path, const MeshOptions& options, CityMesh& mesh, MeshBuilder& builder,
                   std::string& crsDef);
+/// The same from CityJSON text in memory; `file` names it in errors.
+void readCityJsonText(const std::string& text, const std::string& file, const MeshOptions& options, CityMesh& mesh,
+                      MeshBuilder& builder, std::string& crsDef);
 void readObj(const std::filesystem::path& path, CityMesh& mesh, MeshBuilder& builder);
 
 } // namespace gnssray

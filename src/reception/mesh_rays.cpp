@@ -38,9 +38,36 @@ void settle(SatelliteRay& r, MeshSatellite& m, bool integrity) {
 
 } // namespace
 
+void addMeshFoliage(const SignalModel& model, const MeshFoliageCrossing& crossing, double elevationDeg, bool fullStats,
+                    RayStats& ray, SignalResult& signal) {
+  if (crossing.surfaces == 0 || model.judgesSky()) return;
+  if (!fullStats && model.firstHitMask() != 0) {
+    if ((model.firstHitMask() & layerBit(Layer::Foliage)) != 0) signal = model.evaluateHit(true, elevationDeg);
+    return;
+  }
+  LayerRayStats& f = ray[Layer::Foliage];
+  f.lengthM += crossing.depthM;
+  f.voxels += static_cast<std::uint32_t>(std::max(1.0, std::ceil(crossing.depthM / kMeshFoliageVoxelM - 1e-9)));
+  f.firstM = std::min(f.firstM, crossing.firstM);
+  signal = model.evaluate(ray, elevationDeg);
+}
+
+namespace {
+
+// The mesh's foliage on one satellite's ray (rx, dir in the mesh's frame), its alpha kept as
+// castSatelliteRays sets it.
+void foliageOnRay(const SignalModel& model, const MeshScene& scene, const Eigen::Vector3d& rx,
+                  const Eigen::Vector3d& dir, SatelliteRay& r) {
+  if (!scene.hasFoliage()) return;
+  addMeshFoliage(model, scene.foliageCrossing(rx, dir), r.view.look.elevationDeg, true, r.ray, r.signal);
+  r.alpha = model.attenuationUnit() == "alpha" ? r.signal.attenuation : VoxelSumModel().alpha(r.ray);
+}
+
+} // namespace
+
 std::vector<MeshSatellite> applyMesh(std::vector<SatelliteRay>& rays, const MeshScene& scene,
                                      const ReflectionFinder* reflections, const Eigen::Vector3d& receiverEcef,
-                                     bool integrity) {
+                                     bool integrity, const SignalModel& model) {
   const CityMesh& mesh = scene.mesh();
   const Eigen::Vector3d rx = mesh.toLocal(receiverEcef);
   ReflectionCandidates candidates;
@@ -57,14 +84,15 @@ std::vector<MeshSatellite> applyMesh(std::vector<SatelliteRay>& rays, const Mesh
       m.path.verdict = m.path.directBlocked ? PathVerdict::Nlos : PathVerdict::Los;
     }
     m.meshBlocked = m.path.directBlocked;
+    if (!m.meshBlocked) foliageOnRay(model, scene, rx, dir, r);
     settle(r, m, integrity);
   }
   return out;
 }
 
 std::vector<MeshSatellite> applyReflections(std::vector<SatelliteRay>& rays, const ReflectionFinder& finder,
-                                            const MeshScene* mesh, const Eigen::Vector3d& receiverEcef,
-                                            bool integrity) {
+                                            const MeshScene* mesh, const Eigen::Vector3d& receiverEcef, bool integrity,
+                                            const SignalModel& model) {
   const CityMesh& facets = finder.facetMesh();
   const ReflectionCandidates candidates = finder.candidates(facets.toLocal(receiverEcef));
   std::vector<MeshSatellite> out(rays.size());
@@ -75,7 +103,9 @@ std::vector<MeshSatellite> applyReflections(std::vector<SatelliteRay>& rays, con
     m.path = finder.classify(candidates, facets.frame.directionToEnu(toSat).normalized());
     if (mesh) {
       const CityMesh& city = mesh->mesh();
-      m.meshBlocked = mesh->occluded(city.toLocal(receiverEcef), city.frame.directionToEnu(toSat).normalized());
+      const Eigen::Vector3d rx = city.toLocal(receiverEcef), dir = city.frame.directionToEnu(toSat).normalized();
+      m.meshBlocked = mesh->occluded(rx, dir);
+      if (!m.meshBlocked) foliageOnRay(model, *mesh, rx, dir, r);
     }
     settle(r, m, integrity);
   }
@@ -118,8 +148,11 @@ void addMeshToSkyRaster(SkyRaster& raster, const MeshScene& scene, const Eigen::
         inside = !inside;
         t = hit->distanceM + 1e-3;
       }
+      const auto index = static_cast<std::size_t>(el * SkyRaster::kAzCells + az);
+      if (scene.hasFoliage())
+        raster.foliageDepthM[index] += static_cast<float>(scene.foliageCrossing(origin, dir).depthM);
       if (!any) continue;
-      float& cell = raster.buildingDepthM[static_cast<std::size_t>(el * SkyRaster::kAzCells + az)];
+      float& cell = raster.buildingDepthM[index];
       cell += std::max(static_cast<float>(depth), kOpenSurfaceDepthM);
     }
   }
@@ -182,7 +215,8 @@ std::string formatMeshRaysJson(const std::vector<SatelliteRay>& rays, const std:
 }
 
 void applyMeshToSignals(const MeshScene* scene, const ReflectionFinder* finder, const Eigen::Vector3d& receiverEcef,
-                        std::span<const Eigen::Vector3d> satellitesEcef, std::vector<SatelliteSignal>& signals) {
+                        std::span<const Eigen::Vector3d> satellitesEcef, std::vector<SatelliteSignal>& signals,
+                        const SignalModel& model) {
   const CityMesh& mesh = finder ? finder->facetMesh() : scene->mesh();
   const Eigen::Vector3d rx = mesh.toLocal(receiverEcef);
   ReflectionCandidates candidates;
@@ -201,6 +235,12 @@ void applyMeshToSignals(const MeshScene* scene, const ReflectionFinder* finder, 
       blocked = scene->occluded(rx, dir);
     }
     SignalResult& s = signals[n].signal;
+    if (!blocked && scene && scene->hasFoliage()) {
+      const CityMesh& city = scene->mesh();
+      const Eigen::Vector3d cityDir = city.frame.directionToEnu(satellitesEcef[n] - receiverEcef).normalized();
+      addMeshFoliage(model, scene->foliageCrossing(city.toLocal(receiverEcef), cityDir), signals[n].elevationDeg,
+                     model.firstHitMask() == 0, signals[n].ray, s);
+    }
     if (blocked) {
       s.status = SignalStatus::Blocked;
       s.usable = false;

@@ -121,7 +121,7 @@ ValidationResult validateObservations(const ObservationSet& obs, const Ephemeris
       rays = unobstructedSatelliteRays(*model, above);
     }
     if (mesh) {
-      applyMesh(rays, *mesh, nullptr, *rx, false);
+      applyMesh(rays, *mesh, nullptr, *rx, false, *model);
     }
     EpochComparison ec;
     ec.time = e.time;

@@ -129,7 +129,7 @@ VisibilityMap computeVisibilityMap(const VoxelMap& map, const Ephemeris& eph, co
           }
           std::vector<SatelliteSignal> signals = predictSignals(caster, model, receivers[k], targets);
           if (o.mesh) {
-            applyMeshToSignals(o.mesh, nullptr, receivers[k], targets, signals);
+            applyMeshToSignals(o.mesh, nullptr, receivers[k], targets, signals, model);
           }
           for (const auto& s : signals) {
             usable[k] += s.signal.usable ? 1.0 : 0.0;

@@ -67,7 +67,7 @@ TEST(Availability, MatchesThePerSatellitePathAndIntegrityLowersIt) {
         const auto views = visibleSatellites(*eph, rx, opt.start + k * opt.stepS, sky);
         for (bool integ : {false, true}) {
           auto rays = unobstructedSatelliteRays(*model, views);
-          applyMesh(rays, scene, &finder, rx, integ);
+          applyMesh(rays, scene, &finder, rx, integ, *model);
           const Dop dop = usableDop(rays);
           if (dop.available && dop.satellites >= opt.minUsable && dop.hdop < opt.hdopMax) ++(integ ? integrity : plain);
         }

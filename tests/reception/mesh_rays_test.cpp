@@ -55,7 +55,7 @@ TEST(MeshRays, IntegrityExcludesBlockedAndReflectedSatellites) {
   }
   const auto model = makeSignalModel("binary");
   auto rays = unobstructedSatelliteRays(*model, views);
-  const auto result = applyMesh(rays, scene, &finder, rx, true);
+  const auto result = applyMesh(rays, scene, &finder, rx, true, *model);
   std::vector<LineOfSight> kept;
   for (std::size_t i = 0; i < sats.size(); ++i) {
     SCOPED_TRACE(i);
@@ -75,7 +75,7 @@ TEST(MeshRays, IntegrityExcludesBlockedAndReflectedSatellites) {
   EXPECT_NEAR(dop.hdop, expected.hdop, 1e-6); // look angles recomputed from ECEF: 1e-9 deg
   // Without integrity the reflected LOS satellite stays usable.
   auto plain = unobstructedSatelliteRays(*model, views);
-  applyMesh(plain, scene, &finder, rx, false);
+  applyMesh(plain, scene, &finder, rx, false, *model);
   EXPECT_TRUE(plain[2].signal.usable);
   EXPECT_FALSE(plain[1].signal.usable);
 }

@@ -282,7 +282,7 @@ TEST(WallPlanes, IntegrityExcludesReflectedSatellites) {
   }
   const auto model = makeSignalModel("binary");
   auto rays = castSatelliteRays(caster, *model, rx, views);
-  const auto sats = applyReflections(rays, refl.finder(), nullptr, rx, true);
+  const auto sats = applyReflections(rays, refl.finder(), nullptr, rx, true, *model);
   ASSERT_EQ(sats.size(), 3u);
   EXPECT_EQ(blockedBy(rays[0], sats[0]), "building");
   EXPECT_EQ(sats[1].path.verdict, PathVerdict::LosMultipath);

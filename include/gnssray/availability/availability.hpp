@@ -11,6 +11,7 @@
 #include "gnssray/orbits/ephemeris.hpp"
 #include "gnssray/raster/geotiff.hpp"
 #include "gnssray/time/time.hpp"
+#include "gnssray/voxel/terrain.hpp"
 
 #include <filesystem>
 #include <string>
@@ -25,7 +26,8 @@ struct AvailabilityGrid {
   int rows = 1;
   int cols = 1;
   /// Receiver height above the ground under it (m); the ground is the first mesh surface
-  /// straight down (a ground facet), else the mesh's lowest vertex.
+  /// straight down (a GroundSurface of an obstacle, or a terrain object), else the terrain model
+  /// of AvailabilityOptions::terrain (a DEM) when given, else the mesh's lowest vertex.
   double heightAboveGroundM = 1.5;
   double lat(int row) const { return rows == 1 ? northDeg : northDeg - (northDeg - southDeg) * row / (rows - 1); }
   double lon(int col) const { return cols == 1 ? westDeg : westDeg + (eastDeg - westDeg) * col / (cols - 1); }
@@ -40,10 +42,14 @@ struct AvailabilityOptions {
   int minUsable = 4;     ///< ... with at least this many usable satellites
   double maskDeg = 5.0;  ///< elevation mask (deg)
   unsigned threads = 0;  ///< 0: every core
+  /// The ground where the mesh has no surface below a grid point (a DEM: terrainFromDem); nullptr:
+  /// the mesh's lowest vertex. Must outlive the call.
+  const TerrainModel* terrain = nullptr;
 };
 
 /// One output band: a fraction (0..1) per grid point, NaN where the point lies inside a
-/// building (the mesh straight down meets a roof or wall, not a ground surface, or nothing).
+/// building (the mesh straight down meets a roof or wall of an obstacle before any ground
+/// surface or terrain object).
 /// Its name is e.g. "GREC", "GREC_integrity", "GREC_minus_G_integrity"; values [row * cols + col].
 using AvailabilityBand = RasterBand;
 

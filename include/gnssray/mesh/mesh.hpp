@@ -1,20 +1,40 @@
 #pragma once
 // City models as triangle meshes: CityJSON 1.0/1.1/2.0 and Wavefront OBJ read into one local
 // metric frame (East-North-Up about a double-precision ECEF origin), with the planar polygons
-// (facets) they came from kept for reflections.
+// (facets) they came from kept for reflections. Building footprints (KML, or any vector format
+// GDAL reads) are read too: extruded into LoD1 CityJSON (footprints.hpp) and loaded as such.
+// Each city object has a role: obstacles block rays, foliage attenuates them, terrain is the
+// ground receivers stand on.
 
 #include "gnssray/geodesy/geodesy.hpp"
 #include "gnssray/lidar/point_cloud.hpp"
+#include "gnssray/mesh/footprints.hpp"
 
 #include <Eigen/Core>
 
 #include <array>
 #include <cstdint>
 #include <filesystem>
+#include <optional>
 #include <string>
+#include <string_view>
+#include <utility>
 #include <vector>
 
 namespace gnssray {
+
+/// What a city object does. Obstacles (buildings, bridges, tunnels, city furniture, every type
+/// not named below) block rays and reflect off their walls; foliage (PlantCover,
+/// SolitaryVegetationObject) attenuates rays by the path length through it, as foliage voxels do;
+/// terrain (LandUse, Road, Railway, TransportSquare, Waterway, WaterBody, TINRelief) is the
+/// ground receivers stand on and rays leave from: it neither blocks nor reflects.
+enum class ObjectRole : std::uint8_t { Obstacle, Foliage, Terrain };
+inline constexpr std::size_t kObjectRoleCount = 3;
+const char* objectRoleName(ObjectRole role); ///< "obstacle", "foliage", "terrain"
+/// The role of that name; nullopt for any other text.
+std::optional<ObjectRole> objectRoleFromName(std::string_view name);
+/// The role of a CityJSON city object type (see ObjectRole); "" (OBJ groups) is an obstacle.
+ObjectRole defaultObjectRole(std::string_view cityObjectType);
 
 /// Semantic class of a surface (CityJSON semantics, or an OBJ group/material name containing
 /// "wall", "roof" or "ground").
@@ -27,6 +47,7 @@ struct MeshFacet {
   std::uint32_t firstTriangle = 0; ///< its triangles are [firstTriangle, firstTriangle + triangleCount)
   std::uint32_t triangleCount = 0;
   SurfaceKind kind = SurfaceKind::Unknown;
+  ObjectRole role = ObjectRole::Obstacle; ///< its object's role
   /// Best-fit plane in the local frame: unit normal (Newell, following the outer ring's
   /// orientation) and a point on it (m). Points x of the plane satisfy normal.dot(x - point) = 0.
   Eigen::Vector3d normal = Eigen::Vector3d::UnitZ();
@@ -58,7 +79,14 @@ struct CityMesh {
   std::vector<std::array<std::uint32_t, 3>> triangles; ///< counter-clockwise seen along -normal
   std::vector<std::uint32_t> triangleFacet;            ///< facet of each triangle
   std::vector<MeshFacet> facets;
-  std::vector<std::string> objects;                ///< CityObject ids or OBJ group names
+  std::vector<std::string> objects;                          ///< CityObject ids or OBJ group names
+  std::vector<std::string> objectTypes;                      ///< CityObject types ("Building", ...), "" for OBJ groups
+  std::vector<ObjectRole> objectRoles;                       ///< role of each object (type, or an override)
+  std::array<std::uint64_t, kObjectRoleCount> roleObjects{}; ///< objects per ObjectRole
+  std::array<std::uint64_t, kObjectRoleCount> roleTriangles{}; ///< triangles per ObjectRole
+  /// For a model extruded from footprints: what the extrusion did (footprints per height and base
+  /// source, skipped ones), as FootprintReport::summary() prints it; empty otherwise.
+  std::string extrusionSummary;
   std::vector<std::string> lods;                   ///< LoDs present in the file (sorted), "" for OBJ
   std::vector<std::string> lodsUsed;               ///< LoDs actually loaded
   std::array<std::uint64_t, 5> surfaceTriangles{}; ///< triangles per SurfaceKind
@@ -89,19 +117,47 @@ struct MeshOptions {
   double planarToleranceM = 0.05;
   /// Refuse files whose estimated peak memory (estimateMeshMemory) exceeds this (bytes).
   std::uint64_t maxMemoryBytes = 4ull << 30;
+  /// Roles by CityJSON type overriding defaultObjectRole (--mesh-role TYPE=ROLE), e.g.
+  /// {"PlantCover", Obstacle} to make trees block. Types the file lacks change nothing.
+  std::vector<std::pair<std::string, ObjectRole>> roles;
+  /// How a footprint file (KML, GeoPackage, GeoJSON, Shapefile, ...) is extruded when one is
+  /// given instead of a model; the CRS of the footprints is `crs` above.
+  FootprintOptions footprints;
 };
+
+/// Parses "TYPE=ROLE" (a CityJSON type, a role name). Throws ConfigurationError naming the text
+/// and the roles for anything else.
+std::pair<std::string, ObjectRole> parseRoleOverride(std::string_view text);
 
 /// Peak memory (bytes) reading `path` is expected to need: the file text, the parsed document
 /// (about 2.5 times the text for simdjson's tape and strings) and the mesh (about the text size).
 /// Computed from the file size before anything is parsed.
 std::uint64_t estimateMeshMemory(const std::filesystem::path& path);
 
-/// Reads a model: CityJSON by content ('{' first) or .json extension, OBJ by .obj extension.
-/// Throws InputError naming the file and the record (CityObject id and geometry, or OBJ line)
-/// for malformed input (vertex index out of range, bad numbers, unknown geometry type, no CRS
-/// and no --crs), ConfigurationError for a bad LoD, ProcessingError when the estimated memory
-/// exceeds MeshOptions::maxMemoryBytes.
+/// Reads a model, or footprints extruded on the fly with options.footprints (extrudeFootprints,
+/// then the CityJSON it writes, read as a file would be: a model written by `gnssray extrude` and
+/// the footprints it came from load to the same mesh). The reader is chosen by modelFileKind.
+/// Throws InputError naming the file and the record (CityObject id and geometry, OBJ line, KML
+/// line, layer and FID) for malformed input (vertex index out of range, bad numbers, unknown
+/// geometry type, no CRS and no --crs), ConfigurationError for a bad LoD or role, ProcessingError
+/// when the estimated memory exceeds MeshOptions::maxMemoryBytes.
 CityMesh loadMesh(const std::filesystem::path& path, const MeshOptions& options = {});
+
+/// The kinds of file loadMesh reads, in the order they are tried (the one list of them).
+enum class ModelFileKind : std::uint8_t {
+  CityJson,         ///< a JSON object holding "CityJSON" (or any JSON object that is not GeoJSON)
+  Obj,              ///< .obj
+  KmlFootprints,    ///< .kml, or text holding "<kml"
+  VectorFootprints, ///< anything GDAL/OGR opens as vector data (GeoPackage, GeoJSON, Shapefile, ...)
+};
+const char* modelFileKindName(ModelFileKind kind);
+/// Which reader takes the file, from its first bytes and its extension (GDAL is asked only when
+/// none of the others does). Throws InputError naming the file when none takes it.
+ModelFileKind modelFileKind(const std::filesystem::path& path);
+
+/// Reads a CityJSON document held in memory as loadMesh reads a file; `name` stands for the file
+/// in the mesh and in errors.
+CityMesh loadCityJsonText(const std::string& text, const std::filesystem::path& name, const MeshOptions& options = {});
 
 /// Triangulates a planar polygon with holes given in 3-D (m): ear clipping in the best-fit plane
 /// (Newell normal of the outer ring), each hole bridged to the outer ring first. Returns indices

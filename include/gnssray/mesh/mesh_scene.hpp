@@ -7,16 +7,32 @@
 
 #include <Eigen/Core>
 
+#include <cstdint>
+#include <limits>
 #include <memory>
 #include <optional>
 #include <vector>
 
 namespace gnssray {
 
-/// The triangles of a CityMesh in an Embree BVH. Thread-safe for queries after construction.
+/// What a ray crosses of the foliage objects of a mesh.
+struct MeshFoliageCrossing {
+  double depthM = 0.0;                                     ///< path length inside foliage (m)
+  double firstM = std::numeric_limits<double>::infinity(); ///< distance to the first foliage surface (m)
+  std::uint32_t surfaces = 0;                              ///< foliage surfaces crossed
+};
+
+/// A ray that meets an unpaired foliage surface (a canopy given as an open surface) counts at
+/// least this depth (m), as addMeshToSkyRaster counts open walls.
+inline constexpr double kOpenFoliageDepthM = 1.0;
+
+/// The triangles of a CityMesh in Embree BVHs, one per object role: the obstacles (every
+/// triangle of a model whose objects are all obstacles, as before roles existed) answer
+/// occluded, firstHit and occludedMany; the foliage answers foliageCrossing; the terrain joins the
+/// obstacles in firstSurfaceHit. Thread-safe for queries after construction.
 class MeshScene {
 public:
-  /// Builds the BVH (the mesh must outlive the scene). Throws ProcessingError when Embree fails.
+  /// Builds the BVHs (the mesh must outlive the scene). Throws ProcessingError when Embree fails.
   explicit MeshScene(const CityMesh& mesh);
   ~MeshScene();
   MeshScene(const MeshScene&) = delete;
@@ -42,6 +58,23 @@ public:
   /// dirs[i] meets a triangle, else 0.
   void occludedMany(const Eigen::Vector3d& origin, const std::vector<Eigen::Vector3f>& dirs,
                     std::vector<std::uint8_t>& blocked) const;
+
+  /// The nearest obstacle or terrain triangle along the ray: what a receiver stands on, seen from
+  /// above (a roof or wall of an obstacle, a GroundSurface, a terrain object).
+  std::optional<Hit> firstSurfaceHit(const Eigen::Vector3d& origin, const Eigen::Vector3d& dir, double tFar = 1e30,
+                                     double tNear = 0.0) const;
+
+  /// The foliage along origin + t dir, 0 < t < tFar (dir a unit vector, local frame): surfaces
+  /// met in order, each entering the foliage when the ray runs against its facet's (outward)
+  /// normal and leaving it otherwise; a ray that starts inside counts from 0, an entry without an
+  /// exit counts kOpenFoliageDepthM. At most 64 surfaces are followed.
+  MeshFoliageCrossing foliageCrossing(const Eigen::Vector3d& origin, const Eigen::Vector3d& dir,
+                                      double tFar = 1e30) const;
+
+  /// Whether the mesh has foliage or terrain triangles (foliageCrossing, firstSurfaceHit differ
+  /// from the obstacles' answers only then).
+  bool hasFoliage() const;
+  bool hasTerrain() const;
 
 private:
   struct Impl;

@@ -29,30 +29,49 @@ struct MeshSatellite {
 /// an empty ray).
 std::vector<SatelliteRay> unobstructedSatelliteRays(const SignalModel& model, const std::vector<SatelliteView>& views);
 
+/// A mesh's foliage (PlantCover, SolitaryVegetationObject) counts as foliage voxels of this edge
+/// (m) for the models that count voxels: a crossing of depth d adds ceil(d / 0.5 m) voxels (the
+/// spec's voxel size) and d metres to the foliage role of the ray's statistics.
+inline constexpr double kMeshFoliageVoxelM = 0.5;
+
+/// Adds a mesh foliage crossing to a ray and re-evaluates it with `model`, so that a model sees the
+/// mesh's foliage as it sees foliage voxels: the depth goes into ray[Layer::Foliage] (lengthM,
+/// voxels as above, firstM) and the model evaluates the ray again. `fullStats`: the ray's
+/// statistics are complete (false where a first-hit model left them empty; its verdict is then
+/// evaluateHit(true) when it counts foliage). Models that judge the whole sky from the map
+/// (skymap) keep their verdict. Nothing changes for a crossing of no surface.
+void addMeshFoliage(const SignalModel& model, const MeshFoliageCrossing& crossing, double elevationDeg, bool fullStats,
+                    RayStats& ray, SignalResult& signal);
+
 /// Applies the mesh to rays from castSatelliteRays (or unobstructedSatelliteRays): a satellite
-/// the mesh blocks becomes blocked and unusable. With `reflections`, each satellite also gets the
-/// single-bounce verdict; with `integrity`, satellites with a reflected path become unusable too.
-/// `receiverEcef` in m.
+/// the mesh's obstacles block becomes blocked and unusable; the mesh's foliage attenuates as
+/// addMeshFoliage says (through `model`, the one the rays were evaluated with). With
+/// `reflections`, each satellite also gets the single-bounce verdict; with `integrity`,
+/// satellites with a reflected path become unusable too. `receiverEcef` in m.
 std::vector<MeshSatellite> applyMesh(std::vector<SatelliteRay>& rays, const MeshScene& scene,
                                      const ReflectionFinder* reflections, const Eigen::Vector3d& receiverEcef,
-                                     bool integrity);
+                                     bool integrity, const SignalModel& model);
 
 /// Reflections off facets that are not a city model's own, such as planes fitted to the voxel map
 /// (WallPlaneReflections): `finder` (over the facets of finder.facetMesh(), with its own
 /// occluders) gives each satellite its verdict; `mesh`, when given, blocks satellites as in
 /// applyMesh (meshBlocked). The rays keep their voxel status (a satellite the voxels block stays
-/// blocked); with `integrity`, satellites with a reflected path become unusable too.
+/// blocked); the mesh's foliage attenuates through `model` as in applyMesh; with `integrity`,
+/// satellites with a reflected path become unusable too.
 std::vector<MeshSatellite> applyReflections(std::vector<SatelliteRay>& rays, const ReflectionFinder& finder,
-                                            const MeshScene* mesh, const Eigen::Vector3d& receiverEcef, bool integrity);
+                                            const MeshScene* mesh, const Eigen::Vector3d& receiverEcef, bool integrity,
+                                            const SignalModel& model);
 
 /// The city model over signals already predicted from the voxels (the sweeps: forecast,
 /// visibility-map): a satellite whose direct path meets the mesh becomes blocked and unusable
 /// (probability 0 where the model gives one); with a reflection finder (integrity mode), one with
 /// a single-bounce reflected path becomes unusable too. The finder may search facets of its own
 /// (wall planes in the voxel map's frame): it is then queried in that frame and `scene` is unused.
-/// `receiverEcef` and `satellitesEcef` (one per signal) in m.
+/// The mesh's foliage attenuates through `model` (the one that predicted the signals), as
+/// addMeshFoliage says. `receiverEcef` and `satellitesEcef` (one per signal) in m.
 void applyMeshToSignals(const MeshScene* scene, const ReflectionFinder* finder, const Eigen::Vector3d& receiverEcef,
-                        std::span<const Eigen::Vector3d> satellitesEcef, std::vector<SatelliteSignal>& signals);
+                        std::span<const Eigen::Vector3d> satellitesEcef, std::vector<SatelliteSignal>& signals,
+                        const SignalModel& model);
 /// The facet a reflection came from as the outputs print it: the index for a city model's facet
 /// (as before), "plane:N" for a plane fitted to voxels (CityMesh::format "voxel planes").
 std::string facetLabel(const CityMesh& facets, std::uint32_t facet);
@@ -61,9 +80,10 @@ std::string facetLabel(const CityMesh& facets, std::uint32_t facet);
 /// along the ray when both), or "" when nothing blocked it.
 std::string blockedBy(const SatelliteRay& ray, const MeshSatellite& mesh);
 
-/// Adds the mesh to a sky raster's building depth: per cell, the length (m) of the ray inside
-/// closed solids (entry and exit hits paired along the ray); a ray that meets an unpaired
-/// surface (an open wall) counts at least kOpenSurfaceDepthM, so a blocking wall shows.
+/// Adds the mesh to a sky raster: to the building depth per cell, the length (m) of the ray inside
+/// the obstacles' closed solids (entry and exit hits paired along the ray; a ray that meets an
+/// unpaired surface, an open wall, counts at least kOpenSurfaceDepthM, so a blocking wall shows);
+/// to the foliage depth, the ray's foliageCrossing depth.
 inline constexpr float kOpenSurfaceDepthM = 1.0F;
 void addMeshToSkyRaster(SkyRaster& raster, const MeshScene& scene, const Eigen::Vector3d& receiverEcef);
 
