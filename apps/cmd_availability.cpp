@@ -3,6 +3,7 @@
 #include "command.hpp"
 #include "mesh_options.hpp"
 #include "progress.hpp"
+#include "terrain_options.hpp"
 
 #include "gnssray/availability/availability.hpp"
 #include "gnssray/core/io.hpp"
@@ -42,8 +43,9 @@ public:
            "[--map MAP.gvx --wall-planes] -o PREFIX";
   }
   std::string details() const override {
-    return "Per grid point (lat/lon, --height-agl above the ground surface of the mesh below it; points under a\n"
-           "roof are NaN) and epoch: satellites above the mask, blocked by the mesh or not, reflected or not\n"
+    return "Per grid point (lat/lon, --height-agl above the ground below it: a GroundSurface or a terrain object of\n"
+           "the mesh, else the --dem; points under a roof are NaN) and epoch: satellites above the mask, blocked by "
+           "the mesh or not, reflected or not\n"
            "(single bounce off walls); an epoch is available when the usable satellites number at least\n"
            "--min-usable and give HDOP < --hdop-max. Bands per system set: SET (blocked satellites excluded) and\n"
            "SET_integrity (reflected ones excluded too); with --compare A,B also B_minus_A[_integrity].\n"
@@ -53,8 +55,9 @@ public:
   }
   std::vector<OptionSpec> options() const override {
     auto o = orbitOptions();
-    o.push_back({"mesh", "FILE", "city model (CityJSON or OBJ)"});
+    o.push_back({"mesh", "FILE", "city model (CityJSON or OBJ) or footprints (KML, GeoPackage, ...)"});
     add(o, meshOptionSpecs("mesh-"));
+    add(o, demOptionSpecs());
     o.push_back({"start", "TIME", "first epoch (ISO 8601; read in --time-scale)"});
     o.push_back({"duration", "DURATION", "window length, e.g. 24h (default), 1h"});
     o.push_back({"step", "DURATION", "epoch spacing, e.g. 2min (default)"});
@@ -119,6 +122,13 @@ public:
     const bool planes = wallPlanesRequested(args);
     if (args.has("map") && !planes) throw UsageError("--map: availability reads a map only for --wall-planes");
     const CityMesh mesh = loadMesh(args.required("mesh"), meshOptions(args, "mesh-"));
+    // --dem: the ground of the grid points with no mesh surface below them.
+    const LatLonBox area = LatLonBox{grid.southDeg, grid.westDeg, grid.northDeg, grid.eastDeg}.grown(50.0);
+    std::optional<TerrainModel> demTerrain;
+    if (const auto dem = demOption(args, area, name(), args.has("quiet"))) {
+      demTerrain = terrainFromDem(*dem, mesh.frame.originGeodetic(), demTerrainCellM(*dem), area, opt.threads);
+      opt.terrain = &*demTerrain;
+    }
     const auto eph = orbitsOption(args);
     const MeshScene scene(mesh);
     // --wall-planes: the walls come from the map's building voxels (the mesh still gives the

@@ -3,6 +3,7 @@
 #include "command.hpp"
 #include "mesh_options.hpp"
 #include "progress.hpp"
+#include "terrain_options.hpp"
 
 #include "gnssray/core/error.hpp"
 #include "gnssray/core/text.hpp"
@@ -35,8 +36,9 @@ public:
   }
   std::string details() const override {
     return "PLAN: CSV (lat,lon[,alt][,name]), GeoJSON (Point/LineString) or KML (Placemark Point/LineString).\n"
-           "Altitudes are above the map's terrain (--agl, default), the WGS84 ellipsoid (--ellipsoidal) or the\n"
-           "EGM96 geoid (--msl). Classes by usable count: red 0-5, yellow 6-8, green 9-11, grey 12+\n"
+           "Altitudes are above the map's terrain (--agl, default; --dem RASTER gives or replaces it), the WGS84\n"
+           "ellipsoid (--ellipsoidal) or the EGM96 geoid (--msl). Classes by usable count: red 0-5, yellow 6-8, green "
+           "9-11, grey 12+\n"
            "(--classes 5,8,11). Writes OUTDIR/forecast.csv, summary.csv, forecast.geojson, forecast.kml and\n"
            "forecast.html; see docs/forecast.md. A grid also writes GeoTIFFs, per altitude ALT: summary_ALTm.tif\n"
            "(bands min_usable, mean_usable, frac_usable_ge_N, frac_hdop_lt_H, as in summary.csv) and with\n"
@@ -48,7 +50,8 @@ public:
   }
   std::vector<OptionSpec> options() const override {
     auto o = orbitOptions();
-    o.push_back({"map", "MAP.gvx", "voxel map from gnssray voxelize (omit for open sky; then not --agl)"});
+    o.push_back(
+        {"map", "MAP.gvx", "voxel map from gnssray voxelize (omit for open sky; then not --agl, unless --dem)"});
     o.push_back({"plan", "FILE", "waypoints: .csv, .geojson/.json or .kml (WGS84 degrees)"});
     o.push_back(
         {"grid", "BOX", "a grid instead of waypoints: MINLAT,MINLON,MAXLAT,MAXLON (degrees),SPACING_M (metres)"});
@@ -63,8 +66,12 @@ public:
     o.push_back({"times", "LIST", "explicit epochs instead of --start/--end/--step, read as --start", true});
     add(o, skyOptionSpecs("GR, as in the NASA study"));
     o.push_back(modelOptionSpec("voxel-sum"));
-    o.push_back({"mesh", "FILE", "city model (CityJSON or OBJ) blocking rays, alone or with --map (docs/mesh.md)"});
+    o.push_back({"mesh", "FILE",
+                 "city model (CityJSON or OBJ) or footprints (KML, GeoPackage, ...) blocking rays, alone or with --map "
+                 "(docs/mesh.md)"});
     add(o, meshOptionSpecs("mesh-"));
+    add(o, demOptionSpecs());
+    add(o, canopyOptionSpecs());
     o.push_back({"integrity", "",
                  "with --mesh: satellites with a single-bounce reflected path off a wall are unusable (Nagai et al.)"});
     add(o, wallPlaneOptionSpecs());
@@ -152,6 +159,12 @@ public:
     if (args.has("map")) {
       map = loadMap(args.get("map"));
     }
+    // --dem and --canopy cover the receivers and the rays' first few hundred metres.
+    std::vector<Geodetic> receivers;
+    for (const auto& wp : req.plan.waypoints)
+      receivers.push_back({wp.latDeg, wp.lonDeg, 0.0});
+    constexpr double kRasterMarginM = 300.0;
+    applyTerrainRasters(args, map, boxAround(receivers, kRasterMarginM), name(), args.has("quiet"));
     prepareModel(*model, map ? &*map : nullptr, name(), args.has("quiet"));
     const bool planes = wallPlanesRequested(args);
     if (args.has("integrity") && !args.has("mesh") && !planes) {

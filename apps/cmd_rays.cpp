@@ -1,6 +1,7 @@
 // gnssray rays and gnssray skyplot: rays from one receiver to every satellite through the map.
 #include "command.hpp"
 #include "mesh_options.hpp"
+#include "terrain_options.hpp"
 
 #include "gnssray/core/error.hpp"
 #include "gnssray/core/io.hpp"
@@ -26,8 +27,11 @@ std::vector<OptionSpec> rayOptions() {
   add(o, receiverOptions(true));
   add(o, skyOptionSpecs("all: " + std::string(kKnownSystems)));
   o.push_back(modelOptionSpec("voxel-sum"));
-  o.push_back({"mesh", "FILE", "city model (CityJSON or OBJ) blocking rays, alone or with --map"});
+  o.push_back({"mesh", "FILE",
+               "city model (CityJSON or OBJ) or footprints (KML, GeoPackage, ...) blocking rays, alone or with --map"});
   add(o, meshOptionSpecs("mesh-"));
+  add(o, demOptionSpecs());
+  add(o, canopyOptionSpecs());
   o.push_back({"reflections", "",
                "with --mesh: single-bounce specular reflections off walls (LOS+multipath, "
                "NLOS-reflected)"});
@@ -65,7 +69,10 @@ void runRays(const Args& args, RayJob& job) {
   if (!args.has("mesh") && !planes && (args.has("reflections") || args.has("integrity"))) {
     throw UsageError("--reflections and --integrity need --mesh FILE (a city model) or --map with --wall-planes");
   }
-  if (!args.has("mesh") || args.has("map")) job.map = loadMap(args.required("map"));
+  if (args.has("map") || (!args.has("mesh") && !args.has("canopy"))) job.map = loadMap(args.required("map"));
+  constexpr double kRasterMarginM = 300.0; // the canopy the rays cross within a few hundred metres
+  applyTerrainRasters(args, job.map, boxAround({job.rx}, kRasterMarginM), args.has("output") ? "skyplot" : "rays",
+                      args.has("quiet"));
   if (args.has("mesh")) {
     job.mesh = loadMesh(args.get("mesh"), meshOptions(args, "mesh-"));
     job.scene = std::make_unique<MeshScene>(*job.mesh);
@@ -94,9 +101,10 @@ void runRays(const Args& args, RayJob& job) {
     job.wallPlanes =
         std::make_unique<WallPlaneReflections>(*job.map, *job.caster, job.scene.get(), wallPlaneOptions(args));
     if (job.mesh) job.wallPlanes->setPath(job.mesh->path); // the "mesh" of the JSON output
-    job.meshSats = applyReflections(job.rays, job.wallPlanes->finder(), job.scene.get(), rxEcef, args.has("integrity"));
+    job.meshSats = applyReflections(job.rays, job.wallPlanes->finder(), job.scene.get(), rxEcef, args.has("integrity"),
+                                    *job.model);
   } else if (job.scene) {
-    job.meshSats = applyMesh(job.rays, *job.scene, job.reflections.get(), rxEcef, args.has("integrity"));
+    job.meshSats = applyMesh(job.rays, *job.scene, job.reflections.get(), rxEcef, args.has("integrity"), *job.model);
   }
 }
 

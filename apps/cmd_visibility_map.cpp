@@ -4,6 +4,7 @@
 #include "command.hpp"
 #include "mesh_options.hpp"
 #include "progress.hpp"
+#include "terrain_options.hpp"
 
 #include "gnssray/core/io.hpp"
 #include "gnssray/core/text.hpp"
@@ -42,8 +43,12 @@ public:
   std::vector<OptionSpec> options() const override {
     auto o = orbitOptions();
     o.push_back({"map", "MAP.gvx", "voxel map with a terrain model (gnssray voxelize)"});
-    o.push_back({"mesh", "FILE", "city model (CityJSON or OBJ) blocking rays beside the map's voxels"});
+    o.push_back({"mesh", "FILE",
+                 "city model (CityJSON or OBJ) or footprints (KML, GeoPackage, ...) blocking rays beside the map's "
+                 "voxels"});
     add(o, meshOptionSpecs("mesh-"));
+    add(o, demOptionSpecs());
+    add(o, canopyOptionSpecs());
     o.push_back({"at", "TIME", "one epoch (ISO 8601; read in --time-scale)"});
     add(o, timeWindowOptions("10min"));
     add(o, skyOptionSpecs("all: " + std::string(kKnownSystems)));
@@ -72,7 +77,15 @@ public:
       opt.times = timeSeries(w.start, w.end, w.stepS, 100'000);
     }
     auto model = makeSignalModel(args.get("model", "skymap"));
-    VoxelMap map = loadMap(args.required("map"));
+    std::optional<VoxelMap> loaded = loadMap(args.required("map"));
+    if (args.has("dem") || args.has("canopy")) {
+      // The rasters over the map's extent: the visibility grid covers its terrain.
+      const auto b = loaded->geodeticBounds();
+      if (!b) throw UsageError("--dem/--canopy: the map is empty, so it has no extent to cover");
+      applyTerrainRasters(args, loaded, {b->minLatDeg, b->minLonDeg, b->maxLatDeg, b->maxLonDeg}, name(),
+                          args.has("quiet"));
+    }
+    VoxelMap& map = *loaded;
     prepareModel(*model, &map, name(), args.has("quiet"));
     const auto eph = orbitsOption(args);
     std::optional<CityMesh> mesh;

@@ -180,6 +180,7 @@ Args Command::parse(const std::vector<std::string>& argv) const {
         throw UsageError("unknown option --" + name + " (see gnssray " + this->name() + " --help)");
       }
       current = nullptr;
+      if (!args.has(name)) args.m_order.push_back(name);
       auto& slot = args.m_values[name];
       if (spec->valueName.empty()) {
         if (inlineValue) {

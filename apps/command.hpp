@@ -64,9 +64,13 @@ public:
   /// A duration such as 30s, 10min, 2h (seconds) within `range`; `fallback` (text) when absent.
   double duration(const std::string& name, const Range& range, const std::string& fallback) const;
   const std::vector<std::string>& positional() const { return m_positional; }
+  /// The options given, each once, in the order of their first appearance on the command line
+  /// (for option groups whose order means something: the footprints' height sources).
+  const std::vector<std::string>& order() const { return m_order; }
 
   std::map<std::string, std::vector<std::string>> m_values;
   std::vector<std::string> m_positional;
+  std::vector<std::string> m_order;
 };
 
 class Command {
