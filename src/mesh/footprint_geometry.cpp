@@ -189,7 +189,7 @@ Eigen::Vector2d PlanarFootprint::centroid() const {
 }
 
 void HeightAccumulator::add(double heightM) {
-  m_pending.push_back(static_cast<std::int32_t>(std::lround(heightM * 100.0)));
+  m_pending.push_back(static_cast<std::int32_t>(std::lround(heightM * kPerM)));
   ++m_count;
   constexpr std::size_t kPendingLimit = 256;
   if (m_pending.size() >= kPendingLimit) compact();
@@ -233,9 +233,9 @@ double HeightAccumulator::percentile(double p) {
     std::uint64_t seen = 0;
     for (const auto& [v, n] : m_counts) {
       seen += n;
-      if (index < seen) return static_cast<double>(v) / 100.0;
+      if (index < seen) return static_cast<double>(v) / kPerM;
     }
-    return static_cast<double>(m_counts.back().first) / 100.0;
+    return static_cast<double>(m_counts.back().first) / kPerM;
   };
   const double a = valueAt(lo);
   const double b = frac > 0.0 ? valueAt(std::min(lo + 1, m_count - 1)) : a;

@@ -39,10 +39,11 @@ private:
   Eigen::Vector2d m_min, m_max;
 };
 
-/// Heights gathered for a percentile, quantised to 1 cm and counted, so that the memory follows
-/// the distinct values (a roof's few hundred), not the points.
+/// Heights gathered for a percentile, quantised to 1 mm and counted, so that the memory follows
+/// the distinct values (at most a few thousand over a roof's few metres), not the points.
 class HeightAccumulator {
 public:
+  static constexpr double kPerM = 1000.0; ///< quanta per metre
   void add(double heightM);
   std::uint64_t count() const { return m_count; }
   /// numpy's default (linear) percentile of the heights added, p in [0, 100] (m); NaN when empty.
@@ -51,7 +52,7 @@ public:
 private:
   void compact();
   std::vector<std::int32_t> m_pending;
-  std::vector<std::pair<std::int32_t, std::uint32_t>> m_counts; ///< sorted (centimetres, count)
+  std::vector<std::pair<std::int32_t, std::uint32_t>> m_counts; ///< sorted (millimetres, count)
   std::uint64_t m_count = 0;
 };
 

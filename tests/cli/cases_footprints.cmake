@@ -1,0 +1,69 @@
+# gnssray extrude, footprints given to --mesh, object roles in mesh-info, and the lidar heights
+# against numpy (check_extrude_lidar.py).
+set(FP_DIR ${CMAKE_CURRENT_BINARY_DIR}/footprints)
+file(MAKE_DIRECTORY ${FP_DIR})
+set(FP_KML ${GNSSRAY_SHARED}/urban/ramat-gan/building3d.kml)
+
+gnssray_cli_test(extrude_no_files 2 "expected one or more footprint files" extrude -o ${FP_DIR}/x.json)
+gnssray_cli_test(extrude_bad_order 2 "--heights-from/--bases-from: height sources: unknown source 'roof'"
+  extrude ${FP_DIR}/absent.geojson --heights-from roof -o ${FP_DIR}/x.json)
+gnssray_cli_test(extrude_missing_file 1 "absent.kml: cannot open the file" extrude ${FP_DIR}/absent.kml -o ${FP_DIR}/x.json)
+file(WRITE ${FP_DIR}/triangle.obj "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n")
+gnssray_cli_test(extrude_model_is_no_footprint 1 "is a city model \\(Wavefront OBJ\\), not footprints"
+  extrude ${FP_DIR}/triangle.obj -o ${FP_DIR}/x.json)
+
+if(EXISTS ${FP_KML})
+  # The towers: 17 Placemarks, their relativeToGround altitudes the heights, the base 31 m above EGM96.
+  gnssray_cli_test(extrude_ramat_gan 0
+    "wrote [^\n]*towers.json: 17 buildings\nfootprints: 17 read, 17 extruded, 0 skipped\nheights from: geometry 17\nbases from: fixed 17\ncrs: EPSG:9707"
+    extrude ${FP_KML} --ground-height 31 -o ${FP_DIR}/towers.json --quiet)
+  set_tests_properties(cli_extrude_ramat_gan PROPERTIES FIXTURES_SETUP ramat_gan_towers)
+  gnssray_cli_test(extrude_ramat_gan_no_base 2 "no source for the buildings' bases" extrude ${FP_KML} -o ${FP_DIR}/y.json)
+  gnssray_cli_test(mesh_info_kml 0 "format: CityJSON 2.0 \\(extruded from KML footprints\\)\n.*roles \\(objects / triangles\\): obstacle 17 / [0-9]+ foliage 0 / 0 terrain 0 / 0\nobject types: Building 17 \\(obstacle\\)\n.*footprints: 17 read, 17 extruded"
+    mesh-info ${FP_KML} --ground-height 31)
+  # The same forecast from the KML on the fly and from the model `extrude` wrote: forecast.csv
+  # equal byte for byte.
+  set(FP_PLAN ${FP_DIR}/plan.csv)
+  file(WRITE ${FP_PLAN} "lat,lon,name\n32.0836,34.8028,A\n32.0832,34.8034,B\n32.0842,34.8020,C\n32.0828,34.8010,D\n")
+  foreach(model IN ITEMS kml json)
+    if(model STREQUAL "kml")
+      set(fp_mesh ${FP_KML})
+    else()
+      set(fp_mesh ${FP_DIR}/towers.json)
+    endif()
+    gnssray_cli_test(forecast_towers_${model} 0 "forecast: 4 waypoints x 2 altitudes \\(msl\\) x 7 times" forecast
+      --mesh ${fp_mesh} --ground-height 31 --orbits nominal --plan ${FP_PLAN} --altitudes 32.5,40 --msl
+      --start 2025-10-05T08:30:00Z --end 2025-10-05T09:30:00Z --step 10min --quiet -o ${FP_DIR}/forecast_${model})
+    set_tests_properties(cli_forecast_towers_${model} PROPERTIES FIXTURES_REQUIRED ramat_gan_towers
+      FIXTURES_SETUP towers_forecast_${model})
+  endforeach()
+  add_test(NAME cli_forecast_kml_equals_json
+    COMMAND ${CMAKE_COMMAND} -E compare_files ${FP_DIR}/forecast_kml/forecast.csv ${FP_DIR}/forecast_json/forecast.csv)
+  set_tests_properties(cli_forecast_kml_equals_json PROPERTIES LABELS "cli"
+    FIXTURES_REQUIRED "towers_forecast_kml;towers_forecast_json")
+endif()
+
+if(EXISTS ${GNSSRAY_SHARED}/mesh/dummy_v1.1.json)
+  # cjio's dummy model holds every kind of city object: its roles and types are listed.
+  gnssray_cli_test(mesh_info_roles 0 "roles \\(objects / triangles\\): obstacle [1-9][0-9]* / [0-9]+ foliage [1-9][0-9]* / [0-9]+ terrain [1-9][0-9]* / [0-9]+\nobject types: .*SolitaryVegetationObject 1 \\(foliage\\) TINRelief 1 \\(terrain\\) WaterBody 2 \\(terrain\\)"
+    mesh-info ${GNSSRAY_SHARED}/mesh/dummy_v1.1.json)
+  gnssray_cli_test(mesh_info_role_override 0 "SolitaryVegetationObject 1 \\(obstacle\\) TINRelief 1 \\(obstacle\\)"
+    mesh-info ${GNSSRAY_SHARED}/mesh/dummy_v1.1.json --role SolitaryVegetationObject=obstacle --role TINRelief=obstacle)
+  gnssray_cli_test(mesh_info_bad_role 2 "--role: object role 'PlantCover=tree': expected TYPE=ROLE"
+    mesh-info ${GNSSRAY_SHARED}/mesh/dummy_v1.1.json --role PlantCover=tree)
+endif()
+
+# numpy and laspy: the project's Python (cmake/python.cmake: /opt/gnssray-venv), else the system's.
+if(DEFINED Python_EXECUTABLE)
+  set(FP_PYTHON ${Python_EXECUTABLE})
+else()
+  find_package(Python3 COMPONENTS Interpreter)
+  set(FP_PYTHON ${Python3_EXECUTABLE})
+endif()
+set(FP_LAZ ${GNSSRAY_SHARED}/lidar/house.laz)
+if(EXISTS ${FP_LAZ} AND FP_PYTHON AND GNSSRAY_WITH_LAZ)
+  add_test(NAME cli_extrude_lidar_vs_numpy COMMAND ${FP_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/cli/check_extrude_lidar.py
+    $<TARGET_FILE:gnssray_cli> ${FP_DIR}/lidar ${FP_LAZ})
+  set_tests_properties(cli_extrude_lidar_vs_numpy PROPERTIES LABELS "cli;data" SKIP_RETURN_CODE 77
+    PASS_REGULAR_EXPRESSION "roofs and bases within 0.1 m of numpy")
+endif()
