@@ -5,8 +5,11 @@ PROJ converts through EGM96 both ways), the cloud split in two files. Independen
 points, numpy takes the 90th percentile (its default linear method) of the building points (class 6)
 inside each footprint (even-odd rule, holes outside) and the 10th percentile of the ground points
 (classes 2 and 9) outside it within 3 m of its outline. Each roof and base within 0.1 m (the model
-quantises heights to 1 cm and vertices to 1 mm). Then the same footprints in EPSG:4326, reprojected by
-GDAL's ogr2ogr (another CRS than the lidar's), must give the same heights within 0.1 m.
+quantises vertices to 1 mm). Then the same footprints in EPSG:4326, reprojected by GDAL's ogr2ogr
+(another CRS than the lidar's), must give the same heights within 0.1 m. Last, the Dutch form the
+issue names: the survey moved to Delft in RD New (its points shifted, written without a CRS) and read
+with --lidar-crs EPSG:7415 (RD New + NAP), the footprints shifted alike in a GeoPackage (ogr2ogr) in
+EPSG:28992 (2-D: the model takes the lidar's NAP heights, EPSG:28992+5709).
 
 usage: check_extrude_lidar.py GNSSRAY WORKDIR LAZ   (exit 77: laspy, numpy or lazrs missing)
 """
@@ -124,14 +127,17 @@ for feat in features[:2]:
     truth[feat["properties"]["id"]] = (np.percentile(roof, 90), np.percentile(ground, 10), len(roof))
 
 
-def extrude(footprints, out):
-    r = subprocess.run([exe, "extrude", footprints, "--lidar", os.path.join(work, "A.laz"), os.path.join(work, "B.laz"),
-                        "--lidar-crs", CRS, "--roof-percentile", "90", "-o", out, "--quiet"],
+def extrude(footprints, out, crs=CRS, prefix=""):
+    r = subprocess.run([exe, "extrude", footprints, "--lidar", os.path.join(work, prefix + "A.laz"),
+                        os.path.join(work, prefix + "B.laz"), "--lidar-crs", crs, "--roof-percentile", "90", "-o", out,
+                        "--quiet"],
                        stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     if r.returncode != 0:
         raise SystemExit("FAIL: gnssray extrude exited %d\n%s%s" % (r.returncode, r.stdout, r.stderr))
     assert "skipped lot" in r.stdout and "lidar" in r.stdout, r.stdout
     doc = json.load(open(out))
+    expected_crs = "crs-compound?1=https://www.opengis.net/def/crs/EPSG/0/28992&2=" if crs == "EPSG:7415" else ""
+    assert expected_crs in doc["metadata"]["referenceSystem"], doc["metadata"]["referenceSystem"]
     s, t = doc["transform"]["scale"], doc["transform"]["translate"]
     heights = {}
     for oid, obj in doc["CityObjects"].items():
@@ -149,9 +155,36 @@ def extrude(footprints, out):
     return heights
 
 
+# The Dutch form: points and footprints moved by (DX, DY) into RD New near Delft.
+DX, DY = 85000.0 - x0, 446000.0 - y0
+for name in ("A.laz", "B.laz"):
+    moved = laspy.read(os.path.join(work, name))
+    moved.x = np.asarray(moved.x) + DX
+    moved.y = np.asarray(moved.y) + DY
+    moved.header.vlrs = [v for v in moved.header.vlrs if "GeoKey" not in type(v).__name__ and "Wkt" not in type(v).__name__]
+    moved.write(os.path.join(work, "rd_" + name))
+rd = json.loads(json.dumps(geojson))
+rd["crs"]["properties"]["name"] = "urn:ogc:def:crs:EPSG::28992"
+for feat in rd["features"]:
+    feat["geometry"]["coordinates"] = [[[p[0] + DX, p[1] + DY] for p in r] for r in feat["geometry"]["coordinates"]]
+rd_json = os.path.join(work, "footprints_rd.geojson")
+with open(rd_json, "w") as f:
+    json.dump(rd, f)
+
 worst = 0.0
-for label, footprints in (("EPSG:32755", fp), ("EPSG:4326", None)):
-    if footprints is None:
+for label, footprints in (("EPSG:32755", fp), ("EPSG:4326", None), ("EPSG:28992 GeoPackage", "gpkg")):
+    crs, prefix = CRS, ""
+    if footprints == "gpkg":
+        ogr = shutil.which("ogr2ogr")
+        if not ogr:
+            print("ogr2ogr absent: the GeoPackage footprints are not checked")
+            break
+        footprints = os.path.join(work, "footprints_rd.gpkg")
+        if os.path.exists(footprints):
+            os.remove(footprints)
+        subprocess.run([ogr, "-f", "GPKG", footprints, rd_json], check=True)
+        crs, prefix = "EPSG:7415", "rd_"
+    elif footprints is None:
         ogr = shutil.which("ogr2ogr")
         if not ogr:
             print("ogr2ogr absent: the EPSG:4326 footprints are not checked")
@@ -161,7 +194,7 @@ for label, footprints in (("EPSG:32755", fp), ("EPSG:4326", None)):
             os.remove(footprints)
         subprocess.run([ogr, "-f", "GeoJSON", "-t_srs", "EPSG:4326", "-lco", "COORDINATE_PRECISION=10", footprints, fp],
                        check=True)
-    got = extrude(footprints, os.path.join(work, "city_%s.json" % label.replace(":", "")))
+    got = extrude(footprints, os.path.join(work, "city_%d.json" % len(label)), crs, prefix)
     for bid, (roof, base, n) in truth.items():
         top, bottom = got[bid]
         worst = max(worst, abs(top - roof), abs(bottom - base))

@@ -119,6 +119,7 @@ gnssray_fuzz_target(obs_file SOURCE fuzz_obs.cpp DEFINES GNSSRAY_FUZZ_MODE=3 SEE
 # City models.
 gnssray_fuzz_target(mesh_cityjson SOURCE fuzz_mesh.cpp DEFINES GNSSRAY_FUZZ_EXT=".json" SEEDS mesh/*.json DICT dict/cityjson.dict)
 gnssray_fuzz_target(mesh_obj SOURCE fuzz_mesh.cpp DEFINES GNSSRAY_FUZZ_EXT=".obj" DICT dict/obj.dict)
+gnssray_fuzz_target(footprint_kml SOURCE fuzz_footprints.cpp SEEDS urban/ramat-gan/building3d.kml DICT dict/kml.dict)
 
 # Hostile files through the gnssray command: huge header claims refused fast and small, and no
 # raw bytes from a file in its output (hostile_files.py says what and why).

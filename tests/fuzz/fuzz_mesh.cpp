@@ -7,6 +7,7 @@
 #include "fuzz_support.hpp"
 #include "gnssray/core/error.hpp"
 #include "gnssray/mesh/mesh.hpp"
+#include "gnssray/mesh/mesh_scene.hpp"
 
 #include <cmath>
 #include <cstddef>
@@ -37,6 +38,16 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
         if (!v.allFinite()) {
           __builtin_trap(); // the reader accepted coordinates it should have refused
         }
+      }
+      // The roles the object types gave: each role's scene answers, its figures finite.
+      const MeshScene scene(mesh);
+      const Eigen::Vector3d above(0.0, 0.0, 1000.0);
+      const auto foliage = scene.foliageCrossing(above, -Eigen::Vector3d::UnitZ());
+      if (!(foliage.depthM >= 0.0) || foliage.depthM > 1e7) {
+        __builtin_trap(); // a foliage depth no ray can have
+      }
+      if (const auto hit = scene.firstSurfaceHit(above, -Eigen::Vector3d::UnitZ())) {
+        if (hit->facet >= mesh.facets.size()) __builtin_trap();
       }
       return 0;
     } catch (const Error&) {
