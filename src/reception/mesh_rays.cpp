@@ -47,7 +47,8 @@ void addMeshFoliage(const SignalModel& model, const MeshFoliageCrossing& crossin
   }
   LayerRayStats& f = ray[Layer::Foliage];
   f.lengthM += crossing.depthM;
-  f.voxels += static_cast<std::uint32_t>(std::max(1.0, std::ceil(crossing.depthM / kMeshFoliageVoxelM - 1e-9)));
+  // A thousandth of a voxel (0.5 mm) of slack: the float vertices put a 4 m block at 4.0001 m.
+  f.voxels += static_cast<std::uint32_t>(std::max(1.0, std::ceil(crossing.depthM / kMeshFoliageVoxelM - 1e-3)));
   f.firstM = std::min(f.firstM, crossing.firstM);
   signal = model.evaluate(ray, elevationDeg);
 }

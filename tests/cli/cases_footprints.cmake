@@ -67,3 +67,32 @@ if(EXISTS ${FP_LAZ} AND FP_PYTHON AND GNSSRAY_WITH_LAZ)
   set_tests_properties(cli_extrude_lidar_vs_numpy PROPERTIES LABELS "cli;data" SKIP_RETURN_CODE 77
     PASS_REGULAR_EXPRESSION "roofs and bases within 0.1 m of numpy")
 endif()
+
+# --dem and --canopy without any lidar: a flat DEM at 31 m above EGM96 (an ESRI ASCII grid in UTM
+# 36N, which GDAL reads as it reads a GeoTIFF) under the Ramat Gan towers, and a 20 m canopy.
+set(FP_DEM ${FP_DIR}/flat.asc)
+string(REPEAT "31 " 90 fp_dem_row)
+string(REPEAT "${fp_dem_row}\n" 90 fp_dem_rows)
+file(WRITE ${FP_DEM} "ncols 90\nnrows 90\nxllcorner 669700\nyllcorner 3550700\ncellsize 10\nNODATA_value -9999\n${fp_dem_rows}")
+set(FP_CHM ${FP_DIR}/canopy.asc)
+string(REPEAT "20 " 10 fp_chm_row)
+string(REPEAT "${fp_chm_row}\n" 10 fp_chm_rows)
+file(WRITE ${FP_CHM} "ncols 10\nnrows 10\nxllcorner 670050\nyllcorner 3551050\ncellsize 10\nNODATA_value -9999\n${fp_chm_rows}")
+set(FP_RASTER_CRS --dem-crs EPSG:32636 --dem-heights orthometric)
+if(EXISTS ${FP_KML})
+  # The DEM as the towers' bases, and as the terrain of a forecast with a mesh and no map (AGL).
+  gnssray_cli_test(extrude_dem_bases 0 "bases from: dem 17\n" extrude ${FP_KML} --dem ${FP_DEM} ${FP_RASTER_CRS}
+    -o ${FP_DIR}/dem_towers.json --quiet)
+  gnssray_cli_test(forecast_mesh_dem_agl 0 "forecast: 4 waypoints x 1 altitudes \\(agl\\).*terrain from [^\n]*flat.asc: AAIGrid"
+    forecast --mesh ${FP_KML} --dem ${FP_DEM} ${FP_RASTER_CRS} --orbits nominal --plan ${FP_DIR}/plan.csv
+    --altitudes 1.5 --agl --start 2025-10-05T08:30:00Z --end 2025-10-05T08:40:00Z --step 10min -o ${FP_DIR}/forecast_dem)
+  set_tests_properties(cli_forecast_mesh_dem_agl PROPERTIES FIXTURES_REQUIRED ramat_gan_towers)
+endif()
+gnssray_cli_test(rays_canopy_raster 0 "\n[A-Z][0-9]+,[0-9.]+,[0-9.]+,0,[1-9][0-9]*,0\\.000,[1-9].*canopy from [^\n]*canopy.asc: AAIGrid.*: 100 columns of foliage"
+  rays --canopy ${FP_CHM} --canopy-crs EPSG:32636 --dem ${FP_DEM} ${FP_RASTER_CRS} --orbits nominal
+  --at 2025-10-05T08:30:00Z --lla 32.0836,34.8028,51.7 --format csv)
+gnssray_cli_test(rays_canopy_needs_ground 2 "a canopy layer needs the ground under it"
+  rays --canopy ${FP_CHM} --canopy-crs EPSG:32636 --orbits nominal --at 2025-10-05T08:30:00Z --lla 32.0836,34.8028,51.7)
+gnssray_cli_test(forecast_dem_outside 1 "does not cover the area needed" forecast --dem ${FP_DEM} ${FP_RASTER_CRS}
+  --orbits nominal --plan ${PROJECT_SOURCE_DIR}/data/demo_corridor_plan.csv --altitudes 10 --agl
+  --start 2025-10-05T08:30:00Z --end 2025-10-05T08:40:00Z -o ${FP_DIR}/forecast_far)

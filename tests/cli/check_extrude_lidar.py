@@ -171,29 +171,27 @@ rd_json = os.path.join(work, "footprints_rd.geojson")
 with open(rd_json, "w") as f:
     json.dump(rd, f)
 
+def ogr2ogr(out, src, *options):
+    """GDAL's own conversion of the footprints (out: the converted file, None without ogr2ogr)."""
+    ogr = shutil.which("ogr2ogr")
+    if not ogr:
+        return None
+    if os.path.exists(out):
+        os.remove(out)
+    subprocess.run([ogr, *options, out, src], check=True)
+    return out
+
+
+runs = [("EPSG:32755", fp, CRS, ""),
+        ("EPSG:4326", ogr2ogr(os.path.join(work, "footprints_4326.geojson"), fp, "-f", "GeoJSON", "-t_srs", "EPSG:4326",
+                              "-lco", "COORDINATE_PRECISION=10"), CRS, ""),
+        ("EPSG:28992 GeoPackage", ogr2ogr(os.path.join(work, "footprints_rd.gpkg"), rd_json, "-f", "GPKG"), "EPSG:7415",
+         "rd_")]
 worst = 0.0
-for label, footprints in (("EPSG:32755", fp), ("EPSG:4326", None), ("EPSG:28992 GeoPackage", "gpkg")):
-    crs, prefix = CRS, ""
-    if footprints == "gpkg":
-        ogr = shutil.which("ogr2ogr")
-        if not ogr:
-            print("ogr2ogr absent: the GeoPackage footprints are not checked")
-            break
-        footprints = os.path.join(work, "footprints_rd.gpkg")
-        if os.path.exists(footprints):
-            os.remove(footprints)
-        subprocess.run([ogr, "-f", "GPKG", footprints, rd_json], check=True)
-        crs, prefix = "EPSG:7415", "rd_"
-    elif footprints is None:
-        ogr = shutil.which("ogr2ogr")
-        if not ogr:
-            print("ogr2ogr absent: the EPSG:4326 footprints are not checked")
-            break
-        footprints = os.path.join(work, "footprints_4326.geojson")
-        if os.path.exists(footprints):
-            os.remove(footprints)
-        subprocess.run([ogr, "-f", "GeoJSON", "-t_srs", "EPSG:4326", "-lco", "COORDINATE_PRECISION=10", footprints, fp],
-                       check=True)
+for label, footprints, crs, prefix in runs:
+    if footprints is None:
+        print("ogr2ogr absent: the %s footprints are not checked" % label)
+        continue
     got = extrude(footprints, os.path.join(work, "city_%d.json" % len(label)), crs, prefix)
     for bid, (roof, base, n) in truth.items():
         top, bottom = got[bid]

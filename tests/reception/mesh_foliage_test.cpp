@@ -62,6 +62,7 @@ TEST(MeshFoliage, APlantCoverBlockAttenuatesLikeFoliageVoxels) {
     EXPECT_FALSE(sats[0].meshBlocked);
     EXPECT_NEAR(rays[0].ray[Layer::Foliage].lengthM, 4.0, 1e-3);
     EXPECT_EQ(rays[0].ray[Layer::Foliage].voxels, 8u);
+    fourMetres[Layer::Foliage].lengthM = rays[0].ray[Layer::Foliage].lengthM; // 4 m / sin(89.9 deg), as crossed
     const SignalResult expected = model->evaluate(fourMetres, rays[0].view.look.elevationDeg);
     EXPECT_EQ(rays[0].signal.status, expected.status);
     EXPECT_NEAR(rays[0].signal.attenuation, expected.attenuation, 1e-6);

@@ -30,7 +30,7 @@ struct MeshSatellite {
 std::vector<SatelliteRay> unobstructedSatelliteRays(const SignalModel& model, const std::vector<SatelliteView>& views);
 
 /// A mesh's foliage (PlantCover, SolitaryVegetationObject) counts as foliage voxels of this edge
-/// (m) for the models that count voxels: a crossing of depth d adds ceil(d / 0.5 m) voxels (the
+/// (m) for the models that count voxels: a crossing of depth d adds ceil(d / 0.5 m - 0.001) voxels (the
 /// spec's voxel size) and d metres to the foliage role of the ray's statistics.
 inline constexpr double kMeshFoliageVoxelM = 0.5;
 
