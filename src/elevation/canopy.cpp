@@ -8,6 +8,7 @@
 #include <tbb/parallel_for.h>
 #include <tbb/task_arena.h>
 
+#include <algorithm>
 #include <atomic>
 #include <cmath>
 #include <regex>
@@ -57,10 +58,25 @@ RowGeometry rowGeometry(const ElevationRaster& raster, int row) {
   return g;
 }
 
-/// Adds the voxels of one column: a lattice of samples across the pixel (half-pixel vectors du,
-/// dv, ECEF m) and up the local vertical from `baseM` to `topM` (ellipsoidal, m).
+/// A voxel index as one sortable key (21 bits per axis: |index| <= kMaxVoxelIndex < 2^20), and back.
+std::uint64_t packIndex(const VoxelIndex& v) {
+  constexpr std::int64_t kBias = std::int64_t{1} << 20;
+  return (static_cast<std::uint64_t>(v.i + kBias) << 42) | (static_cast<std::uint64_t>(v.j + kBias) << 21) |
+         static_cast<std::uint64_t>(v.k + kBias);
+}
+VoxelIndex unpackIndex(std::uint64_t key) {
+  constexpr std::int64_t kBias = std::int64_t{1} << 20;
+  constexpr std::uint64_t kMask = (std::uint64_t{1} << 21) - 1;
+  return {static_cast<std::int32_t>(static_cast<std::int64_t>(key >> 42) - kBias),
+          static_cast<std::int32_t>(static_cast<std::int64_t>((key >> 21) & kMask) - kBias),
+          static_cast<std::int32_t>(static_cast<std::int64_t>(key & kMask) - kBias)};
+}
+
+/// Adds the voxels of one column, each once: a lattice of samples across the pixel (half-pixel
+/// vectors du, dv, ECEF m) and up the local vertical from `baseM` to `topM` (ellipsoidal, m).
+/// `scratch` is the caller's buffer (a pixel's samples hit each voxel about eight times).
 void fillColumn(const GridFrame& grid, const Geodetic& foot, const Eigen::Vector3d& du, const Eigen::Vector3d& dv,
-                double baseM, double topM, VoxelLayerBuilder& builder) {
+                double baseM, double topM, std::vector<std::uint64_t>& scratch, VoxelLayerBuilder& builder) {
   const double step = 0.5 * grid.voxelSizeM;
   const int nu = std::max(1, static_cast<int>(std::ceil(2.0 * du.norm() / step)));
   const int nv = std::max(1, static_cast<int>(std::ceil(2.0 * dv.norm() / step)));
@@ -69,6 +85,7 @@ void fillColumn(const GridFrame& grid, const Geodetic& foot, const Eigen::Vector
   const Eigen::Vector3d up(std::cos(lat) * std::cos(lon), std::cos(lat) * std::sin(lon), std::sin(lat));
   const Eigen::Vector3d base = geodeticToEcef({foot.latDeg, foot.lonDeg, baseM});
   const double dz = (topM - baseM) / nz;
+  scratch.clear();
   for (int i = 0; i < nu; ++i) {
     for (int j = 0; j < nv; ++j) {
       const Eigen::Vector3d offset = (2.0 * (i + 0.5) / nu - 1.0) * du + (2.0 * (j + 0.5) / nv - 1.0) * dv;
@@ -76,11 +93,15 @@ void fillColumn(const GridFrame& grid, const Geodetic& foot, const Eigen::Vector
       for (int k = 0; k < nz; ++k) {
         const VoxelIndex v = grid.indexOf(base + offset + ((k + 0.5) * dz) * up);
         if (v == last) continue; // a column crosses each voxel in a run of samples
-        builder.add(v);
+        scratch.push_back(packIndex(v));
         last = v;
       }
     }
   }
+  std::sort(scratch.begin(), scratch.end());
+  scratch.erase(std::unique(scratch.begin(), scratch.end()), scratch.end());
+  for (const auto key : scratch)
+    builder.add(unpackIndex(key));
 }
 
 } // namespace
@@ -93,12 +114,15 @@ MapLayer canopyLayer(const ElevationRaster& canopy, const TerrainModel& ground, 
   }
   const RasterWindow& w = canopy.window();
   std::atomic<std::uint64_t> columns{0}, low{0}, noGround{0};
-  tbb::combinable<VoxelLayerBuilder> builders([] { return VoxelLayerBuilder(1 << 18); });
+  // Large staging buffers (32 MB a thread, as voxelize's): each merge of the staging into the
+  // builder's sorted voxels copies them all, so fewer merges matter at tens of millions of voxels.
+  tbb::combinable<VoxelLayerBuilder> builders([] { return VoxelLayerBuilder(1 << 22); });
   tbb::task_arena arena(options.threads == 0 ? tbb::task_arena::automatic : static_cast<int>(options.threads));
   arena.execute([&] {
     tbb::parallel_for(0, w.rows, [&](int r) {
       const RowGeometry g = rowGeometry(canopy, w.row0 + r);
       VoxelLayerBuilder& builder = builders.local();
+      std::vector<std::uint64_t> scratch;
       for (int c = 0; c < w.cols; ++c) {
         const double h = w.at(c, r);
         if (!(h >= options.minHeightM) || h <= 0.0) {
@@ -113,7 +137,7 @@ MapLayer canopyLayer(const ElevationRaster& canopy, const TerrainModel& ground, 
           continue;
         }
         fillColumn(grid, foot, g.alongCol[cu] - g.centre[cu], g.alongRow[cu] - g.centre[cu],
-                   base->heightM + options.crownBase * h, base->heightM + h, builder);
+                   base->heightM + options.crownBase * h, base->heightM + h, scratch, builder);
         ++columns;
       }
     });

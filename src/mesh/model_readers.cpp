@@ -25,7 +25,14 @@ bool looksGeoJson(const FileProbe& p) {
 bool acceptsCityJson(const FileProbe& p) { return (p.first == '{' || p.extension == ".json") && !looksGeoJson(p); }
 bool acceptsObj(const FileProbe& p) { return p.extension == ".obj"; }
 bool acceptsKml(const FileProbe& p) { return p.extension == ".kml" || p.head.find("<kml") != std::string::npos; }
-bool acceptsVector(const FileProbe& p) { return isVectorFile(p.path); }
+/// Vector files: what GDAL opens, or a file with a vector format's extension (so that a broken one
+/// is reported with GDAL's own message).
+bool acceptsVector(const FileProbe& p) {
+  for (const char* ext : {".geojson", ".gpkg", ".shp", ".fgb", ".sqlite", ".gml", ".kmz", ".geojsonl"}) {
+    if (p.extension == ext) return true;
+  }
+  return isVectorFile(p.path);
+}
 
 FootprintFile kmlFootprints(const std::filesystem::path& path, const FootprintOptions&) {
   return readKmlFootprints(path);
