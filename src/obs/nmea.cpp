@@ -5,6 +5,7 @@
 #include "gnssray/core/io.hpp"
 #include "gnssray/core/text.hpp"
 #include "gnssray/obs/observations.hpp"
+#include "obs/civil_days.hpp"
 #include "obs/epoch_order.hpp"
 
 #include <algorithm>
@@ -31,6 +32,9 @@ std::optional<SatId> nmeaSatellite(std::string_view talker, int n) {
   if (talker == "GA") {
     if (n >= 1 && n <= 36) {
       return sat('E', n);
+    }
+    if (n >= 101 && n <= 136) {
+      return sat('E', n - 100); // Samsung phones (GnssLogger logs): Galileo PRN + 100
     }
     if (n >= 301 && n <= 336) {
       return sat('E', n - 300);
@@ -400,9 +404,12 @@ private:
       if (!n) {
         return false;
       }
+      ++m_set.counts.satelliteReports;
       const auto sat = nmeaSatellite(talker, static_cast<int>(*n));
       if (!sat) {
-        continue; // a number outside every known range: not ours to guess
+        // a number outside every known range: not ours to guess, but counted
+        skip("GSV satellite number outside the numberings of talker " + std::string(talker));
+        continue;
       }
       auto& obs = m_current->sats[*sat];
       obs.sat = *sat;
@@ -415,9 +422,14 @@ private:
         obs.azimuthDeg = *az;
       }
       const auto snr = parseDouble(f[7 + 4 * g]);
+      if (snr && !signalKnown) {
+        skip("GSV C/N0 with an empty or unreadable signal id (elevation and azimuth kept)");
+      }
       if (snr && signalKnown) {
         const std::string code = nmeaSignalCode(sat->system, signalId);
         if (code.empty()) {
+          skip(std::string("GSV signal id ") + "0123456789ABCDEF"[signalId & 15] + " unknown for system " +
+               sat->system + " (elevation and azimuth kept)");
           continue;
         }
         const auto same = std::find_if(obs.signals.begin(), obs.signals.end(),
@@ -465,9 +477,13 @@ private:
     }
     if (m_current->tod >= 0.0 && (!m_current->sats.empty() || m_current->fix)) {
       m_pending.push_back(std::move(*m_current));
+    } else if (!m_current->sats.empty()) {
+      skip("GSV satellite reported where the receiver gave no time (no epoch)", m_current->sats.size());
     }
     m_current.reset();
   }
+
+  void skip(const std::string& reason, std::uint64_t n = 1) { m_set.counts.skippedReports[reason] += n; }
 
   /// Dates: an epoch with RMC/ZDA has its own; the others take the previous dated epoch's
   /// date, a day later when the time of day went backwards by more than 12 h (midnight); epochs
@@ -491,6 +507,9 @@ private:
       auto& p = m_pending[k];
       if (!days[k]) {
         ++m_set.counts.epochsWithoutDate;
+        if (!p.sats.empty()) {
+          skip("GSV satellite in an epoch without a date (RMC or ZDA)", p.sats.size());
+        }
         continue;
       }
       ObservationEpoch e;
@@ -508,21 +527,6 @@ private:
 
   /// Epochs in time order, each time once (epoch_order.hpp: the rule RINEX shares).
   void putInTimeOrder() { putEpochsInTimeOrder(m_set, m_origins, m_sources, "NMEA"); }
-
-  static CalendarTime civilFromDays(std::int64_t z) {
-    // Inverse of daysFromCivil (H. Hinnant's civil_from_days algorithm, public domain).
-    z += 719468;
-    const std::int64_t era = (z >= 0 ? z : z - 146096) / 146097;
-    const auto doe = static_cast<unsigned>(z - era * 146097);
-    const unsigned yoe = (doe - doe / 1460 + doe / 36524 - doe / 146096) / 365;
-    const unsigned doy = doe - (365 * yoe + yoe / 4 - yoe / 100);
-    const unsigned mp = (5 * doy + 2) / 153;
-    CalendarTime c;
-    c.day = static_cast<int>(doy - (153 * mp + 2) / 5 + 1);
-    c.month = static_cast<int>(mp < 10 ? mp + 3 : mp - 9);
-    c.year = static_cast<int>(static_cast<std::int64_t>(yoe) + era * 400 + (c.month <= 2 ? 1 : 0));
-    return c;
-  }
 
   ObservationSet m_set;
   std::vector<std::string> m_sources; ///< the files read, in order

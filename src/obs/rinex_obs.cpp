@@ -1,6 +1,9 @@
-// RINEX observation files, versions 2.10/2.11 and 3.00-3.05: the header (observation types per
-// system, approximate position, time system) and every epoch's signal strengths (S** types).
-// Column positions follow the RINEX 2.11 and 3.04 format descriptions (IGS/RTCM).
+// RINEX observation files, versions 2.10/2.11, 3.00-3.05 and 4.00-4.02: the header (observation
+// types per system, approximate position, time system) and every epoch's signal strengths (S**
+// types). Column positions follow the RINEX 2.11, 3.04 and 4.01 format descriptions (IGS/RTCM).
+// RINEX 4 observation files are RINEX 3 files with new header records (DOI, LICENSE OF USE,
+// STATION INFORMATION; SYS / PHASE SHIFT optional), which are not read: the version-3 reader
+// reads them.
 #include "gnssray/core/error.hpp"
 #include "gnssray/core/io.hpp"
 #include "gnssray/core/text.hpp"
@@ -144,8 +147,9 @@ Header readHeader(Lines& lines, const std::string& source, std::string_view line
   if (field(line, 20, 1) != "O") {
     lines.fail("expected file type 'O' (observation data) in column 21, got '" + printable(field(line, 20, 1)) + "'");
   }
-  if (h.version < 2.0 || h.version >= 4.0) {
-    lines.fail("RINEX version " + formatFixed(h.version, 2) + " is not supported (expected 2.10-2.11 or 3.00-3.05)");
+  if (h.version < 2.0 || h.version >= 5.0) {
+    lines.fail("RINEX version " + formatFixed(h.version, 2) +
+               " is not supported (expected 2.10-2.11, 3.00-3.05 or 4.00-4.02)");
   }
   const auto sys = field(line, 40, 1);
   h.fileSystem = sys.empty() || sys == " " ? 'G' : sys[0];
@@ -278,65 +282,77 @@ void finishEpoch(const Lines& lines, ObservationSet& set, std::vector<EpochOrigi
   origins.push_back({0, firstLine, lines.number()});
 }
 
-/// Reads epochs to the end of the file or to the first line of another header (a file concatenated
-/// to this one), which it returns (empty at the end of the file).
-std::string_view readV2Epochs(Lines& lines, const Header& h, ObservationSet& set, std::vector<EpochOrigin>& origins) {
-  const auto it = h.types.find(' ');
-  if (it == h.types.end()) {
-    // found by fuzz_obs_rinex: a RINEX 2 header without the line
-    lines.fail("RINEX 2 header without # / TYPES OF OBSERV: the observation types are needed to read epochs");
-  }
-  const auto& types = it->second;
+/// The satellites of a RINEX 2 epoch: listed on the epoch line (12 per line, continuation lines
+/// after it), then each one's observations, 5 per line.
+void readV2Satellites(Lines& lines, const std::vector<std::string>& types, std::string_view line, std::size_t count,
+                      ObservationEpoch& epoch) {
   const std::size_t linesPerSat = (types.size() + 4) / 5;
-  std::string_view line;
-  while (lines.next(line)) {
-    if (trim(line).empty()) {
-      continue;
+  std::vector<SatId> sats;
+  std::string_view satLine = line;
+  for (std::size_t k = 0; k < count; ++k) {
+    if (k > 0 && k % 12 == 0) {
+      satLine = lines.require(claimedRecord("the continuation line for satellite", k, count));
     }
-    if (label(line) == "RINEX VERSION / TYPE") {
-      return line;
-    }
-    const int flag = intField(lines, line, 28, 1, "the epoch flag (0-6)");
-    const std::size_t count = countField(lines, line, 29, 3, "the number of satellites");
-    if (flag >= 2 && flag <= 5) {
-      for (std::size_t k = 0; k < count; ++k) {
-        lines.require(claimedRecord("special record", k, count));
-      }
-      continue;
-    }
-    const std::uint64_t firstLine = lines.number();
-    ObservationEpoch epoch;
-    epoch.time = epochTime(lines, line, false, h.scale);
-    epoch.flag = flag;
-    std::vector<SatId> sats;
-    std::string_view satLine = line;
-    for (std::size_t k = 0; k < count; ++k) {
-      if (k > 0 && k % 12 == 0) {
-        satLine = lines.require(claimedRecord("the continuation line for satellite", k, count));
-      }
-      sats.push_back(satelliteField(lines, field(satLine, 32 + 3 * (k % 12), 3)));
-    }
-    for (const SatId& sat : sats) {
-      SatelliteObservation obs;
-      obs.sat = sat;
-      for (std::size_t l = 0; l < linesPerSat; ++l) {
-        const auto obsLine = lines.require("observations of " + sat.str());
-        for (std::size_t j = 0; j < 5 && l * 5 + j < types.size(); ++j) {
-          addSignals(obs, types, l * 5 + j, observationValue(obsLine, 16 * j));
-        }
-      }
-      if (!obs.signals.empty()) {
-        epoch.satellites.push_back(std::move(obs));
-      }
-    }
-    finishEpoch(lines, set, origins, std::move(epoch), firstLine, flag <= 1);
+    sats.push_back(satelliteField(lines, field(satLine, 32 + 3 * (k % 12), 3)));
   }
-  return {};
+  for (const SatId& sat : sats) {
+    SatelliteObservation obs;
+    obs.sat = sat;
+    for (std::size_t l = 0; l < linesPerSat; ++l) {
+      const auto obsLine = lines.require("observations of " + sat.str());
+      for (std::size_t j = 0; j < 5 && l * 5 + j < types.size(); ++j) {
+        addSignals(obs, types, l * 5 + j, observationValue(obsLine, 16 * j));
+      }
+    }
+    if (!obs.signals.empty()) {
+      epoch.satellites.push_back(std::move(obs));
+    }
+  }
 }
 
+/// The satellites of a RINEX 3/4 epoch: one record per satellite, its system's types in order.
+void readV3Satellites(Lines& lines, const Header& h, std::size_t count, ObservationEpoch& epoch) {
+  for (std::size_t k = 0; k < count; ++k) {
+    const auto obsLine = lines.require(claimedRecord("observation record", k, count));
+    const SatId sat = satelliteField(lines, field(obsLine, 0, 3));
+    const auto it = h.types.find(sat.system);
+    if (it == h.types.end()) {
+      lines.fail("satellite " + sat.str() + " of a system without SYS / # / OBS TYPES in the header");
+    }
+    SatelliteObservation obs;
+    obs.sat = sat;
+    for (std::size_t j = 0; j < it->second.size(); ++j) {
+      addSignals(obs, it->second, j, observationValue(obsLine, 3 + 16 * j));
+    }
+    if (!obs.signals.empty()) {
+      epoch.satellites.push_back(std::move(obs));
+    }
+  }
+}
+
+/// Where an epoch line keeps its fields: RINEX 2 (no marker, flag in column 29) or RINEX 3 and 4
+/// (a '>' first, flag in column 32); the satellite count follows the flag.
+struct EpochLayout {
+  bool marker = false;
+  std::size_t flagColumn = 28;
+};
+
 /// Reads epochs to the end of the file or to the first line of another header (a file concatenated
-/// to this one), which it returns (empty at the end of the file).
-std::string_view readV3Epochs(Lines& lines, const Header& h, ObservationSet& set, std::vector<EpochOrigin>& origins) {
+/// to this one), which it returns (empty at the end of the file). Blank lines, event epochs (flags
+/// 2-5, their special records skipped) and the flag/count fields are handled alike for every
+/// version; only the satellite records differ.
+std::string_view readEpochs(Lines& lines, const Header& h, ObservationSet& set, std::vector<EpochOrigin>& origins) {
+  const bool v3 = h.version >= 3.0;
+  const EpochLayout layout = v3 ? EpochLayout{true, 31} : EpochLayout{false, 28};
+  const std::vector<std::string>* v2Types = nullptr;
+  if (!v3) {
+    const auto it = h.types.find(' ');
+    if (it == h.types.end()) {
+      // found by fuzz_obs_rinex: a RINEX 2 header without the line
+      lines.fail("RINEX 2 header without # / TYPES OF OBSERV: the observation types are needed to read epochs");
+    }
+    v2Types = &it->second;
+  }
   std::string_view line;
   while (lines.next(line)) {
     if (trim(line).empty()) {
@@ -345,11 +361,11 @@ std::string_view readV3Epochs(Lines& lines, const Header& h, ObservationSet& set
     if (label(line) == "RINEX VERSION / TYPE") {
       return line;
     }
-    if (line[0] != '>') {
+    if (layout.marker && line[0] != '>') {
       lines.fail("expected an epoch record starting with '>', got '" + printable(line, 40) + "'");
     }
-    const int flag = intField(lines, line, 31, 1, "the epoch flag (0-6)");
-    const std::size_t count = countField(lines, line, 32, 3, "the number of satellites");
+    const int flag = intField(lines, line, layout.flagColumn, 1, "the epoch flag (0-6)");
+    const std::size_t count = countField(lines, line, layout.flagColumn + 1, 3, "the number of satellites");
     if (flag >= 2 && flag <= 5) {
       for (std::size_t k = 0; k < count; ++k) {
         lines.require(claimedRecord("special record", k, count));
@@ -358,23 +374,12 @@ std::string_view readV3Epochs(Lines& lines, const Header& h, ObservationSet& set
     }
     const std::uint64_t firstLine = lines.number();
     ObservationEpoch epoch;
-    epoch.time = epochTime(lines, line, true, h.scale);
+    epoch.time = epochTime(lines, line, v3, h.scale);
     epoch.flag = flag;
-    for (std::size_t k = 0; k < count; ++k) {
-      const auto obsLine = lines.require(claimedRecord("observation record", k, count));
-      const SatId sat = satelliteField(lines, field(obsLine, 0, 3));
-      const auto it = h.types.find(sat.system);
-      if (it == h.types.end()) {
-        lines.fail("satellite " + sat.str() + " of a system without SYS / # / OBS TYPES in the header");
-      }
-      SatelliteObservation obs;
-      obs.sat = sat;
-      for (std::size_t j = 0; j < it->second.size(); ++j) {
-        addSignals(obs, it->second, j, observationValue(obsLine, 3 + 16 * j));
-      }
-      if (!obs.signals.empty()) {
-        epoch.satellites.push_back(std::move(obs));
-      }
+    if (v3) {
+      readV3Satellites(lines, h, count, epoch);
+    } else {
+      readV2Satellites(lines, *v2Types, line, count, epoch);
     }
     finishEpoch(lines, set, origins, std::move(epoch), firstLine, flag <= 1);
   }
@@ -397,7 +402,7 @@ ObservationSet parseRinexObservations(std::string_view text, const std::string& 
   set.positionEcef = h.position;
   std::vector<EpochOrigin> origins;
   while (true) {
-    const auto next = h.version < 3.0 ? readV2Epochs(lines, h, set, origins) : readV3Epochs(lines, h, set, origins);
+    const auto next = readEpochs(lines, h, set, origins);
     if (next.empty()) {
       break;
     }
@@ -418,16 +423,6 @@ ObservationSet parseRinexObservations(std::string_view text, const std::string& 
 
 ObservationSet readRinexObservations(const std::filesystem::path& path) {
   return parseRinexObservations(readDecompressedFile(path), path.string());
-}
-
-ObservationSet readObservations(const std::filesystem::path& path) {
-  const std::string data = readDecompressedFile(path);
-  const auto firstLine = std::string_view(data).substr(0, data.find('\n'));
-  if (firstLine.find("RINEX VERSION / TYPE") != std::string_view::npos ||
-      firstLine.find("CRINEX VERS") != std::string_view::npos) {
-    return parseRinexObservations(data, path.string());
-  }
-  return parseNmea(data, path.string());
 }
 
 } // namespace gnssray

@@ -1,7 +1,8 @@
 #pragma once
 // What a receiver reported: per epoch, the satellites it tracked and the signal strength (C/N0)
-// of each signal, from RINEX observation files (2.11, 3.0x; plain, gzip or Unix-compress .Z) and
-// NMEA logs (GSV with GGA, RMC, ZDA, GSA). docs/observations.md describes the readers, the signal
+// of each signal, from RINEX observation files (2.11, 3.0x, 4.0x; plain, gzip or Unix-compress .Z,
+// Hatanaka), NMEA logs (GSV with GGA, RMC, ZDA, GSA) and Android GnssLogger logs, all read through
+// one list of formats (observationFormats). docs/observations.md describes the readers, the signal
 // codes and what is skipped.
 
 #include "gnssray/core/io.hpp" // uncompressLzw, readDecompressedFile
@@ -12,6 +13,8 @@
 
 #include <cstdint>
 #include <filesystem>
+#include <functional>
+#include <map>
 #include <optional>
 #include <string>
 #include <string_view>
@@ -27,6 +30,16 @@ struct SignalStrength {
   double cn0DbHz = 0.0; ///< carrier-to-noise density (dB-Hz); NMEA SNR is read as C/N0
 };
 
+/// Whether signal `code` ("1C", "2I", "5Q") of `system` is one that `selector` names: "" every
+/// signal; a band digit ("1") or a code ("1C") as RINEX writes them; or a band across systems,
+/// case-insensitive: "L1" (GPS L1, GLONASS G1, Galileo E1, BeiDou B1I and B1C, QZSS L1, SBAS L1),
+/// "L2" (GPS L2, GLONASS G2, QZSS L2), "L5" (GPS L5, Galileo E5a, BeiDou B2a, QZSS L5, NavIC L5,
+/// SBAS L5), "E5b" (Galileo E5b, BeiDou B2I/B2b), "L6" (Galileo E6, BeiDou B3, QZSS L6), or a
+/// system's own band name: G1, G2, E1, E5a, E6, B1I, B1C, B2a, B3.
+bool signalMatches(char system, std::string_view code, std::string_view selector);
+/// Throws ConfigurationError unless `selector` is one signalMatches understands.
+void validateSignalSelector(std::string_view selector);
+
 /// One tracked satellite at one epoch.
 struct SatelliteObservation {
   SatId sat;
@@ -36,9 +49,10 @@ struct SatelliteObservation {
   bool usedInFix = false;              ///< listed by GSA as used in the fix (NMEA only)
   /// The strongest signal's C/N0 (dB-Hz), or nullopt when no signal has one.
   std::optional<double> strongestCn0() const;
-  /// C/N0 of the signal with `code`, or of the first signal on that band when `code` is a
-  /// single band digit; nullopt when absent.
-  std::optional<double> cn0(std::string_view code) const;
+  /// C/N0 of the signal `selector` picks (signalMatches): the signal with that code, the first
+  /// signal on a band digit's band, or the strongest signal of a band name across systems ("L1");
+  /// nullopt when absent.
+  std::optional<double> cn0(std::string_view selector) const;
 };
 
 /// The observations of one instant. NMEA epochs also carry the GGA fix of that instant.
@@ -62,6 +76,14 @@ struct ReadCounts {
   std::uint64_t epochsWithoutDate = 0;  ///< NMEA epochs dropped because no date was known yet
   std::uint64_t outOfOrderEpochs = 0;   ///< epochs earlier than the one before them (sorted into place)
   std::uint64_t duplicateEpochs = 0;    ///< epochs repeated with the same records (kept once)
+  /// Satellite reports read: NMEA GSV satellite groups (one per satellite and signal sentence),
+  /// GnssLogger Raw and Status records.
+  std::uint64_t satelliteReports = 0;
+  /// Reports (or their C/N0) left out, by reason, e.g. "GSV satellite number outside the
+  /// numberings of talker GA": nothing a receiver reported is dropped without being counted here.
+  std::map<std::string, std::uint64_t> skippedReports;
+  /// Adds every count of `other` (files read together).
+  ReadCounts& operator+=(const ReadCounts& other);
 };
 
 /// A file of observations.
@@ -77,7 +99,7 @@ struct ObservationSet {
   ReadCounts counts;
 };
 
-/// Reads a RINEX observation file, version 2.10/2.11 or 3.00-3.05; gzip and Unix compress (.Z)
+/// Reads a RINEX observation file, version 2.10/2.11, 3.00-3.05 or 4.00-4.02; gzip and Unix compress (.Z)
 /// are inflated by their magic bytes, and Hatanaka-compressed text (CRINEX 1.0/3.0) decoded.
 /// Only the signal-strength observables (S**) are kept. Files concatenated into one are read part
 /// by part (each with its header). Epochs are returned in time order, each time once, as readNmea
@@ -103,8 +125,45 @@ ObservationSet parseNmea(std::string_view text, const std::string& source);
 /// name the file and line. Throws InputError for an empty list and what readNmea throws.
 ObservationSet readNmea(const std::vector<std::filesystem::path>& paths);
 
-/// Reads either kind, telling them apart by content (a RINEX header line "RINEX VERSION / TYPE").
+/// Reads an Android GnssLogger text log: Raw records (GnssMeasurement: C/N0 per signal, the
+/// measurement time from the receiver clock), Status records (GnssStatus: elevation and azimuth
+/// per signal) and Fix records (the GNSS chip's fixes, heights above the WGS84 ellipsoid), each
+/// kind's columns found by name from its "# Kind,..." header line. Epochs are the Raw measurement
+/// events (or, in a log without Raw records, the Status times); each satellite takes its direction
+/// from the latest Status record of it at most 2 s old, each epoch the fix within 0.5 s. Signals are
+/// named by band (from CarrierFrequencyHz) and CodeType (docs/observations.md). Records naming no
+/// satellite are counted in ReadCounts::skippedReports. Throws InputError naming the file and line
+/// for a field that is no number and for a log without a timed Raw or Status record.
+ObservationSet parseGnssLogger(std::string_view text, const std::string& source);
+
+/// One format of observation files, in the list every command reads them through.
+struct ObservationFormat {
+  std::string name;                    ///< "RINEX", "Hatanaka RINEX", "NMEA", "GnssLogger"
+  std::string summary;                 ///< one line for help texts
+  std::vector<std::string> extensions; ///< lower case, '?' any character: "rnx", "??o", "crx", "nmea"
+  /// Whether the decompressed start of a file (its first 64 KiB at most) is of this format.
+  std::function<bool(std::string_view head)> recognises;
+  /// Reads one file's whole (decompressed) text.
+  std::function<ObservationSet(std::string_view text, const std::string& source)> parse;
+  /// Several files of this format read as one log (NMEA: a date carries over); empty when each is
+  /// read alone and the epochs merged.
+  std::function<ObservationSet(const std::vector<std::filesystem::path>&)> readSeveral;
+};
+
+/// Every observation format, in the order their signatures are tried.
+const std::vector<ObservationFormat>& observationFormats();
+
+/// The format of a file: the first whose signature its content has, else the first whose extension
+/// its name has; throws InputError listing the formats when none fits.
+const ObservationFormat& observationFormatOf(std::string_view head, const std::filesystem::path& path);
+
+/// Reads any format of observationFormats() (gzip and Unix compress inflated by their magic bytes).
 ObservationSet readObservations(const std::filesystem::path& path);
+/// Several files as one set: files of a format that reads several as one (NMEA) are read so;
+/// otherwise each is read and their epochs put in time order as one file's would be (a time given by
+/// two files with different records is an error naming both). ObservationSet::source lists them.
+/// Throws InputError for an empty list.
+ObservationSet readObservations(const std::vector<std::filesystem::path>& paths);
 
 /// Plain RINEX text from Hatanaka-compressed RINEX (Compact RINEX 1.0 or 3.0, .crx / .??d).
 /// Throws InputError naming `source` and the line for what it cannot decode.
