@@ -53,7 +53,7 @@ SkySnapshot::SkySnapshot(const Ephemeris& eph, GpsTime t, const Eigen::Vector3d&
       bool ok = true;
       for (int iter = 0; iter < 3; ++iter) {
         const GpsTime tx = t - tau;
-        if (!cov.contains(tx)) {
+        if (!eph.covers(tx)) { // (an SP3 store answers slightly beyond its first epoch: kEdgeMarginS)
           throw ProcessingError("time " + formatIso8601Utc(t, 3) + " minus the signal travel time (" +
                                 std::to_string(tau) + " s) is before the orbit coverage starting " +
                                 formatIso8601Utc(cov.first, 3) +

@@ -383,9 +383,15 @@ void Sp3Ephemeris::interpolate(const std::int64_t* times, const Eigen::Vector3d*
   rate = {r0 * perSecond, r1 * perSecond, r2 * perSecond};
 }
 
+bool Sp3Ephemeris::covers(GpsTime t) const {
+  const auto margin = static_cast<std::int64_t>(kEdgeMarginS * kNsPerS);
+  return t.nanoseconds() >= m_coverage.first.nanoseconds() - margin &&
+         t.nanoseconds() <= m_coverage.last.nanoseconds() + margin;
+}
+
 std::optional<SatState> Sp3Ephemeris::state(const SatId& sat, GpsTime t) const {
   const std::int64_t tn = t.nanoseconds();
-  if (tn < m_coverage.first.nanoseconds() || tn > m_coverage.last.nanoseconds()) {
+  if (!covers(t)) {
     requireCoverage(*this, t, t); // throws, stating the coverage
   }
   const int si = seriesIndex(sat);
@@ -395,12 +401,23 @@ std::optional<SatState> Sp3Ephemeris::state(const SatId& sat, GpsTime t) const {
   const Series& s = m_series[static_cast<std::size_t>(si)];
   const std::int64_t* times = m_timesNs.data();
   const auto n = static_cast<std::uint32_t>(m_order + 1);
-  if (s.end - s.begin < n || tn < times[s.begin] || tn > times[s.end - 1]) {
+  if (s.end - s.begin < n) {
+    return std::nullopt;
+  }
+  const auto margin = static_cast<std::int64_t>(kEdgeMarginS * kNsPerS);
+  // Within the margin beyond a file's first or last epoch the window at that end answers.
+  const bool before = tn<times[s.begin], after = tn> times[s.end - 1];
+  if ((before && !(s.slideAtStart && tn >= times[s.begin] - margin)) ||
+      (after && !(s.slideAtEnd && tn <= times[s.end - 1] + margin))) {
     return std::nullopt;
   }
   // k: the last sample at or before t.
   std::uint32_t k = 0;
-  if (s.uniformStepNs > 0) {
+  if (before) {
+    k = s.begin;
+  } else if (after) {
+    k = s.end - 1;
+  } else if (s.uniformStepNs > 0) {
     k = s.begin + static_cast<std::uint32_t>((tn - times[s.begin]) / s.uniformStepNs);
   } else {
     k = static_cast<std::uint32_t>(std::upper_bound(times + s.begin, times + s.end, tn) - times) - 1;

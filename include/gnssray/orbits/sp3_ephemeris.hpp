@@ -45,6 +45,14 @@ class Sp3Ephemeris final : public Ephemeris {
 public:
   /// Highest interpolation order accepted (order 16 = 17 samples).
   static constexpr int kMaxOrder = 16;
+  /// How far beyond its first and last epochs (s) the store still answers: a signal received at the
+  /// first epoch left the satellite about 0.07-0.09 s before it, and the window that slides to the
+  /// file's end is a polynomial that holds there. Measured on esa18836.sp3 (15 min samples): the
+  /// degree-10 window evaluated 1 s outside the samples it was fitted to is within 1 mm of the
+  /// interpolation through samples on both sides (tests/orbits, Sp3Edge); 1 s is far more than any
+  /// light time and far less than the 900 s spacing. Only the light-time solution uses it: the
+  /// coverage() a command asks stays the files' span.
+  static constexpr double kEdgeMarginS = 1.0;
 
   /// Merges `files` in order into one store. For each satellite, a later file replaces the
   /// earlier files' samples inside its own span [first epoch, last epoch] when it lists or
@@ -56,6 +64,8 @@ public:
   std::vector<SatId> satellites() const override;
   std::optional<SatState> state(const SatId& sat, GpsTime t) const override;
   TimeSpan coverage() const override { return m_coverage; }
+  /// The coverage widened by kEdgeMarginS at both ends.
+  bool covers(GpsTime t) const override;
   OrbitProvenance provenance(GpsTime, GpsTime) const override { return {{{OrbitClass::Precise}}}; }
   std::string description() const override { return m_description; }
 
