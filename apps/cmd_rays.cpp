@@ -96,9 +96,11 @@ void runRays(const Args& args, RayJob& job) {
     job.wallPlanes =
         std::make_unique<WallPlaneReflections>(*job.map, *job.caster, job.scene.get(), wallPlaneOptions(args));
     if (job.mesh) job.wallPlanes->setPath(job.mesh->path); // the "mesh" of the JSON output
-    job.meshSats = applyReflections(job.rays, job.wallPlanes->finder(), job.scene.get(), rxEcef, args.has("integrity"));
+    job.meshSats = applyReflections(job.rays, job.wallPlanes->finder(), job.scene.get(), rxEcef, args.has("integrity"),
+                                    job.model.get());
   } else if (job.scene) {
-    job.meshSats = applyMesh(job.rays, *job.scene, job.reflections.get(), rxEcef, args.has("integrity"));
+    job.meshSats =
+        applyMesh(job.rays, *job.scene, job.reflections.get(), rxEcef, args.has("integrity"), job.model.get());
   }
 }
 

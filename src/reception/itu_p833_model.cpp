@@ -187,10 +187,11 @@ SignalModelKind ituP833Kind() {
             if (p.has("params")) {
               // A parameter file from gnssray calibrate: its "model_spec" gives the values not given here.
               const std::string path = p.text("params");
+              // (a file whose model_spec is another model's keeps the itu-p833 spec as itu_p833_spec)
               const Json doc = parseJson(readTextFile(path), path);
-              const std::string fileSpec = doc.contains("model_spec") && doc["model_spec"].is_string()
-                                               ? doc["model_spec"].get<std::string>()
-                                               : std::string();
+              const char* key = doc.contains("itu_p833_spec") ? "itu_p833_spec" : "model_spec";
+              const std::string fileSpec =
+                  doc.contains(key) && doc[key].is_string() ? doc[key].get<std::string>() : std::string();
               if (fileSpec.rfind("itu-p833:", 0) != 0) {
                 throw InputError(path, 0,
                                  "expected a gnssray calibrate parameter file with an itu-p833 \"model_spec\"");

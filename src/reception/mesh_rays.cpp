@@ -26,21 +26,78 @@ std::vector<SatelliteRay> unobstructedSatelliteRays(const SignalModel& model, co
 
 namespace {
 
-// A satellite the mesh blocks is blocked; with integrity, one with a reflected path is unusable.
-void settle(SatelliteRay& r, MeshSatellite& m, bool integrity) {
+// A satellite the mesh blocks is blocked (and, unless a model that reads the path class decided,
+// unusable); with integrity, one with a reflected path is unusable.
+void settle(SatelliteRay& r, MeshSatellite& m, bool integrity, bool modelDecided) {
   if (m.meshBlocked) {
     r.signal.status = SignalStatus::Blocked;
-    r.signal.usable = false;
+    if (!modelDecided) r.signal.usable = false;
   }
   m.excluded = !r.signal.usable || (integrity && m.path.reflected);
   if (integrity && m.path.reflected) r.signal.usable = false;
 }
 
+PathContext::Verdict contextVerdict(PathVerdict v) {
+  switch (v) {
+  case PathVerdict::Los: return PathContext::Verdict::Los;
+  case PathVerdict::LosMultipath: return PathContext::Verdict::LosMultipath;
+  case PathVerdict::NlosReflected: return PathContext::Verdict::NlosReflected;
+  case PathVerdict::Nlos: return PathContext::Verdict::Nlos;
+  }
+  return PathContext::Verdict::Los;
+}
+
+// The model that reads the path class re-judges the ray with what the mesh says.
+void judgePath(SatelliteRay& r, MeshSatellite& m, const SignalModel& model, const MeshScene* scene,
+               const Eigen::Vector3d& rxLocal, const Eigen::Vector3d& dirLocal) {
+  PathContext ctx;
+  ctx.verdict = contextVerdict(m.path.verdict);
+  if (m.path.reflected) ctx.extraPathM = m.path.extraPathM;
+  if (scene) {
+    m.edge = skylineEdge(*scene, rxLocal, dirLocal);
+    ctx.edgeMarginDeg = m.edge.marginDeg;
+    ctx.edgeDistanceM = m.edge.distanceM;
+  }
+  ctx.system = r.view.sat.system;
+  r.signal = model.evaluatePath(r.ray, r.view.look.elevationDeg, ctx);
+}
+
 } // namespace
+
+SkylineEdge skylineEdge(const MeshScene& scene, const Eigen::Vector3d& origin, const Eigen::Vector3d& dir) {
+  constexpr double kRad = 3.14159265358979323846 / 180.0;
+  const double horizontal = std::hypot(dir.x(), dir.y());
+  const double el = std::atan2(dir.z(), horizontal) / kRad;
+  const Eigen::Vector2d h = horizontal > 0.0 ? Eigen::Vector2d(dir.x(), dir.y()) / horizontal : Eigen::Vector2d(1, 0);
+  const auto at = [&](double e) {
+    return Eigen::Vector3d(h.x() * std::cos(e * kRad), h.y() * std::cos(e * kRad), std::sin(e * kRad));
+  };
+  const bool blocked = scene.occluded(origin, dir);
+  // Bisection between a blocked and a clear elevation of the same azimuth: 16 halvings of at
+  // most 90 deg leave the edge within 0.002 deg.
+  double lo = blocked ? el : 0.0;   // blocked side
+  double hi = blocked ? 89.99 : el; // clear side
+  SkylineEdge out;
+  if (blocked && scene.occluded(origin, at(hi))) {
+    out.marginDeg = el - 90.0; // under an overhang: no edge above
+    return out;
+  }
+  if (!blocked && !scene.occluded(origin, at(lo))) {
+    return out; // nothing at this azimuth down to the horizon: no edge
+  }
+  for (int k = 0; k < 16; ++k) {
+    const double mid = 0.5 * (lo + hi);
+    (scene.occluded(origin, at(mid)) ? lo : hi) = mid;
+  }
+  out.marginDeg = el - 0.5 * (lo + hi);
+  if (const auto hit = scene.firstHit(origin, at(lo))) out.distanceM = hit->distanceM;
+  return out;
+}
 
 std::vector<MeshSatellite> applyMesh(std::vector<SatelliteRay>& rays, const MeshScene& scene,
                                      const ReflectionFinder* reflections, const Eigen::Vector3d& receiverEcef,
-                                     bool integrity) {
+                                     bool integrity, const SignalModel* model) {
+  const bool pathModel = model != nullptr && model->readsPath();
   const CityMesh& mesh = scene.mesh();
   const Eigen::Vector3d rx = mesh.toLocal(receiverEcef);
   ReflectionCandidates candidates;
@@ -57,14 +114,16 @@ std::vector<MeshSatellite> applyMesh(std::vector<SatelliteRay>& rays, const Mesh
       m.path.verdict = m.path.directBlocked ? PathVerdict::Nlos : PathVerdict::Los;
     }
     m.meshBlocked = m.path.directBlocked;
-    settle(r, m, integrity);
+    if (pathModel) judgePath(r, m, *model, &scene, rx, dir);
+    settle(r, m, integrity, pathModel);
   }
   return out;
 }
 
 std::vector<MeshSatellite> applyReflections(std::vector<SatelliteRay>& rays, const ReflectionFinder& finder,
-                                            const MeshScene* mesh, const Eigen::Vector3d& receiverEcef,
-                                            bool integrity) {
+                                            const MeshScene* mesh, const Eigen::Vector3d& receiverEcef, bool integrity,
+                                            const SignalModel* model) {
+  const bool pathModel = model != nullptr && model->readsPath();
   const CityMesh& facets = finder.facetMesh();
   const ReflectionCandidates candidates = finder.candidates(facets.toLocal(receiverEcef));
   std::vector<MeshSatellite> out(rays.size());
@@ -77,7 +136,12 @@ std::vector<MeshSatellite> applyReflections(std::vector<SatelliteRay>& rays, con
       const CityMesh& city = mesh->mesh();
       m.meshBlocked = mesh->occluded(city.toLocal(receiverEcef), city.frame.directionToEnu(toSat).normalized());
     }
-    settle(r, m, integrity);
+    if (pathModel) {
+      const CityMesh* city = mesh ? &mesh->mesh() : nullptr;
+      judgePath(r, m, *model, mesh, city ? city->toLocal(receiverEcef) : Eigen::Vector3d::Zero(),
+                city ? Eigen::Vector3d(city->frame.directionToEnu(toSat).normalized()) : Eigen::Vector3d::UnitZ());
+    }
+    settle(r, m, integrity, pathModel);
   }
   return out;
 }

@@ -3,16 +3,19 @@
 #include "gnssray/reception/signal_model.hpp"
 
 #include "gnssray/core/error.hpp"
+#include "gnssray/core/io.hpp"
 #include "gnssray/core/text.hpp"
 #include "gnssray/geodesy/geodesy.hpp"
 #include "gnssray/voxel/trees.hpp"
 #include "gnssray/voxel/voxel_map.hpp"
 
+#include "core/json.hpp"
 #include "reception/model_kinds.hpp"
 
 #include <algorithm>
 #include <charconv>
 #include <cmath>
+#include <filesystem>
 #include <mutex>
 
 namespace gnssray {
@@ -88,6 +91,10 @@ std::vector<SignalResult> SignalModel::evaluateSky(const Eigen::Vector3d&, std::
   throw ProcessingError("signal model " + std::string(name()) + " judges one ray at a time, not a whole sky");
 }
 
+SignalResult SignalModel::evaluatePath(const RayStats& ray, double elevationDeg, const PathContext&) const {
+  return evaluate(ray, elevationDeg);
+}
+
 SignalResult SignalModel::evaluateCrossedTrees(const RayStats& ray, double elevationDeg,
                                                std::span<const double>) const {
   return evaluate(ray, elevationDeg);
@@ -157,10 +164,26 @@ std::unique_ptr<SignalModel> makeSignalModel(std::string_view spec) {
   }
   const auto kinds = signalModelKinds();
   const auto it = std::find_if(kinds.begin(), kinds.end(), [&](const SignalModelKind& k) { return k.name == name; });
+  if (it == kinds.end() && colon == std::string_view::npos && std::filesystem::is_regular_file(std::string(spec))) {
+    // A parameter file of gnssray calibrate as it is: the model and values its model_spec names.
+    const std::string fileSpec = modelSpecOfFile(std::string(spec));
+    if (std::filesystem::is_regular_file(trim(fileSpec.substr(0, fileSpec.find(':'))))) {
+      throw InputError(std::string(spec), 0, "model_spec names another file; expected a model spec");
+    }
+    return makeSignalModel(fileSpec);
+  }
   if (it == kinds.end()) {
     throw ConfigurationError("unknown signal model '" + name + "' (expected one of: " + join(signalModelNames()) + ")");
   }
   return it->make(rest);
+}
+
+std::string modelSpecOfFile(const std::string& path) {
+  const Json doc = parseJson(readTextFile(path), path);
+  if (!doc.is_object() || !doc.contains("model_spec") || !doc["model_spec"].is_string()) {
+    throw InputError(path, 0, "expected a gnssray calibrate parameter file (JSON) with a \"model_spec\" string");
+  }
+  return doc["model_spec"].get<std::string>();
 }
 
 ModelPreparation prepareSignalModel(SignalModel& model, VoxelMap* map) {

@@ -9,12 +9,24 @@
 #include "gnssray/nav/dop.hpp"
 #include "gnssray/reception/sky_rays.hpp"
 
+#include <limits>
 #include <optional>
 #include <span>
 #include <string>
 #include <vector>
 
 namespace gnssray {
+
+/// Where the city model's skyline is at the azimuth of a direction: the satellite's elevation
+/// minus the skyline's (degrees; positive when the direction clears it), and the distance (m) from
+/// the origin to the edge; both NaN when nothing stands at that azimuth down to the horizon, the
+/// margin alone (elevation - 90) under an overhang. Found by bisection of the elevation with
+/// occlusion queries, to 0.002 deg, assuming (as for buildings standing on the ground) that a
+/// direction below a blocked one is blocked too. `origin` and unit `dir` in the model's frame.
+struct SkylineEdge {
+  double marginDeg = std::numeric_limits<double>::quiet_NaN();
+  double distanceM = std::numeric_limits<double>::quiet_NaN();
+};
 
 /// One satellite seen through the mesh.
 struct MeshSatellite {
@@ -23,6 +35,7 @@ struct MeshSatellite {
   /// direct-path part (Los / Nlos) is meaningful.
   PathResult path;
   bool excluded = false; ///< integrity mode: left out of the DOP (blocked, or reflected)
+  SkylineEdge edge;      ///< the skyline at its azimuth, when a model that reads the path asked for it
 };
 
 /// Rays with a satellite each and no voxel statistics: for a mesh without a map (the model sees
@@ -32,10 +45,14 @@ std::vector<SatelliteRay> unobstructedSatelliteRays(const SignalModel& model, co
 /// Applies the mesh to rays from castSatelliteRays (or unobstructedSatelliteRays): a satellite
 /// the mesh blocks becomes blocked and unusable. With `reflections`, each satellite also gets the
 /// single-bounce verdict; with `integrity`, satellites with a reflected path become unusable too.
-/// `receiverEcef` in m.
+/// With a `model` that reads the path class (SignalModel::readsPath), each ray is judged again by
+/// it with its PathContext (verdict, extra path, skylineEdge), and a blocked satellite is usable
+/// when that model says so. `receiverEcef` in m.
 std::vector<MeshSatellite> applyMesh(std::vector<SatelliteRay>& rays, const MeshScene& scene,
                                      const ReflectionFinder* reflections, const Eigen::Vector3d& receiverEcef,
-                                     bool integrity);
+                                     bool integrity, const SignalModel* model = nullptr);
+
+SkylineEdge skylineEdge(const MeshScene& scene, const Eigen::Vector3d& origin, const Eigen::Vector3d& dir);
 
 /// Reflections off facets that are not a city model's own, such as planes fitted to the voxel map
 /// (WallPlaneReflections): `finder` (over the facets of finder.facetMesh(), with its own
@@ -43,7 +60,8 @@ std::vector<MeshSatellite> applyMesh(std::vector<SatelliteRay>& rays, const Mesh
 /// applyMesh (meshBlocked). The rays keep their voxel status (a satellite the voxels block stays
 /// blocked); with `integrity`, satellites with a reflected path become unusable too.
 std::vector<MeshSatellite> applyReflections(std::vector<SatelliteRay>& rays, const ReflectionFinder& finder,
-                                            const MeshScene* mesh, const Eigen::Vector3d& receiverEcef, bool integrity);
+                                            const MeshScene* mesh, const Eigen::Vector3d& receiverEcef, bool integrity,
+                                            const SignalModel* model = nullptr);
 
 /// The city model over signals already predicted from the voxels (the sweeps: forecast,
 /// visibility-map): a satellite whose direct path meets the mesh becomes blocked and unusable

@@ -47,6 +47,23 @@ enum class ProbabilityKind : std::uint8_t {
 
 class OpenSkyCn0;
 
+/// How a satellite's signal reaches the receiver according to a city model, for the models that
+/// read it (SignalModel::readsPath): the single-bounce verdict of Nagai et al. and the geometry
+/// near the edge of the building that blocks (or nearly blocks) the direct path.
+struct PathContext {
+  enum class Verdict : std::uint8_t { Los, LosMultipath, NlosReflected, Nlos };
+  Verdict verdict = Verdict::Los;
+  /// Extra length (m) of the shortest reflected path over the direct one; NaN without one.
+  double extraPathM = std::numeric_limits<double>::quiet_NaN();
+  /// The satellite's elevation minus the elevation of the city model's skyline at its azimuth
+  /// (degrees): positive above the skyline (clear by that much), negative in the shadow; NaN when
+  /// not known (no city model).
+  double edgeMarginDeg = std::numeric_limits<double>::quiet_NaN();
+  /// Distance (m) from the receiver to that skyline edge along the ray; NaN when not known.
+  double edgeDistanceM = std::numeric_limits<double>::quiet_NaN();
+  char system = 0; ///< the satellite's system letter (G, R, E, C, J, I, S); 0 when not known
+};
+
 /// A signal model. The code that runs one (sweeps, tree segmentation, reports, front ends) asks
 /// it what it can do and what it needs through this interface, never its concrete type, so a new
 /// model gets every sweep, command and binding by implementing it (docs/architecture.md).
@@ -93,6 +110,12 @@ public:
   /// The open-sky C/N0 curve the model predicts from (itu-p833), for reports that draw it;
   /// nullptr when the model predicts no C/N0.
   virtual const OpenSkyCn0* openSkyCn0() const { return nullptr; }
+  /// Whether the verdict depends on the path class a city model gives (path-class): then the code
+  /// that applies a city model (applyMesh) calls evaluatePath with the PathContext of each ray.
+  virtual bool readsPath() const { return false; }
+  /// The verdict with what a city model says of the path (only called when readsPath()); the
+  /// default ignores it.
+  virtual SignalResult evaluatePath(const RayStats& ray, double elevationDeg, const PathContext& path) const;
 
   // What the model needs from the map: prepareSignalModel provides it.
 
@@ -156,9 +179,14 @@ std::vector<SignalModelKind> signalModelKinds();
 /// name or one already taken.
 void registerSignalModel(SignalModelKind kind);
 
-/// Builds a model from "name" or "name:key=value,...". Throws ConfigurationError naming the model and
-/// what was expected for an unknown name, an unknown or repeated key, or a bad value.
+/// Builds a model from "name" or "name:key=value,...", or from a parameter file of `gnssray
+/// calibrate` given by its path alone (its "model_spec" names the model and its values). Throws
+/// ConfigurationError naming the model and what was expected for an unknown name, an unknown or
+/// repeated key, or a bad value; InputError for a parameter file without a model_spec.
 std::unique_ptr<SignalModel> makeSignalModel(std::string_view spec);
+/// The "model_spec" of a gnssray calibrate parameter file (JSON). Throws InputError naming the file
+/// when it is no JSON or holds no model_spec string.
+std::string modelSpecOfFile(const std::string& path);
 /// The names of signalModelKinds(), in order ("voxel-sum", "itu-p833", "binary", ...).
 std::vector<std::string> signalModelNames();
 
