@@ -9,6 +9,7 @@
 
 #include <algorithm>
 #include <iostream>
+#include <optional>
 
 namespace gnssray::app {
 
@@ -18,13 +19,47 @@ std::string withError(const Estimate& e, int decimals) {
   return formatFixed(e.value, decimals) + " +/- " + formatFixed(e.stdError, decimals);
 }
 
+/// The path-class fit when a city model or a map predicts the path of each satellite: a validation
+/// run with the model at its defaults (and the threshold asked) gives every satellite its path
+/// class and skyline edge, then fitPathClass fits the losses.
+std::optional<PathClassFit> fitPathClassOption(const ObservationSet& obs, const Ephemeris* eph,
+                                               const PredictionJob& job, const ValidationOptions& opts, bool quiet) {
+  const ValidationScene scene = job.scene();
+  if (!scene.mesh && !scene.caster) {
+    return std::nullopt;
+  }
+  PathClassParams start;
+  start.thresholdDbHz = opts.thresholdDbHz;
+  const PathClassModel probe(start);
+  if (!quiet) {
+    std::cerr << "gnssray calibrate: path classes of " << obs.epochs.size() << " epochs...\n";
+  }
+  const ValidationResult run = validateObservations(obs, eph, &probe, scene, opts);
+  PathClassFit fit = fitPathClass(run, start);
+  std::cout << "path-class: " << fit.samples << " tracked satellites (";
+  bool first = true;
+  for (const auto& [path, n] : fit.samplesByPath) {
+    std::cout << (first ? "" : ", ") << path << " " << n;
+    first = false;
+  }
+  std::cout << "), rms " << formatFixed(fit.rmsDb, 2) << " dB\n";
+  for (const auto& [key, e] : fit.estimates) {
+    std::cout << "  " << key << " " << withError(e, 3) << "\n";
+  }
+  if (!fit.fixed.empty()) {
+    std::cout << "  not determined by the data (kept): " << join(fit.fixed) << "\n";
+  }
+  return fit;
+}
+
 class CalibrateCommand : public Command {
 public:
   std::string name() const override { return "calibrate"; }
   std::string summary() const override { return "fit the open-sky C/N0 curve and ITU-R P.833 constants"; }
   std::string usage() const override {
-    return "--orbits F... (--rinex F [--lla LAT,LON,H] | --nmea F) [--map MAP.gvx --fit-signal SYS:CODE] "
-           "[--min-elevation DEG] -o PARAMS.json";
+    return "(--orbits F... | --directions receiver) (--obs F... | --rinex F | --nmea F) [--lla LAT,LON,H | "
+           "--trajectory F | --route F [--snap-max M]] [--agl M [--ground-height M]] [--map MAP.gvx --fit-signal "
+           "SYS:CODE] [--mesh CITY [--reflections]] [--min-elevation DEG] -o PARAMS.json";
   }
   std::string details() const override {
     return "Open sky: per system and signal, cn0(el) = zenith - drop * (1 - sin el)^power (dB-Hz) by least\n"
@@ -33,10 +68,15 @@ public:
            "D, m) and no building, on the signal of --fit-signal (e.g. G:1C), with its fitted open-sky curve.\n"
            "With --map also the voxel-sum foliage weight: a logistic fit of observed strong against the foliage\n"
            "voxels of rays without building voxels; alpha_f = usable threshold / the 50 % voxel count.\n"
-           "The JSON parameter file also holds model_spec, an itu-p833 spec with the fitted values.\n";
+           "With --mesh (or --map): the path-class C/N0 model, the open-sky curve with an offset per system minus\n"
+           "a loss per path class (multipath, reflection and its extra path, diffraction round an edge, deep\n"
+           "shadow), fitted over every tracked satellite above the mask; its spec is then the file's model_spec,\n"
+           "so that validate --model PARAMS.json predicts with it.\n"
+           "The JSON parameter file holds every fit with its standard errors and model_spec.\n";
   }
   std::vector<OptionSpec> options() const override {
     auto o = observationOptions();
+    add(o, predictionOptions());
     o.push_back({"min-elevation", "DEG", "lowest elevation used in the open-sky fit (deg), 0 to 60"});
     o.push_back({"fit-signal", "SYS:CODE", "system and signal of the foliage fit, e.g. G:1C (default G:1C)"});
     o.push_back({"output", "FILE", "parameter file to write (JSON)", false, 'o'});
@@ -44,16 +84,17 @@ public:
   }
   int run(const Args& args) override {
     const std::string out = outputFileOption(args);
-    const ValidationOptions opts = validationOptions(args);
     const double minEl = args.number("min-elevation", Range{0.0, 60.0, "degrees"}, 5.0);
     const std::string fitSignal = args.get("fit-signal", "G:1C");
     if (fitSignal.size() < 3 || fitSignal[1] != ':') {
       throw UsageError("--fit-signal: expected SYS:CODE such as G:1C, got '" + fitSignal + "'");
     }
     const ObservationSet obs = observationsOption(args);
-    const auto eph = orbitsOption(args, firstEpoch(obs));
-    const auto map = mapOption(args);
-    const auto fits = fitOpenSkyCurves(obs, *eph, opts, minEl);
+    const auto eph = validationOrbits(args, obs);
+    const auto job = predictionOption(args);
+    const auto* map = job->map.get();
+    const ValidationOptions opts = validationOptions(args, map ? &map->map : nullptr);
+    const auto fits = fitOpenSkyCurves(obs, eph.get(), opts, minEl);
     if (fits.empty()) {
       throw ProcessingError(obs.source + ": no system and signal with enough samples for an open-sky fit");
     }
@@ -63,8 +104,12 @@ public:
                 << " samples, rms " << formatFixed(f.rmsDb, 2) << " dB" << (f.note.empty() ? "" : "; " + f.note)
                 << "\n";
     }
+    const std::optional<PathClassFit> pathClass = fitPathClassOption(obs, eph.get(), *job, opts, args.has("quiet"));
     std::optional<FoliageFit> foliage;
-    if (map) {
+    if (map && !eph) {
+      std::cout << "ITU-R P.833 and voxel-sum: not fitted (they need the orbits' directions: --orbits)\n";
+    }
+    if (map && eph) {
       const char system = fitSignal[0];
       const std::string code = fitSignal.substr(2);
       const auto it = std::find_if(fits.begin(), fits.end(),
@@ -78,7 +123,7 @@ public:
                 << (foliage->note.empty() ? "" : "; " + foliage->note) << "\n";
     }
     std::optional<VoxelSumFit> voxelSum;
-    if (map) {
+    if (map && eph) {
       try {
         voxelSum = fitVoxelSum(voxelSumSamples(obs, *eph, *map->caster, opts), VoxelSumParams{}.usableBelow);
         std::cout << "voxel-sum: half the signals strong at " << withError(voxelSum->n50, 2)
@@ -88,8 +133,8 @@ public:
         std::cout << "voxel-sum: not fitted: " << e.what() << "\n";
       }
     }
-    writeFileAtomic(out, formatCalibrationJson(fits, foliage, obs.source, opts.thresholdDbHz, voxelSum));
-    if (!obs.epochs.empty()) {
+    writeFileAtomic(out, formatCalibrationJson(fits, foliage, obs.source, opts.thresholdDbHz, voxelSum, pathClass));
+    if (eph && !obs.epochs.empty()) {
       printOrbitsLine(*eph, obs.epochs.front().time, obs.epochs.back().time);
     }
     std::cout << "wrote " << out << "\n";

@@ -7,6 +7,7 @@
 #include "gnssray/core/text.hpp"
 #include "gnssray/mesh/mesh_scene.hpp"
 
+#include <cmath>
 #include <filesystem>
 #include <iostream>
 #include <memory>
@@ -19,42 +20,45 @@ namespace {
 class ValidateCommand : public Command {
 public:
   std::string name() const override { return "validate"; }
-  std::string summary() const override { return "predictions against a receiver's RINEX or NMEA observations"; }
+  std::string summary() const override {
+    return "predictions against a receiver's observations (RINEX, NMEA, GnssLogger)";
+  }
   std::string usage() const override {
-    return "--orbits F... (--rinex F [--lla LAT,LON,H] | --nmea F) [--map MAP.gvx] [--model SPEC] "
-           "[--mesh CITY.json|.obj] [--preset mask15-35dbhz] [--mask DEG] [--threshold DBHZ] [--signal CODE] -o OUTDIR";
+    return "(--orbits F... | --directions receiver) (--obs F... | --rinex F | --nmea F) [--lla LAT,LON,H | "
+           "--trajectory F "
+           "| --route F [--snap-max M]] [--agl M [--ground-height M]] [--map MAP.gvx] [--model SPEC|PARAMS.json] "
+           "[--mesh CITY [--reflections|--integrity]] [--wall-planes] [--preset mask15-35dbhz] [--mask DEG] "
+           "[--threshold DBHZ] [--signal CODE|BAND] -o OUTDIR";
   }
   std::string details() const override {
-    return "Per epoch, satellites above the receiver mask that the model calls usable (without --map: all of\n"
-           "them, open sky; with --mesh a satellite whose direct path meets the city model is blocked) against\n"
-           "those the receiver tracked with C/N0 >= the threshold. Writes to OUTDIR:\n"
-           "validate_epochs.csv (time_utc,predicted,observed,difference), validate_satellites.csv (per epoch\n"
-           "and satellite), validate_summary.csv (key,value: count agreement, confusion, residuals) and\n"
-           "validate.html (self-contained report). See docs/validation.md.\n";
+    return "Per epoch, satellites above the receiver mask that the model calls usable (without --map or --mesh: all\n"
+           "of them, open sky; with --mesh a satellite whose direct path meets the city model is blocked, with\n"
+           "--reflections each gets its path class) against those the receiver tracked with C/N0 >= the threshold.\n"
+           "The prediction is also scored as a classifier of observed strength (ROC curve and AUC of the predicted\n"
+           "C/N0, or of predicted usable; balanced accuracy; mean C/N0 per path class). --model takes a parameter\n"
+           "file of gnssray calibrate as it is. Writes to OUTDIR: validate_epochs.csv (time_utc,predicted,observed,\n"
+           "difference), validate_satellites.csv (per epoch and satellite, with path and predicted_cn0_dbhz),\n"
+           "validate_summary.csv (key,value) and validate.html (self-contained report). See docs/validation.md.\n";
   }
   std::vector<OptionSpec> options() const override {
     auto o = observationOptions();
-    o.push_back({"mesh", "FILE", "city model (CityJSON or OBJ) blocking rays, alone or with --map (docs/mesh.md)"});
-    add(o, meshOptionSpecs("mesh-"));
+    add(o, predictionOptions());
     o.push_back({"output", "OUTDIR", "output folder", false, 'o'});
     return o;
   }
   int run(const Args& args) override {
     const std::filesystem::path outDir = outputFolderOption(args);
-    const ValidationOptions opts = validationOptions(args);
+    const bool quiet = args.has("quiet");
     const auto model = makeSignalModel(args.get("model", "itu-p833"));
     const ObservationSet obs = observationsOption(args);
-    const auto eph = orbitsOption(args, firstEpoch(obs));
-    const auto map = mapOption(args);
-    prepareModel(*model, map ? &map->map : nullptr, name());
-    std::optional<CityMesh> city;
-    std::unique_ptr<MeshScene> scene;
-    if (args.has("mesh")) {
-      city = loadMesh(args.get("mesh"), meshOptions(args, "mesh-"));
-      scene = std::make_unique<MeshScene>(*city);
+    const auto eph = validationOrbits(args, obs);
+    const auto job = predictionOption(args);
+    const ValidationOptions opts = validationOptions(args, job->map ? &job->map->map : nullptr);
+    prepareModel(*model, job->map ? &job->map->map : nullptr, name(), quiet);
+    if (!quiet) {
+      std::cerr << "gnssray validate: comparing " << obs.epochs.size() << " epochs...\n";
     }
-    const ValidationResult r =
-        validateObservations(obs, *eph, model.get(), map ? map->caster.get() : nullptr, opts, scene.get());
+    const ValidationResult r = validateObservations(obs, eph.get(), model.get(), job->scene(), opts);
     writeFileAtomic(outDir / "validate_epochs.csv", formatValidationEpochsCsv(r));
     writeFileAtomic(outDir / "validate_satellites.csv", formatValidationSatellitesCsv(r));
     writeFileAtomic(outDir / "validate_summary.csv", formatValidationSummaryCsv(r));
@@ -66,7 +70,19 @@ public:
               << " (NASA study: 60 % exact, 95 % within 4)\n"
               << "tracked below the horizon: " << r.trackedBelowHorizon << ", not in the orbits "
               << r.trackedNotInOrbits << "\n";
-    if (!obs.epochs.empty()) {
+    if (std::isfinite(r.classifier.auc)) {
+      std::cout << "as a classifier of observed strength (" << r.classifier.score << "): AUC "
+                << formatFixed(r.classifier.auc, 3) << ", balanced accuracy "
+                << formatFixed(r.classifier.balancedAccuracy, 3) << " (" << r.classifier.positives << " strong, "
+                << r.classifier.negatives << " weak)\n";
+    }
+    long long skipped = 0;
+    for (const auto& [why, n] : r.skipped) {
+      skipped += n;
+    }
+    std::cout << r.satellitesReported << " satellite reports, " << r.satellitesScored << " scored, " << skipped
+              << " skipped (reasons in validate_summary.csv)\n";
+    if (eph && !obs.epochs.empty()) {
       printOrbitsLine(*eph, obs.epochs.front().time, obs.epochs.back().time);
     }
     std::cout << "open " << (outDir / "validate.html").string() << "\n";

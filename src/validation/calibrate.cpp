@@ -145,6 +145,14 @@ OpenSkyFit fitOpenSky(const std::vector<std::pair<double, double>>& samples, cha
 
 std::vector<OpenSkyFit> fitOpenSkyCurves(const ObservationSet& obs, const Ephemeris& eph,
                                          const ValidationOptions& options, double minElevationDeg) {
+  return fitOpenSkyCurves(obs, &eph, options, minElevationDeg);
+}
+
+std::vector<OpenSkyFit> fitOpenSkyCurves(const ObservationSet& obs, const Ephemeris* eph,
+                                         const ValidationOptions& options, double minElevationDeg) {
+  if (options.directions == DirectionSource::Orbits && !eph) {
+    throw ConfigurationError("open-sky fit with the directions from the orbits needs orbits");
+  }
   std::map<std::pair<char, std::string>, std::vector<std::pair<double, double>>> samples;
   SkyOptions sky;
   sky.elevationMaskDeg = minElevationDeg;
@@ -154,11 +162,15 @@ std::vector<OpenSkyFit> fitOpenSkyCurves(const ObservationSet& obs, const Epheme
     if (!rx) {
       continue;
     }
-    for (const auto& v : visibleSatellites(eph, *rx, e.time, sky)) {
+    const auto views = options.directions == DirectionSource::Orbits ? visibleSatellites(*eph, *rx, e.time, sky)
+                                                                     : receiverViews(e, *rx, options.systems);
+    for (const auto& v : views) {
+      if (v.look.elevationDeg < minElevationDeg) {
+        continue;
+      }
       if (const auto* o = e.find(v.sat)) {
         for (const auto& s : o->signals) {
-          if (options.signal.empty() || s.code == options.signal ||
-              (options.signal.size() == 1 && s.code[0] == options.signal[0])) {
+          if (signalMatches(v.sat.system, s.code, options.signal)) {
             samples[{v.sat.system, s.code}].push_back({v.look.elevationDeg, s.cn0DbHz});
           }
         }
@@ -306,9 +318,129 @@ std::vector<std::pair<double, bool>> voxelSumSamples(const ObservationSet& obs, 
   return out;
 }
 
+namespace {
+
+/// A parameter of the path-class fit: its spec key, where it lives and its bounds.
+struct FreeParameter {
+  std::string key;
+  double* value;
+  double lo, hi;
+};
+
+std::vector<FreeParameter> pathClassParameters(PathClassParams& p, double& zenith, double& drop, double& power,
+                                               const std::map<std::string, std::size_t>& byPath,
+                                               const std::map<char, std::size_t>& bySystem,
+                                               std::vector<std::string>& fixed) {
+  std::vector<FreeParameter> free = {
+      {"cn0-zenith", &zenith, 0.0, 100.0}, {"cn0-drop", &drop, 0.0, 80.0}, {"cn0-power", &power, 0.2, 5.0}};
+  char reference = 0;
+  std::size_t most = 0;
+  for (const auto& [system, n] : bySystem) {
+    if (n > most) {
+      most = n;
+      reference = system;
+    }
+  }
+  for (const auto& [system, n] : bySystem) {
+    p.systemOffsetDb[system] = system == reference ? 0.0 : p.systemOffsetDb[system];
+    if (system != reference && n >= 10) {
+      free.push_back({std::string("offset-") + system, &p.systemOffsetDb[system], -30.0, 30.0});
+    }
+  }
+  const auto count = [&](const char* path) {
+    const auto it = byPath.find(path);
+    return it == byPath.end() ? std::size_t{0} : it->second;
+  };
+  const auto maybe = [&](const char* path, FreeParameter f) {
+    (count(path) >= 10 ? free.push_back(f) : fixed.push_back(f.key));
+  };
+  maybe("LOS+multipath", {"multipath", &p.multipathLossDb, 0.0, 60.0});
+  maybe("NLOS-reflected", {"reflected", &p.reflectedLossDb, 0.0, 60.0});
+  maybe("NLOS-reflected", {"reflected-per-m", &p.reflectedLossPerM, 0.0, 2.0});
+  maybe("NLOS", {"nlos", &p.nlosLossDb, 0.0, 60.0});
+  maybe("NLOS", {"diffraction", &p.diffractionScale, 0.0, 10.0});
+  return free;
+}
+
+struct PathSample {
+  double elevationDeg;
+  PathContext path;
+  RayStats ray;
+  double cn0;
+};
+
+} // namespace
+
+PathClassFit fitPathClass(const ValidationResult& run, const PathClassParams& start) {
+  std::vector<PathSample> samples;
+  PathClassFit out;
+  std::map<char, std::size_t> bySystem;
+  for (const auto& e : run.epochs) {
+    for (const auto& c : e.satellites) {
+      if (!c.observedCn0 || c.path.empty()) {
+        continue;
+      }
+      PathSample s{c.elevationDeg, {}, {}, *c.observedCn0};
+      s.path.verdict = c.path == "LOS"              ? PathContext::Verdict::Los
+                       : c.path == "LOS+multipath"  ? PathContext::Verdict::LosMultipath
+                       : c.path == "NLOS-reflected" ? PathContext::Verdict::NlosReflected
+                                                    : PathContext::Verdict::Nlos;
+      s.path.extraPathM = c.extraPathM;
+      s.path.edgeMarginDeg = c.edgeMarginDeg;
+      s.path.edgeDistanceM = c.edgeDistanceM;
+      s.path.system = c.sat.system;
+      s.ray[Layer::Foliage].lengthM = c.foliageDepthM;
+      samples.push_back(s);
+      ++out.samplesByPath[c.path];
+      ++bySystem[c.sat.system];
+    }
+  }
+  if (samples.size() < 30) {
+    throw ProcessingError("path-class fit: " + std::to_string(samples.size()) +
+                          " tracked satellites with a path class, at least 30 needed");
+  }
+  PathClassParams p = start;
+  double zenith = p.openSky.zenithDbHz(), drop = p.openSky.dropDb(), power = p.openSky.power();
+  const auto free = pathClassParameters(p, zenith, drop, power, out.samplesByPath, bySystem, out.fixed);
+  const auto n = static_cast<Eigen::Index>(free.size());
+  const auto apply = [&](const Eigen::VectorXd& x) {
+    for (Eigen::Index k = 0; k < n; ++k) {
+      *free[static_cast<std::size_t>(k)].value = x[k];
+    }
+    p.openSky = OpenSkyCn0::curve(zenith, drop, power);
+    return PathClassModel(p);
+  };
+  const Residuals f = [&](const Eigen::VectorXd& x) {
+    const PathClassModel model = apply(x);
+    Eigen::VectorXd r(static_cast<Eigen::Index>(samples.size()));
+    for (std::size_t k = 0; k < samples.size(); ++k) {
+      const auto& s = samples[k];
+      r[static_cast<Eigen::Index>(k)] = model.evaluatePath(s.ray, s.elevationDeg, s.path).cn0DbHz - s.cn0;
+    }
+    return r;
+  };
+  Eigen::VectorXd x0(n), lo(n), hi(n);
+  for (Eigen::Index k = 0; k < n; ++k) {
+    const auto& fp = free[static_cast<std::size_t>(k)];
+    x0[k] = std::clamp(*fp.value, fp.lo, fp.hi);
+    lo[k] = fp.lo;
+    hi[k] = fp.hi;
+  }
+  const LmFit fit = levenbergMarquardt(f, x0, lo, hi);
+  out.params = apply(fit.x).params();
+  for (Eigen::Index k = 0; k < n; ++k) {
+    out.estimates[free[static_cast<std::size_t>(k)].key] = {fit.x[k], fit.stdError[k]};
+  }
+  out.samples = samples.size();
+  out.rmsDb = std::sqrt(fit.rss / static_cast<double>(samples.size()));
+  out.spec = PathClassModel(out.params).spec();
+  return out;
+}
+
 std::string formatCalibrationJson(const std::vector<OpenSkyFit>& openSky, const std::optional<FoliageFit>& foliage,
                                   const std::string& source, double thresholdDbHz,
-                                  const std::optional<VoxelSumFit>& voxelSum) {
+                                  const std::optional<VoxelSumFit>& voxelSum,
+                                  const std::optional<PathClassFit>& pathClass) {
   const auto est = [](const Estimate& e, int decimals) {
     Json j = Json::object();
     j["value"] = jsonRounded(e.value, decimals);
@@ -369,6 +501,26 @@ std::string formatCalibrationJson(const std::vector<OpenSkyFit>& openSky, const 
     doc["voxel_sum"] = v;
     doc["voxel_sum_spec"] = "voxel-sum:af=" + formatFixed(voxelSum->alphaFoliage.value, 5) +
                             ",usable=" + formatFixed(voxelSum->usableBelow, 3);
+  }
+  if (pathClass) {
+    Json j = Json::object();
+    j["form"] = "cn0 = zenith - drop * (1 - sin el)^power + offset(system) - loss(path)  [dB-Hz]";
+    Json e = Json::object();
+    for (const auto& [key, v] : pathClass->estimates) {
+      e[key] = est(v, 4);
+    }
+    j["estimates"] = e;
+    j["fixed"] = pathClass->fixed;
+    Json byPath = Json::object();
+    for (const auto& [path, n] : pathClass->samplesByPath) {
+      byPath[path] = n;
+    }
+    j["samples_by_path"] = byPath;
+    j["samples"] = pathClass->samples;
+    j["rms_db"] = jsonRounded(pathClass->rmsDb, 3);
+    doc["path_class"] = j;
+    doc["itu_p833_spec"] = doc["model_spec"];
+    doc["model_spec"] = pathClass->spec;
   }
   return jsonText(doc, 2);
 }

@@ -111,6 +111,67 @@ std::string cn0Svg(const ValidationResult& r, const OpenSkyCn0* curve) {
   return s.str();
 }
 
+std::string rocSvg(const ValidationResult& r) {
+  std::ostringstream s;
+  constexpr int kSide = 320;
+  constexpr int kPad = 40;
+  const auto px = [&](double x) { return f1(kPad + x * (kSide - 2 * kPad)); };
+  const auto py = [&](double y) { return f1(kSide - kPad - y * (kSide - 2 * kPad)); };
+  s << "<svg id='roc' xmlns='http://www.w3.org/2000/svg' width='" << kSide << "' height='" << kSide << "'>\n"
+    << "<rect x='" << kPad << "' y='" << kPad << "' width='" << (kSide - 2 * kPad) << "' height='" << (kSide - 2 * kPad)
+    << "' fill='none' stroke='#888'/>\n"
+    << "<line x1='" << px(0) << "' y1='" << py(0) << "' x2='" << px(1) << "' y2='" << py(1)
+    << "' stroke='#bbb' stroke-dasharray='4 3'/>\n";
+  for (int k = 0; k <= 4; ++k) {
+    const double v = k / 4.0;
+    s << "<text x='" << px(v) << "' y='" << (kSide - kPad + 14) << "' font-size='11' text-anchor='middle'>"
+      << formatFixed(v, 2) << "</text>\n<text x='" << (kPad - 4) << "' y='" << py(v) << "' font-size='11' "
+      << "text-anchor='end'>" << formatFixed(v, 2) << "</text>\n";
+  }
+  s << "<text x='" << (kSide / 2) << "' y='" << (kSide - 6) << "' font-size='12' text-anchor='middle'>false-positive "
+    << "rate (weak called strong)</text>\n<text x='12' y='" << (kSide / 2) << "' font-size='12' text-anchor='middle' "
+    << "transform='rotate(-90 12 " << (kSide / 2) << ")'>true-positive rate</text>\n";
+  if (!r.classifier.roc.empty()) {
+    // At most ~2000 vertices: every k-th point, always the last.
+    const std::size_t stride = std::max<std::size_t>(1, r.classifier.roc.size() / 2000);
+    s << "<polyline id='roc-curve' fill='none' stroke='#1f77b4' stroke-width='2' points='";
+    for (std::size_t k = 0; k < r.classifier.roc.size(); ++k) {
+      if (k % stride == 0 || k + 1 == r.classifier.roc.size()) {
+        s << px(r.classifier.roc[k].first) << "," << py(r.classifier.roc[k].second) << " ";
+      }
+    }
+    s << "'/>\n";
+  }
+  s << "</svg>\n";
+  return s.str();
+}
+
+std::string classifierSection(const ValidationResult& r) {
+  std::ostringstream s;
+  const auto mean = [](const Cn0Group& g) {
+    return std::isfinite(g.meanCn0DbHz) ? formatFixed(g.meanCn0DbHz, 1) : std::string("-");
+  };
+  s << "<h2>The prediction as a classifier of observed strength</h2>\n<p>Score: " << xmlEscape(r.classifier.score)
+    << "; observed strong (C/N0 &ge; " << f1(r.options.thresholdDbHz) << " dB-Hz): " << r.classifier.positives
+    << ", weak or not tracked: " << r.classifier.negatives << ". AUC <b id='auc'></b> (drawn from the data "
+    << "below); balanced accuracy of predicted usable <b id='balanced-accuracy'>"
+    << (std::isfinite(r.classifier.balancedAccuracy) ? formatFixed(r.classifier.balancedAccuracy, 4) : "-")
+    << "</b>. Published LOS/NLOS classifiers reach 0.83-0.85 accuracy.</p>\n"
+    << rocSvg(r) << "<table id='groups'>\n<tr><th>group</th><th>satellites</th><th>tracked</th><th>mean C/N0 "
+    << "(dB-Hz)</th></tr>\n";
+  const auto row = [&](const std::string& name, const Cn0Group& g) {
+    s << "<tr><th>" << xmlEscape(name) << "</th><td>" << g.satellites << "</td><td>" << g.tracked << "</td><td>"
+      << mean(g) << "</td></tr>\n";
+  };
+  row("predicted usable", r.predictedUsableGroup);
+  row("predicted not usable", r.predictedBlockedGroup);
+  for (const auto& [path, g] : r.byPath) {
+    row(path, g);
+  }
+  s << "</table>\n";
+  return s.str();
+}
+
 } // namespace
 
 std::string renderValidationHtml(const ValidationResult& r, const OpenSkyCn0* curve) {
@@ -138,7 +199,8 @@ std::string renderValidationHtml(const ValidationResult& r, const OpenSkyCn0* cu
   if (r.residualCount > 0) {
     s << ", mean " << formatFixed(r.residualMeanDb, 2) << " dB, RMS " << formatFixed(r.residualRmsDb, 2) << " dB";
   }
-  s << ".</p>\n<h2>Counts over time</h2>\n"
+  s << ".</p>\n"
+    << classifierSection(r) << "<h2>Counts over time</h2>\n"
     << countsSvg(r) << "<h2>C/N0 against elevation</h2>\n"
     << "<p class='note'>Green: predicted usable; red: predicted not usable; dashed: threshold"
     << (curve ? "; black: the model's open-sky curve" : "") << ".</p>\n"
@@ -158,6 +220,18 @@ std::string renderValidationHtml(const ValidationResult& r, const OpenSkyCn0* cu
       first = false;
     }
   }
+  // [score, strong] per satellite: the page computes the AUC it shows from these.
+  s << "],\"scores\":[";
+  first = true;
+  const bool cn0 = r.classifier.score == "predicted C/N0";
+  for (const auto& e : r.epochs) {
+    for (const auto& sat : e.satellites) {
+      s << (first ? "" : ",") << "["
+        << (cn0 ? formatFixed(sat.predictedCn0, 6) : std::string(sat.predictedUsable ? "1" : "0")) << ","
+        << (sat.observedStrong ? 1 : 0) << "]";
+      first = false;
+    }
+  }
   s << "]}</script>\n"
        "<script>\n"
        "(function(){\n"
@@ -173,6 +247,13 @@ std::string renderValidationHtml(const ValidationResult& r, const OpenSkyCn0* cu
        "  d.sats.forEach(function(s){ c[(s[0] ? 'u' : 'b') + (s[1] ? 's' : 'w')]++; });\n"
        "  set('usable-strong', c.us); set('usable-weak', c.uw); set('blocked-strong', c.bs); set('blocked-weak', "
        "c.bw);\n"
+       "  var sc = d.scores.slice().sort(function(a, b){ return b[0] - a[0]; });\n"
+       "  var P = 0, N = 0; sc.forEach(function(x){ if (x[1]) P++; else N++; });\n"
+       "  var tp = 0, fp = 0, area = 0, x0 = 0, y0 = 0;\n"
+       "  for (var i = 0; i < sc.length;) { var j = i;\n"
+       "    while (j < sc.length && sc[j][0] == sc[i][0]) { if (sc[j][1]) tp++; else fp++; j++; }\n"
+       "    var x1 = fp / N, y1 = tp / P; area += (x1 - x0) * (y0 + y1) / 2; x0 = x1; y0 = y1; i = j; }\n"
+       "  set('auc', P && N ? area.toFixed(4) : '-');\n"
        "  document.body.setAttribute('data-rendered', 'yes');\n"
        "})();\n"
        "</script>\n</body></html>\n";

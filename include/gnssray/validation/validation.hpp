@@ -5,20 +5,32 @@
 // residuals; and the calibration of the open-sky C/N0 curve and the ITU-R P.833 constants from
 // such observations (docs/validation.md).
 
+#include "gnssray/nav/sky.hpp"
 #include "gnssray/obs/observations.hpp"
 #include "gnssray/orbits/ephemeris.hpp"
 #include "gnssray/raycast/raycaster.hpp"
+#include "gnssray/reception/path_class_model.hpp"
 #include "gnssray/reception/signal_model.hpp"
+#include "gnssray/validation/receiver_track.hpp"
 
 #include <array>
 #include <limits>
+#include <map>
 #include <optional>
 #include <string>
 #include <vector>
 
 namespace gnssray {
 
-class MeshScene; // gnssray/mesh/mesh_scene.hpp
+class MeshScene;            // gnssray/mesh/mesh_scene.hpp
+class ReflectionFinder;     // gnssray/mesh/mesh_scene.hpp
+class WallPlaneReflections; // gnssray/reception/wall_planes.hpp
+
+/// Where the satellites' directions come from.
+enum class DirectionSource {
+  Orbits,  ///< computed from the orbits at the receiver (light time applied)
+  Receiver ///< as the receiver reported them (NMEA GSV, GnssLogger Status): no orbits needed
+};
 
 struct ValidationOptions {
   double maskDeg = 15.0;       ///< receiver mask: satellites below it (predicted elevation, deg) are left out
@@ -29,12 +41,35 @@ struct ValidationOptions {
   std::string systems = "GRECJ"; ///< systems compared (further limited to those the file observes)
   /// Receiver position used when the observations give none per epoch (RINEX header, --lla).
   std::optional<Eigen::Vector3d> receiverEcef;
+  DirectionSource directions = DirectionSource::Orbits;
+  /// The receiver of each epoch from a trajectory or a route, and its height above the ground.
+  ReceiverPlacement placement;
 };
 
-/// The receiver at epoch `e`: its NMEA fix, else options.receiverEcef (--lla), else the file's
-/// header position; nullopt when none is known.
+/// The receiver at epoch `e`: its own position (its fix, else options.receiverEcef (--lla), else
+/// the file's header position) placed by options.placement; nullopt (with why) when none is known.
+Placement placeEpochReceiver(const ObservationSet& obs, const ObservationEpoch& e, const ValidationOptions& options);
+/// placeEpochReceiver's position alone.
 std::optional<Eigen::Vector3d> receiverPosition(const ObservationSet& obs, const ObservationEpoch& e,
                                                 const ValidationOptions& options);
+
+/// The satellites of epoch `e` in the directions the receiver reported, as views from
+/// `receiverEcef` (m): each satellite of `systems` with an elevation and an azimuth, at a nominal
+/// range of 20,000 km (rays to it are cast that far; the direction is the receiver's whole degrees).
+/// Satellites without a direction are counted in `withoutDirection`.
+std::vector<SatelliteView> receiverViews(const ObservationEpoch& e, const Eigen::Vector3d& receiverEcef,
+                                         const std::string& systems, long long* withoutDirection = nullptr);
+
+/// What predicts each satellite besides the signal model: a voxel map, a city model, single-bounce
+/// reflections off its facets or off wall planes fitted to the map, and the integrity exclusion of
+/// Nagai et al. (a satellite with a reflected path is not usable). Every pointer may be null.
+struct ValidationScene {
+  const VoxelRaycaster* caster = nullptr;
+  const MeshScene* mesh = nullptr;
+  const ReflectionFinder* reflections = nullptr;    ///< over the city model's facets
+  const WallPlaneReflections* wallPlanes = nullptr; ///< over planes fitted to the map (needs caster)
+  bool integrity = false;
+};
 
 /// Named option sets: "mask15-35dbhz", the validation of Dandurand et al. ("Predicting GNSS
 /// satellite visibility from dense point clouds"): receiver mask 15 deg, observed strong at
@@ -52,6 +87,35 @@ struct SatelliteComparison {
   double predictedCn0 = std::numeric_limits<double>::quiet_NaN(); ///< dB-Hz, NaN when the model has none
   std::optional<double> observedCn0;                              ///< dB-Hz, nullopt when not tracked
   bool observedStrong = false;
+  /// "LOS", "LOS+multipath", "NLOS-reflected", "NLOS" (Nagai et al.) with a city model or a map;
+  /// "" in open sky.
+  std::string path;
+  double extraPathM = std::numeric_limits<double>::quiet_NaN(); ///< of the shortest reflection (m)
+  /// Elevation above (+) or below (-) the city model's skyline at its azimuth (deg) and the distance
+  /// to that edge (m), when a model that reads the path asked for them (SkylineEdge); else NaN.
+  double edgeMarginDeg = std::numeric_limits<double>::quiet_NaN();
+  double edgeDistanceM = std::numeric_limits<double>::quiet_NaN();
+  double foliageDepthM = 0.0; ///< foliage on the ray through the map (m)
+};
+
+/// The prediction scored as a classifier of observed strength: the score is the predicted C/N0
+/// where the model gives one for every satellite, else predicted usable (0/1).
+struct ClassifierScore {
+  std::string score;                                     ///< "predicted C/N0" or "predicted usable"
+  double auc = std::numeric_limits<double>::quiet_NaN(); ///< area under the ROC curve (ties count 1/2)
+  /// The ROC curve: (false-positive rate, true-positive rate) from (0, 0) to (1, 1), one point per
+  /// distinct score.
+  std::vector<std::pair<double, double>> roc;
+  double balancedAccuracy = std::numeric_limits<double>::quiet_NaN(); ///< (TPR + TNR) / 2 of predicted usable
+  long long positives = 0;                                            ///< observed strong
+  long long negatives = 0;                                            ///< observed weak or not tracked
+};
+
+/// Observed C/N0 of one group of satellites (a path class, predicted usable or not).
+struct Cn0Group {
+  long long satellites = 0; ///< in the group
+  long long tracked = 0;    ///< of them with a C/N0
+  double meanCn0DbHz = std::numeric_limits<double>::quiet_NaN();
 };
 
 struct EpochComparison {
@@ -94,6 +158,15 @@ struct ValidationResult {
   long long residualCount = 0;
   double residualMeanDb = 0.0;
   double residualRmsDb = 0.0;
+  DirectionSource directions = DirectionSource::Orbits;
+  ClassifierScore classifier;
+  std::map<std::string, Cn0Group> byPath; ///< per path class (empty in open sky)
+  Cn0Group predictedUsableGroup, predictedBlockedGroup;
+  long long satellitesReported = 0; ///< satellites the file reports (every epoch)
+  long long satellitesScored = 0;   ///< of them compared (above the mask, with a position and direction)
+  /// Satellites or epochs not scored, by reason (with the reader's skipped reports).
+  std::map<std::string, long long> skipped;
+  std::map<std::string, long long> skippedEpochs; ///< epochs left out, by reason
 };
 
 /// The elevation (deg) a ray from a satellite at geometric elevation `elevationDeg` (deg) arrives
@@ -113,6 +186,17 @@ double apparentElevationDeg(double elevationDeg);
 ValidationResult validateObservations(const ObservationSet& obs, const Ephemeris& eph, const SignalModel* model,
                                       const VoxelRaycaster* caster, const ValidationOptions& options,
                                       const MeshScene* mesh = nullptr);
+/// The same with every prediction `gnssray forecast` makes (ValidationScene); `eph` may be null with
+/// DirectionSource::Receiver. With a model that reads the path class (path-class), each
+/// satellite's C/N0 follows its path (applyMesh). Throws ConfigurationError for orbits missing with
+/// DirectionSource::Orbits and for wall planes without a map.
+ValidationResult validateObservations(const ObservationSet& obs, const Ephemeris* eph, const SignalModel* model,
+                                      const ValidationScene& scene, const ValidationOptions& options);
+
+/// The ROC curve, its AUC (Mann-Whitney, ties 1/2) and the balanced accuracy of `predicted` for
+/// scores (higher means more likely strong), labels `strong` and binary predictions.
+ClassifierScore scoreClassifier(const std::vector<double>& scores, const std::vector<bool>& strong,
+                                const std::vector<bool>& predicted, const std::string& scoreName);
 
 /// Per-epoch CSV: time_utc,predicted,observed,difference
 std::string formatValidationEpochsCsv(const ValidationResult& r);
@@ -171,6 +255,9 @@ OpenSkyFit fitOpenSky(const std::vector<std::pair<double, double>>& samples, cha
 /// (elevation from the orbits at the receiver). Pairs with too few samples are left out.
 std::vector<OpenSkyFit> fitOpenSkyCurves(const ObservationSet& obs, const Ephemeris& eph,
                                          const ValidationOptions& options, double minElevationDeg);
+/// The same with the directions of options.directions (`eph` may be null with the receiver's).
+std::vector<OpenSkyFit> fitOpenSkyCurves(const ObservationSet& obs, const Ephemeris* eph,
+                                         const ValidationOptions& options, double minElevationDeg);
 
 /// A_m and gamma of C/N0 = openSky(el) - A_m (1 - exp(-D gamma / A_m)) from samples of rays
 /// that cross foliage and no building (Levenberg-Marquardt). Throws ProcessingError with fewer
@@ -204,10 +291,35 @@ VoxelSumFit fitVoxelSum(const std::vector<std::pair<double, bool>>& foliageVoxel
 std::vector<std::pair<double, bool>> voxelSumSamples(const ObservationSet& obs, const Ephemeris& eph,
                                                      const VoxelRaycaster& caster, const ValidationOptions& options);
 
+/// The path-class C/N0 model (PathClassModel) fitted to what a receiver saw among buildings.
+struct PathClassFit {
+  PathClassParams params; ///< fitted values; the others as started
+  /// Estimates by the model's spec key: cn0-zenith, cn0-drop, cn0-power, offset-E..., multipath,
+  /// reflected, reflected-per-m, diffraction, nlos.
+  std::map<std::string, Estimate> estimates;
+  std::vector<std::string> fixed; ///< keys the data do not determine (no sample of their class), kept
+  std::size_t samples = 0;
+  std::map<std::string, std::size_t> samplesByPath;
+  double rmsDb = 0.0;
+  std::string spec; ///< PathClassModel(params).spec()
+};
+
+/// Fits the path-class model to the tracked satellites of a validation run with that model (so each
+/// satellite has its path class, extra path and skyline edge): predicted C/N0 = zenith - drop (1 -
+/// sin el)^power + offset(system) - loss(path), by Levenberg-Marquardt over every tracked satellite
+/// (residual: predicted - observed C/N0, dB), standard errors from s^2 (J^T J)^-1. The system with
+/// the most samples has offset 0; a loss whose class has fewer than 10 samples keeps its start value
+/// (listed in `fixed`); bounds: zenith 0-100 dB-Hz, drop 0-80 dB, power 0.2-5, offsets +-30 dB,
+/// losses 0-60 dB, 0-2 dB per metre of extra path, diffraction scale 0-10. Throws ProcessingError
+/// with fewer than 30 tracked satellites.
+PathClassFit fitPathClass(const ValidationResult& run, const PathClassParams& start = {});
+
 /// The parameter file: JSON with every fit, its standard errors, and the itu-p833 model spec
-/// built from the first open-sky fit and the foliage fit (when given).
+/// built from the first open-sky fit and the foliage fit (when given). With a path-class fit, its
+/// spec is the file's model_spec (the itu-p833 one then stays as itu_p833_spec).
 std::string formatCalibrationJson(const std::vector<OpenSkyFit>& openSky, const std::optional<FoliageFit>& foliage,
                                   const std::string& source, double thresholdDbHz,
-                                  const std::optional<VoxelSumFit>& voxelSum = std::nullopt);
+                                  const std::optional<VoxelSumFit>& voxelSum = std::nullopt,
+                                  const std::optional<PathClassFit>& pathClass = std::nullopt);
 
 } // namespace gnssray
