@@ -93,7 +93,8 @@ public:
     const auto eph = validationOrbits(args, obs);
     const auto job = predictionOption(args);
     const auto* map = job->map.get();
-    const ValidationOptions opts = validationOptions(args, map ? &map->map : nullptr);
+    const ValidationOptions opts =
+        validationOptions(args, map ? &map->map : nullptr, job->mesh ? &*job->mesh : nullptr);
     const auto fits = fitOpenSkyCurves(obs, eph.get(), opts, minEl);
     if (fits.empty()) {
       throw ProcessingError(obs.source + ": no system and signal with enough samples for an open-sky fit");

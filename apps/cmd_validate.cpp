@@ -53,7 +53,8 @@ public:
     const ObservationSet obs = observationsOption(args);
     const auto eph = validationOrbits(args, obs);
     const auto job = predictionOption(args);
-    const ValidationOptions opts = validationOptions(args, job->map ? &job->map->map : nullptr);
+    const ValidationOptions opts =
+        validationOptions(args, job->map ? &job->map->map : nullptr, job->mesh ? &*job->mesh : nullptr);
     prepareModel(*model, job->map ? &job->map->map : nullptr, name(), quiet);
     if (!quiet) {
       std::cerr << "gnssray validate: comparing " << obs.epochs.size() << " epochs...\n";

@@ -4,6 +4,7 @@
 #include "mesh_options.hpp"
 
 #include "gnssray/core/error.hpp"
+#include "gnssray/geodesy/geoid.hpp"
 #include "gnssray/voxel/terrain.hpp"
 
 #include <iostream>
@@ -33,10 +34,10 @@ std::vector<OptionSpec> observationOptions() {
           {"route", "FILE", "untimed route (KML points or line, GPX, CSV lat,lon): each epoch's own fix snapped to it"},
           {"snap-max", "M",
            "with --route: epochs whose fix is farther from it (m, horizontal) are left out (default 15)"},
-          {"agl", "M", "the receiver this high above the ground (m): --ground-height, else the map's terrain"},
-          {"ground-height", "M",
-           "the ground's height (m above the WGS84 ellipsoid) for --agl; with footprints given to --mesh, also "
-           "their base"},
+          {"agl", "M",
+           "the receiver this high above the ground (m): --ground-height M (m above the WGS84 ellipsoid; with a "
+           "--mesh of footprints, in their vertical datum, so that the receiver stands on their ground), else the "
+           "map's terrain"},
           {"preset", "NAME", "mask15-35dbhz: receiver mask 15 deg, observed strong at C/N0 >= 35 dB-Hz (the default)"},
           {"mask", "DEG", "receiver mask (degrees above the horizon, predicted from the orbits), 0 to 89"},
           {"threshold", "DBHZ", "observed strong at C/N0 >= this (dB-Hz), 0 to 70"},
@@ -70,7 +71,7 @@ std::optional<GpsTime> firstEpoch(const ObservationSet& obs) {
 
 namespace {
 
-ReceiverPlacement placementOption(const Args& args, const VoxelMap* map) {
+ReceiverPlacement placementOption(const Args& args, const VoxelMap* map, const CityMesh* mesh) {
   ReceiverPlacement p;
   if (args.has("trajectory") && args.has("route")) {
     throw UsageError("give at most one of --trajectory FILE and --route FILE");
@@ -103,7 +104,12 @@ ReceiverPlacement placementOption(const Args& args, const VoxelMap* map) {
     p.aglM = args.number("agl", Range{-100.0, 10000.0, "m"}, 0.0);
     if (args.has("ground-height")) {
       const double h = args.number("ground-height", Range{-12000.0, 10000.0, "m"}, 0.0);
-      p.ground = [h](const Geodetic&) { return std::optional<double>(h); };
+      // Footprints extruded on the fly take --ground-height in their vertical datum (EGM96 for KML):
+      // the receiver stands on the same ground as their bases.
+      const bool geoidHeights = mesh && mesh->crsDescription.find("EGM96") != std::string::npos;
+      p.ground = [h, geoidHeights](const Geodetic& g) {
+        return std::optional<double>(geoidHeights ? h + GeoidGrid::egm96().undulationM(g.latDeg, g.lonDeg) : h);
+      };
     } else if (map && !map->terrain.empty()) {
       const TerrainModel* terrain = &map->terrain;
       p.ground = [terrain](const Geodetic& g) -> std::optional<double> {
@@ -119,7 +125,7 @@ ReceiverPlacement placementOption(const Args& args, const VoxelMap* map) {
 
 } // namespace
 
-ValidationOptions validationOptions(const Args& args, const VoxelMap* map) {
+ValidationOptions validationOptions(const Args& args, const VoxelMap* map, const CityMesh* mesh) {
   ValidationOptions o = validationPreset(args.get("preset", "mask15-35dbhz"));
   o.maskDeg = args.number("mask", Range{0.0, 89.0, "degrees"}, o.maskDeg);
   o.thresholdDbHz = args.number("threshold", Range{0.0, 70.0, "dB-Hz"}, o.thresholdDbHz);
@@ -139,7 +145,7 @@ ValidationOptions validationOptions(const Args& args, const VoxelMap* map) {
     throw UsageError("--directions: expected orbits or receiver, got '" + directions + "'");
   }
   o.directions = directions == "receiver" ? DirectionSource::Receiver : DirectionSource::Orbits;
-  o.placement = placementOption(args, map);
+  o.placement = placementOption(args, map, mesh);
   return o;
 }
 

@@ -32,8 +32,9 @@ std::optional<GpsTime> firstEpoch(const ObservationSet& obs);
 
 /// Mask, threshold (the preset's, overridden by --mask/--threshold), signal, systems, directions,
 /// the receiver of --lla and the placement of --trajectory/--route/--agl. `map` (may be null) gives
-/// the terrain --agl stands on when no --ground-height is given.
-ValidationOptions validationOptions(const Args& args, const VoxelMap* map = nullptr);
+/// the terrain --agl stands on when no --ground-height is given; `mesh` (may be null) the vertical
+/// datum --ground-height is read in when it holds footprints (their bases stand on it).
+ValidationOptions validationOptions(const Args& args, const VoxelMap* map = nullptr, const CityMesh* mesh = nullptr);
 
 /// The orbits of --orbits; nullptr with --directions receiver and no --orbits. UsageError when the
 /// directions need orbits and none are given.

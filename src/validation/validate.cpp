@@ -119,9 +119,9 @@ EpochPrediction predictEpoch(const std::vector<SatelliteView>& above, const Eige
   EpochPrediction p;
   p.rays = scene.caster ? castSatelliteRays(*scene.caster, model, rx, above) : unobstructedSatelliteRays(model, above);
   if (scene.wallPlanes) {
-    p.mesh = applyReflections(p.rays, scene.wallPlanes->finder(), scene.mesh, rx, scene.integrity, &model);
+    p.mesh = applyReflections(p.rays, scene.wallPlanes->finder(), scene.mesh, rx, scene.integrity, model);
   } else if (scene.mesh) {
-    p.mesh = applyMesh(p.rays, *scene.mesh, scene.reflections, rx, scene.integrity, &model);
+    p.mesh = applyMesh(p.rays, *scene.mesh, scene.reflections, rx, scene.integrity, model);
   } else if (model.readsPath()) {
     for (auto& r : p.rays) {
       PathContext ctx;
