@@ -124,6 +124,10 @@ const ObservationFormat& observationFormatOf(std::string_view head, const std::f
                        " (a RINEX header line, a CRINEX line, GnssLogger records or NMEA sentences)");
 }
 
+ObservationSet parseObservations(std::string_view text, const std::string& source) {
+  return observationFormatOf(text.substr(0, 65536), source).parse(text, source);
+}
+
 ObservationSet readObservations(const std::filesystem::path& path) {
   const std::string data = readDecompressedFile(path);
   const auto& format = observationFormatOf(std::string_view(data).substr(0, 65536), path);

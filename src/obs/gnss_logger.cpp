@@ -284,13 +284,19 @@ private:
       return;
     }
     // The receiver's own GPS time when the clock is known (FullBiasNanos), else the UTC stamp.
-    const auto fullBias = number(f, "Raw", "FullBiasNanos", false);
-    if (fullBias && *fullBias != 0.0) {
-      const double timeNanos = *number(f, "Raw", "TimeNanos", true);
+    // TimeNanos and FullBiasNanos are integers near 1e18: read as such (a double keeps 256 ns).
+    const auto fullBias = parseInt(m_columns.at("Raw").get(f, "FullBiasNanos"));
+    if (fullBias && *fullBias != 0) {
+      const auto timeNanos = parseInt(m_columns.at("Raw").get(f, "TimeNanos"));
+      constexpr long long kLimit = 4'000'000'000'000'000'000; // beyond 2106: no receiver clock
+      if (!timeNanos || std::llabs(*timeNanos) > kLimit || std::llabs(*fullBias) > kLimit) {
+        fail("GnssLogger Raw record: expected integers TimeNanos and FullBiasNanos (ns) of a receiver clock");
+      }
       const double bias = number(f, "Raw", "BiasNanos", false).value_or(0.0);
       // Whole microseconds: the records of one measurement event share the time exactly.
-      const double gpsNs = (timeNanos - *fullBias) - bias;
-      s.time = GpsTime::fromNanoseconds(std::llround(gpsNs * 1e-3) * 1000);
+      const long long ns = *timeNanos - *fullBias;
+      const long long micro = ns / 1000 + std::llround((static_cast<double>(ns % 1000) - bias) / 1000.0);
+      s.time = GpsTime::fromNanoseconds(micro * 1000);
     } else {
       s.time = unixTime(*number(f, "Raw", "utcTimeMillis", true));
     }

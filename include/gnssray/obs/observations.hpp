@@ -157,6 +157,9 @@ const std::vector<ObservationFormat>& observationFormats();
 /// its name has; throws InputError listing the formats when none fits.
 const ObservationFormat& observationFormatOf(std::string_view head, const std::filesystem::path& path);
 
+/// Reads text of any format of observationFormats() (already decompressed); `source` names it in
+/// messages and tells its extension when the content says nothing.
+ObservationSet parseObservations(std::string_view text, const std::string& source);
 /// Reads any format of observationFormats() (gzip and Unix compress inflated by their magic bytes).
 ObservationSet readObservations(const std::filesystem::path& path);
 /// Several files as one set: files of a format that reads several as one (NMEA) are read so;
