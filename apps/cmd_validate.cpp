@@ -49,6 +49,7 @@ public:
   int run(const Args& args) override {
     const std::filesystem::path outDir = outputFolderOption(args);
     const bool quiet = args.has("quiet");
+    requireDirections(args);
     const auto model = makeSignalModel(args.get("model", "itu-p833"));
     const ObservationSet obs = observationsOption(args);
     const auto eph = validationOrbits(args, obs);

@@ -149,13 +149,17 @@ ValidationOptions validationOptions(const Args& args, const VoxelMap* map, const
   return o;
 }
 
-std::unique_ptr<Ephemeris> validationOrbits(const Args& args, const ObservationSet& obs) {
-  if (args.get("directions", "orbits") == "receiver" && !args.has("orbits")) {
-    return nullptr;
-  }
-  if (!args.has("orbits")) {
+void requireDirections(const Args& args) {
+  if (!args.has("orbits") && args.get("directions", "orbits") != "receiver") {
     throw UsageError("missing required option --orbits (orbit files, or nominal[:GREC]); or give --directions "
                      "receiver to use the directions the receiver reported");
+  }
+}
+
+std::unique_ptr<Ephemeris> validationOrbits(const Args& args, const ObservationSet& obs) {
+  requireDirections(args);
+  if (!args.has("orbits")) {
+    return nullptr;
   }
   return orbitsOption(args, firstEpoch(obs));
 }

@@ -36,6 +36,8 @@ std::optional<GpsTime> firstEpoch(const ObservationSet& obs);
 /// datum --ground-height is read in when it holds footprints (their bases stand on it).
 ValidationOptions validationOptions(const Args& args, const VoxelMap* map = nullptr, const CityMesh* mesh = nullptr);
 
+/// UsageError unless --orbits is given or --directions receiver (checked before any file is read).
+void requireDirections(const Args& args);
 /// The orbits of --orbits; nullptr with --directions receiver and no --orbits. UsageError when the
 /// directions need orbits and none are given.
 std::unique_ptr<Ephemeris> validationOrbits(const Args& args, const ObservationSet& obs);

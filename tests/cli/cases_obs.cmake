@@ -8,7 +8,7 @@ set(OBS_F9P ${GNSSRAY_SHARED}/nmea/ublox-zed-f9p-nmea.log)
 set(OBS_DIR ${CMAKE_CURRENT_BINARY_DIR}/obs_e2e)
 
 gnssray_cli_test(observed_missing_file 1 "cannot|no such" observed ${CMAKE_CURRENT_BINARY_DIR}/no_such.rnx)
-gnssray_cli_test(validate_needs_one_source 2 "exactly one of --rinex FILE and --nmea FILE" validate --orbits nominal
+gnssray_cli_test(validate_needs_one_source 2 "exactly one of --obs FILE\\.\\.\\., --rinex FILE and --nmea FILE" validate --orbits nominal
   -o ${CMAKE_CURRENT_BINARY_DIR}/val_never)
 gnssray_cli_test(validate_bad_threshold 2 "--threshold" validate --orbits nominal --rinex x.rnx --threshold 90
   -o ${CMAKE_CURRENT_BINARY_DIR}/val_never)
@@ -59,3 +59,37 @@ if(EXISTS ${OBS_BADG} AND EXISTS ${OBS_ESA})
       LABELS "e2e;browser")
   endif()
 endif()
+
+# Issue 25's done-when: a phone among towers, calibrated on one walk and scored on the other, in
+# the exact form of docs/validation.md (footprints extruded on the fly; the receiver's own
+# directions, no orbits). The AUC of each direction is printed; the page is checked in Chromium.
+set(URBAN ${GNSSRAY_SHARED}/urban/ramat-gan)
+set(WALK_A ${URBAN}/bursa_rectangle7_route1/gnss_log_2025_10_05_11_31_48.nmea)
+set(WALK_B ${URBAN}/bursa_rectangle7_route2/gnss_log_2025_10_05_11_40_41.nmea)
+if(EXISTS ${WALK_A} AND EXISTS ${WALK_B})
+  set(urban_common --directions receiver --route ${URBAN}/original_route.kml --snap-max 15 --mesh ${URBAN}/building3d.kml
+    --ground-height 50 --agl 1.2 --reflections --quiet)
+  foreach(pair "A;B" "B;A")
+    list(GET pair 0 fit)
+    list(GET pair 1 score)
+    add_test(NAME e2e_urban_calibrate_${fit} COMMAND $<TARGET_FILE:gnssray_cli> calibrate --nmea ${WALK_${fit}}
+      ${urban_common} -o ${OBS_DIR}/urban_params_${fit}.json)
+    set_tests_properties(e2e_urban_calibrate_${fit} PROPERTIES FIXTURES_SETUP urban_params_${fit} LABELS "e2e"
+      PASS_REGULAR_EXPRESSION "path-class: [0-9]+ tracked satellites \\(LOS [0-9]+, LOS\\+multipath [0-9]+, NLOS [0-9]+, NLOS-reflected")
+    add_test(NAME e2e_urban_validate_${fit}${score} COMMAND $<TARGET_FILE:gnssray_cli> validate --nmea ${WALK_${score}}
+      ${urban_common} --model ${OBS_DIR}/urban_params_${fit}.json -o ${OBS_DIR}/urban_${fit}${score})
+    set_tests_properties(e2e_urban_validate_${fit}${score} PROPERTIES FIXTURES_REQUIRED urban_params_${fit}
+      FIXTURES_SETUP urban_${fit}${score} LABELS "e2e"
+      PASS_REGULAR_EXPRESSION "predicted C/N0\\): AUC 0\\.[0-9]+")
+  endforeach()
+  if(Python3_FOUND)
+    add_test(NAME e2e_urban_validate_html_chromium COMMAND ${Python3_EXECUTABLE}
+      ${CMAKE_CURRENT_SOURCE_DIR}/validation/html_chromium_test.py ${OBS_DIR}/urban_AB)
+    set_tests_properties(e2e_urban_validate_html_chromium PROPERTIES FIXTURES_REQUIRED urban_AB SKIP_RETURN_CODE 77
+      LABELS "e2e;browser")
+  endif()
+  gnssray_cli_test(observed_rinex4 0 "RINEX 4.01, 192 epochs" observed
+    ${URBAN}/bursa_rectangle7_route1/gnss_log_2025_10_05_11_31_48.25o -o ${OBS_DIR}/rinex4.csv)
+endif()
+gnssray_cli_test(validate_orbits_or_receiver 2 "or give --directions receiver" validate --nmea x.nmea -o
+  ${CMAKE_CURRENT_BINARY_DIR}/val_never2)

@@ -1,7 +1,8 @@
 #!/usr/bin/env python3
 """Loads validate.html in headless Chromium and checks that the counts its script renders (epochs,
 shares within 0/1/2/4, the confusion matrix) equal those recomputed here from validate_epochs.csv
-and validate_satellites.csv, and equal validate_summary.csv.
+and validate_satellites.csv, and equal validate_summary.csv; that the AUC the page's script computes
+from the scores embedded in it equals the summary's; and that the ROC curve is drawn.
 
 usage: html_chromium_test.py OUTDIR      exit 0 pass, 1 fail, 77 skip (no Chromium)
 """
@@ -67,7 +68,14 @@ def main():
         if got != value:
             print("FAIL: %s rendered %r, CSV gives %r" % (key, got, value))
             failures += 1
-    for svg in ("counts", "cn0"):
+    # The AUC the page computes from its embedded scores equals the summary's (both 4 decimals).
+    m = re.search(r'id="auc"[^>]*>([^<]*)<', dom)
+    got = m.group(1) if m else None
+    want = summary.get("auc") or "-"
+    if got != want:
+        print("FAIL: AUC rendered %r, validate_summary.csv gives %r" % (got, want))
+        failures += 1
+    for svg in ("counts", "cn0", "roc"):
         if 'id="%s"' % svg not in dom:
             print("FAIL: plot %s missing" % svg)
             failures += 1
