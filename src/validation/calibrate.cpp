@@ -426,7 +426,33 @@ PathClassFit fitPathClass(const ValidationResult& run, const PathClassParams& st
     lo[k] = fp.lo;
     hi[k] = fp.hi;
   }
-  const LmFit fit = levenbergMarquardt(f, x0, lo, hi);
+  LmFit fit = levenbergMarquardt(f, x0, lo, hi);
+  // A parameter that ends at a bound leaves J^T J singular (its column vanishes there): the
+  // covariance is that of the others, the bound ones listed as fixed.
+  // So does one no residual depends on at the fit (a reflection loss above the deep-shadow cap).
+  const Eigen::VectorXd r = f(fit.x);
+  const Eigen::MatrixXd j = jacobian(f, fit.x, r);
+  std::vector<Eigen::Index> inside;
+  for (Eigen::Index k = 0; k < n; ++k) {
+    const std::string& key = free[static_cast<std::size_t>(k)].key;
+    if (fit.x[k] <= lo[k] + 1e-6 || fit.x[k] >= hi[k] - 1e-6) {
+      out.fixed.push_back(key + " (at its bound)");
+    } else if (j.col(k).norm() < 1e-9) {
+      out.fixed.push_back(key + " (no prediction depends on it)");
+    } else {
+      inside.push_back(k);
+    }
+  }
+  Eigen::MatrixXd ji(j.rows(), static_cast<Eigen::Index>(inside.size()));
+  for (std::size_t c = 0; c < inside.size(); ++c) {
+    ji.col(static_cast<Eigen::Index>(c)) = j.col(inside[c]);
+  }
+  const double dof = std::max(static_cast<double>(r.size()) - static_cast<double>(inside.size()), 1.0);
+  const Eigen::MatrixXd cov = (ji.transpose() * ji).inverse() * (fit.rss / dof);
+  fit.stdError.setConstant(std::numeric_limits<double>::quiet_NaN());
+  for (std::size_t c = 0; c < inside.size(); ++c) {
+    fit.stdError[inside[c]] = std::sqrt(std::max(cov(static_cast<Eigen::Index>(c), static_cast<Eigen::Index>(c)), 0.0));
+  }
   out.params = apply(fit.x).params();
   for (Eigen::Index k = 0; k < n; ++k) {
     out.estimates[free[static_cast<std::size_t>(k)].key] = {fit.x[k], fit.stdError[k]};
