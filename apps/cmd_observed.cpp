@@ -13,11 +13,14 @@ namespace {
 class ObservedCommand : public Command {
 public:
   std::string name() const override { return "observed"; }
-  std::string summary() const override { return "tracked satellites and C/N0 per epoch from RINEX or NMEA"; }
+  std::string summary() const override {
+    return "tracked satellites and C/N0 per epoch from RINEX, NMEA or GnssLogger logs";
+  }
   std::string usage() const override { return "FILE [-o OUT.csv]"; }
   std::string details() const override {
-    return "FILE is a RINEX observation file (2.10/2.11, 3.00-3.05; plain, .gz, .Z or Hatanaka .crx) or an NMEA\n"
-           "log, told apart by content. CSV columns: time_utc,sat,signal,cn0_dbhz,el_deg,az_deg (signal is the RINEX\n"
+    return "FILE is a RINEX observation file (2.10/2.11, 3.00-3.05, 4.00-4.02; plain, .gz, .Z or Hatanaka .crx), an\n"
+           "NMEA log or an Android GnssLogger log, told apart by content. CSV columns: "
+           "time_utc,sat,signal,cn0_dbhz,el_deg,az_deg (signal is the RINEX\n"
            "S code, e.g. S1C; el/az only when the file gives them; a row with an empty signal is a satellite\n"
            "listed in view but not tracked). A summary of what was read and skipped goes to stderr.\n"
            "See docs/observations.md.\n";
@@ -49,6 +52,16 @@ public:
                 << " epochs without a date";
     }
     std::cerr << ", " << c.outOfOrderEpochs << " out-of-order epochs, " << c.duplicateEpochs << " repeated epochs\n";
+    if (c.satelliteReports > 0) {
+      std::uint64_t skipped = 0;
+      for (const auto& [why, n] : c.skippedReports) {
+        skipped += n;
+      }
+      std::cerr << c.satelliteReports << " satellite reports, " << skipped << " skipped\n";
+      for (const auto& [why, n] : c.skippedReports) {
+        std::cerr << "  skipped " << n << ": " << why << "\n";
+      }
+    }
     return 0;
   }
 };

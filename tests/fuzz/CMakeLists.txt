@@ -129,6 +129,8 @@ gnssray_fuzz_target(plan_kml SOURCE fuzz_plan.cpp DEFINES GNSSRAY_FUZZ_EXT=".kml
 gnssray_fuzz_target(obs_rinex SOURCE fuzz_obs.cpp DEFINES GNSSRAY_FUZZ_MODE=1 SEEDS obs/*.rnx obs/*.??o DICT dict/rinex.dict)
 gnssray_fuzz_target(obs_nmea SOURCE fuzz_obs.cpp DEFINES GNSSRAY_FUZZ_MODE=2 SEEDS nmea/* DICT dict/nmea.dict)
 gnssray_fuzz_target(obs_file SOURCE fuzz_obs.cpp DEFINES GNSSRAY_FUZZ_MODE=3 SEEDS obs/orekit_2016-02-13/*.Z obs/*.rnx nmea/pixel6.nmea DICT dict/rinex.dict)
+gnssray_fuzz_target(obs_gnsslogger SOURCE fuzz_obs.cpp DEFINES GNSSRAY_FUZZ_MODE=4)
+gnssray_fuzz_target(track SOURCE fuzz_obs.cpp DEFINES GNSSRAY_FUZZ_MODE=5 SEEDS urban/ramat-gan/original_route.kml)
 # City models.
 gnssray_fuzz_target(mesh_cityjson SOURCE fuzz_mesh.cpp DEFINES GNSSRAY_FUZZ_EXT=".json" SEEDS mesh/*.json DICT dict/cityjson.dict)
 gnssray_fuzz_target(mesh_obj SOURCE fuzz_mesh.cpp DEFINES GNSSRAY_FUZZ_EXT=".obj" DICT dict/obj.dict)
