@@ -106,4 +106,13 @@ void putEpochsInTimeOrder(ObservationSet& set, const std::vector<EpochOrigin>& o
   epochs = std::move(sorted);
 }
 
+void positionFromFirstFix(ObservationSet& set) {
+  for (const auto& e : set.epochs) {
+    if (e.fix) {
+      set.positionEcef = geodeticToEcef(*e.fix);
+      return;
+    }
+  }
+}
+
 } // namespace gnssray

@@ -30,4 +30,7 @@ std::string epochDifference(const ObservationEpoch& a, const ObservationEpoch& b
 void putEpochsInTimeOrder(ObservationSet& set, const std::vector<EpochOrigin>& origins,
                           const std::vector<std::string>& sources, std::string_view kind);
 
+/// Sets set.positionEcef to the first epoch's fix (NMEA GGA, GnssLogger Fix), when an epoch has one.
+void positionFromFirstFix(ObservationSet& set);
+
 } // namespace gnssray

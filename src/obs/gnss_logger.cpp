@@ -196,12 +196,7 @@ public:
                        "no GnssLogger Raw or Status record with a time: expected lines such as 'Raw,...' or "
                        "'Status,...' with the columns of their '# Raw,...' / '# Status,...' header lines");
     }
-    for (const auto& e : m_set.epochs) {
-      if (e.fix) {
-        m_set.positionEcef = geodeticToEcef(*e.fix);
-        break;
-      }
-    }
+    positionFromFirstFix(m_set);
     return std::move(m_set);
   }
 

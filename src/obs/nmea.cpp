@@ -219,12 +219,7 @@ public:
     closeEpoch();
     resolveDates();
     putInTimeOrder();
-    for (const auto& e : m_set.epochs) {
-      if (e.fix) {
-        m_set.positionEcef = geodeticToEcef(*e.fix);
-        break;
-      }
-    }
+    positionFromFirstFix(m_set);
     return std::move(m_set);
   }
 
