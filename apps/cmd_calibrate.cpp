@@ -85,6 +85,7 @@ public:
   int run(const Args& args) override {
     const std::string out = outputFileOption(args);
     requireDirections(args);
+    validationBasics(args); // the numbers first: a wrong one fails before any file is read
     const double minEl = args.number("min-elevation", Range{0.0, 60.0, "degrees"}, 5.0);
     const std::string fitSignal = args.get("fit-signal", "G:1C");
     if (fitSignal.size() < 3 || fitSignal[1] != ':') {

@@ -50,13 +50,14 @@ public:
     const std::filesystem::path outDir = outputFolderOption(args);
     const bool quiet = args.has("quiet");
     requireDirections(args);
+    validationBasics(args); // the numbers first: a wrong one fails before any file is read
     const auto model = makeSignalModel(args.get("model", "itu-p833"));
     const ObservationSet obs = observationsOption(args);
     const auto eph = validationOrbits(args, obs);
     const auto job = predictionOption(args);
     const ValidationOptions opts =
         validationOptions(args, job->map ? &job->map->map : nullptr, job->mesh ? &*job->mesh : nullptr);
-    prepareModel(*model, job->map ? &job->map->map : nullptr, name(), quiet);
+    job->prepare(*model, name(), quiet);
     if (!quiet) {
       std::cerr << "gnssray validate: comparing " << obs.epochs.size() << " epochs...\n";
     }

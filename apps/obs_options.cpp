@@ -125,7 +125,7 @@ ReceiverPlacement placementOption(const Args& args, const VoxelMap* map, const C
 
 } // namespace
 
-ValidationOptions validationOptions(const Args& args, const VoxelMap* map, const CityMesh* mesh) {
+ValidationOptions validationBasics(const Args& args) {
   ValidationOptions o = validationPreset(args.get("preset", "mask15-35dbhz"));
   o.maskDeg = args.number("mask", Range{0.0, 89.0, "degrees"}, o.maskDeg);
   o.thresholdDbHz = args.number("threshold", Range{0.0, 70.0, "dB-Hz"}, o.thresholdDbHz);
@@ -145,6 +145,11 @@ ValidationOptions validationOptions(const Args& args, const VoxelMap* map, const
     throw UsageError("--directions: expected orbits or receiver, got '" + directions + "'");
   }
   o.directions = directions == "receiver" ? DirectionSource::Receiver : DirectionSource::Orbits;
+  return o;
+}
+
+ValidationOptions validationOptions(const Args& args, const VoxelMap* map, const CityMesh* mesh) {
+  ValidationOptions o = validationBasics(args);
   o.placement = placementOption(args, map, mesh);
   return o;
 }
@@ -188,12 +193,20 @@ std::vector<OptionSpec> predictionOptions() {
   return o;
 }
 
+void PredictionJob::prepare(SignalModel& model, const std::string& command, bool quiet) {
+  prepareModel(model, map ? &map->map : nullptr, command, quiet);
+  if (map && model.needsTrees()) {
+    trees = std::make_unique<TreeCrossings>(map->map, *map->caster);
+  }
+}
+
 ValidationScene PredictionJob::scene() const {
   ValidationScene s;
   s.caster = map ? map->caster.get() : nullptr;
   s.mesh = meshScene.get();
   s.reflections = reflections.get();
   s.wallPlanes = wallPlanes.get();
+  s.trees = trees.get();
   s.integrity = integrity;
   return s;
 }

@@ -10,6 +10,7 @@
 #include "gnssray/obs/observations.hpp"
 #include "gnssray/raycast/raycaster.hpp"
 #include "gnssray/reception/signal_model.hpp"
+#include "gnssray/reception/tree_crossing.hpp"
 #include "gnssray/reception/wall_planes.hpp"
 #include "gnssray/validation/validation.hpp"
 #include "gnssray/voxel/voxel_map.hpp"
@@ -30,6 +31,9 @@ ObservationSet observationsOption(const Args& args);
 /// for first (an almanac's week rollover is resolved from it).
 std::optional<GpsTime> firstEpoch(const ObservationSet& obs);
 
+/// Mask, threshold (the preset's, overridden by --mask/--threshold), signal, systems, directions and
+/// --lla: the options read before any file (a wrong value fails at once).
+ValidationOptions validationBasics(const Args& args);
 /// Mask, threshold (the preset's, overridden by --mask/--threshold), signal, systems, directions,
 /// the receiver of --lla and the placement of --trajectory/--route/--agl. `map` (may be null) gives
 /// the terrain --agl stands on when no --ground-height is given; `mesh` (may be null) the vertical
@@ -60,7 +64,10 @@ struct PredictionJob {
   std::unique_ptr<MeshScene> meshScene;
   std::unique_ptr<ReflectionFinder> reflections;
   std::unique_ptr<WallPlaneReflections> wallPlanes;
+  std::unique_ptr<TreeCrossings> trees; ///< set by prepare() for a model that needs trees
   bool integrity = false;
+  /// Prepares `model` for the map (prepareModel) and, when it needs trees, the map's crossings.
+  void prepare(SignalModel& model, const std::string& command, bool quiet);
   ValidationScene scene() const;
 };
 /// Reads --map, --mesh and sets up --reflections, --integrity, --wall-planes (UsageError when they

@@ -224,11 +224,14 @@ std::string renderValidationHtml(const ValidationResult& r, const OpenSkyCn0* cu
   s << "],\"scores\":[";
   first = true;
   const bool cn0 = r.classifier.score == "predicted C/N0";
+  const bool probability = r.classifier.score == "predicted probability";
   for (const auto& e : r.epochs) {
     for (const auto& sat : e.satellites) {
       s << (first ? "" : ",") << "["
-        << (cn0 ? formatFixed(sat.predictedCn0, 6) : std::string(sat.predictedUsable ? "1" : "0")) << ","
-        << (sat.observedStrong ? 1 : 0) << "]";
+        << (cn0           ? formatFixed(sat.predictedCn0, 6)
+            : probability ? formatFixed(sat.probability, 9)
+                          : std::string(sat.predictedUsable ? "1" : "0"))
+        << "," << (sat.observedStrong ? 1 : 0) << "]";
       first = false;
     }
   }

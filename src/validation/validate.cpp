@@ -5,6 +5,7 @@
 #include "gnssray/nav/sky.hpp"
 #include "gnssray/reception/mesh_rays.hpp"
 #include "gnssray/reception/sky_rays.hpp"
+#include "gnssray/reception/tree_crossing.hpp"
 #include "gnssray/reception/wall_planes.hpp"
 #include "gnssray/validation/validation.hpp"
 
@@ -118,6 +119,12 @@ EpochPrediction predictEpoch(const std::vector<SatelliteView>& above, const Eige
                              const SignalModel& model, const ValidationScene& scene) {
   EpochPrediction p;
   p.rays = scene.caster ? castSatelliteRays(*scene.caster, model, rx, above) : unobstructedSatelliteRays(model, above);
+  if (scene.trees && model.needsTrees()) {
+    for (auto& r : p.rays) {
+      const Eigen::Vector3d d = r.view.apparentEcef - rx;
+      r.signal = scene.trees->evaluate(model, {rx, d, d.norm()}, r.ray, r.view.look.elevationDeg);
+    }
+  }
   if (scene.wallPlanes) {
     p.mesh = applyReflections(p.rays, scene.wallPlanes->finder(), scene.mesh, rx, scene.integrity, model);
   } else if (scene.mesh) {
@@ -193,6 +200,7 @@ SatelliteComparison compareSatellite(const SatelliteView& view, const SatelliteR
       c.edgeDistanceM = mesh->edge.distanceM;
     }
     c.foliageDepthM = ray->ray[Layer::Foliage].lengthM;
+    c.probability = ray->signal.probability;
   } else {
     c.predictedUsable = true;
     if (model) {
@@ -284,6 +292,7 @@ void summarize(ValidationResult& r, const std::vector<double>& residuals) {
   std::vector<double> scores;
   std::vector<bool> strong, predicted;
   bool allCn0 = true;
+  bool allProbability = true;
   for (const auto& ec : r.epochs) {
     const int d = std::abs(ec.observed - ec.predicted);
     sumDiff += ec.observed - ec.predicted;
@@ -293,6 +302,7 @@ void summarize(ValidationResult& r, const std::vector<double>& residuals) {
     within[3] += d <= 4;
     for (const auto& c : ec.satellites) {
       allCn0 = allCn0 && std::isfinite(c.predictedCn0);
+      allProbability = allProbability && std::isfinite(c.probability);
       strong.push_back(c.observedStrong);
       predicted.push_back(c.predictedUsable);
       addToGroup(c.predictedUsable ? r.predictedUsableGroup : r.predictedBlockedGroup, c);
@@ -303,10 +313,13 @@ void summarize(ValidationResult& r, const std::vector<double>& residuals) {
   }
   for (const auto& ec : r.epochs) {
     for (const auto& c : ec.satellites) {
-      scores.push_back(allCn0 ? c.predictedCn0 : (c.predictedUsable ? 1.0 : 0.0));
+      scores.push_back(allCn0 ? c.predictedCn0 : allProbability ? c.probability : (c.predictedUsable ? 1.0 : 0.0));
     }
   }
-  r.classifier = scoreClassifier(scores, strong, predicted, allCn0 ? "predicted C/N0" : "predicted usable");
+  r.classifier = scoreClassifier(scores, strong, predicted,
+                                 allCn0           ? "predicted C/N0"
+                                 : allProbability ? "predicted probability"
+                                                  : "predicted usable");
   const auto n = static_cast<double>(r.epochs.size());
   for (std::size_t k = 0; k < 4; ++k) {
     r.agreement[k] = static_cast<double>(within[k]) / n;

@@ -10,7 +10,7 @@ if(TARGET gnssray_with_test_model)
   endfunction()
   set(model_dir ${CMAKE_CURRENT_BINARY_DIR}/test_model)
   set(wall_map ${CMAKE_CURRENT_BINARY_DIR}/synth/wall.gvx) # cases_raycast.cmake's fixture
-  gnssray_test_model_cli(test_model_listed 0 "skymap, foliage-depth \\(default voxel-sum" forecast --help)
+  gnssray_test_model_cli(test_model_listed 0 "skymap, path-class, foliage-depth \\(default voxel-sum" forecast --help)
   gnssray_test_model_cli(test_model_rays 0 "model: foliage-depth:max=2\n[0-9]+ satellites above the mask"
     rays --map ${wall_map} --orbits nominal --at 2026-01-01T00:00:00Z --lla 37.0861,-76.3799,1.5
     --model foliage-depth)

@@ -18,7 +18,7 @@
 
 namespace {
 
-void check(const gnssray::ObservationSet& set) {
+[[maybe_unused]] void check(const gnssray::ObservationSet& set) {
   for (std::size_t i = 0; i < set.epochs.size(); ++i) {
     if (i > 0 && set.epochs[i].time < set.epochs[i - 1].time) {
       __builtin_trap(); // epochs are documented to be in time order

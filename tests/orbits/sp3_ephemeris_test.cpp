@@ -251,7 +251,7 @@ TEST(Sp3Ephemeris, CoverageErrorsAndUnknownSatellites) {
   EXPECT_FALSE(store.state(SatId{'G', 2}, kT0 + 100.0));
   EXPECT_FALSE(store.state(SatId{'L', 2}, kT0 + 100.0));
   try {
-    store.state(SatId{'G', 1}, kT0 - 1e-3);
+    store.state(SatId{'G', 1}, kT0 - 1.001);
     ADD_FAILURE() << "expected a ProcessingError";
   } catch (const ProcessingError& e) {
     const std::string msg = e.what();
@@ -259,7 +259,11 @@ TEST(Sp3Ephemeris, CoverageErrorsAndUnknownSatellites) {
         << msg;
     EXPECT_NE(msg.find("GPST"), std::string::npos);
   }
-  EXPECT_THROW(store.state(SatId{'G', 1}, kT0 + 19 * 900.0 + 1e-6), ProcessingError);
+  // Up to kEdgeMarginS beyond the last epoch the end window answers (a light-time solution's
+  // margin); beyond it the store refuses.
+  EXPECT_TRUE(store.state(SatId{'G', 1}, kT0 + 19 * 900.0 + Sp3Ephemeris::kEdgeMarginS));
+  EXPECT_THROW(store.state(SatId{'G', 1}, kT0 + 19 * 900.0 + Sp3Ephemeris::kEdgeMarginS + 1e-6), ProcessingError);
+  EXPECT_THROW(store.state(SatId{'G', 1}, kT0 - Sp3Ephemeris::kEdgeMarginS - 1e-6), ProcessingError);
   EXPECT_THROW(Sp3Ephemeris({f}, Sp3InterpolationOptions{0, true}), ConfigurationError);
   EXPECT_THROW(Sp3Ephemeris({f}, Sp3InterpolationOptions{Sp3Ephemeris::kMaxOrder + 1, true}), ConfigurationError);
   EXPECT_THROW(Sp3Ephemeris(std::vector<Sp3File>{}), InputError);

@@ -25,6 +25,7 @@ namespace gnssray {
 class MeshScene;            // gnssray/mesh/mesh_scene.hpp
 class ReflectionFinder;     // gnssray/mesh/mesh_scene.hpp
 class WallPlaneReflections; // gnssray/reception/wall_planes.hpp
+class TreeCrossings;        // gnssray/reception/tree_crossing.hpp
 
 /// Where the satellites' directions come from.
 enum class DirectionSource {
@@ -68,6 +69,9 @@ struct ValidationScene {
   const MeshScene* mesh = nullptr;
   const ReflectionFinder* reflections = nullptr;    ///< over the city model's facets
   const WallPlaneReflections* wallPlanes = nullptr; ///< over planes fitted to the map (needs caster)
+  /// The trees of the map, for a model that needs them (probabilistic): each ray is judged with the
+  /// canopy ratios of the trees it crosses, as `gnssray rays` does.
+  const TreeCrossings* trees = nullptr;
   bool integrity = false;
 };
 
@@ -96,10 +100,13 @@ struct SatelliteComparison {
   double edgeMarginDeg = std::numeric_limits<double>::quiet_NaN();
   double edgeDistanceM = std::numeric_limits<double>::quiet_NaN();
   double foliageDepthM = 0.0; ///< foliage on the ray through the map (m)
+  /// The model's probability (skymap's q, probabilistic's survival); NaN for deterministic models.
+  double probability = std::numeric_limits<double>::quiet_NaN();
 };
 
 /// The prediction scored as a classifier of observed strength: the score is the predicted C/N0
-/// where the model gives one for every satellite, else predicted usable (0/1).
+/// where the model gives one for every satellite, else its probability where it gives one (skymap's
+/// q, probabilistic), else predicted usable (0/1).
 struct ClassifierScore {
   std::string score;                                     ///< "predicted C/N0" or "predicted usable"
   double auc = std::numeric_limits<double>::quiet_NaN(); ///< area under the ROC curve (ties count 1/2)
