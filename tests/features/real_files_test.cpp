@@ -115,7 +115,12 @@ void expectSearchesAgree(const char* file) {
 }
 
 TEST(ClassifyRealFiles, GridSearchEqualsKdTreeOnHouse) { expectSearchesAgree("lidar/house.laz"); }
-TEST(ClassifyRealFiles, GridSearchEqualsKdTreeOnFusa) { expectSearchesAgree("lidar/fusa.laz"); }
+TEST(ClassifyRealFiles, GridSearchEqualsKdTreeOnFusa) {
+  if (test::kSanitized) {
+    GTEST_SKIP() << "under the sanitizers house.laz takes the same paths; fusa.laz (277,573 points) runs in Release";
+  }
+  expectSearchesAgree("lidar/fusa.laz");
+}
 
 } // namespace
 } // namespace gnssray

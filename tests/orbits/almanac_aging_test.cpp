@@ -11,6 +11,7 @@
 #include "almanac_writer.hpp"
 #include "orbit_reference.hpp"
 #include "orbits_test_util.hpp"
+#include "support/sanitized.hpp"
 #include "test_config.hpp"
 
 #include <gtest/gtest.h>
@@ -56,6 +57,10 @@ double angleDeg(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
 
 } // namespace
 
+// Under the sanitizers (support/sanitized.hpp) a quarter of the satellites: the same fits and
+// propagations, each ten times slower; the Release build checks every satellite.
+bool skippedUnderSanitizers(const SatId& sat) { return test::kSanitized && sat.prn % 4 != 1; }
+
 TEST(AlmanacAging, DirectionErrorsOneThreeAndSevenDays) {
   for (const char* f : {"nav/brdc1820.10n", "orbits/igs15904.sp3", "orbits/igs15905.sp3"}) {
     GNSSRAY_REQUIRE_SHARED(f);
@@ -70,7 +75,7 @@ TEST(AlmanacAging, DirectionErrorsOneThreeAndSevenDays) {
   std::size_t n = 0;
   std::map<SatId, Eigen::Matrix<double, 7, 1>> fitted;
   for (const auto& [sat, s] : one) {
-    if (!second.count(sat) || s.size() < 90) {
+    if (!second.count(sat) || s.size() < 90 || skippedUnderSanitizers(sat)) {
       continue;
     }
     Eigen::Matrix<double, 7, 1> x = initialState(s);
@@ -107,7 +112,7 @@ TEST(AlmanacAging, DirectionErrorsOneThreeAndSevenDays) {
   opts.near = toa;
   const AlmanacEphemeris alm({parseYuma(test::writeYuma(alms, 1590), "brdc1820.yuma", opts)});
   for (const auto& [sat, s] : both) {
-    if (s.size() >= 180 && alm.entryFor(sat, toa)) {
+    if (s.size() >= 180 && alm.entryFor(sat, toa) && !skippedUnderSanitizers(sat)) {
       Eigen::Matrix<double, 7, 1> x = initialState(s);
       test::ReferenceOrbit::fit(t0, s, x);
       fitted[sat] = x;
@@ -138,7 +143,7 @@ TEST(AlmanacAging, DirectionErrorsOneThreeAndSevenDays) {
     std::printf("almanac %.0f day(s) after its toa (+/- 6 h), against the reference at Wettzell: %zu directions, "
                 "RMS %.4f deg, worst %.4f deg (worst 3-D %.1f km)\n",
                 days, count, std::sqrt(sumDeg2 / static_cast<double>(count)), worstDeg, worstKm);
-    EXPECT_GT(count, 150u);
+    EXPECT_GT(count, test::unlessSanitized(150u, 30u));
     // Guards that the documented figures stay what they were (not acceptance bounds).
     EXPECT_LT(worstDeg, days <= 1.0 ? 0.02 : days <= 3.0 ? 0.05 : 0.2);
   }
@@ -203,7 +208,7 @@ TEST(AlmanacAging, TleFittedToADayOfSp3) {
   std::map<double, std::pair<double, std::size_t>> worst; // days -> (worst deg, count)
   double fitWorst = 0.0;
   for (TleRecord r : start.records) {
-    if (!one.count(r.sat) || one.at(r.sat).size() < 90 || !both.count(r.sat) || both.at(r.sat).size() < 180) {
+    if (skippedUnderSanitizers(r.sat) || !one.count(r.sat) || one.at(r.sat).size() < 90 || !both.count(r.sat) || both.at(r.sat).size() < 180) {
       continue;
     }
     fitWorst = std::max(fitWorst, fitTle(r, one.at(r.sat)));
@@ -231,6 +236,6 @@ TEST(AlmanacAging, TleFittedToADayOfSp3) {
     std::printf(" %.0f d: worst %.4f deg (%zu directions);", days, w.first, w.second);
   }
   std::printf("\n");
-  EXPECT_GT(worst[7.0].second, 150u);
+  EXPECT_GT(worst[7.0].second, test::unlessSanitized(150u, 30u));
   EXPECT_LT(worst[1.0].first, 0.2); // a guard on the documented figure, not an acceptance bound
 }
