@@ -208,7 +208,8 @@ TEST(AlmanacAging, TleFittedToADayOfSp3) {
   std::map<double, std::pair<double, std::size_t>> worst; // days -> (worst deg, count)
   double fitWorst = 0.0;
   for (TleRecord r : start.records) {
-    if (skippedUnderSanitizers(r.sat) || !one.count(r.sat) || one.at(r.sat).size() < 90 || !both.count(r.sat) || both.at(r.sat).size() < 180) {
+    if (skippedUnderSanitizers(r.sat) || !one.count(r.sat) || one.at(r.sat).size() < 90 || !both.count(r.sat) ||
+        both.at(r.sat).size() < 180) {
       continue;
     }
     fitWorst = std::max(fitWorst, fitTle(r, one.at(r.sat)));
