@@ -96,12 +96,55 @@ public:
 
   int run(const Args& args) override {
     const auto started = std::chrono::steady_clock::now();
-    ForecastRequest req;
     const std::string outDir = outputFolderOption(args).string();
+    ForecastRequest req = requestOf(args);
+    const RasterOptions rasters = rasterOptions(args, req);
+    const auto model = makeSignalModel(args.get("model", "voxel-sum"));
+    const auto eph = orbitsOption(args);
+    Scene scene;
+    openScene(args, req, *model, scene);
+    const auto streamAbove = static_cast<std::uint64_t>(args.integer("stream-above", 0, 1'000'000'000'000, 5'000'000));
+    const std::uint64_t total = std::uint64_t{req.plan.waypoints.size()} * req.altitudesM.size() * req.times.size();
+    const Run run{args, req, scene, *eph, *model, outDir, rasters, started};
+    if (total > streamAbove) {
+      // Too many estimates to hold (about 40 bytes each, more with skies) and to show in one page:
+      // the same rows, streamed block by block (docs/forecast.md).
+      return streamed(run, streamAbove);
+    }
+    return inMemory(run);
+  }
+
+private:
+  /// What a forecast sees besides the orbits: the map (with --dem and --canopy applied), the city
+  /// model and the reflections off the map's walls.
+  struct Scene {
+    std::optional<VoxelMap> map;
+    std::optional<CityMesh> mesh;
+    std::unique_ptr<MeshScene> meshScene;
+    std::unique_ptr<VoxelRaycaster> planeCaster; // --wall-planes: reflections off the map's building voxels
+    std::unique_ptr<WallPlaneReflections> wallPlanes;
+    const VoxelMap* mapPtr() const { return map ? &*map : nullptr; }
+  };
+
+  struct Run {
+    const Args& args;
+    const ForecastRequest& req;
+    const Scene& scene;
+    const Ephemeris& eph;
+    const SignalModel& model;
+    const std::string& outDir;
+    const RasterOptions& rasters;
+    std::chrono::steady_clock::time_point started;
+    double seconds() const { return std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count(); }
+  };
+
+  /// The request of the options, every option checked before any file is opened (except the
+  /// plan, read last), so usage errors come first.
+  static ForecastRequest requestOf(const Args& args) {
+    ForecastRequest req;
     if (args.has("plan") == args.has("grid")) {
       throw UsageError("give exactly one of --plan FILE and --grid MINLAT,MINLON,MAXLAT,MAXLON,SPACING_M");
     }
-    // Every option is checked before any file is opened, so usage errors come first.
     const double densifyM = args.number("densify", {0.0, 100000.0, "m", true}, 0.0);
     req.altitudesM = parseAltitudes(args.get("altitudes", "0:40:10"));
     for (const double h : req.altitudesM) {
@@ -117,33 +160,11 @@ public:
     req.altitudeMode = args.has("ellipsoidal") ? AltitudeMode::Ellipsoidal
                        : args.has("msl")       ? AltitudeMode::Msl
                                                : AltitudeMode::Agl;
-    const auto scale = timeScaleOption(args);
-    if (args.has("times")) {
-      if (args.has("start") || args.has("end")) {
-        throw UsageError("give either --times or --start/--end/--step, not both");
-      }
-      for (const auto& t : args.all("times")) {
-        req.times.push_back(parseIso8601(t, scale));
-      }
-    } else {
-      const auto window = timeWindowOption(args, "10min");
-      req.times = timeSeries(window.start, window.end, window.stepS);
-    }
+    req.times = timesOf(args);
     req.sky = skyOptions(args, "GR");
     req.dop.elevationWeighting = args.has("weighted");
     if (args.has("classes")) {
-      const std::string classes = args.get("classes"); // split() returns views into it
-      const auto parts = split(classes, ',');
-      std::vector<long long> v;
-      for (auto p : parts) {
-        const auto n = parseInt(p);
-        if (!n) break;
-        v.push_back(*n);
-      }
-      if (v.size() != 3 || parts.size() != 3 || !(v[0] >= 0 && v[0] < v[1] && v[1] < v[2])) {
-        throw UsageError("--classes: expected three increasing counts RED_MAX,YELLOW_MAX,GREEN_MAX such as 5,8,11");
-      }
-      req.thresholds = {static_cast<int>(v[0]), static_cast<int>(v[1]), static_cast<int>(v[2])};
+      req.thresholds = classesOf(args.get("classes"));
     }
     req.availability.minUsable = static_cast<int>(args.integer("min-usable", 1, 100, 4));
     req.availability.hdopMax = args.number("hdop-max", {0.0, 1000.0, "", true}, 10.0);
@@ -152,80 +173,109 @@ public:
     if (args.has("densify")) {
       req.plan = densify(req.plan, densifyM);
     }
-    const RasterOptions rasters = rasterOptions(args, req);
-    const auto model = makeSignalModel(args.get("model", "voxel-sum"));
-    const auto eph = orbitsOption(args);
-    std::optional<VoxelMap> map;
+    return req;
+  }
+
+  /// --times, or --start/--end/--step, read in --time-scale.
+  static std::vector<GpsTime> timesOf(const Args& args) {
+    const auto scale = timeScaleOption(args);
+    if (!args.has("times")) {
+      const auto window = timeWindowOption(args, "10min");
+      return timeSeries(window.start, window.end, window.stepS);
+    }
+    if (args.has("start") || args.has("end")) {
+      throw UsageError("give either --times or --start/--end/--step, not both");
+    }
+    std::vector<GpsTime> times;
+    for (const auto& t : args.all("times")) {
+      times.push_back(parseIso8601(t, scale));
+    }
+    return times;
+  }
+
+  /// --classes RED_MAX,YELLOW_MAX,GREEN_MAX.
+  static ClassThresholds classesOf(const std::string& classes) {
+    const auto parts = split(classes, ','); // views into `classes`
+    std::vector<long long> v;
+    for (auto p : parts) {
+      const auto n = parseInt(p);
+      if (!n) break;
+      v.push_back(*n);
+    }
+    if (v.size() != 3 || parts.size() != 3 || !(v[0] >= 0 && v[0] < v[1] && v[1] < v[2])) {
+      throw UsageError("--classes: expected three increasing counts RED_MAX,YELLOW_MAX,GREEN_MAX such as 5,8,11");
+    }
+    return {static_cast<int>(v[0]), static_cast<int>(v[1]), static_cast<int>(v[2])};
+  }
+
+  /// The map, the terrain rasters, the model prepared for them, the city model and the wall planes.
+  void openScene(const Args& args, ForecastRequest& req, SignalModel& model, Scene& s) const {
     if (args.has("map")) {
-      map = loadMap(args.get("map"));
+      s.map = loadMap(args.get("map"));
     }
     // --dem and --canopy cover the receivers and the rays' first few hundred metres.
     std::vector<Geodetic> receivers;
     for (const auto& wp : req.plan.waypoints)
       receivers.push_back({wp.latDeg, wp.lonDeg, 0.0});
     constexpr double kRasterMarginM = 300.0;
-    applyTerrainRasters(args, map, boxAround(receivers, kRasterMarginM), name(), args.has("quiet"));
-    prepareModel(*model, map ? &*map : nullptr, name(), args.has("quiet"));
+    applyTerrainRasters(args, s.map, boxAround(receivers, kRasterMarginM), name(), args.has("quiet"));
+    prepareModel(model, s.map ? &*s.map : nullptr, name(), args.has("quiet"));
     const bool planes = wallPlanesRequested(args);
     if (args.has("integrity") && !args.has("mesh") && !planes) {
       throw UsageError("--integrity needs --mesh FILE (a city model) or --map with --wall-planes");
     }
     if (planes && !args.has("integrity"))
       throw UsageError("--wall-planes: forecast uses reflections with --integrity only");
-    std::optional<CityMesh> mesh;
-    std::unique_ptr<MeshScene> scene;
     if (args.has("mesh")) {
-      mesh = loadMesh(args.get("mesh"), meshOptions(args, "mesh-"));
-      scene = std::make_unique<MeshScene>(*mesh);
-      req.mesh = scene.get();
+      s.mesh = loadMesh(args.get("mesh"), meshOptions(args, "mesh-"));
+      s.meshScene = std::make_unique<MeshScene>(*s.mesh);
+      req.mesh = s.meshScene.get();
       req.integrity = args.has("integrity");
     }
-    std::unique_ptr<VoxelRaycaster> planeCaster; // --wall-planes: reflections off the map's building voxels
-    std::unique_ptr<WallPlaneReflections> wallPlanes;
     if (planes) {
-      planeCaster = std::make_unique<VoxelRaycaster>(*map);
-      wallPlanes = std::make_unique<WallPlaneReflections>(*map, *planeCaster, scene.get(), wallPlaneOptions(args));
-      req.reflections = &wallPlanes->finder();
+      s.planeCaster = std::make_unique<VoxelRaycaster>(*s.map);
+      s.wallPlanes =
+          std::make_unique<WallPlaneReflections>(*s.map, *s.planeCaster, s.meshScene.get(), wallPlaneOptions(args));
+      req.reflections = &s.wallPlanes->finder();
       req.integrity = true;
     }
-    const bool quiet = args.has("quiet");
-    const auto streamAbove = static_cast<std::uint64_t>(args.integer("stream-above", 0, 1'000'000'000'000, 5'000'000));
-    const std::uint64_t total = std::uint64_t{req.plan.waypoints.size()} * req.altitudesM.size() * req.times.size();
-    if (total > streamAbove) {
-      // Too many estimates to hold (about 40 bytes each, more with skies) and to show in one page:
-      // the same rows, streamed block by block (docs/forecast.md).
-      StreamStats stats;
-      {
-        ProgressBar bar("forecast", "estimates", !quiet);
-        StreamOptions streamOptions;
-        streamOptions.blockEstimates = static_cast<std::size_t>(
-            args.integer("stream-block", 1, 1'000'000'000, static_cast<long long>(streamOptions.blockEstimates)));
-        streamOptions.rasters = rasters;
-        stats = streamForecast(req, map ? &*map : nullptr, *eph, *model, outDir, streamOptions, bar.callback());
-        bar.finish();
-      }
-      const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
-      std::cout << "forecast: " << stats.estimates << " estimates in " << stats.blocks << " blocks of "
-                << stats.waypointsPerBlock << " waypoints, streamed in " << formatFixed(seconds, 2) << " s\n"
-                << "orbits: " << stats.orbitDescription << (stats.approximate ? "  [APPROXIMATE]" : "") << "\n"
-                << "map: " << stats.mapDescription << "\nmodel: " << stats.modelDescription << "\n"
-                << "wrote " << writtenText(outDir, stats.written) << " (" << stats.bytesWritten
-                << " bytes); no forecast.html above --stream-above " << streamAbove << " estimates\n";
-      printRasters(rasters, req, outDir);
-      printRemoved(stats.removedStale, outDir, quiet);
-      return 0;
+  }
+
+  static int streamed(const Run& r, std::uint64_t streamAbove) {
+    const bool quiet = r.args.has("quiet");
+    StreamStats stats;
+    {
+      ProgressBar bar("forecast", "estimates", !quiet);
+      StreamOptions streamOptions;
+      streamOptions.blockEstimates = static_cast<std::size_t>(
+          r.args.integer("stream-block", 1, 1'000'000'000, static_cast<long long>(streamOptions.blockEstimates)));
+      streamOptions.rasters = r.rasters;
+      stats = streamForecast(r.req, r.scene.mapPtr(), r.eph, r.model, r.outDir, streamOptions, bar.callback());
+      bar.finish();
     }
+    std::cout << "forecast: " << stats.estimates << " estimates in " << stats.blocks << " blocks of "
+              << stats.waypointsPerBlock << " waypoints, streamed in " << formatFixed(r.seconds(), 2) << " s\n"
+              << "orbits: " << stats.orbitDescription << (stats.approximate ? "  [APPROXIMATE]" : "") << "\n"
+              << "map: " << stats.mapDescription << "\nmodel: " << stats.modelDescription << "\n"
+              << "wrote " << writtenText(r.outDir, stats.written) << " (" << stats.bytesWritten
+              << " bytes); no forecast.html above --stream-above " << streamAbove << " estimates\n";
+    printRasters(r.rasters, r.req, r.outDir);
+    printRemoved(stats.removedStale, r.outDir, quiet);
+    return 0;
+  }
+
+  static int inMemory(const Run& r) {
+    const bool quiet = r.args.has("quiet");
     ForecastResult result;
     {
       ProgressBar bar("forecast", "estimates", !quiet);
-      result = runForecast(req, map ? &*map : nullptr, *eph, *model, bar.callback());
+      result = runForecast(r.req, r.scene.mapPtr(), r.eph, r.model, bar.callback());
       bar.finish();
     }
-    const ForecastOutputReport written = writeForecastOutputs(result, outDir, rasters);
-    const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+    const ForecastOutputReport written = writeForecastOutputs(result, r.outDir, r.rasters);
     std::cout << "forecast: " << result.plan.waypoints.size() << " waypoints x " << result.altitudesM.size()
               << " altitudes (" << altitudeModeName(result.altitudeMode) << ") x " << result.times.size()
-              << " times = " << result.estimates.size() << " estimates in " << formatFixed(seconds, 2) << " s\n";
+              << " times = " << result.estimates.size() << " estimates in " << formatFixed(r.seconds(), 2) << " s\n";
     std::cout << "orbits: " << result.orbitDescription << (result.approximate ? "  [APPROXIMATE]" : "") << "\n";
     std::cout << "map: " << result.mapDescription << "\nmodel: " << result.modelDescription << "\n";
     if (result.plan.ordered) {
@@ -240,14 +290,13 @@ public:
         }
       }
     }
-    std::cout << "wrote " << writtenText(outDir, written.written) << "\n";
-    printRasters(rasters, req, outDir);
-    printRemoved(written.removedStale, outDir, quiet);
-    std::cout << "open " << outDir << "/forecast.html in a browser\n";
+    std::cout << "wrote " << writtenText(r.outDir, written.written) << "\n";
+    printRasters(r.rasters, r.req, r.outDir);
+    printRemoved(written.removedStale, r.outDir, quiet);
+    std::cout << "open " << r.outDir << "/forecast.html in a browser\n";
     return 0;
   }
 
-private:
   /// The raster options, checked before any file is read: --raster-crs must name a CRS GDAL
   /// knows, and both options need a grid.
   static RasterOptions rasterOptions(const Args& args, const ForecastRequest& req) {
