@@ -12,6 +12,7 @@
 #include <chrono>
 #include <cmath>
 #include <map>
+#include <optional>
 
 namespace gnssray {
 
@@ -26,6 +27,15 @@ constexpr double kGpsPi = 3.1415926535898;
 constexpr double kSemInclinationRef = 0.30;
 constexpr double kGalileoSqrtANominal = 5440.588203494177;
 constexpr double kGalileoInclinationRef = 56.0 / 180.0;
+
+// `v` as an int when it is a whole number from `lo` to `hi`; nothing otherwise (a file's number
+// outside int's range must be an error, never a conversion).
+std::optional<int> wholeIn(double v, int lo, int hi) {
+  if (!(v >= lo && v <= hi) || v != std::floor(v)) {
+    return std::nullopt;
+  }
+  return static_cast<int>(v);
+}
 
 // The GPS week with `mod` as its remainder modulo `modulus` (or `mod` itself when it is at
 // least `modulus`, written in full) that puts `sow` of it nearest `near`.
@@ -84,14 +94,15 @@ double toaField(double v, const std::string& name, std::uint64_t line) {
 }
 
 // A satellite of a YUMA "ID" (GPS PRN 1-63; QZSS YUMA files number 193-202).
-SatId yumaSatellite(long long id, const std::string& name, std::uint64_t line) {
+SatId yumaSatellite(double value, const std::string& name, std::uint64_t line) {
+  const int id = wholeIn(value, 1, 202).value_or(0);
   if (id >= 1 && id <= 63) {
-    return {'G', static_cast<int>(id)};
+    return {'G', id};
   }
   if (id >= 193 && id <= 202) {
-    return {'J', static_cast<int>(id - 192)};
+    return {'J', id - 192};
   }
-  throw InputError(name, line, "ID must be a GPS PRN 1-63 or a QZSS number 193-202, got " + std::to_string(id));
+  throw InputError(name, line, "ID must be a GPS PRN 1-63 or a QZSS number 193-202, got " + formatFixed(value, 3));
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -199,8 +210,12 @@ private:
     }
     AlmanacEntry e;
     e.line = headerLine;
-    e.sat = yumaSatellite(std::llround(*v[0]), m_name, headerLine);
-    e.health = static_cast<int>(std::llround(*v[1]));
+    e.sat = yumaSatellite(*v[0], m_name, headerLine);
+    const auto health = wholeIn(*v[1], 0, 0xffff);
+    if (!health) {
+      fail(headerLine, "Health must be a whole number from 0 to 65535, got " + formatFixed(*v[1], 3));
+    }
+    e.health = *health;
     e.healthy = e.health == 0;
     auto& k = e.elements;
     k.eccentricity = *v[2];
@@ -211,10 +226,11 @@ private:
     k.omega = *v[8];
     k.m0 = *v[9];
     finishEntry(e, m_name, headerLine);
-    const int week = static_cast<int>(std::llround(*v[12]));
-    if (week < 0 || week > 9999) {
-      fail(headerLine, "week must be from 0 to 9999, got " + std::to_string(week));
+    const auto weekOrNone = wholeIn(*v[12], 0, 9999);
+    if (!weekOrNone) {
+      fail(headerLine, "week must be a whole number from 0 to 9999, got " + formatFixed(*v[12], 3));
     }
+    const int week = *weekOrNone;
     if (!f.entries.empty() && week != f.weekInFile) {
       f.warnings.push_back(m_name + ":" + std::to_string(headerLine) + ": week " + std::to_string(week) +
                            " differs from the first block's " + std::to_string(f.weekInFile) +
@@ -405,10 +421,12 @@ public:
       k.omega = value(body, pos, "w", "argument of perigee, semicircles") * kGpsPi;
       k.m0 = value(body, pos, "m0", "mean anomaly, semicircles") * kGpsPi;
       toa.push_back(toaField(value(body, pos, "t0a", "t0a, s"), m_name, e.line));
-      const int w = static_cast<int>(value(body, pos, "wna", "week number modulo 4"));
-      if (w < 0 || w > 3) {
-        fail(pos, "wna must be from 0 to 3 (the week modulo 4), got " + std::to_string(w));
+      const double wValue = value(body, pos, "wna", "week number modulo 4");
+      const auto wOrNone = wholeIn(wValue, 0, 3);
+      if (!wOrNone) {
+        fail(pos, "wna must be a whole number from 0 to 3 (the week modulo 4), got " + formatFixed(wValue, 3));
       }
+      const int w = *wOrNone;
       if (wna && *wna != w) {
         f.warnings.push_back(m_name + ":" + std::to_string(e.line) + ": wna " + std::to_string(w) +
                              " differs from the first satellite's; the first is used");
@@ -416,7 +434,13 @@ public:
       wna = wna.value_or(w);
       for (const char* status : {"statusE1B", "statusE5b", "statusE5a"}) {
         if (body.find(std::string("<") + status + ">") != std::string_view::npos) {
-          e.health |= static_cast<int>(value(body, pos, status, "signal health status"));
+          const double h = value(body, pos, status, "signal health status");
+          const auto bits = wholeIn(h, 0, 3);
+          if (!bits) {
+            fail(pos,
+                 std::string("<") + status + "> must be a signal health status from 0 to 3, got " + formatFixed(h, 3));
+          }
+          e.health |= *bits;
         }
       }
       e.healthy = e.health == 0;

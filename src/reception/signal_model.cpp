@@ -154,6 +154,15 @@ std::vector<std::string> signalModelNames() {
   return out;
 }
 
+namespace {
+// Whether `path` names a regular file; a text that cannot be a path (too long, a bad name) is not
+// one, never an exception.
+bool isRegularFile(const std::string& path) {
+  std::error_code ec;
+  return std::filesystem::is_regular_file(path, ec);
+}
+} // namespace
+
 std::unique_ptr<SignalModel> makeSignalModel(std::string_view spec) {
   spec = trim(spec);
   const auto colon = spec.find(':');
@@ -164,10 +173,10 @@ std::unique_ptr<SignalModel> makeSignalModel(std::string_view spec) {
   }
   const auto kinds = signalModelKinds();
   const auto it = std::find_if(kinds.begin(), kinds.end(), [&](const SignalModelKind& k) { return k.name == name; });
-  if (it == kinds.end() && colon == std::string_view::npos && std::filesystem::is_regular_file(std::string(spec))) {
+  if (it == kinds.end() && colon == std::string_view::npos && isRegularFile(std::string(spec))) {
     // A parameter file of gnssray calibrate as it is: the model and values its model_spec names.
     const std::string fileSpec = modelSpecOfFile(std::string(spec));
-    if (std::filesystem::is_regular_file(trim(fileSpec.substr(0, fileSpec.find(':'))))) {
+    if (isRegularFile(std::string(trim(fileSpec.substr(0, fileSpec.find(':')))))) {
       throw InputError(std::string(spec), 0, "model_spec names another file; expected a model spec");
     }
     return makeSignalModel(fileSpec);
