@@ -177,8 +177,9 @@ void checkPcdHeader(const std::filesystem::path& path) {
       // ASCII and binary data alike (found by fuzz_cloud_pcd). ASCII data lines hold numbers, so
       // a line starting with a keyword is refused; binary data starting with one is refused too
       // (PCL would take it for a header line).
-      constexpr std::array<std::string_view, 10> kKeywords = {"VERSION", "FIELDS", "SIZE",      "TYPE",   "COUNT",
-                                                              "WIDTH",   "HEIGHT", "VIEWPOINT", "POINTS", "DATA"};
+      // COLUMNS is PCD 0.6's name of FIELDS, which PCL still reads as such.
+      constexpr std::array<std::string_view, 11> kKeywords = {
+          "VERSION", "FIELDS", "COLUMNS", "SIZE", "TYPE", "COUNT", "WIDTH", "HEIGHT", "VIEWPOINT", "POINTS", "DATA"};
       const auto keywordAt = [&](std::string_view text) -> std::string_view {
         for (const auto k : kKeywords) {
           if (text.substr(0, k.size()) == k) {
@@ -262,11 +263,25 @@ void checkPlyHeader(const std::filesystem::path& path) {
       std::string type;
       ls >> type;
       if (type == "list") {
+        // PCL 1.13 asserts (aborts the process) on a list among a vertex's properties (found by
+        // fuzz_cloud_ply); a point holds scalars, so such a file is refused here.
+        if (elements.back().name == "vertex") {
+          throw InputError(file, lineNo,
+                           "a list property in element 'vertex'; expected scalar properties per point (x, y, z, ...)");
+        }
         ls >> type; // the count's type: the list's least size is its count
       }
       elements.back().binaryBytes += typeBytes(type);
       ++elements.back().properties;
-    } else if (key == "end_header") {
+    } else if (key == "property") {
+      throw InputError(file, lineNo, "property before any element line");
+    } else if (key != "ply" && key != "format" && key != "comment" && key != "obj_info" && key != "end_header" &&
+               !key.empty()) {
+      throw InputError(file, lineNo,
+                       "unexpected PLY header line '" + printable(line) +
+                           "' (expected ply, format, comment, obj_info, element, property or end_header)");
+    }
+    if (key == "end_header") {
       const std::uint64_t fileSize = std::filesystem::file_size(path);
       const std::uint64_t dataStart = in.eof() ? fileSize : static_cast<std::uint64_t>(in.tellg());
       const std::uint64_t dataBytes = fileSize - std::min(fileSize, dataStart);
