@@ -7,7 +7,7 @@
 #include "gnssray/core/error.hpp"
 #include "gnssray/core/text.hpp"
 #include "gnssray/features/classify.hpp"
-#include "gnssray/features/las14_writer.hpp"
+#include "gnssray/lidar/las_writer.hpp"
 #include "gnssray/lidar/point_cloud.hpp"
 
 #include <algorithm>
@@ -48,13 +48,14 @@ public:
     return "classify a point cloud from its geometry (ground, building, vegetation)";
   }
   std::string usage() const override {
-    return "INPUT... -o OUT.las [--crs CRS] [--keep-existing] [--evaluate] [--knn 50] [--voxel-filter 0.1] ...";
+    return "INPUT... -o OUT.las|OUT.laz [--crs CRS] [--keep-existing] [--evaluate] [--knn 50] [--voxel-filter 0.1] ...";
   }
   std::string details() const override {
     return "Every point gets ground (2), building (6), low/medium/high vegetation (3/4/5) or unclassified (1)\n"
            "from per-point geometry features (Dandurand et al.; docs/classify.md). The input's classes are not\n"
            "used unless --keep-existing (classes other than 0 and 1 kept) or --evaluate (agreement of the\n"
-           "result with them, per 0.5 m voxel, printed as F1 per group). Output: LAS 1.4 point format 6 in\n"
+           "result with them, per 0.5 m voxel, printed as F1 per group). Output: LAS 1.4 point format 6 (LAZ\n"
+           "for -o *.laz) in\n"
            "the CRS and units of the first input, with the features as float extra bytes (delta, u, s,\n"
            "linearity, planarity, scattering, verticality, normal_x/y/z in local ENU, l1, l2, l3 in m^2,\n"
            "nn_offset and height_above_ground in m; NaN where the\n"
@@ -63,7 +64,7 @@ public:
   }
   std::vector<OptionSpec> options() const override {
     std::vector<OptionSpec> o{
-        {"output", "FILE", "LAS 1.4 file to write (.las)", false, 'o'},
+        {"output", "FILE", "LAS 1.4 file to write (.las), or LAZ (.laz)", false, 'o'},
         {"crs", "CRS", "CRS of the inputs, overriding the files' own (EPSG:2056, WKT, PROJ string)"},
         {"keep-existing", "", "keep the input's classes other than 0 (never classified) and 1 (unclassified)"},
         {"evaluate", "", "print the voxel-level F1 of the result against the input's own classes"},
@@ -103,8 +104,12 @@ public:
       throw UsageError("no input point clouds");
     }
     const std::string output = args.required("output");
-    if (output.size() < 4 || toLower(output.substr(output.size() - 4)) != ".las") {
-      throw UsageError("-o: only LAS output (.las) is written, got '" + output + "'");
+    const std::string extension = output.size() < 4 ? "" : toLower(output.substr(output.size() - 4));
+    if (extension != ".las" && extension != ".laz") {
+      throw UsageError("-o: LAS (.las) or LAZ (.laz) output, got '" + output + "'");
+    }
+    if (extension == ".laz" && !lazSupported()) {
+      throw UsageError("-o: this gnssray was built without LAZ (GNSSRAY_WITH_LAZ=OFF); write .las");
     }
     requireWritableFile(output);
     ClassifyOptions o;
@@ -217,9 +222,11 @@ private:
   static void write(const std::string& output, const ClassifiedFiles& files, const CrsOptions& crs,
                     const std::vector<std::uint8_t>& classes) {
     const Classification& result = files.result;
-    Las14WriterOptions w;
+    LasFileOptions w;
+    w.compressed = toLower(output.substr(output.size() - 4)) == ".laz";
     w.crsWkt = crsDefinitionToWkt(crs.crsOverride.empty() ? files.infos.front().crsWkt : crs.crsOverride);
     w.extraFloats = featureFields();
+    w.systemIdentifier = "gnssray classify";
     Eigen::Vector3d lo = Eigen::Vector3d::Constant(std::numeric_limits<double>::infinity());
     double largest = 0.0;
     for (const auto& p : files.points) {
@@ -229,22 +236,33 @@ private:
     // Degrees need finer steps than metres or feet.
     w.scale = largest <= 360.0 ? Eigen::Vector3d(1e-7, 1e-7, 0.001) : Eigen::Vector3d::Constant(0.001);
     w.offset = lo.array().floor().matrix();
-    Las14Writer writer(output, w);
+    LasFileWriter writer(output, w);
     const float nan = std::numeric_limits<float>::quiet_NaN();
-    std::vector<float> extras(w.extraFloats.size());
-    for (std::size_t n = 0; n < files.points.size(); ++n) {
-      LidarPoint p = files.points[n];
-      const PointFeatures& f = result.features.features[result.features.representative[n]];
-      const float v[] = {f.delta,      f.u,           f.s,          f.linearity,  f.planarity,
-                         f.scattering, f.verticality, f.normal.x(), f.normal.y(), f.normal.z(),
-                         f.l1,         f.l2,          f.l3};
-      for (std::size_t m = 0; m < 13; ++m) {
-        extras[m] = f.shaped ? v[m] : nan;
+    const std::size_t fields = w.extraFloats.size();
+    // In blocks, so memory holds one block of records beside the points.
+    constexpr std::size_t kBlock = 1U << 18;
+    std::vector<LidarPoint> points;
+    std::vector<float> extras;
+    for (std::size_t first = 0; first < files.points.size(); first += kBlock) {
+      const std::size_t count = std::min(kBlock, files.points.size() - first);
+      points.assign(files.points.begin() + static_cast<std::ptrdiff_t>(first),
+                    files.points.begin() + static_cast<std::ptrdiff_t>(first + count));
+      extras.resize(count * fields);
+      for (std::size_t i = 0; i < count; ++i) {
+        const std::size_t n = first + i;
+        const PointFeatures& f = result.features.features[result.features.representative[n]];
+        const float v[] = {f.delta,      f.u,           f.s,          f.linearity,  f.planarity,
+                           f.scattering, f.verticality, f.normal.x(), f.normal.y(), f.normal.z(),
+                           f.l1,         f.l2,          f.l3};
+        float* e = extras.data() + i * fields;
+        for (std::size_t m = 0; m < 13; ++m) {
+          e[m] = f.shaped ? v[m] : nan;
+        }
+        e[13] = f.offsetM;
+        e[14] = result.heightAboveGroundM[n];
+        points[i].classification = classes[n];
       }
-      extras[13] = f.offsetM;
-      extras[14] = result.heightAboveGroundM[n];
-      p.classification = classes[n];
-      writer.add(p, extras);
+      writer.add(points, extras);
     }
     writer.finish();
   }

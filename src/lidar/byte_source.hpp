@@ -23,6 +23,8 @@ public:
   virtual std::size_t readAt(std::uint64_t offset, std::span<std::byte> out) = 0;
   /// Name used in error messages (the file path).
   virtual const std::string& name() const = 0;
+  /// A second, independent source over the same bytes (its own position), for another thread.
+  virtual std::unique_ptr<ByteSource> reopen() const = 0;
 
   /// Reads exactly out.size() bytes at `offset`; InputError naming `what` when the data ends first.
   void readExact(std::uint64_t offset, std::span<std::byte> out, const std::string& what);
@@ -35,8 +37,10 @@ public:
   std::uint64_t size() const override { return m_size; }
   std::size_t readAt(std::uint64_t offset, std::span<std::byte> out) override;
   const std::string& name() const override { return m_name; }
+  std::unique_ptr<ByteSource> reopen() const override { return std::make_unique<FileByteSource>(m_path); }
 
 private:
+  std::filesystem::path m_path;
   std::string m_name;
   std::ifstream m_in;
   std::uint64_t m_size = 0;
@@ -49,6 +53,7 @@ public:
   std::uint64_t size() const override { return m_data.size(); }
   std::size_t readAt(std::uint64_t offset, std::span<std::byte> out) override;
   const std::string& name() const override { return m_name; }
+  std::unique_ptr<ByteSource> reopen() const override { return std::make_unique<MemoryByteSource>(m_data, m_name); }
 
 private:
   std::span<const std::byte> m_data;

@@ -25,7 +25,7 @@ void ByteSource::readExact(std::uint64_t offset, std::span<std::byte> out, const
   }
 }
 
-FileByteSource::FileByteSource(const std::filesystem::path& path) : m_name(path.string()) {
+FileByteSource::FileByteSource(const std::filesystem::path& path) : m_path(path), m_name(path.string()) {
   std::error_code ec;
   if (std::filesystem::is_directory(path, ec)) {
     throw InputError(m_name, 0, "is a directory, expected a point-cloud file");

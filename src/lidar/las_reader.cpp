@@ -1,5 +1,7 @@
 // Streaming LAS/LAZ point reader: raw records are read (LAS) or decompressed (LAZ, through the
-// Rust crate `laz`) into one fixed buffer, chunk by chunk, and decoded by decodeLasRecords.
+// Rust crate `laz`) into fixed buffers, block by block, and decoded by decodeLasRecords. A large
+// LAZ read is split between the worker threads, each with its own decoder that seeks to its share
+// through the chunk table (the same records, in the same order).
 #include "gnssray/core/error.hpp"
 #include "lidar/las_format.hpp"
 
@@ -7,8 +9,11 @@
 #include "lidar/laz_capi/gnssray_laz.h"
 #endif
 
+#include <tbb/parallel_for.h>
+
 #include <algorithm>
 #include <cmath>
+#include <thread>
 
 namespace gnssray::lidar {
 
@@ -32,6 +37,18 @@ std::int64_t lazRead(void* user, std::uint64_t offset, std::uint8_t* buf, std::s
 struct LazDecoderDeleter {
   void operator()(gnssray_laz_decoder* d) const { gnssray_laz_close(d); }
 };
+using LazDecoder = std::unique_ptr<gnssray_laz_decoder, LazDecoderDeleter>;
+
+// One decoder with its own view of the file and its position (the next point it decodes).
+struct LazStream {
+  std::unique_ptr<ByteSource> source; ///< null for the reader's own source
+  LazDecoder decoder;
+  std::uint64_t next = 0;
+  std::vector<std::byte> buffer;
+};
+
+// A LAZ read of at least this many points per thread is split between threads.
+constexpr std::size_t kParallelLazPoints = 50000;
 #endif
 
 class LasPointReader final : public PointReader {
@@ -76,18 +93,26 @@ public:
 
   std::size_t read(std::span<LidarPoint> out) override {
     std::size_t done = 0;
+#ifdef GNSSRAY_WITH_LAZ
+    if (m_header.compressed) {
+      done = readLazInParallel(out);
+    }
+#endif
     while (done < out.size() && m_remaining > 0) {
       const std::size_t n = static_cast<std::size_t>(
           std::min<std::uint64_t>({out.size() - done, m_remaining, static_cast<std::uint64_t>(m_blockPoints)}));
       const std::size_t bytes = n * m_layout.recordLength;
       if (m_header.compressed) {
-        decompress(n, bytes);
+#ifdef GNSSRAY_WITH_LAZ
+        decompress(m_streams.front(), m_next, n);
+        decodeLasRecords(m_streams.front().buffer.data(), n, m_layout, out.data() + done);
+#endif
       } else {
         const std::uint64_t pos = m_header.offsetToPointData + m_next * m_layout.recordLength;
         m_source->readExact(pos, std::span(m_buffer).first(bytes),
                             "point records " + std::to_string(m_next + 1) + "-" + std::to_string(m_next + n));
+        decodeLasRecords(m_buffer.data(), n, m_layout, out.data() + done);
       }
-      decodeLasRecords(m_buffer.data(), n, m_layout, out.data() + done);
       done += n;
       m_next += n;
       m_remaining -= n;
@@ -104,18 +129,9 @@ private:
                        "the point format byte marks the points as compressed (LAZ) but the file has no LASzip VLR "
                        "('laszip encoded', record 22204)");
     }
-    m_laz.reset(gnssray_laz_open(reinterpret_cast<const std::uint8_t*>(vlr->data.data()), vlr->data.size(),
-                                 m_header.offsetToPointData, m_header.pointCount, m_source->size(), &lazRead,
-                                 m_source.get()));
-    if (!m_laz) {
-      throw InputError(m_source->name(), 0, std::string("cannot decode LAZ: ") + gnssray_laz_last_error());
-    }
-    const std::uint32_t size = gnssray_laz_record_size(m_laz.get());
-    if (size != m_header.recordLength) {
-      throw InputError(m_source->name(), 0,
-                       "the LASzip VLR describes " + std::to_string(size) + "-byte point records but the header says " +
-                           std::to_string(m_header.recordLength));
-    }
+    m_lazVlr = vlr;
+    m_streams.emplace_back();
+    openStream(m_streams.front(), *m_source);
 #else
     throw InputError(m_source->name(), 0,
                      "is a LAZ (compressed LAS) file, but this gnssray was built without LAZ support "
@@ -123,15 +139,71 @@ private:
 #endif
   }
 
-  void decompress([[maybe_unused]] std::size_t n, [[maybe_unused]] std::size_t bytes) {
 #ifdef GNSSRAY_WITH_LAZ
-    if (gnssray_laz_decompress(m_laz.get(), reinterpret_cast<std::uint8_t*>(m_buffer.data()), bytes, n) != 0) {
-      throw InputError(m_source->name(), 0,
-                       "LAZ point records " + std::to_string(m_next + 1) + "-" + std::to_string(m_next + n) + " of " +
+  void openStream(LazStream& s, ByteSource& source) {
+    s.decoder.reset(gnssray_laz_open(reinterpret_cast<const std::uint8_t*>(m_lazVlr->data.data()),
+                                     m_lazVlr->data.size(), m_header.offsetToPointData, m_header.pointCount,
+                                     source.size(), &lazRead, &source));
+    if (!s.decoder) {
+      throw InputError(source.name(), 0, std::string("cannot decode LAZ: ") + gnssray_laz_last_error());
+    }
+    const std::uint32_t size = gnssray_laz_record_size(s.decoder.get());
+    if (size != m_header.recordLength) {
+      throw InputError(source.name(), 0,
+                       "the LASzip VLR describes " + std::to_string(size) + "-byte point records but the header says " +
+                           std::to_string(m_header.recordLength));
+    }
+  }
+
+  // Decompresses points [first, first + n) with stream s into its buffer (seeking there first
+  // when it is elsewhere).
+  void decompress(LazStream& s, std::uint64_t first, std::size_t n) {
+    const std::string& name = m_source->name();
+    if (s.next != first && gnssray_laz_seek(s.decoder.get(), first, m_header.pointCount) != 0) {
+      throw InputError(name, 0, "LAZ point record " + std::to_string(first + 1) + ": " + gnssray_laz_last_error());
+    }
+    s.buffer.resize(n * m_layout.recordLength);
+    if (gnssray_laz_decompress(s.decoder.get(), reinterpret_cast<std::uint8_t*>(s.buffer.data()), s.buffer.size(), n) !=
+        0) {
+      throw InputError(name, 0,
+                       "LAZ point records " + std::to_string(first + 1) + "-" + std::to_string(first + n) + " of " +
                            std::to_string(m_header.pointCount) + ": " + gnssray_laz_last_error());
     }
-#endif
+    s.next = first + n;
   }
+
+  // A read large enough for several threads: rounds of consecutive shares (at most eight blocks
+  // each), one per thread, each decoded by its own stream. Returns the points read (0 when the
+  // read is too small to split).
+  std::size_t readLazInParallel(std::span<LidarPoint> out) {
+    const std::size_t threads = std::max(1U, std::thread::hardware_concurrency());
+    const std::size_t want = static_cast<std::size_t>(std::min<std::uint64_t>(out.size(), m_remaining));
+    std::size_t done = 0;
+    while (threads > 1 && want - done >= 2 * kParallelLazPoints) {
+      const std::size_t left = want - done;
+      const std::size_t parts = std::min(threads, left / kParallelLazPoints);
+      while (m_streams.size() < parts) {
+        LazStream& s = m_streams.emplace_back();
+        s.source = m_source->reopen();
+        openStream(s, *s.source);
+      }
+      const std::size_t share = std::min((left + parts - 1) / parts, m_blockPoints * 8);
+      const std::size_t round = std::min(left, parts * share);
+      tbb::parallel_for(std::size_t{0}, parts, [&](std::size_t k) {
+        const std::size_t begin = k * share;
+        const std::size_t n = begin < round ? std::min(share, round - begin) : 0;
+        if (n > 0) {
+          decompress(m_streams[k], m_next + begin, n);
+          decodeLasRecords(m_streams[k].buffer.data(), n, m_layout, out.data() + done + begin);
+        }
+      });
+      done += round;
+      m_next += round;
+      m_remaining -= round;
+    }
+    return done;
+  }
+#endif
 
   std::unique_ptr<ByteSource> m_source;
   LasHeader m_header;
@@ -142,7 +214,8 @@ private:
   std::size_t m_blockPoints = 1;
   std::vector<std::byte> m_buffer;
 #ifdef GNSSRAY_WITH_LAZ
-  std::unique_ptr<gnssray_laz_decoder, LazDecoderDeleter> m_laz;
+  const LasVlr* m_lazVlr = nullptr;
+  std::vector<LazStream> m_streams; ///< [0] reads from m_source; the others from their own
 #endif
 };
 

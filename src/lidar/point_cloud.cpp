@@ -78,14 +78,22 @@ std::unique_ptr<PointReader> openPointCloud(const std::filesystem::path& path) {
 }
 
 std::vector<LidarPoint> readAllPoints(PointReader& reader) {
+  // Straight into the result, in reads of up to 2^20 points (large enough for a LAZ reader to
+  // split between threads), and on in steps of 2^16 past the header's count (or without one).
+  constexpr std::size_t kRead = 1U << 20, kMore = 1U << 16;
+  const std::size_t declared = static_cast<std::size_t>(std::min<std::uint64_t>(reader.info().pointCount, 1U << 28));
   std::vector<LidarPoint> all;
-  if (reader.info().pointCount > 0) {
-    all.reserve(static_cast<std::size_t>(std::min<std::uint64_t>(reader.info().pointCount, 1u << 28)));
+  all.reserve(declared + kMore);
+  std::size_t filled = 0;
+  for (;;) {
+    all.resize(filled < declared ? std::min(declared, filled + kRead) : filled + kMore);
+    const std::size_t n = reader.read(std::span(all).subspan(filled));
+    filled += n;
+    if (n == 0) {
+      break;
+    }
   }
-  std::vector<LidarPoint> chunk(1u << 16);
-  while (const std::size_t n = reader.read(chunk)) {
-    all.insert(all.end(), chunk.begin(), chunk.begin() + static_cast<std::ptrdiff_t>(n));
-  }
+  all.resize(filled);
   return all;
 }
 

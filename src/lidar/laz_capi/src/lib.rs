@@ -1,4 +1,4 @@
-//! C ABI over the `laz` crate for gnssray's LAS reader (see ../gnssray_laz.h).
+//! C ABI over the `laz` crate for gnssray's LAS reader and writer (see ../gnssray_laz.h).
 //!
 //! The C++ side owns the file and hands us a positional read callback; we keep the stream
 //! position here, decompress whole point records, and never let a panic or an error cross the
@@ -7,11 +7,12 @@
 
 use std::cell::{Cell, RefCell};
 use std::ffi::{c_char, c_int, c_void, CString};
-use std::io::{self, BufReader, Read, Seek, SeekFrom};
+use std::io::{self, BufReader, Cursor, Read, Seek, SeekFrom};
 use std::panic::{self, AssertUnwindSafe};
 use std::sync::Once;
 
-use laz::{LasZipDecompressor, LazVlr};
+use laz::laszip::{ChunkTable, ChunkTableEntry};
+use laz::{LasZipCompressor, LasZipDecompressor, LazVlr, LazVlrBuilder};
 
 pub type ReadFn = unsafe extern "C" fn(user: *mut c_void, offset: u64, buf: *mut u8, len: usize) -> i64;
 
@@ -278,6 +279,181 @@ pub unsafe extern "C" fn gnssray_laz_close(decoder: *mut Decoder) {
     if !decoder.is_null() {
         let d = Box::from_raw(decoder);
         let _ = guarded(move || drop(d));
+    }
+}
+
+/// # Safety
+/// `decoder` must come from `gnssray_laz_open` and not be closed.
+#[no_mangle]
+pub unsafe extern "C" fn gnssray_laz_seek(decoder: *mut Decoder, point: u64, point_count: u64) -> c_int {
+    let Some(d) = decoder.as_mut() else {
+        set_error("no decoder");
+        return -1;
+    };
+    if point > point_count {
+        set_error(&format!("seek to point {point} of {point_count}"));
+        return -1;
+    }
+    match guarded(|| d.inner.seek(point)) {
+        Some(Ok(())) => {
+            d.remaining = point_count - point;
+            0
+        }
+        Some(Err(e)) => {
+            set_error(&format!("cannot seek in the LAZ data: {e}"));
+            -1
+        }
+        None => -1,
+    }
+}
+
+/// Bytes made here and handed to the caller (a compressed chunk, a chunk table, a VLR).
+pub struct Buffer {
+    data: Vec<u8>,
+}
+
+fn boxed(result: Option<Result<Vec<u8>, String>>) -> *mut Buffer {
+    match result {
+        Some(Ok(data)) => Box::into_raw(Box::new(Buffer { data })),
+        Some(Err(e)) => {
+            set_error(&e);
+            std::ptr::null_mut()
+        }
+        None => std::ptr::null_mut(),
+    }
+}
+
+unsafe fn vlr_of(vlr: *const u8, vlr_len: usize) -> Result<LazVlr, String> {
+    if vlr.is_null() {
+        return Err("no LASzip VLR".to_string());
+    }
+    LazVlr::from_buffer(std::slice::from_raw_parts(vlr, vlr_len)).map_err(|e| format!("bad LASzip VLR: {e}"))
+}
+
+/// The payload of the LASzip VLR ("laszip encoded", record 22204) that compresses records of
+/// `point_format` (0-10) with `extra_bytes` bytes after the format's fields, in fixed chunks of
+/// `chunk_size` points (the crate's default item versions: layered chunks for formats 6-10).
+#[no_mangle]
+pub extern "C" fn gnssray_laz_encoder_vlr(point_format: u8, extra_bytes: u16, chunk_size: u32) -> *mut Buffer {
+    boxed(guarded(|| {
+        if chunk_size == 0 {
+            return Err("chunks of 0 points".to_string());
+        }
+        let vlr = LazVlrBuilder::default()
+            .with_point_format(point_format, extra_bytes)
+            .map_err(|e| format!("point format {point_format}: {e}"))?
+            .with_fixed_chunk_size(chunk_size)
+            .build();
+        let mut data = Vec::new();
+        vlr.write_to(&mut data).map_err(|e| e.to_string())?;
+        Ok(data)
+    }))
+}
+
+/// Compresses `count` raw LAS point records (`records_len` bytes) as one chunk. The chunks of a
+/// file are independent, so they may be compressed on several threads at once.
+///
+/// # Safety
+/// `vlr` must point to `vlr_len` bytes and `records` to `records_len` bytes.
+#[no_mangle]
+pub unsafe extern "C" fn gnssray_laz_compress_chunk(
+    vlr: *const u8,
+    vlr_len: usize,
+    records: *const u8,
+    records_len: usize,
+    count: u64,
+) -> *mut Buffer {
+    let vlr = match vlr_of(vlr, vlr_len) {
+        Ok(v) => v,
+        Err(e) => {
+            set_error(&e);
+            return std::ptr::null_mut();
+        }
+    };
+    let size = vlr.items_size();
+    if records.is_null() || count == 0 || (count as u128) * u128::from(size) != records_len as u128 {
+        set_error(&format!("{records_len} bytes are not {count} records of {size} bytes"));
+        return std::ptr::null_mut();
+    }
+    if count > u64::from(vlr.chunk_size()) {
+        set_error(&format!("{count} points do not fit a chunk of {}", vlr.chunk_size()));
+        return std::ptr::null_mut();
+    }
+    let input = std::slice::from_raw_parts(records, records_len);
+    boxed(guarded(|| {
+        // A one-chunk stream: the table offset (8 bytes), the chunk, the table. Keep the chunk.
+        let mut compressor = LasZipCompressor::new(Cursor::new(Vec::new()), vlr).map_err(|e| e.to_string())?;
+        compressor.compress_many(input).map_err(|e| e.to_string())?;
+        compressor.done().map_err(|e| e.to_string())?;
+        let data = compressor.into_inner().into_inner();
+        let table = i64::from_le_bytes(data[0..8].try_into().map_err(|_| "short chunk".to_string())?);
+        if table < 8 || table as usize > data.len() {
+            return Err(format!("chunk table offset {table} outside the compressed chunk"));
+        }
+        Ok(data[8..table as usize].to_vec())
+    }))
+}
+
+/// The chunk table (LASzip's compressed form) of `chunks` chunks with these point and byte
+/// counts, to be written after the last chunk.
+///
+/// # Safety
+/// `vlr` must point to `vlr_len` bytes; `point_counts` and `byte_counts` to `chunks` values each.
+#[no_mangle]
+pub unsafe extern "C" fn gnssray_laz_chunk_table(
+    vlr: *const u8,
+    vlr_len: usize,
+    point_counts: *const u64,
+    byte_counts: *const u64,
+    chunks: usize,
+) -> *mut Buffer {
+    let vlr = match vlr_of(vlr, vlr_len) {
+        Ok(v) => v,
+        Err(e) => {
+            set_error(&e);
+            return std::ptr::null_mut();
+        }
+    };
+    if chunks > 0 && (point_counts.is_null() || byte_counts.is_null()) {
+        set_error("no chunk counts");
+        return std::ptr::null_mut();
+    }
+    let (points, bytes) = if chunks == 0 {
+        (&[][..], &[][..])
+    } else {
+        (std::slice::from_raw_parts(point_counts, chunks), std::slice::from_raw_parts(byte_counts, chunks))
+    };
+    boxed(guarded(|| {
+        let mut table = ChunkTable::with_capacity(chunks);
+        for (&point_count, &byte_count) in points.iter().zip(bytes) {
+            table.push(ChunkTableEntry { point_count, byte_count });
+        }
+        let mut data = Vec::new();
+        table.write_to(&mut data, &vlr).map_err(|e| e.to_string())?;
+        Ok(data)
+    }))
+}
+
+/// # Safety
+/// `buffer` must come from this library and not be freed.
+#[no_mangle]
+pub unsafe extern "C" fn gnssray_laz_buffer_data(buffer: *const Buffer) -> *const u8 {
+    buffer.as_ref().map_or(std::ptr::null(), |b| b.data.as_ptr())
+}
+
+/// # Safety
+/// `buffer` must come from this library and not be freed.
+#[no_mangle]
+pub unsafe extern "C" fn gnssray_laz_buffer_size(buffer: *const Buffer) -> usize {
+    buffer.as_ref().map_or(0, |b| b.data.len())
+}
+
+/// # Safety
+/// `buffer` must come from this library (or be NULL) and not be used afterwards.
+#[no_mangle]
+pub unsafe extern "C" fn gnssray_laz_buffer_free(buffer: *mut Buffer) {
+    if !buffer.is_null() {
+        drop(Box::from_raw(buffer));
     }
 }
 
