@@ -143,7 +143,8 @@ private:
   void openStream(LazStream& s, ByteSource& source) {
     s.decoder.reset(gnssray_laz_open(reinterpret_cast<const std::uint8_t*>(m_lazVlr->data.data()),
                                      m_lazVlr->data.size(), m_header.offsetToPointData, m_header.pointCount,
-                                     source.size(), &lazRead, &source));
+                                     source.size(), &lazRead, &source,
+                                     GNSSRAY_LAZ_Z | GNSSRAY_LAZ_CLASSIFICATION | GNSSRAY_LAZ_INTENSITY));
     if (!s.decoder) {
       throw InputError(source.name(), 0, std::string("cannot decode LAZ: ") + gnssray_laz_last_error());
     }

@@ -91,7 +91,7 @@ std::set<unsigned> distinctExtra(const std::filesystem::path& path, const std::s
     return ids;
   }
   auto* dec = gnssray_laz_open(laszip, laszipLen, pointOffset, count, f.size(), readAt,
-                               const_cast<std::vector<std::uint8_t>*>(&f));
+                               const_cast<std::vector<std::uint8_t>*>(&f), GNSSRAY_LAZ_ALL);
   EXPECT_NE(dec, nullptr);
   const std::size_t rec = gnssray_laz_record_size(dec);
   std::vector<std::uint8_t> buf(rec * 4096);

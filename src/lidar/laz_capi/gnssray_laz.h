@@ -15,11 +15,19 @@ typedef int64_t (*gnssray_laz_read_fn)(void* user, uint64_t offset, uint8_t* buf
 
 typedef struct gnssray_laz_decoder gnssray_laz_decoder;
 
+/// Fields of point formats 6-10 to decompress (the crate's DecompressionSelection bits); x, y and
+/// the return numbers always are. Others are skipped and left as zeros in the records.
+#define GNSSRAY_LAZ_Z (1u << 0)
+#define GNSSRAY_LAZ_CLASSIFICATION (1u << 1)
+#define GNSSRAY_LAZ_INTENSITY (1u << 3)
+#define GNSSRAY_LAZ_ALL 0xFFFFFFFFu
+
 /// Opens a decoder. `vlr` is the payload of the "laszip encoded" VLR (record id 22204);
 /// `pointDataOffset` the header's offset to point data; `pointCount` the header's number of point
-/// records; `fileSize` the file length in bytes. Returns NULL on error (see gnssray_laz_last_error).
+/// records; `fileSize` the file length in bytes; `fields` what to decompress (above). Returns NULL
+/// on error (see gnssray_laz_last_error).
 gnssray_laz_decoder* gnssray_laz_open(const uint8_t* vlr, size_t vlrLen, uint64_t pointDataOffset, uint64_t pointCount,
-                                      uint64_t fileSize, gnssray_laz_read_fn read, void* user);
+                                      uint64_t fileSize, gnssray_laz_read_fn read, void* user, uint32_t fields);
 
 /// Size in bytes of one decompressed point record (the LAS point record length).
 uint32_t gnssray_laz_record_size(const gnssray_laz_decoder* decoder);

@@ -12,7 +12,7 @@ use std::panic::{self, AssertUnwindSafe};
 use std::sync::Once;
 
 use laz::laszip::{ChunkTable, ChunkTableEntry};
-use laz::{LasZipCompressor, LasZipDecompressor, LazVlr, LazVlrBuilder};
+use laz::{DecompressionSelection, LasZipCompressor, LasZipDecompressor, LazVlr, LazVlrBuilder};
 
 pub type ReadFn = unsafe extern "C" fn(user: *mut c_void, offset: u64, buf: *mut u8, len: usize) -> i64;
 
@@ -172,6 +172,7 @@ pub unsafe extern "C" fn gnssray_laz_open(
     file_size: u64,
     read: Option<ReadFn>,
     user: *mut c_void,
+    fields: u32,
 ) -> *mut Decoder {
     let Some(read) = read else {
         set_error("no read callback");
@@ -207,7 +208,10 @@ pub unsafe extern "C" fn gnssray_laz_open(
         check_chunk_table(&mut src, point_data_offset, point_count, chunk_size)?;
         src.seek(SeekFrom::Start(point_data_offset)).map_err(|e| e.to_string())?;
         let reader = BufReader::with_capacity(1 << 16, src);
-        let inner = LasZipDecompressor::new(reader, vlr).map_err(|e| format!("cannot start LAZ decoding: {e}"))?;
+        // Point formats 6-10 store their fields in separate layers; those not asked for are
+        // skipped (left as zeros in the records). Formats 0-5 decode everything.
+        let inner = LasZipDecompressor::selective(reader, vlr, DecompressionSelection(fields))
+            .map_err(|e| format!("cannot start LAZ decoding: {e}"))?;
         Ok(Decoder { inner, record_size, remaining: point_count })
     });
     match opened {
