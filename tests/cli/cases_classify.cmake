@@ -13,13 +13,27 @@ file(WRITE ${CLS_DIR}/nan.xyz "0 0 0\n1 0 nan\n")
 gnssray_cli_test(classify_nan_coordinate 1 "nan|finite|NaN" classify ${CLS_DIR}/nan.xyz --crs enu:45,7,0 -o ${CLS_DIR}/nan.las)
 
 set(CLS_HOUSE ${GNSSRAY_SHARED}/lidar/house.laz)
+# laspy (with lazrs for LAZ) is in the project's Python environment (scripts/setup.sh), whose
+# interpreter cmake/python.cmake found as Python_EXECUTABLE; elsewhere the checks skip (77).
 find_package(Python3 COMPONENTS Interpreter)
+if(DEFINED Python_EXECUTABLE)
+  set(CLS_PYTHON ${Python_EXECUTABLE})
+else()
+  set(CLS_PYTHON ${Python3_EXECUTABLE})
+endif()
 if(EXISTS ${CLS_HOUSE} AND Python3_FOUND AND GNSSRAY_WITH_LAZ)
   gnssray_cli_test(classify_house 0 "building: truth 1591, " classify ${CLS_HOUSE} -o ${CLS_DIR}/house.las --evaluate --quiet)
   set_tests_properties(cli_classify_house PROPERTIES FIXTURES_SETUP classified_house)
-  add_test(NAME classify_house_laspy COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/cli/check_classify_las.py
+  gnssray_cli_test(classify_house_laz 0 "wrote: +[^\n]*house.laz" classify ${CLS_HOUSE} -o ${CLS_DIR}/house.laz --quiet)
+  set_tests_properties(cli_classify_house_laz PROPERTIES FIXTURES_SETUP classified_house_laz)
+  add_test(NAME classify_house_laspy COMMAND ${CLS_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/cli/check_classify_las.py
     ${CLS_DIR}/house.las 57084)
   set_tests_properties(classify_house_laspy PROPERTIES FIXTURES_REQUIRED classified_house SKIP_RETURN_CODE 77)
+  # The LAZ output read back by laspy (lazrs) holds the LAS output's points, field for field.
+  add_test(NAME classify_house_laz_laspy COMMAND ${CLS_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/cli/check_classify_las.py
+    ${CLS_DIR}/house.laz 57084 ${CLS_DIR}/house.las)
+  set_tests_properties(classify_house_laz_laspy PROPERTIES FIXTURES_REQUIRED "classified_house;classified_house_laz"
+    SKIP_RETURN_CODE 77)
 endif()
 
 set(CLS_MEGA ${GNSSRAY_SHARED}/lidar/Megaplot.laz)

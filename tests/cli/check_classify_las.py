@@ -1,7 +1,13 @@
 """Reads a `gnssray classify` output with laspy (skips with 77 when laspy is absent) and checks
-the LAS 1.4 header, the extra-byte features and the classes against the input's point count."""
+the LAS 1.4 header, the extra-byte features and the classes against the input's point count.
+
+usage: check_classify_las.py OUT.las|OUT.laz POINTS [SAME.las]
+With SAME.las (the same run written as LAS), every point record of OUT must equal SAME's, field
+for field, extra bytes included: LAZ compression is lossless, so the tolerance is zero."""
 import math
 import sys
+
+import numpy as np
 
 try:
     import laspy
@@ -26,4 +32,13 @@ for d, u, s in zip(las["delta"][:5000], las["u"][:5000], las["s"][:5000]):
     if not math.isnan(d):
         bad += abs(d - (u - s)) > 1e-5 or not (-1.0001 <= d <= 1.0001)
 assert bad == 0, bad
+if len(sys.argv) > 3:
+    ref = laspy.read(sys.argv[3])
+    assert ref.header.point_count == las.header.point_count, (ref.header.point_count, las.header.point_count)
+    for d in ref.point_format.dimension_names:
+        a, b = np.asarray(las[d]), np.asarray(ref[d])
+        same = np.array_equal(a, b, equal_nan=True) if a.dtype.kind == "f" else np.array_equal(a, b)
+        assert same, (d, int(np.count_nonzero(a != b)))
+    assert list(ref.header.scales) == list(las.header.scales) and list(ref.header.offsets) == list(las.header.offsets)
+    print(f"same points as {sys.argv[3]}: {len(list(ref.point_format.dimension_names))} dimensions")
 print(f"ok: {len(las.points)} points, classes {sorted(classes)}, {len(names)} extra dimensions")
