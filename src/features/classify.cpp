@@ -423,30 +423,18 @@ void adoptNearest(const FeatureCloud& fc, const std::vector<Kind>& kind, double 
   }
 }
 
-} // namespace
+// What a point's shape and height make it before the buildings are grown.
+enum Kind : std::uint8_t { Other, Ground, Planar, Edge, Diffuse };
 
-std::string classGroupName(std::uint8_t asprsClass) {
-  static const char* names[] = {"ground", "building", "vegetation", "other"};
-  return names[groupOf(asprsClass)];
-}
-
-Classification classifyCloud(std::span<const Eigen::Vector3d> points, const ClassifyOptions& o) {
-  checkOptions(o);
-  Classification out;
-  std::optional<tbb::global_control> limit;
-  if (o.features.threads > 0) {
-    limit.emplace(tbb::global_control::max_allowed_parallelism, o.features.threads);
-  }
-  out.features = computeFeatures(points, o.features);
-  const FeatureCloud& fc = out.features;
-  const Grid terrain = terrainSurface(fc, o);
+// Phase 1: each point's kind by its features and its height above the terrain surface (written
+// to `height`).
+std::vector<Kind> shapeKinds(const FeatureCloud& fc, const Grid& terrain, const ClassifyOptions& o,
+                             std::vector<float>& height) {
   const std::size_t kept = fc.points.size();
   const double cosEps = std::cos(o.groundNormalDeg * std::acos(-1.0) / 180.0);
   const double cosTerrain = std::cos(o.terrainNormalDeg * std::acos(-1.0) / 180.0);
-
-  enum Kind : std::uint8_t { Other, Ground, Planar, Edge, Diffuse };
   std::vector<Kind> kind(kept, Other);
-  std::vector<float> height(kept);
+  height.resize(kept);
   forEachIndex(kept, [&](std::size_t n) {
     const auto& p = fc.points[n];
     const auto& f = fc.features[n];
@@ -470,13 +458,19 @@ Classification classifyCloud(std::span<const Eigen::Vector3d> points, const Clas
       kind[n] = Edge;
     }
   });
+  return kind;
+}
 
-  // Heights above the ground found: the lowest ground point per cell, carried into cells
-  // without ground from the nearest cell with it.
+// Phase 2: heights above the ground found (the lowest ground point per cell, carried into cells
+// without ground from the nearest cell with it), after one more look near that ground, which
+// (unlike the terrain grid) holds steep ground: a ground-like point within groundToleranceM of it
+// that leans with it is ground too. Updates `kind` and `height`; returns the ground grid.
+Grid groundFound(const FeatureCloud& fc, const ClassifyOptions& o, std::vector<Kind>& kind,
+                 std::vector<float>& height) {
+  const std::size_t kept = fc.points.size();
+  const double cosTerrain = std::cos(o.terrainNormalDeg * std::acos(-1.0) / 180.0);
   Grid ground = lowestGrid(fc, o.gridCellM, [&](std::size_t n) { return kind[n] == Ground; });
   fillNearest(ground);
-  // One more look near the ground found, which (unlike the terrain grid) holds steep ground: a
-  // ground-like point within groundToleranceM of it that leans with it is ground too.
   std::vector<Kind> second = kind;
   forEachIndex(kept, [&](std::size_t n) {
     const auto& p = fc.points[n];
@@ -495,20 +489,39 @@ Classification classifyCloud(std::span<const Eigen::Vector3d> points, const Clas
   forEachIndex(kept, [&](std::size_t n) {
     height[n] = static_cast<float>(fc.points[n].z() - ground.sample(fc.points[n].x(), fc.points[n].y()));
   });
+  return ground;
+}
 
-  // Building region growing: cells where planar points outnumber diffuse ones, 26-connected.
-  struct Cell {
-    int planar = 0, diffuse = 0;
-    float top = -std::numeric_limits<float>::infinity();
-    int component = -1;
-    float planarLow = std::numeric_limits<float>::infinity(); ///< z of its lowest planar point
-    float planarHigh = -std::numeric_limits<float>::infinity();
-  };
-  std::unordered_map<CellKey, Cell, CellHash> cells;
+// A cell of the building grid and the planar and diffuse points above the vegetation floor in it.
+struct BuildingCell {
+  int planar = 0, diffuse = 0;
+  float top = -std::numeric_limits<float>::infinity();
+  int component = -1;
+  float planarLow = std::numeric_limits<float>::infinity(); ///< z of its lowest planar point
+  float planarHigh = -std::numeric_limits<float>::infinity();
+};
+
+// The cells and which of their 26-connected components are buildings.
+struct BuildingRegions {
+  std::unordered_map<CellKey, BuildingCell, CellHash> cells;
+  std::vector<bool> componentIsBuilding;
+  bool isBuilding(const BuildingCell& c) const {
+    return c.component >= 0 && componentIsBuilding[static_cast<std::size_t>(c.component)];
+  }
+};
+
+// Phase 3: building region growing: cells where planar points outnumber diffuse ones,
+// 26-connected; a component is a building with at least minBuildingCells cells reaching
+// minBuildingHeightM.
+BuildingRegions growBuildings(const FeatureCloud& fc, const std::vector<Kind>& kind, const std::vector<float>& height,
+                              const ClassifyOptions& o) {
+  const std::size_t kept = fc.points.size();
+  BuildingRegions r;
+  auto& cells = r.cells;
   cells.reserve(kept / 4);
   for (std::size_t n = 0; n < kept; ++n) {
     if ((kind[n] == Planar || kind[n] == Diffuse) && height[n] >= o.minVegetationM) {
-      Cell& c = cells[cellOf(fc.points[n], o.buildingCellM)];
+      BuildingCell& c = cells[cellOf(fc.points[n], o.buildingCellM)];
       (kind[n] == Planar ? c.planar : c.diffuse) += 1;
       c.top = std::max(c.top, height[n]);
       if (kind[n] == Planar) {
@@ -517,12 +530,11 @@ Classification classifyCloud(std::span<const Eigen::Vector3d> points, const Clas
       }
     }
   }
-  std::vector<bool> componentIsBuilding;
   for (auto& [key, cell] : cells) {
     if (cell.component >= 0 || cell.planar <= cell.diffuse) {
       continue;
     }
-    const int id = static_cast<int>(componentIsBuilding.size());
+    const int id = static_cast<int>(r.componentIsBuilding.size());
     std::vector<CellKey> stack{key}, members;
     cell.component = id;
     float top = -std::numeric_limits<float>::infinity();
@@ -543,48 +555,49 @@ Classification classifyCloud(std::span<const Eigen::Vector3d> points, const Clas
         }
       }
     }
-    componentIsBuilding.push_back(static_cast<int>(members.size()) >= o.minBuildingCells &&
-                                  top >= o.minBuildingHeightM);
+    r.componentIsBuilding.push_back(static_cast<int>(members.size()) >= o.minBuildingCells &&
+                                    top >= o.minBuildingHeightM);
   }
+  return r;
+}
 
-  // A building's cells and their 26 neighbours: the edges between its planes (walls meeting the
-  // roof, ridges) fall in cells of their own where planes need not outnumber crowns.
-  std::unordered_map<CellKey, bool, CellHash> building;
-  building.reserve(4 * cells.size());
-  for (const auto& [key, cell] : cells) {
-    if (cell.component >= 0 && componentIsBuilding[static_cast<std::size_t>(cell.component)]) {
-      for (int di = -1; di <= 1; ++di) {
-        for (int dj = -1; dj <= 1; ++dj) {
-          for (int dk = -1; dk <= 1; ++dk) {
-            building[{key.i + di, key.j + dj, key.k + dk}] = true;
+// Phase 4: where the buildings are. A building's cells and their 26 neighbours: the edges between
+// its planes (walls meeting the roof, ridges) fall in cells of their own where planes need not
+// outnumber crowns. The roof of each building column (x-y cell of the building cells): the lowest
+// and highest planar point of the building's own cells in it. A ridge or a joint between roof
+// planes mixes both planes in its neighbourhood, so its u is as high as a crown's (house.laz:
+// median 0.25); where it lies inside the footprint (roof columns on both sides of it, kRoofReach)
+// and within roofMarginM of the roof round it, it is roof.
+class BuildingVolumes {
+public:
+  BuildingVolumes(const BuildingRegions& r, const ClassifyOptions& o) : m_o(o) {
+    m_building.reserve(4 * r.cells.size());
+    for (const auto& [key, cell] : r.cells) {
+      if (r.isBuilding(cell)) {
+        for (int di = -1; di <= 1; ++di) {
+          for (int dj = -1; dj <= 1; ++dj) {
+            for (int dk = -1; dk <= 1; ++dk) {
+              m_building[{key.i + di, key.j + dj, key.k + dk}] = true;
+            }
           }
         }
       }
     }
-  }
-  // The roof of each building column (x-y cell of the building cells): the lowest and highest
-  // planar point of the building's own cells in it. A ridge or a joint between roof planes mixes
-  // both planes in its neighbourhood, so its u is as high as a crown's (house.laz: median 0.25);
-  // where it lies inside the footprint (roof columns on both sides of it, kRoofReach) and within
-  // roofMarginM of the roof round it, it is roof.
-  struct Span {
-    float low = std::numeric_limits<float>::infinity();
-    float high = -std::numeric_limits<float>::infinity();
-  };
-  std::unordered_map<CellKey, Span, CellHash> roof;
-  for (const auto& [key, cell] : cells) {
-    if (cell.planar > 0 && cell.component >= 0 && componentIsBuilding[static_cast<std::size_t>(cell.component)]) {
-      Span& s = roof[{key.i, key.j, 0}];
-      s.low = std::min(s.low, cell.planarLow);
-      s.high = std::max(s.high, cell.planarHigh);
+    for (const auto& [key, cell] : r.cells) {
+      if (cell.planar > 0 && r.isBuilding(cell)) {
+        Span& s = m_roof[{key.i, key.j, 0}];
+        s.low = std::min(s.low, cell.planarLow);
+        s.high = std::max(s.high, cell.planarHigh);
+      }
     }
   }
-  const auto underRoof = [&](const Eigen::Vector3d& p) {
-    const CellKey c = cellOf(p, o.buildingCellM);
+  bool inBuilding(const Eigen::Vector3d& p) const { return m_building.count(cellOf(p, m_o.buildingCellM)) != 0; }
+  bool underRoof(const Eigen::Vector3d& p) const {
+    const CellKey c = cellOf(p, m_o.buildingCellM);
     Span around;
     const auto take = [&](std::int64_t i, std::int64_t j) {
-      const auto it = roof.find({i, j, 0});
-      if (it == roof.end()) {
+      const auto it = m_roof.find({i, j, 0});
+      if (it == m_roof.end()) {
         return false;
       }
       around.low = std::min(around.low, it->second.low);
@@ -600,12 +613,45 @@ Classification classifyCloud(std::span<const Eigen::Vector3d> points, const Clas
       }
     }
     take(c.i, c.j);
-    return ((found[0] && found[1]) || (found[2] && found[3])) && p.z() >= around.low - o.roofMarginM &&
-           p.z() <= around.high + o.roofMarginM;
+    return ((found[0] && found[1]) || (found[2] && found[3])) && p.z() >= around.low - m_o.roofMarginM &&
+           p.z() <= around.high + m_o.roofMarginM;
+  }
+
+private:
+  struct Span {
+    float low = std::numeric_limits<float>::infinity();
+    float high = -std::numeric_limits<float>::infinity();
   };
+  const ClassifyOptions& m_o;
+  std::unordered_map<CellKey, bool, CellHash> m_building;
+  std::unordered_map<CellKey, Span, CellHash> m_roof;
+};
+
+} // namespace
+
+std::string classGroupName(std::uint8_t asprsClass) {
+  static const char* names[] = {"ground", "building", "vegetation", "other"};
+  return names[groupOf(asprsClass)];
+}
+
+Classification classifyCloud(std::span<const Eigen::Vector3d> points, const ClassifyOptions& o) {
+  checkOptions(o);
+  Classification out;
+  std::optional<tbb::global_control> limit;
+  if (o.features.threads > 0) {
+    limit.emplace(tbb::global_control::max_allowed_parallelism, o.features.threads);
+  }
+  out.features = computeFeatures(points, o.features);
+  const FeatureCloud& fc = out.features;
+  const Grid terrain = terrainSurface(fc, o);
+  const std::size_t kept = fc.points.size();
+  std::vector<float> height;
+  std::vector<Kind> kind = shapeKinds(fc, terrain, o, height);
+  const Grid ground = groundFound(fc, o, kind, height);
+  const BuildingVolumes buildings(growBuildings(fc, kind, height, o), o);
 
   std::vector<std::uint8_t> keptClass(kept, 1);
-  forEachIndex(kept, [&](std::size_t n) { // `building` and `roof` are only read here
+  forEachIndex(kept, [&](std::size_t n) { // `buildings` is only read here
     const double h = height[n];
     if (kind[n] == Ground) {
       keptClass[n] = 2;
@@ -614,8 +660,8 @@ Classification classifyCloud(std::span<const Eigen::Vector3d> points, const Clas
     if (kind[n] == Other || h < o.minVegetationM) {
       return;
     }
-    const bool inBuilding = building.count(cellOf(fc.points[n], o.buildingCellM)) != 0;
-    if (inBuilding && (fc.features[n].u < o.buildingMaxU || underRoof(fc.points[n]))) {
+    if (buildings.inBuilding(fc.points[n]) &&
+        (fc.features[n].u < o.buildingMaxU || buildings.underRoof(fc.points[n]))) {
       keptClass[n] = 6;
     } else if (kind[n] != Planar) {
       keptClass[n] = h < o.lowVegetationM ? 3 : (h < o.highVegetationM ? 4 : 5);
