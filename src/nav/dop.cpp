@@ -7,6 +7,8 @@
 
 #include <algorithm>
 #include <array>
+#include <cmath>
+#include <numbers>
 
 namespace gnssray {
 
@@ -157,6 +159,155 @@ Dop computeDop(std::span<const LineOfSight> sats, const DopOptions& opts) {
   } else {
     fillDop<Eigen::MatrixXd, Eigen::VectorXd, Eigen::MatrixXd>(sats, letters, opts, out);
   }
+  return out;
+}
+
+// Why computeDopShared is within kSharedDopRelative of computeDop. Let N_e be the normal matrix
+// computeDop forms from its rows (the unit vectors of the angles, clock ones) and N_f the one
+// formed here, each in exact arithmetic; H = N^-1; a DOP is the square root of a sum of diagonal
+// entries of H.
+//  - Directions: each unit vector moves by at most eps = directionErrorRad, so a row term
+//    w g g^T (|g| = sqrt 2 with its clock 1) moves by at most w (2 sqrt2 eps + eps^2) + 2 |dw|,
+//    with dw = 0 unweighted and, weighted (w = s^2 / (1 + s^2), s = sin el, |dw/ds| <= 0.65),
+//    |dw| <= 0.65 eps + 1e-15 (both paths' roundings of w). Summed: eta_dir >= |N_f - N_e|_2.
+//  - Rounding, as backward errors: forming N (both paths, n terms per entry, k unknowns):
+//    2 k gamma_n tr(N); here, the Cholesky factor L and y = L^-1 e_i by substitution give
+//    |y|^2 = [((L + dL)(L + dL)^T)^-1]_ii with |dL| <= gamma_k |L| and L L^T = N + E,
+//    |E| <= gamma_(k+1) |L||L^T| (Higham, Accuracy and Stability of Numerical Algorithms, thm
+//    10.3 and 8.5), and || |L||L^T| ||_2 <= ||L||_F^2 = tr(N): 4 gamma_(k+1) tr(N) in all;
+//    computeDop's inverse solves each column by partial-pivoting LU, column-wise backward
+//    stable with |dN| <= gamma_3k |L||U| (thm 9.4), || |L||U| || <= 2^(k-1) k tr(N) with the
+//    growth bound of partial pivoting. eta_round is their sum.
+//  - With eta = eta_dir + eta_round and lambda <= lambda_min(N_f), eta <= lambda / 2: for a
+//    perturbation D of norm <= eta, |[(N + D)^-1]_ii - H_ii| <= |H e_i| eta |(N + D)^-1 e_i|
+//    <= 2 (eta / lambda) sqrt(H_ii [(N + D)^-1]_ii) (|H e_i|^2 <= H_ii / lambda_min), i.e. a
+//    relative change of at most 2.01 eta / lambda of each diagonal entry, hence of each sum of
+//    them, and half of that of its square root; the sums and square roots add (k + 2) u.
+// So the DOPs are within 1.01 eta / lambda + (k + 2) u relative when lambda_min(N_f) >= lambda:
+// that is proven by a Cholesky factorisation of fl(N - shift I) that completes, as for
+// normalMatrixCertified (its proof above: lambda_min(N) >= shift - 1.4e-15 tr(N) - u shift),
+// with lambda chosen so that the bound is kSharedDopRelative and at least
+// 2 (tol + 1e-8) tr(N) (so that computeDop's singularity test passes on N_e too).
+std::optional<Dop> computeDopShared(std::span<const UnitLineOfSight> sats, double directionErrorRad,
+                                    const DopOptions& opts) {
+  constexpr int kMax = 8;
+  constexpr double u = 1.12e-16; // 2^-53, rounded up
+  const auto gamma = [](double m) { return m * u / (1.0 - m * u); };
+  Dop out;
+  out.satellites = static_cast<int>(sats.size());
+  std::array<char, kMax> systems{};
+  int clocks = 0;
+  for (const auto& s : sats) {
+    if (std::find(systems.begin(), systems.begin() + clocks, s.system) == systems.begin() + clocks) {
+      if (clocks == kMax - 3) {
+        return std::nullopt;
+      }
+      systems[static_cast<std::size_t>(clocks++)] = s.system;
+    }
+  }
+  for (int i = 1; i < clocks; ++i) { // (insertion sort: std::sort trips -Warray-bounds on 5 letters)
+    for (int j = i; j > 0 && systems[static_cast<std::size_t>(j)] < systems[static_cast<std::size_t>(j - 1)]; --j) {
+      std::swap(systems[static_cast<std::size_t>(j)], systems[static_cast<std::size_t>(j - 1)]);
+    }
+  }
+  out.clocks = clocks;
+  const int k = 3 + clocks;
+  if (out.satellites < k || clocks == 0) {
+    return out;
+  }
+  const double tol = opts.singularTolerance;
+  if (!(tol >= 0.0 && tol <= 1e-2) || !(directionErrorRad >= 0.0 && directionErrorRad < 1e-6)) {
+    return std::nullopt;
+  }
+  const double eps = directionErrorRad;
+  double n[kMax][kMax] = {}; // lower triangle
+  double etaDir = 0.0;
+  for (const auto& s : sats) {
+    const double g0 = -s.unitEnu.x(), g1 = -s.unitEnu.y(), g2 = -s.unitEnu.z();
+    const int c =
+        3 + static_cast<int>(std::find(systems.begin(), systems.begin() + clocks, s.system) - systems.begin());
+    double w = 1.0;
+    if (opts.elevationWeighting) {
+      const double se = s.unitEnu.z();
+      w = se > 0.0 ? 1.0 / (1.0 + 1.0 / (se * se)) : 0.0;
+      etaDir += 2.0 * (0.65 * eps + 1e-15);
+    }
+    etaDir += w * (2.0 * std::numbers::sqrt2 * eps + eps * eps);
+    const double wg[3] = {w * g0, w * g1, w * g2};
+    const double g[3] = {g0, g1, g2};
+    for (int i = 0; i < 3; ++i) {
+      for (int j = 0; j <= i; ++j) {
+        n[i][j] += wg[i] * g[j];
+      }
+      n[c][i] += wg[i];
+    }
+    n[c][c] += w;
+  }
+  double trace = 0.0;
+  for (int i = 0; i < k; ++i) {
+    trace += n[i][i];
+  }
+  if (!(trace > 0.0 && trace < 1e300)) {
+    return std::nullopt;
+  }
+  const double nSat = static_cast<double>(sats.size());
+  const double etaRound =
+      (2.0 * k * gamma(nSat) + 4.0 * gamma(k + 1) + std::ldexp(1.0, k - 1) * k * gamma(3.0 * k)) * trace;
+  const double slack = kSharedDopRelative - (k + 2) * u;
+  const double lambda = std::max(1.01 * (etaDir + etaRound) / slack, 2.0 * (tol + 1e-8) * trace);
+  // lambda_min(N) >= shift - 1.4e-15 tr - u shift >= lambda (normalMatrixCertified's proof).
+  const double shift = (lambda + 1.5e-15 * trace) * (1.0 + 2.0 * u);
+  double l[kMax][kMax] = {};
+  for (const double sh : {shift, 0.0}) { // the certificate, then the factor used
+    for (int j = 0; j < k; ++j) {
+      double d = n[j][j] - sh;
+      for (int m = 0; m < j; ++m) {
+        d -= l[j][m] * l[j][m];
+      }
+      if (!(d > 0.0 && d < 1e300)) {
+        return std::nullopt;
+      }
+      l[j][j] = std::sqrt(d);
+      for (int i = j + 1; i < k; ++i) {
+        double t = n[i][j];
+        for (int m = 0; m < j; ++m) {
+          t -= l[i][m] * l[j][m];
+        }
+        l[i][j] = t / l[j][j];
+      }
+    }
+  }
+  // H_ii = |L^-1 e_i|^2, by forward substitution from row i.
+  double h[kMax];
+  for (int i = 0; i < k; ++i) {
+    double y[kMax] = {};
+    y[i] = 1.0 / l[i][i];
+    double sum = y[i] * y[i];
+    for (int r = i + 1; r < k; ++r) {
+      double t = 0.0;
+      for (int m = i; m < r; ++m) {
+        t -= l[r][m] * y[m];
+      }
+      y[r] = t / l[r][r];
+      sum += y[r] * y[r];
+    }
+    h[i] = sum;
+  }
+  out.edop = std::sqrt(h[0]);
+  out.ndop = std::sqrt(h[1]);
+  out.vdop = std::sqrt(h[2]);
+  out.hdop = std::sqrt(h[0] + h[1]);
+  out.pdop = std::sqrt(h[0] + h[1] + h[2]);
+  double clockVar = 0.0, all = 0.0;
+  for (int c = 0; c < k; ++c) {
+    all += h[c];
+    if (c >= 3) {
+      clockVar += h[c];
+    }
+  }
+  out.tdop = std::sqrt(clockVar);
+  out.gdop = std::sqrt(all);
+  out.available = true;
   return out;
 }
 

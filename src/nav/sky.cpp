@@ -9,6 +9,21 @@
 
 namespace gnssray {
 
+namespace {
+
+// Half-width of the band of sin(elevation) about sin(mask) in which the shared solve hands the
+// mask decision to the exact solve (see "the mask decision" below): five orders above the
+// direction bound, so the band holds one satellite in about 10^11.
+constexpr double kSharedMaskMargin = 1e-12;
+// The exact path's conversion of its ENU vector into degrees and back into a unit vector (DOP's
+// rows): atan2, hypot, the division by and the multiplication by kRadPerDeg of angles up to
+// 2 pi, the wrap by 360, sin and cos, each within an ulp or two: under 4e-15 rad together; and
+// the shared solve's normalisation (norm and division: 4 u).
+constexpr double kAngleRoundingRad = 4e-15 + 4.0 * 1.12e-16;
+constexpr double kUnitRoundoff = 1.12e-16; // 2^-53, rounded up
+
+} // namespace
+
 void validateSystems(const std::string& systems) {
   if (systems.empty()) {
     throw ConfigurationError("empty system list, expected letters of " + std::string(kKnownSystems));
@@ -77,6 +92,9 @@ SkySnapshot::SkySnapshot(const Ephemeris& eph, GpsTime t, const Eigen::Vector3d&
     // Exactly the expression of solve()'s first step (tau = tauRef), so the same bits.
     const Eigen::Vector3d first = e.atTransmit - e.velocity * (e.tauRef - e.tauRef);
     e.firstApparent = rotateEarthFrame(first, kEarthRotationRate * e.tauRef);
+    // d/dtau R(w tau) q(tau) = R(w tau) (w K q - v), q = atTransmit - v (tau - tauRef), K x = (y, -x, 0).
+    const Eigen::Vector3d kq(e.atTransmit.y(), -e.atTransmit.x(), 0.0);
+    e.apparentRate = rotateEarthFrame(kEarthRotationRate * kq - e.velocity, kEarthRotationRate * e.tauRef);
     m_sats.push_back(e);
   }
   // The culling's reference: each satellite solved exactly as viewsFrom solves it, from the
@@ -94,7 +112,15 @@ SkySnapshot::SkySnapshot(const Ephemeris& eph, GpsTime t, const Eigen::Vector3d&
     // |tau - tauRef| < 1 s for every receiver the bound serves.
     const double speed = e.velocity.norm();
     m_maxApparentRateMps = std::max(m_maxApparentRateMps, kEarthRotationRate * (e.atTransmit.norm() + speed) + speed);
+    // |d2/dtau2 R(w tau) q(tau)| = |R (w^2 K^2 q - 2 w K v)| <= w^2 |q| + 2 w |v|, |q| <= |p| + |v| (1 s).
+    m_maxApparentAccelMps2 =
+        std::max(m_maxApparentAccelMps2, kEarthRotationRate * kEarthRotationRate * (e.atTransmit.norm() + speed) +
+                                             2.0 * kEarthRotationRate * speed);
+    m_maxPositionM = std::max(m_maxPositionM, std::max(e.atTransmit.norm(), e.atT.norm()) + speed);
   }
+  const double sinMask = std::sin(opts.elevationMaskDeg * kRadPerDeg);
+  m_sinMaskBelow = sinMask - kSharedMaskMargin;
+  m_sinMaskAbove = sinMask + kSharedMaskMargin;
 }
 
 SatelliteView SkySnapshot::solve(const Entry& e, const Eigen::Vector3d& receiverEcef, const EnuFrame& frame) const {
@@ -187,6 +213,110 @@ std::size_t SkySnapshot::viewsFrom(const Eigen::Vector3d& receiverEcef, const En
     }
   }
   return solved;
+}
+
+// Why a shared view's direction is within kSharedDirectionBoundRad of the exact one.
+// Both paths solve on one apparent position s(tau) = R(w tau) (p - v (tau - tau0)), tau0 the
+// reference's light time (tauRef), p and v the state at the reference transmission instant; the
+// exact path iterates tau = |s(tau) - r|/c three times from tau0 and lands within (W/c)^3 of the
+// fixed point tau* (under 1e-18 s). W = max |s'| (m_maxApparentRateMps), A = max |s''|
+// (m_maxApparentAccelMps2, w^2 (|p| + |v|) + 2 w |v|), rho the smallest range (m_minRangeM),
+// D = |r - r0| the receiver's distance from the reference.
+//  1. tau* and tau0 are fixed points, for r and r0, of maps that contract by W/c, so
+//     |tau* - tau0| <= D / (c - W) =: T.
+//  2. The shared solve takes one Newton step on g(tau) = |s(tau) - r| - c tau from tau0, with
+//     s(tau0) = firstApparent and s'(tau0) = apparentRate: tau1 = tau0 + g(tau0) / (c - u.s').
+//     |g'| >= c - W and |g''| <= A + W^2/rho, so |tau1 - tau*| <= (A + W^2/rho) T^2 / (2 (c - W)).
+//  3. Its position s(tau0) + s'(tau0) (tau1 - tau0) differs from s(tau1) by at most
+//     A (tau1 - tau0)^2 / 2, and s(tau1) from s(tau*) by W |tau1 - tau*|: together the model
+//     term e(D). Over the range it turns the direction by at most e / rho: 3e-17 rad at D = 10
+//     km (T = 3.3e-5 s, e < 5e-10 m for GNSS orbits), growing as D^2.
+//  4. Rounding. The exact path's apparent position (the linear motion, a rotation by a computed
+//     sin and cos) carries about 5 u |p| per coordinate, the shared one's (firstApparent's
+//     rotation, the first-order term, the sum) about 6 u |p| (u = 2^-53); each then subtracts
+//     the receiver and rotates into the same ENU frame (3 u |p| more). Summed over both paths
+//     and the three coordinates, under 40 u |p|max / rho rad. Then the exact path's angles and
+//     their sines and cosines, and the shared solve's normalisation: kAngleRoundingRad.
+// sharedApplies asks e(D) / rho + 40 u |p|max / rho + kAngleRoundingRad <= the bound (2e-14):
+// for GNSS orbits (|p| <= 4.3e7 m, rho >= 1.9e7 m) the rounding takes 1.4e-14 of it and D may
+// reach about 70 km. Without light time both paths use p at t: only the rounding remains.
+// The mask decision: the shared solve's up component z approximates sin(e) of the elevation e
+// of the exact path's ENU vector to within the bound, and the exact path's computed elevation
+// is e to within 1e-15 rad; sin is 1-Lipschitz, so z >= sin(mask) + 1e-12 (kSharedMaskMargin,
+// with sin(mask) itself within an ulp) proves the exact elevation above the mask and
+// z < sin(mask) - 1e-12 below it. Between, the satellite is solved exactly and its computed
+// elevation decides, as in viewsFrom: the count of satellites above the mask never differs.
+bool SkySnapshot::sharedApplies(const Eigen::Vector3d& receiverEcef) const {
+  const double d = (receiverEcef - m_reference).norm();
+  if (!(d <= 1e6) || !(m_minRangeM > 0.0) || !std::isfinite(m_minRangeM)) {
+    return false;
+  }
+  const double c = kSpeedOfLight, w = m_maxApparentRateMps, a = m_maxApparentAccelMps2;
+  const double roundingRad = 40.0 * kUnitRoundoff * m_maxPositionM / m_minRangeM + kAngleRoundingRad;
+  double modelM = 0.0;
+  if (m_opts.lightTime) {
+    const double t = d / (c - w) + 1e-15;
+    const double newton = (a + w * w / m_minRangeM) * t * t / (2.0 * (c - w));
+    modelM = a * (t + newton) * (t + newton) / 2.0 + w * newton;
+  }
+  return modelM / m_minRangeM + roundingRad <= kSharedDirectionBoundRad;
+}
+
+SatelliteView SkySnapshot::exactView(std::uint32_t entry, const Eigen::Vector3d& receiverEcef,
+                                     const EnuFrame& frame) const {
+  return solve(m_sats.at(entry), receiverEcef, frame);
+}
+
+std::size_t SkySnapshot::sharedViewsFrom(const Eigen::Vector3d& receiverEcef, const EnuFrame& frame,
+                                         std::vector<SharedView>& out, std::size_t* exactSolves) const {
+  out.clear();
+  const bool shared = sharedApplies(receiverEcef);
+  const double floorDeg = m_opts.elevationMaskDeg - elevationBoundDeg(receiverEcef, frame);
+  std::size_t examined = 0;
+  for (std::size_t n = 0; n < m_sats.size(); ++n) {
+    if (m_referenceElevationDeg[n] < floorDeg) {
+      continue;
+    }
+    ++examined;
+    const Entry& e = m_sats[n];
+    if (!shared) {
+      if (exactSolves) {
+        ++*exactSolves;
+      }
+      const SatelliteView v = solve(e, receiverEcef, frame);
+      if (v.look.elevationDeg < m_opts.elevationMaskDeg) {
+        continue;
+      }
+      const Eigen::Vector3d enu = frame.toEnu(v.apparentEcef);
+      out.push_back({e.sat, static_cast<std::uint32_t>(n), v.apparentEcef, enu / enu.norm(), enu.norm()});
+      continue;
+    }
+    Eigen::Vector3d s = e.atT;
+    if (m_opts.lightTime) {
+      // One Newton step on |s(tau) - r| = c tau from tauRef (proof above).
+      const Eigen::Vector3d a = e.firstApparent - receiverEcef;
+      const double rho = a.norm();
+      const double dt = (rho - kSpeedOfLight * e.tauRef) / (kSpeedOfLight - a.dot(e.apparentRate) / rho);
+      s = e.firstApparent + e.apparentRate * dt;
+    }
+    const Eigen::Vector3d enu = frame.toEnu(s);
+    const double range = enu.norm();
+    const Eigen::Vector3d unit = enu / range;
+    if (!(unit.z() >= m_sinMaskAbove)) {
+      // Under the mask, or near it: then the exact solve decides (the mask decision above).
+      if (unit.z() < m_sinMaskBelow) {
+        continue;
+      }
+      if (exactSolves) {
+        ++*exactSolves;
+      }
+      if (solve(e, receiverEcef, frame).look.elevationDeg < m_opts.elevationMaskDeg) {
+        continue;
+      }
+    }
+    out.push_back({e.sat, static_cast<std::uint32_t>(n), s, unit, range});
+  }
+  return examined;
 }
 
 void SkySnapshot::viewsFromAll(const Eigen::Vector3d& receiverEcef, const EnuFrame& frame,

@@ -2,8 +2,11 @@
 // Dilution of precision from line-of-sight geometry, with one receiver clock unknown per
 // constellation in use (inter-system biases are not assumed known).
 
+#include <Eigen/Core>
+
 #include <cmath>
 #include <limits>
+#include <optional>
 #include <span>
 
 namespace gnssray {
@@ -44,5 +47,26 @@ struct Dop {
 /// DOP of a set of lines of sight: G has rows [-cos el sin az, -cos el cos az, -sin el, 1 in the
 /// column of the satellite's system], H = (G^T W G)^-1 (ENU), DOPs from its diagonal.
 Dop computeDop(std::span<const LineOfSight> sats, const DopOptions& opts = {});
+
+/// One satellite's direction as a unit vector of the receiver's local ENU frame (the shared views
+/// of grid sweeps, SkySnapshot::sharedViewsFrom), instead of angles.
+struct UnitLineOfSight {
+  char system = 'G';                                  ///< system letter; each distinct letter adds a clock unknown
+  Eigen::Vector3d unitEnu = Eigen::Vector3d::UnitZ(); ///< unit vector toward the satellite (east, north, up)
+};
+
+/// The relative tolerance of computeDopShared against computeDop.
+inline constexpr double kSharedDopRelative = 1e-9;
+
+/// computeDop's DOPs from unit vectors, with no trigonometric function and no allocation (the
+/// normal matrix accumulated on the stack, a Cholesky factorisation): when each unit vector is
+/// within `directionErrorRad` (rad) of the unit vector of the azimuth and elevation computeDop
+/// would be given, every DOP is within kSharedDopRelative (relative) of computeDop's on those
+/// angles, and `available`, `satellites` and `clocks` equal its own. The bound is proven for the
+/// geometry at hand before anything is returned (dop.cpp): nullopt when the normal matrix is too
+/// ill-conditioned for it (or has more than 8 unknowns); the caller then runs computeDop on the
+/// exact angles. Fewer satellites than unknowns gives computeDop's unavailable Dop.
+std::optional<Dop> computeDopShared(std::span<const UnitLineOfSight> sats, double directionErrorRad,
+                                    const DopOptions& opts = {});
 
 } // namespace gnssray

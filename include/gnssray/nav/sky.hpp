@@ -5,6 +5,7 @@
 #include "gnssray/geodesy/geodesy.hpp"
 #include "gnssray/orbits/ephemeris.hpp"
 
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -30,6 +31,23 @@ struct SatelliteView {
   LookAngles look;                                        ///< from the receiver to apparentEcef
   double lightTimeS = 0.0;                                ///< signal travel time (s); 0 with light time off
 };
+
+/// One satellite as a grid sweep's shared solve sees it (SkySnapshot::sharedViewsFrom): no angles,
+/// only what rays, counts and DOP need. Its direction is within kSharedDirectionBoundRad of the
+/// exact view's (SkySnapshot::viewsFrom), the bound proven in sky.cpp.
+struct SharedView {
+  SatId sat;
+  std::uint32_t entry = 0;                                ///< the satellite's index in the snapshot (exactView)
+  Eigen::Vector3d apparentEcef = Eigen::Vector3d::Zero(); ///< ECEF (m) the signal comes from
+  Eigen::Vector3d unitEnu = Eigen::Vector3d::UnitZ();     ///< unit vector toward it in the receiver's ENU frame
+  double rangeM = 0.0;                                    ///< from the frame's origin to apparentEcef (m)
+};
+
+/// The proven bound (rad) on the angle between a shared view's unit direction and the one the
+/// exact path's look angles give (the unit vector of its azimuth and elevation, as DOP uses
+/// them), rounding of both paths included (sky.cpp). Its elevation is within this too, its
+/// azimuth within this divided by the cosine of the elevation: 1e-6 deg is 1.7e-8 rad.
+inline constexpr double kSharedDirectionBoundRad = 2e-14;
 
 /// Every satellite of `eph` in `opts.systems` at or above the elevation mask, seen from
 /// `receiverEcef` (m) at GPST instant `t`, sorted by SatId. Satellites that the ephemeris has
@@ -68,6 +86,24 @@ public:
   /// bound (more than 1,000 km from the reference, or its vertical more than 60 deg apart).
   double elevationBoundDeg(const Eigen::Vector3d& receiverEcef, const EnuFrame& frame) const;
 
+  /// The fast path of grid sweeps: the same satellites as viewsFrom (the mask decision is exact:
+  /// a satellite whose shared elevation is within a proven margin of the mask is solved exactly),
+  /// each with its direction within kSharedDirectionBoundRad of viewsFrom's. Each receiver's
+  /// light time is one Newton step from the reference's on the satellite's apparent motion, with
+  /// no trigonometric function per receiver (proof in sky.cpp). A receiver too far from the
+  /// reference for the bound gets every satellite solved exactly. Returns how many satellites
+  /// were examined (culled ones are not, as in viewsFrom); adds to `exactSolves` (when given)
+  /// how many of them were solved exactly.
+  std::size_t sharedViewsFrom(const Eigen::Vector3d& receiverEcef, const EnuFrame& frame, std::vector<SharedView>& out,
+                              std::size_t* exactSolves = nullptr) const;
+  /// The exact view (viewsFrom's, bit for bit) of the satellite at index `entry` of the snapshot
+  /// (SharedView::entry), seen from `receiverEcef` in `frame`, whatever its elevation.
+  SatelliteView exactView(std::uint32_t entry, const Eigen::Vector3d& receiverEcef, const EnuFrame& frame) const;
+  /// Whether sharedViewsFrom uses the shared solve for this receiver (false: every satellite is
+  /// solved exactly): within 1,000 km of the reference with the model term of the bound small
+  /// enough (sky.cpp).
+  bool sharedApplies(const Eigen::Vector3d& receiverEcef) const;
+
   GpsTime time() const { return m_time; }
   std::size_t satelliteCount() const { return m_sats.size(); }
 
@@ -81,6 +117,9 @@ private:
     // The first step of every receiver's light-time solve, which starts at tauRef: atTransmit
     // in the frame of t (R(w tauRef) atTransmit), computed once here instead of per receiver.
     Eigen::Vector3d firstApparent;
+    // d/dtau of the apparent position R(w tau) (atTransmit - velocity (tau - tauRef)) at tauRef
+    // (m/s): the shared solve's first-order term.
+    Eigen::Vector3d apparentRate = Eigen::Vector3d::Zero();
   };
   // The light time and look angles of `e` seen from `receiverEcef` in `frame`.
   SatelliteView solve(const Entry& e, const Eigen::Vector3d& receiverEcef, const EnuFrame& frame) const;
@@ -96,6 +135,12 @@ private:
   std::vector<double> m_referenceElevationDeg;
   double m_minRangeM = 0.0;
   double m_maxApparentRateMps = 0.0;
+  // For the shared solve: the largest second derivative (m/s^2) of an apparent position in tau,
+  // and the band of sin(elevation) about the mask inside which a satellite is solved exactly.
+  double m_maxApparentAccelMps2 = 0.0;
+  double m_sinMaskBelow = 0.0; // a shared sin(elevation) below this is under the mask
+  double m_sinMaskAbove = 0.0; // at or above this, over it
+  double m_maxPositionM = 0.0; // the largest |position| (m) a satellite's apparent position can have
 };
 
 /// Throws ConfigurationError unless every letter of `systems` is a known system letter.
