@@ -401,6 +401,20 @@ struct VoxelRaycaster::ListVisit {
   }
 };
 
+// Sparse statistics (DenseStats' sums, visited voxel by voxel) that stop at a layer of `stop`.
+struct VoxelRaycaster::UntilVisit {
+  LayerMask stop = 0;
+  DenseStats acc;
+  bool stopped = false;
+  bool operator()(int l, const Brick& b, unsigned local, const std::int32_t* v, double enter, double exit) {
+    if ((stop >> static_cast<unsigned>(acc.roles[l])) & 1U) {
+      stopped = true;
+      return false;
+    }
+    return acc(l, b, local, v, enter, exit);
+  }
+};
+
 struct VoxelRaycaster::Cursor {
   enum Stage : std::uint8_t { kFind, kSlot, kMeta, kBricks };
   // The ray, copied from its GridRay.
@@ -840,6 +854,12 @@ RayStats VoxelRaycaster::castPlain(const Ray& ray) const {
     marchPlain(GridRay(m_frame, ray), kAllLayers, visit);
   }
   return visit.stats;
+}
+
+VoxelRaycaster::Until VoxelRaycaster::castUntil(const Ray& ray, LayerMask stop) const {
+  UntilVisit visit{stop, DenseStats{m_roles.data(), {}}, false};
+  march<false>(ray, kAllLayers, visit, nullptr);
+  return {visit.acc.result(), visit.stopped};
 }
 
 FirstHit VoxelRaycaster::firstHit(const Ray& ray, LayerMask mask) const {

@@ -129,6 +129,22 @@ TEST(Raycaster, MatchesBruteForceAndPlainTraversal) {
         EXPECT_EQ(hit.distanceM, truth.front().enterM);
         ++hits;
       }
+      // castUntil: the building first hit and, without one, cast's statistics in one pass; with
+      // one, the brute force's crossings before that voxel.
+      const VoxelRaycaster::Until until = rc.castUntil(ray, layerBit(Layer::Building));
+      const auto firstBuilding = std::find_if(truth.begin(), truth.end(),
+                                              [](const OccupiedCrossing& c) { return c.layer == Layer::Building; });
+      ASSERT_EQ(until.stopped, rc.firstHit(ray, layerBit(Layer::Building)).hit) << "ray " << n;
+      ASSERT_EQ(until.stopped, firstBuilding != truth.end()) << "ray " << n;
+      if (!until.stopped) {
+        EXPECT_TRUE(until.stats == noPoints) << "ray " << n;
+      } else {
+        RayStats before = statsOf({truth.begin(), firstBuilding});
+        for (auto& l : before.layers) {
+          l.points = 0;
+        }
+        EXPECT_TRUE(until.stats == before) << "ray " << n;
+      }
       // First hit of one layer: the first crossing of that layer.
       const FirstHit fol = rc.firstHit(ray, layerBit(Layer::Foliage));
       const auto it =

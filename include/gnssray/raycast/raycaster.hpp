@@ -117,6 +117,16 @@ public:
 
   /// The first occupied voxel of the layers in `mask` along the ray; stops there.
   FirstHit firstHit(const Ray& ray, LayerMask mask = kAllLayers) const;
+  /// cast(ray, {kAllLayers, false}) and firstHit(ray, stop) in one traversal: statistics without
+  /// point counts until the first occupied voxel of a layer in `stop`, where it stops. When the
+  /// ray crosses none, `stopped` is false and `stats` equals cast's, bit for bit (the same
+  /// voxels summed in the same order); when it does, `stopped` is true (firstHit's `hit`) and
+  /// `stats` holds what the ray crossed before.
+  struct Until {
+    RayStats stats;
+    bool stopped = false;
+  };
+  Until castUntil(const Ray& ray, LayerMask stop) const;
   void firstHit(std::span<const Ray> rays, std::span<FirstHit> out, LayerMask mask = kAllLayers,
                 unsigned threads = 1) const;
 
@@ -169,6 +179,7 @@ private:
   struct Cursor;
   struct PointStats;
   struct ListVisit;
+  struct UntilVisit;
   template <typename Visit>
   bool begin(Cursor& c, const Ray& ray, LayerMask mask, Visit& visit, MarchWork* work) const;
   template <bool kCount, typename Visit>
