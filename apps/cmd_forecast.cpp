@@ -79,6 +79,9 @@ public:
     o.push_back({"min-usable", "N", "satellites needed for a fix, 1 to 100 (default 4)"});
     o.push_back({"hdop-max", "H", "availability threshold: HDOP below H, above 0 and at most 1000 (default 10)"});
     o.push_back({"weighted", "", "elevation-weighted DOP"});
+    o.push_back({"exact", "",
+                 "every receiver's own light time, look angles and DOP, bit-identical to the per-ray reference (a grid "
+                 "otherwise shares each satellite's solve within 2e-14 rad and DOP within 1e-9, docs/forecast.md)"});
     o.push_back({"stream-above", "N",
                  "above N estimates the sweep runs in blocks and streams its rows to the files, memory bounded; "
                  "no forecast.html then (default 5000000, 0: always stream)"});
@@ -163,6 +166,7 @@ private:
     req.times = timesOf(args);
     req.sky = skyOptions(args, "GR");
     req.dop.elevationWeighting = args.has("weighted");
+    req.exact = args.has("exact");
     if (args.has("classes")) {
       req.thresholds = classesOf(args.get("classes"));
     }

@@ -294,7 +294,7 @@ def _altitudes(altitudes) -> list:
 def forecast(map: Optional[Map], orbits: Orbits, plan, altitudes, times, *, model: str = "voxel-sum",
              systems: str = "GR", mask_deg: float = 5.0, altitude_mode: str = "agl", classes=(5, 8, 11),
              min_usable: int = 4, hdop_max: float = 10.0, weighted: bool = False, threads: int = 0,
-             reference_ecef=None):
+             reference_ecef=None, exact: bool = False):
     """The forecast sweep (``gnssray forecast``): every (waypoint, altitude, time).
 
     map: a Map, or None for open sky; orbits: Orbits; plan: a Plan, a path (CSV, GeoJSON, KML) or
@@ -303,7 +303,9 @@ def forecast(map: Optional[Map], orbits: Orbits, plan, altitudes, times, *, mode
     or ISO 8601 strings; model: a signal model spec (docs/signal-models.md); systems: letters;
     mask_deg: elevation mask (degrees); classes: red, yellow, green maxima of the usable count.
     reference_ecef: the sky snapshot's reference receiver (ECEF m), default the centre of the
-    receivers (set by gnssray.dask so that parts of a sweep equal the whole).
+    receivers (set by gnssray.dask so that parts of a sweep equal the whole). exact: every
+    receiver's own light time, look angles and DOP, as the command's ``--exact``; by default a
+    grid shares each satellite's solve within the stated tolerance (docs/forecast.md).
 
     Returns an ``xarray.Dataset`` with dims (point, altitude, time): coords waypoint, lat_deg,
     lon_deg (point), alt_m (altitude), time (datetime64 UTC); variables height_m (point,
@@ -326,7 +328,7 @@ def forecast(map: Optional[Map], orbits: Orbits, plan, altitudes, times, *, mode
         ref = (float(r[0]), float(r[1]), float(r[2]))
     r = _gnssray._forecast(None if map is None else map._impl, orbits._impl, p, alts, t, model, systems,
                            float(mask_deg), altitude_mode, tuple(int(c) for c in classes), int(min_usable),
-                           float(hdop_max), bool(weighted), int(threads), ref)
+                           float(hdop_max), bool(weighted), int(threads), ref, bool(exact))
     dims = ("point", "altitude", "time")
     data = {"height_m": (("point", "altitude"), r.pop("height_m"))}
     attrs = {k: r.pop(k) for k in ("model", "orbits", "map")}

@@ -522,8 +522,10 @@ std::tuple<double, double, double> referenceEcef(const PyMap* map, const Plan& p
 nb::dict forecast(PyMap* map, const PyOrbits& orbits, const Plan& plan, const std::vector<double>& altitudes,
                   const TimeArray& times, const std::string& modelSpec, const std::string& systems, double maskDeg,
                   const std::string& mode, std::tuple<int, int, int> classes, int minUsable, double hdopMax,
-                  bool weighted, unsigned threads, std::optional<std::tuple<double, double, double>> reference) {
+                  bool weighted, unsigned threads, std::optional<std::tuple<double, double, double>> reference,
+                  bool exact) {
   ForecastRequest req;
+  req.exact = exact;
   req.plan = plan;
   req.altitudesM = altitudes;
   req.altitudeMode = altitudeMode(mode);
@@ -719,7 +721,7 @@ NB_MODULE(_gnssray, m) {
 
   m.def("_forecast", &forecast, "map"_a.none(), "orbits"_a, "plan"_a, "altitudes"_a, "times"_a, "model"_a, "systems"_a,
         "mask_deg"_a, "altitude_mode"_a, "classes"_a, "min_usable"_a, "hdop_max"_a, "weighted"_a, "threads"_a,
-        "reference_ecef"_a.none());
+        "reference_ecef"_a.none(), "exact"_a);
   m.def(
       "_signal_models",
       [] {

@@ -1,5 +1,6 @@
 #include "gnssray/forecast/coherent_sweep.hpp"
 
+#include "gnssray/core/angles.hpp"
 #include "gnssray/core/error.hpp"
 #include "gnssray/raycast/raycaster.hpp"
 #include "gnssray/reception/signal_model.hpp"
@@ -276,10 +277,52 @@ CoherentEvaluator::CoherentEvaluator(const VoxelRaycaster& caster, const SignalM
   m_buildingHit = allowFirstHit && m_hitMask == 0 && model.blockedByAnyBuildingVoxel();
 }
 
+void CoherentEvaluator::judge(const EpochShadows* shadows, const Eigen::Vector3d& receiverEcef,
+                              const Eigen::Vector3d& receiverEnu, const SatId& sat, const Eigen::Vector3d& apparentEcef,
+                              SatelliteSignal& s, SweepCounters& counters) const {
+  const SignalModel& model = *m_model;
+  ++counters.rays;
+  if (m_openSky) {
+    ++counters.certifiedClear;
+    s.signal = m_hitMask != 0 ? model.evaluateHit(false, s.elevationDeg) : model.evaluate(s.ray, s.elevationDeg);
+    return;
+  }
+  const Eigen::Vector3d d = apparentEcef - receiverEcef;
+  const double range = d.norm();
+  const SatelliteShadow* shadow = shadows ? shadows->find(sat) : nullptr;
+  if (shadow && shadow->certifyClear(receiverEnu, d / range)) {
+    ++counters.certifiedClear;
+    s.signal = m_hitMask != 0 ? model.evaluateHit(false, s.elevationDeg) : model.evaluate(s.ray, s.elevationDeg);
+    return;
+  }
+  const Ray ray{receiverEcef, d, range};
+  if (m_hitMask != 0) {
+    ++counters.traced;
+    s.signal = model.evaluateHit(m_caster->firstHit(ray, m_hitMask).hit, s.elevationDeg);
+  } else if (m_buildingHit) {
+    // The first building voxel decides (blocked, not usable) or, when the ray meets none, the
+    // statistics the traversal gathered on the way are the full ones: one traversal for both.
+    const VoxelRaycaster::Until until = m_caster->castUntil(ray, layerBit(Layer::Building));
+    if (until.stopped) {
+      ++counters.firstHitBlocked;
+      RayStats one;
+      one[Layer::Building].voxels = 1;
+      s.signal = model.evaluate(one, s.elevationDeg);
+    } else {
+      ++counters.traced;
+      s.ray = until.stats;
+      s.signal = model.evaluate(s.ray, s.elevationDeg);
+    }
+  } else {
+    ++counters.traced;
+    s.ray = m_caster->cast(ray, {kAllLayers, false});
+    s.signal = model.evaluate(s.ray, s.elevationDeg);
+  }
+}
+
 void CoherentEvaluator::signals(const EpochShadows* shadows, const Eigen::Vector3d& receiverEcef,
                                 const Eigen::Vector3d& receiverEnu, const std::vector<SatelliteView>& views,
                                 std::vector<SatelliteSignal>& out, SweepCounters& counters) const {
-  const SignalModel& model = *m_model;
   out.clear();
   out.reserve(views.size());
   std::optional<EnuFrame> enu;
@@ -287,7 +330,6 @@ void CoherentEvaluator::signals(const EpochShadows* shadows, const Eigen::Vector
     enu.emplace(ecefToGeodetic(receiverEcef));
   }
   for (const auto& v : views) {
-    ++counters.rays;
     SatelliteSignal s;
     if (enu) {
       const LookAngles look = lookAngles(*enu, v.apparentEcef);
@@ -297,35 +339,21 @@ void CoherentEvaluator::signals(const EpochShadows* shadows, const Eigen::Vector
       s.azimuthDeg = v.look.azimuthDeg;
       s.elevationDeg = v.look.elevationDeg;
     }
-    if (m_openSky) {
-      ++counters.certifiedClear;
-      s.signal = m_hitMask != 0 ? model.evaluateHit(false, s.elevationDeg) : model.evaluate(s.ray, s.elevationDeg);
-      out.push_back(s);
-      continue;
-    }
-    const Eigen::Vector3d d = v.apparentEcef - receiverEcef;
-    const double range = d.norm();
-    const SatelliteShadow* shadow = shadows ? shadows->find(v.sat) : nullptr;
-    if (shadow && shadow->certifyClear(receiverEnu, d / range)) {
-      ++counters.certifiedClear;
-      s.signal = m_hitMask != 0 ? model.evaluateHit(false, s.elevationDeg) : model.evaluate(s.ray, s.elevationDeg);
-      out.push_back(s);
-      continue;
-    }
-    const Ray ray{receiverEcef, d, range};
-    if (m_hitMask != 0) {
-      ++counters.traced;
-      s.signal = model.evaluateHit(m_caster->firstHit(ray, m_hitMask).hit, s.elevationDeg);
-    } else if (m_buildingHit && m_caster->firstHit(ray, layerBit(Layer::Building)).hit) {
-      ++counters.firstHitBlocked;
-      RayStats one;
-      one[Layer::Building].voxels = 1;
-      s.signal = model.evaluate(one, s.elevationDeg);
-    } else {
-      ++counters.traced;
-      s.ray = m_caster->cast(ray, {kAllLayers, false});
-      s.signal = model.evaluate(s.ray, s.elevationDeg);
-    }
+    judge(shadows, receiverEcef, receiverEnu, v.sat, v.apparentEcef, s, counters);
+    out.push_back(s);
+  }
+}
+
+void CoherentEvaluator::signals(const EpochShadows* shadows, const Eigen::Vector3d& receiverEcef,
+                                const Eigen::Vector3d& receiverEnu, const std::vector<SharedView>& views,
+                                std::vector<SatelliteSignal>& out, SweepCounters& counters) const {
+  out.clear();
+  out.reserve(views.size());
+  for (const auto& v : views) {
+    SatelliteSignal s;
+    s.azimuthDeg = 0.0;
+    s.elevationDeg = m_needsElevation ? std::asin(std::clamp(v.unitEnu.z(), -1.0, 1.0)) * kDegPerRad : 0.0;
+    judge(shadows, receiverEcef, receiverEnu, v.sat, v.apparentEcef, s, counters);
     out.push_back(s);
   }
 }

@@ -1,5 +1,6 @@
 #include "gnssray/forecast/forecast.hpp"
 
+#include "gnssray/core/angles.hpp"
 #include "gnssray/core/error.hpp"
 #include "gnssray/core/text.hpp"
 #include "gnssray/geodesy/geoid.hpp"
@@ -238,6 +239,7 @@ struct SweepPlan {
   bool keepSkies = false;
   bool coherent = false;
   bool openSkyDirect = false;
+  bool sharedViews = false;
   std::optional<TopMap> top;
   std::vector<Eigen::Vector3d> receiversEnu; // in the centre's frame (coherent only)
   std::array<std::uint8_t, 256> slotOf{};    // each system letter's slot in kKnownSystems
@@ -286,17 +288,21 @@ void planSweep(const ForecastRequest& req, const VoxelMap* map, const VoxelRayca
   // that ignore the elevation skip it; the others get predictSignals' own).
   const VoxelMap openSky;
   s.openSkyDirect = !s.coherent && !map && coherentSweepApplies(model, withMesh, &openSky);
+  // Shared views (sky.hpp, dop.hpp) for grid sweeps whose rays are judged one by one from their
+  // directions alone; the probabilistic and mesh paths read the exact angles.
+  s.sharedViews = !req.exact && req.plan.gridColumns > 0 && (s.coherent || s.openSkyDirect) && !s.survival;
   s.slotOf.fill(static_cast<std::uint8_t>(kKnownSystems.size()));
   for (std::size_t k = 0; k < kKnownSystems.size(); ++k) {
     s.slotOf[static_cast<unsigned char>(kKnownSystems[k])] = static_cast<std::uint8_t>(k);
   }
 }
 
-// The satellites of one receiver at one epoch counted and their DOP: the estimate, and the
-// receiver's sky when the page keeps it.
-Estimate countEstimate(const SweepPlan& s, const ClassThresholds& thresholds, const DopOptions& dopOptions,
-                       const std::vector<SatelliteView>& views, const std::vector<SatelliteSignal>& signals,
-                       std::vector<LineOfSight>& usable, std::vector<SatOutcome>* sky) {
+// The statuses of one receiver's satellites at one epoch counted (DOP and class are the
+// caller's): the indices of the usable ones in `usable`, and the receiver's sky when the page
+// keeps it (angles(n): azimuth and elevation of satellite n, degrees).
+template <typename View, typename Angles>
+Estimate countStatuses(const SweepPlan& s, const std::vector<View>& views, const std::vector<SatelliteSignal>& signals,
+                       std::vector<std::size_t>& usable, std::vector<SatOutcome>* sky, const Angles& angles) {
   Estimate e;
   e.aboveMask = static_cast<std::uint16_t>(views.size());
   usable.clear();
@@ -313,36 +319,106 @@ Estimate countEstimate(const SweepPlan& s, const ClassThresholds& thresholds, co
     }
     if (sig.usable) {
       ++e.usable;
-      usable.push_back({views[n].sat.system, views[n].look.azimuthDeg, views[n].look.elevationDeg});
+      usable.push_back(n);
     }
     if (sky) {
-      sky->push_back({views[n].sat, static_cast<float>(views[n].look.azimuthDeg),
-                      static_cast<float>(views[n].look.elevationDeg), static_cast<std::uint8_t>(sig.status), sig.usable,
-                      static_cast<float>(sig.attenuation)});
+      const auto [az, el] = angles(n);
+      sky->push_back({views[n].sat, static_cast<float>(az), static_cast<float>(el),
+                      static_cast<std::uint8_t>(sig.status), sig.usable, static_cast<float>(sig.attenuation)});
     }
   }
-  const Dop d = computeDop(usable, dopOptions);
+  return e;
+}
+
+void setDop(Estimate& e, const Dop& d, const ClassThresholds& thresholds) {
   e.gdop = static_cast<float>(d.gdop);
   e.pdop = static_cast<float>(d.pdop);
   e.hdop = static_cast<float>(d.hdop);
   e.vdop = static_cast<float>(d.vdop);
   e.cls = thresholds.classify(e.usable);
+}
+
+// The satellites of one receiver at one epoch counted and their DOP: the estimate, and the
+// receiver's sky when the page keeps it.
+Estimate countEstimate(const SweepPlan& s, const ClassThresholds& thresholds, const DopOptions& dopOptions,
+                       const std::vector<SatelliteView>& views, const std::vector<SatelliteSignal>& signals,
+                       std::vector<std::size_t>& usable, std::vector<LineOfSight>& lines,
+                       std::vector<SatOutcome>* sky) {
+  Estimate e = countStatuses(s, views, signals, usable, sky, [&](std::size_t n) {
+    return std::pair{views[n].look.azimuthDeg, views[n].look.elevationDeg};
+  });
+  lines.clear();
+  for (const std::size_t n : usable) {
+    lines.push_back({views[n].sat.system, views[n].look.azimuthDeg, views[n].look.elevationDeg});
+  }
+  setDop(e, computeDop(lines, dopOptions), thresholds);
+  return e;
+}
+
+// Scratch space of the shared path's counting, reused across receivers.
+struct SharedScratch {
+  std::vector<std::size_t> usable;
+  std::vector<UnitLineOfSight> units;
+  std::vector<LineOfSight> lines;
+};
+
+// countEstimate for shared views: the DOP from their unit vectors (computeDopShared), or, where
+// the geometry is too ill-conditioned for its bound, computeDop on the exact views of the usable
+// satellites (the exact path's DOP for that set, bit for bit); sky angles from the unit vectors.
+Estimate countSharedEstimate(const SweepPlan& s, const ForecastRequest& req, const SkySnapshot& snapshot,
+                             const Eigen::Vector3d& receiverEcef, const EnuFrame& frame,
+                             const std::vector<SharedView>& views, const std::vector<SatelliteSignal>& signals,
+                             SharedScratch& scratch, std::vector<SatOutcome>* sky, std::uint64_t& dopExact) {
+  Estimate e = countStatuses(s, views, signals, scratch.usable, sky, [&](std::size_t n) {
+    const Eigen::Vector3d& u = views[n].unitEnu;
+    double az = std::atan2(u.x(), u.y()) * kDegPerRad;
+    az = az < 0.0 ? az + 360.0 : az;
+    return std::pair{az >= 360.0 ? az - 360.0 : az, std::asin(std::clamp(u.z(), -1.0, 1.0)) * kDegPerRad};
+  });
+  scratch.units.clear();
+  for (const std::size_t n : scratch.usable) {
+    scratch.units.push_back({views[n].sat.system, views[n].unitEnu});
+  }
+  if (const auto d = computeDopShared(scratch.units, kSharedDirectionBoundRad, req.dop)) {
+    setDop(e, *d, req.thresholds);
+    return e;
+  }
+  ++dopExact;
+  scratch.lines.clear();
+  for (const std::size_t n : scratch.usable) {
+    const LookAngles look = snapshot.exactView(views[n].entry, receiverEcef, frame).look;
+    scratch.lines.push_back({views[n].sat.system, look.azimuthDeg, look.elevationDeg});
+  }
+  setDop(e, computeDop(scratch.lines, req.dop), req.thresholds);
   return e;
 }
 
 // One epoch of the sweep over every receiver, on the arena's threads.
 void sweepEpoch(const ForecastRequest& req, const SweepPlan& s, const CoherentEvaluator& evaluator,
                 const SkySnapshot& snapshot, const EpochShadows* shadows, const Receivers& rx, std::size_t t,
-                ForecastResult& r, std::atomic<std::uint64_t> (&counts)[4]) {
+                ForecastResult& r, std::atomic<std::uint64_t> (&counts)[6]) {
   const std::size_t nP = rx.ecef.size(), nT = req.times.size();
   const Eigen::Vector3d noEnu = Eigen::Vector3d::Zero(); // (read only with shadows)
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, nP, 16), [&](const tbb::blocked_range<std::size_t>& range) {
     std::vector<SatelliteView> views;
+    std::vector<SharedView> shared;
     std::vector<Eigen::Vector3d> targets;
-    std::vector<LineOfSight> usable;
+    std::vector<std::size_t> usable;
+    std::vector<LineOfSight> lines;
+    SharedScratch scratch;
     std::vector<SatelliteSignal> signals;
     SweepCounters counters;
+    std::size_t exactSolves = 0;
+    std::uint64_t dopExact = 0;
     for (std::size_t p = range.begin(); p != range.end(); ++p) {
+      std::vector<SatOutcome>* sky = s.keepSkies ? &r.skies[p * nT + t] : nullptr;
+      if (s.sharedViews) {
+        snapshot.sharedViewsFrom(rx.ecef[p], rx.frames[p], shared, &exactSolves);
+        evaluator.signals(shadows, rx.ecef[p], s.coherent ? s.receiversEnu[p] : noEnu, shared, signals, counters);
+        r.estimates[p * nT + t] =
+            countSharedEstimate(s, req, snapshot, rx.ecef[p], rx.frames[p], shared, signals, scratch, sky, dopExact);
+        continue;
+      }
       snapshot.viewsFrom(rx.ecef[p], rx.frames[p], views);
       if (s.coherent) {
         evaluator.signals(shadows, rx.ecef[p], s.receiversEnu[p], views, signals, counters);
@@ -359,8 +435,7 @@ void sweepEpoch(const ForecastRequest& req, const SweepPlan& s, const CoherentEv
       if (s.mesh || s.reflector) {
         applyMeshToSignals(s.mesh, s.reflector, rx.ecef[p], targets, signals, *s.model);
       }
-      std::vector<SatOutcome>* sky = s.keepSkies ? &r.skies[p * nT + t] : nullptr;
-      r.estimates[p * nT + t] = countEstimate(s, req.thresholds, req.dop, views, signals, usable, sky);
+      r.estimates[p * nT + t] = countEstimate(s, req.thresholds, req.dop, views, signals, usable, lines, sky);
       if (s.survival) {
         r.probabilistic[p * nT + t] =
             distributionOf(*s.model, s.trees ? &*s.trees : nullptr, rx.ecef[p], views, signals, s.distribution);
@@ -370,6 +445,8 @@ void sweepEpoch(const ForecastRequest& req, const SweepPlan& s, const CoherentEv
     counts[1] += counters.certifiedClear;
     counts[2] += counters.firstHitBlocked;
     counts[3] += counters.traced;
+    counts[4] += exactSolves;
+    counts[5] += dopExact;
   });
 }
 
@@ -410,7 +487,8 @@ ForecastResult runForecast(const ForecastRequest& req, const VoxelMap* map, cons
   }
   r.sweep.coherent = s.coherent;
   const CoherentEvaluator evaluator(caster, model, !s.keepSkies, s.openSkyDirect);
-  std::atomic<std::uint64_t> counts[4] = {0, 0, 0, 0}; // rays, certified clear, first hit, traced
+  // rays, certified clear, first hit, traced, shared views solved exactly, DOPs on exact angles
+  std::atomic<std::uint64_t> counts[6] = {0, 0, 0, 0, 0, 0};
   std::uint64_t done = 0;
   for (std::size_t t = 0; t < nT; ++t) {
     const SkySnapshot snapshot(eph, req.times[t], centre, req.sky);
@@ -433,6 +511,9 @@ ForecastResult runForecast(const ForecastRequest& req, const VoxelMap* map, cons
   r.sweep.certifiedClear = counts[1];
   r.sweep.firstHitBlocked = counts[2];
   r.sweep.traced = counts[3];
+  r.sweep.sharedViews = s.sharedViews;
+  r.sweep.maskExactSolves = counts[4];
+  r.sweep.dopExact = counts[5];
   return r;
 }
 

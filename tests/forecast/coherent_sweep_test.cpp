@@ -79,6 +79,7 @@ SweepStats compareSweeps(ForecastRequest req, const VoxelMap& map, const Ephemer
                          const std::string& what) {
   const auto model = makeSignalModel(modelSpec);
   req.threads = 2;
+  req.exact = true; // the views and DOP of the exact path, so the two must agree bit for bit
   req.sweep = SweepMethod::PerRay;
   const ForecastResult ref = runForecast(req, &map, eph, *model);
   EXPECT_FALSE(ref.sweep.coherent);

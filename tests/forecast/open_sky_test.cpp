@@ -38,6 +38,7 @@ TEST(OpenSkyForecast, SameEstimatesAsThePerRayPath) {
   req.times = {GpsTime::fromSeconds(100.0), GpsTime::fromSeconds(5000.0), GpsTime::fromSeconds(20000.0)};
   req.sky.systems = "GR";
   req.threads = 2;
+  req.exact = true; // the former path's every view and DOP, bit for bit (shared views: shared_views_test.cpp)
   ASSERT_GT(req.plan.waypoints.size(), 20U);
   const VoxelMap empty;
   const VoxelRaycaster caster(empty);

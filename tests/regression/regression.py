@@ -14,7 +14,8 @@ Jobs:
   demo    the demo of scripts/demo.sh at a fixed start time: synth corridor, voxelize,
           forecast (nominal GPS+GLONASS), rays and dop at the last waypoint
   autzen  the real-data end-to-end job: autzen_class.las voxelized, forecast over a 25 m grid
-          with the WUM final orbits (skipped when ../shared/data is absent)
+          with the WUM final orbits on the exact path (--exact: a grid's shared views are within a
+          tolerance, not bit-identical; docs/forecast.md) (skipped when ../shared/data is absent)
 """
 import os
 import subprocess
@@ -74,7 +75,7 @@ def jobs(exe, work, shared):
     run(exe, "forecast", "--map", a + "/autzen.gvx", "--orbits", wum, "--grid",
         "44.0501,-123.0730,44.0513,-123.0692,25", "--altitudes", "0:30:15", "--agl", "--start",
         "2019-04-12T18:00:00Z", "--end", "2019-04-12T19:00:00Z", "--step", "15min", "--systems", "GRE", "--quiet",
-        "-o", a + "/out")
+        "--exact", "-o", a + "/out")
     for f in ("forecast.csv", "summary.csv"):
         yield "autzen/" + f, open(os.path.join(a, "out", f), "rb").read()
     yield "autzen/rays.csv", run(exe, "rays", "--map", a + "/autzen.gvx", "--orbits", wum, "--systems", "GRE", "--at",

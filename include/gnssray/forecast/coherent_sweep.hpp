@@ -43,6 +43,10 @@ struct SweepStats {
   std::uint64_t traced = 0;          ///< full per-ray evaluation (predictSignals' way)
   std::uint64_t shadowCells = 0;     ///< cells of the per-satellite shadow scans, summed
   double shadowSeconds = 0.0;        ///< wall time spent building the scans
+  /// The views and DOP were shared within the stated tolerance (ForecastRequest::exact, docs/forecast.md).
+  bool sharedViews = false;
+  std::uint64_t maskExactSolves = 0; ///< shared views solved exactly (near the mask, or too far for the bound)
+  std::uint64_t dopExact = 0;        ///< estimates whose DOP computeDop gave on exact angles (ill-conditioned)
 };
 
 /// The heights of the occupied space seen from above: on a horizontal grid of an ENU frame, the
@@ -156,8 +160,18 @@ public:
   void signals(const EpochShadows* shadows, const Eigen::Vector3d& receiverEcef, const Eigen::Vector3d& receiverEnu,
                const std::vector<SatelliteView>& views, std::vector<SatelliteSignal>& out,
                SweepCounters& counters) const;
+  /// The same for the shared views of a grid sweep (SkySnapshot::sharedViewsFrom): each ray goes
+  /// from the receiver to the view's apparent position and is judged exactly as above; a model
+  /// that reads the elevation gets the one of the view's unit vector (asin of its up component,
+  /// within kSharedDirectionBoundRad of the exact one). Azimuths are left 0.
+  void signals(const EpochShadows* shadows, const Eigen::Vector3d& receiverEcef, const Eigen::Vector3d& receiverEnu,
+               const std::vector<SharedView>& views, std::vector<SatelliteSignal>& out, SweepCounters& counters) const;
 
 private:
+  // One ray judged: certified by the shadow, a first hit, or traced; `s` holds its angles.
+  void judge(const EpochShadows* shadows, const Eigen::Vector3d& receiverEcef, const Eigen::Vector3d& receiverEnu,
+             const SatId& sat, const Eigen::Vector3d& apparentEcef, SatelliteSignal& s, SweepCounters& counters) const;
+
   const VoxelRaycaster* m_caster;
   const SignalModel* m_model;
   unsigned m_hitMask = 0;       ///< the model's firstHitMask (a LayerMask)

@@ -182,6 +182,13 @@ struct ForecastRequest {
   /// Cell side (m) of the coherent sweep's top map and shadow scans; 0: the voxel size, at least
   /// 1 m. Smaller cells certify more rays and cost more per epoch.
   double shadowCellM = 0.0;
+  /// Keep every receiver's own light time, look angles and computeDop (bit-identical to the
+  /// per-ray reference). False: grid plans whose rays the coherent sweep (or the open sky) judges
+  /// share each satellite's solve across receivers within a proven tolerance
+  /// (SkySnapshot::sharedViewsFrom: directions within kSharedDirectionBoundRad, the mask
+  /// decision exact; computeDopShared: DOP within kSharedDopRelative); other plans and models
+  /// are exact either way. docs/forecast.md, "Shared views".
+  bool exact = false;
 };
 
 /// Times start, start + step, ... up to end inclusive. Throws ConfigurationError for a non-positive step,
