@@ -8,12 +8,14 @@
 //     144 times, swept in 250 m x 250 m tiles (the first four make the quarter km2), each tile
 //     timed on its own, with the coherent sweep (coherent_sweep.hpp); --tiles N stops after N
 //     tiles (16: the full km2). A 50 m x 50 m sample is also run per ray (the reference, same
-//     numbers checked) and without a map (what the views and DOP alone cost).
+//     numbers checked), coherent on the exact path and with shared views (the default, compared
+//     with the exact path within its tolerance), and without a map (what the views and DOP alone
+//     cost, both ways). --exact runs the tiles on the exact path; --no-sample skips the sample.
 // Orbits: the Wuhan MGEX finals of 2019-04-11/12 from ../shared/data when present, else the
 // nominal constellations.
 //
-// usage: bench_forecast [--large] [--city [--tiles N] [--sample-side M] [--no-map-only]] [--threads N]
-//        [--model SPEC]
+// usage: bench_forecast [--large] [--city [--tiles N] [--sample-side M] [--no-map-only] [--no-sample] [--exact]]
+//        [--threads N] [--model SPEC]
 // (--sample-side: the sample's side in metres, 50 by default; smaller for a quick profile;
 // --no-map-only: the sample without a map only, then stop: what the views and DOP cost)
 #include "gnssray/forecast/forecast.hpp"
@@ -25,6 +27,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <cstring>
 #include <ctime>
@@ -83,6 +86,35 @@ std::uint64_t digest(const ForecastResult& r) {
   return h;
 }
 
+// Shared views against the exact path (docs/forecast.md, "Shared views"): estimates whose
+// status counts differ (rays that flipped at a voxel edge or a threshold), whose satellites above
+// the mask differ (never, by the proof), and DOP floats that differ (they must be equal or
+// adjacent floats: within 1e-9 relative before the rounding to float32).
+struct Tolerance {
+  std::size_t flips = 0, maskDiffers = 0, dopDiffers = 0, dopBeyond = 0;
+  double worstDopRelative = 0.0;
+};
+
+Tolerance compareWithinTolerance(const ForecastResult& exact, const ForecastResult& shared) {
+  Tolerance t;
+  for (std::size_t n = 0; n < exact.estimates.size() && n < shared.estimates.size(); ++n) {
+    const Estimate& a = exact.estimates[n];
+    const Estimate& b = shared.estimates[n];
+    t.maskDiffers += a.aboveMask != b.aboveMask || a.aboveMaskBySystem != b.aboveMaskBySystem;
+    if (a.clear != b.clear || a.attenuated != b.attenuated || a.blocked != b.blocked || a.usable != b.usable) {
+      ++t.flips;
+      continue;
+    }
+    for (auto [x, y] : {std::pair{a.gdop, b.gdop}, {a.pdop, b.pdop}, {a.hdop, b.hdop}, {a.vdop, b.vdop}}) {
+      if (sameBits(x, y)) continue;
+      ++t.dopDiffers;
+      t.dopBeyond += std::nextafter(x, y) != y;
+      t.worstDopRelative = std::max(t.worstDopRelative, std::abs(static_cast<double>(x) - y) / std::abs(x));
+    }
+  }
+  return t;
+}
+
 bool sameEstimates(const ForecastResult& a, const ForecastResult& b) {
   if (a.estimates.size() != b.estimates.size()) return false;
   for (std::size_t n = 0; n < a.estimates.size(); ++n) {
@@ -98,8 +130,79 @@ bool sameEstimates(const ForecastResult& a, const ForecastResult& b) {
 }
 
 // The city case: see the file comment.
-void runCity(const Ephemeris& eph, const SignalModel& model, unsigned threads, int tiles, int sampleSide,
-             bool noMapOnly, GpsTime start) {
+struct CityOptions {
+  int tiles = 4;
+  int sampleSide = 50;
+  bool noMapOnly = false;
+  bool sample = true;
+  bool exact = false; // the tiles on the exact path
+};
+
+// The sample of the city case (see the file comment), five ways.
+void runSample(const Ephemeris& eph, const SignalModel& model, const ForecastRequest& base, const VoxelMap& map,
+               const EnuFrame& enu, const CityOptions& o) {
+  const int sampleSide = o.sampleSide;
+  const bool noMapOnly = o.noMapOnly;
+  // A 50 m sample five ways: no map (views + DOP only) exact and shared, per ray (the reference), coherent exact
+  // and coherent with shared views (the default for grids).
+  {
+    ForecastRequest req = base;
+    req.plan = tileGrid(enu, -250.0, 180.0, sampleSide);
+    std::printf("| %d m x %d m sample (%d points) | estimates | wall | CPU | us CPU per estimate | load |\n"
+                "|---|---|---|---|---|---|\n",
+                sampleSide, sampleSide, sampleSide * sampleSide);
+    std::string digests;
+    const auto hex = [](std::uint64_t v) {
+      char buf[20];
+      std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(v));
+      return std::string(buf);
+    };
+    const auto timed = [&](const char* label, const VoxelMap* m, SweepMethod method, bool exact) {
+      req.sweep = method;
+      req.exact = exact;
+      const double c0 = cpuSeconds();
+      const auto w0 = std::chrono::steady_clock::now();
+      ForecastResult r = runForecast(req, m, eph, model);
+      const double wall = seconds(w0), cpu = cpuSeconds() - c0;
+      std::printf("| %s | %zu | %.2f s | %.2f s | %.2f | %s |\n", label, r.estimates.size(), wall, cpu,
+                  1e6 * cpu / static_cast<double>(r.estimates.size()), loadAverage().c_str());
+      digests += std::string(digests.empty() ? "" : ", ") + label + " " + hex(digest(r));
+      return r;
+    };
+    const auto tolerance = [](const char* what, const ForecastResult& exact, const ForecastResult& shared) {
+      const Tolerance t = compareWithinTolerance(exact, shared);
+      std::printf("%s: shared against exact over %zu estimates: %zu with another status count (%.2e of them), %zu "
+                  "with another count above the mask, %zu DOP floats differ (%zu not adjacent; largest relative "
+                  "difference %.2e)\n",
+                  what, exact.estimates.size(), t.flips, static_cast<double>(t.flips) / exact.estimates.size(),
+                  t.maskDiffers, t.dopDiffers, t.dopBeyond, t.worstDopRelative);
+    };
+    const ForecastResult openExact =
+        timed("no map, exact (views, counts, DOP only)", nullptr, SweepMethod::PerRay, true);
+    const ForecastResult openShared = timed("no map, shared views", nullptr, SweepMethod::PerRay, false);
+    if (noMapOnly) {
+      std::printf("\nsample digests (FNV-1a of every estimate): %s\n\n", digests.c_str());
+      tolerance("no map", openExact, openShared);
+      return;
+    }
+    const ForecastResult ref = timed("per ray (reference)", &map, SweepMethod::PerRay, true);
+    const ForecastResult coh = timed("coherent, exact", &map, SweepMethod::Coherent, true);
+    const ForecastResult shared =
+        timed("coherent, shared views (the default for grids)", &map, SweepMethod::Coherent, false);
+    std::printf("\nsample digests (FNV-1a of every estimate): %s\n", digests.c_str());
+    std::printf("\nsample: coherent (exact) and per-ray estimates %s\n",
+                sameEstimates(ref, coh) ? "identical (every field, floats by their bits)" : "DIFFER");
+    tolerance("no map", openExact, openShared);
+    tolerance("coherent", coh, shared);
+    std::printf("shared views solved exactly: %llu; DOPs on exact angles: %llu of %zu estimates\n\n",
+                static_cast<unsigned long long>(shared.sweep.maskExactSolves),
+                static_cast<unsigned long long>(shared.sweep.dopExact), shared.estimates.size());
+  }
+}
+
+void runCity(const Ephemeris& eph, const SignalModel& model, unsigned threads, const CityOptions& o, GpsTime start) {
+  const int tiles = o.tiles;
+  const bool noMapOnly = o.noMapOnly;
   auto t0 = std::chrono::steady_clock::now();
   SceneRequest scene;
   scene.kind = "large";
@@ -128,40 +231,11 @@ void runCity(const Ephemeris& eph, const SignalModel& model, unsigned threads, i
   base.sky.systems = "GR";
   base.threads = threads;
 
-  // A 50 m sample three ways: no map (views + DOP only), per ray (the reference), coherent.
-  {
-    ForecastRequest req = base;
-    req.plan = tileGrid(enu, -250.0, 180.0, sampleSide);
-    std::printf("| %d m x %d m sample (%d points) | estimates | wall | CPU | us CPU per estimate | load |\n"
-                "|---|---|---|---|---|---|\n",
-                sampleSide, sampleSide, sampleSide * sampleSide);
-    std::string digests;
-    const auto hex = [](std::uint64_t v) {
-      char buf[20];
-      std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(v));
-      return std::string(buf);
-    };
-    const auto timed = [&](const char* label, const VoxelMap* m, SweepMethod method) {
-      req.sweep = method;
-      const double c0 = cpuSeconds();
-      const auto w0 = std::chrono::steady_clock::now();
-      ForecastResult r = runForecast(req, m, eph, model);
-      const double wall = seconds(w0), cpu = cpuSeconds() - c0;
-      std::printf("| %s | %zu | %.2f s | %.2f s | %.2f | %s |\n", label, r.estimates.size(), wall, cpu,
-                  1e6 * cpu / static_cast<double>(r.estimates.size()), loadAverage().c_str());
-      digests += std::string(digests.empty() ? "" : ", ") + label + " " + hex(digest(r));
-      return r;
-    };
-    timed("no map (views, counts, DOP only)", nullptr, SweepMethod::PerRay);
-    if (noMapOnly) {
-      std::printf("\nsample digests (FNV-1a of every estimate): %s\n", digests.c_str());
-      return;
-    }
-    const ForecastResult ref = timed("per ray (reference)", &map, SweepMethod::PerRay);
-    const ForecastResult coh = timed("coherent", &map, SweepMethod::Coherent);
-    std::printf("\nsample digests (FNV-1a of every estimate): %s\n", digests.c_str());
-    std::printf("\nsample: coherent and per-ray estimates %s\n\n",
-                sameEstimates(ref, coh) ? "identical (every field, floats by their bits)" : "DIFFER");
+  if (o.sample || noMapOnly) {
+    runSample(eph, model, base, map, enu, o);
+  }
+  if (noMapOnly) {
+    return;
   }
 
   // Tiles of 250 m: the quarter km2 (x -500..0, y 0..500) first, then the rest of the km2.
@@ -172,13 +246,14 @@ void runCity(const Ephemeris& eph, const SignalModel& model, unsigned threads, i
   for (double y : {-500.0, -250.0, 0.0, 250.0})
     for (double x : {-500.0, -250.0, 0.0, 250.0})
       if (!(x < 0 && y >= 0)) corners.push_back({x, y});
-  std::printf("| tile | corner (m) | estimates | rays | certified clear | first-hit blocked | traced | shadow scans | "
-              "wall | CPU | cumulative km2 | cumulative wall | cumulative CPU | load |\n"
+  std::printf("| tile | corner (m) | estimates | rays | certified clear | first-hit blocked | traced | "
+              "shadow scans | wall | CPU | cumulative km2 | cumulative wall | cumulative CPU | load |\n"
               "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
   double total = 0.0, totalCpu = 0.0;
   std::size_t totalEstimates = 0;
   for (int n = 0; n < tiles && n < static_cast<int>(corners.size()); ++n) {
     ForecastRequest req = base;
+    req.exact = o.exact;
     req.plan = tileGrid(enu, corners[n].first, corners[n].second, 250);
     t0 = std::chrono::steady_clock::now();
     const double c0 = cpuSeconds();
@@ -190,12 +265,12 @@ void runCity(const Ephemeris& eph, const SignalModel& model, unsigned threads, i
     const auto pct = [&](std::uint64_t k) {
       return 100.0 * static_cast<double>(k) / static_cast<double>(r.sweep.rays);
     };
-    std::printf(
-        "| %d | %.0f, %.0f | %zu | %llu | %.1f %% | %.1f %% | %.1f %% | %.1f s | %.1f s | %.1f s | %.4f | %.1f s | "
-        "%.1f s | %s |\n",
-        n + 1, corners[n].first, corners[n].second, r.estimates.size(), static_cast<unsigned long long>(r.sweep.rays),
-        pct(r.sweep.certifiedClear), pct(r.sweep.firstHitBlocked), pct(r.sweep.traced), r.sweep.shadowSeconds, s, cpu,
-        (n + 1) / 16.0, total, totalCpu, loadAverage().c_str());
+    std::printf("| %d | %.0f, %.0f | %zu | %llu | %.1f %% | %.1f %% | %.1f %% | %.1f s | %.1f s | %.1f s | %.4f | "
+                "%.1f s | %.1f s | %s |\n",
+                n + 1, corners[n].first, corners[n].second, r.estimates.size(),
+                static_cast<unsigned long long>(r.sweep.rays), pct(r.sweep.certifiedClear),
+                pct(r.sweep.firstHitBlocked), pct(r.sweep.traced), r.sweep.shadowSeconds, s, cpu, (n + 1) / 16.0, total,
+                totalCpu, loadAverage().c_str());
     std::fflush(stdout);
   }
   std::printf("\ncity: %zu estimates in %.1f s wall, %.1f s CPU (%.0f estimates/s wall, %.0f per CPU-second)\n",
@@ -208,9 +283,7 @@ int main(int argc, char** argv) {
   std::setvbuf(stdout, nullptr, _IOLBF, 0); // rows appear as they are measured
   bool large = false;
   bool city = false;
-  int tiles = 4;
-  int sampleSide = 50;
-  bool noMapOnly = false;
+  CityOptions cityOptions;
   unsigned threads = 0;
   std::string modelSpec = "voxel-sum";
   for (int i = 1; i < argc; ++i) {
@@ -219,11 +292,15 @@ int main(int argc, char** argv) {
     else if (std::strcmp(argv[i], "--city") == 0)
       city = true;
     else if (std::strcmp(argv[i], "--tiles") == 0 && i + 1 < argc)
-      tiles = std::atoi(argv[++i]);
+      cityOptions.tiles = std::atoi(argv[++i]);
     else if (std::strcmp(argv[i], "--sample-side") == 0 && i + 1 < argc)
-      sampleSide = std::clamp(std::atoi(argv[++i]), 2, 250);
+      cityOptions.sampleSide = std::clamp(std::atoi(argv[++i]), 2, 250);
     else if (std::strcmp(argv[i], "--no-map-only") == 0)
-      noMapOnly = true;
+      cityOptions.noMapOnly = true;
+    else if (std::strcmp(argv[i], "--no-sample") == 0)
+      cityOptions.sample = false;
+    else if (std::strcmp(argv[i], "--exact") == 0)
+      cityOptions.exact = true;
     else if (std::strcmp(argv[i], "--threads") == 0 && i + 1 < argc)
       threads = static_cast<unsigned>(std::atoi(argv[++i]));
     else if (std::strcmp(argv[i], "--model") == 0 && i + 1 < argc)
@@ -238,7 +315,7 @@ int main(int argc, char** argv) {
   const auto eph = loadOrbits(orbitFiles);
   if (city) {
     const auto model = makeSignalModel(modelSpec);
-    runCity(*eph, *model, threads, tiles, sampleSide, noMapOnly,
+    runCity(*eph, *model, threads, cityOptions,
             orbitFiles.size() == 2 ? parseIso8601("2019-04-11T00:10:00Z") : parseIso8601("2026-12-12T00:10:00Z"));
     return 0;
   }
