@@ -647,12 +647,16 @@ ExtrudedCity extrudeFootprints(const std::vector<std::filesystem::path>& paths, 
   const std::string footprintCrs = crs.crsOverride.empty() ? files.front().crs : crs.crsOverride;
   if (footprintCrs.empty()) {
     throw InputError(paths.front().string(), 0,
-                     "declares no CRS; give the footprints' CRS with --crs (e.g. EPSG:28992)");
+                     "declares no CRS; give the footprints' CRS (extrude --crs, or --mesh-crs where the footprints "
+                     "are a --mesh; e.g. EPSG:28992)");
   }
   Eigen::Vector2d lo = Eigen::Vector2d::Constant(std::numeric_limits<double>::infinity()), hi = -lo;
   for (auto& file : files) {
     if (crs.crsOverride.empty() && file.crs != footprintCrs) {
-      if (file.crs.empty()) throw InputError(file.path.string(), 0, "declares no CRS; give one with --crs");
+      if (file.crs.empty())
+        throw InputError(file.path.string(), 0,
+                         "declares no CRS; give the footprints' CRS (extrude --crs, or --mesh-crs where "
+                         "the footprints are a --mesh)");
       reproject(file, footprintCrs, crs);
     }
     for (const auto& fp : file.footprints) {

@@ -96,3 +96,11 @@ gnssray_cli_test(rays_canopy_needs_ground 2 "a canopy layer needs the ground und
 gnssray_cli_test(forecast_dem_outside 1 "does not cover the area needed" forecast --dem ${FP_DEM} ${FP_RASTER_CRS}
   --orbits nominal --plan ${PROJECT_SOURCE_DIR}/data/demo_corridor_plan.csv --altitudes 10 --agl
   --start 2025-10-05T08:30:00Z --end 2025-10-05T08:40:00Z -o ${FP_DIR}/forecast_far)
+
+# Footprints without a CRS (an OGR CSV with a WKT column declares none): the error names the
+# option of the command at hand, --crs for extrude and --mesh-crs where they stand for --mesh.
+file(WRITE ${FP_DIR}/nocrs.csv "WKT,id,height\n\"POLYGON ((0 0,10 0,10 10,0 10,0 0))\",a,12\n")
+gnssray_cli_test(extrude_footprints_without_crs 1 "nocrs.csv: declares no CRS. give the footprints' CRS \\(extrude --crs, or --mesh-crs"
+  extrude ${FP_DIR}/nocrs.csv --height-field height --ground-height 0 -o ${FP_DIR}/nocrs.json)
+gnssray_cli_test(mesh_info_footprints_without_crs 1 "nocrs.csv: declares no CRS. .*--mesh-crs where the footprints are a --mesh"
+  mesh-info ${FP_DIR}/nocrs.csv --height-field height --ground-height 0)

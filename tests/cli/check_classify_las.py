@@ -7,12 +7,11 @@ for field, extra bytes included: LAZ compression is lossless, so the tolerance i
 import math
 import sys
 
-import numpy as np
-
 try:
     import laspy
+    import numpy as np
 except ImportError:
-    print("laspy not installed; skipping")
+    print("laspy or numpy not installed; skipping")
     sys.exit(77)
 
 path, expected_points = sys.argv[1], int(sys.argv[2])
