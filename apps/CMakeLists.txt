@@ -4,7 +4,15 @@
 # (tests/support/foliage_depth_model.cpp) without compiling them again.
 file(GLOB GNSSRAY_APP_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
 list(REMOVE_ITEM GNSSRAY_APP_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/main.cpp)
-add_library(gnssray_commands OBJECT ${GNSSRAY_APP_SOURCES})
+# The help texts are prose in help/NAME.txt, one file a command, compiled in as one generated file.
+file(GLOB GNSSRAY_HELP_FILES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/help/*.txt)
+add_custom_command(
+  OUTPUT ${CMAKE_CURRENT_BINARY_DIR}/help_texts.cpp
+  COMMAND ${CMAKE_COMMAND} -DHELP_DIR=${CMAKE_CURRENT_SOURCE_DIR}/help -DOUT=${CMAKE_CURRENT_BINARY_DIR}/help_texts.cpp
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/embed_help.cmake
+  DEPENDS ${GNSSRAY_HELP_FILES} ${CMAKE_CURRENT_SOURCE_DIR}/embed_help.cmake
+  COMMENT "Embedding the commands' help texts")
+add_library(gnssray_commands OBJECT ${GNSSRAY_APP_SOURCES} ${CMAKE_CURRENT_BINARY_DIR}/help_texts.cpp)
 target_compile_options(gnssray_commands PRIVATE ${GNSSRAY_WARNINGS})
 target_link_libraries(gnssray_commands PUBLIC gnssray::gnssray)
 add_executable(gnssray_cli main.cpp $<TARGET_OBJECTS:gnssray_commands>)

@@ -35,24 +35,7 @@ std::vector<double> numbers(const std::string& option, const std::string& text, 
 
 class AvailabilityCommand : public Command {
 public:
-  std::string name() const override { return "availability"; }
-  std::string summary() const override { return "maps of HDOP availability beside a city model, with integrity"; }
-  std::string usage() const override {
-    return "--mesh FILE --orbits F...|nominal --start TIME --bbox S,W,N,E [--grid 100x100] [--duration 24h] "
-           "[--step 2min] [--hdop-max 10] [--min-usable 4] [--compare G,GREC | --systems GREC] "
-           "[--map MAP.gvx --wall-planes] -o PREFIX";
-  }
-  std::string details() const override {
-    return "Per grid point (lat/lon, --height-agl above the ground below it: a GroundSurface or a terrain object of\n"
-           "the mesh, else the --dem; points under a roof are NaN) and epoch: satellites above the mask, blocked by "
-           "the mesh or not, reflected or not\n"
-           "(single bounce off walls); an epoch is available when the usable satellites number at least\n"
-           "--min-usable and give HDOP < --hdop-max. Bands per system set: SET (blocked satellites excluded) and\n"
-           "SET_integrity (reflected ones excluded too); with --compare A,B also B_minus_A[_integrity].\n"
-           "Writes PREFIX.tif (GeoTIFF, EPSG:4326, one Float32 band each), PREFIX.csv and PREFIX.png (the last\n"
-           "set's integrity band with a colour scale). With --map MAP --wall-planes the reflecting walls are planes\n"
-           "fitted to the map's building voxels instead of the mesh's facets. docs/mesh.md.\n";
-  }
+  AvailabilityCommand() : Command("availability") {}
   std::vector<OptionSpec> options() const override {
     auto o = orbitOptions();
     o.push_back({"mesh", "FILE", "city model (CityJSON or OBJ) or footprints (KML, GeoPackage, ...)"});

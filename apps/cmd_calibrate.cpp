@@ -54,26 +54,7 @@ std::optional<PathClassFit> fitPathClassOption(const ObservationSet& obs, const 
 
 class CalibrateCommand : public Command {
 public:
-  std::string name() const override { return "calibrate"; }
-  std::string summary() const override { return "fit the open-sky C/N0 curve and ITU-R P.833 constants"; }
-  std::string usage() const override {
-    return "(--orbits F... | --directions receiver) (--obs F... | --rinex F | --nmea F) [--lla LAT,LON,H | "
-           "--trajectory F | --route F [--snap-max M]] [--agl M [--ground-height M]] [--map MAP.gvx --fit-signal "
-           "SYS:CODE] [--mesh CITY [--reflections]] [--min-elevation DEG] -o PARAMS.json";
-  }
-  std::string details() const override {
-    return "Open sky: per system and signal, cn0(el) = zenith - drop * (1 - sin el)^power (dB-Hz) by least\n"
-           "squares over every tracked satellite above --min-elevation (default 5 deg), with standard errors.\n"
-           "With --map: A_m and gamma of loss = A_m (1 - exp(-D gamma / A_m)) over rays through foliage (depth\n"
-           "D, m) and no building, on the signal of --fit-signal (e.g. G:1C), with its fitted open-sky curve.\n"
-           "With --map also the voxel-sum foliage weight: a logistic fit of observed strong against the foliage\n"
-           "voxels of rays without building voxels; alpha_f = usable threshold / the 50 % voxel count.\n"
-           "With --mesh (or --map): the path-class C/N0 model, the open-sky curve with an offset per system minus\n"
-           "a loss per path class (multipath, reflection and its extra path, diffraction round an edge, deep\n"
-           "shadow), fitted over every tracked satellite above the mask; its spec is then the file's model_spec,\n"
-           "so that validate --model PARAMS.json predicts with it.\n"
-           "The JSON parameter file holds every fit with its standard errors and model_spec.\n";
-  }
+  CalibrateCommand() : Command("calibrate") {}
   std::vector<OptionSpec> options() const override {
     auto o = observationOptions();
     add(o, predictionOptions());

@@ -43,25 +43,7 @@ const std::vector<ExtraBytesField>& featureFields() {
 
 class ClassifyCommand : public Command {
 public:
-  std::string name() const override { return "classify"; }
-  std::string summary() const override {
-    return "classify a point cloud from its geometry (ground, building, vegetation)";
-  }
-  std::string usage() const override {
-    return "INPUT... -o OUT.las|OUT.laz [--crs CRS] [--keep-existing] [--evaluate] [--knn 50] [--voxel-filter 0.1] ...";
-  }
-  std::string details() const override {
-    return "Every point gets ground (2), building (6), low/medium/high vegetation (3/4/5) or unclassified (1)\n"
-           "from per-point geometry features (Dandurand et al.; docs/classify.md). The input's classes are not\n"
-           "used unless --keep-existing (classes other than 0 and 1 kept) or --evaluate (agreement of the\n"
-           "result with them, per 0.5 m voxel, printed as F1 per group). Output: LAS 1.4 point format 6 (LAZ\n"
-           "for -o *.laz) in\n"
-           "the CRS and units of the first input, with the features as float extra bytes (delta, u, s,\n"
-           "linearity, planarity, scattering, verticality, normal_x/y/z in local ENU, l1, l2, l3 in m^2,\n"
-           "nn_offset and height_above_ground in m; NaN where the\n"
-           "neighbours have no spread; outliers by d_nn are those with nn_offset > --outlier). Inputs must share one "
-           "CRS.\n";
-  }
+  ClassifyCommand() : Command("classify") {}
   std::vector<OptionSpec> options() const override {
     std::vector<OptionSpec> o{
         {"output", "FILE", "LAS 1.4 file to write (.las), or LAZ (.laz)", false, 'o'},

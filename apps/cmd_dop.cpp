@@ -13,17 +13,7 @@ namespace {
 
 class DopCommand : public Command {
 public:
-  std::string name() const override { return "dop"; }
-  std::string summary() const override { return "GDOP/PDOP/HDOP/VDOP/TDOP over a time window (open sky)"; }
-  std::string usage() const override {
-    return "--orbits F...|nominal[:GREC] --lla LAT,LON,H --start T --end T --step 2min [--systems GRECJ] "
-           "[--mask DEG] [--weighted] [--format table|csv|json] [--no-light-time]";
-  }
-  std::string details() const override {
-    return "One clock unknown per constellation in use. Too few satellites or singular geometry: NaN (CSV),\n"
-           "null (JSON). CSV columns: time,n_sats,gdop,pdop,hdop,vdop,tdop (time ISO 8601 UTC).\n"
-           "See docs/sats-dop.md.\n";
-  }
+  DopCommand() : Command("dop") {}
   std::vector<OptionSpec> options() const override {
     auto o = orbitOptions();
     add(o, receiverOptions(false));

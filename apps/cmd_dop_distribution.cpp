@@ -30,23 +30,7 @@ std::string dopText(double v) { return std::isfinite(v) ? formatFixed(v, 2) : "N
 
 class DopDistributionCommand : public Command {
 public:
-  std::string name() const override { return "dop-distribution"; }
-  std::string summary() const override {
-    return "probability of a fix and distribution of DOP behind translucent trees";
-  }
-  std::string usage() const override {
-    return "--map MAP.gvx --orbits F...|nominal --at TIME --lla LAT,LON,H [--mask 15] "
-           "[--model probabilistic[:...]] [--min-usable 4] [--hdop-max 10] [--samples 20000] [--events 20]";
-  }
-  std::string details() const override {
-    return "Each satellite above the mask is lost behind a building, kept in the open, and kept with probability\n"
-           "prod P_L over the trees it crosses (P_L = p_thin when the tree's canopy ratio <= ratio, else p_dense),\n"
-           "or with probability Phi(C/N0 margin / sigma) with source=itu. Trees come from the map's tree_id channel,\n"
-           "or are segmented from its foliage layer here when it has none. Every subset of the uncertain satellites\n"
-           "is an event (2^n for n <= 20, else a Monte Carlo sample with standard errors). Prints the satellites,\n"
-           "P(fix) (>= --min-usable satellites and HDOP < --hdop-max), the expected usable count, GDOP and HDOP\n"
-           "p50/p90, the GDOP bins of the paper (no solution counts as > 8) and the --events most likely events.\n";
-  }
+  DopDistributionCommand() : Command("dop-distribution") {}
   std::vector<OptionSpec> options() const override {
     auto o = orbitOptions();
     o.push_back({"map", "MAP.gvx", "voxel map from gnssray voxelize"});

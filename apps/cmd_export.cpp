@@ -16,17 +16,7 @@ namespace {
 
 class ExportCommand : public Command {
 public:
-  std::string name() const override { return "export"; }
-  std::string summary() const override { return "export a map layer to OctoMap (.bt/.ot) or CSV"; }
-  std::string usage() const override {
-    return "MAP.gvx --layer building|foliage (--octomap OUT.bt|OUT.ot | --csv OUT.csv)";
-  }
-  std::string details() const override {
-    return "OctoMap: an OcTree of the map's voxel size in a local frame with ECEF-aligned axes whose origin\n"
-           "(printed) is the corner of the layer's central voxel; OctoMap keys hold 65536 voxels per axis.\n"
-           "CSV: header i,j,k,count; voxel (i, j, k) spans ECEF anchor + [i, i+1) * voxel on x, likewise\n"
-           "j on y and k on z (see gnssray info for the anchor).\n";
-  }
+  ExportCommand() : Command("export") {}
   std::vector<OptionSpec> options() const override {
     return {{"layer", "LAYER", "name of the layer to export: building or foliage (gnssray info lists a map's layers)"},
             {"octomap", "FILE", "write an OctoMap tree: .bt (binary) or .ot (full)"},

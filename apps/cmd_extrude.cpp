@@ -17,24 +17,7 @@ namespace {
 
 class ExtrudeCommand : public Command {
 public:
-  std::string name() const override { return "extrude"; }
-  std::string summary() const override { return "building footprints to a LoD1 CityJSON city model"; }
-  std::string usage() const override {
-    return "FOOTPRINTS... -o CITY.json [--height-field F | --levels-field F [--level-height 3] | --lidar CLOUD... "
-           "[--lidar-crs CRS] [--roof-percentile 90] | --default-height M] [--ground-height M | --dem RASTER | "
-           "--base-field F] [--crs CRS]";
-  }
-  std::string details() const override {
-    return "FOOTPRINTS: KML (our reader; altitudeMode absolute and relativeToGround give heights) or any vector\n"
-           "file GDAL reads (GeoPackage, GeoJSON, Shapefile, SpatiaLite, FlatGeobuf, GML, KMZ). One Building with a\n"
-           "LoD1 Solid per footprint (holes kept, multipolygons as MultiSolids, attributes carried), in the\n"
-           "footprints' CRS with the vertical datum of the heights (the lidar's, else the DEM's, else EGM96 for\n"
-           "2-D footprints). Tops: the first of the height sources in the order their options are given that has\n"
-           "a value (--heights-from to order them explicitly; KML altitudes first); bases likewise (--bases-from).\n"
-           "Lidar: the roof percentile of the roof-class points inside the footprint; the floor percentile of the\n"
-           "ground-class points outside it within --ground-buffer m of its outline (3dfier's method). Prints how\n"
-           "many footprints took each source and which were skipped and why. docs/footprints.md.\n";
-  }
+  ExtrudeCommand() : Command("extrude") {}
   std::vector<OptionSpec> options() const override {
     std::vector<OptionSpec> o = {
         {"crs", "CRS", "CRS of the footprints, overriding theirs (EPSG:28992, WKT, ...)"},

@@ -26,28 +26,7 @@ namespace {
 
 class ForecastCommand : public Command {
 public:
-  std::string name() const override { return "forecast"; }
-  std::string summary() const override { return "usable satellites and DOP over waypoints x altitudes x times"; }
-  std::string usage() const override {
-    return "--map MAP.gvx --orbits F...|nominal[:GREC] (--plan PLAN | --grid MINLAT,MINLON,MAXLAT,MAXLON,SPACING_M)\n"
-           "       --altitudes 0:40:10 [--agl|--ellipsoidal|--msl] (--start T --end T --step 10min | --times T,T...)\n"
-           "       [--systems GR] [--mask 5] [--model voxel-sum] [--densify M]\n"
-           "       [--raster-crs EPSG:N] [--raster-epochs] -o OUTDIR";
-  }
-  std::string details() const override {
-    return "PLAN: CSV (lat,lon[,alt][,name]), GeoJSON (Point/LineString) or KML (Placemark Point/LineString).\n"
-           "Altitudes are above the map's terrain (--agl, default; --dem RASTER gives or replaces it), the WGS84\n"
-           "ellipsoid (--ellipsoidal) or the EGM96 geoid (--msl). Classes by usable count: red 0-5, yellow 6-8, green "
-           "9-11, grey 12+\n"
-           "(--classes 5,8,11). Writes OUTDIR/forecast.csv, summary.csv, forecast.geojson, forecast.kml and\n"
-           "forecast.html; see docs/forecast.md. A grid also writes GeoTIFFs, per altitude ALT: summary_ALTm.tif\n"
-           "(bands min_usable, mean_usable, frac_usable_ge_N, frac_hdop_lt_H, as in summary.csv) and with\n"
-           "--raster-epochs usable_ALTm.tif (one band per epoch); one pixel per grid point, NaN nodata outside\n"
-           "the map's footprint. Outputs of an earlier forecast in OUTDIR that this one does not rewrite\n"
-           "(rasters of other altitudes, of a grid before a plan) are removed and listed.\n"
-           "Models: voxel-sum, itu-p833[:preset=gnss-l1,...], binary, probabilistic[:...],\n"
-           "skymap[:sigma=12.5,alpha=4,beta=0.25,gamma=1e-10,m_occ=5,radius=50,...] (docs/signal-models.md).\n";
-  }
+  ForecastCommand() : Command("forecast") {}
   std::vector<OptionSpec> options() const override {
     auto o = orbitOptions();
     o.push_back(

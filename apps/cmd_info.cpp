@@ -13,14 +13,7 @@ namespace {
 
 class InfoCommand : public Command {
 public:
-  std::string name() const override { return "info"; }
-  std::string summary() const override { return "describe a voxel map (.gvx)"; }
-  std::string usage() const override { return "MAP.gvx [--format text|json]"; }
-  std::string details() const override {
-    return "Prints the voxel size, the anchor (ECEF and latitude/longitude/height), per layer the occupied\n"
-           "voxels and index box, the ECEF and geodetic boxes, the terrain grid and the provenance.\n"
-           "JSON keys are listed in docs/map-format.md.\n";
-  }
+  InfoCommand() : Command("info") {}
   std::vector<OptionSpec> options() const override { return {formatSpec({"text", "json"})}; }
   bool takesPositional() const override { return true; }
 

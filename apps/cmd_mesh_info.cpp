@@ -13,21 +13,7 @@ namespace {
 
 class MeshInfoCommand : public Command {
 public:
-  std::string name() const override { return "mesh-info"; }
-  std::string summary() const override {
-    return "describe a city model (CityJSON 1.0/1.1/2.0 or OBJ) or footprints as they extrude";
-  }
-  std::string usage() const override {
-    return "FILE [--crs CRS] [--heights MODE] [--lod best|1.2|2.2] [--role TYPE=ROLE] [footprint options]";
-  }
-  std::string details() const override {
-    return "Loads the model as the ray tracer would (CRS to ECEF, polygons triangulated) and prints the\n"
-           "city objects, vertices, facets and triangles, the LoDs in the file and loaded, the triangles\n"
-           "per semantic surface, the objects and triangles per role (obstacle, foliage, terrain) and per\n"
-           "CityJSON type, the extent in the file's CRS and in WGS84, and what was repaired. Footprints (KML,\n"
-           "GeoPackage, ...) are extruded with the footprint options first, and the extrusion is summarised.\n"
-           "A file without a CRS (OBJ, or CityJSON without metadata.referenceSystem) needs --crs.\n";
-  }
+  MeshInfoCommand() : Command("mesh-info") {}
   std::vector<OptionSpec> options() const override {
     auto o = meshOptionSpecs("");
     add(o, demOptionSpecs());

@@ -12,19 +12,7 @@ namespace {
 
 class ObservedCommand : public Command {
 public:
-  std::string name() const override { return "observed"; }
-  std::string summary() const override {
-    return "tracked satellites and C/N0 per epoch from RINEX, NMEA or GnssLogger logs";
-  }
-  std::string usage() const override { return "FILE [-o OUT.csv]"; }
-  std::string details() const override {
-    return "FILE is a RINEX observation file (2.10/2.11, 3.00-3.05, 4.00-4.02; plain, .gz, .Z or Hatanaka .crx), an\n"
-           "NMEA log or an Android GnssLogger log, told apart by content. CSV columns: "
-           "time_utc,sat,signal,cn0_dbhz,el_deg,az_deg (signal is the RINEX\n"
-           "S code, e.g. S1C; el/az only when the file gives them; a row with an empty signal is a satellite\n"
-           "listed in view but not tracked). A summary of what was read and skipped goes to stderr.\n"
-           "See docs/observations.md.\n";
-  }
+  ObservedCommand() : Command("observed") {}
   std::vector<OptionSpec> options() const override {
     return {{"output", "FILE", "CSV file to write (default: standard output)", false, 'o'}};
   }

@@ -12,19 +12,7 @@ namespace {
 
 class OrbitsInfoCommand : public Command {
 public:
-  std::string name() const override { return "orbits-info"; }
-  std::string summary() const override {
-    return "what orbit sources cover: class, coverage, satellites (healthy and not), interval, time system, frame";
-  }
-  std::string usage() const override { return "SRC... [--at TIME] [--format table|json]"; }
-  std::string details() const override {
-    return "SRC is an orbit file told by its content (SP3-a/b/c/d; RINEX navigation 2.x, 3.0x, 4.0x; YUMA, SEM\n"
-           "or Galileo XML almanacs; two-line elements; plain, .gz or .Z) or nominal[:GREC]. Several are merged as\n"
-           "--orbits merges them; the last block describes the merge. Almanacs write their week modulo 1024:\n"
-           "--at TIME resolves it (the era nearest TIME; default today), as the other commands' times do.\n"
-           "example: gnssray orbits-info WUM0MGXFIN_20191010000_01D_15M_ORB.SP3 "
-           "WUM0MGXFIN_20191020000_01D_15M_ORB.SP3\n";
-  }
+  OrbitsInfoCommand() : Command("orbits-info") {}
   std::vector<OptionSpec> options() const override {
     return {formatSpec({"table", "json"}),
             {"at", "TIME", "the time the orbits are for: resolves an almanac's week rollover (ISO 8601, UTC)"},

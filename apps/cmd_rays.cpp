@@ -147,21 +147,7 @@ std::string meshTable(const RayJob& job) {
 
 class RaysCommand : public Command {
 public:
-  std::string name() const override { return "rays"; }
-  std::string summary() const override { return "what each satellite's ray crosses in the map, and its signal"; }
-  std::string usage() const override {
-    return "--map MAP.gvx|--mesh FILE --orbits F...|nominal --at TIME --lla LAT,LON,H [--mask 5] [--model SPEC] "
-           "[--reflections|--integrity] [--wall-planes] [--format table|csv|json]";
-  }
-  std::string details() const override {
-    return "CSV columns: sat,az_deg,el_deg,building_voxels,foliage_voxels,building_depth_m,foliage_depth_m,alpha,\n"
-           "atten_db,status,usable. Depths are path lengths (m) through occupied voxels; alpha is the voxel-sum\n"
-           "sum; atten_db the model's loss in dB (empty for models without one). See docs/raycast.md.\n"
-           "With --mesh the CSV adds blocked_by (mesh, building, foliage), path (LOS, NLOS, LOS+multipath,\n"
-           "NLOS-reflected), extra_path_m, facet and the reflection point (ENU of the receiver, m). docs/mesh.md.\n"
-           "With --wall-planes the facets are planes fitted to the map's building voxels (facet plane:N),\n"
-           "instead of the mesh's; the voxels (and the mesh, if given) occlude the paths.\n";
-  }
+  RaysCommand() : Command("rays") {}
   std::vector<OptionSpec> options() const override {
     auto o = rayOptions();
     o.push_back(formatSpec({"table", "csv", "json"}));
@@ -191,17 +177,7 @@ public:
 
 class SkyplotCommand : public Command {
 public:
-  std::string name() const override { return "skyplot"; }
-  std::string summary() const override { return "polar sky plot of satellites and map obstruction (SVG, PNG or PDF)"; }
-  std::string usage() const override {
-    return "--map MAP.gvx|--mesh FILE --orbits F...|nominal --at TIME --lla LAT,LON,H [--model SPEC] "
-           "-o sky.svg|sky.png|sky.pdf";
-  }
-  std::string details() const override {
-    return "North up, east right, elevation rings every 15 deg, the mask dashed. The obstruction of each layer\n"
-           "is a ray per 1 deg x 1 deg sky cell: buildings grey to black, foliage light to dark green by depth.\n"
-           "Satellites are coloured clear (blue), attenuated (orange), blocked (red); usable ones ringed black.\n";
-  }
+  SkyplotCommand() : Command("skyplot") {}
   std::vector<OptionSpec> options() const override {
     auto o = rayOptions();
     o.push_back({"output", "FILE", "sky.svg, sky.png or sky.pdf", false, 'o'});

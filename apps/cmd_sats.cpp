@@ -13,19 +13,7 @@ namespace {
 
 class SatsCommand : public Command {
 public:
-  std::string name() const override { return "sats"; }
-  std::string summary() const override { return "satellites above the mask at a time and place"; }
-  std::string usage() const override {
-    return "--orbits F1[,F2...]|nominal[:GREC] --at TIME --lla LAT,LON,H [--mask DEG] [--systems GRECJ] "
-           "[--format table|csv|json] [--no-light-time]";
-  }
-  std::string details() const override {
-    return "TIME is ISO 8601 (2019-04-12T00:40:00Z; a time without Z or offset is UTC unless --time-scale gpst).\n"
-           "H is the height above the WGS84 ellipsoid in metres.\n"
-           "CSV columns: sat,x_m,y_m,z_m,az_deg,el_deg,range_m; x, y, z are the ECEF position at TIME; azimuth,\n"
-           "elevation and range are of the position at signal transmission seen in the Earth frame at TIME\n"
-           "(light time and Earth rotation applied; --no-light-time switches that off). See docs/sats-dop.md.\n";
-  }
+  SatsCommand() : Command("sats") {}
   std::vector<OptionSpec> options() const override {
     auto o = orbitOptions();
     add(o, receiverOptions(true));

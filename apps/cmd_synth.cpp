@@ -44,9 +44,7 @@ const std::set<std::string>& generalOptions() {
 
 class SynthCommand : public Command {
 public:
-  std::string name() const override { return "synth"; }
-  std::string summary() const override { return "write a synthetic classified lidar scene (LAS, local ENU frame)"; }
-  std::string usage() const override { return "KIND [--PARAMETER VALUE...] --output FILE.las"; }
+  SynthCommand() : Command("synth") {}
   bool takesPositional() const override { return true; }
 
   std::vector<OptionSpec> options() const override {
@@ -95,10 +93,7 @@ public:
         out += left + p.help + "\n";
       }
     }
-    out += "\nThe file's frame is written as a LAS VLR (user id \"gnssray\", record 1, text enu:LAT,LON,H) and as "
-           "its system identifier; gnssray voxelize reads it without --crs. Classes: 2 ground, 5 high vegetation, "
-           "6 building.\n\nexample: gnssray synth canyon --east-height 36 --west-height 14 --output canyon.las\n";
-    return out;
+    return out + "\n" + Command::details();
   }
 
   int run(const Args& args) override {

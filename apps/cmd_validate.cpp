@@ -19,27 +19,7 @@ namespace {
 
 class ValidateCommand : public Command {
 public:
-  std::string name() const override { return "validate"; }
-  std::string summary() const override {
-    return "predictions against a receiver's observations (RINEX, NMEA, GnssLogger)";
-  }
-  std::string usage() const override {
-    return "(--orbits F... | --directions receiver) (--obs F... | --rinex F | --nmea F) [--lla LAT,LON,H | "
-           "--trajectory F "
-           "| --route F [--snap-max M]] [--agl M [--ground-height M]] [--map MAP.gvx] [--model SPEC|PARAMS.json] "
-           "[--mesh CITY [--reflections|--integrity]] [--wall-planes] [--preset mask15-35dbhz] [--mask DEG] "
-           "[--threshold DBHZ] [--signal CODE|BAND] -o OUTDIR";
-  }
-  std::string details() const override {
-    return "Per epoch, satellites above the receiver mask that the model calls usable (without --map or --mesh: all\n"
-           "of them, open sky; with --mesh a satellite whose direct path meets the city model is blocked, with\n"
-           "--reflections each gets its path class) against those the receiver tracked with C/N0 >= the threshold.\n"
-           "The prediction is also scored as a classifier of observed strength (ROC curve and AUC of the predicted\n"
-           "C/N0, or of predicted usable; balanced accuracy; mean C/N0 per path class). --model takes a parameter\n"
-           "file of gnssray calibrate as it is. Writes to OUTDIR: validate_epochs.csv (time_utc,predicted,observed,\n"
-           "difference), validate_satellites.csv (per epoch and satellite, with path and predicted_cn0_dbhz),\n"
-           "validate_summary.csv (key,value) and validate.html (self-contained report). See docs/validation.md.\n";
-  }
+  ValidateCommand() : Command("validate") {}
   std::vector<OptionSpec> options() const override {
     auto o = observationOptions();
     add(o, predictionOptions());

@@ -25,21 +25,7 @@ namespace {
 
 class VisibilityMapCommand : public Command {
 public:
-  std::string name() const override { return "visibility-map"; }
-  std::string summary() const override { return "per-position visibility over a map: GeoTIFF, PNG and CSV"; }
-  std::string usage() const override {
-    return "--map MAP.gvx --orbits F...|nominal (--at TIME | --start TIME --end TIME [--step 10min]) "
-           "[--model skymap] [--height-agl 1.5] [--cell M] -o PREFIX";
-  }
-  std::string details() const override {
-    return "A north-up grid in the UTM zone of the map's centre (WGS 84, EPSG 326zz/327zz), cells of --cell m\n"
-           "(default: the terrain's cell size) over the terrain's extent; a receiver --height-agl m above the\n"
-           "terrain at each cell centre; cells outside the terrain are nodata. Per cell the mean over the epochs\n"
-           "of v_hat (the expected count received: sum of each satellite's probability for skymap and\n"
-           "probabilistic, the usable count otherwise), the usable count and the satellites above the mask.\n"
-           "Writes PREFIX.tif (GeoTIFF, Float32 bands v_hat, usable, above_mask, NaN nodata), PREFIX.csv (the\n"
-           "same values) and PREFIX.png (v_hat with a colour scale). docs/visibility-map.md.\n";
-  }
+  VisibilityMapCommand() : Command("visibility-map") {}
   std::vector<OptionSpec> options() const override {
     auto o = orbitOptions();
     o.push_back({"map", "MAP.gvx", "voxel map with a terrain model (gnssray voxelize)"});

@@ -67,20 +67,7 @@ std::string mib(std::uint64_t bytes) { return formatFixed(static_cast<double>(by
 
 class VoxelizeCommand : public Command {
 public:
-  std::string name() const override { return "voxelize"; }
-  std::string summary() const override { return "build a voxel map (.gvx) from lidar point clouds"; }
-  std::string usage() const override {
-    return "INPUT... -o MAP.gvx [--voxel 0.5] [--crs CRS] [--heights auto|ellipsoidal|orthometric]\n"
-           "         [--class-map TEXT] [--buildings FILE... --foliage FILE...] [--terrain-res 1] [--quiet]";
-  }
-  std::string details() const override {
-    return "Inputs: LAS/LAZ/PCD/PLY/XYZ. Classified inputs go to layers by class (default: building=6\n"
-           "foliage=3-5 ground=2, everything else ignored); --class-map replaces that table, e.g.\n"
-           "\"building=6,17 foliage=3-5 ground=2\". Files given to --buildings or --foliage go wholly to that\n"
-           "layer, except their ground-class points, which feed the terrain model.\n"
-           "--crs overrides or supplies the CRS (EPSG:2056, WKT, PROJ string, or enu:LAT,LON,H).\n"
-           "See docs/voxelize.md.\n";
-  }
+  VoxelizeCommand() : Command("voxelize") {}
   std::vector<OptionSpec> options() const override {
     return {
         {"output", "FILE", "map file to write (.gvx)", false, 'o'},

@@ -238,6 +238,31 @@ std::string Command::help() const {
   return out.str();
 }
 
+const HelpText& helpText(const std::string& name) {
+  static const std::map<std::string, HelpText> texts = [] {
+    std::map<std::string, HelpText> out;
+    for (const auto& [command, file] : helpFiles()) {
+      const std::string where = "apps/help/" + command + ".txt";
+      const auto blank = file.find("\n\n");
+      const std::string head = file.substr(0, blank);
+      const auto usageAt = head.find("\nusage: ");
+      if (head.rfind("summary: ", 0) != 0 || usageAt == std::string::npos) {
+        throw std::logic_error(where + ": expected a line 'summary: ...' and then a line 'usage: ...'");
+      }
+      HelpText& t = out[command];
+      t.summary = head.substr(9, usageAt - 9);
+      t.usage = head.substr(usageAt + 8);
+      if (blank != std::string::npos) t.details = file.substr(blank + 2);
+    }
+    return out;
+  }();
+  const auto it = texts.find(name);
+  if (it == texts.end()) {
+    throw std::logic_error("command " + name + " has no help text (apps/help/" + name + ".txt)");
+  }
+  return it->second;
+}
+
 std::map<std::string, std::unique_ptr<Command>>& registry() {
   static std::map<std::string, std::unique_ptr<Command>> commands;
   return commands;

@@ -585,17 +585,13 @@ std::vector<SatId> AlmanacEphemeris::satellites() const { return seriesSatellite
 bool AlmanacEphemeris::covers(GpsTime t) const { return spansContain(m_spans, t); }
 
 const AlmanacEntry* AlmanacEphemeris::entryFor(const SatId& sat, GpsTime t) const {
-  const Series* s = findSeries(m_series, sat);
-  return s ? nearestValid(
-                 s->records, t, [](const AlmanacEntry& e) { return e.toa; },
-                 [](const AlmanacEntry&) { return kAlmanacMaxAgeDays * kDayS; })
-           : nullptr;
+  return recordAt(
+      m_series, sat, t, [](const AlmanacEntry& e) { return e.toa; },
+      [](const AlmanacEntry&) { return kAlmanacMaxAgeDays * kDayS; });
 }
 
 std::optional<SatState> AlmanacEphemeris::state(const SatId& sat, GpsTime t) const {
-  if (!covers(t)) {
-    throwOutside(*this, m_spans, t);
-  }
+  requireInside(*this, m_spans, t);
   const AlmanacEntry* e = entryFor(sat, t);
   if (!e || !e->healthy) {
     return std::nullopt;

@@ -205,17 +205,12 @@ std::vector<SatId> BroadcastEphemeris::satellites() const { return seriesSatelli
 bool BroadcastEphemeris::covers(GpsTime t) const { return spansContain(m_spans, t); }
 
 const NavRecord* BroadcastEphemeris::recordFor(const SatId& sat, GpsTime t) const {
-  const Series* s = findSeries(m_series, sat);
-  return s ? nearestValid(
-                 s->records, t, [](const NavRecord& r) { return r.toe; },
-                 [](const NavRecord& r) { return r.validityS; })
-           : nullptr;
+  return recordAt(
+      m_series, sat, t, [](const NavRecord& r) { return r.toe; }, [](const NavRecord& r) { return r.validityS; });
 }
 
 std::optional<SatState> BroadcastEphemeris::state(const SatId& sat, GpsTime t) const {
-  if (!covers(t)) {
-    throwOutside(*this, m_spans, t);
-  }
+  requireInside(*this, m_spans, t);
   const NavRecord* r = recordFor(sat, t);
   if (!r || !r->healthy) {
     return std::nullopt;

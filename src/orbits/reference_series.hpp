@@ -92,6 +92,14 @@ const Record* nearestValid(const std::vector<Record>& recs, GpsTime t, Ref ref, 
   return valid(later) ? later : valid(earlier) ? earlier : nullptr;
 }
 
+/// The record of `sat` that applies at `t` (nearestValid over its series in `series`), or nullptr.
+template <typename Series, typename Ref, typename HalfWidth>
+auto recordAt(const std::vector<Series>& series, const SatId& sat, GpsTime t, Ref ref, HalfWidth halfWidth)
+    -> decltype(&series.front().records.front()) {
+  const Series* s = findSeries(series, sat);
+  return s ? nearestValid(s->records, t, ref, halfWidth) : nullptr;
+}
+
 /// Smallest and largest age |t - ref(record that applies at t)| (days) over [first, last] and
 /// every satellite of `series`, with `pick(sat, t)` the record that applies (or nullptr). The
 /// age is largest at the ends of the interval or midway between two reference times (where the
@@ -168,6 +176,13 @@ inline bool spansContain(const std::vector<TimeSpan>& spans, GpsTime t) {
   const auto it =
       std::upper_bound(spans.begin(), spans.end(), t, [](GpsTime x, const TimeSpan& s) { return x < s.first; });
   throwCoverageHole(eph, t, std::prev(it)->last, it->first);
+}
+
+/// Throws ProcessingError (throwOutside) unless `spans`, the coverage of `eph`, contain `t`.
+inline void requireInside(const Ephemeris& eph, const std::vector<TimeSpan>& spans, GpsTime t) {
+  if (!spansContain(spans, t)) {
+    throwOutside(eph, spans, t);
+  }
 }
 
 } // namespace gnssray

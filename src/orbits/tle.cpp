@@ -326,17 +326,13 @@ std::vector<SatId> TleEphemeris::satellites() const { return seriesSatellites(m_
 bool TleEphemeris::covers(GpsTime t) const { return spansContain(m_spans, t); }
 
 const TleRecord* TleEphemeris::recordFor(const SatId& sat, GpsTime t) const {
-  const Series* s = findSeries(m_series, sat);
-  return s ? nearestValid(
-                 s->records, t, [](const TleRecord& r) { return r.epoch; },
-                 [](const TleRecord&) { return kTleMaxAgeDays * kDayS; })
-           : nullptr;
+  return recordAt(
+      m_series, sat, t, [](const TleRecord& r) { return r.epoch; },
+      [](const TleRecord&) { return kTleMaxAgeDays * kDayS; });
 }
 
 std::optional<SatState> TleEphemeris::state(const SatId& sat, GpsTime t) const {
-  if (!covers(t)) {
-    throwOutside(*this, m_spans, t);
-  }
+  requireInside(*this, m_spans, t);
   const TleRecord* r = recordFor(sat, t);
   if (!r) {
     return std::nullopt;
