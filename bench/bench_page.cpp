@@ -3,10 +3,11 @@
 // voxels, as bench_forecast), runs the NASA-size forecast over it (10 waypoints along the central
 // clearing x 5 altitudes x 13 times, nominal GPS + GLONASS orbits, voxel-sum) and writes its
 // files into OUTDIR. Prints the time the 3-D view's decimation (decimateMap) takes on that map,
-// best of 3, and what it kept.
+// best of 3, and what it kept, and the map picture's (rasterizeMap, renderMapImage), best of 5.
 //
-// usage: bench_page OUTDIR
+// usage: bench_page OUTDIR [MAP.gvx]   (with a map: its picture and its terrain query timed too)
 #include "gnssray/forecast/forecast.hpp"
+#include "gnssray/forecast/map_image.hpp"
 #include "gnssray/forecast/output.hpp"
 #include "gnssray/orbits/orbits.hpp"
 #include "gnssray/reception/signal_model.hpp"
@@ -15,6 +16,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <ctime>
 #include <fstream>
@@ -23,8 +25,8 @@
 using namespace gnssray;
 
 int main(int argc, char** argv) {
-  if (argc != 2) {
-    std::fprintf(stderr, "usage: bench_page OUTDIR\n");
+  if (argc != 2 && argc != 3) {
+    std::fprintf(stderr, "usage: bench_page OUTDIR [MAP.gvx]\n");
     return 2;
   }
   std::string load;
@@ -50,6 +52,47 @@ int main(int argc, char** argv) {
               "(%zu building, %zu foliage), %.3f s, %.3f s CPU (best of 3, load average %s)\n",
               voxels, cloud.level, cloud.cubeEdgeM, cloud.occupiedCubes, cloud.keptCubes(), cloud.building.size(),
               cloud.foliage.size(), best, bestCpu, load.c_str());
+
+  // The map picture: rasterizeMap and its PNG, best of 5 each.
+  const auto bestOf5 = [](auto&& fn) {
+    double t = 1e300;
+    for (int rep = 0; rep < 5; ++rep) {
+      const auto a = std::chrono::steady_clock::now();
+      fn();
+      t = std::min(t, std::chrono::duration<double>(std::chrono::steady_clock::now() - a).count());
+    }
+    return t;
+  };
+  MapRaster raster;
+  const double rasterize = bestOf5([&] { raster = rasterizeMap(map); });
+  MapImage image;
+  const double render = bestOf5([&] { image = renderMapImage(raster); });
+  if (argc == 3) {
+    // A map with a terrain (the scene's voxels have none): the picture of it, and the terrain
+    // under its pixels queried point by point (as rasterizeMap did before) and as one grid.
+    const VoxelMap withTerrain = loadMap(argv[2]);
+    MapRaster r;
+    const double rasterized = bestOf5([&] { r = rasterizeMap(withTerrain); });
+    const TerrainModel& t = withTerrain.terrain;
+    std::vector<double> byPoint(std::size_t{r.width} * r.height), byGrid;
+    const double points = bestOf5([&] {
+      for (std::uint32_t row = 0; row < r.height; ++row) {
+        for (std::uint32_t col = 0; col < r.width; ++col) {
+          const auto g = t.heightAtEnu(r.westM + (col + 0.5) * r.pixelSizeM, r.northM - (row + 0.5) * r.pixelSizeM);
+          byPoint[r.index(col, row)] = g ? g->heightM : std::nan("");
+        }
+      }
+    });
+    const double grid =
+        bestOf5([&] { byGrid = t.heightsAtEnuGrid(r.westM, r.northM, r.pixelSizeM, r.width, r.height); });
+    const bool same = std::equal(byPoint.begin(), byPoint.end(), byGrid.begin(), byGrid.end(),
+                                 [](double a, double b) { return a == b || (std::isnan(a) && std::isnan(b)); });
+    std::printf("%s: rasterizeMap %.3f s (%u x %u px); terrain under the pixels: heightAtEnu per pixel %.3f s, "
+                "heightsAtEnuGrid %.3f s, %s (best of 5)\n",
+                argv[2], rasterized, r.width, r.height, points, grid, same ? "identical" : "DIFFERENT");
+  }
+  std::printf("map picture: rasterizeMap %.3f s, renderMapImage %.3f s (%u x %u px, %zu PNG bytes; best of 5)\n",
+              rasterize, render, image.width, image.height, image.png.size());
 
   const EnuFrame enu(defaultSceneOrigin());
   ForecastRequest req;

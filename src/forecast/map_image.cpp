@@ -114,6 +114,28 @@ struct Extent {
   }
 };
 
+// The extent of the centres of every voxel a brick can hold (its eight corner voxels: the
+// projection is affine), widened by a millimetre, far more than the rounding of the projection.
+Extent brickExtent(const VoxelProjector& project, const VoxelBrick& brick) {
+  Extent e;
+  for (int corner = 0; corner < 8; ++corner) {
+    e.extend(project(VoxelIndex{brick.bx * kBrickSize + (corner & 1 ? kBrickSize - 1 : 0),
+                                brick.by * kBrickSize + (corner & 2 ? kBrickSize - 1 : 0),
+                                brick.bz * kBrickSize + (corner & 4 ? kBrickSize - 1 : 0)}));
+  }
+  constexpr double kPadM = 1e-3;
+  e.west -= kPadM;
+  e.south -= kPadM;
+  e.east += kPadM;
+  e.north += kPadM;
+  return e;
+}
+
+// Whether `inner` lies strictly inside `outer`.
+bool insideExtent(const Extent& outer, const Extent& inner) {
+  return outer.west < inner.west && inner.east < outer.east && outer.south < inner.south && inner.north < outer.north;
+}
+
 void appendPng(png_structp png, png_bytep data, png_size_t length) {
   auto* out = static_cast<std::string*>(png_get_io_ptr(png));
   try {
@@ -199,6 +221,28 @@ void markVoxel(const MapRaster& r, float lowest, const Eigen::Vector3d& p, doubl
   }
 }
 
+// Raises `top` to the voxels of `layer`. Each task raises the tops of its own copy of the
+// raster; the copies are merged by maximum, which, like the sequential pass, does not depend on
+// the order of the voxels.
+void markLayer(const MapRaster& r, float lowest, const VoxelProjector& project, double voxelSizeM,
+               const VoxelLayer& layer, std::vector<float>& top) {
+  const std::size_t n = top.size();
+  tbb::combinable<std::vector<float>> tops([&] { return std::vector<float>(n, kNaN); });
+  tbb::parallel_for(
+      tbb::blocked_range<std::size_t>(0, layer.bricks().size(), 64), [&](const tbb::blocked_range<std::size_t>& range) {
+        std::vector<float>& local = tops.local();
+        forEachVoxelOfBricks(layer, range.begin(), range.end(),
+                             [&](const VoxelIndex& v) { markVoxel(r, lowest, project(v), voxelSizeM, local); });
+      });
+  tops.combine_each([&](const std::vector<float>& local) {
+    for (std::size_t i = 0; i < n; ++i) {
+      if (!std::isnan(local[i]) && !(top[i] >= local[i])) {
+        top[i] = local[i];
+      }
+    }
+  });
+}
+
 } // namespace
 
 std::pair<long, long> MapRaster::pixelOf(double eastM, double northM) const {
@@ -230,7 +274,14 @@ MapRaster rasterizeMap(const VoxelMap& map, const MapRasterOptions& options) {
     extent.extend(tbb::parallel_reduce(
         tbb::blocked_range<std::size_t>(0, layer.bricks().size(), 64), Extent{},
         [&](const tbb::blocked_range<std::size_t>& range, Extent e) {
-          forEachVoxelOfBricks(layer, range.begin(), range.end(), [&](const VoxelIndex& v) { e.extend(project(v)); });
+          const auto bricks = layer.bricks();
+          for (std::size_t b = range.begin(); b < range.end(); ++b) {
+            // A brick whose whole box projects inside the extent so far holds no voxel that
+            // could widen it: skipping it leaves the minimum and maximum as they are.
+            if (!insideExtent(e, brickExtent(project, bricks[b]))) {
+              forEachVoxelOfBricks(layer, b, b + 1, [&](const VoxelIndex& v) { e.extend(project(v)); });
+            }
+          }
           return e;
         },
         [](Extent a, const Extent& b) {
@@ -267,37 +318,18 @@ MapRaster rasterizeMap(const VoxelMap& map, const MapRasterOptions& options) {
   float lowest = 0;
   if (!terrain.empty()) {
     lowest = terrain.heightRange()[0];
-    for (std::uint32_t row = 0; row < r.height; ++row) {
-      for (std::uint32_t col = 0; col < r.width; ++col) {
-        const auto g = terrain.heightAtEnu(r.westM + (col + 0.5) * px, r.northM - (row + 0.5) * px);
-        if (g) {
-          r.terrainM[r.index(col, row)] = static_cast<float>(g->heightM - r.origin.heightM);
-        }
+    const std::vector<double> ground = terrain.heightsAtEnuGrid(r.westM, r.northM, px, r.width, r.height);
+    for (std::size_t i = 0; i < n; ++i) {
+      if (!std::isnan(ground[i])) {
+        r.terrainM[i] = static_cast<float>(ground[i] - r.origin.heightM);
       }
     }
   }
   r.buildingM.assign(n, kNaN);
   r.canopyM.assign(n, kNaN);
   for (const auto& mapLayer : map.layers) {
-    const VoxelLayer& layer = mapLayer.voxels;
-    auto& top = mapLayer.role == Layer::Building ? r.buildingM : r.canopyM;
-    // Each task raises the tops of its own copy of the raster; the copies are merged by maximum,
-    // which, like the sequential pass, does not depend on the order of the voxels.
-    tbb::combinable<std::vector<float>> tops([&] { return std::vector<float>(n, kNaN); });
-    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, layer.bricks().size(), 64),
-                      [&](const tbb::blocked_range<std::size_t>& range) {
-                        std::vector<float>& local = tops.local();
-                        forEachVoxelOfBricks(layer, range.begin(), range.end(), [&](const VoxelIndex& v) {
-                          markVoxel(r, lowest, project(v), map.frame.voxelSizeM, local);
-                        });
-                      });
-    tops.combine_each([&](const std::vector<float>& local) {
-      for (std::size_t i = 0; i < n; ++i) {
-        if (!std::isnan(local[i]) && !(top[i] >= local[i])) {
-          top[i] = local[i];
-        }
-      }
-    });
+    markLayer(r, lowest, project, map.frame.voxelSizeM, mapLayer.voxels,
+              mapLayer.role == Layer::Building ? r.buildingM : r.canopyM);
   }
   return r;
 }

@@ -9,6 +9,8 @@
 #include <span>
 #include <string>
 
+#include <tbb/parallel_for.h>
+
 namespace gnssray {
 
 namespace {
@@ -259,7 +261,11 @@ std::optional<TerrainSample> TerrainModel::heightAt(double latDeg, double lonDeg
   return heightAtEnu(en.x(), en.y());
 }
 
-std::optional<TerrainSample> TerrainModel::heightAtEnu(double eastM, double northM) const {
+// The bilinear height (m, relative as cellHeight) at foot-point ENU coordinates, with the cell
+// holding them; nullopt outside. `at(column, row)` gives a cell's height: cellHeight, or a table
+// of it (heightsAtEnuGrid), so that both give the same numbers.
+template <typename At>
+std::optional<TerrainModel::Interpolated> TerrainModel::interpolate(double eastM, double northM, At at) const {
   if (empty() || !std::isfinite(eastM) || !std::isfinite(northM)) {
     return std::nullopt;
   }
@@ -269,8 +275,9 @@ std::optional<TerrainSample> TerrainModel::heightAtEnu(double eastM, double nort
   if (!(gx >= 0.0 && gx < m_columns && gy >= 0.0 && gy < m_rows)) {
     return std::nullopt;
   }
-  const auto cx = std::min<std::uint32_t>(static_cast<std::uint32_t>(gx), m_columns - 1);
-  const auto cy = std::min<std::uint32_t>(static_cast<std::uint32_t>(gy), m_rows - 1);
+  Interpolated out;
+  out.column = std::min<std::uint32_t>(static_cast<std::uint32_t>(gx), m_columns - 1);
+  out.row = std::min<std::uint32_t>(static_cast<std::uint32_t>(gy), m_rows - 1);
   // Bilinear between cell centres, clamped to the outermost centres (constant in the last half cell).
   const auto axis = [](double g, std::uint32_t size, std::uint32_t& i0, double& f) {
     const double u = std::clamp(g - 0.5, 0.0, static_cast<double>(size - 1));
@@ -281,15 +288,74 @@ std::optional<TerrainSample> TerrainModel::heightAtEnu(double eastM, double nort
   double fx = 0.0, fy = 0.0;
   axis(gx, m_columns, x0, fx);
   axis(gy, m_rows, y0, fy);
-  const auto at = [&](std::uint32_t x, std::uint32_t y) { return static_cast<double>(cellHeight(x, y)); };
   const std::uint32_t x1 = std::min(x0 + 1, m_columns - 1);
   const std::uint32_t y1 = std::min(y0 + 1, m_rows - 1);
-  const double h =
-      (1 - fy) * ((1 - fx) * at(x0, y0) + fx * at(x1, y0)) + fy * ((1 - fx) * at(x0, y1) + fx * at(x1, y1));
+  const auto h = [&](std::uint32_t x, std::uint32_t y) { return static_cast<double>(at(x, y)); };
+  out.heightM = (1 - fy) * ((1 - fx) * h(x0, y0) + fx * h(x1, y0)) + fy * ((1 - fx) * h(x0, y1) + fx * h(x1, y1));
+  return out;
+}
+
+std::optional<TerrainSample> TerrainModel::heightAtEnu(double eastM, double northM) const {
+  const auto in = interpolate(eastM, northM, [this](std::uint32_t x, std::uint32_t y) { return cellHeight(x, y); });
+  if (!in) {
+    return std::nullopt;
+  }
   TerrainSample s;
-  s.heightM = m_frame.originGeodetic().heightM + h;
-  s.measured = cellMeasured(cx, cy);
+  s.heightM = m_frame.originGeodetic().heightM + in->heightM;
+  s.measured = cellMeasured(in->column, in->row);
   return s;
+}
+
+std::vector<double> TerrainModel::heightsAtEnuGrid(double westM, double northM, double stepM, std::uint32_t width,
+                                                   std::uint32_t height) const {
+  const auto kNaN = std::numeric_limits<double>::quiet_NaN();
+  std::vector<double> out(std::size_t{width} * height, kNaN);
+  if (empty() || out.empty()) {
+    return out;
+  }
+  // The cells the grid's points can interpolate between: those of the points' bounding box, one
+  // more on each side, clamped to the extent. The box is taken from the same expressions as the
+  // points, so every point finds its cells in the table.
+  const auto cellOf = [&](double m, std::int32_t first, std::uint32_t size) {
+    const double g = std::floor(m / m_cellSizeM - first);
+    return static_cast<std::uint32_t>(std::clamp(g, 0.0, static_cast<double>(size - 1)));
+  };
+  const auto below = [](std::uint32_t i) { return i > 0 ? i - 1 : 0; };
+  const std::uint32_t c0 = below(cellOf(westM + 0.5 * stepM, m_firstCellEast, m_columns));
+  const std::uint32_t c1 =
+      std::min(cellOf(westM + (width - 1 + 0.5) * stepM, m_firstCellEast, m_columns) + 1, m_columns - 1);
+  const std::uint32_t r0 = below(cellOf(northM - (height - 1 + 0.5) * stepM, m_firstCellNorth, m_rows));
+  const std::uint32_t r1 = std::min(cellOf(northM - 0.5 * stepM, m_firstCellNorth, m_rows) + 1, m_rows - 1);
+  const std::size_t tableColumns = std::size_t{c1} - c0 + 1, tableRows = std::size_t{r1} - r0 + 1;
+  // A terrain much finer than the grid would make the table larger than the work it saves.
+  const bool useTable = tableColumns * tableRows <= 4 * out.size() + 1024;
+  std::vector<float> table;
+  if (useTable) {
+    table.resize(tableColumns * tableRows);
+    tbb::parallel_for(std::size_t{0}, tableRows, [&](std::size_t tr) {
+      for (std::size_t tc = 0; tc < tableColumns; ++tc) {
+        table[tr * tableColumns + tc] =
+            cellHeight(c0 + static_cast<std::uint32_t>(tc), r0 + static_cast<std::uint32_t>(tr));
+      }
+    });
+  }
+  const double originM = m_frame.originGeodetic().heightM;
+  tbb::parallel_for(std::uint32_t{0}, height, [&](std::uint32_t row) {
+    const double n = northM - (row + 0.5) * stepM;
+    for (std::uint32_t col = 0; col < width; ++col) {
+      const double e = westM + (col + 0.5) * stepM;
+      const auto in = useTable
+                          ? interpolate(e, n,
+                                        [&](std::uint32_t x, std::uint32_t y) {
+                                          return table[std::size_t{y - r0} * tableColumns + (x - c0)];
+                                        })
+                          : interpolate(e, n, [this](std::uint32_t x, std::uint32_t y) { return cellHeight(x, y); });
+      if (in) {
+        out[std::size_t{row} * width + col] = originM + in->heightM;
+      }
+    }
+  });
+  return out;
 }
 
 std::array<double, 4> TerrainModel::boundsLatLon() const {

@@ -298,3 +298,36 @@ TEST(Terrain, SparseFillEqualsDenseTwoPassFill) {
     }
   }
 }
+
+// The grid query is heightAtEnu at every point, bit for bit: over a terrain with holes and an
+// unmeasured corner, with grids coarser and finer than the cells (the finer one so fine that
+// the cell table is not used), reaching past the extent on every side (NaN there, as nullopt).
+TEST(Terrain, GridQueryEqualsThePointQueryBitForBit) {
+  const Surface bumpy = [](double e, double n) { return 3.0 + 0.2 * e + std::sin(0.3 * n) * std::cos(0.2 * e); };
+  const auto hole = [](int c, int r) { return (c - 12) * (c - 12) + (r - 9) * (r - 9) < 20 || (r > 20 && c > 25); };
+  const TerrainModel t = buildSurface(bumpy, -15, -12, 32, 26, 1.5, hole, 1);
+  struct Grid {
+    double west, north, step;
+    std::uint32_t width, height;
+  };
+  for (const Grid& g : {Grid{-30.3, 30.1, 0.5, 160, 150}, Grid{-24.0, 27.0, 1.5, 32, 26}, Grid{-40.7, 35.2, 3.1, 30, 28},
+                        Grid{-5.0, 5.0, 0.01, 700, 650}}) {
+    const std::vector<double> grid = t.heightsAtEnuGrid(g.west, g.north, g.step, g.width, g.height);
+    ASSERT_EQ(grid.size(), std::size_t{g.width} * g.height);
+    std::size_t inside = 0;
+    for (std::uint32_t row = 0; row < g.height; ++row) {
+      for (std::uint32_t col = 0; col < g.width; ++col) {
+        const auto one = t.heightAtEnu(g.west + (col + 0.5) * g.step, g.north - (row + 0.5) * g.step);
+        const double got = grid[std::size_t{row} * g.width + col];
+        if (!one) {
+          EXPECT_TRUE(std::isnan(got)) << "col " << col << " row " << row;
+          continue;
+        }
+        ++inside;
+        ASSERT_EQ(got, one->heightM) << "step " << g.step << " col " << col << " row " << row;
+      }
+    }
+    EXPECT_GT(inside, 0U);
+  }
+  EXPECT_TRUE(TerrainModel().heightsAtEnuGrid(0, 0, 1, 3, 3).size() == 9);
+}

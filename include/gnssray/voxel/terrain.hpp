@@ -75,6 +75,12 @@ public:
   std::optional<TerrainSample> heightAt(double latDeg, double lonDeg) const;
   /// Ground height at foot-point ENU coordinates (m, see the frame above); nullopt outside.
   std::optional<TerrainSample> heightAtEnu(double eastM, double northM) const;
+  /// heightAtEnu's heightM (m, ellipsoidal) at the points (westM + (c + 0.5) stepM, northM -
+  /// (r + 0.5) stepM) of a grid of width x height (row-major, row 0 northmost), NaN outside:
+  /// equal to calling heightAtEnu at each, with every cell's height looked up once, on the TBB
+  /// workers.
+  std::vector<double> heightsAtEnuGrid(double westM, double northM, double stepM, std::uint32_t width,
+                                       std::uint32_t height) const;
 
   /// Foot-point ENU east and north (m) of a latitude and longitude (degrees).
   Eigen::Vector2d footEnu(double latDeg, double lonDeg) const;
@@ -102,6 +108,12 @@ public:
   std::size_t memoryBytes() const;
 
 private:
+  struct Interpolated {
+    double heightM = 0.0; ///< relative, as cellHeight
+    std::uint32_t column = 0, row = 0;
+  };
+  template <typename At>
+  std::optional<Interpolated> interpolate(double eastM, double northM, At at) const;
   std::optional<std::size_t> find(std::uint32_t column, std::uint32_t row) const;
   double value(std::uint32_t column, std::uint32_t row) const;
   double firstPass(std::uint32_t column, std::uint32_t row, bool rowMeasured, bool columnMeasured) const;
