@@ -310,8 +310,8 @@ TEST(Terrain, GridQueryEqualsThePointQueryBitForBit) {
     double west, north, step;
     std::uint32_t width, height;
   };
-  for (const Grid& g : {Grid{-30.3, 30.1, 0.5, 160, 150}, Grid{-24.0, 27.0, 1.5, 32, 26}, Grid{-40.7, 35.2, 3.1, 30, 28},
-                        Grid{-5.0, 5.0, 0.01, 700, 650}}) {
+  for (const Grid& g : {Grid{-30.3, 30.1, 0.5, 160, 150}, Grid{-24.0, 27.0, 1.5, 32, 26},
+                        Grid{-40.7, 35.2, 3.1, 30, 28}, Grid{-5.0, 5.0, 0.01, 700, 650}}) {
     const std::vector<double> grid = t.heightsAtEnuGrid(g.west, g.north, g.step, g.width, g.height);
     ASSERT_EQ(grid.size(), std::size_t{g.width} * g.height);
     std::size_t inside = 0;
