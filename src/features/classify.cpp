@@ -695,10 +695,14 @@ ClassifiedFiles classifyFiles(const std::vector<std::filesystem::path>& paths, c
     out.firstPoint.push_back(out.points.size());
     std::vector<LidarPoint> pts = readAllPoints(*reader);
     const CrsTransformer transformer(reader->info(), crs);
-    std::vector<Eigen::Vector3d> e(pts.size());
-    transformer.toEcef(pts, e);
-    ecef.insert(ecef.end(), e.begin(), e.end());
-    out.points.insert(out.points.end(), pts.begin(), pts.end());
+    const std::size_t first = ecef.size();
+    ecef.resize(first + pts.size());
+    transformer.toEcef(pts, std::span(ecef).subspan(first));
+    if (out.points.empty()) {
+      out.points = std::move(pts); // one file: no copy
+    } else {
+      out.points.insert(out.points.end(), pts.begin(), pts.end());
+    }
   }
   Eigen::Vector3d centre = Eigen::Vector3d::Zero();
   for (const auto& p : ecef) {
@@ -706,9 +710,7 @@ ClassifiedFiles classifyFiles(const std::vector<std::filesystem::path>& paths, c
   }
   out.frame = EnuFrame(ecefToGeodetic(centre));
   out.enu.resize(ecef.size());
-  for (std::size_t n = 0; n < ecef.size(); ++n) {
-    out.enu[n] = out.frame.toEnu(ecef[n]);
-  }
+  forEachIndex(ecef.size(), [&](std::size_t n) { out.enu[n] = out.frame.toEnu(ecef[n]); });
   for (const auto& p : out.points) {
     out.alreadyClassified += p.classification > 1 ? 1 : 0;
   }

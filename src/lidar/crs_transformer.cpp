@@ -13,10 +13,12 @@
 
 #include <proj.h>
 #include <proj_experimental.h>
+#include <tbb/parallel_for.h>
 
 #include <algorithm>
 #include <cctype>
 #include <cmath>
+#include <exception>
 #include <mutex>
 #include <optional>
 
@@ -618,11 +620,37 @@ CrsTransformer& CrsTransformer::operator=(CrsTransformer&&) noexcept = default;
 
 void CrsTransformer::toEcef(std::span<const LidarPoint> points, std::span<Eigen::Vector3d> ecef,
                             std::uint64_t firstRecord) const {
-  const Impl& d = *m_impl;
   if (points.size() != ecef.size()) {
     throw ProcessingError("CrsTransformer::toEcef: " + std::to_string(points.size()) + " points but room for " +
                           std::to_string(ecef.size()));
   }
+  // Each point is converted on its own, so chunks on the TBB workers (each with its own PROJ
+  // worker) give the same positions. Of the chunks that fail, the first in the file is reported.
+  constexpr std::size_t kChunk = std::size_t{1} << 16;
+  if (points.size() <= kChunk) {
+    toEcefInOrder(points, ecef, firstRecord);
+    return;
+  }
+  const std::size_t chunks = (points.size() + kChunk - 1) / kChunk;
+  std::vector<std::exception_ptr> errors(chunks);
+  tbb::parallel_for(std::size_t{0}, chunks, [&](std::size_t c) {
+    const std::size_t first = c * kChunk, count = std::min(kChunk, points.size() - first);
+    try {
+      toEcefInOrder(points.subspan(first, count), ecef.subspan(first, count), firstRecord + first);
+    } catch (...) {
+      errors[c] = std::current_exception();
+    }
+  });
+  for (const auto& e : errors) {
+    if (e) {
+      std::rethrow_exception(e);
+    }
+  }
+}
+
+void CrsTransformer::toEcefInOrder(std::span<const LidarPoint> points, std::span<Eigen::Vector3d> ecef,
+                                   std::uint64_t firstRecord) const {
+  const Impl& d = *m_impl;
   auto badPoint = [&](std::size_t i, const std::string& what) {
     const LidarPoint& p = points[i];
     return InputError(d.file, 0,

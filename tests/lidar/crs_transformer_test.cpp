@@ -334,3 +334,27 @@ TEST(CrsTransformer, NebraskaWktInUsSurveyFeetMatchesEpsg6880) {
   EXPECT_GT(g.lonDeg, -104.1);
   EXPECT_LT(g.lonDeg, -95.3);
 }
+
+// A span longer than one chunk (65,536 points) is converted on the TBB workers: every position
+// equals the one the point gets on its own (bit for bit: each point is converted alone either
+// way), and of two bad records in different chunks the error names the one earlier in the file.
+TEST(CrsTransformer, LongSpansInChunksGiveThePointsOwnPositions) {
+  CrsOptions options;
+  options.crsOverride = "EPSG:32632"; // UTM 32N, Zurich
+  options.heights = HeightMode::Ellipsoidal;
+  const CrsTransformer t(infoWith(""), options);
+  std::vector<LidarPoint> pts;
+  for (int n = 0; n < 200000; ++n) {
+    pts.push_back({463000.0 + (n % 1000) * 0.37, 5247000.0 + (n / 1000) * 1.9, 400.0 + (n % 97) * 0.5});
+  }
+  std::vector<Eigen::Vector3d> all(pts.size());
+  t.toEcef(pts, all);
+  for (std::size_t n = 0; n < pts.size(); n += 997) {
+    EXPECT_EQ(toEcef(t, pts[n].x, pts[n].y, pts[n].z), all[n]) << "point " << n;
+  }
+  EXPECT_EQ(toEcef(t, pts.back().x, pts.back().y, pts.back().z), all.back());
+  pts[150000].z = std::nan("");
+  pts[70000].x = std::numeric_limits<double>::infinity();
+  const std::string message = inputErrorOf([&] { t.toEcef(pts, all, 10); });
+  EXPECT_NE(message.find("point record 70011 "), std::string::npos) << message;
+}

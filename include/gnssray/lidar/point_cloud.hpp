@@ -159,7 +159,9 @@ public:
   /// Converts points in order: ecef[n] is the ECEF position (m) of points[n]; the spans must have
   /// the same size. `firstRecord` is the 0-based index of points[0] in the file, used to name the
   /// point record in errors. Throws InputError for non-finite coordinates and for points PROJ
-  /// cannot transform.
+  /// cannot transform. Thread-safe; spans of more than 65,536 points are converted in chunks on
+  /// the TBB workers (the same positions), and an error names a bad record of the first chunk
+  /// that has one.
   void toEcef(std::span<const LidarPoint> points, std::span<Eigen::Vector3d> ecef, std::uint64_t firstRecord = 0) const;
 
   /// The inverse: fileXyz[n] is the position of ecef[n] (m) in the file's own coordinates and
@@ -177,6 +179,10 @@ public:
   const std::vector<std::string>& warnings() const;
 
 private:
+  // toEcef on the calling thread: every coordinate checked, then one PROJ call for the span.
+  void toEcefInOrder(std::span<const LidarPoint> points, std::span<Eigen::Vector3d> ecef,
+                     std::uint64_t firstRecord) const;
+
   struct Impl;
   std::unique_ptr<Impl> m_impl;
 };
