@@ -616,6 +616,22 @@ public:
     return ((found[0] && found[1]) || (found[2] && found[3])) && p.z() >= around.low - m_o.roofMarginM &&
            p.z() <= around.high + m_o.roofMarginM;
   }
+  // The rim of a roof: at a few points per square metre the neighbourhoods of its points reach
+  // down to the ground beside the walls, so their u is a crown's. A point whose own column or one
+  // next to it holds roof, within roofMarginM of that roof's span, is roof.
+  bool atRoofRim(const Eigen::Vector3d& p) const {
+    const CellKey c = cellOf(p, m_o.buildingCellM);
+    for (std::int64_t di = -1; di <= 1; ++di) {
+      for (std::int64_t dj = -1; dj <= 1; ++dj) {
+        const auto it = m_roof.find({c.i + di, c.j + dj, 0});
+        if (it != m_roof.end() && p.z() >= it->second.low - m_o.roofMarginM &&
+            p.z() <= it->second.high + m_o.roofMarginM) {
+          return true;
+        }
+      }
+    }
+    return false;
+  }
 
 private:
   struct Span {
@@ -661,7 +677,7 @@ Classification classifyCloud(std::span<const Eigen::Vector3d> points, const Clas
       return;
     }
     if (buildings.inBuilding(fc.points[n]) &&
-        (fc.features[n].u < o.buildingMaxU || buildings.underRoof(fc.points[n]))) {
+        (fc.features[n].u < o.buildingMaxU || buildings.underRoof(fc.points[n]) || buildings.atRoofRim(fc.points[n]))) {
       keptClass[n] = 6;
     } else if (kind[n] != Planar) {
       keptClass[n] = h < o.lowVegetationM ? 3 : (h < o.highVegetationM ? 4 : 5);

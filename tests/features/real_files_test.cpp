@@ -14,11 +14,16 @@
 namespace gnssray {
 namespace {
 
-VoxelAgreement agreementOf(const ClassifiedFiles& f) {
+std::vector<std::uint8_t> truthOf(const ClassifiedFiles& f) {
   std::vector<std::uint8_t> truth;
   for (const auto& p : f.points) {
     truth.push_back(p.classification);
   }
+  return truth;
+}
+
+VoxelAgreement agreementOf(const ClassifiedFiles& f) {
+  const std::vector<std::uint8_t> truth = truthOf(f);
   // These surveys label no low or medium vegetation (their class 1 holds it): compare 3 and 4 as 1.
   std::vector<std::uint8_t> predicted = f.result.classes;
   std::replace_if(
@@ -33,8 +38,8 @@ TEST(ClassifyRealFiles, HouseAgreesWithTheSurvey) {
   }
   const ClassifiedFiles f = classifyFiles({test::sharedData() / "lidar/house.laz"}, {});
   const VoxelAgreement a = agreementOf(f);
-  // Measured 0.916, 0.976, 0.989 (0.873, 0.827, 0.980 before the rules of 2026-12-15; ground
-  // 0.896 without the second look near the ground found).
+  // Measured 0.916, 0.971, 0.988 (0.873, 0.827, 0.980 before the rules of 2026-12-15; ground
+  // 0.896 without the second look near the ground found; building 0.976 before the roof rim).
   EXPECT_GT(a.ground.f1, 0.905);
   EXPECT_GT(a.building.f1, 0.96);
   EXPECT_GT(a.vegetation.f1, 0.98);
@@ -54,12 +59,8 @@ TEST(ClassifyRealFiles, ZurichAgreesWithTheSurvey) {
   CrsOptions crs;
   crs.crsOverride = "EPSG:21781";
   const ClassifiedFiles f = classifyFiles({test::sharedData() / "lidar/zurich.laz"}, crs);
-  std::vector<std::uint8_t> truth;
-  for (const auto& p : f.points) {
-    truth.push_back(p.classification);
-  }
-  const VoxelAgreement a = voxelAgreement(f.enu, truth, f.result.classes, 0.5);
-  // Measured 0.951, 0.933, 0.941.
+  const VoxelAgreement a = voxelAgreement(f.enu, truthOf(f), f.result.classes, 0.5);
+  // Measured 0.951, 0.925, 0.935 (0.933 and 0.941 before the roof rim).
   EXPECT_GT(a.ground.f1, 0.945);
   EXPECT_GT(a.building.f1, 0.91);
   EXPECT_GT(a.vegetation.f1, 0.925);
@@ -77,11 +78,29 @@ TEST(ClassifyRealFiles, FusaAgreesWithTheSurvey) {
   }
   const ClassifiedFiles f = classifyFiles({test::sharedData() / "lidar/fusa.laz"}, {});
   const VoxelAgreement a = agreementOf(f);
-  // Measured 0.979, 0.920, 0.922.
+  // Measured 0.979, 0.923, 0.927.
   EXPECT_GT(a.ground.f1, 0.97);
   EXPECT_GT(a.building.f1, 0.90);
   EXPECT_GT(a.vegetation.f1, 0.90);
   EXPECT_EQ(f.alreadyClassified, 260020U); // classes other than 0/1 in the file (not used)
+}
+
+TEST(ClassifyRealFiles, LasWithSeveralAgreesWithTheSurvey) {
+  // 697,721 points at about 5 per m2, Lambert-93; only 328 building voxels, whose roof rims carry
+  // most of the building score (docs/classify.md).
+  GNSSRAY_REQUIRE_SHARED("lidar/las_with_several_extra_byte_bloc.laz");
+  if (!lazSupported()) {
+    GTEST_SKIP() << "built without LAZ";
+  }
+  if (test::kSanitized) {
+    GTEST_SKIP() << "las_with_several's F1 is checked in the Release build (support/sanitized.hpp)";
+  }
+  const ClassifiedFiles f = classifyFiles({test::sharedData() / "lidar/las_with_several_extra_byte_bloc.laz"}, {});
+  const VoxelAgreement a = voxelAgreement(f.enu, truthOf(f), f.result.classes, 0.5); // it labels 3 and 4 itself
+  // Measured 0.998, 0.910, 0.950 (building 0.851 before the roof rim).
+  EXPECT_GT(a.ground.f1, 0.99);
+  EXPECT_GT(a.building.f1, 0.90);
+  EXPECT_GT(a.vegetation.f1, 0.94);
 }
 
 } // namespace
