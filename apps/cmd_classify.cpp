@@ -57,7 +57,9 @@ public:
         {"tile", "M", "edge of the square search tiles, metres, 0 for one tile (default 50)"},
         {"ground-delta", "D", "delta_ground: ground has delta below this, -1 to 1 (default -0.6)"},
         {"ground-normal", "DEG", "eps: ground normals within this of vertical, degrees (default 10)"},
-        {"ground-tolerance", "M", "ground lies within this of the terrain surface, metres (default 0.3)"},
+        {"ground-tolerance", "M",
+         "ground lies within this of the terrain surface, metres (default 0.3); of the ground found, "
+         "plus half a cell times its slope"},
         {"max-window", "M", "largest morphological window, metres: wider roofs stay ground (default 40)"},
         {"slope", "S", "terrain slope the morphological filter tolerates, m per m (default 0.5)"},
         {"planar-below", "D", "planar points have delta below this (default -0.3)"},

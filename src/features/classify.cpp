@@ -166,15 +166,20 @@ constexpr double kRaisedMaxOneSided = 0.55;
 // Ground on a hillside leans as far as the hill: a normal (its z, unit length) within
 // terrainNormalDeg of vertical (cosTerrain), or within the local slope of `surface` (from the
 // surface half a cell either side of p) plus slopeNormalMarginDeg, at most 89 deg.
+// The slope (rise over run) of `surface` at p, from the surface half a cell either side of it.
+double slopeAt(const Grid& surface, const Eigen::Vector3d& p) {
+  const double half = 0.5 * surface.cell;
+  return std::hypot(surface.sample(p.x() + half, p.y()) - surface.sample(p.x() - half, p.y()),
+                    surface.sample(p.x(), p.y() + half) - surface.sample(p.x(), p.y() - half)) /
+         surface.cell;
+}
+
 bool leansWithTheSurface(const Grid& surface, const Eigen::Vector3d& p, float normalZ, double cosTerrain,
                          const ClassifyOptions& o) {
   if (normalZ >= cosTerrain) {
     return true;
   }
-  const double half = 0.5 * surface.cell;
-  const double slope = std::hypot(surface.sample(p.x() + half, p.y()) - surface.sample(p.x() - half, p.y()),
-                                  surface.sample(p.x(), p.y() + half) - surface.sample(p.x(), p.y() - half)) /
-                       surface.cell;
+  const double slope = slopeAt(surface, p);
   const double leanDeg = std::min(89.0, std::atan(slope) * kDeg + o.slopeNormalMarginDeg);
   return normalZ >= std::cos(leanDeg / kDeg);
 }
@@ -475,8 +480,13 @@ Grid groundFound(const FeatureCloud& fc, const ClassifyOptions& o, std::vector<K
   forEachIndex(kept, [&](std::size_t n) {
     const auto& p = fc.points[n];
     const auto& f = fc.features[n];
-    if (kind[n] == Ground || kind[n] == Other || !(f.shaped && f.delta < o.groundDelta) ||
-        !(std::abs(p.z() - ground.sample(p.x(), p.y())) <= o.groundToleranceM)) {
+    if (kind[n] == Ground || kind[n] == Other || !(f.shaped && f.delta < o.groundDelta)) {
+      return;
+    }
+    // The surface is the lowest ground point of each cell, which on a slope s lies up to s times
+    // half a cell below the ground elsewhere in the cell: the tolerance grows by that much.
+    const double tolerance = o.groundToleranceM + slopeAt(ground, p) * 0.5 * ground.cell;
+    if (!(std::abs(p.z() - ground.sample(p.x(), p.y())) <= tolerance)) {
       return;
     }
     if (leansWithTheSurface(ground, p, f.normal.z(), cosTerrain, o)) {

@@ -38,9 +38,10 @@ TEST(ClassifyRealFiles, HouseAgreesWithTheSurvey) {
   }
   const ClassifiedFiles f = classifyFiles({test::sharedData() / "lidar/house.laz"}, {});
   const VoxelAgreement a = agreementOf(f);
-  // Measured 0.916, 0.971, 0.988 (0.873, 0.827, 0.980 before the rules of 2026-12-15; ground
-  // 0.896 without the second look near the ground found; building 0.976 before the roof rim).
-  EXPECT_GT(a.ground.f1, 0.905);
+  // Measured 0.933, 0.971, 0.989 (0.873, 0.827, 0.980 before the rules of 2026-12-15; ground
+  // 0.896 without the second look near the ground found, 0.916 with a tolerance that did not
+  // grow with the slope; building 0.976 before the roof rim).
+  EXPECT_GT(a.ground.f1, 0.925);
   EXPECT_GT(a.building.f1, 0.96);
   EXPECT_GT(a.vegetation.f1, 0.98);
 }
@@ -60,7 +61,8 @@ TEST(ClassifyRealFiles, ZurichAgreesWithTheSurvey) {
   crs.crsOverride = "EPSG:21781";
   const ClassifiedFiles f = classifyFiles({test::sharedData() / "lidar/zurich.laz"}, crs);
   const VoxelAgreement a = voxelAgreement(f.enu, truthOf(f), f.result.classes, 0.5);
-  // Measured 0.951, 0.925, 0.935 (0.933 and 0.941 before the roof rim).
+  // Measured 0.950, 0.927, 0.936 (0.951, 0.933 and 0.941 before the roof rim and the sloped
+  // tolerance).
   EXPECT_GT(a.ground.f1, 0.945);
   EXPECT_GT(a.building.f1, 0.91);
   EXPECT_GT(a.vegetation.f1, 0.925);
@@ -78,7 +80,7 @@ TEST(ClassifyRealFiles, FusaAgreesWithTheSurvey) {
   }
   const ClassifiedFiles f = classifyFiles({test::sharedData() / "lidar/fusa.laz"}, {});
   const VoxelAgreement a = agreementOf(f);
-  // Measured 0.979, 0.923, 0.927.
+  // Measured 0.979, 0.921, 0.927.
   EXPECT_GT(a.ground.f1, 0.97);
   EXPECT_GT(a.building.f1, 0.90);
   EXPECT_GT(a.vegetation.f1, 0.90);
@@ -97,7 +99,7 @@ TEST(ClassifyRealFiles, LasWithSeveralAgreesWithTheSurvey) {
   }
   const ClassifiedFiles f = classifyFiles({test::sharedData() / "lidar/las_with_several_extra_byte_bloc.laz"}, {});
   const VoxelAgreement a = voxelAgreement(f.enu, truthOf(f), f.result.classes, 0.5); // it labels 3 and 4 itself
-  // Measured 0.998, 0.910, 0.950 (building 0.851 before the roof rim).
+  // Measured 0.998, 0.910, 0.948 (building 0.851 before the roof rim).
   EXPECT_GT(a.ground.f1, 0.99);
   EXPECT_GT(a.building.f1, 0.90);
   EXPECT_GT(a.vegetation.f1, 0.94);

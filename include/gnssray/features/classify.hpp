@@ -42,8 +42,8 @@ struct ClassifyOptions {
                                       ///< grid and count as ground near it (hillsides steeper than eps)
   double slopeNormalMarginDeg = 15.0; ///< near the terrain, ground normals may also lean as far as the
                                       ///< terrain's local slope plus this (deg); see docs/classify.md
-  double groundToleranceM = 0.3;      ///< ground points lie within this of the terrain surface (m),
-                                      ///< plus half a grid cell times the local slope
+  double groundToleranceM = 0.3;      ///< ground points lie within this of the terrain surface (m);
+                                      ///< of the ground found, plus half a grid cell times its slope
   double groundNearM = 0.2;           ///< within this of the surface a point is ground whatever its shape (m)
   double gridCellM = 1.0;             ///< cell of the lowest-point grid and of the terrain surface (m)
   double maxWindowM = 40.0;           ///< largest morphological window (m): wider roofs stay ground
