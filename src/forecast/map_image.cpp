@@ -334,21 +334,41 @@ MapRaster rasterizeMap(const VoxelMap& map, const MapRasterOptions& options) {
   return r;
 }
 
-std::array<std::uint8_t, 3> ColourRamp::at(double heightM) const {
-  const double f = maxM > 0 ? std::clamp(heightM / maxM, 0.0, 1.0) : 0.0;
-  std::size_t k = 1;
-  while (k + 1 < stops.size() && stops[k].first < f) {
-    ++k;
+namespace {
+
+// A ColourRamp with its colours parsed once (the picture evaluates it per pixel).
+struct ParsedRamp {
+  double maxM = 0;
+  std::vector<double> at;
+  std::vector<std::array<std::uint8_t, 3>> colour;
+
+  explicit ParsedRamp(const ColourRamp& r) : maxM(r.maxM) {
+    for (const auto& [fraction, hex] : r.stops) {
+      at.push_back(fraction);
+      colour.push_back(hexColour(hex));
+    }
   }
-  const auto a = hexColour(stops[k - 1].second), b = hexColour(stops[k].second);
-  const double span = stops[k].first - stops[k - 1].first;
-  const double t = span > 0 ? std::clamp((f - stops[k - 1].first) / span, 0.0, 1.0) : 0.0;
-  std::array<std::uint8_t, 3> out{};
-  for (int c = 0; c < 3; ++c) {
-    out[c] = static_cast<std::uint8_t>(std::lround(a[c] + (b[c] - a[c]) * t));
+  std::array<std::uint8_t, 3> operator()(double heightM) const {
+    const double f = maxM > 0 ? std::clamp(heightM / maxM, 0.0, 1.0) : 0.0;
+    std::size_t k = 1;
+    while (k + 1 < at.size() && at[k] < f) {
+      ++k;
+    }
+    const auto& a = colour[k - 1];
+    const auto& b = colour[k];
+    const double span = at[k] - at[k - 1];
+    const double t = span > 0 ? std::clamp((f - at[k - 1]) / span, 0.0, 1.0) : 0.0;
+    std::array<std::uint8_t, 3> out{};
+    for (int c = 0; c < 3; ++c) {
+      out[c] = static_cast<std::uint8_t>(std::lround(a[c] + (b[c] - a[c]) * t));
+    }
+    return out;
   }
-  return out;
-}
+};
+
+} // namespace
+
+std::array<std::uint8_t, 3> ColourRamp::at(double heightM) const { return ParsedRamp(*this)(heightM); }
 
 MapImage renderMapImage(const MapRaster& raster) {
   MapImage img;
@@ -387,16 +407,18 @@ MapImage renderMapImage(const MapRaster& raster) {
     const float g = raster.terrainM[raster.index(static_cast<std::uint32_t>(c), static_cast<std::uint32_t>(r))];
     return std::isnan(g) ? fallback : g;
   };
-  for (std::uint32_t row = 0; row < raster.height; ++row) {
+  const ParsedRamp buildingRamp(img.building), canopyRamp(img.canopy);
+  // Each pixel on its own: rows on the TBB workers give the same bytes.
+  tbb::parallel_for(std::uint32_t{0}, raster.height, [&](std::uint32_t row) {
     std::uint8_t* out = rgba.data() + row * rowBytes;
     for (std::uint32_t col = 0; col < raster.width; ++col) {
       const std::size_t i = raster.index(col, row);
       std::array<std::uint8_t, 3> rgb{};
       bool opaque = true;
       if (!std::isnan(raster.buildingM[i])) {
-        rgb = img.building.at(raster.buildingM[i]);
+        rgb = buildingRamp(raster.buildingM[i]);
       } else if (!std::isnan(raster.canopyM[i])) {
-        rgb = img.canopy.at(raster.canopyM[i]);
+        rgb = canopyRamp(raster.canopyM[i]);
       } else if (!std::isnan(raster.terrainM[i])) {
         const float g = raster.terrainM[i];
         const long c = col, r = row;
@@ -418,7 +440,7 @@ MapImage renderMapImage(const MapRaster& raster) {
       px[2] = opaque ? rgb[2] : 0;
       px[3] = opaque ? 255 : 0;
     }
-  }
+  });
   std::vector<png_bytep> rows(raster.height);
   for (std::uint32_t row = 0; row < raster.height; ++row) {
     rows[row] = rgba.data() + row * rowBytes;
