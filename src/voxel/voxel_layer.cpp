@@ -89,6 +89,40 @@ void IndexBox::extend(const VoxelIndex& v) {
   max = {std::max(max.i, v.i), std::max(max.j, v.j), std::max(max.k, v.k)};
 }
 
+namespace {
+
+// Extends `box` by the occupied voxels of a brick (not its corners, which would overstate the
+// bounds by up to 7 voxels). The bounds of a set are its least and greatest index along each
+// axis apart, so they follow from which layers (mask words: k), rows (bytes of a word: j) and
+// columns (bit i of each byte) hold any voxel, without visiting the voxels.
+void extendByOccupied(IndexBox& box, const VoxelBrick& b) {
+  std::uint64_t any = 0;
+  int kLo = kBrickSize, kHi = -1;
+  for (int w = 0; w < 8; ++w) {
+    const std::uint64_t word = b.mask[static_cast<std::size_t>(w)];
+    any |= word;
+    if (word != 0) {
+      kLo = std::min(kLo, w);
+      kHi = w;
+    }
+  }
+  if (any == 0) {
+    return;
+  }
+  std::uint8_t columns = 0, rows = 0; // bit i: column i occupied; bit j: row j occupied
+  for (int j = 0; j < 8; ++j) {
+    const auto row = static_cast<std::uint8_t>(any >> (8 * j));
+    columns |= row;
+    rows |= static_cast<std::uint8_t>((row != 0) << j);
+  }
+  const int iLo = std::countr_zero(columns), iHi = 7 - std::countl_zero(columns);
+  const int jLo = std::countr_zero(rows), jHi = 7 - std::countl_zero(rows);
+  box.extend({b.bx * kBrickSize + iLo, b.by * kBrickSize + jLo, b.bz * kBrickSize + kLo});
+  box.extend({b.bx * kBrickSize + iHi, b.by * kBrickSize + jHi, b.bz * kBrickSize + kHi});
+}
+
+} // namespace
+
 VoxelLayer::VoxelLayer(std::vector<VoxelBrick> bricks, std::vector<std::uint16_t> counts)
     : m_bricks(std::move(bricks)), m_counts(std::move(counts)) {
   std::uint64_t expected = 0;
@@ -106,16 +140,7 @@ VoxelLayer::VoxelLayer(std::vector<VoxelBrick> bricks, std::vector<std::uint16_t
       throw Error("voxel layer: brick " + std::to_string(n) + " is empty");
     }
     expected += pop;
-    for (int w = 0; w < 8; ++w) {
-      std::uint64_t bits = b.mask[static_cast<std::size_t>(w)];
-      // Bounds from the occupied voxels themselves; checking only the brick corners would
-      // overstate them by up to 7 voxels.
-      while (bits) {
-        const unsigned local = static_cast<unsigned>(w * 64 + std::countr_zero(bits));
-        bits &= bits - 1;
-        m_bounds.extend(voxelOf(b, local));
-      }
-    }
+    extendByOccupied(m_bounds, b);
   }
   if (expected != m_counts.size()) {
     throw Error("voxel layer: " + std::to_string(m_counts.size()) + " counts for " + std::to_string(expected) +

@@ -85,3 +85,36 @@ TEST(GridFrame, IndexOfIsFloor) {
   EXPECT_EQ(f.indexOf({999.999, -2000.5, 3000.49}), (VoxelIndex{-1, -1, 0}));
   EXPECT_EQ(f.indexOf({1000.5, -1999.5, 3000.5}), (VoxelIndex{1, 1, 1}));
 }
+
+// A layer's bounds come from which layers, rows and columns of each brick hold voxels (not from
+// the voxels one by one): against the brute-force box over bricks of few voxels at random places,
+// a full brick and bricks of one voxel at each corner.
+TEST(VoxelLayer, BoundsEqualTheBoxOfTheVoxels) {
+  std::mt19937 rng(7);
+  std::uniform_int_distribution<int> local(0, 7), brick(-3, 3), many(1, 6);
+  for (int trial = 0; trial < 300; ++trial) {
+    VoxelLayerBuilder b;
+    IndexBox box;
+    const auto add = [&](const VoxelIndex& v) {
+      b.add(v);
+      box.extend(v);
+    };
+    if (trial == 0) {
+      for (int n = 0; n < 512; ++n)
+        add({n & 7, (n >> 3) & 7, n >> 6});
+    } else if (trial <= 8) {
+      const int c = trial - 1;
+      add({8 + (c & 1 ? 7 : 0), -8 + (c & 2 ? 7 : 0), 16 + (c & 4 ? 7 : 0)});
+    } else {
+      const int bricks = many(rng);
+      for (int k = 0; k < bricks; ++k) {
+        const int bx = brick(rng), by = brick(rng), bz = brick(rng);
+        for (int n = many(rng); n > 0; --n)
+          add({bx * 8 + local(rng), by * 8 + local(rng), bz * 8 + local(rng)});
+      }
+    }
+    const VoxelLayer layer = b.build();
+    ASSERT_EQ(layer.bounds().min, box.min) << "trial " << trial;
+    ASSERT_EQ(layer.bounds().max, box.max) << "trial " << trial;
+  }
+}
