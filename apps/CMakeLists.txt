@@ -6,10 +6,15 @@ file(GLOB GNSSRAY_APP_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cp
 list(REMOVE_ITEM GNSSRAY_APP_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/main.cpp)
 # The help texts are prose in help/NAME.txt, one file a command, compiled in as one generated file.
 file(GLOB GNSSRAY_HELP_FILES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/help/*.txt)
+set(GNSSRAY_HELP_NAMES "")
+foreach(f IN LISTS GNSSRAY_HELP_FILES)
+  get_filename_component(name "${f}" NAME_WE)
+  string(APPEND GNSSRAY_HELP_NAMES "${name},")
+endforeach()
 add_custom_command(
   OUTPUT ${CMAKE_CURRENT_BINARY_DIR}/help_texts.cpp
   COMMAND ${CMAKE_COMMAND} -DHELP_DIR=${CMAKE_CURRENT_SOURCE_DIR}/help -DOUT=${CMAKE_CURRENT_BINARY_DIR}/help_texts.cpp
-          -P ${CMAKE_CURRENT_SOURCE_DIR}/embed_help.cmake
+          -DHELP_NAMES=${GNSSRAY_HELP_NAMES} -P ${CMAKE_CURRENT_SOURCE_DIR}/embed_help.cmake
   DEPENDS ${GNSSRAY_HELP_FILES} ${CMAKE_CURRENT_SOURCE_DIR}/embed_help.cmake
   COMMENT "Embedding the commands' help texts")
 add_library(gnssray_commands OBJECT ${GNSSRAY_APP_SOURCES} ${CMAKE_CURRENT_BINARY_DIR}/help_texts.cpp)

@@ -244,7 +244,10 @@ const HelpText& helpText(const std::string& name) {
     for (const auto& [command, file] : helpFiles()) {
       const std::string where = "apps/help/" + command + ".txt";
       const auto blank = file.find("\n\n");
-      const std::string head = file.substr(0, blank);
+      std::string head = file.substr(0, blank);
+      while (!head.empty() && head.back() == '\n') {
+        head.pop_back(); // a file of a summary and a usage only, ending in a newline
+      }
       const auto usageAt = head.find("\nusage: ");
       if (head.rfind("summary: ", 0) != 0 || usageAt == std::string::npos) {
         throw std::logic_error(where + ": expected a line 'summary: ...' and then a line 'usage: ...'");

@@ -1,11 +1,13 @@
 # Writes OUT, a C++ file that holds every apps/help/NAME.txt (HELP_DIR) verbatim as a raw string,
-# for helpText() in command.cpp. Run by the build (apps/CMakeLists.txt) whenever a text changes.
+# for helpText() in command.cpp. Run by the build (apps/CMakeLists.txt) whenever a text changes,
+# or the list of texts (HELP_NAMES, on the command line so that a removed or renamed file reruns it).
 file(GLOB files "${HELP_DIR}/*.txt")
 list(SORT files)
 set(body "")
 foreach(f IN LISTS files)
   get_filename_component(name "${f}" NAME_WE)
   file(READ "${f}" text)
+  string(REPLACE "\r" "" text "${text}") # a checkout with CRLF line ends reads as with LF
   string(FIND "${text}" ")gnssray_help\"" clash)
   if(NOT clash EQUAL -1)
     message(FATAL_ERROR "${f}: the text must not contain )gnssray_help\"")
@@ -18,5 +20,5 @@ file(WRITE "${OUT}.tmp"
      "const std::map<std::string, std::string>& helpFiles() {\n"
      "  static const std::map<std::string, std::string> files = {\n${body}  };\n  return files;\n}\n\n"
      "} // namespace gnssray::app\n")
-file(COPY_FILE "${OUT}.tmp" "${OUT}" ONLY_IF_DIFFERENT)
+execute_process(COMMAND ${CMAKE_COMMAND} -E copy_if_different "${OUT}.tmp" "${OUT}")
 file(REMOVE "${OUT}.tmp")

@@ -485,7 +485,9 @@ Grid groundFound(const FeatureCloud& fc, const ClassifyOptions& o, std::vector<K
     }
     // The surface is the lowest ground point of each cell, which on a slope s lies up to s times
     // half a cell below the ground elsewhere in the cell: the tolerance grows by that much.
-    const double tolerance = o.groundToleranceM + slopeAt(ground, p) * 0.5 * ground.cell;
+    // At most 2 m per metre (63 deg, 1 m more): where fillNearest's fronts meet, the surface can
+    // step by metres.
+    const double tolerance = o.groundToleranceM + std::min(2.0, slopeAt(ground, p)) * 0.5 * ground.cell;
     if (!(std::abs(p.z() - ground.sample(p.x(), p.y())) <= tolerance)) {
       return;
     }
@@ -713,6 +715,10 @@ Classification classifyCloud(std::span<const Eigen::Vector3d> points, const Clas
 
 ClassifiedFiles classifyFiles(const std::vector<std::filesystem::path>& paths, const CrsOptions& crs,
                               const ClassifyOptions& options) {
+  std::optional<tbb::global_control> limit; // the conversions below run on the workers too
+  if (options.features.threads > 0) {
+    limit.emplace(tbb::global_control::max_allowed_parallelism, options.features.threads);
+  }
   ClassifiedFiles out;
   std::vector<Eigen::Vector3d> ecef;
   for (const auto& path : paths) {

@@ -14,6 +14,7 @@
 #include <proj.h>
 #include <proj_experimental.h>
 #include <tbb/parallel_for.h>
+#include <tbb/task_arena.h>
 
 #include <algorithm>
 #include <cctype>
@@ -633,13 +634,17 @@ void CrsTransformer::toEcef(std::span<const LidarPoint> points, std::span<Eigen:
   }
   const std::size_t chunks = (points.size() + kChunk - 1) / kChunk;
   std::vector<std::exception_ptr> errors(chunks);
-  tbb::parallel_for(std::size_t{0}, chunks, [&](std::size_t c) {
-    const std::size_t first = c * kChunk, count = std::min(kChunk, points.size() - first);
-    try {
-      toEcefInOrder(points.subspan(first, count), ecef.subspan(first, count), firstRecord + first);
-    } catch (...) {
-      errors[c] = std::current_exception();
-    }
+  // Isolated: a caller inside a TBB task (voxelize's pipeline) must not be handed other work of
+  // its own, which could reuse the buffers this call writes into, while it waits for the chunks.
+  tbb::this_task_arena::isolate([&] {
+    tbb::parallel_for(std::size_t{0}, chunks, [&](std::size_t c) {
+      const std::size_t first = c * kChunk, count = std::min(kChunk, points.size() - first);
+      try {
+        toEcefInOrder(points.subspan(first, count), ecef.subspan(first, count), firstRecord + first);
+      } catch (...) {
+        errors[c] = std::current_exception();
+      }
+    });
   });
   for (const auto& e : errors) {
     if (e) {

@@ -313,6 +313,19 @@ std::vector<double> TerrainModel::heightsAtEnuGrid(double westM, double northM, 
   if (empty() || out.empty()) {
     return out;
   }
+  const double originM = m_frame.originGeodetic().heightM;
+  const auto pointByPoint = [&](std::uint32_t row) {
+    for (std::uint32_t col = 0; col < width; ++col) {
+      if (const auto s = heightAtEnu(westM + (col + 0.5) * stepM, northM - (row + 0.5) * stepM)) {
+        out[std::size_t{row} * width + col] = s->heightM;
+      }
+    }
+  };
+  // The table's box below assumes points that advance east and south with their column and row.
+  if (!(stepM > 0) || !std::isfinite(stepM) || !std::isfinite(westM) || !std::isfinite(northM)) {
+    tbb::parallel_for(std::uint32_t{0}, height, pointByPoint);
+    return out;
+  }
   // The cells the grid's points can interpolate between: those of the points' bounding box, one
   // more on each side, clamped to the extent. The box is taken from the same expressions as the
   // points, so every point finds its cells in the table.
@@ -328,29 +341,24 @@ std::vector<double> TerrainModel::heightsAtEnuGrid(double westM, double northM, 
   const std::uint32_t r1 = std::min(cellOf(northM - 0.5 * stepM, m_firstCellNorth, m_rows) + 1, m_rows - 1);
   const std::size_t tableColumns = std::size_t{c1} - c0 + 1, tableRows = std::size_t{r1} - r0 + 1;
   // A terrain much finer than the grid would make the table larger than the work it saves.
-  const bool useTable = tableColumns * tableRows <= 4 * out.size() + 1024;
-  std::vector<float> table;
-  if (useTable) {
-    table.resize(tableColumns * tableRows);
-    tbb::parallel_for(std::size_t{0}, tableRows, [&](std::size_t tr) {
-      for (std::size_t tc = 0; tc < tableColumns; ++tc) {
-        table[tr * tableColumns + tc] =
-            cellHeight(c0 + static_cast<std::uint32_t>(tc), r0 + static_cast<std::uint32_t>(tr));
-      }
-    });
+  if (tableColumns * tableRows > 4 * out.size()) {
+    tbb::parallel_for(std::uint32_t{0}, height, pointByPoint);
+    return out;
   }
-  const double originM = m_frame.originGeodetic().heightM;
+  std::vector<float> table(tableColumns * tableRows);
+  tbb::parallel_for(std::size_t{0}, tableRows, [&](std::size_t tr) {
+    for (std::size_t tc = 0; tc < tableColumns; ++tc) {
+      table[tr * tableColumns + tc] =
+          cellHeight(c0 + static_cast<std::uint32_t>(tc), r0 + static_cast<std::uint32_t>(tr));
+    }
+  });
+  const auto fromTable = [&](std::uint32_t x, std::uint32_t y) {
+    return table[std::size_t{y - r0} * tableColumns + (x - c0)];
+  };
   tbb::parallel_for(std::uint32_t{0}, height, [&](std::uint32_t row) {
     const double n = northM - (row + 0.5) * stepM;
     for (std::uint32_t col = 0; col < width; ++col) {
-      const double e = westM + (col + 0.5) * stepM;
-      const auto in = useTable
-                          ? interpolate(e, n,
-                                        [&](std::uint32_t x, std::uint32_t y) {
-                                          return table[std::size_t{y - r0} * tableColumns + (x - c0)];
-                                        })
-                          : interpolate(e, n, [this](std::uint32_t x, std::uint32_t y) { return cellHeight(x, y); });
-      if (in) {
+      if (const auto in = interpolate(westM + (col + 0.5) * stepM, n, fromTable)) {
         out[std::size_t{row} * width + col] = originM + in->heightM;
       }
     }

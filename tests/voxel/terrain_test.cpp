@@ -300,8 +300,9 @@ TEST(Terrain, SparseFillEqualsDenseTwoPassFill) {
 }
 
 // The grid query is heightAtEnu at every point, bit for bit: over a terrain with holes and an
-// unmeasured corner, with grids coarser and finer than the cells (the finer one so fine that
-// the cell table is not used), reaching past the extent on every side (NaN there, as nullopt).
+// unmeasured corner, with grids coarser and finer than the cells (the coarsest so coarse that
+// the cell table is not used, and a grid going west and north, which takes the point-by-point
+// path too), reaching past the extent on every side (NaN there, as nullopt).
 TEST(Terrain, GridQueryEqualsThePointQueryBitForBit) {
   const Surface bumpy = [](double e, double n) { return 3.0 + 0.2 * e + std::sin(0.3 * n) * std::cos(0.2 * e); };
   const auto hole = [](int c, int r) { return (c - 12) * (c - 12) + (r - 9) * (r - 9) < 20 || (r > 20 && c > 25); };
@@ -310,8 +311,9 @@ TEST(Terrain, GridQueryEqualsThePointQueryBitForBit) {
     double west, north, step;
     std::uint32_t width, height;
   };
-  for (const Grid& g : {Grid{-30.3, 30.1, 0.5, 160, 150}, Grid{-24.0, 27.0, 1.5, 32, 26},
-                        Grid{-40.7, 35.2, 3.1, 30, 28}, Grid{-5.0, 5.0, 0.01, 700, 650}}) {
+  for (const Grid& g :
+       {Grid{-30.3, 30.1, 0.5, 160, 150}, Grid{-24.0, 27.0, 1.5, 32, 26}, Grid{-40.7, 35.2, 3.1, 30, 28},
+        Grid{-5.0, 5.0, 0.01, 700, 650}, Grid{-30.0, 30.0, 12.0, 6, 6}, Grid{20.0, -20.0, -1.3, 40, 35}}) {
     const std::vector<double> grid = t.heightsAtEnuGrid(g.west, g.north, g.step, g.width, g.height);
     ASSERT_EQ(grid.size(), std::size_t{g.width} * g.height);
     std::size_t inside = 0;
