@@ -17,6 +17,7 @@
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 #include <tbb/task_arena.h>
+#include <tbb/task_group.h>
 
 #include <atomic>
 #include <chrono>
@@ -196,7 +197,10 @@ Receivers placeReceivers(const ForecastRequest& req, const VoxelMap* map, Foreca
 
 // The map's description, outline and (for the page) picture and 3-D cubes; the city model and
 // the reflections in the description.
-void describeScene(const ForecastRequest& req, const VoxelMap* map, tbb::task_arena& arena, ForecastResult& r) {
+// Describes the scene; the map picture and the 3-D view are started in `pictures` (they read the
+// map only and write only r.mapImage and r.mapCloud), to be waited for after the sweep.
+void describeScene(const ForecastRequest& req, const VoxelMap* map, tbb::task_arena& arena, tbb::task_group& pictures,
+                   ForecastResult& r) {
   if (map) {
     r.mapDescription = std::to_string(map->voxelCount(Layer::Building)) + " building and " +
                        std::to_string(map->voxelCount(Layer::Foliage)) + " foliage voxels of " +
@@ -204,8 +208,8 @@ void describeScene(const ForecastRequest& req, const VoxelMap* map, tbb::task_ar
     r.footprintLatLon = mapFootprint(*map);
     if (req.mapPicture) {
       arena.execute([&] {
-        r.mapImage = renderMapImage(rasterizeMap(*map, req.mapImage));
-        r.mapCloud = decimateMap(*map, req.mapCloud);
+        pictures.run([&req, map, &r] { r.mapImage = renderMapImage(rasterizeMap(*map, req.mapImage)); });
+        pictures.run([&req, map, &r] { r.mapCloud = decimateMap(*map, req.mapCloud); });
       });
     }
   } else {
@@ -469,11 +473,13 @@ ForecastResult runForecast(const ForecastRequest& req, const VoxelMap* map, cons
                                      ? *req.skyReferenceEcef
                                      : forecastSkyReference(req.plan, req.altitudesM, req.altitudeMode, map);
 
-  const VoxelMap openSky;
-  const VoxelRaycaster caster(map ? *map : openSky);
   const int threads = req.threads == 0 ? tbb::task_arena::automatic : static_cast<int>(req.threads);
   tbb::task_arena arena(threads);
-  describeScene(req, map, arena, r);
+  // The pictures are drawn on the workers while this thread builds the caster and the sweep runs.
+  tbb::task_group pictures;
+  describeScene(req, map, arena, pictures, r);
+  const VoxelMap openSky;
+  const VoxelRaycaster caster(map ? *map : openSky);
 
   r.estimates.resize(nP * nT);
   const EnuFrame centreFrame(ecefToGeodetic(centre));
@@ -507,6 +513,7 @@ ForecastResult runForecast(const ForecastRequest& req, const VoxelMap* map, cons
       progress(done, nP * nT);
     }
   }
+  arena.execute([&] { pictures.wait(); });
   r.sweep.rays = counts[0];
   r.sweep.certifiedClear = counts[1];
   r.sweep.firstHitBlocked = counts[2];
