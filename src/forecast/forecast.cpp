@@ -477,6 +477,21 @@ ForecastResult runForecast(const ForecastRequest& req, const VoxelMap* map, cons
   tbb::task_arena arena(threads);
   // The pictures are drawn on the workers while this thread builds the caster and the sweep runs.
   tbb::task_group pictures;
+  // Should the sweep throw, they are cancelled and waited for inside the arena (outside it, an
+  // arena of one thread has none to run them).
+  struct WaitForPictures {
+    tbb::task_arena& arena;
+    tbb::task_group& group;
+    ~WaitForPictures() {
+      arena.execute([&] {
+        group.cancel();
+        try {
+          group.wait();
+        } catch (...) { // the sweep's own error is the one that propagates
+        }
+      });
+    }
+  } waitForPictures{arena, pictures};
   describeScene(req, map, arena, pictures, r);
   const VoxelMap openSky;
   const VoxelRaycaster caster(map ? *map : openSky);
