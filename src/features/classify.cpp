@@ -163,9 +163,6 @@ constexpr double kDeg = 180.0 / 3.14159265358979323846; // degrees per radian
 // Largest mean drop direction (length of the mean of the drops' unit vectors) of a raised region.
 constexpr double kRaisedMaxOneSided = 0.55;
 
-// Ground on a hillside leans as far as the hill: a normal (its z, unit length) within
-// terrainNormalDeg of vertical (cosTerrain), or within the local slope of `surface` (from the
-// surface half a cell either side of p) plus slopeNormalMarginDeg, at most 89 deg.
 // The slope (rise over run) of `surface` at p, from the surface half a cell either side of it.
 double slopeAt(const Grid& surface, const Eigen::Vector3d& p) {
   const double half = 0.5 * surface.cell;
@@ -174,6 +171,9 @@ double slopeAt(const Grid& surface, const Eigen::Vector3d& p) {
          surface.cell;
 }
 
+// Ground on a hillside leans as far as the hill: a normal (its z, unit length) within
+// terrainNormalDeg of vertical (cosTerrain), or within the local slope of `surface` (slopeAt)
+// plus slopeNormalMarginDeg, at most 89 deg.
 bool leansWithTheSurface(const Grid& surface, const Eigen::Vector3d& p, float normalZ, double cosTerrain,
                          const ClassifyOptions& o) {
   if (normalZ >= cosTerrain) {

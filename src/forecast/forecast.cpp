@@ -195,10 +195,9 @@ Receivers placeReceivers(const ForecastRequest& req, const VoxelMap* map, Foreca
   return out;
 }
 
-// The map's description, outline and (for the page) picture and 3-D cubes; the city model and
-// the reflections in the description.
-// Describes the scene; the map picture and the 3-D view are started in `pictures` (they read the
-// map only and write only r.mapImage and r.mapCloud), to be waited for after the sweep.
+// The map's description and outline, the city model and the reflections in the description.
+// For the page, the map picture and the 3-D cubes are started in `pictures` (they read only the
+// map and write only r.mapImage and r.mapCloud), to be waited for after the sweep.
 void describeScene(const ForecastRequest& req, const VoxelMap* map, tbb::task_arena& arena, tbb::task_group& pictures,
                    ForecastResult& r) {
   if (map) {

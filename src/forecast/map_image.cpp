@@ -277,8 +277,9 @@ MapRaster rasterizeMap(const VoxelMap& map, const MapRasterOptions& options) {
           const auto bricks = layer.bricks();
           for (std::size_t b = range.begin(); b < range.end(); ++b) {
             // A brick whose whole box projects inside the extent so far holds no voxel that
-            // could widen it: skipping it leaves the minimum and maximum as they are.
-            if (!insideExtent(e, brickExtent(project, bricks[b]))) {
+            // could widen it: skipping it leaves the minimum and maximum as they are. (A brick of
+            // few voxels is cheaper to visit than its eight corners.)
+            if (bricks[b].population() <= 8 || !insideExtent(e, brickExtent(project, bricks[b]))) {
               forEachVoxelOfBricks(layer, b, b + 1, [&](const VoxelIndex& v) { e.extend(project(v)); });
             }
           }
